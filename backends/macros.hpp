@@ -1,0 +1,14 @@
+/// \file
+/// Portability macros: EJ_HD marks functions callable on host and device.
+#pragma once
+
+#if defined(__CUDACC__)
+#define EJ_HD __host__ __device__
+#define EJ_DEVICE_COMPILE 1
+#else
+#define EJ_HD
+#define EJ_DEVICE_COMPILE 0
+#endif
+
+/// Inline host+device function.
+#define EJ_INLINE EJ_HD inline

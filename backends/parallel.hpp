@@ -1,0 +1,151 @@
+/// \file
+/// parallel_for / parallel_reduce / parallel_scan for the host backends (Serial, OpenMP).
+/// Reductions and scans are blocked with a fixed block size that does not depend on the thread
+/// count, and blocks are combined in order: results are bitwise identical for any thread count.
+#pragma once
+
+#include <limits>
+#include <type_traits>
+#include <vector>
+
+#include "backends/execution.hpp"
+#include "backends/parallel_types.hpp"
+#include "backends/types.hpp"
+
+namespace ejecta {
+
+/// Entities per reduction/scan block. Fixed, so the summation order is fixed.
+inline constexpr Index kReduceBlock = 2048;
+
+template <class T>
+struct Sum {
+  using value_type = T;
+  T& result;
+  explicit Sum(T& r) : result(r) {}
+  static T identity() { return T{}; }
+  static void join(T& a, const T& b) { a += b; }
+};
+
+template <class T>
+struct Min {
+  using value_type = T;
+  T& result;
+  explicit Min(T& r) : result(r) {}
+  static T identity() { return std::numeric_limits<T>::max(); }
+  static void join(T& a, const T& b) { a = b < a ? b : a; }
+};
+
+template <class T>
+struct Max {
+  using value_type = T;
+  T& result;
+  explicit Max(T& r) : result(r) {}
+  static T identity() { return std::numeric_limits<T>::lowest(); }
+  static void join(T& a, const T& b) { a = b > a ? b : a; }
+};
+
+/// Minimum with its location; ties go to the smaller index (deterministic).
+template <class T>
+struct MinLoc {
+  using value_type = ValLoc<T>;
+  value_type& result;
+  explicit MinLoc(value_type& r) : result(r) {}
+  static value_type identity() { return {std::numeric_limits<T>::max(), Index(-1)}; }
+  static void join(value_type& a, const value_type& b) {
+    if (b.val < a.val || (b.val == a.val && b.loc >= 0 && (a.loc < 0 || b.loc < a.loc))) a = b;
+  }
+};
+
+namespace detail {
+template <class F>
+constexpr void assertLaunchable() {
+  static_assert(std::is_trivially_copyable_v<F>,
+                "kernel functors must be trivially copyable: capture views and POD parameters "
+                "by value, never an owning object or this");
+}
+
+template <class T>
+std::vector<T>& reductionScratch(std::size_t n) {
+  static thread_local std::vector<T> scratch;
+  if (scratch.size() < n) scratch.resize(n);
+  return scratch;
+}
+
+inline Index blockCount(const Range& r) { return (r.size() + kReduceBlock - 1) / kReduceBlock; }
+}  // namespace detail
+
+/// Calls f(i) for every i in r. Labels follow "ejecta::<module>::<kernel>".
+template <class Exec, class F>
+void parallel_for(const char* /*label*/, Range r, const F& f) {
+  detail::assertLaunchable<F>();
+  if constexpr (std::is_same_v<Exec, Serial>) {
+    for (Index i = r.begin; i < r.end; ++i) f(i);
+  } else {
+#if defined(EJECTA_HAVE_OPENMP)
+#pragma omp parallel for schedule(static)
+    for (Index i = r.begin; i < r.end; ++i) f(i);
+#endif
+  }
+}
+
+/// Reduces f(i, acc) over r with reducer R (Sum, Min, Max, MinLoc); writes R.result.
+template <class Exec, class F, class R>
+void parallel_reduce(const char* /*label*/, Range r, const F& f, R reducer) {
+  detail::assertLaunchable<F>();
+  using T = typename R::value_type;
+  static_assert(std::is_trivially_copyable_v<T>);
+  const Index nb = detail::blockCount(r);
+  std::vector<T>& partial = detail::reductionScratch<T>(static_cast<std::size_t>(nb));
+  auto block = [&](Index b) {
+    T acc = R::identity();
+    const Index lo = r.begin + b * kReduceBlock;
+    const Index hi = lo + kReduceBlock < r.end ? lo + kReduceBlock : r.end;
+    for (Index i = lo; i < hi; ++i) f(i, acc);
+    partial[static_cast<std::size_t>(b)] = acc;
+  };
+  if constexpr (std::is_same_v<Exec, Serial>) {
+    for (Index b = 0; b < nb; ++b) block(b);
+  } else {
+#if defined(EJECTA_HAVE_OPENMP)
+#pragma omp parallel for schedule(static)
+    for (Index b = 0; b < nb; ++b) block(b);
+#endif
+  }
+  T total = R::identity();
+  for (Index b = 0; b < nb; ++b) R::join(total, partial[static_cast<std::size_t>(b)]);
+  reducer.result = total;
+}
+
+/// Exclusive scan: f(i, partial, final) adds entity i's contribution to partial; when final is
+/// true, partial holds the exclusive prefix of i on entry. Returns the total.
+template <class Exec, class T, class F>
+T parallel_scan(const char* /*label*/, Range r, const F& f) {
+  detail::assertLaunchable<F>();
+  const Index nb = detail::blockCount(r);
+  std::vector<T>& offset = detail::reductionScratch<T>(static_cast<std::size_t>(nb) + 1);
+  auto pass = [&](Index b, bool final_pass) {
+    T acc = final_pass ? offset[static_cast<std::size_t>(b)] : T{};
+    const Index lo = r.begin + b * kReduceBlock;
+    const Index hi = lo + kReduceBlock < r.end ? lo + kReduceBlock : r.end;
+    for (Index i = lo; i < hi; ++i) f(i, acc, final_pass);
+    if (!final_pass) offset[static_cast<std::size_t>(b) + 1] = acc;
+  };
+  auto runPass = [&](bool final_pass) {
+    if constexpr (std::is_same_v<Exec, Serial>) {
+      for (Index b = 0; b < nb; ++b) pass(b, final_pass);
+    } else {
+#if defined(EJECTA_HAVE_OPENMP)
+#pragma omp parallel for schedule(static)
+      for (Index b = 0; b < nb; ++b) pass(b, final_pass);
+#endif
+    }
+  };
+  runPass(false);
+  offset[0] = T{};
+  for (Index b = 0; b < nb; ++b)
+    offset[static_cast<std::size_t>(b) + 1] += offset[static_cast<std::size_t>(b)];
+  runPass(true);
+  return offset[static_cast<std::size_t>(nb)];
+}
+
+}  // namespace ejecta

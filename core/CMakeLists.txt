@@ -1,0 +1,19 @@
+# core/: host side. Owns memory, parses, validates, launches kernels.
+add_library(ejecta_core
+  io/units.cpp
+  io/deck.cpp
+  io/histories.cpp
+  scene/material_params.cpp
+  scene/mesh_generators.cpp
+  scene/scene_builder.cpp
+  driver/solver.cpp
+  driver/run.cpp
+  app/cli.cpp)
+target_include_directories(ejecta_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(ejecta_core
+  PUBLIC ejecta_kernels tomlplusplus::tomlplusplus Eigen3::Eigen
+  PRIVATE ejecta_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+add_executable(ejecta app/main.cpp)
+target_link_libraries(ejecta PRIVATE ejecta_core ejecta_warnings)
+set_target_properties(ejecta PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

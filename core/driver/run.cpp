@@ -1,0 +1,231 @@
+/// \file
+/// Run loop with histories, a throttled status line, the end summary and summary.json.
+#include "core/driver/run.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/io/histories.hpp"
+#include "ejecta_version.hpp"
+
+namespace ejecta::driver {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+/// Writes to the console and to log.txt.
+class Log {
+ public:
+  Log(std::ostream& console, const fs::path& file, bool quiet)
+      : console_(console), file_(file), quiet_(quiet) {}
+  void line(const std::string& s, bool always = true) {
+    if (always || !quiet_) console_ << s << '\n' << std::flush;
+    file_ << s << '\n';
+  }
+  void status(const std::string& s) {  // terminal only, overwritten in place
+    if (!quiet_) console_ << '\r' << s << "\033[K" << std::flush;
+  }
+  void flush() { file_.flush(); }
+
+ private:
+  std::ostream& console_;
+  std::ofstream file_;
+  bool quiet_;
+};
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+std::string duration(double s) {
+  if (!std::isfinite(s)) return "--";
+  if (s < 60) return fmt("%.1f s", s);
+  if (s < 3600) return fmt("%.1f min", s / 60);
+  return fmt("%.2f h", s / 3600);
+}
+
+void writeJsonAtomically(const fs::path& path, const nlohmann::json& j) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream o(tmp);
+    o << std::setw(2) << j << '\n';
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace
+
+RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& out,
+                   std::ostream& err) {
+  RunResult result;
+  const auto t_start = Clock::now();
+  auto solver = makeSolver(s, opts.backend, opts.threads);  // may throw before anything is written
+  fs::create_directories(opts.out_dir);
+  Log log(out, opts.out_dir / "log.txt", opts.quiet);
+
+  const int threads = opts.backend == Backend::Serial ? 1 :
+#if defined(EJECTA_HAVE_OPENMP)
+                                                      OpenMP::concurrency();
+#else
+                                                      1;
+#endif
+  const Index ne = solver->hexes().size(), nn = solver->nodes().size();
+  log.line(std::string("Ejecta ") + build::kVersion + " (commit " + build::kCommit + ", " +
+           build::kBuildType + ") - explicit FEM-SPH for buried-charge loading");
+  if (!s.run.title.empty()) log.line("  title:    " + s.run.title);
+  log.line("  deck:     " + s.deck_path + " (hash " + s.deck_hash + ")");
+  log.line(std::string("  backend:  ") + backendName(opts.backend) + ", " +
+           std::to_string(threads) + " thread(s) x 1 rank");
+  log.line("  mesh:     " + std::to_string(nn) + " nodes, " + std::to_string(ne) + " hexahedra");
+  {
+    std::vector<Index> count(s.parts.size(), 0);
+    for (Index p : s.mesh.part) ++count[p];
+    for (std::size_t p = 0; p < s.parts.size(); ++p)
+      log.line("    part '" + s.parts[p].name + "': " + std::to_string(count[p]) +
+               " elements, material '" + s.materials[s.parts[p].material].name + "' (" +
+               s.materials[s.parts[p].material].modelName() + ")");
+  }
+  const Index lim = solver->limitingElement();
+  log.line("  initial dt " + fmt("%.4e", solver->nextDt()) + " s, limited by element " +
+           std::to_string(lim) + " of part '" + s.parts[solver->hexes().part()[lim]].name +
+           "' (TSSF " + fmt("%.3g", s.run.tssf) + ")");
+  log.line("  end time " + fmt("%.4e", s.run.end_time) + " s; state " +
+           fmt("%.1f", double(solver->stateBytes()) / 1048576.0) + " MiB");
+
+  io::HistoryWriter hist(opts.out_dir, s.parts);
+  const Real h_int = s.output.history_interval > 0 ? s.output.history_interval
+                                                   : s.run.end_time / 1000.0;
+  std::int64_t last_written = -1;
+  auto writeHistory = [&]() {
+    if (solver->cycle() == last_written) return;
+    last_written = solver->cycle();
+    hist.write(*solver, solver->energies(), solver->partSums());
+  };
+  writeHistory();
+  Real next_history = h_int;
+
+  const auto t_loop = Clock::now();
+  auto last_status = t_loop;
+  const double status_period = opts.terminal ? 0.25 : s.output.status_interval;
+  auto statusText = [&](double elapsed) {
+    const double frac = solver->time() / s.run.end_time;
+    const double eta = frac > 0 ? elapsed * (1 - frac) / frac : NAN;
+    const Energies e = solver->energies();
+    std::ostringstream os;
+    os << "cycle " << solver->cycle() << "  t " << fmt("%.4e", solver->time()) << " s ("
+       << fmt("%.1f", 100 * frac) << "%)  dt " << fmt("%.3e", solver->nextDt()) << " (elem "
+       << solver->limitingElement() << ")  elapsed " << duration(elapsed) << "  ETA "
+       << duration(eta) << "  |E ratio - 1| " << fmt("%.2e", std::fabs(e.ratio - 1));
+    return os.str();
+  };
+
+  const Real t_end = s.run.end_time * (1 - 1e-12);
+  std::string failure;
+  try {
+    while (solver->time() < t_end &&
+           (s.run.max_cycles == 0 || solver->cycle() < s.run.max_cycles)) {
+      solver->step();
+      if (solver->time() >= next_history * (1 - 1e-12)) {
+        writeHistory();
+        while (next_history <= solver->time() * (1 + 1e-12)) next_history += h_int;
+      }
+      if ((solver->cycle() & 63) == 0) {
+        const auto now = Clock::now();
+        const double since = std::chrono::duration<double>(now - last_status).count();
+        if (since >= status_period) {
+          last_status = now;
+          const double elapsed = std::chrono::duration<double>(now - t_loop).count();
+          if (opts.terminal) log.status(statusText(elapsed));
+          else log.line(statusText(elapsed), false);
+        }
+      }
+    }
+  } catch (const NumericalFailure& f) {
+    failure = f.what();
+    result.exit_code = 3;
+  }
+  const double loop_s = std::chrono::duration<double>(Clock::now() - t_loop).count();
+  if (opts.terminal && !opts.quiet) out << '\n';
+  writeHistory();
+  hist.flush();
+
+  result.cycles = solver->cycle();
+  result.wall_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
+  result.ns_per_element_cycle =
+      result.cycles > 0 && ne > 0 ? 1e9 * loop_s / (double(result.cycles) * double(ne)) : 0.0;
+  result.energies = solver->energies();
+  result.state_hash = solver->stateHash();
+
+  if (!failure.empty()) {
+    err << "ejecta: numerical failure: " << failure << '\n';
+    log.line("NUMERICAL FAILURE: " + failure);
+  }
+  log.line("done: " + std::to_string(result.cycles) + " cycles, t = " +
+           fmt("%.6e", solver->time()) + " s, wall " + duration(result.wall_seconds) + " (loop " +
+           duration(loop_s) + "), " + fmt("%.1f", result.ns_per_element_cycle) +
+           " ns per element-cycle, energy ratio " + fmt("%.6f", result.energies.ratio) +
+           ", state_hash " + result.state_hash);
+
+  nlohmann::json j;
+  j["status"] = failure.empty() ? "completed" : "numerical_failure";
+  if (!failure.empty()) j["failure"] = failure;
+  j["version"] = build::kVersion;
+  j["commit"] = build::kCommit;
+  j["deck"] = s.deck_path;
+  j["deck_hash"] = s.deck_hash;
+  j["title"] = s.run.title;
+  j["backend"] = backendName(opts.backend);
+  j["threads"] = threads;
+  j["ranks"] = 1;
+  j["wall_time_s"] = result.wall_seconds;
+  j["loop_time_s"] = loop_s;
+  j["cycles"] = result.cycles;
+  j["end_time_s"] = solver->time();
+  j["ns_per_element_cycle"] = result.ns_per_element_cycle;
+  j["ns_per_particle_cycle"] = nullptr;
+  j["counts"] = {{"nodes", nn}, {"elements", ne}, {"particles", 0},
+                 {"eroded_elements", solver->erodedCount()}};
+  const Energies& e = result.energies;
+  j["energies_J"] = {{"kinetic", e.kinetic},     {"internal", e.internal},
+                     {"hourglass", e.hourglass}, {"bulk_viscosity", e.viscous},
+                     {"contact", 0.0},           {"external_work", e.external_work},
+                     {"total", e.total},         {"energy_ratio", e.ratio}};
+  j["energy_balance_error"] = std::fabs(e.ratio - 1.0);
+  j["impulse_per_target_Ns"] = nlohmann::json::object();
+  j["conversion_energy_J"] = 0.0;
+  const auto parts = solver->partSums();
+  for (std::size_t p = 0; p < parts.size(); ++p)
+    j["parts"][s.parts[p].name] = {{"mass_kg", parts[p].mass},
+                                   {"kinetic_J", parts[p].kinetic},
+                                   {"internal_J", parts[p].internal}};
+  {
+    const auto& x = solver->nodes().position();
+    std::array<Real, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    for (Index n = 0; n < nn; ++n)
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], x[3 * n + a]);
+        hi[a] = std::max(hi[a], x[3 * n + a]);
+      }
+    j["final_bounding_box_m"] = {{"min", lo}, {"max", hi}};
+  }
+  j["state_hash"] = result.state_hash;
+  writeJsonAtomically(opts.out_dir / "summary.json", j);
+  log.line("results in " + fs::absolute(opts.out_dir).string() +
+           " (summary.json, glstat.csv, matsum.csv, log.txt)");
+  log.flush();
+  return result;
+}
+
+}  // namespace ejecta::driver

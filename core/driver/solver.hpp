@@ -1,0 +1,103 @@
+/// \file
+/// The explicit FEM solver: state built from a scene, one central-difference cycle per step(),
+/// energies and the state hash. Templated on the execution space; makeSolver() is the one
+/// runtime -> template switch.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "backends/array.hpp"
+#include "core/fields/hex_state.hpp"
+#include "core/fields/node_state.hpp"
+#include "core/scene/scene.hpp"
+
+namespace ejecta::driver {
+
+enum class Backend { Serial, OpenMP };
+
+/// Global energies (J). ratio = total / (initial total + external work).
+struct Energies {
+  Real kinetic = 0, internal = 0, hourglass = 0, viscous = 0, external_work = 0, total = 0;
+  Real ratio = 1;
+};
+
+/// Per-part sums: energies (J), momentum (kg m/s), mass (kg). Kinetic energy and momentum of a
+/// part use each element's m/8 share of its nodes.
+struct PartSums {
+  Real kinetic = 0, internal = 0, hourglass = 0, viscous = 0;
+  Real momentum[3] = {0, 0, 0};
+  Real mass = 0;
+  PartSums& operator+=(const PartSums& o) {
+    kinetic += o.kinetic;
+    internal += o.internal;
+    hourglass += o.hourglass;
+    viscous += o.viscous;
+    for (int i = 0; i < 3; ++i) momentum[i] += o.momentum[i];
+    mass += o.mass;
+    return *this;
+  }
+};
+
+/// A numerical failure that stops the run (exit code 3): names the entity, part and time.
+class NumericalFailure : public std::runtime_error {
+ public:
+  NumericalFailure(const std::string& what, Index element, Index part, Real time)
+      : std::runtime_error(what), element_(element), part_(part), time_(time) {}
+  Index element() const { return element_; }
+  Index part() const { return part_; }
+  Real time() const { return time_; }
+
+ private:
+  Index element_, part_;
+  Real time_;
+};
+
+class Solver {
+ public:
+  virtual ~Solver() = default;
+
+  /// One cycle: nodes (forces -> v -> x), then elements (strain rate -> stress -> forces, dt).
+  virtual void step() = 0;
+  /// The two halves of step(), public for verification tests that prescribe motion.
+  virtual Real integrateNodes(Real dt_avg, Real dt_new) = 0;
+  virtual void updateElements(Real dt) = 0;
+
+  virtual Energies energies() = 0;
+  virtual std::vector<PartSums> partSums() = 0;
+  virtual std::string stateHash() const = 0;
+
+  Real time() const { return time_; }
+  std::int64_t cycle() const { return cycle_; }
+  /// Step the next cycle will take (s) and the element limiting it.
+  Real nextDt() const { return dt_next_; }
+  Index limitingElement() const { return dt_element_; }
+  Index erodedCount() const;
+
+  NodeState& nodes() { return nodes_; }
+  HexState& hexes() { return hexes_; }
+  const NodeState& nodes() const { return nodes_; }
+  const HexState& hexes() const { return hexes_; }
+  const scene::Scene& scene() const { return scene_; }
+  std::size_t stateBytes() const;
+
+ protected:
+  explicit Solver(const scene::Scene& s) : scene_(s) {}
+
+  const scene::Scene& scene_;
+  NodeState nodes_;
+  HexState hexes_;
+  Real time_ = 0, dt_prev_ = 0, dt_next_ = 0, external_work_ = 0, initial_total_ = 0;
+  Index dt_element_ = -1;
+  std::int64_t cycle_ = 0;
+};
+
+/// Builds the solver for a backend (the one runtime -> template switch). threads applies to
+/// OpenMP. Throws io::DeckError for scenes that cannot run (e.g. nothing deformable).
+std::unique_ptr<Solver> makeSolver(const scene::Scene& s, Backend backend, int threads);
+
+const char* backendName(Backend b);
+
+}  // namespace ejecta::driver

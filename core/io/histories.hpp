@@ -1,0 +1,26 @@
+/// \file
+/// LS-DYNA-style history files: glstat.csv (global energies) and matsum.csv (per part).
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "core/driver/solver.hpp"
+
+namespace ejecta::io {
+
+class HistoryWriter {
+ public:
+  HistoryWriter(const std::filesystem::path& dir, const std::vector<scene::Part>& parts);
+  void write(const driver::Solver& solver, const driver::Energies& e,
+             const std::vector<driver::PartSums>& parts);
+  void flush();
+
+ private:
+  std::ofstream glstat_, matsum_;
+  std::vector<std::string> part_names_;
+};
+
+}  // namespace ejecta::io

@@ -1,0 +1,80 @@
+/// \file
+/// A scene: everything a run needs, validated and in SI units, before any state is allocated.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/scene/material_params.hpp"
+#include "kernels/fem/bulk_viscosity.hpp"
+#include "kernels/fem/hex8_hourglass.hpp"
+
+namespace ejecta::scene {
+
+struct RunConfig {
+  std::string title;
+  Real end_time = 0;
+  Real tssf = 0.9;            ///< time-step scale factor
+  Real dt_max = 0;            ///< 0: no cap
+  std::int64_t max_cycles = 0;  ///< 0: no cap
+  fem::BulkViscosityParams bulk;
+  std::array<Real, 3> gravity{0, 0, 0};
+};
+
+struct OutputConfig {
+  Real history_interval = 0;  ///< 0: every 100 cycles
+  Real field_interval = 0;    ///< fields belong to a later issue; parsed and reported
+  Real status_interval = 10;  ///< seconds between plain progress lines (not a terminal)
+};
+
+struct Part {
+  std::string name;
+  Index material = 0;
+  fem::HourglassForm hourglass_form = fem::HourglassForm::Viscous;
+  Real hourglass_coef = 0.1;
+  bool erode_on_failure = false;
+};
+
+/// Conforming hexahedral mesh in SI units.
+struct Mesh {
+  std::vector<Real> x;         ///< 3 per node
+  std::vector<Index> conn;     ///< 8 per element
+  std::vector<Index> part;     ///< per element
+  Index nodeCount() const { return static_cast<Index>(x.size() / 3); }
+  Index elementCount() const { return static_cast<Index>(part.size()); }
+};
+
+struct NodeSet {
+  std::string name;
+  std::vector<Index> nodes;  ///< sorted, unique
+};
+
+struct Boundary {
+  Index node_set = 0;
+  std::array<bool, 3> fix{false, false, false};
+  std::array<std::optional<Real>, 3> velocity{};  ///< prescribed velocity per axis
+};
+
+struct InitialVelocity {
+  std::optional<Index> part, node_set;
+  std::array<Real, 3> velocity{0, 0, 0};
+  std::array<Real, 3> angular_velocity{0, 0, 0};  ///< rad/s about center
+  std::array<Real, 3> center{0, 0, 0};
+};
+
+struct Scene {
+  std::string deck_path;
+  std::string deck_hash;  ///< FNV-1a of the deck text (after overrides are applied)
+  RunConfig run;
+  OutputConfig output;
+  std::vector<Material> materials;
+  std::vector<Part> parts;
+  Mesh mesh;
+  std::vector<NodeSet> node_sets;
+  std::vector<Boundary> boundaries;
+  std::vector<InitialVelocity> initial_velocities;
+};
+
+}  // namespace ejecta::scene

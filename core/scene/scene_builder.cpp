@@ -1,0 +1,318 @@
+/// \file
+/// Reads [run], [output], [[material]], [[part]], [[mesh]], [[node_set]], [[boundary]] and
+/// [[initial_velocity]] into a Scene.
+#include "core/scene/scene_builder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <numeric>
+
+#include "core/scene/mesh_generators.hpp"
+
+namespace ejecta::scene {
+
+namespace d = units::dim;
+
+std::string fnv1aHex(const void* data, std::size_t bytes, std::uint64_t seed) {
+  std::uint64_t h = seed;
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < bytes; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+namespace {
+
+/// Name -> index lookup with "did you mean" errors.
+template <class T>
+Index findByName(io::DeckTable& t, const std::string& key, const std::vector<T>& items,
+                 const char* what) {
+  const std::string name = t.string(key);
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (items[i].name == name) return static_cast<Index>(i);
+    names.push_back(items[i].name);
+  }
+  const std::string near = io::closestMatch(name, names);
+  t.error(key, "refers to undefined " + std::string(what) + " '" + name + "'" +
+                   (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+}
+
+template <class T>
+void checkUniqueName(io::DeckTable& t, const std::vector<T>& items, const std::string& name) {
+  for (const auto& it : items)
+    if (it.name == name) t.error("name", "'" + name + "' is defined twice");
+}
+
+int parseAxis(io::DeckTable& t, const std::string& key) {
+  const std::string a = t.choice(key, {"x", "y", "z"});
+  return a == "x" ? 0 : (a == "y" ? 1 : 2);
+}
+
+void readRun(io::DeckTable& root, Scene& s) {
+  auto run = root.table("run");
+  s.run.title = run.optString("title").value_or("");
+  s.run.end_time = run.quantity("end_time", d::Time);
+  if (!(s.run.end_time > 0.0)) run.error("end_time", "must be positive");
+  s.run.tssf = run.number("time_step_scale", 0.9);
+  if (!(s.run.tssf > 0.0 && s.run.tssf <= 1.0))
+    run.error("time_step_scale", "must lie in (0, 1] for a stable central-difference step");
+  s.run.dt_max = run.quantity("max_time_step", d::Time, 0.0);
+  if (s.run.dt_max < 0.0) run.error("max_time_step", "must not be negative");
+  s.run.max_cycles = run.integer("max_cycles", 0);
+  if (s.run.max_cycles < 0) run.error("max_cycles", "must not be negative");
+  if (auto bv = run.optTable("bulk_viscosity")) {
+    s.run.bulk.q1 = bv->number("quadratic", 1.5);
+    s.run.bulk.q2 = bv->number("linear", 0.06);
+    if (s.run.bulk.q1 < 0.0) bv->error("quadratic", "must not be negative");
+    if (s.run.bulk.q2 < 0.0) bv->error("linear", "must not be negative");
+    bv->finish();
+  }
+  if (run.has("gravity")) {
+    const auto g = run.quantityArray("gravity", d::Acceleration, 3);
+    std::copy(g.begin(), g.end(), s.run.gravity.begin());
+  }
+  run.finish();
+}
+
+void readOutput(io::DeckTable& root, Scene& s) {
+  auto out = root.optTable("output");
+  if (!out) return;
+  s.output.history_interval = out->quantity("history_interval", d::Time, 0.0);
+  if (s.output.history_interval < 0.0) out->error("history_interval", "must not be negative");
+  s.output.field_interval = out->quantity("field_interval", d::Time, 0.0);
+  if (s.output.field_interval < 0.0) out->error("field_interval", "must not be negative");
+  s.output.status_interval = out->quantity("status_interval", d::Time, 10.0);
+  if (!(s.output.status_interval > 0.0)) out->error("status_interval", "must be positive");
+  out->finish();
+}
+
+void readParts(io::DeckTable& root, Scene& s) {
+  for (auto& t : root.tableArray("part")) {
+    Part p;
+    p.name = t.string("name");
+    checkUniqueName(t, s.parts, p.name);
+    p.material = findByName(t, "material", s.materials, "material");
+    if (auto hg = t.optTable("hourglass")) {
+      const std::string form = hg->choice("form", {"viscous", "stiffness", "none"}, "viscous");
+      p.hourglass_form = form == "viscous"     ? fem::HourglassForm::Viscous
+                         : form == "stiffness" ? fem::HourglassForm::Stiffness
+                                               : fem::HourglassForm::None;
+      p.hourglass_coef = hg->number("coefficient", 0.1);
+      if (!(p.hourglass_coef >= 0.0 && p.hourglass_coef <= 0.5))
+        hg->error("coefficient", "must lie in [0, 0.5] (LS-DYNA QM; 0.03-0.15 is usual)");
+      hg->finish();
+    }
+    p.erode_on_failure = t.boolean("erode_on_failure", false);
+    t.finish();
+    s.parts.push_back(p);
+  }
+  if (s.parts.empty()) root.errorHere("the deck defines no [[part]]");
+}
+
+void readMeshes(io::DeckTable& root, Scene& s) {
+  auto meshes = root.tableArray("mesh");
+  if (meshes.empty()) root.errorHere("the deck defines no [[mesh]]");
+  for (auto& t : meshes) {
+    const std::string gen = t.choice("generator", {"box", "cylinder"});
+    const Index part = findByName(t, "part", s.parts, "part");
+    if (gen == "box") {
+      BoxSpec b;
+      const auto lo = t.quantityArray("min", d::Length, 3);
+      const auto hi = t.quantityArray("max", d::Length, 3);
+      const auto cells = t.integerArray("cells", 3);
+      for (int a = 0; a < 3; ++a) {
+        b.min[a] = lo[a];
+        b.max[a] = hi[a];
+        if (!(hi[a] > lo[a])) t.error("max", "must exceed min on every axis (zero-size box)");
+        if (cells[a] < 1 || cells[a] > 100000) t.error("cells", "must be between 1 and 100000");
+        b.cells[a] = static_cast<Index>(cells[a]);
+      }
+      appendBox(s.mesh, b, part);
+    } else {
+      CylinderSpec c;
+      c.radius = t.quantity("radius", d::Length);
+      if (!(c.radius > 0.0)) t.error("radius", "must be positive");
+      c.length = t.quantity("length", d::Length);
+      if (!(c.length > 0.0)) t.error("length", "must be positive");
+      c.axis = t.has("axis") ? parseAxis(t, "axis") : 2;
+      if (t.has("origin")) {
+        const auto o = t.quantityArray("origin", d::Length, 3);
+        std::copy(o.begin(), o.end(), c.origin.begin());
+      }
+      auto cells = t.table("cells");
+      const auto radial = cells.integer("radial");
+      const auto axial = cells.integer("axial");
+      if (radial < 2 || radial > 10000) cells.error("radial", "must be between 2 and 10000");
+      if (axial < 1 || axial > 100000) cells.error("axial", "must be between 1 and 100000");
+      cells.finish();
+      c.radial = static_cast<Index>(radial);
+      c.axial = static_cast<Index>(axial);
+      appendCylinder(s.mesh, c, part);
+    }
+    t.finish();
+  }
+  for (std::size_t p = 0; p < s.parts.size(); ++p)
+    if (std::find(s.mesh.part.begin(), s.mesh.part.end(), Index(p)) == s.mesh.part.end())
+      root.errorHere("part '" + s.parts[p].name + "' has no elements (no [[mesh]] uses it)");
+}
+
+/// Elements sorted (stably) by part so that each part is one contiguous group.
+void sortElementsByPart(Mesh& m) {
+  std::vector<Index> order(m.part.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](Index a, Index b) { return m.part[a] < m.part[b]; });
+  std::vector<Index> conn(m.conn.size()), part(m.part.size());
+  for (std::size_t e = 0; e < order.size(); ++e) {
+    part[e] = m.part[order[e]];
+    std::copy_n(&m.conn[8 * order[e]], 8, &conn[8 * e]);
+  }
+  m.conn.swap(conn);
+  m.part.swap(part);
+}
+
+void readNodeSets(io::DeckTable& root, Scene& s) {
+  const Index nn = s.mesh.nodeCount();
+  Real extent = 0.0;
+  for (Index a = 0; a < 3; ++a) {
+    Real lo = 1e300, hi = -1e300;
+    for (Index n = 0; n < nn; ++n) {
+      lo = std::min(lo, s.mesh.x[3 * n + a]);
+      hi = std::max(hi, s.mesh.x[3 * n + a]);
+    }
+    extent = std::max(extent, hi - lo);
+  }
+  for (auto& t : root.tableArray("node_set")) {
+    NodeSet ns;
+    ns.name = t.string("name");
+    checkUniqueName(t, s.node_sets, ns.name);
+    std::vector<char> in_part;
+    if (t.has("part")) {
+      const Index p = findByName(t, "part", s.parts, "part");
+      in_part.assign(nn, 0);
+      for (Index e = 0; e < s.mesh.elementCount(); ++e)
+        if (s.mesh.part[e] == p)
+          for (int k = 0; k < 8; ++k) in_part[s.mesh.conn[8 * e + k]] = 1;
+    }
+    const int selectors = int(t.has("plane")) + int(t.has("box")) + int(t.has("all"));
+    if (selectors != 1) t.errorHere("a node set needs exactly one of 'plane', 'box' or 'all'");
+    std::function<bool(const Real*)> inside;
+    if (t.has("plane")) {
+      auto pl = t.table("plane");
+      const int axis = parseAxis(pl, "axis");
+      const Real at = pl.quantity("at", d::Length);
+      const Real tol = pl.quantity("tolerance", d::Length, 1e-6 * extent);
+      if (!(tol >= 0.0)) pl.error("tolerance", "must not be negative");
+      pl.finish();
+      inside = [=](const Real* x) { return std::fabs(x[axis] - at) <= tol; };
+    } else if (t.has("box")) {
+      auto bx = t.table("box");
+      const auto lo = bx.quantityArray("min", d::Length, 3);
+      const auto hi = bx.quantityArray("max", d::Length, 3);
+      bx.finish();
+      inside = [=](const Real* x) {
+        for (int a = 0; a < 3; ++a)
+          if (x[a] < lo[a] || x[a] > hi[a]) return false;
+        return true;
+      };
+    } else {
+      if (!t.boolean("all", false)) t.error("all", "must be true when given");
+      inside = [](const Real*) { return true; };
+    }
+    for (Index n = 0; n < nn; ++n)
+      if ((in_part.empty() || in_part[n]) && inside(&s.mesh.x[3 * n])) ns.nodes.push_back(n);
+    if (ns.nodes.empty()) t.errorHere("node set '" + ns.name + "' selects no nodes");
+    t.finish();
+    s.node_sets.push_back(std::move(ns));
+  }
+}
+
+void readBoundaries(io::DeckTable& root, Scene& s) {
+  for (auto& t : root.tableArray("boundary")) {
+    Boundary b;
+    b.node_set = findByName(t, "node_set", s.node_sets, "node set");
+    bool any = false;
+    if (t.has("fix")) {
+      for (const auto& a : t.stringArray("fix")) {
+        if (a == "all") b.fix = {true, true, true};
+        else if (a == "x" || a == "y" || a == "z") b.fix[a[0] - 'x'] = true;
+        else t.error("fix", "has unknown axis \"" + a + "\"; expected \"x\", \"y\", \"z\" or \"all\"");
+        any = true;
+      }
+    }
+    if (auto v = t.optTable("velocity")) {
+      for (int a = 0; a < 3; ++a) {
+        const std::string key(1, char('x' + a));
+        if (auto val = v->optQuantity(key, d::Velocity)) {
+          if (b.fix[a]) v->error(key, "conflicts with 'fix' on the same axis");
+          b.velocity[a] = *val;
+          any = true;
+        }
+      }
+      v->finish();
+    }
+    if (!any) t.errorHere("a boundary needs 'fix' and/or 'velocity'");
+    t.finish();
+    s.boundaries.push_back(b);
+  }
+}
+
+void readInitialVelocities(io::DeckTable& root, Scene& s) {
+  for (auto& t : root.tableArray("initial_velocity")) {
+    InitialVelocity iv;
+    if (t.has("part") == t.has("node_set"))
+      t.errorHere("an initial velocity needs exactly one of 'part' or 'node_set'");
+    if (t.has("part")) iv.part = findByName(t, "part", s.parts, "part");
+    else iv.node_set = findByName(t, "node_set", s.node_sets, "node set");
+    if (t.has("velocity")) {
+      const auto v = t.quantityArray("velocity", d::Velocity, 3);
+      std::copy(v.begin(), v.end(), iv.velocity.begin());
+    }
+    if (t.has("angular_velocity")) {
+      const auto w = t.quantityArray("angular_velocity", d::Rate, 3);
+      std::copy(w.begin(), w.end(), iv.angular_velocity.begin());
+      if (t.has("center")) {
+        const auto c = t.quantityArray("center", d::Length, 3);
+        std::copy(c.begin(), c.end(), iv.center.begin());
+      }
+    }
+    t.finish();
+    s.initial_velocities.push_back(iv);
+  }
+}
+
+}  // namespace
+
+Scene buildScene(io::Deck& deck) {
+  Scene s;
+  s.deck_path = deck.path();
+  const std::string hash_input = deck.hashInput();
+  s.deck_hash = fnv1aHex(hash_input.data(), hash_input.size());
+  io::DeckTable root = deck.root();
+  readRun(root, s);
+  readOutput(root, s);
+  for (auto& t : root.tableArray("material")) {
+    Material m = parseMaterial(t);
+    checkUniqueName(t, s.materials, m.name);
+    s.materials.push_back(std::move(m));
+  }
+  if (s.materials.empty()) root.errorHere("the deck defines no [[material]]");
+  readParts(root, s);
+  readMeshes(root, s);
+  sortElementsByPart(s.mesh);
+  readNodeSets(root, s);
+  readBoundaries(root, s);
+  readInitialVelocities(root, s);
+  root.finish();
+  return s;
+}
+
+}  // namespace ejecta::scene

@@ -1,0 +1,34 @@
+// Portability guard: instantiates every kernel functor inside a __global__ function so that nvcc
+// generates (and checks) device code for it. Compile only; nothing here runs.
+#include "kernels/fem/hex8_element_update.hpp"
+#include "kernels/materials/elastic.hpp"
+#include "kernels/materials/j2_plastic.hpp"
+#include "kernels/materials/johnson_cook.hpp"
+#include "kernels/update/node_update.hpp"
+
+namespace ejecta::guard {
+
+template <class F>
+__global__ void reduceKernel(F f, Index n, ValLoc<Real>* out) {
+  const Index i = static_cast<Index>(blockIdx.x * blockDim.x + threadIdx.x);
+  ValLoc<Real> acc{1e300, -1};
+  if (i < n) f(i, acc);
+  if (acc.loc >= 0) *out = acc;
+}
+
+template <class F>
+__global__ void sumKernel(F f, Index n, Real* out) {
+  const Index i = static_cast<Index>(blockIdx.x * blockDim.x + threadIdx.x);
+  Real acc = 0.0;
+  if (i < n) f(i, acc);
+  atomicAdd(out, acc);
+}
+
+template __global__ void reduceKernel(fem::HexUpdate<materials::ElasticModel>, Index, ValLoc<Real>*);
+template __global__ void reduceKernel(fem::HexUpdate<materials::J2PlasticModel>, Index,
+                                      ValLoc<Real>*);
+template __global__ void reduceKernel(fem::HexUpdate<materials::JohnsonCookModel>, Index,
+                                      ValLoc<Real>*);
+template __global__ void sumKernel(update::NodeUpdate, Index, Real*);
+
+}  // namespace ejecta::guard

@@ -1,0 +1,75 @@
+/// \file
+/// Small fixed-size tensor algebra for kernels: symmetric 3x3 tensors in the order
+/// (xx, yy, zz, xy, yz, zx) and the spin as its three independent components.
+#pragma once
+
+#include <cmath>
+
+#include "backends/macros.hpp"
+#include "backends/types.hpp"
+
+namespace ejecta::math {
+
+/// Symmetric tensor, components xx yy zz xy yz zx (LS-DYNA order).
+struct Sym {
+  Real c[6];
+};
+
+/// Skew tensor W stored as (w_xy, w_yz, w_zx), W_xy = -W_yx etc.
+struct Skew {
+  Real c[3];
+};
+
+EJ_INLINE Real trace(const Sym& a) { return a.c[0] + a.c[1] + a.c[2]; }
+
+/// a : b, counting each off-diagonal component twice.
+EJ_INLINE Real ddot(const Sym& a, const Sym& b) {
+  return a.c[0] * b.c[0] + a.c[1] * b.c[1] + a.c[2] * b.c[2] +
+         2.0 * (a.c[3] * b.c[3] + a.c[4] * b.c[4] + a.c[5] * b.c[5]);
+}
+
+EJ_INLINE Sym deviator(const Sym& a) {
+  const Real m = trace(a) / 3.0;
+  return Sym{{a.c[0] - m, a.c[1] - m, a.c[2] - m, a.c[3], a.c[4], a.c[5]}};
+}
+
+/// von Mises equivalent of a deviatoric tensor: sqrt(3/2 s:s).
+EJ_INLINE Real vonMisesOfDeviator(const Sym& s) { return std::sqrt(1.5 * ddot(s, s)); }
+
+EJ_INLINE Real vonMises(const Sym& a) { return vonMisesOfDeviator(deviator(a)); }
+
+/// Jaumann rotation increment: returns dt (W sigma - sigma W) for symmetric sigma and skew W.
+EJ_INLINE Sym jaumannIncrement(const Sym& s, const Skew& w, Real dt) {
+  // W = [[0, wxy, -wzx], [-wxy, 0, wyz], [wzx, -wyz, 0]].
+  const Real wxy = w.c[0], wyz = w.c[1], wzx = w.c[2];
+  const Real sxx = s.c[0], syy = s.c[1], szz = s.c[2], sxy = s.c[3], syz = s.c[4], szx = s.c[5];
+  // (W s)_ij - (s W)_ij = (W s)_ij + (W s)_ji since (s W) = -(W s)^T.
+  const Real ws_xx = wxy * sxy - wzx * szx;
+  const Real ws_yy = -wxy * sxy + wyz * syz;
+  const Real ws_zz = wzx * szx - wyz * syz;
+  const Real ws_xy = wxy * syy - wzx * syz;
+  const Real ws_yx = -wxy * sxx + wyz * szx;
+  const Real ws_yz = -wxy * szx + wyz * szz;
+  const Real ws_zy = wzx * sxy - wyz * syy;
+  const Real ws_zx = wzx * sxx - wyz * sxy;
+  const Real ws_xz = wxy * syz - wzx * szz;
+  return Sym{{2.0 * ws_xx * dt, 2.0 * ws_yy * dt, 2.0 * ws_zz * dt, (ws_xy + ws_yx) * dt,
+              (ws_yz + ws_zy) * dt, (ws_zx + ws_xz) * dt}};
+}
+
+EJ_INLINE Sym add(const Sym& a, const Sym& b) {
+  return Sym{{a.c[0] + b.c[0], a.c[1] + b.c[1], a.c[2] + b.c[2], a.c[3] + b.c[3],
+              a.c[4] + b.c[4], a.c[5] + b.c[5]}};
+}
+
+EJ_INLINE Sym scale(const Sym& a, Real s) {
+  return Sym{{a.c[0] * s, a.c[1] * s, a.c[2] * s, a.c[3] * s, a.c[4] * s, a.c[5] * s}};
+}
+
+EJ_INLINE bool isFinite(const Sym& a) {
+  Real sum = 0;
+  for (int k = 0; k < 6; ++k) sum += a.c[k];
+  return std::isfinite(sum);
+}
+
+}  // namespace ejecta::math
