@@ -17,6 +17,10 @@ namespace ejecta {
 /// Entities per reduction/scan block. Fixed, so the summation order is fixed.
 inline constexpr Index kReduceBlock = 2048;
 
+/// Below this many iterations a parallel_for runs on the calling thread: a fork/join costs more
+/// than the work, and results are the same either way (each iteration writes only its own data).
+inline constexpr Index kMinParallelFor = 256;
+
 template <class T>
 struct Sum {
   using value_type = T;
@@ -78,7 +82,7 @@ inline Index blockCount(const Range& r) { return (r.size() + kReduceBlock - 1) /
 template <class Exec, class F>
 void parallel_for(const char* /*label*/, Range r, const F& f) {
   detail::assertLaunchable<F>();
-  if constexpr (std::is_same_v<Exec, Serial>) {
+  if (std::is_same_v<Exec, Serial> || r.size() < kMinParallelFor) {
     for (Index i = r.begin; i < r.end; ++i) f(i);
   } else {
 #if defined(EJECTA_HAVE_OPENMP)
@@ -103,7 +107,7 @@ void parallel_reduce(const char* /*label*/, Range r, const F& f, R reducer) {
     for (Index i = lo; i < hi; ++i) f(i, acc);
     partial[static_cast<std::size_t>(b)] = acc;
   };
-  if constexpr (std::is_same_v<Exec, Serial>) {
+  if (std::is_same_v<Exec, Serial> || nb == 1) {
     for (Index b = 0; b < nb; ++b) block(b);
   } else {
 #if defined(EJECTA_HAVE_OPENMP)
@@ -131,7 +135,7 @@ T parallel_scan(const char* /*label*/, Range r, const F& f) {
     if (!final_pass) offset[static_cast<std::size_t>(b) + 1] = acc;
   };
   auto runPass = [&](bool final_pass) {
-    if constexpr (std::is_same_v<Exec, Serial>) {
+    if (std::is_same_v<Exec, Serial> || nb == 1) {
       for (Index b = 0; b < nb; ++b) pass(b, final_pass);
     } else {
 #if defined(EJECTA_HAVE_OPENMP)

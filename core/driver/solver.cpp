@@ -206,13 +206,13 @@ class SolverImpl final : public Solver {
     const scene::Mesh& mesh = scene_.mesh;
     nodes_.resize(mesh.nodeCount());
     std::copy(mesh.x.begin(), mesh.x.end(), nodes_.position().begin());
-    bool stiffness = false;
+    bool hourglass_state = false;
     int history = 0;
     for (const auto& p : scene_.parts) {
-      stiffness |= p.hourglass_form == fem::HourglassForm::Stiffness;
+      hourglass_state |= p.hourglass_form != fem::HourglassForm::None;
       history = std::max(history, scene_.materials[p.material].historyStride());
     }
-    hexes_.resize(mesh.elementCount(), 0, history, stiffness);
+    hexes_.resize(mesh.elementCount(), 0, history, hourglass_state);
     std::copy(mesh.conn.begin(), mesh.conn.end(), hexes_.connectivity().begin());
     std::copy(mesh.part.begin(), mesh.part.end(), hexes_.part().begin());
     corner_force_ = Array<Real>("ejecta::fem::corner_force", 24 * mesh.elementCount());
@@ -340,6 +340,7 @@ class SolverImpl final : public Solver {
     v.density = hexes_.density().view();
     v.volume = hexes_.volume().view();
     v.hourglass = hexes_.hourglass().view();
+    v.bulk_viscosity = hexes_.bulkViscosity().view();
     v.hourglass_energy = hexes_.hourglassEnergy().view();
     v.viscous_work = hexes_.viscousWork().view();
     v.history = hexes_.history().view();

@@ -17,8 +17,8 @@ struct HexGroup {
 };
 
 /// Element fields. Tensors are entity-major (6 components of element e at 6e..6e+5).
-/// The hourglass stiffness state is allocated only when some part uses the stiffness form, and
-/// history only as wide as the widest material needs.
+/// The hourglass forces are allocated only when some part has hourglass control, and history
+/// only as wide as the widest material needs.
 class HexState {
  public:
   void resize(Index n_owned, Index n_ghost, int history_stride, bool hourglass_state) {
@@ -37,7 +37,8 @@ class HexState {
     volume_ = Array<Real>("ejecta::hex::volume", n);
     volume0_ = Array<Real>("ejecta::hex::initial_volume", n);
     mass_ = Array<Real>("ejecta::hex::mass", n);
-    hourglass_ = Array<Real>("ejecta::hex::hourglass_state", hourglass_state ? 12 * n : 0);
+    hourglass_ = Array<Real>("ejecta::hex::hourglass_force", hourglass_state ? 12 * n : 0);
+    bulk_viscosity_ = Array<Real>("ejecta::hex::bulk_viscosity", n);
     hourglass_energy_ = Array<Real>("ejecta::hex::hourglass_energy", n);
     viscous_work_ = Array<Real>("ejecta::hex::bulk_viscosity_work", n);
     history_ = Array<Real>("ejecta::hex::history", history_stride * n);
@@ -69,6 +70,7 @@ class HexState {
   EJECTA_FIELD(mass, mass_, Real)
   EJECTA_FIELD(hourglass, hourglass_, Real)
   EJECTA_FIELD(hourglassEnergy, hourglass_energy_, Real)
+  EJECTA_FIELD(bulkViscosity, bulk_viscosity_, Real)
   EJECTA_FIELD(viscousWork, viscous_work_, Real)
   EJECTA_FIELD(history, history_, Real)
   EJECTA_FIELD(globalId, global_id_, GlobalId)
@@ -78,7 +80,7 @@ class HexState {
     return connectivity_.bytes() + part_.bytes() + status_.bytes() + stress_.bytes() +
            strain_.bytes() + plastic_strain_.bytes() + energy_.bytes() + density_.bytes() +
            volume_.bytes() + volume0_.bytes() + mass_.bytes() + hourglass_.bytes() +
-           hourglass_energy_.bytes() + viscous_work_.bytes() + history_.bytes() +
+           hourglass_energy_.bytes() + bulk_viscosity_.bytes() + viscous_work_.bytes() + history_.bytes() +
            global_id_.bytes();
   }
 
@@ -89,7 +91,7 @@ class HexState {
   Array<Index> connectivity_, part_;
   Array<std::uint8_t> status_;
   Array<Real> stress_, strain_, plastic_strain_, energy_, density_, volume_, volume0_, mass_;
-  Array<Real> hourglass_, hourglass_energy_, viscous_work_, history_;
+  Array<Real> hourglass_, hourglass_energy_, bulk_viscosity_, viscous_work_, history_;
   Array<GlobalId> global_id_;
 };
 

@@ -49,6 +49,9 @@ const char* typeName(toml::node_type t) {
 std::string closestMatch(const std::string& word, const std::vector<std::string>& candidates) {
   std::string best;
   std::size_t best_d = std::max<std::size_t>(2, word.size() / 3) + 1;
+  for (const auto& c : candidates)  // an abbreviation ("stiff" for "stiffness")
+    if (word.size() >= 3 && c.size() > word.size() && c.compare(0, word.size(), word) == 0)
+      return c;
   for (const auto& c : candidates) {
     const std::size_t d = editDistance(word, c);
     if (d < best_d) {
@@ -60,8 +63,18 @@ std::string closestMatch(const std::string& word, const std::vector<std::string>
 }
 
 DeckTable::DeckTable(const toml::table& table, std::string context,
-                     std::shared_ptr<const std::string> file)
-    : table_(&table), context_(std::move(context)), file_(std::move(file)) {}
+                     std::shared_ptr<const std::string> file,
+                     std::shared_ptr<const OverrideOrigins> origins)
+    : table_(&table), context_(std::move(context)), file_(std::move(file)),
+      origins_(std::move(origins)) {}
+
+std::string DeckTable::locate(const toml::node* n, const std::string& what) const {
+  if (n && origins_) {
+    const auto it = origins_->find(n);
+    if (it != origins_->end()) return it->second + ":1:1: error: " + what;
+  }
+  return formatError(*file_, n ? n->source() : table_->source(), what);
+}
 
 std::string DeckTable::where(const std::string& key) const {
   return (context_.empty() ? "" : context_ + ": ") + "'" + key + "'";
@@ -69,12 +82,11 @@ std::string DeckTable::where(const std::string& key) const {
 
 void DeckTable::error(const std::string& key, const std::string& what) const {
   const toml::node* n = table_->get(key);
-  throw DeckError(formatError(*file_, n ? n->source() : table_->source(), where(key) + " " + what));
+  throw DeckError(locate(n ? n : table_, where(key) + " " + what));
 }
 
 void DeckTable::errorHere(const std::string& what) const {
-  throw DeckError(
-      formatError(*file_, table_->source(), (context_.empty() ? "" : context_ + ": ") + what));
+  throw DeckError(locate(table_, (context_.empty() ? "" : context_ + ": ") + what));
 }
 
 const toml::node* DeckTable::node(const std::string& key) {
@@ -244,7 +256,7 @@ std::vector<std::int64_t> DeckTable::integerArray(const std::string& key, std::s
 DeckTable DeckTable::table(const std::string& key) {
   const toml::node& n = require(key);
   if (!n.is_table()) error(key, std::string("must be a table, got ") + typeName(n.type()));
-  return DeckTable(*n.as_table(), context_.empty() ? key : context_ + "." + key, file_);
+  return DeckTable(*n.as_table(), context_.empty() ? key : context_ + "." + key, file_, origins_);
 }
 
 std::optional<DeckTable> DeckTable::optTable(const std::string& key) {
@@ -265,7 +277,7 @@ std::vector<DeckTable> DeckTable::tableArray(const std::string& key) {
     std::string label = key + "[" + std::to_string(i++) + "]";
     if (const auto* nm = t.get("name"); nm && nm->is_string())
       label = key + " '" + *nm->value<std::string>() + "'";
-    out.emplace_back(t, label, file_);
+    out.emplace_back(t, label, file_, origins_);
   }
   return out;
 }
@@ -276,9 +288,8 @@ void DeckTable::finish() const {
     if (known_.count(key)) continue;
     std::vector<std::string> known(known_.begin(), known_.end());
     const std::string near = closestMatch(key, known);
-    throw DeckError(formatError(*file_, v.source(),
-                                (context_.empty() ? "" : context_ + ": ") + "unknown key '" + key +
-                                    "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)")));
+    throw DeckError(locate(&v, (context_.empty() ? "" : context_ + ": ") + "unknown key '" + key +
+                                   "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)")));
   }
 }
 
@@ -351,10 +362,12 @@ void Deck::applyOverride(const std::string& assignment) {
       throw DeckError(origin + ":1:1: error: '" + parts[i] + "' is not a table");
     t = n->as_table();
   }
+  if (const toml::node* old = t->get(parts.back())) origins_->erase(old);
   t->insert_or_assign(parts.back(), *parsed.get("v"));
+  (*origins_)[t->get(parts.back())] = origin;
   overrides_ += "\n# --set " + assignment;
 }
 
-DeckTable Deck::root() { return DeckTable(*table_, "", file_); }
+DeckTable Deck::root() { return DeckTable(*table_, "", file_, origins_); }
 
 }  // namespace ejecta::io

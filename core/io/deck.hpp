@@ -3,6 +3,7 @@
 /// the key as known, so finish() can reject unknown keys with a "did you mean" suggestion.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -29,9 +30,13 @@ std::string formatError(const std::string& file, const toml::source_region& wher
 /// Closest candidate by edit distance, or empty when nothing is close.
 std::string closestMatch(const std::string& word, const std::vector<std::string>& candidates);
 
+/// Values replaced by --set, with the override that set them (for error locations).
+using OverrideOrigins = std::map<const toml::node*, std::string>;
+
 class DeckTable {
  public:
-  DeckTable(const toml::table& table, std::string context, std::shared_ptr<const std::string> file);
+  DeckTable(const toml::table& table, std::string context, std::shared_ptr<const std::string> file,
+            std::shared_ptr<const OverrideOrigins> origins = nullptr);
 
   const std::string& context() const { return context_; }
   bool has(const std::string& key);
@@ -77,10 +82,12 @@ class DeckTable {
   const toml::node& require(const std::string& key);
   double toQuantity(const toml::node& n, const std::string& key, units::Dimension d) const;
   std::string where(const std::string& key) const;
+  std::string locate(const toml::node* n, const std::string& what) const;
 
   const toml::table* table_;
   std::string context_;
   std::shared_ptr<const std::string> file_;
+  std::shared_ptr<const OverrideOrigins> origins_;
   std::set<std::string> known_;
 };
 
@@ -105,6 +112,7 @@ class Deck {
   std::shared_ptr<const std::string> file_;
   std::string text_;
   std::string overrides_;
+  std::shared_ptr<OverrideOrigins> origins_ = std::make_shared<OverrideOrigins>();
 };
 
 }  // namespace ejecta::io

@@ -33,7 +33,8 @@ struct HexUpdateViews {
   View<Real> energy;         ///< specific internal energy (J/kg)
   View<Real> density;
   View<Real> volume;
-  View<Real> hourglass;      ///< 12 per element (stiffness form), else empty
+  View<Real> hourglass;      ///< 12 per element: generalised hourglass forces Q of the last pass
+  View<Real> bulk_viscosity;  ///< q of the last pass (Pa)
   View<Real> hourglass_energy;  ///< accumulated hourglass energy (J)
   View<Real> viscous_work;      ///< accumulated bulk-viscosity work (J)
   View<Real> history;           ///< history_stride per element
@@ -103,7 +104,11 @@ struct HexUpdate {
     const Real dE = 0.5 * math::ddot(math::add(sigma_old, mp.sigma), inc.D) * vol_mid * p.dt;
     const Real trD = math::trace(inc.D);
     const Real l = vol / geo.max_face_area;
-    const Real q = bulkViscosity(p.bulk, inc.rho, l, c, trD);
+    // Rate forces (bulk viscosity, viscous hourglass) act from the first step on: the set-up pass
+    // (dt = 0) has no step behind it, and work they did there would be booked nowhere.
+    const bool rates = p.dt > 0.0;
+    const Real q = rates ? bulkViscosity(p.bulk, inc.rho, l, c, trD) : 0.0;
+    const Real q_old = s.bulk_viscosity[e];
 
     // Stress divergence: f_iI = -(sigma_ij - q delta_ij) B_jI.
     Real f[3][8];
@@ -129,7 +134,10 @@ struct HexUpdate {
     s.density[e] = inc.rho;
     s.volume[e] = vol;
     s.hourglass_energy[e] += dE_hg;
-    s.viscous_work[e] += -q * trD * vol_mid * p.dt;
+    // Trapezoidal like the stress power: the force of q^n acts between the half steps around t^n,
+    // so this is the work the q forces do on the nodes (exact energy bookkeeping).
+    s.viscous_work[e] += -0.5 * (q_old + q) * trD * vol_mid * p.dt;
+    s.bulk_viscosity[e] = q;
 
     const Real dt_e = elementTimeStep(p.bulk, l, c, trD);
     if (!(dt_e > 0.0) || !std::isfinite(dt_e + s.energy[e] + math::trace(mp.sigma))) {
@@ -141,31 +149,26 @@ struct HexUpdate {
 
   /// Flanagan-Belytschko hourglass forces added to f; returns the hourglass energy increment.
   /// Viscous: Q = kv q with kv = QM rho c l^2 / 4 (LS-DYNA type 3 scaling, l = V / A_max).
-  /// Stiffness: Q += ks q dt with ks = QM rho c^2 l / 4, stored per element.
+  /// Stiffness: Q += ks q dt with ks = QM rho c^2 l / 4.
+  /// Q is stored per element; the energy increment is (Q_old + Q_new)/2 . q dt for both forms,
+  /// the work the hourglass forces do on the nodes.
   EJ_HD Real hourglass(Index e, const Hex8Coords& X, const Hex8Geometry& geo, const Real V[3][8],
                        Real rho, Real c, Real l, Real f[3][8]) const {
     Real g[4][8], q[3][4], Q[3][4];
     hourglassShapeVectors(X, geo, g);
     hourglassModeRates(V, g, q);
     Real dE = 0.0;
-    if (p.hourglass_form == HourglassForm::Viscous) {
-      const Real kv = 0.25 * p.hourglass_coef * rho * c * l * l;
-      for (int i = 0; i < 3; ++i)
-        for (int a = 0; a < 4; ++a) {
-          Q[i][a] = kv * q[i][a];
-          dE += Q[i][a] * q[i][a] * p.dt;
-        }
-    } else {
-      const Real ks = 0.25 * p.hourglass_coef * rho * c * c * l;
-      for (int i = 0; i < 3; ++i)
-        for (int a = 0; a < 4; ++a) {
-          Real& h = s.hourglass[12 * e + 4 * i + a];
-          const Real h_old = h;
-          h = h_old + ks * q[i][a] * p.dt;
-          Q[i][a] = h;
-          dE += 0.5 * (h_old + h) * q[i][a] * p.dt;
-        }
-    }
+    const bool viscous = p.hourglass_form == HourglassForm::Viscous;
+    const Real k = viscous ? (p.dt > 0.0 ? 0.25 * p.hourglass_coef * rho * c * l * l : 0.0)
+                           : 0.25 * p.hourglass_coef * rho * c * c * l * p.dt;
+    for (int i = 0; i < 3; ++i)
+      for (int a = 0; a < 4; ++a) {
+        Real& h = s.hourglass[12 * e + 4 * i + a];
+        const Real h_old = h;
+        h = viscous ? k * q[i][a] : h_old + k * q[i][a];
+        Q[i][a] = h;
+        dE += 0.5 * (h_old + h) * q[i][a] * p.dt;
+      }
     addHourglassForces(Q, g, f);
     return dE;
   }

@@ -20,6 +20,21 @@ EJ_INLINE int hex8FaceNode(int f, int a) {
   return node[f][a];
 }
 
+/// Natural coordinate of node I along axis a (xi, eta, zeta), each -1 or +1.
+EJ_INLINE Real hex8NodeNatural(int I, int a) {
+  constexpr Real xi[3][8] = {{-1, 1, 1, -1, -1, 1, 1, -1},
+                             {-1, -1, 1, 1, -1, -1, 1, 1},
+                             {-1, -1, -1, -1, 1, 1, 1, 1}};
+  return xi[a][I];
+}
+
+/// Trilinear shape functions N_I = (1 + xi xi_I)(1 + eta eta_I)(1 + zeta zeta_I) / 8.
+EJ_INLINE void hex8ShapeFunctions(Real xi, Real eta, Real zeta, Real N[8]) {
+  for (int I = 0; I < 8; ++I)
+    N[I] = 0.125 * (1.0 + xi * hex8NodeNatural(I, 0)) * (1.0 + eta * hex8NodeNatural(I, 1)) *
+           (1.0 + zeta * hex8NodeNatural(I, 2));
+}
+
 /// Element coordinates gathered from the nodes, one row per axis.
 struct Hex8Coords {
   Real x[3][8];

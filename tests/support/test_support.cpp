@@ -1,0 +1,45 @@
+/// \file
+/// Test helpers.
+#include "tests/support/test_support.hpp"
+
+#include <cstdlib>
+
+namespace ejecta::test {
+
+driver::Backend testBackend() {
+  const char* b = std::getenv("EJECTA_TEST_BACKEND");
+  if (b && std::string(b) == "serial") return driver::Backend::Serial;
+#if defined(EJECTA_HAVE_OPENMP)
+  return driver::Backend::OpenMP;
+#else
+  return driver::Backend::Serial;
+#endif
+}
+
+int testThreads() {
+  const char* t = std::getenv("OMP_NUM_THREADS");
+  return t ? std::atoi(t) : 0;
+}
+
+scene::Scene sceneFromString(const std::string& text, const std::string& name) {
+  io::Deck deck = io::Deck::fromString(text, name);
+  return scene::buildScene(deck);
+}
+
+std::unique_ptr<driver::Solver> makeTestSolver(const scene::Scene& s) {
+  return driver::makeSolver(s, testBackend(), testThreads());
+}
+
+void runToEnd(driver::Solver& solver) {
+  const auto& run = solver.scene().run;
+  while (solver.time() < run.end_time * (1 - 1e-12) &&
+         (run.max_cycles == 0 || solver.cycle() < run.max_cycles))
+    solver.step();
+}
+
+std::string sourceDir() {
+  const char* s = std::getenv("EJECTA_SOURCE_DIR");
+  return s ? s : EJECTA_SOURCE_DIR_DEFAULT;
+}
+
+}  // namespace ejecta::test

@@ -1,0 +1,32 @@
+/// \file
+/// Shared helpers for the test suites: backend selection from the environment, scenes from
+/// deck strings, running a solver to its end time.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "core/driver/solver.hpp"
+#include "core/io/deck.hpp"
+#include "core/scene/scene_builder.hpp"
+
+namespace ejecta::test {
+
+/// Backend named by EJECTA_TEST_BACKEND (serial | openmp; default openmp when built).
+driver::Backend testBackend();
+/// Threads from OMP_NUM_THREADS (0 when unset: the OpenMP default).
+int testThreads();
+
+/// Parses a deck given as text (name used in messages) into a validated scene.
+scene::Scene sceneFromString(const std::string& text, const std::string& name = "test.toml");
+
+/// Solver on the test backend.
+std::unique_ptr<driver::Solver> makeTestSolver(const scene::Scene& s);
+
+/// Steps until the scene's end time (or max_cycles).
+void runToEnd(driver::Solver& solver);
+
+/// Repository root (EJECTA_SOURCE_DIR, set by CTest).
+std::string sourceDir();
+
+}  // namespace ejecta::test

@@ -1,0 +1,152 @@
+/// \file
+/// Backend primitives: parallel_for, reductions (Sum/Min/Max/MinLoc), scan, atomic_add, and
+/// the thread-count independence of floating-point sums. Runs on Serial, OpenMP x1, OpenMP x2.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "backends/array.hpp"
+#include "backends/atomic.hpp"
+#include "backends/parallel.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace ejecta {
+namespace {
+
+template <class F>
+void onTestBackend(F&& f) {
+  if (test::testBackend() == driver::Backend::Serial) {
+    f(Serial{});
+  } else {
+#if defined(EJECTA_HAVE_OPENMP)
+    if (test::testThreads() > 0) OpenMP::setThreads(test::testThreads());
+    f(OpenMP{});
+#endif
+  }
+}
+
+TEST(Backends, ParallelForWritesEveryEntryOnce) {
+  onTestBackend([](auto exec) {
+    using Exec = decltype(exec);
+    const Index n = 100003;
+    Array<int> a("a", n, 0);
+    auto v = a.view();
+    parallel_for<Exec>("ejecta::test::for", Range{0, n}, [=](Index i) { v[i] += i % 7 + 1; });
+    for (Index i = 0; i < n; ++i) ASSERT_EQ(a[i], i % 7 + 1);
+  });
+}
+
+TEST(Backends, ReductionsMatchSerialLoops) {
+  onTestBackend([](auto exec) {
+    using Exec = decltype(exec);
+    const Index n = 54321;
+    Array<Real> a("a", n);
+    for (Index i = 0; i < n; ++i) a[i] = std::sin(0.37 * i) * (1.0 + 1e-3 * i);
+    auto v = a.cview();
+    std::int64_t isum = 0;
+    parallel_reduce<Exec>("ejecta::test::isum", Range{0, n},
+                          [=](Index i, std::int64_t& s) { s += i; }, Sum<std::int64_t>(isum));
+    EXPECT_EQ(isum, std::int64_t(n) * (n - 1) / 2);
+    Real mn = 0, mx = 0;
+    parallel_reduce<Exec>("ejecta::test::min", Range{0, n}, [=](Index i, Real& m) {
+      m = v[i] < m ? v[i] : m; }, Min<Real>(mn));
+    parallel_reduce<Exec>("ejecta::test::max", Range{0, n}, [=](Index i, Real& m) {
+      m = v[i] > m ? v[i] : m; }, Max<Real>(mx));
+    Real ref_mn = v[0], ref_mx = v[0];
+    Index ref_loc = 0;
+    for (Index i = 0; i < n; ++i) {
+      ref_mx = std::max(ref_mx, v[i]);
+      if (v[i] < ref_mn) { ref_mn = v[i]; ref_loc = i; }
+    }
+    EXPECT_EQ(mn, ref_mn);
+    EXPECT_EQ(mx, ref_mx);
+    ValLoc<Real> loc{0, -1};
+    parallel_reduce<Exec>("ejecta::test::minloc", Range{0, n}, [=](Index i, ValLoc<Real>& m) {
+      if (v[i] < m.val) m = ValLoc<Real>{v[i], i}; }, MinLoc<Real>(loc));
+    EXPECT_EQ(loc.val, ref_mn);
+    EXPECT_EQ(loc.loc, ref_loc);
+  });
+}
+
+TEST(Backends, MinLocTiesGoToTheSmallestIndex) {
+  onTestBackend([](auto exec) {
+    using Exec = decltype(exec);
+    ValLoc<Real> loc{0, -1};
+    parallel_reduce<Exec>("ejecta::test::ties", Range{0, 10000}, [](Index i, ValLoc<Real>& m) {
+      const Real val = (i % 3000 == 2999) ? -1.0 : 1.0;
+      if (val < m.val) m = ValLoc<Real>{val, i}; }, MinLoc<Real>(loc));
+    EXPECT_EQ(loc.loc, 2999);
+  });
+}
+
+// The blocked summation order does not depend on the thread count: the bits of a sum of
+// values of mixed magnitude equal a serial sum taken block by block.
+TEST(Backends, FloatingSumIsBitwiseReproducible) {
+  onTestBackend([](auto exec) {
+    using Exec = decltype(exec);
+    const Index n = 1000003;
+    Array<Real> a("a", n);
+    for (Index i = 0; i < n; ++i) a[i] = std::exp(std::sin(1.3 * i) * 20.0) * (i % 2 ? 1 : -1);
+    auto v = a.cview();
+    Real s = 0;
+    parallel_reduce<Exec>("ejecta::test::fsum", Range{0, n}, [=](Index i, Real& acc) {
+      acc += v[i]; }, Sum<Real>(s));
+    Real ref = 0;
+    for (Index b = 0; b * kReduceBlock < n; ++b) {
+      Real blk = 0;
+      for (Index i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock); ++i) blk += v[i];
+      ref += blk;
+    }
+    EXPECT_EQ(std::memcmp(&s, &ref, sizeof(Real)), 0) << s << " vs " << ref;
+  });
+}
+
+TEST(Backends, ExclusiveScanGivesOffsets) {
+  onTestBackend([](auto exec) {
+    using Exec = decltype(exec);
+    const Index n = 7777;
+    Array<Index> count("count", n), offset("offset", n);
+    for (Index i = 0; i < n; ++i) count[i] = (i * 31) % 5;
+    auto c = count.cview();
+    auto o = offset.view();
+    const Index total = parallel_scan<Exec, Index>(
+        "ejecta::test::scan", Range{0, n}, [=](Index i, Index& partial, bool final) {
+          if (final) o[i] = partial;
+          partial += c[i];
+        });
+    Index run = 0;
+    for (Index i = 0; i < n; ++i) {
+      ASSERT_EQ(offset[i], run) << i;
+      run += count[i];
+    }
+    EXPECT_EQ(total, run);
+  });
+}
+
+TEST(Backends, AtomicAddCountsEveryContribution) {
+  onTestBackend([](auto exec) {
+    using Exec = decltype(exec);
+    Array<Real> bins("bins", 8, 0.0);
+    Real* b = bins.data();
+    struct Add {
+      Real* b;
+      void operator()(Index i) const { atomic_add(&b[i % 8], 1.0); }
+    };
+    parallel_for<Exec>("ejecta::test::atomic", Range{0, 80000}, Add{b});
+    for (Index k = 0; k < 8; ++k) EXPECT_EQ(bins[k], 10000.0);
+  });
+}
+
+TEST(Backends, ArrayIsLabelledAndAligned) {
+  Array<Real> a("ejecta::test::array", 10, 2.5);
+  EXPECT_EQ(a.label(), "ejecta::test::array");
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(a.data()) % 64, 0u);
+  a.resize(1000, 1.0);
+  EXPECT_EQ(a[5], 2.5);
+  EXPECT_EQ(a[999], 1.0);
+  static_assert(std::is_trivially_copyable_v<View<const Real>>);
+}
+
+}  // namespace
+}  // namespace ejecta

@@ -1,0 +1,198 @@
+/// \file
+/// Bad input: every malformed deck gets exit code 2, one "file:line:col: error: ..." message
+/// naming the key and what was expected, and leaves no output folder behind.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/app/cli.hpp"
+
+namespace ejecta {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kBase = R"([run]
+title = "bad deck test"
+end_time = "1 us"
+
+[[material]]
+name = "steel"
+model = "elastic"
+density = "7.85 g/cm^3"
+youngs_modulus = "200 GPa"
+poisson_ratio = 0.3
+
+[[part]]
+name = "block"
+material = "steel"
+
+[[mesh]]
+generator = "box"
+part = "block"
+min = ["0 mm", "0 mm", "0 mm"]
+max = ["10 mm", "10 mm", "10 mm"]
+cells = [2, 2, 2]
+
+[[node_set]]
+name = "bottom"
+plane = { axis = "z", at = "0 mm" }
+
+[[boundary]]
+node_set = "bottom"
+fix = ["z"]
+
+[[initial_velocity]]
+part = "block"
+velocity = ["0 m/s", "0 m/s", "1 m/s"]
+)";
+
+struct BadDeck {
+  int replace_line;      ///< 1-based line to replace; 0 appends `text` instead
+  std::string text;
+  int error_line;        ///< line the message must point at
+  std::string fragment;  ///< what the message must say
+};
+
+std::string makeDeck(const BadDeck& c) {
+  std::istringstream in(kBase);
+  std::string line, out;
+  for (int n = 1; std::getline(in, line); ++n) out += (n == c.replace_line ? c.text : line) + "\n";
+  if (c.replace_line == 0) out += c.text + "\n";
+  return out;
+}
+
+struct Outcome {
+  int code;
+  std::string err;
+};
+
+Outcome runCli(std::vector<std::string> args) {
+  std::vector<const char*> argv{"ejecta"};
+  for (auto& a : args) argv.push_back(a.c_str());
+  std::ostringstream out, err;
+  const int code = app::ejectaMain(int(argv.size()), argv.data(), out, err);
+  return {code, err.str()};
+}
+
+const std::vector<BadDeck> kCases = {
+    {3, R"(end_time = "10 mm")", 3, "'end_time' = \"10 mm\" has units of length (m), expected time (s)"},
+    {3, R"(end_time = "-1 us")", 3, "'end_time' must be positive"},
+    {3, "", 1, "missing required key 'end_time'"},
+    {2, R"(titel = "x")", 2, "unknown key 'titel' (did you mean 'title'?)"},
+    {8, R"(density = "-7.85 g/cm^3")", 8, "'density' must be positive"},
+    {10, "poisson_ratio = 0.5", 10, "must lie in (-1, 0.5)"},
+    {9, R"(youngs_modulus = "200 furlongs")", 9, "unknown unit 'furlongs'"},
+    {9, R"(youngs_modulus = "200")", 9, "has no unit; expected pressure or stress (Pa)"},
+    {7, R"(model = "elastik")", 7, "(did you mean \"elastic\"?)"},
+    {14, R"(material = "stel")", 14, "undefined material 'stel' (did you mean 'steel'?)"},
+    {18, R"(part = "blok")", 18, "undefined part 'blok'"},
+    {21, "cells = [2, 0, 2]", 21, "'cells' must be between 1 and 100000"},
+    {20, R"(max = ["10 mm", "0 mm", "10 mm"])", 20, "zero-size box"},
+    {28, R"(node_set = "top")", 28, "undefined node set 'top'"},
+    {29, R"(fix = ["w"])", 29, "unknown axis \"w\""},
+    {25, R"(plane = { axis = "z", at = "50 mm" })", 23, "node set 'bottom' selects no nodes"},
+    {25, R"(plane = { axis = "q", at = "0 mm" })", 25, "'axis' has unknown value \"q\""},
+    {33, R"(velocity = ["0 m/s", "1 m/s"])", 33, "must be an array of 3 values"},
+    {33, R"(velocity = ["0 m/s", "0 m/s", "1 s"])", 33, "has units of time (s), expected velocity"},
+    {32, "part = 5", 32, "'part' must be a string, got an integer"},
+    {3, R"(end_time = "1 us)", 3, "error:"},
+    {10, R"(poisson_ratio = "abc")", 10, "expected a number followed by a unit"},
+    {21, "cells = [2, 2]", 21, "must be an array of 3 integers"},
+    {21, "cells = [2.5, 2, 2]", 21, "must be an array of 3 integers"},
+    {17, R"(generator = "sphere")", 17, "'generator' has unknown value \"sphere\""},
+    {0, "[[mesh]]\ngenerator = \"cylinder\"\npart = \"block\"\nradius = \"0 mm\"\nlength = \"1 mm\"\n"
+        "cells = { radial = 4, axial = 2 }", 37, "'radius' must be positive"},
+    {0, "[[part]]\nname = \"block\"\nmaterial = \"steel\"", 35, "'block' is defined twice"},
+    {0, "[outputs]\nhistory_interval = \"1 us\"", 34, "unknown key 'outputs' (did you mean 'output'?)"},
+    {0, "[output]\nhistory_interval = \"1 kg\"", 35, "has units of mass (kg), expected time (s)"},
+    {29, "fix = [\"z\"]\nvelocity = { z = \"1 m/s\" }", 30, "conflicts with 'fix' on the same axis"},
+    {0, "[[material]]\nname = \"cu\"\nmodel = \"johnson_cook\"\ndensity = \"8.96 g/cm^3\"\n"
+        "youngs_modulus = \"124 GPa\"\npoisson_ratio = 0.34\nA = \"90 MPa\"\nB = \"292 MPa\"\n"
+        "n = 0.31\nm = 1.09\nmelt_temperature = \"100 K\"\nspecific_heat = \"383 J/(kg K)\"",
+     44, "'melt_temperature' must exceed room_temperature"},
+    {0, "[[material]]\nname = \"s2\"\nmodel = \"elastic_plastic\"\ndensity = \"7.8 g/cm^3\"\n"
+        "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.3\nhardening = { plastic_strain = "
+        "[0.0, 0.1, 0.05], stress = [\"300 MPa\", \"350 MPa\", \"400 MPa\"] }",
+     40, "'plastic_strain' must increase strictly"},
+    {3, "end_time = \"1 us\"\ntime_step_scale = 1.5", 4, "'time_step_scale' must lie in (0, 1]"},
+    {0, "[[initial_velocity]]\nvelocity = [\"0 m/s\", \"0 m/s\", \"0 m/s\"]", 34,
+     "exactly one of 'part' or 'node_set'"},
+    {3, R"(end_time = ["1 us"])", 3, "must be a number or a string with units, got an array"},
+    {14, "material = \"steel\"\nhourglass = { form = \"viscous\", coefficient = 2.0 }", 15,
+     "'coefficient' must lie in [0, 0.5]"},
+    {14, "material = \"steel\"\nhourglass = { form = \"stiff\" }", 15, "did you mean \"stiffness\"?"},
+    {10, "poisson_ratio = 0.3\nyield_stress = \"1 MPa\"", 11, "unknown key 'yield_stress'"},
+    {0, "[[boundary]]\nnode_set = \"bottom\"", 34, "needs 'fix' and/or 'velocity'"},
+};
+
+class DeckErrors : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("ejecta_bad_decks_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(DeckErrors, EveryBadDeckIsRejectedWithLocationAndLeavesNothingBehind) {
+  ASSERT_GE(kCases.size(), 30u);
+  for (std::size_t i = 0; i < kCases.size(); ++i) {
+    const BadDeck& c = kCases[i];
+    const fs::path deck = dir_ / ("case" + std::to_string(i) + ".toml");
+    std::ofstream(deck) << makeDeck(c);
+    const fs::path out = dir_ / ("out" + std::to_string(i));
+    const Outcome r = runCli({"run", deck.string(), "--out", out.string()});
+    const std::string where = deck.string() + ":" + std::to_string(c.error_line) + ":";
+    EXPECT_EQ(r.code, 2) << "case " << i << ": " << r.err;
+    EXPECT_EQ(r.err.rfind(where, 0), 0u) << "case " << i << " expected " << where << " got: " << r.err;
+    EXPECT_NE(r.err.find(": error: "), std::string::npos) << "case " << i << ": " << r.err;
+    EXPECT_NE(r.err.find(c.fragment), std::string::npos)
+        << "case " << i << " expected '" << c.fragment << "' in: " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one message: " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << "case " << i << " left an output folder";
+    // `ejecta check` agrees with `ejecta run`.
+    EXPECT_EQ(runCli({"check", deck.string()}).code, 2) << "case " << i;
+  }
+}
+
+TEST_F(DeckErrors, MissingFileAndBadOverrides) {
+  Outcome r = runCli({"run", (dir_ / "nope.toml").string(), "--out", (dir_ / "o").string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("cannot open the deck file"), std::string::npos) << r.err;
+
+  const fs::path deck = dir_ / "good.toml";
+  std::ofstream(deck) << kBase;
+  r = runCli({"run", deck.string(), "--out", (dir_ / "o").string(), "--set", "run.end_time=\"5 kg\""});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.rfind("--set run.end_time=\"5 kg\":1:", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("has units of mass"), std::string::npos) << r.err;
+  r = runCli({"run", deck.string(), "--out", (dir_ / "o").string(), "--set", "part.nope.material=\"x\""});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("no [[part]] named or numbered 'nope'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+  r = runCli({"run", deck.string(), "--threads", "0"});
+  EXPECT_EQ(r.code, 2);
+}
+
+TEST_F(DeckErrors, TheGoodDeckRunsAndOverridesApply) {
+  const fs::path deck = dir_ / "good.toml";
+  std::ofstream(deck) << kBase;
+  const fs::path out = dir_ / "good_out";
+  const Outcome r = runCli({"run", deck.string(), "--out", out.string(), "--quiet", "--set",
+                            "run.end_time=\"2 us\"", "--set", "material.steel.poisson_ratio=0.25"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"summary.json", "glstat.csv", "matsum.csv", "log.txt"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::ifstream log(out / "log.txt");
+  std::stringstream ss;
+  ss << log.rdbuf();
+  EXPECT_NE(ss.str().find("t = 2.000000e-06 s"), std::string::npos) << ss.str();
+}
+
+}  // namespace
+}  // namespace ejecta

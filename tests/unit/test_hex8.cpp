@@ -1,0 +1,148 @@
+/// \file
+/// Hexahedron kernels against independent references: shape functions, the exact volume by
+/// 2x2x2 Gauss quadrature of det J (Eigen), dV/dx by finite differences of that volume, and the
+/// hourglass shape vectors' orthogonality to linear fields.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "kernels/fem/hex8_geometry.hpp"
+#include "kernels/fem/hex8_hourglass.hpp"
+
+namespace ejecta::fem {
+namespace {
+
+/// A unit cube with every node moved randomly by up to `amp` (still a valid element).
+Hex8Coords distortedHex(unsigned seed, Real amp) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<Real> u(-amp, amp);
+  Hex8Coords X;
+  for (int I = 0; I < 8; ++I)
+    for (int i = 0; i < 3; ++i) X.x[i][I] = 0.5 * (1 + hex8NodeNatural(I, i)) + u(rng);
+  return X;
+}
+
+/// Independent volume: integral of det(dx/dxi) by 2x2x2 Gauss (exact: det J is at most
+/// quadratic in each natural coordinate for a trilinear map).
+Real gaussVolume(const Hex8Coords& X) {
+  const Real g = 1.0 / std::sqrt(3.0);
+  Real vol = 0;
+  for (int a = 0; a < 8; ++a) {
+    const Real p[3] = {hex8NodeNatural(a, 0) * g, hex8NodeNatural(a, 1) * g,
+                       hex8NodeNatural(a, 2) * g};
+    Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
+    for (int I = 0; I < 8; ++I) {
+      Real dN[3];
+      for (int d = 0; d < 3; ++d) {
+        dN[d] = 0.125 * hex8NodeNatural(I, d);
+        for (int o = 0; o < 3; ++o)
+          if (o != d) dN[d] *= 1 + p[o] * hex8NodeNatural(I, o);
+      }
+      for (int i = 0; i < 3; ++i)
+        for (int d = 0; d < 3; ++d) J(i, d) += X.x[i][I] * dN[d];
+    }
+    vol += J.determinant();
+  }
+  return vol;
+}
+
+TEST(Hex8, ShapeFunctionsPartitionUnityAndInterpolateNodes) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  for (int k = 0; k < 100; ++k) {
+    Real N[8];
+    hex8ShapeFunctions(u(rng), u(rng), u(rng), N);
+    Real sum = 0;
+    for (Real n : N) sum += n;
+    EXPECT_NEAR(sum, 1.0, 1e-15);
+  }
+  for (int J = 0; J < 8; ++J) {
+    Real N[8];
+    hex8ShapeFunctions(hex8NodeNatural(J, 0), hex8NodeNatural(J, 1), hex8NodeNatural(J, 2), N);
+    for (int I = 0; I < 8; ++I) EXPECT_EQ(N[I], I == J ? 1.0 : 0.0);
+  }
+}
+
+TEST(Hex8, VolumeOfDistortedElementsMatchesGaussQuadrature) {
+  for (unsigned seed = 1; seed <= 50; ++seed) {
+    const Hex8Coords X = distortedHex(seed, 0.25);
+    Hex8Geometry g;
+    computeHex8Geometry(X, g);
+    // Both are exact for the trilinear volume: agreement to round-off (1e-13 relative).
+    EXPECT_NEAR(g.volume, gaussVolume(X), 1e-13 * std::fabs(g.volume)) << "seed " << seed;
+  }
+}
+
+TEST(Hex8, GradientOperatorIsTheVolumeDerivativeAndSumsToZero) {
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    const Hex8Coords X = distortedHex(seed, 0.3);
+    Hex8Geometry g;
+    computeHex8Geometry(X, g);
+    for (int i = 0; i < 3; ++i) {
+      Real sum = 0;
+      for (int I = 0; I < 8; ++I) sum += g.B[i][I];
+      EXPECT_NEAR(sum, 0.0, 1e-14);  // gradient of a constant field vanishes
+      for (int I = 0; I < 8; ++I) {
+        // Central difference of the independent volume; V is cubic in x, so the error is
+        // h^2/6 * V''' ~ 1e-13 with h = 1e-5.
+        const Real h = 1e-5;
+        Hex8Coords Xp = X, Xm = X;
+        Xp.x[i][I] += h;
+        Xm.x[i][I] -= h;
+        const Real fd = (gaussVolume(Xp) - gaussVolume(Xm)) / (2 * h);
+        EXPECT_NEAR(g.B[i][I], fd, 1e-9) << "seed " << seed << " i " << i << " I " << I;
+      }
+    }
+    // Linear completeness: sum_I x_jI B_iI = V delta_ij.
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        Real s = 0;
+        for (int I = 0; I < 8; ++I) s += X.x[j][I] * g.B[i][I];
+        EXPECT_NEAR(s, i == j ? g.volume : 0.0, 1e-14);
+      }
+  }
+}
+
+TEST(Hex8, UnitCubeFaceAreasAndCharacteristicLength) {
+  const Hex8Coords X = distortedHex(1, 0.0);
+  Hex8Geometry g;
+  computeHex8Geometry(X, g);
+  EXPECT_NEAR(g.volume, 1.0, 1e-15);
+  EXPECT_NEAR(g.max_face_area, 1.0, 1e-15);
+}
+
+TEST(Hex8, HourglassShapeVectorsAreOrthogonalToLinearFields) {
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    const Hex8Coords X = distortedHex(seed, 0.25);
+    Hex8Geometry geo;
+    computeHex8Geometry(X, geo);
+    Real g[4][8];
+    hourglassShapeVectors(X, geo, g);
+    for (int a = 0; a < 4; ++a) {
+      Real s1 = 0;
+      for (int I = 0; I < 8; ++I) s1 += g[a][I];
+      EXPECT_NEAR(s1, 0.0, 1e-13);
+      for (int j = 0; j < 3; ++j) {
+        Real s = 0;
+        for (int I = 0; I < 8; ++I) s += g[a][I] * X.x[j][I];
+        EXPECT_NEAR(s, 0.0, 1e-13) << "mode " << a << " axis " << j;
+      }
+    }
+    // Any linear velocity field v = v0 + A x excites no hourglass mode.
+    Real v[3][8], q[3][4];
+    for (int I = 0; I < 8; ++I)
+      for (int i = 0; i < 3; ++i)
+        v[i][I] = 0.3 * i + 1.7 * X.x[0][I] - 0.4 * X.x[1][I] * (i + 1) + 2.2 * X.x[2][I];
+    hourglassModeRates(v, g, q);
+    for (int i = 0; i < 3; ++i)
+      for (int a = 0; a < 4; ++a) EXPECT_NEAR(q[i][a], 0.0, 1e-12);
+    // ...while a pure hourglass pattern does.
+    for (int I = 0; I < 8; ++I) v[0][I] = hourglassBase(2, I);
+    hourglassModeRates(v, g, q);
+    EXPECT_GT(std::fabs(q[0][2]), 1.0);
+  }
+}
+
+}  // namespace
+}  // namespace ejecta::fem

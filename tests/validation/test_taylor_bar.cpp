@@ -1,0 +1,51 @@
+/// \file
+/// Taylor bar impacts, OFHC copper (Johnson-Cook), against Wilkins & Guinan's measured final
+/// lengths (../shared/VALIDATION.md §6) on the default mesh (6 radial x 40 axial cells).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "tests/support/test_support.hpp"
+
+namespace ejecta {
+namespace {
+
+Real finalLength(const std::string& speed, const std::vector<std::string>& extra = {}) {
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/taylor_bar.toml");
+  deck.applyOverride("initial_velocity.0.velocity=[\"0 m/s\", \"0 m/s\", \"-" + speed + "\"]");
+  for (const auto& o : extra) deck.applyOverride(o);
+  const scene::Scene s = scene::buildScene(deck);
+  auto solver = test::makeTestSolver(s);
+  test::runToEnd(*solver);
+  const auto& x = solver->nodes().position();
+  Real zmax = 0;
+  for (Index n = 0; n < solver->nodes().size(); ++n) zmax = std::max(zmax, x[3 * n + 2]);
+  const driver::Energies e = solver->energies();
+  // The bar must have come to rest (kinetic energy below 1 % of the internal energy) and the
+  // energy balance must hold: otherwise the final length is not a final length.
+  EXPECT_LT(e.kinetic, 0.01 * e.internal) << speed;
+  EXPECT_NEAR(e.ratio, 1.0, 0.01) << speed;
+  return zmax;
+}
+
+// 4 % is the acceptance band for a one-point hexahedron on this coarse mesh.
+TEST(TaylorBar, Copper210MetresPerSecond) {
+  const Real L = finalLength("210 m/s");
+  RecordProperty("final_length_mm", std::to_string(L * 1e3));
+  EXPECT_NEAR(L / 15.091e-3, 1.0, 0.04) << "final length " << L * 1e3 << " mm";
+}
+
+TEST(TaylorBar, Copper153MetresPerSecond) {
+  const Real L = finalLength("153 m/s");
+  RecordProperty("final_length_mm", std::to_string(L * 1e3));
+  EXPECT_NEAR(L / 18.307e-3, 1.0, 0.04) << "final length " << L * 1e3 << " mm";
+}
+
+TEST(TaylorBar, Copper89MetresPerSecond) {
+  const Real L = finalLength("89 m/s");
+  RecordProperty("final_length_mm", std::to_string(L * 1e3));
+  EXPECT_NEAR(L / 21.006e-3, 1.0, 0.04) << "final length " << L * 1e3 << " mm";
+}
+
+}  // namespace
+}  // namespace ejecta

@@ -1,0 +1,39 @@
+/// \file
+/// Slow tier: the 210 m/s Taylor bar on a mesh refined 2x in each direction must land closer
+/// to the measured 15.091 mm than the default mesh.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "tests/support/test_support.hpp"
+
+namespace ejecta {
+namespace {
+
+Real finalLength(int radial, int axial) {
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/taylor_bar.toml");
+  deck.applyOverride("mesh.0.cells.radial=" + std::to_string(radial));
+  deck.applyOverride("mesh.0.cells.axial=" + std::to_string(axial));
+  const scene::Scene s = scene::buildScene(deck);
+  auto solver = test::makeTestSolver(s);
+  test::runToEnd(*solver);
+  const auto& x = solver->nodes().position();
+  Real zmax = 0;
+  for (Index n = 0; n < solver->nodes().size(); ++n) zmax = std::max(zmax, x[3 * n + 2]);
+  return zmax;
+}
+
+TEST(TaylorBarFine, RefinementMovesTowardsTheMeasurement) {
+  const Real measured = 15.091e-3;
+  const Real coarse = finalLength(6, 40);
+  const Real fine = finalLength(12, 80);
+  RecordProperty("coarse_mm", std::to_string(coarse * 1e3));
+  RecordProperty("fine_mm", std::to_string(fine * 1e3));
+  EXPECT_LT(std::fabs(fine - measured), std::fabs(coarse - measured))
+      << "coarse " << coarse * 1e3 << " mm, fine " << fine * 1e3 << " mm";
+  EXPECT_NEAR(fine / measured, 1.0, 0.04);
+}
+
+}  // namespace
+}  // namespace ejecta
