@@ -75,6 +75,9 @@ configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ejecta_version
 add_library(ejecta_warnings INTERFACE)
 target_compile_options(ejecta_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                        -Wno-sign-conversion $<$<BOOL:${EJECTA_WERROR}>:-Werror>)
+# errno is never read after sqrt/pow/log: let the compiler use the instructions directly.
+# (Results are unchanged: no value-changing floating-point option is used anywhere.)
+target_compile_options(ejecta_warnings INTERFACE -fno-math-errno)
 if(EJECTA_NATIVE)
   target_compile_options(ejecta_warnings INTERFACE -march=native)
 endif()

@@ -1,7 +1,7 @@
 /// \file
-/// One explicit step of a hexahedron group: kinematics at the mid-step configuration, material
-/// update, bulk viscosity, stress-divergence and hourglass corner forces at the new
-/// configuration, energy increments, and the element's stable time step.
+/// One explicit step of a hexahedron group: geometry at the new configuration, mid-step
+/// kinematics, material update, bulk viscosity, stress-divergence and hourglass corner forces,
+/// energy increments, and the element's stable time step.
 #pragma once
 
 #include <cmath>
@@ -51,6 +51,27 @@ struct HexStepParams {
   int history_stride;
 };
 
+/// L_mid = L (I - h L)^-1 by the adjugate of the 3x3 matrix M = I - h L.
+EJ_INLINE void midStepGradient(const Real L[3][3], Real h, Real out[3][3]) {
+  Real M[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) M[i][j] = (i == j ? 1.0 : 0.0) - h * L[i][j];
+  Real adj[3][3];
+  adj[0][0] = M[1][1] * M[2][2] - M[1][2] * M[2][1];
+  adj[0][1] = M[0][2] * M[2][1] - M[0][1] * M[2][2];
+  adj[0][2] = M[0][1] * M[1][2] - M[0][2] * M[1][1];
+  adj[1][0] = M[1][2] * M[2][0] - M[1][0] * M[2][2];
+  adj[1][1] = M[0][0] * M[2][2] - M[0][2] * M[2][0];
+  adj[1][2] = M[0][2] * M[1][0] - M[0][0] * M[1][2];
+  adj[2][0] = M[1][0] * M[2][1] - M[1][1] * M[2][0];
+  adj[2][1] = M[0][1] * M[2][0] - M[0][0] * M[2][1];
+  adj[2][2] = M[0][0] * M[1][1] - M[0][1] * M[1][0];
+  const Real inv_det = 1.0 / (M[0][0] * adj[0][0] + M[0][1] * adj[1][0] + M[0][2] * adj[2][0]);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      out[i][j] = inv_det * (L[i][0] * adj[0][j] + L[i][1] * adj[1][j] + L[i][2] * adj[2][j]);
+}
+
 /// Marker returned as the element time step when an element fails (inverted or non-finite).
 inline constexpr Real kFailedElementDt = -1.0;
 
@@ -62,29 +83,32 @@ struct HexUpdate {
 
   EJ_HD void operator()(Index e, ValLoc<Real>& dt_min) const {
     if (s.status[e] != kAlive) return;
-    Hex8Coords X, Xm;
+    Hex8Coords X;
     Real V[3][8];
     for (int I = 0; I < 8; ++I) {
       const Index n = s.connectivity[8 * e + I];
       for (int i = 0; i < 3; ++i) {
         X.x[i][I] = s.x[3 * n + i];
         V[i][I] = s.v[3 * n + i];
-        Xm.x[i][I] = X.x[i][I] - 0.5 * p.dt * V[i][I];
       }
     }
-    // Rate of deformation from the mid-step configuration: exact zero for rigid rotation.
     Hex8Geometry geo;
-    computeHex8Geometry(Xm, geo);
-    const Real vol_mid = geo.volume;
-    Real L[3][3];
-    velocityGradient(V, geo, L);
     computeHex8Geometry(X, geo);
     const Real vol = geo.volume;
-    if (!(vol > 0.0) || !(vol_mid > 0.0)) {
+    if (!(vol > 0.0)) {
       s.volume[e] = vol;
       fail(e, dt_min);
       return;
     }
+    const Real vol_mid = 0.5 * (s.volume[e] + vol);
+    // Velocity gradient at the mid-step configuration. The mean gradient at x^{n+1} of a field
+    // that is linear in x^{n+1/2} = x^{n+1} - dt/2 v with gradient L_mid is
+    // L_new = L_mid (I + dt/2 L_mid)^-1, hence L_mid = L_new (I - dt/2 L_new)^-1: exact for the
+    // linear part of the motion (rigid rotation gives a skew L_mid, so zero D, to round-off),
+    // and one geometry evaluation per element instead of two.
+    Real Ln[3][3], L[3][3];
+    velocityGradient(V, geo, Ln);
+    midStepGradient(Ln, 0.5 * p.dt, L);
     materials::StrainIncrement inc;
     inc.D = math::Sym{{L[0][0], L[1][1], L[2][2], 0.5 * (L[0][1] + L[1][0]),
                        0.5 * (L[1][2] + L[2][1]), 0.5 * (L[2][0] + L[0][2])}};
@@ -110,18 +134,18 @@ struct HexUpdate {
     const Real q = rates ? bulkViscosity(p.bulk, inc.rho, l, c, trD) : 0.0;
     const Real q_old = s.bulk_viscosity[e];
 
-    // Stress divergence: f_iI = -(sigma_ij - q delta_ij) B_jI.
-    Real f[3][8];
-    const Real sxx = mp.sigma.c[0] - q, syy = mp.sigma.c[1] - q, szz = mp.sigma.c[2] - q;
-    const Real sxy = mp.sigma.c[3], syz = mp.sigma.c[4], szx = mp.sigma.c[5];
-    for (int I = 0; I < 8; ++I) {
-      const Real bx = geo.B[0][I], by = geo.B[1][I], bz = geo.B[2][I];
-      f[0][I] = -(sxx * bx + sxy * by + szx * bz);
-      f[1][I] = -(sxy * bx + syy * by + syz * bz);
-      f[2][I] = -(szx * bx + syz * by + szz * bz);
-    }
+    // Corner forces f_iI = -S_ij B_jI - (hourglass), S = sigma - q I - T, where T carries the
+    // part of the FB hourglass force that lies along B (see hourglass()).
+    Real S[3][3] = {{mp.sigma.c[0] - q, mp.sigma.c[3], mp.sigma.c[5]},
+                    {mp.sigma.c[3], mp.sigma.c[1] - q, mp.sigma.c[4]},
+                    {mp.sigma.c[5], mp.sigma.c[4], mp.sigma.c[2] - q}};
+    Real f[3][8] = {};
     Real dE_hg = 0.0;
-    if (p.hourglass_form != HourglassForm::None) dE_hg = hourglass(e, X, geo, V, inc.rho, c, l, f);
+    if (p.hourglass_form != HourglassForm::None)
+      dE_hg = hourglass(e, X, Ln, V, inc.rho, c, l, vol, S, f);
+    for (int i = 0; i < 3; ++i)
+      for (int I = 0; I < 8; ++I)
+        f[i][I] -= S[i][0] * geo.B[0][I] + S[i][1] * geo.B[1][I] + S[i][2] * geo.B[2][I];
 
     for (int I = 0; I < 8; ++I)
       for (int i = 0; i < 3; ++i) s.corner_force[24 * e + 3 * I + i] = f[i][I];
@@ -147,29 +171,43 @@ struct HexUpdate {
     if (dt_e < dt_min.val) dt_min = ValLoc<Real>{dt_e, e};
   }
 
-  /// Flanagan-Belytschko hourglass forces added to f; returns the hourglass energy increment.
+  /// Flanagan-Belytschko hourglass control; returns the hourglass energy increment.
   /// Viscous: Q = kv q with kv = QM rho c l^2 / 4 (LS-DYNA type 3 scaling, l = V / A_max).
   /// Stiffness: Q += ks q dt with ks = QM rho c^2 l / 4.
   /// Q is stored per element; the energy increment is (Q_old + Q_new)/2 . q dt for both forms,
   /// the work the hourglass forces do on the nodes.
-  EJ_HD Real hourglass(Index e, const Hex8Coords& X, const Hex8Geometry& geo, const Real V[3][8],
-                       Real rho, Real c, Real l, Real f[3][8]) const {
-    Real g[4][8], q[3][4], Q[3][4];
-    hourglassShapeVectors(X, geo, g);
-    hourglassModeRates(V, g, q);
-    Real dE = 0.0;
+  /// With the FB shape vectors g_a = Gamma_a - h_a B, h_aj = (Gamma_a . x_j) / V, the mode rates
+  /// are q_ia = Gamma_a . v_i - sum_j L_ij (Gamma_a . x_j) (L the mean velocity gradient), and the
+  /// forces -Q g split into -Q Gamma (added to f here) and +T B with
+  /// T_ij = sum_a Q_ia h_aj (subtracted from S, so the caller's stress divergence applies it).
+  /// No 4x8 shape-vector matrix is formed; the result equals the explicit form
+  /// (addHourglassForces), which the tests check.
+  EJ_HD Real hourglass(Index e, const Hex8Coords& X, const Real Ln[3][3], const Real V[3][8],
+                       Real rho, Real c, Real l, Real vol, Real S[3][3], Real f[3][8]) const {
+    Real xg[3][4], vg[3][4];
+    for (int i = 0; i < 3; ++i) {
+      hourglassProject(X.x[i], xg[i]);
+      hourglassProject(V[i], vg[i]);
+    }
     const bool viscous = p.hourglass_form == HourglassForm::Viscous;
     const Real k = viscous ? (p.dt > 0.0 ? 0.25 * p.hourglass_coef * rho * c * l * l : 0.0)
                            : 0.25 * p.hourglass_coef * rho * c * c * l * p.dt;
-    for (int i = 0; i < 3; ++i)
+    const Real inv_v = 1.0 / vol;
+    Real dE = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      Real Q[4];
       for (int a = 0; a < 4; ++a) {
+        const Real qr = vg[i][a] - (Ln[i][0] * xg[0][a] + Ln[i][1] * xg[1][a] + Ln[i][2] * xg[2][a]);
         Real& h = s.hourglass[12 * e + 4 * i + a];
         const Real h_old = h;
-        h = viscous ? k * q[i][a] : h_old + k * q[i][a];
-        Q[i][a] = h;
-        dE += 0.5 * (h_old + h) * q[i][a] * p.dt;
+        h = viscous ? k * qr : h_old + k * qr;
+        Q[a] = h;
+        dE += 0.5 * (h_old + h) * qr * p.dt;
       }
-    addHourglassForces(Q, g, f);
+      hourglassSpread(Q, f[i]);
+      for (int j = 0; j < 3; ++j)
+        S[i][j] -= inv_v * (Q[0] * xg[j][0] + Q[1] * xg[j][1] + Q[2] * xg[j][2] + Q[3] * xg[j][3]);
+    }
     return dE;
   }
 

@@ -53,6 +53,33 @@ EJ_INLINE void cross(const Real a[3], const Real b[3], Real out[3]) {
   out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
+/// Adds one face's contribution to B (see computeHex8Geometry) and tracks the largest face.
+/// Node indices are literals at every call site, so after inlining all indexing is static.
+EJ_FORCEINLINE void addHex8Face(const Hex8Coords& X, Hex8Geometry& g, int n0, int n1, int n2,
+                                int n3, Real& max_area2) {
+  Real A[3], C[3], H[3];
+  for (int i = 0; i < 3; ++i) {
+    const Real x0 = X.x[i][n0], x1 = X.x[i][n1], x2 = X.x[i][n2], x3 = X.x[i][n3];
+    A[i] = 0.25 * (-x0 + x1 + x2 - x3);
+    C[i] = 0.25 * (-x0 - x1 + x2 + x3);
+    H[i] = 0.25 * (x0 - x1 + x2 - x3);
+  }
+  Real P[3], Q[3], R[3];
+  cross(A, C, P);
+  cross(A, H, Q);
+  cross(H, C, R);
+  const Real third = 1.0 / 3.0;
+  for (int i = 0; i < 3; ++i) {
+    const Real p = P[i], q = third * Q[i], r = third * R[i];
+    g.B[i][n0] += p - q - r;
+    g.B[i][n1] += p + q - r;
+    g.B[i][n2] += p + q + r;
+    g.B[i][n3] += p - q + r;
+  }
+  const Real a2 = 16.0 * (P[0] * P[0] + P[1] * P[1] + P[2] * P[2]);
+  max_area2 = a2 > max_area2 ? a2 : max_area2;
+}
+
 /// Computes B exactly. dV/dx_I is the flux of node I's shape function through the boundary,
 /// a sum over the three faces that contain I. For a bilinear face with nodes a = 0..3 at
 /// (s_a, t_a) = (-,-), (+,-), (+,+), (-,+): x_s = A + H t, x_t = C + H s with
@@ -60,35 +87,17 @@ EJ_INLINE void cross(const Real a[3], const Real b[3], Real out[3]) {
 /// n dA = (AxC + s AxH + t HxC) ds dt and
 /// integral N_a n dA = AxC + (s_a/3) AxH + (t_a/3) HxC. The face area vector is 4 AxC.
 /// The volume follows from Euler's theorem for the cubic V(x): V = (1/3) sum_iI x_iI B_iI.
-EJ_INLINE void computeHex8Geometry(const Hex8Coords& X, Hex8Geometry& g) {
+/// Faces as in hex8FaceNode.
+EJ_FORCEINLINE void computeHex8Geometry(const Hex8Coords& X, Hex8Geometry& g) {
   for (int i = 0; i < 3; ++i)
     for (int I = 0; I < 8; ++I) g.B[i][I] = 0.0;
   Real max_area2 = 0.0;
-  for (int f = 0; f < 6; ++f) {
-    const int n0 = hex8FaceNode(f, 0), n1 = hex8FaceNode(f, 1);
-    const int n2 = hex8FaceNode(f, 2), n3 = hex8FaceNode(f, 3);
-    Real A[3], C[3], H[3];
-    for (int i = 0; i < 3; ++i) {
-      const Real x0 = X.x[i][n0], x1 = X.x[i][n1], x2 = X.x[i][n2], x3 = X.x[i][n3];
-      A[i] = 0.25 * (-x0 + x1 + x2 - x3);
-      C[i] = 0.25 * (-x0 - x1 + x2 + x3);
-      H[i] = 0.25 * (x0 - x1 + x2 - x3);
-    }
-    Real P[3], Q[3], R[3];
-    cross(A, C, P);
-    cross(A, H, Q);
-    cross(H, C, R);
-    const Real third = 1.0 / 3.0;
-    for (int i = 0; i < 3; ++i) {
-      const Real p = P[i], q = third * Q[i], r = third * R[i];
-      g.B[i][n0] += p - q - r;
-      g.B[i][n1] += p + q - r;
-      g.B[i][n2] += p + q + r;
-      g.B[i][n3] += p - q + r;
-    }
-    const Real a2 = 16.0 * (P[0] * P[0] + P[1] * P[1] + P[2] * P[2]);
-    max_area2 = a2 > max_area2 ? a2 : max_area2;
-  }
+  addHex8Face(X, g, 0, 3, 2, 1, max_area2);
+  addHex8Face(X, g, 4, 5, 6, 7, max_area2);
+  addHex8Face(X, g, 0, 1, 5, 4, max_area2);
+  addHex8Face(X, g, 2, 3, 7, 6, max_area2);
+  addHex8Face(X, g, 0, 4, 7, 3, max_area2);
+  addHex8Face(X, g, 1, 2, 6, 5, max_area2);
   Real v = 0.0;
   for (int i = 0; i < 3; ++i)
     for (int I = 0; I < 8; ++I) v += X.x[i][I] * g.B[i][I];

@@ -48,7 +48,33 @@ EJ_INLINE void hourglassModeRates(const Real v[3][8], const Real g[4][8], Real q
     }
 }
 
+/// Projections out_a = Gamma_a . a of a nodal scalar field onto the four base vectors (the signs
+/// written out: additions only).
+EJ_FORCEINLINE void hourglassProject(const Real a[8], Real out[4]) {
+  const Real s01 = a[0] + a[1], d01 = a[0] - a[1], s23 = a[2] + a[3], d23 = a[2] - a[3];
+  const Real s45 = a[4] + a[5], d45 = a[4] - a[5], s67 = a[6] + a[7], d67 = a[6] - a[7];
+  out[0] = s01 - s23 - s45 + s67;
+  out[1] = d01 - d23 - d45 + d67;
+  out[2] = d01 + d23 + d45 + d67;
+  out[3] = -d01 - d23 + d45 + d67;
+}
+
+/// f_I -= sum_a Q_a Gamma_aI for one axis (the transpose of hourglassProject).
+EJ_FORCEINLINE void hourglassSpread(const Real Q[4], Real f[8]) {
+  const Real p = Q[0] + Q[1], m = Q[0] - Q[1], r = Q[2] - Q[3], t = Q[2] + Q[3];
+  f[0] -= p + r;
+  f[1] -= m - r;
+  f[2] -= r - p;
+  f[3] -= -m - r;
+  f[4] -= t - p;
+  f[5] -= -m - t;
+  f[6] -= p + t;
+  f[7] -= m - t;
+}
+
 /// Adds the nodal forces f_iI -= sum_a Q_ia g_aI of the generalised hourglass forces Q (N).
+/// Reference form with explicit shape vectors; the element update uses the algebraically equal
+/// split g = Gamma - h B (see hex8_element_update.hpp), tested against this one.
 EJ_INLINE void addHourglassForces(const Real Q[3][4], const Real g[4][8], Real f[3][8]) {
   for (int i = 0; i < 3; ++i)
     for (int I = 0; I < 8; ++I)

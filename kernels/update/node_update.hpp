@@ -42,10 +42,15 @@ struct NodeUpdate {
     const Real m = s.mass[n];
     if (!(m > 0.0)) return;
     const std::uint8_t code = s.boundary[n];
+    Real fn[3] = {0.0, 0.0, 0.0};
+    for (Index k = s.corner_offset[n]; k < s.corner_offset[n + 1]; ++k) {
+      const Real* fc = &s.corner_force[3 * s.corner[k]];
+      fn[0] += fc[0];
+      fn[1] += fc[1];
+      fn[2] += fc[2];
+    }
     for (int i = 0; i < 3; ++i) {
-      Real f = 0.0;
-      for (Index k = s.corner_offset[n]; k < s.corner_offset[n + 1]; ++k)
-        f += s.corner_force[3 * s.corner[k] + i];
+      const Real f = fn[i];
       const Real v_old = s.v[3 * n + i];
       Real v_new = v_old + p.dt_avg * (f / m + p.gravity[i]);
       if (code & (kFixX << i)) v_new = 0.0;

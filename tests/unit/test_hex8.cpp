@@ -146,3 +146,88 @@ TEST(Hex8, HourglassShapeVectorsAreOrthogonalToLinearFields) {
 
 }  // namespace
 }  // namespace ejecta::fem
+
+// The element update applies the FB hourglass force through the split g = Gamma - h B; on a
+// distorted element with an arbitrary velocity field it must equal the explicit -kv q g form.
+#include "kernels/fem/hex8_element_update.hpp"
+#include "kernels/materials/elastic.hpp"
+
+namespace ejecta::fem {
+namespace {
+
+struct OneElement {
+  Index conn[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+  Real x[24], v[24], mass[1] = {8.0};
+  std::uint8_t status[1] = {kAlive};
+  Real stress[6] = {}, strain[6] = {}, eps_p[1] = {}, energy[1] = {}, rho[1] = {}, vol[1] = {};
+  Real hg[12] = {}, q[1] = {}, hg_e[1] = {}, q_w[1] = {}, corner[24] = {};
+
+  HexUpdateViews views() {
+    HexUpdateViews s;
+    s.connectivity = {conn, 8};
+    s.x = {x, 24};
+    s.v = {v, 24};
+    s.mass = {mass, 1};
+    s.status = {status, 1};
+    s.stress = {stress, 6};
+    s.strain = {strain, 6};
+    s.plastic_strain = {eps_p, 1};
+    s.energy = {energy, 1};
+    s.density = {rho, 1};
+    s.volume = {vol, 1};
+    s.hourglass = {hg, 12};
+    s.bulk_viscosity = {q, 1};
+    s.hourglass_energy = {hg_e, 1};
+    s.viscous_work = {q_w, 1};
+    s.history = {nullptr, 0};
+    s.corner_force = {corner, 24};
+    return s;
+  }
+};
+
+TEST(Hex8, FastHourglassForcesEqualTheExplicitShapeVectorForm) {
+  const Hex8Coords X = distortedHex(11, 0.2);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  Real vel[3][8];
+  for (int I = 0; I < 8; ++I)
+    for (int i = 0; i < 3; ++i) vel[i][I] = u(rng);
+  const materials::ElasticModel model{1e9, 5e8};
+  Real forces[2][24];
+  for (int run = 0; run < 2; ++run) {
+    OneElement el;
+    for (int I = 0; I < 8; ++I)
+      for (int i = 0; i < 3; ++i) {
+        el.x[3 * I + i] = X.x[i][I];
+        el.v[3 * I + i] = vel[i][I];
+      }
+    el.vol[0] = gaussVolume(X);
+    HexStepParams p{};
+    p.dt = 1e-12;  // tiny: geometry and stress barely move, rate forces are active
+    p.hourglass_form = run == 0 ? HourglassForm::None : HourglassForm::Viscous;
+    p.hourglass_coef = 0.1;
+    HexUpdate<materials::ElasticModel> f{el.views(), p, model};
+    ValLoc<Real> dt{1e300, -1};
+    f(0, dt);
+    std::copy(el.corner, el.corner + 24, forces[run]);
+  }
+  Hex8Geometry geo;
+  computeHex8Geometry(X, geo);
+  Real g[4][8], q[3][4], Q[3][4], ref[3][8] = {};
+  hourglassShapeVectors(X, geo, g);
+  hourglassModeRates(vel, g, q);
+  const Real rho = 8.0 / geo.volume, c = std::sqrt((1e9 + 4 * 5e8 / 3) / rho);
+  const Real l = geo.volume / geo.max_face_area, kv = 0.25 * 0.1 * rho * c * l * l;
+  for (int i = 0; i < 3; ++i)
+    for (int a = 0; a < 4; ++a) Q[i][a] = kv * q[i][a];
+  addHourglassForces(Q, g, ref);
+  for (int I = 0; I < 8; ++I)
+    for (int i = 0; i < 3; ++i) {
+      const Real fast = forces[1][3 * I + i] - forces[0][3 * I + i];
+      // 1e-9 relative: the two runs differ by round-off in stress and geometry over dt.
+      EXPECT_NEAR(fast, ref[i][I], 1e-9 * std::fabs(kv)) << "node " << I << " axis " << i;
+    }
+}
+
+}  // namespace
+}  // namespace ejecta::fem
