@@ -75,19 +75,29 @@ std::vector<T>& reductionScratch(std::size_t n) {
   return scratch;
 }
 
-inline Index blockCount(const Range& r) { return (r.size() + kReduceBlock - 1) / kReduceBlock; }
+inline Index blockCount(const Range& r) {
+  return (r.size() + kReduceBlock - 1) / kReduceBlock;
+}
 }  // namespace detail
 
 /// Calls f(i) for every i in r. Labels follow "ejecta::<module>::<kernel>".
 template <class Exec, class F>
 void parallel_for(const char* /*label*/, Range r, const F& f) {
   detail::assertLaunchable<F>();
+  // Each thread runs a private copy of the functor: its views then cannot alias the memory the
+  // kernel writes, so the compiler keeps them in registers (a shared functor whose address
+  // escapes to the OpenMP runtime cost ~30 % in the hex update).
   if (std::is_same_v<Exec, Serial> || r.size() < kMinParallelFor) {
-    for (Index i = r.begin; i < r.end; ++i) f(i);
+    const F fl = f;
+    for (Index i = r.begin; i < r.end; ++i) fl(i);
   } else {
 #if defined(EJECTA_HAVE_OPENMP)
-#pragma omp parallel for schedule(static)
-    for (Index i = r.begin; i < r.end; ++i) f(i);
+#pragma omp parallel
+    {
+      const F fl = f;
+#pragma omp for schedule(static)
+      for (Index i = r.begin; i < r.end; ++i) fl(i);
+    }
 #endif
   }
 }
@@ -101,10 +111,11 @@ void parallel_reduce(const char* /*label*/, Range r, const F& f, R reducer) {
   const Index nb = detail::blockCount(r);
   std::vector<T>& partial = detail::reductionScratch<T>(static_cast<std::size_t>(nb));
   auto block = [&](Index b) {
+    const F fl = f;  // private copy, as in parallel_for
     T acc = R::identity();
     const Index lo = r.begin + b * kReduceBlock;
     const Index hi = lo + kReduceBlock < r.end ? lo + kReduceBlock : r.end;
-    for (Index i = lo; i < hi; ++i) f(i, acc);
+    for (Index i = lo; i < hi; ++i) fl(i, acc);
     partial[static_cast<std::size_t>(b)] = acc;
   };
   if (std::is_same_v<Exec, Serial> || nb == 1) {
@@ -128,10 +139,11 @@ T parallel_scan(const char* /*label*/, Range r, const F& f) {
   const Index nb = detail::blockCount(r);
   std::vector<T>& offset = detail::reductionScratch<T>(static_cast<std::size_t>(nb) + 1);
   auto pass = [&](Index b, bool final_pass) {
+    const F fl = f;
     T acc = final_pass ? offset[static_cast<std::size_t>(b)] : T{};
     const Index lo = r.begin + b * kReduceBlock;
     const Index hi = lo + kReduceBlock < r.end ? lo + kReduceBlock : r.end;
-    for (Index i = lo; i < hi; ++i) f(i, acc, final_pass);
+    for (Index i = lo; i < hi; ++i) fl(i, acc, final_pass);
     if (!final_pass) offset[static_cast<std::size_t>(b) + 1] = acc;
   };
   auto runPass = [&](bool final_pass) {

@@ -6,8 +6,8 @@
 
 namespace ejecta {
 
-using Real = double;          ///< all physics in double precision, SI units
-using Index = std::int32_t;   ///< local entity index (per rank)
+using Real = double;            ///< all physics in double precision, SI units
+using Index = std::int32_t;     ///< local entity index (per rank)
 using GlobalId = std::int64_t;  ///< global id, stable across ranks and restarts
 
 }  // namespace ejecta

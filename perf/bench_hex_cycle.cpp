@@ -25,7 +25,8 @@ std::string cubeDeck(int n) {
     << "[[part]]\nname = \"cube\"\nmaterial = \"steel\"\n"
     << "hourglass = { form = \"viscous\", coefficient = 0.1 }\n"
     << "[[mesh]]\ngenerator = \"box\"\npart = \"cube\"\nmin = [0, 0, 0]\n"
-    << "max = [\"100 mm\", \"100 mm\", \"100 mm\"]\ncells = [" << n << ", " << n << ", " << n << "]\n"
+    << "max = [\"100 mm\", \"100 mm\", \"100 mm\"]\ncells = [" << n << ", " << n << ", " << n
+    << "]\n"
     << "[[node_set]]\nname = \"base\"\nplane = { axis = \"z\", at = \"0 mm\" }\n"
     << "[[node_set]]\nname = \"top\"\nplane = { axis = \"z\", at = \"100 mm\" }\n"
     << "[[boundary]]\nnode_set = \"base\"\nfix = [\"z\"]\n"
@@ -38,14 +39,15 @@ void BM_HexCycle(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(1));
   io::Deck deck = io::Deck::fromString(cubeDeck(n), "bench.toml");
   const scene::Scene s = scene::buildScene(deck);
-  auto solver = driver::makeSolver(s, threads == 0 ? driver::Backend::Serial
-                                                   : driver::Backend::OpenMP,
-                                   threads == 0 ? 1 : threads);
+  auto solver =
+      driver::makeSolver(s, threads == 0 ? driver::Backend::Serial : driver::Backend::OpenMP,
+                         threads == 0 ? 1 : threads);
   for (int k = 0; k < 50; ++k) solver->step();  // warm caches and get plasticity going
   for (auto _ : state) solver->step();
   const double ne = double(solver->hexes().size());
-  state.counters["ns_per_element_cycle"] = benchmark::Counter(
-      double(state.iterations()) * ne * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_element_cycle"] =
+      benchmark::Counter(double(state.iterations()) * ne * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["elements"] = ne;
   state.counters["bytes_per_element"] = double(solver->stateBytes()) / ne;
   state.SetLabel(threads == 0 ? "serial" : "openmp x" + std::to_string(threads));

@@ -27,16 +27,18 @@ scene::Scene loadScene(const std::string& path, const std::vector<std::string>& 
 
 int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostream& err,
                bool terminal) {
-  CLI::App cli{"Ejecta: explicit all-Lagrangian hybrid FEM-SPH for buried-charge loading", "ejecta"};
+  CLI::App cli{"Ejecta: explicit all-Lagrangian hybrid FEM-SPH for buried-charge loading",
+               "ejecta"};
   cli.require_subcommand(0, 1);
   bool version = false;
   cli.add_flag("--version", version, "print the version and exit");
 
-  std::string deck_path, out_dir, backend_name =
+  std::string deck_path, out_dir,
+      backend_name =
 #if defined(EJECTA_HAVE_OPENMP)
-      "openmp";
+          "openmp";
 #else
-      "serial";
+          "serial";
 #endif
   std::vector<std::string> overrides;
   int threads = 0;
@@ -44,7 +46,8 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
   CLI::App* run = cli.add_subcommand("run", "run a deck");
   run->add_option("deck", deck_path, "TOML deck")->required();
   run->add_option("--out", out_dir, "output folder (default: out/<deck name>)");
-  run->add_option("--threads", threads, "OpenMP threads (default: all)")->check(CLI::Range(1, 4096));
+  run->add_option("--threads", threads, "OpenMP threads (default: all)")
+      ->check(CLI::Range(1, 4096));
   run->add_option("--backend", backend_name, "serial or openmp")
       ->check(CLI::IsMember({"serial", "openmp"}));
   run->add_option("--set", overrides, "override a deck value: key.path=value (repeatable)");
@@ -63,7 +66,8 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
     out << cli.help();
     return 0;
   } catch (const CLI::ParseError& e) {
-    err << "ejecta: error: " << e.what() << "\n" << "run 'ejecta --help' for usage\n";
+    err << "ejecta: error: " << e.what() << "\n"
+        << "run 'ejecta --help' for usage\n";
     return kBadInput;
   }
   if (version) {
@@ -91,9 +95,9 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
     }
     const scene::Scene s = loadScene(deck_path, overrides);
     driver::RunOptions opts;
-    opts.out_dir = out_dir.empty() ? std::filesystem::path("out") /
-                                         std::filesystem::path(deck_path).stem()
-                                   : std::filesystem::path(out_dir);
+    opts.out_dir = out_dir.empty()
+                       ? std::filesystem::path("out") / std::filesystem::path(deck_path).stem()
+                       : std::filesystem::path(out_dir);
     opts.backend = backend_name == "serial" ? driver::Backend::Serial : driver::Backend::OpenMP;
     opts.threads = threads;
     opts.terminal = terminal;

@@ -105,8 +105,8 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
            fmt("%.1f", double(solver->stateBytes()) / 1048576.0) + " MiB");
 
   io::HistoryWriter hist(opts.out_dir, s.parts);
-  const Real h_int = s.output.history_interval > 0 ? s.output.history_interval
-                                                   : s.run.end_time / 1000.0;
+  const Real h_int =
+      s.output.history_interval > 0 ? s.output.history_interval : s.run.end_time / 1000.0;
   std::int64_t last_written = -1;
   auto writeHistory = [&]() {
     if (solver->cycle() == last_written) return;
@@ -147,8 +147,10 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
         if (since >= status_period) {
           last_status = now;
           const double elapsed = std::chrono::duration<double>(now - t_loop).count();
-          if (opts.terminal) log.status(statusText(elapsed));
-          else log.line(statusText(elapsed), false);
+          if (opts.terminal)
+            log.status(statusText(elapsed));
+          else
+            log.line(statusText(elapsed), false);
         }
       }
     }
@@ -172,11 +174,11 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
     err << "ejecta: numerical failure: " << failure << '\n';
     log.line("NUMERICAL FAILURE: " + failure);
   }
-  log.line("done: " + std::to_string(result.cycles) + " cycles, t = " +
-           fmt("%.6e", solver->time()) + " s, wall " + duration(result.wall_seconds) + " (loop " +
-           duration(loop_s) + "), " + fmt("%.1f", result.ns_per_element_cycle) +
-           " ns per element-cycle, energy ratio " + fmt("%.6f", result.energies.ratio) +
-           ", state_hash " + result.state_hash);
+  log.line("done: " + std::to_string(result.cycles) +
+           " cycles, t = " + fmt("%.6e", solver->time()) + " s, wall " +
+           duration(result.wall_seconds) + " (loop " + duration(loop_s) + "), " +
+           fmt("%.1f", result.ns_per_element_cycle) + " ns per element-cycle, energy ratio " +
+           fmt("%.6f", result.energies.ratio) + ", state_hash " + result.state_hash);
 
   nlohmann::json j;
   j["status"] = failure.empty() ? "completed" : "numerical_failure";
@@ -195,7 +197,9 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   j["end_time_s"] = solver->time();
   j["ns_per_element_cycle"] = result.ns_per_element_cycle;
   j["ns_per_particle_cycle"] = nullptr;
-  j["counts"] = {{"nodes", nn}, {"elements", ne}, {"particles", 0},
+  j["counts"] = {{"nodes", nn},
+                 {"elements", ne},
+                 {"particles", 0},
                  {"eroded_elements", solver->erodedCount()}};
   const Energies& e = result.energies;
   j["energies_J"] = {{"kinetic", e.kinetic},     {"internal", e.internal},

@@ -17,7 +17,9 @@
 
 namespace ejecta::driver {
 
-const char* backendName(Backend b) { return b == Backend::Serial ? "serial" : "openmp"; }
+const char* backendName(Backend b) {
+  return b == Backend::Serial ? "serial" : "openmp";
+}
 
 Index Solver::erodedCount() const {
   Index n = 0;
@@ -25,30 +27,37 @@ Index Solver::erodedCount() const {
   return n;
 }
 
-std::size_t Solver::stateBytes() const { return nodes_.bytes() + hexes_.bytes(); }
+std::size_t Solver::stateBytes() const {
+  return nodes_.bytes() + hexes_.bytes();
+}
 
 namespace {
 
 /// Device model per group; monostate marks a rigid group (never updated).
-using DeviceModel = std::variant<std::monostate, materials::ElasticModel,
-                                 materials::J2PlasticModel, materials::JohnsonCookModel>;
+using DeviceModel = std::variant<std::monostate, materials::ElasticModel, materials::J2PlasticModel,
+                                 materials::JohnsonCookModel>;
 
 DeviceModel deviceModel(const scene::Material& m) {
   return std::visit(
       [](const auto& p) -> DeviceModel {
-        if constexpr (requires { p.device(); }) return p.device();
-        else return std::monostate{};
+        if constexpr (requires { p.device(); })
+          return p.device();
+        else
+          return std::monostate{};
       },
       m.model);
 }
 
-struct ElementSums {
-  Real internal = 0, hourglass = 0, viscous = 0;
-  ElementSums& operator+=(const ElementSums& o) {
-    internal += o.internal;
-    hourglass += o.hourglass;
-    viscous += o.viscous;
-    return *this;
+/// Reducer for a hex pass: MinLoc on the step, sums of the work terms.
+struct HexPassReducer {
+  using value_type = fem::HexPassSums;
+  value_type& result;
+  explicit HexPassReducer(value_type& r) : result(r) {}
+  static value_type identity() { return {MinLoc<Real>::identity(), 0.0, 0.0}; }
+  static void join(value_type& a, const value_type& b) {
+    MinLoc<Real>::join(a.dt, b.dt);
+    a.hourglass_work += b.hourglass_work;
+    a.viscous_work += b.viscous_work;
   }
 };
 
@@ -104,21 +113,25 @@ class SolverImpl final : public Solver {
       const HexGroup& grp = hexes_.groups()[g];
       fem::HexStepParams p = group_params_[g];
       p.dt = dt;
-      ValLoc<Real> r{std::numeric_limits<Real>::max(), -1};
+      fem::HexPassSums r = HexPassReducer::identity();
       std::visit(
           [&](const auto& model) {
             using M = std::decay_t<decltype(model)>;
             if constexpr (!std::is_same_v<M, std::monostate>) {
               fem::HexUpdate<M> f{v, p, model};
-              parallel_reduce<Exec>("ejecta::fem::hex_update", grp.range, f, MinLoc<Real>(r));
+              parallel_reduce<Exec>("ejecta::fem::hex_update", grp.range, f, HexPassReducer(r));
             }
           },
           group_models_[g]);
-      MinLoc<Real>::join(best, r);
+      MinLoc<Real>::join(best, r.dt);
+      group_hourglass_[g] += r.hourglass_work;
+      group_viscous_[g] += r.viscous_work;
     }
     if (best.loc >= 0 && best.val == fem::kFailedElementDt) reportFailure(best.loc);
-    if (best.loc < 0) throw io::DeckError(scene_.deck_path + ":1:1: error: the scene has no "
-                                          "deformable element to integrate");
+    if (best.loc < 0)
+      throw io::DeckError(scene_.deck_path +
+                          ":1:1: error: the scene has no "
+                          "deformable element to integrate");
     dt_element_ = best.loc;
     dt_next_ = scene_.run.tssf * best.val;
     if (scene_.run.dt_max > 0.0 && dt_next_ > scene_.run.dt_max) dt_next_ = scene_.run.dt_max;
@@ -131,26 +144,20 @@ class SolverImpl final : public Solver {
     parallel_reduce<Exec>(
         "ejecta::diagnostics::kinetic_energy", nodes_.all(),
         [=](Index n, Real& ke) {
-          ke += 0.5 * m[n] * (vel[3 * n] * vel[3 * n] + vel[3 * n + 1] * vel[3 * n + 1] +
-                              vel[3 * n + 2] * vel[3 * n + 2]);
+          ke += 0.5 * m[n] *
+                (vel[3 * n] * vel[3 * n] + vel[3 * n + 1] * vel[3 * n + 1] +
+                 vel[3 * n + 2] * vel[3 * n + 2]);
         },
         Sum<Real>(en.kinetic));
-    ElementSums es;
     const auto me = hexes_.mass().cview();
     const auto e = hexes_.energy().cview();
-    const auto hg = hexes_.hourglassEnergy().cview();
-    const auto q = hexes_.viscousWork().cview();
     parallel_reduce<Exec>(
-        "ejecta::diagnostics::element_energy", hexes_.owned(),
-        [=](Index i, ElementSums& s) {
-          s.internal += me[i] * e[i];
-          s.hourglass += hg[i];
-          s.viscous += q[i];
-        },
-        Sum<ElementSums>(es));
-    en.internal = es.internal;
-    en.hourglass = es.hourglass;
-    en.viscous = es.viscous;
+        "ejecta::diagnostics::internal_energy", hexes_.owned(),
+        [=](Index i, Real& s) { s += me[i] * e[i]; }, Sum<Real>(en.internal));
+    for (std::size_t g = 0; g < group_hourglass_.size(); ++g) {
+      en.hourglass += group_hourglass_[g];
+      en.viscous += group_viscous_[g];
+    }
     en.external_work = external_work_;
     en.total = en.kinetic + en.internal + en.hourglass + en.viscous;
     const Real reference = initial_total_ + external_work_;
@@ -164,10 +171,11 @@ class SolverImpl final : public Solver {
     const auto vel = nodes_.velocity().cview();
     const auto me = hexes_.mass().cview();
     const auto e = hexes_.energy().cview();
-    const auto hg = hexes_.hourglassEnergy().cview();
-    const auto q = hexes_.viscousWork().cview();
-    for (const HexGroup& grp : hexes_.groups()) {
+    for (std::size_t g = 0; g < hexes_.groups().size(); ++g) {
+      const HexGroup& grp = hexes_.groups()[g];
       PartSums ps;
+      ps.hourglass = group_hourglass_[g];
+      ps.viscous = group_viscous_[g];
       parallel_reduce<Exec>(
           "ejecta::diagnostics::part_sums", grp.range,
           [=](Index i, PartSums& s) {
@@ -181,8 +189,6 @@ class SolverImpl final : public Solver {
               s.momentum[2] += share * vz;
             }
             s.internal += me[i] * e[i];
-            s.hourglass += hg[i];
-            s.viscous += q[i];
             s.mass += me[i];
           },
           Sum<PartSums>(ps));
@@ -212,7 +218,7 @@ class SolverImpl final : public Solver {
       hourglass_state |= p.hourglass_form != fem::HourglassForm::None;
       history = std::max(history, scene_.materials[p.material].historyStride());
     }
-    hexes_.resize(mesh.elementCount(), 0, history, hourglass_state);
+    hexes_.resize(mesh.elementCount(), 0, history, hourglass_state, scene_.output.element_strain);
     std::copy(mesh.conn.begin(), mesh.conn.end(), hexes_.connectivity().begin());
     std::copy(mesh.part.begin(), mesh.part.end(), hexes_.part().begin());
     corner_force_ = Array<Real>("ejecta::fem::corner_force", 24 * mesh.elementCount());
@@ -234,6 +240,8 @@ class SolverImpl final : public Solver {
       p.erode_on_failure = part.erode_on_failure ? 1 : 0;
       p.history_stride = history;
       group_params_.push_back(p);
+      group_hourglass_.push_back(0.0);
+      group_viscous_.push_back(0.0);
       // Johnson-Cook temperature starts at the room temperature.
       if (const auto* jc = std::get_if<scene::JohnsonCookParams>(&mat.model))
         for (Index e = g.range.begin; e < g.range.end; ++e)
@@ -252,8 +260,8 @@ class SolverImpl final : public Solver {
       if (!(g.volume > 0.0)) {
         std::ostringstream os;
         os << scene_.deck_path << ":1:1: error: element " << e << " of part '"
-           << scene_.parts[mesh.part[e]].name << "' has non-positive initial volume "
-           << g.volume << " m^3 (inverted or degenerate mesh)";
+           << scene_.parts[mesh.part[e]].name << "' has non-positive initial volume " << g.volume
+           << " m^3 (inverted or degenerate mesh)";
         throw io::DeckError(os.str());
       }
       const Real rho = scene_.materials[scene_.parts[mesh.part[e]].material].density();
@@ -290,8 +298,8 @@ class SolverImpl final : public Solver {
     bool prescribed = false;
     for (const auto& b : scene_.boundaries)
       for (int a = 0; a < 3; ++a) prescribed |= b.velocity[a].has_value();
-    if (prescribed) prescribed_velocity_ = Array<Real>("ejecta::nodes::prescribed_velocity",
-                                                       3 * nodes_.size());
+    if (prescribed)
+      prescribed_velocity_ = Array<Real>("ejecta::nodes::prescribed_velocity", 3 * nodes_.size());
     for (const auto& b : scene_.boundaries)
       for (Index n : scene_.node_sets[b.node_set].nodes)
         for (int a = 0; a < 3; ++a) {
@@ -304,7 +312,8 @@ class SolverImpl final : public Solver {
     // Rigid-fixed parts hold their nodes in place.
     for (Index e = 0; e < mesh.elementCount(); ++e)
       if (scene_.materials[scene_.parts[mesh.part[e]].material].isRigid())
-        for (int I = 0; I < 8; ++I) code[mesh.conn[8 * e + I]] |= update::kFixX | update::kFixY | update::kFixZ;
+        for (int I = 0; I < 8; ++I)
+          code[mesh.conn[8 * e + I]] |= update::kFixX | update::kFixY | update::kFixZ;
     // Constraints act on the initial velocity too, so the initial energy is what is integrated.
     for (Index n = 0; n < nodes_.size(); ++n)
       for (int a = 0; a < 3; ++a) {
@@ -341,8 +350,6 @@ class SolverImpl final : public Solver {
     v.volume = hexes_.volume().view();
     v.hourglass = hexes_.hourglass().view();
     v.bulk_viscosity = hexes_.bulkViscosity().view();
-    v.hourglass_energy = hexes_.hourglassEnergy().view();
-    v.viscous_work = hexes_.viscousWork().view();
     v.history = hexes_.history().view();
     v.corner_force = corner_force_.view();
     return v;
@@ -363,6 +370,7 @@ class SolverImpl final : public Solver {
 
   std::vector<DeviceModel> group_models_;
   std::vector<fem::HexStepParams> group_params_;
+  std::vector<Real> group_hourglass_, group_viscous_;  ///< accumulated work per group (J)
   Array<Real> corner_force_{"ejecta::fem::corner_force"};
   Array<Index> corner_offset_, corner_;
   Array<Real> prescribed_velocity_{"ejecta::nodes::prescribed_velocity"};

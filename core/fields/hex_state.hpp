@@ -17,11 +17,12 @@ struct HexGroup {
 };
 
 /// Element fields. Tensors are entity-major (6 components of element e at 6e..6e+5).
-/// The hourglass forces are allocated only when some part has hourglass control, and history
-/// only as wide as the widest material needs.
+/// The hourglass forces are allocated only when some part has hourglass control, the strain only
+/// when output asks for it, and history only as wide as the widest material needs.
 class HexState {
  public:
-  void resize(Index n_owned, Index n_ghost, int history_stride, bool hourglass_state) {
+  void resize(Index n_owned, Index n_ghost, int history_stride, bool hourglass_state,
+              bool track_strain) {
     n_owned_ = n_owned;
     n_ghost_ = n_ghost;
     history_stride_ = history_stride;
@@ -30,7 +31,7 @@ class HexState {
     part_ = Array<Index>("ejecta::hex::part", n);
     status_ = Array<std::uint8_t>("ejecta::hex::status", n);
     stress_ = Array<Real>("ejecta::hex::stress", 6 * n);
-    strain_ = Array<Real>("ejecta::hex::strain", 6 * n);
+    strain_ = Array<Real>("ejecta::hex::strain", track_strain ? 6 * n : 0);
     plastic_strain_ = Array<Real>("ejecta::hex::plastic_strain", n);
     energy_ = Array<Real>("ejecta::hex::specific_internal_energy", n);
     density_ = Array<Real>("ejecta::hex::density", n);
@@ -39,8 +40,6 @@ class HexState {
     mass_ = Array<Real>("ejecta::hex::mass", n);
     hourglass_ = Array<Real>("ejecta::hex::hourglass_force", hourglass_state ? 12 * n : 0);
     bulk_viscosity_ = Array<Real>("ejecta::hex::bulk_viscosity", n);
-    hourglass_energy_ = Array<Real>("ejecta::hex::hourglass_energy", n);
-    viscous_work_ = Array<Real>("ejecta::hex::bulk_viscosity_work", n);
     history_ = Array<Real>("ejecta::hex::history", history_stride * n);
     global_id_ = Array<GlobalId>("ejecta::hex::global_id", n);
     for (Index i = 0; i < n; ++i) global_id_[i] = i;
@@ -54,9 +53,13 @@ class HexState {
   std::vector<HexGroup>& groups() { return groups_; }
   const std::vector<HexGroup>& groups() const { return groups_; }
 
-#define EJECTA_FIELD(name, member, type)             \
-  Array<type>& name() { return member; }             \
-  const Array<type>& name() const { return member; }
+#define EJECTA_FIELD(name, member, type) \
+  Array<type>& name() {                  \
+    return member;                       \
+  }                                      \
+  const Array<type>& name() const {      \
+    return member;                       \
+  }
   EJECTA_FIELD(connectivity, connectivity_, Index)
   EJECTA_FIELD(part, part_, Index)
   EJECTA_FIELD(status, status_, std::uint8_t)
@@ -69,9 +72,7 @@ class HexState {
   EJECTA_FIELD(initialVolume, volume0_, Real)
   EJECTA_FIELD(mass, mass_, Real)
   EJECTA_FIELD(hourglass, hourglass_, Real)
-  EJECTA_FIELD(hourglassEnergy, hourglass_energy_, Real)
   EJECTA_FIELD(bulkViscosity, bulk_viscosity_, Real)
-  EJECTA_FIELD(viscousWork, viscous_work_, Real)
   EJECTA_FIELD(history, history_, Real)
   EJECTA_FIELD(globalId, global_id_, GlobalId)
 #undef EJECTA_FIELD
@@ -80,8 +81,7 @@ class HexState {
     return connectivity_.bytes() + part_.bytes() + status_.bytes() + stress_.bytes() +
            strain_.bytes() + plastic_strain_.bytes() + energy_.bytes() + density_.bytes() +
            volume_.bytes() + volume0_.bytes() + mass_.bytes() + hourglass_.bytes() +
-           hourglass_energy_.bytes() + bulk_viscosity_.bytes() + viscous_work_.bytes() + history_.bytes() +
-           global_id_.bytes();
+           bulk_viscosity_.bytes() + history_.bytes() + global_id_.bytes();
   }
 
  private:
@@ -91,7 +91,7 @@ class HexState {
   Array<Index> connectivity_, part_;
   Array<std::uint8_t> status_;
   Array<Real> stress_, strain_, plastic_strain_, energy_, density_, volume_, volume0_, mass_;
-  Array<Real> hourglass_, hourglass_energy_, bulk_viscosity_, viscous_work_, history_;
+  Array<Real> hourglass_, bulk_viscosity_, history_;
   Array<GlobalId> global_id_;
 };
 

@@ -35,13 +35,20 @@ std::size_t editDistance(const std::string& a, const std::string& b) {
 
 const char* typeName(toml::node_type t) {
   switch (t) {
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::table: return "a table";
-    default: return "a date/time";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::table:
+      return "a table";
+    default:
+      return "a date/time";
   }
 }
 }  // namespace
@@ -65,7 +72,9 @@ std::string closestMatch(const std::string& word, const std::vector<std::string>
 DeckTable::DeckTable(const toml::table& table, std::string context,
                      std::shared_ptr<const std::string> file,
                      std::shared_ptr<const OverrideOrigins> origins)
-    : table_(&table), context_(std::move(context)), file_(std::move(file)),
+    : table_(&table),
+      context_(std::move(context)),
+      file_(std::move(file)),
       origins_(std::move(origins)) {}
 
 std::string DeckTable::locate(const toml::node* n, const std::string& what) const {
@@ -100,7 +109,9 @@ const toml::node& DeckTable::require(const std::string& key) {
   return *n;
 }
 
-bool DeckTable::has(const std::string& key) { return node(key) != nullptr; }
+bool DeckTable::has(const std::string& key) {
+  return node(key) != nullptr;
+}
 
 std::string DeckTable::string(const std::string& key) {
   const toml::node& n = require(key);
@@ -172,7 +183,8 @@ std::vector<std::optional<double>> DeckTable::optionalQuantityArray(const std::s
                    units::describe(d));
   std::vector<std::optional<double>> out;
   for (const auto& item : *arr) {
-    if (item.is_string() && (*item.value<std::string>() == "free" || item.value<std::string>()->empty())) {
+    if (item.is_string() &&
+        (*item.value<std::string>() == "free" || item.value<std::string>()->empty())) {
       out.emplace_back(std::nullopt);
       continue;
     }
@@ -223,7 +235,8 @@ std::int64_t DeckTable::integer(const std::string& key, std::int64_t fallback) {
 bool DeckTable::boolean(const std::string& key, bool fallback) {
   const toml::node* n = node(key);
   if (!n) return fallback;
-  if (!n->is_boolean()) error(key, std::string("must be true or false, got ") + typeName(n->type()));
+  if (!n->is_boolean())
+    error(key, std::string("must be true or false, got ") + typeName(n->type()));
   return *n->value<bool>();
 }
 
@@ -358,8 +371,7 @@ void Deck::applyOverride(const std::string& assignment) {
       continue;
     }
     if (!n) n = &t->insert_or_assign(parts[i], toml::table{}).first->second;
-    if (!n->is_table())
-      throw DeckError(origin + ":1:1: error: '" + parts[i] + "' is not a table");
+    if (!n->is_table()) throw DeckError(origin + ":1:1: error: '" + parts[i] + "' is not a table");
     t = n->as_table();
   }
   if (const toml::node* old = t->get(parts.back())) origins_->erase(old);
@@ -368,6 +380,8 @@ void Deck::applyOverride(const std::string& assignment) {
   overrides_ += "\n# --set " + assignment;
 }
 
-DeckTable Deck::root() { return DeckTable(*table_, "", file_, origins_); }
+DeckTable Deck::root() {
+  return DeckTable(*table_, "", file_, origins_);
+}
 
 }  // namespace ejecta::io

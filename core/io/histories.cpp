@@ -6,7 +6,8 @@
 
 namespace ejecta::io {
 
-HistoryWriter::HistoryWriter(const std::filesystem::path& dir, const std::vector<scene::Part>& parts)
+HistoryWriter::HistoryWriter(const std::filesystem::path& dir,
+                             const std::vector<scene::Part>& parts)
     : glstat_(dir / "glstat.csv"), matsum_(dir / "matsum.csv") {
   for (const auto& p : parts) part_names_.push_back(p.name);
   glstat_ << "time,cycle,dt,kinetic_energy,internal_energy,hourglass_energy,contact_energy,"

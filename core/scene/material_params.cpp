@@ -25,12 +25,14 @@ ElasticConstants ElasticConstants::parse(io::DeckTable& t) {
   requirePositive(t, "youngs_modulus", c.E);
   c.nu = t.number("poisson_ratio");
   if (!(c.nu > -1.0 && c.nu < 0.5))
-    t.error("poisson_ratio", "must lie in (-1, 0.5) for a stable isotropic solid, got " +
-                                 std::to_string(c.nu));
+    t.error("poisson_ratio",
+            "must lie in (-1, 0.5) for a stable isotropic solid, got " + std::to_string(c.nu));
   return c;
 }
 
-ElasticParams ElasticParams::parse(io::DeckTable& t) { return {ElasticConstants::parse(t)}; }
+ElasticParams ElasticParams::parse(io::DeckTable& t) {
+  return {ElasticConstants::parse(t)};
+}
 
 materials::ElasticModel ElasticParams::device() const {
   return {elastic.bulkModulus(), elastic.shearModulus()};
@@ -44,11 +46,12 @@ J2PlasticParams J2PlasticParams::parse(io::DeckTable& t) {
     // Piecewise-linear curve: yield stress vs equivalent plastic strain, starting at 0.
     const auto eps = h->quantityList("plastic_strain", d::None);
     const auto sig = h->quantityList("stress", d::Pressure);
-    if (eps.size() != sig.size())
-      h->error("stress", "must have as many entries as plastic_strain");
-    if (eps.size() < 2 || eps.size() > static_cast<std::size_t>(materials::HardeningCurve::kMaxPoints))
+    if (eps.size() != sig.size()) h->error("stress", "must have as many entries as plastic_strain");
+    if (eps.size() < 2 ||
+        eps.size() > static_cast<std::size_t>(materials::HardeningCurve::kMaxPoints))
       h->error("plastic_strain", "must have between 2 and " +
-                                     std::to_string(materials::HardeningCurve::kMaxPoints) + " points");
+                                     std::to_string(materials::HardeningCurve::kMaxPoints) +
+                                     " points");
     if (eps[0] != 0.0) h->error("plastic_strain", "must start at 0");
     for (std::size_t k = 0; k < eps.size(); ++k) {
       if (k > 0 && !(eps[k] > eps[k - 1])) h->error("plastic_strain", "must increase strictly");
@@ -112,8 +115,18 @@ JohnsonCookParams JohnsonCookParams::parse(io::DeckTable& t) {
 }
 
 materials::JohnsonCookModel JohnsonCookParams::device() const {
-  return {elastic.bulkModulus(), elastic.shearModulus(), A, B, n, C, m, T_melt, T_room, rate0,
-          specific_heat, chi};
+  return {elastic.bulkModulus(),
+          elastic.shearModulus(),
+          A,
+          B,
+          n,
+          C,
+          m,
+          T_melt,
+          T_room,
+          rate0,
+          specific_heat,
+          chi};
 }
 
 RigidFixedParams RigidFixedParams::parse(io::DeckTable& t) {
@@ -126,8 +139,10 @@ RigidFixedParams RigidFixedParams::parse(io::DeckTable& t) {
 Real Material::density() const {
   return std::visit(
       [](const auto& m) -> Real {
-        if constexpr (requires { m.elastic; }) return m.elastic.density;
-        else return m.density;
+        if constexpr (requires { m.elastic; })
+          return m.elastic.density;
+        else
+          return m.density;
       },
       model);
 }
@@ -152,10 +167,14 @@ int Material::historyStride() const {
 
 const char* Material::modelName() const {
   switch (model.index()) {
-    case 0: return "elastic";
-    case 1: return "elastic_plastic";
-    case 2: return "johnson_cook";
-    default: return "rigid";
+    case 0:
+      return "elastic";
+    case 1:
+      return "elastic_plastic";
+    case 2:
+      return "johnson_cook";
+    default:
+      return "rigid";
   }
 }
 
@@ -164,10 +183,14 @@ Material parseMaterial(io::DeckTable& t) {
   m.name = t.string("name");
   const std::string kind =
       t.choice("model", {"elastic", "elastic_plastic", "johnson_cook", "rigid"});
-  if (kind == "elastic") m.model = ElasticParams::parse(t);
-  else if (kind == "elastic_plastic") m.model = J2PlasticParams::parse(t);
-  else if (kind == "johnson_cook") m.model = JohnsonCookParams::parse(t);
-  else m.model = RigidFixedParams::parse(t);
+  if (kind == "elastic")
+    m.model = ElasticParams::parse(t);
+  else if (kind == "elastic_plastic")
+    m.model = J2PlasticParams::parse(t);
+  else if (kind == "johnson_cook")
+    m.model = JohnsonCookParams::parse(t);
+  else
+    m.model = RigidFixedParams::parse(t);
   t.finish();
   return m;
 }

@@ -49,8 +49,8 @@ struct RigidFixedParams {
   static RigidFixedParams parse(io::DeckTable& t);
 };
 
-using MaterialModel = std::variant<ElasticParams, J2PlasticParams, JohnsonCookParams,
-                                   RigidFixedParams>;
+using MaterialModel =
+    std::variant<ElasticParams, J2PlasticParams, JohnsonCookParams, RigidFixedParams>;
 
 struct Material {
   std::string name;

@@ -21,9 +21,9 @@ void appendBox(Mesh& mesh, const BoxSpec& s, Index part) {
   for (Index k = 0; k < nz; ++k)
     for (Index j = 0; j < ny; ++j)
       for (Index i = 0; i < nx; ++i) {
-        const Index c[8] = {id(i, j, k),         id(i + 1, j, k),         id(i + 1, j + 1, k),
-                            id(i, j + 1, k),     id(i, j, k + 1),         id(i + 1, j, k + 1),
-                            id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
+        const Index c[8] = {
+            id(i, j, k),     id(i + 1, j, k),     id(i + 1, j + 1, k),     id(i, j + 1, k),
+            id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
         mesh.conn.insert(mesh.conn.end(), c, c + 8);
         mesh.part.push_back(part);
       }
@@ -45,30 +45,53 @@ void appendCylinder(Mesh& mesh, const CylinderSpec& s, Index part) {
   // Perimeter index b -> core grid node, counter-clockwise from the corner (a, -a).
   auto perimeterNode = [&](Index b, Index& i, Index& j) {
     const Index n = 2 * k;
-    if (b < n) { i = n; j = b; }
-    else if (b < 2 * n) { i = n - (b - n); j = n; }
-    else if (b < 3 * n) { i = 0; j = n - (b - 2 * n); }
-    else { i = b - 3 * n; j = 0; }
+    if (b < n) {
+      i = n;
+      j = b;
+    } else if (b < 2 * n) {
+      i = n - (b - n);
+      j = n;
+    } else if (b < 3 * n) {
+      i = 0;
+      j = n - (b - 2 * n);
+    } else {
+      i = b - 3 * n;
+      j = 0;
+    }
   };
   auto emit = [&](Real u, Real v, Real w) {
     Real p[3];
-    if (s.axis == 2) { p[0] = u; p[1] = v; p[2] = w; }       // (x, y, z) = (u, v, w)
-    else if (s.axis == 0) { p[0] = w; p[1] = u; p[2] = v; }  // cyclic: keeps orientation
-    else { p[0] = v; p[1] = w; p[2] = u; }
+    if (s.axis == 2) {
+      p[0] = u;
+      p[1] = v;
+      p[2] = w;
+    }  // (x, y, z) = (u, v, w)
+    else if (s.axis == 0) {
+      p[0] = w;
+      p[1] = u;
+      p[2] = v;
+    }  // cyclic: keeps orientation
+    else {
+      p[0] = v;
+      p[1] = w;
+      p[2] = u;
+    }
     for (int c = 0; c < 3; ++c) mesh.x.push_back(s.origin[c] + p[c]);
   };
 
   for (Index l = 0; l <= s.axial; ++l) {
     const Real w = s.length * Real(l) / Real(s.axial);
     for (Index j = 0; j < side; ++j)
-      for (Index i = 0; i < side; ++i) emit(-a + a * Real(i) / Real(k), -a + a * Real(j) / Real(k), w);
+      for (Index i = 0; i < side; ++i)
+        emit(-a + a * Real(i) / Real(k), -a + a * Real(j) / Real(k), w);
     for (Index r = 1; r <= rings; ++r) {
       const Real f = Real(r) / Real(rings);
       for (Index b = 0; b < per_perimeter; ++b) {
         Index i = 0, j = 0;
         perimeterNode(b, i, j);
         const Real us = -a + a * Real(i) / Real(k), vs = -a + a * Real(j) / Real(k);
-        const Real theta = -0.25 * std::numbers::pi + 2.0 * std::numbers::pi * Real(b) / Real(per_perimeter);
+        const Real theta =
+            -0.25 * std::numbers::pi + 2.0 * std::numbers::pi * Real(b) / Real(per_perimeter);
         const Real uc = s.radius * std::cos(theta), vc = s.radius * std::sin(theta);
         emit(us + f * (uc - us), vs + f * (vc - vs), w);
       }

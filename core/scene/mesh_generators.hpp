@@ -16,7 +16,7 @@ struct BoxSpec {
 /// O-grid cylinder: a square core of 2*radial/2... see mesh_generators.cpp for the layout.
 struct CylinderSpec {
   Real radius = 1, length = 1;
-  int axis = 2;  ///< 0 x, 1 y, 2 z
+  int axis = 2;                         ///< 0 x, 1 y, 2 z
   std::array<Real, 3> origin{0, 0, 0};  ///< centre of the base face
   Index radial = 4, axial = 4;
 };

@@ -16,17 +16,18 @@ namespace ejecta::scene {
 struct RunConfig {
   std::string title;
   Real end_time = 0;
-  Real tssf = 0.9;            ///< time-step scale factor
-  Real dt_max = 0;            ///< 0: no cap
+  Real tssf = 0.9;              ///< time-step scale factor
+  Real dt_max = 0;              ///< 0: no cap
   std::int64_t max_cycles = 0;  ///< 0: no cap
   fem::BulkViscosityParams bulk;
   std::array<Real, 3> gravity{0, 0, 0};
 };
 
 struct OutputConfig {
-  Real history_interval = 0;  ///< 0: every 100 cycles
-  Real field_interval = 0;    ///< fields belong to a later issue; parsed and reported
-  Real status_interval = 10;  ///< seconds between plain progress lines (not a terminal)
+  Real history_interval = 0;    ///< 0: every 100 cycles
+  Real field_interval = 0;      ///< fields belong to a later issue; parsed and reported
+  Real status_interval = 10;    ///< seconds between plain progress lines (not a terminal)
+  bool element_strain = false;  ///< integrate and keep the total strain per element
 };
 
 struct Part {
@@ -39,9 +40,9 @@ struct Part {
 
 /// Conforming hexahedral mesh in SI units.
 struct Mesh {
-  std::vector<Real> x;         ///< 3 per node
-  std::vector<Index> conn;     ///< 8 per element
-  std::vector<Index> part;     ///< per element
+  std::vector<Real> x;      ///< 3 per node
+  std::vector<Index> conn;  ///< 8 per element
+  std::vector<Index> part;  ///< per element
   Index nodeCount() const { return static_cast<Index>(x.size() / 3); }
   Index elementCount() const { return static_cast<Index>(part.size()); }
 };

@@ -91,6 +91,7 @@ void readOutput(io::DeckTable& root, Scene& s) {
   if (s.output.field_interval < 0.0) out->error("field_interval", "must not be negative");
   s.output.status_interval = out->quantity("status_interval", d::Time, 10.0);
   if (!(s.output.status_interval > 0.0)) out->error("status_interval", "must be positive");
+  s.output.element_strain = out->boolean("element_strain", false);
   out->finish();
 }
 
@@ -242,9 +243,12 @@ void readBoundaries(io::DeckTable& root, Scene& s) {
     bool any = false;
     if (t.has("fix")) {
       for (const auto& a : t.stringArray("fix")) {
-        if (a == "all") b.fix = {true, true, true};
-        else if (a == "x" || a == "y" || a == "z") b.fix[a[0] - 'x'] = true;
-        else t.error("fix", "has unknown axis \"" + a + "\"; expected \"x\", \"y\", \"z\" or \"all\"");
+        if (a == "all")
+          b.fix = {true, true, true};
+        else if (a == "x" || a == "y" || a == "z")
+          b.fix[a[0] - 'x'] = true;
+        else
+          t.error("fix", "has unknown axis \"" + a + "\"; expected \"x\", \"y\", \"z\" or \"all\"");
         any = true;
       }
     }
@@ -270,8 +274,10 @@ void readInitialVelocities(io::DeckTable& root, Scene& s) {
     InitialVelocity iv;
     if (t.has("part") == t.has("node_set"))
       t.errorHere("an initial velocity needs exactly one of 'part' or 'node_set'");
-    if (t.has("part")) iv.part = findByName(t, "part", s.parts, "part");
-    else iv.node_set = findByName(t, "node_set", s.node_sets, "node set");
+    if (t.has("part"))
+      iv.part = findByName(t, "part", s.parts, "part");
+    else
+      iv.node_set = findByName(t, "node_set", s.node_sets, "node set");
     if (t.has("velocity")) {
       const auto v = t.quantityArray("velocity", d::Velocity, 3);
       std::copy(v.begin(), v.end(), iv.velocity.begin());

@@ -11,6 +11,7 @@ namespace ejecta::scene {
 Scene buildScene(io::Deck& deck);
 
 /// FNV-1a 64-bit hash, hex-encoded (deck hash, state hash).
-std::string fnv1aHex(const void* data, std::size_t bytes, std::uint64_t seed = 1469598103934665603ull);
+std::string fnv1aHex(const void* data, std::size_t bytes,
+                     std::uint64_t seed = 1469598103934665603ull);
 
 }  // namespace ejecta::scene

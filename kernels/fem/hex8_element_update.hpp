@@ -27,18 +27,16 @@ struct HexUpdateViews {
   View<const Real> v;              ///< node velocities v^{n+1/2}, 3 per node
   View<const Real> mass;           ///< element mass (kg)
   View<std::uint8_t> status;
-  View<Real> stress;         ///< 6 per element (Pa)
-  View<Real> strain;         ///< 6 per element, integral of D dt
+  View<Real> stress;  ///< 6 per element (Pa)
+  View<Real> strain;  ///< 6 per element, integral of D dt
   View<Real> plastic_strain;
-  View<Real> energy;         ///< specific internal energy (J/kg)
+  View<Real> energy;  ///< specific internal energy (J/kg)
   View<Real> density;
   View<Real> volume;
-  View<Real> hourglass;      ///< 12 per element: generalised hourglass forces Q of the last pass
+  View<Real> hourglass;       ///< 12 per element: generalised hourglass forces Q of the last pass
   View<Real> bulk_viscosity;  ///< q of the last pass (Pa)
-  View<Real> hourglass_energy;  ///< accumulated hourglass energy (J)
-  View<Real> viscous_work;      ///< accumulated bulk-viscosity work (J)
-  View<Real> history;           ///< history_stride per element
-  View<Real> corner_force;      ///< 24 per element: (corner I, axis i) at e*24 + I*3 + i
+  View<Real> history;         ///< history_stride per element
+  View<Real> corner_force;    ///< 24 per element: (corner I, axis i) at e*24 + I*3 + i
 };
 
 /// Per-group control: step, viscosity, hourglass, erosion.
@@ -72,6 +70,15 @@ EJ_INLINE void midStepGradient(const Real L[3][3], Real h, Real out[3][3]) {
       out[i][j] = inv_det * (L[i][0] * adj[0][j] + L[i][1] * adj[1][j] + L[i][2] * adj[2][j]);
 }
 
+/// What one pass over a group reduces: the smallest element step with its element, and the
+/// hourglass and bulk-viscosity work done in the step (J). Summing the work here instead of in
+/// per-element arrays saves 64 bytes of traffic per element-cycle.
+struct HexPassSums {
+  ValLoc<Real> dt;
+  Real hourglass_work;
+  Real viscous_work;
+};
+
 /// Marker returned as the element time step when an element fails (inverted or non-finite).
 inline constexpr Real kFailedElementDt = -1.0;
 
@@ -81,7 +88,7 @@ struct HexUpdate {
   HexStepParams p;
   Model model;
 
-  EJ_HD void operator()(Index e, ValLoc<Real>& dt_min) const {
+  EJ_HD void operator()(Index e, HexPassSums& sums) const {
     if (s.status[e] != kAlive) return;
     Hex8Coords X;
     Real V[3][8];
@@ -97,7 +104,7 @@ struct HexUpdate {
     const Real vol = geo.volume;
     if (!(vol > 0.0)) {
       s.volume[e] = vol;
-      fail(e, dt_min);
+      fail(e, sums.dt);
       return;
     }
     const Real vol_mid = 0.5 * (s.volume[e] + vol);
@@ -112,8 +119,8 @@ struct HexUpdate {
     materials::StrainIncrement inc;
     inc.D = math::Sym{{L[0][0], L[1][1], L[2][2], 0.5 * (L[0][1] + L[1][0]),
                        0.5 * (L[1][2] + L[2][1]), 0.5 * (L[2][0] + L[0][2])}};
-    inc.W = math::Skew{{0.5 * (L[0][1] - L[1][0]), 0.5 * (L[1][2] - L[2][1]),
-                        0.5 * (L[2][0] - L[0][2])}};
+    inc.W = math::Skew{
+        {0.5 * (L[0][1] - L[1][0]), 0.5 * (L[1][2] - L[2][1]), 0.5 * (L[2][0] - L[0][2])}};
     inc.dt = p.dt;
     inc.rho = s.mass[e] / vol;
 
@@ -149,26 +156,25 @@ struct HexUpdate {
 
     for (int I = 0; I < 8; ++I)
       for (int i = 0; i < 3; ++i) s.corner_force[24 * e + 3 * I + i] = f[i][I];
-    for (int k = 0; k < 6; ++k) {
-      s.stress[6 * e + k] = mp.sigma.c[k];
-      s.strain[6 * e + k] += inc.D.c[k] * p.dt;
-    }
+    for (int k = 0; k < 6; ++k) s.stress[6 * e + k] = mp.sigma.c[k];
+    if (!s.strain.empty())
+      for (int k = 0; k < 6; ++k) s.strain[6 * e + k] += inc.D.c[k] * p.dt;
     s.plastic_strain[e] = mp.eps_p;
     s.energy[e] += dE / s.mass[e];
     s.density[e] = inc.rho;
     s.volume[e] = vol;
-    s.hourglass_energy[e] += dE_hg;
+    sums.hourglass_work += dE_hg;
     // Trapezoidal like the stress power: the force of q^n acts between the half steps around t^n,
     // so this is the work the q forces do on the nodes (exact energy bookkeeping).
-    s.viscous_work[e] += -0.5 * (q_old + q) * trD * vol_mid * p.dt;
+    sums.viscous_work += -0.5 * (q_old + q) * trD * vol_mid * p.dt;
     s.bulk_viscosity[e] = q;
 
     const Real dt_e = elementTimeStep(p.bulk, l, c, trD);
     if (!(dt_e > 0.0) || !std::isfinite(dt_e + s.energy[e] + math::trace(mp.sigma))) {
-      fail(e, dt_min);
+      fail(e, sums.dt);
       return;
     }
-    if (dt_e < dt_min.val) dt_min = ValLoc<Real>{dt_e, e};
+    if (dt_e < sums.dt.val) sums.dt = ValLoc<Real>{dt_e, e};
   }
 
   /// Flanagan-Belytschko hourglass control; returns the hourglass energy increment.
@@ -197,7 +203,8 @@ struct HexUpdate {
     for (int i = 0; i < 3; ++i) {
       Real Q[4];
       for (int a = 0; a < 4; ++a) {
-        const Real qr = vg[i][a] - (Ln[i][0] * xg[0][a] + Ln[i][1] * xg[1][a] + Ln[i][2] * xg[2][a]);
+        const Real qr =
+            vg[i][a] - (Ln[i][0] * xg[0][a] + Ln[i][1] * xg[1][a] + Ln[i][2] * xg[2][a]);
         Real& h = s.hourglass[12 * e + 4 * i + a];
         const Real h_old = h;
         h = viscous ? k * qr : h_old + k * qr;

@@ -22,9 +22,8 @@ EJ_INLINE int hex8FaceNode(int f, int a) {
 
 /// Natural coordinate of node I along axis a (xi, eta, zeta), each -1 or +1.
 EJ_INLINE Real hex8NodeNatural(int I, int a) {
-  constexpr Real xi[3][8] = {{-1, 1, 1, -1, -1, 1, 1, -1},
-                             {-1, -1, 1, 1, -1, -1, 1, 1},
-                             {-1, -1, -1, -1, 1, 1, 1, 1}};
+  constexpr Real xi[3][8] = {
+      {-1, 1, 1, -1, -1, 1, 1, -1}, {-1, -1, 1, 1, -1, -1, 1, 1}, {-1, -1, -1, -1, 1, 1, 1, 1}};
   return xi[a][I];
 }
 
@@ -42,8 +41,8 @@ struct Hex8Coords {
 
 /// Result of the geometry pass.
 struct Hex8Geometry {
-  Real B[3][8];    ///< B_iI = dV/dx_iI = integral of dN_I/dx_i over the element (m^2)
-  Real volume;     ///< exact trilinear volume (m^3)
+  Real B[3][8];        ///< B_iI = dV/dx_iI = integral of dN_I/dx_i over the element (m^2)
+  Real volume;         ///< exact trilinear volume (m^3)
   Real max_face_area;  ///< largest face area (m^2), for l_e = V / A_max
 };
 

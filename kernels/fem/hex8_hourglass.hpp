@@ -33,8 +33,8 @@ EJ_INLINE void hourglassShapeVectors(const Hex8Coords& X, const Hex8Geometry& ge
       h[i] = s * inv_v;
     }
     for (int I = 0; I < 8; ++I)
-      g[a][I] = hourglassBase(a, I) - (h[0] * geo.B[0][I] + h[1] * geo.B[1][I] +
-                                                  h[2] * geo.B[2][I]);
+      g[a][I] =
+          hourglassBase(a, I) - (h[0] * geo.B[0][I] + h[1] * geo.B[1][I] + h[2] * geo.B[2][I]);
   }
 }
 

@@ -9,11 +9,11 @@
 namespace ejecta::guard {
 
 template <class F>
-__global__ void reduceKernel(F f, Index n, ValLoc<Real>* out) {
+__global__ void reduceKernel(F f, Index n, fem::HexPassSums* out) {
   const Index i = static_cast<Index>(blockIdx.x * blockDim.x + threadIdx.x);
-  ValLoc<Real> acc{1e300, -1};
+  fem::HexPassSums acc{{1e300, -1}, 0.0, 0.0};
   if (i < n) f(i, acc);
-  if (acc.loc >= 0) *out = acc;
+  if (acc.dt.loc >= 0) *out = acc;
 }
 
 template <class F>
@@ -24,11 +24,12 @@ __global__ void sumKernel(F f, Index n, Real* out) {
   atomicAdd(out, acc);
 }
 
-template __global__ void reduceKernel(fem::HexUpdate<materials::ElasticModel>, Index, ValLoc<Real>*);
+template __global__ void reduceKernel(fem::HexUpdate<materials::ElasticModel>, Index,
+                                      fem::HexPassSums*);
 template __global__ void reduceKernel(fem::HexUpdate<materials::J2PlasticModel>, Index,
-                                      ValLoc<Real>*);
+                                      fem::HexPassSums*);
 template __global__ void reduceKernel(fem::HexUpdate<materials::JohnsonCookModel>, Index,
-                                      ValLoc<Real>*);
+                                      fem::HexPassSums*);
 template __global__ void sumKernel(update::NodeUpdate, Index, Real*);
 
 }  // namespace ejecta::guard

@@ -34,7 +34,10 @@ EJ_INLINE ReturnResult radialReturn(math::Sym& sigma, Real eps_p, Real G, const 
   for (int it = 0; it < 40; ++it) {
     sy = yield(eps_p + d, slope);
     const Real r = seq - 3.0 * G * d - sy;
-    if (r > 0.0) lo = d; else hi = d;
+    if (r > 0.0)
+      lo = d;
+    else
+      hi = d;
     if (std::fabs(r) <= 1e-12 * seq || hi - lo <= 1e-15 * (hi > 1.0 ? hi : 1.0)) break;
     const Real dn = d + r / (3.0 * G + slope);
     d = (dn > lo && dn < hi && std::isfinite(dn)) ? dn : 0.5 * (lo + hi);

@@ -20,7 +20,9 @@ struct Skew {
   Real c[3];
 };
 
-EJ_INLINE Real trace(const Sym& a) { return a.c[0] + a.c[1] + a.c[2]; }
+EJ_INLINE Real trace(const Sym& a) {
+  return a.c[0] + a.c[1] + a.c[2];
+}
 
 /// a : b, counting each off-diagonal component twice.
 EJ_INLINE Real ddot(const Sym& a, const Sym& b) {
@@ -34,9 +36,13 @@ EJ_INLINE Sym deviator(const Sym& a) {
 }
 
 /// von Mises equivalent of a deviatoric tensor: sqrt(3/2 s:s).
-EJ_INLINE Real vonMisesOfDeviator(const Sym& s) { return std::sqrt(1.5 * ddot(s, s)); }
+EJ_INLINE Real vonMisesOfDeviator(const Sym& s) {
+  return std::sqrt(1.5 * ddot(s, s));
+}
 
-EJ_INLINE Real vonMises(const Sym& a) { return vonMisesOfDeviator(deviator(a)); }
+EJ_INLINE Real vonMises(const Sym& a) {
+  return vonMisesOfDeviator(deviator(a));
+}
 
 /// Jaumann rotation increment: returns dt (W sigma - sigma W) for symmetric sigma and skew W.
 EJ_INLINE Sym jaumannIncrement(const Sym& s, const Skew& w, Real dt) {
@@ -58,8 +64,8 @@ EJ_INLINE Sym jaumannIncrement(const Sym& s, const Skew& w, Real dt) {
 }
 
 EJ_INLINE Sym add(const Sym& a, const Sym& b) {
-  return Sym{{a.c[0] + b.c[0], a.c[1] + b.c[1], a.c[2] + b.c[2], a.c[3] + b.c[3],
-              a.c[4] + b.c[4], a.c[5] + b.c[5]}};
+  return Sym{{a.c[0] + b.c[0], a.c[1] + b.c[1], a.c[2] + b.c[2], a.c[3] + b.c[3], a.c[4] + b.c[4],
+              a.c[5] + b.c[5]}};
 }
 
 EJ_INLINE Sym scale(const Sym& a, Real s) {

@@ -12,7 +12,12 @@ namespace ejecta::update {
 
 /// Boundary code bits per node: fixed per axis, prescribed velocity per axis.
 enum BoundaryBits : std::uint8_t {
-  kFixX = 1, kFixY = 2, kFixZ = 4, kPrescribeX = 8, kPrescribeY = 16, kPrescribeZ = 32
+  kFixX = 1,
+  kFixY = 2,
+  kFixZ = 4,
+  kPrescribeX = 8,
+  kPrescribeY = 16,
+  kPrescribeZ = 32
 };
 
 struct NodeUpdateViews {

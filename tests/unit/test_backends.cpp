@@ -45,25 +45,35 @@ TEST(Backends, ReductionsMatchSerialLoops) {
     for (Index i = 0; i < n; ++i) a[i] = std::sin(0.37 * i) * (1.0 + 1e-3 * i);
     auto v = a.cview();
     std::int64_t isum = 0;
-    parallel_reduce<Exec>("ejecta::test::isum", Range{0, n},
-                          [=](Index i, std::int64_t& s) { s += i; }, Sum<std::int64_t>(isum));
+    parallel_reduce<Exec>(
+        "ejecta::test::isum", Range{0, n}, [=](Index i, std::int64_t& s) { s += i; },
+        Sum<std::int64_t>(isum));
     EXPECT_EQ(isum, std::int64_t(n) * (n - 1) / 2);
     Real mn = 0, mx = 0;
-    parallel_reduce<Exec>("ejecta::test::min", Range{0, n}, [=](Index i, Real& m) {
-      m = v[i] < m ? v[i] : m; }, Min<Real>(mn));
-    parallel_reduce<Exec>("ejecta::test::max", Range{0, n}, [=](Index i, Real& m) {
-      m = v[i] > m ? v[i] : m; }, Max<Real>(mx));
+    parallel_reduce<Exec>(
+        "ejecta::test::min", Range{0, n}, [=](Index i, Real& m) { m = v[i] < m ? v[i] : m; },
+        Min<Real>(mn));
+    parallel_reduce<Exec>(
+        "ejecta::test::max", Range{0, n}, [=](Index i, Real& m) { m = v[i] > m ? v[i] : m; },
+        Max<Real>(mx));
     Real ref_mn = v[0], ref_mx = v[0];
     Index ref_loc = 0;
     for (Index i = 0; i < n; ++i) {
       ref_mx = std::max(ref_mx, v[i]);
-      if (v[i] < ref_mn) { ref_mn = v[i]; ref_loc = i; }
+      if (v[i] < ref_mn) {
+        ref_mn = v[i];
+        ref_loc = i;
+      }
     }
     EXPECT_EQ(mn, ref_mn);
     EXPECT_EQ(mx, ref_mx);
     ValLoc<Real> loc{0, -1};
-    parallel_reduce<Exec>("ejecta::test::minloc", Range{0, n}, [=](Index i, ValLoc<Real>& m) {
-      if (v[i] < m.val) m = ValLoc<Real>{v[i], i}; }, MinLoc<Real>(loc));
+    parallel_reduce<Exec>(
+        "ejecta::test::minloc", Range{0, n},
+        [=](Index i, ValLoc<Real>& m) {
+          if (v[i] < m.val) m = ValLoc<Real>{v[i], i};
+        },
+        MinLoc<Real>(loc));
     EXPECT_EQ(loc.val, ref_mn);
     EXPECT_EQ(loc.loc, ref_loc);
   });
@@ -73,9 +83,13 @@ TEST(Backends, MinLocTiesGoToTheSmallestIndex) {
   onTestBackend([](auto exec) {
     using Exec = decltype(exec);
     ValLoc<Real> loc{0, -1};
-    parallel_reduce<Exec>("ejecta::test::ties", Range{0, 10000}, [](Index i, ValLoc<Real>& m) {
-      const Real val = (i % 3000 == 2999) ? -1.0 : 1.0;
-      if (val < m.val) m = ValLoc<Real>{val, i}; }, MinLoc<Real>(loc));
+    parallel_reduce<Exec>(
+        "ejecta::test::ties", Range{0, 10000},
+        [](Index i, ValLoc<Real>& m) {
+          const Real val = (i % 3000 == 2999) ? -1.0 : 1.0;
+          if (val < m.val) m = ValLoc<Real>{val, i};
+        },
+        MinLoc<Real>(loc));
     EXPECT_EQ(loc.loc, 2999);
   });
 }
@@ -90,8 +104,8 @@ TEST(Backends, FloatingSumIsBitwiseReproducible) {
     for (Index i = 0; i < n; ++i) a[i] = std::exp(std::sin(1.3 * i) * 20.0) * (i % 2 ? 1 : -1);
     auto v = a.cview();
     Real s = 0;
-    parallel_reduce<Exec>("ejecta::test::fsum", Range{0, n}, [=](Index i, Real& acc) {
-      acc += v[i]; }, Sum<Real>(s));
+    parallel_reduce<Exec>(
+        "ejecta::test::fsum", Range{0, n}, [=](Index i, Real& acc) { acc += v[i]; }, Sum<Real>(s));
     Real ref = 0;
     for (Index b = 0; b * kReduceBlock < n; ++b) {
       Real blk = 0;
@@ -110,11 +124,11 @@ TEST(Backends, ExclusiveScanGivesOffsets) {
     for (Index i = 0; i < n; ++i) count[i] = (i * 31) % 5;
     auto c = count.cview();
     auto o = offset.view();
-    const Index total = parallel_scan<Exec, Index>(
-        "ejecta::test::scan", Range{0, n}, [=](Index i, Index& partial, bool final) {
-          if (final) o[i] = partial;
-          partial += c[i];
-        });
+    const Index total = parallel_scan<Exec, Index>("ejecta::test::scan", Range{0, n},
+                                                   [=](Index i, Index& partial, bool final) {
+                                                     if (final) o[i] = partial;
+                                                     partial += c[i];
+                                                   });
     Index run = 0;
     for (Index i = 0; i < n; ++i) {
       ASSERT_EQ(offset[i], run) << i;

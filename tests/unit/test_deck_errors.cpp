@@ -50,7 +50,7 @@ velocity = ["0 m/s", "0 m/s", "1 m/s"]
 )";
 
 struct BadDeck {
-  int replace_line;      ///< 1-based line to replace; 0 appends `text` instead
+  int replace_line;  ///< 1-based line to replace; 0 appends `text` instead
   std::string text;
   int error_line;        ///< line the message must point at
   std::string fragment;  ///< what the message must say
@@ -78,7 +78,8 @@ Outcome runCli(std::vector<std::string> args) {
 }
 
 const std::vector<BadDeck> kCases = {
-    {3, R"(end_time = "10 mm")", 3, "'end_time' = \"10 mm\" has units of length (m), expected time (s)"},
+    {3, R"(end_time = "10 mm")", 3,
+     "'end_time' = \"10 mm\" has units of length (m), expected time (s)"},
     {3, R"(end_time = "-1 us")", 3, "'end_time' must be positive"},
     {3, "", 1, "missing required key 'end_time'"},
     {2, R"(titel = "x")", 2, "unknown key 'titel' (did you mean 'title'?)"},
@@ -103,19 +104,25 @@ const std::vector<BadDeck> kCases = {
     {21, "cells = [2, 2]", 21, "must be an array of 3 integers"},
     {21, "cells = [2.5, 2, 2]", 21, "must be an array of 3 integers"},
     {17, R"(generator = "sphere")", 17, "'generator' has unknown value \"sphere\""},
-    {0, "[[mesh]]\ngenerator = \"cylinder\"\npart = \"block\"\nradius = \"0 mm\"\nlength = \"1 mm\"\n"
-        "cells = { radial = 4, axial = 2 }", 37, "'radius' must be positive"},
+    {0,
+     "[[mesh]]\ngenerator = \"cylinder\"\npart = \"block\"\nradius = \"0 mm\"\nlength = \"1 mm\"\n"
+     "cells = { radial = 4, axial = 2 }",
+     37, "'radius' must be positive"},
     {0, "[[part]]\nname = \"block\"\nmaterial = \"steel\"", 35, "'block' is defined twice"},
-    {0, "[outputs]\nhistory_interval = \"1 us\"", 34, "unknown key 'outputs' (did you mean 'output'?)"},
+    {0, "[outputs]\nhistory_interval = \"1 us\"", 34,
+     "unknown key 'outputs' (did you mean 'output'?)"},
     {0, "[output]\nhistory_interval = \"1 kg\"", 35, "has units of mass (kg), expected time (s)"},
-    {29, "fix = [\"z\"]\nvelocity = { z = \"1 m/s\" }", 30, "conflicts with 'fix' on the same axis"},
-    {0, "[[material]]\nname = \"cu\"\nmodel = \"johnson_cook\"\ndensity = \"8.96 g/cm^3\"\n"
-        "youngs_modulus = \"124 GPa\"\npoisson_ratio = 0.34\nA = \"90 MPa\"\nB = \"292 MPa\"\n"
-        "n = 0.31\nm = 1.09\nmelt_temperature = \"100 K\"\nspecific_heat = \"383 J/(kg K)\"",
+    {29, "fix = [\"z\"]\nvelocity = { z = \"1 m/s\" }", 30,
+     "conflicts with 'fix' on the same axis"},
+    {0,
+     "[[material]]\nname = \"cu\"\nmodel = \"johnson_cook\"\ndensity = \"8.96 g/cm^3\"\n"
+     "youngs_modulus = \"124 GPa\"\npoisson_ratio = 0.34\nA = \"90 MPa\"\nB = \"292 MPa\"\n"
+     "n = 0.31\nm = 1.09\nmelt_temperature = \"100 K\"\nspecific_heat = \"383 J/(kg K)\"",
      44, "'melt_temperature' must exceed room_temperature"},
-    {0, "[[material]]\nname = \"s2\"\nmodel = \"elastic_plastic\"\ndensity = \"7.8 g/cm^3\"\n"
-        "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.3\nhardening = { plastic_strain = "
-        "[0.0, 0.1, 0.05], stress = [\"300 MPa\", \"350 MPa\", \"400 MPa\"] }",
+    {0,
+     "[[material]]\nname = \"s2\"\nmodel = \"elastic_plastic\"\ndensity = \"7.8 g/cm^3\"\n"
+     "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.3\nhardening = { plastic_strain = "
+     "[0.0, 0.1, 0.05], stress = [\"300 MPa\", \"350 MPa\", \"400 MPa\"] }",
      40, "'plastic_strain' must increase strictly"},
     {3, "end_time = \"1 us\"\ntime_step_scale = 1.5", 4, "'time_step_scale' must lie in (0, 1]"},
     {0, "[[initial_velocity]]\nvelocity = [\"0 m/s\", \"0 m/s\", \"0 m/s\"]", 34,
@@ -123,7 +130,8 @@ const std::vector<BadDeck> kCases = {
     {3, R"(end_time = ["1 us"])", 3, "must be a number or a string with units, got an array"},
     {14, "material = \"steel\"\nhourglass = { form = \"viscous\", coefficient = 2.0 }", 15,
      "'coefficient' must lie in [0, 0.5]"},
-    {14, "material = \"steel\"\nhourglass = { form = \"stiff\" }", 15, "did you mean \"stiffness\"?"},
+    {14, "material = \"steel\"\nhourglass = { form = \"stiff\" }", 15,
+     "did you mean \"stiffness\"?"},
     {10, "poisson_ratio = 0.3\nyield_stress = \"1 MPa\"", 11, "unknown key 'yield_stress'"},
     {0, "[[boundary]]\nnode_set = \"bottom\"", 34, "needs 'fix' and/or 'velocity'"},
 };
@@ -149,7 +157,8 @@ TEST_F(DeckErrors, EveryBadDeckIsRejectedWithLocationAndLeavesNothingBehind) {
     const Outcome r = runCli({"run", deck.string(), "--out", out.string()});
     const std::string where = deck.string() + ":" + std::to_string(c.error_line) + ":";
     EXPECT_EQ(r.code, 2) << "case " << i << ": " << r.err;
-    EXPECT_EQ(r.err.rfind(where, 0), 0u) << "case " << i << " expected " << where << " got: " << r.err;
+    EXPECT_EQ(r.err.rfind(where, 0), 0u)
+        << "case " << i << " expected " << where << " got: " << r.err;
     EXPECT_NE(r.err.find(": error: "), std::string::npos) << "case " << i << ": " << r.err;
     EXPECT_NE(r.err.find(c.fragment), std::string::npos)
         << "case " << i << " expected '" << c.fragment << "' in: " << r.err;
@@ -167,11 +176,13 @@ TEST_F(DeckErrors, MissingFileAndBadOverrides) {
 
   const fs::path deck = dir_ / "good.toml";
   std::ofstream(deck) << kBase;
-  r = runCli({"run", deck.string(), "--out", (dir_ / "o").string(), "--set", "run.end_time=\"5 kg\""});
+  r = runCli(
+      {"run", deck.string(), "--out", (dir_ / "o").string(), "--set", "run.end_time=\"5 kg\""});
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err.rfind("--set run.end_time=\"5 kg\":1:", 0), 0u) << r.err;
   EXPECT_NE(r.err.find("has units of mass"), std::string::npos) << r.err;
-  r = runCli({"run", deck.string(), "--out", (dir_ / "o").string(), "--set", "part.nope.material=\"x\""});
+  r = runCli(
+      {"run", deck.string(), "--out", (dir_ / "o").string(), "--set", "part.nope.material=\"x\""});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("no [[part]] named or numbered 'nope'"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "o"));

@@ -160,7 +160,7 @@ struct OneElement {
   Real x[24], v[24], mass[1] = {8.0};
   std::uint8_t status[1] = {kAlive};
   Real stress[6] = {}, strain[6] = {}, eps_p[1] = {}, energy[1] = {}, rho[1] = {}, vol[1] = {};
-  Real hg[12] = {}, q[1] = {}, hg_e[1] = {}, q_w[1] = {}, corner[24] = {};
+  Real hg[12] = {}, q[1] = {}, corner[24] = {};
 
   HexUpdateViews views() {
     HexUpdateViews s;
@@ -177,8 +177,6 @@ struct OneElement {
     s.volume = {vol, 1};
     s.hourglass = {hg, 12};
     s.bulk_viscosity = {q, 1};
-    s.hourglass_energy = {hg_e, 1};
-    s.viscous_work = {q_w, 1};
     s.history = {nullptr, 0};
     s.corner_force = {corner, 24};
     return s;
@@ -207,8 +205,8 @@ TEST(Hex8, FastHourglassForcesEqualTheExplicitShapeVectorForm) {
     p.hourglass_form = run == 0 ? HourglassForm::None : HourglassForm::Viscous;
     p.hourglass_coef = 0.1;
     HexUpdate<materials::ElasticModel> f{el.views(), p, model};
-    ValLoc<Real> dt{1e300, -1};
-    f(0, dt);
+    HexPassSums sums{{1e300, -1}, 0.0, 0.0};
+    f(0, sums);
     std::copy(el.corner, el.corner + 24, forces[run]);
   }
   Hex8Geometry geo;

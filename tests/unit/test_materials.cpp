@@ -89,8 +89,18 @@ TEST(Materials, CowperSymondsScalesTheYieldStress) {
 JohnsonCookModel copper() {
   // OFHC copper, Johnson & Cook (1983), ../shared/VALIDATION.md §6.
   const Real E = 124e9, nu = 0.34;
-  return JohnsonCookModel{E / (3 * (1 - 2 * nu)), E / (2 * (1 + nu)), 90e6, 292e6, 0.31, 0.025,
-                          1.09, 1356, 293, 1.0, 383, 0.9};
+  return JohnsonCookModel{E / (3 * (1 - 2 * nu)),
+                          E / (2 * (1 + nu)),
+                          90e6,
+                          292e6,
+                          0.31,
+                          0.025,
+                          1.09,
+                          1356,
+                          293,
+                          1.0,
+                          383,
+                          0.9};
 }
 
 TEST(Materials, JohnsonCookFlowStressFormula) {

@@ -42,8 +42,8 @@ TEST(Units, ConvertsDeckQuantitiesToSI) {
 }
 
 TEST(Units, RejectsUnknownAndMalformedUnits) {
-  for (const char* bad : {"10 furlongs", "mm", "10 m^", "10 (m", "10 m//s", "10 degC", "abc",
-                          "1e999 m"}) {
+  for (const char* bad :
+       {"10 furlongs", "mm", "10 m^", "10 (m", "10 m//s", "10 degC", "abc", "1e999 m"}) {
     std::string err;
     EXPECT_FALSE(parseQuantity(bad, &err).has_value()) << bad;
     EXPECT_FALSE(err.empty()) << bad;

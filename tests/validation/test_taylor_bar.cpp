@@ -5,27 +5,19 @@
 
 #include <algorithm>
 
-#include "tests/support/test_support.hpp"
+#include "tests/support/taylor_bar.hpp"
 
 namespace ejecta {
 namespace {
 
-Real finalLength(const std::string& speed, const std::vector<std::string>& extra = {}) {
-  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/taylor_bar.toml");
-  deck.applyOverride("initial_velocity.0.velocity=[\"0 m/s\", \"0 m/s\", \"-" + speed + "\"]");
-  for (const auto& o : extra) deck.applyOverride(o);
-  const scene::Scene s = scene::buildScene(deck);
-  auto solver = test::makeTestSolver(s);
-  test::runToEnd(*solver);
-  const auto& x = solver->nodes().position();
-  Real zmax = 0;
-  for (Index n = 0; n < solver->nodes().size(); ++n) zmax = std::max(zmax, x[3 * n + 2]);
-  const driver::Energies e = solver->energies();
+Real finalLength(const std::string& speed) {
+  const test::TaylorBarResult r = test::runTaylorBar(
+      {"initial_velocity.0.velocity=[\"0 m/s\", \"0 m/s\", \"-" + speed + "\"]"});
   // The bar must have come to rest (kinetic energy below 1 % of the internal energy) and the
   // energy balance must hold: otherwise the final length is not a final length.
-  EXPECT_LT(e.kinetic, 0.01 * e.internal) << speed;
-  EXPECT_NEAR(e.ratio, 1.0, 0.01) << speed;
-  return zmax;
+  EXPECT_LT(r.energies.kinetic, 0.01 * r.energies.internal) << speed;
+  EXPECT_NEAR(r.energies.ratio, 1.0, 0.01) << speed;
+  return r.final_length;
 }
 
 // 4 % is the acceptance band for a one-point hexahedron on this coarse mesh.

@@ -6,22 +6,15 @@
 #include <algorithm>
 #include <cmath>
 
-#include "tests/support/test_support.hpp"
+#include "tests/support/taylor_bar.hpp"
 
 namespace ejecta {
 namespace {
 
 Real finalLength(int radial, int axial) {
-  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/taylor_bar.toml");
-  deck.applyOverride("mesh.0.cells.radial=" + std::to_string(radial));
-  deck.applyOverride("mesh.0.cells.axial=" + std::to_string(axial));
-  const scene::Scene s = scene::buildScene(deck);
-  auto solver = test::makeTestSolver(s);
-  test::runToEnd(*solver);
-  const auto& x = solver->nodes().position();
-  Real zmax = 0;
-  for (Index n = 0; n < solver->nodes().size(); ++n) zmax = std::max(zmax, x[3 * n + 2]);
-  return zmax;
+  return test::runTaylorBar({"mesh.0.cells.radial=" + std::to_string(radial),
+                             "mesh.0.cells.axial=" + std::to_string(axial)})
+      .final_length;
 }
 
 TEST(TaylorBarFine, RefinementMovesTowardsTheMeasurement) {

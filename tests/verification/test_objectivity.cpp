@@ -40,22 +40,22 @@ void spin(driver::Solver& solver, Real total_angle, int cycles) {
 }
 
 TEST(Objectivity, RigidRotationStaysStressFree) {
-  const scene::Scene s = test::sceneFromString(test::elasticBoxDeck(
-      3, "100 mm", "1 us", "{ form = \"stiffness\", coefficient = 0.1 }"));
+  const scene::Scene s = test::sceneFromString(
+      test::elasticBoxDeck(3, "100 mm", "1 us", "{ form = \"stiffness\", coefficient = 0.1 }"));
   auto solver = test::makeTestSolver(s);
   spin(*solver, 2 * std::numbers::pi, 10000);  // one full turn in 10,000 cycles
   Real worst = 0;
   for (Index e = 0; e < solver->hexes().size(); ++e)
-    for (int k = 0; k < 6; ++k) worst = std::max(worst, std::fabs(solver->hexes().stress()[6 * e + k]));
+    for (int k = 0; k < 6; ++k)
+      worst = std::max(worst, std::fabs(solver->hexes().stress()[6 * e + k]));
   // Stress-free to 1e-6 of the elastic scale E (the bound); round-off gives ~1e-12 E.
   EXPECT_LT(worst, 1e-6 * kE) << "max |sigma| = " << worst << " Pa";
-  for (Index e = 0; e < solver->hexes().size(); ++e)
-    EXPECT_LT(std::fabs(solver->hexes().hourglassEnergy()[e]), 1e-12);
+  EXPECT_LT(std::fabs(solver->energies().hourglass), 1e-12);
 }
 
 TEST(Objectivity, PrestressRotatesWithTheBody) {
-  const scene::Scene s = test::sceneFromString(test::elasticBoxDeck(
-      2, "100 mm", "1 us", "{ form = \"viscous\", coefficient = 0.1 }"));
+  const scene::Scene s = test::sceneFromString(
+      test::elasticBoxDeck(2, "100 mm", "1 us", "{ form = \"viscous\", coefficient = 0.1 }"));
   auto solver = test::makeTestSolver(s);
   const math::Sym s0{{3e8, -1e8, 0.5e8, 1.2e8, 0.4e8, -0.7e8}};
   for (Index e = 0; e < solver->hexes().size(); ++e)
@@ -65,8 +65,8 @@ TEST(Objectivity, PrestressRotatesWithTheBody) {
   // Expected R s0 R^T for a 90 degree turn about z: (x, y) -> (y', -x').
   const Real c = std::cos(angle), sn = std::sin(angle);
   const Real R[3][3] = {{c, -sn, 0}, {sn, c, 0}, {0, 0, 1}};
-  const Real S[3][3] = {{s0.c[0], s0.c[3], s0.c[5]}, {s0.c[3], s0.c[1], s0.c[4]},
-                        {s0.c[5], s0.c[4], s0.c[2]}};
+  const Real S[3][3] = {
+      {s0.c[0], s0.c[3], s0.c[5]}, {s0.c[3], s0.c[1], s0.c[4]}, {s0.c[5], s0.c[4], s0.c[2]}};
   Real expect[3][3] = {};
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)

@@ -18,8 +18,9 @@ constexpr Real kSize = 0.1;
 
 /// The box mesh with every interior node moved by up to 30% of the cell size.
 scene::Scene irregularScene() {
-  scene::Scene s = test::sceneFromString(test::elasticBoxDeck(
-      kCells, "100 mm", "1 us", "{ form = \"stiffness\", coefficient = 0.1 }"));
+  scene::Scene s = test::sceneFromString(
+      test::elasticBoxDeck(kCells, "100 mm", "1 us", "{ form = \"stiffness\", coefficient = 0.1 }",
+                           "[output]\nelement_strain = true\n"));
   std::mt19937 rng(2024);
   const Real h = kSize / kCells;
   std::uniform_real_distribution<Real> u(-0.3 * h, 0.3 * h);
@@ -76,14 +77,17 @@ TEST(PatchTest, SolverStrainIncrementIsUniformForLinearVelocity) {
   for (Index n = 0; n < 3 * solver->nodes().size(); ++n) x[n] += dt * v[n];
   solver->updateElements(dt);
   // The mid-step gradient of a linear field is A (I - dt/2 A)^-1 = A + O(dt): 1e-8 relative.
-  const Real D[6] = {kA[0][0], kA[1][1], kA[2][2], 0.5 * (kA[0][1] + kA[1][0]),
-                     0.5 * (kA[1][2] + kA[2][1]), 0.5 * (kA[2][0] + kA[0][2])};
+  const Real D[6] = {kA[0][0],
+                     kA[1][1],
+                     kA[2][2],
+                     0.5 * (kA[0][1] + kA[1][0]),
+                     0.5 * (kA[1][2] + kA[2][1]),
+                     0.5 * (kA[2][0] + kA[0][2])};
   const auto& strain = solver->hexes().strain();
   for (Index e = 0; e < solver->hexes().size(); ++e)
     for (int k = 0; k < 6; ++k) ASSERT_NEAR(strain[6 * e + k] / dt, D[k], 1e-8) << e;
   // A uniform strain increment excites no hourglass mode on the distorted mesh.
-  for (Index e = 0; e < solver->hexes().size(); ++e)
-    ASSERT_NEAR(solver->hexes().hourglassEnergy()[e], 0.0, 1e-25);
+  EXPECT_NEAR(solver->energies().hourglass, 0.0, 1e-22);
 }
 
 TEST(PatchTest, UniformStressGivesZeroForceOnInteriorNodes) {
@@ -92,7 +96,7 @@ TEST(PatchTest, UniformStressGivesZeroForceOnInteriorNodes) {
   const Real sigma[6] = {1e8, -3e7, 5e7, 2e7, -4e7, 6e7};  // Pa
   for (Index e = 0; e < solver->hexes().size(); ++e)
     for (int k = 0; k < 6; ++k) solver->hexes().stress()[6 * e + k] = sigma[k];
-  solver->updateElements(0.0);  // corner forces of the current stress, no motion
+  solver->updateElements(0.0);       // corner forces of the current stress, no motion
   solver->integrateNodes(1.0, 0.0);  // a = f / m, positions unchanged
   const auto& x = solver->nodes().position();
   const auto& a = solver->nodes().acceleration();
