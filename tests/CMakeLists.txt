@@ -53,3 +53,5 @@ ejecta_add_test(test_taylor_bar SOURCES validation/test_taylor_bar.cpp LABELS va
 ejecta_add_test(test_taylor_bar_fine SOURCES validation/test_taylor_bar_fine.cpp
                 LABELS "validation;slow" TIMEOUT 3600)
 ejecta_add_test(test_kernel_lint SOURCES unit/test_kernel_lint.cpp LABELS unit)
+ejecta_add_test(test_inversion SOURCES stability/test_inversion.cpp LABELS stability)
+target_link_libraries(test_inversion PRIVATE nlohmann_json::nlohmann_json)

@@ -128,10 +128,12 @@ class SolverImpl final : public Solver {
       group_viscous_[g] += r.viscous_work;
     }
     if (best.loc >= 0 && best.val == fem::kFailedElementDt) reportFailure(best.loc);
-    if (best.loc < 0)
+    if (best.loc < 0) {
+      // Every element eroded: the nodes fly on ballistically with the last step.
+      if (cycle_ > 0 || dt > 0.0) return;
       throw io::DeckError(scene_.deck_path +
-                          ":1:1: error: the scene has no "
-                          "deformable element to integrate");
+                          ":1:1: error: the scene has no deformable element to integrate");
+    }
     dt_element_ = best.loc;
     dt_next_ = scene_.run.tssf * best.val;
     if (scene_.run.dt_max > 0.0 && dt_next_ > scene_.run.dt_max) dt_next_ = scene_.run.dt_max;

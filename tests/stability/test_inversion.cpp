@@ -1,0 +1,80 @@
+/// \file
+/// Hard case: an element crushed through zero volume. Without erosion the run stops with exit
+/// code 3 and a message naming the element, part and time; with erode_on_failure the element
+/// erodes and the run finishes. No NaN reaches the outputs either way.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/app/cli.hpp"
+
+namespace ejecta {
+namespace {
+
+namespace fs = std::filesystem;
+
+// One 1 mm steel cube; the top face is driven down at 20 km/s while the base is fixed, so the
+// element passes through zero volume within two steps.
+std::string crushDeck(bool erode) {
+  std::ostringstream d;
+  d << "[run]\nend_time = \"1 us\"\n"
+    << "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = \"7850 kg/m^3\"\n"
+    << "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.3\n"
+    << "[[part]]\nname = \"crushed\"\nmaterial = \"steel\"\nerode_on_failure = "
+    << (erode ? "true" : "false") << "\n"
+    << "[[mesh]]\ngenerator = \"box\"\npart = \"crushed\"\nmin = [0, 0, 0]\n"
+    << "max = [\"1 mm\", \"1 mm\", \"1 mm\"]\ncells = [1, 1, 1]\n"
+    << "[[node_set]]\nname = \"base\"\nplane = { axis = \"z\", at = \"0 mm\" }\n"
+    << "[[node_set]]\nname = \"top\"\nplane = { axis = \"z\", at = \"1 mm\" }\n"
+    << "[[boundary]]\nnode_set = \"base\"\nfix = [\"all\"]\n"
+    << "[[boundary]]\nnode_set = \"top\"\nvelocity = { z = \"-20 km/s\" }\n";
+  return d.str();
+}
+
+struct CrushRun {
+  int code;
+  std::string err;
+  nlohmann::json summary;
+};
+
+CrushRun runCrush(const std::string& deck_text, const std::string& tag) {
+  const fs::path dir = fs::temp_directory_path() / ("ejecta_inversion_" + tag);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path deck = dir / "crush.toml";
+  std::ofstream(deck) << deck_text;
+  const std::string d = deck.string(), o = (dir / "out").string();
+  const char* argv[] = {"ejecta", "run", d.c_str(), "--out", o.c_str(), "--quiet"};
+  std::ostringstream out, err;
+  CrushRun r{app::ejectaMain(6, argv, out, err), err.str(), {}};
+  std::ifstream js(dir / "out" / "summary.json");
+  if (js) r.summary = nlohmann::json::parse(js);
+  fs::remove_all(dir);
+  return r;
+}
+
+TEST(Inversion, StopsWithExitCode3NamingTheElement) {
+  const CrushRun r = runCrush(crushDeck(false), "stop");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("element 0 of part 'crushed' inverted"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("at t = "), std::string::npos) << r.err;
+  ASSERT_FALSE(r.summary.is_null()) << "a failed run still writes its summary for inspection";
+  EXPECT_EQ(r.summary["status"], "numerical_failure");
+  // The last state is finite: the failure was caught before any NaN travelled.
+  EXPECT_TRUE(std::isfinite(r.summary["energies_J"]["total"].get<double>()));
+}
+
+TEST(Inversion, ErodesWhereThePartAllowsIt) {
+  const CrushRun r = runCrush(crushDeck(true), "erode");
+  EXPECT_EQ(r.code, 0) << r.err;
+  ASSERT_FALSE(r.summary.is_null());
+  EXPECT_EQ(r.summary["counts"]["eroded_elements"], 1);
+  EXPECT_TRUE(std::isfinite(r.summary["energies_J"]["total"].get<double>()));
+}
+
+}  // namespace
+}  // namespace ejecta
