@@ -52,31 +52,48 @@ EJ_INLINE void cross(const Real a[3], const Real b[3], Real out[3]) {
   out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-/// Adds one face's contribution to B (see computeHex8Geometry) and tracks the largest face.
-/// Node indices are literals at every call site, so after inlining all indexing is static.
-EJ_FORCEINLINE void addHex8Face(const Hex8Coords& X, Hex8Geometry& g, int n0, int n1, int n2,
-                                int n3, Real& max_area2) {
-  Real A[3], C[3], H[3];
+/// One row of the exact mean gradient. dV/dx_I depends only on the y and z rows, bilinearly:
+/// dV/dx_I = sum_JK C_IJK y_J z_K with C antisymmetric in J, K and entries multiples of 1/12.
+/// Called as (a, b) = (y, z) it returns B_x; (z, x) gives B_y and (x, y) gives B_z by the
+/// cyclic symmetry of V. The coefficients were generated from the face-flux form (see
+/// computeHex8Geometry) in exact rational arithmetic; FB 1981 (eq. 79) give the same form.
+EJ_FORCEINLINE void hex8GradientComponent(const Real a[8], const Real b[8], Real out[8]) {
+  const Real k = 1.0 / 12.0;
+  out[0] = k * (a[1] * (-b[2] - b[3] + b[4] + b[5]) + a[2] * (b[1] - b[3]) +
+                a[3] * (b[1] + b[2] - b[4] - b[7]) + a[4] * (-b[1] + b[3] - b[5] + b[7]) +
+                a[5] * (-b[1] + b[4]) + a[7] * (b[3] - b[4]));
+  out[1] = k * (a[0] * (b[2] + b[3] - b[4] - b[5]) + a[2] * (-b[0] - b[3] + b[5] + b[6]) +
+                a[3] * (-b[0] + b[2]) + a[4] * (b[0] - b[5]) + a[5] * (b[0] - b[2] + b[4] - b[6]) +
+                a[6] * (-b[2] + b[5]));
+  out[2] = k * (a[0] * (-b[1] + b[3]) + a[1] * (b[0] + b[3] - b[5] - b[6]) +
+                a[3] * (-b[0] - b[1] + b[6] + b[7]) + a[5] * (b[1] - b[6]) +
+                a[6] * (b[1] - b[3] + b[5] - b[7]) + a[7] * (-b[3] + b[6]));
+  out[3] = k * (a[0] * (-b[1] - b[2] + b[4] + b[7]) + a[1] * (b[0] - b[2]) +
+                a[2] * (b[0] + b[1] - b[6] - b[7]) + a[4] * (-b[0] + b[7]) + a[6] * (b[2] - b[7]) +
+                a[7] * (-b[0] + b[2] - b[4] + b[6]));
+  out[4] = k * (a[0] * (b[1] - b[3] + b[5] - b[7]) + a[1] * (-b[0] + b[5]) + a[3] * (b[0] - b[7]) +
+                a[5] * (-b[0] - b[1] + b[6] + b[7]) + a[6] * (-b[5] + b[7]) +
+                a[7] * (b[0] + b[3] - b[5] - b[6]));
+  out[5] = k * (a[0] * (b[1] - b[4]) + a[1] * (-b[0] + b[2] - b[4] + b[6]) + a[2] * (-b[1] + b[6]) +
+                a[4] * (b[0] + b[1] - b[6] - b[7]) + a[6] * (-b[1] - b[2] + b[4] + b[7]) +
+                a[7] * (b[4] - b[6]));
+  out[6] = k * (a[1] * (b[2] - b[5]) + a[2] * (-b[1] + b[3] - b[5] + b[7]) + a[3] * (-b[2] + b[7]) +
+                a[4] * (b[5] - b[7]) + a[5] * (b[1] + b[2] - b[4] - b[7]) +
+                a[7] * (-b[2] - b[3] + b[4] + b[5]));
+  out[7] = k * (a[0] * (-b[3] + b[4]) + a[2] * (b[3] - b[6]) + a[3] * (b[0] - b[2] + b[4] - b[6]) +
+                a[4] * (-b[0] - b[3] + b[5] + b[6]) + a[5] * (-b[4] + b[6]) +
+                a[6] * (b[2] + b[3] - b[4] - b[5]));
+}
+
+/// Area vector of face (n0..n3): integral of n dA = (x2 - x0) x (x3 - x1) / 2; returns |.|^2.
+EJ_FORCEINLINE Real hex8FaceArea2(const Hex8Coords& X, int n0, int n1, int n2, int n3) {
+  Real d1[3], d2[3], n[3];
   for (int i = 0; i < 3; ++i) {
-    const Real x0 = X.x[i][n0], x1 = X.x[i][n1], x2 = X.x[i][n2], x3 = X.x[i][n3];
-    A[i] = 0.25 * (-x0 + x1 + x2 - x3);
-    C[i] = 0.25 * (-x0 - x1 + x2 + x3);
-    H[i] = 0.25 * (x0 - x1 + x2 - x3);
+    d1[i] = X.x[i][n2] - X.x[i][n0];
+    d2[i] = X.x[i][n3] - X.x[i][n1];
   }
-  Real P[3], Q[3], R[3];
-  cross(A, C, P);
-  cross(A, H, Q);
-  cross(H, C, R);
-  const Real third = 1.0 / 3.0;
-  for (int i = 0; i < 3; ++i) {
-    const Real p = P[i], q = third * Q[i], r = third * R[i];
-    g.B[i][n0] += p - q - r;
-    g.B[i][n1] += p + q - r;
-    g.B[i][n2] += p + q + r;
-    g.B[i][n3] += p - q + r;
-  }
-  const Real a2 = 16.0 * (P[0] * P[0] + P[1] * P[1] + P[2] * P[2]);
-  max_area2 = a2 > max_area2 ? a2 : max_area2;
+  cross(d1, d2, n);
+  return 0.25 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
 }
 
 /// Computes B exactly. dV/dx_I is the flux of node I's shape function through the boundary,
@@ -84,24 +101,28 @@ EJ_FORCEINLINE void addHex8Face(const Hex8Coords& X, Hex8Geometry& g, int n0, in
 /// (s_a, t_a) = (-,-), (+,-), (+,+), (-,+): x_s = A + H t, x_t = C + H s with
 /// A = (-x0+x1+x2-x3)/4, C = (-x0-x1+x2+x3)/4, H = (x0-x1+x2-x3)/4, so
 /// n dA = (AxC + s AxH + t HxC) ds dt and
-/// integral N_a n dA = AxC + (s_a/3) AxH + (t_a/3) HxC. The face area vector is 4 AxC.
-/// The volume follows from Euler's theorem for the cubic V(x): V = (1/3) sum_iI x_iI B_iI.
-/// Faces as in hex8FaceNode.
+/// integral N_a n dA = AxC + (s_a/3) AxH + (t_a/3) HxC.
+/// Summed over the faces, this is the bilinear form of hex8GradientComponent, which is what is
+/// evaluated (straight-line code, each B entry written once). The volume follows from Euler's
+/// theorem for the cubic V(x): V = (1/3) sum_iI x_iI B_iI. Faces as in hex8FaceNode.
 EJ_FORCEINLINE void computeHex8Geometry(const Hex8Coords& X, Hex8Geometry& g) {
-  for (int i = 0; i < 3; ++i)
-    for (int I = 0; I < 8; ++I) g.B[i][I] = 0.0;
-  Real max_area2 = 0.0;
-  addHex8Face(X, g, 0, 3, 2, 1, max_area2);
-  addHex8Face(X, g, 4, 5, 6, 7, max_area2);
-  addHex8Face(X, g, 0, 1, 5, 4, max_area2);
-  addHex8Face(X, g, 2, 3, 7, 6, max_area2);
-  addHex8Face(X, g, 0, 4, 7, 3, max_area2);
-  addHex8Face(X, g, 1, 2, 6, 5, max_area2);
+  hex8GradientComponent(X.x[1], X.x[2], g.B[0]);
+  hex8GradientComponent(X.x[2], X.x[0], g.B[1]);
+  hex8GradientComponent(X.x[0], X.x[1], g.B[2]);
   Real v = 0.0;
   for (int i = 0; i < 3; ++i)
     for (int I = 0; I < 8; ++I) v += X.x[i][I] * g.B[i][I];
   g.volume = v / 3.0;
-  g.max_face_area = std::sqrt(max_area2);
+  Real a2 = hex8FaceArea2(X, 0, 3, 2, 1);
+  const Real f1 = hex8FaceArea2(X, 4, 5, 6, 7), f2 = hex8FaceArea2(X, 0, 1, 5, 4);
+  const Real f3 = hex8FaceArea2(X, 2, 3, 7, 6), f4 = hex8FaceArea2(X, 0, 4, 7, 3);
+  const Real f5 = hex8FaceArea2(X, 1, 2, 6, 5);
+  a2 = f1 > a2 ? f1 : a2;
+  a2 = f2 > a2 ? f2 : a2;
+  a2 = f3 > a2 ? f3 : a2;
+  a2 = f4 > a2 ? f4 : a2;
+  a2 = f5 > a2 ? f5 : a2;
+  g.max_face_area = std::sqrt(a2);
 }
 
 /// Velocity gradient L_ij = (1/V) sum_I v_iI B_jI (exact for linear velocity fields).
