@@ -1,0 +1,147 @@
+/// \file
+/// The command line and the output folder contract: --version, check, and a run's
+/// summary.json / glstat.csv / matsum.csv / log.txt contents.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/app/cli.hpp"
+
+namespace ejecta {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kDeck = R"([run]
+title = "cli contract"
+end_time = "20 us"
+[output]
+history_interval = "2 us"
+[[material]]
+name = "steel"
+model = "elastic"
+density = "8000 kg/m^3"
+youngs_modulus = "200 GPa"
+poisson_ratio = 0.3
+[[part]]
+name = "left"
+material = "steel"
+[[part]]
+name = "right"
+material = "steel"
+[[mesh]]
+generator = "box"
+part = "left"
+min = [0, 0, 0]
+max = ["10 mm", "10 mm", "10 mm"]
+cells = [2, 2, 2]
+[[mesh]]
+generator = "box"
+part = "right"
+min = ["20 mm", 0, 0]
+max = ["30 mm", "10 mm", "20 mm"]
+cells = [2, 2, 4]
+[[initial_velocity]]
+part = "left"
+velocity = ["5 m/s", "0 m/s", "0 m/s"]
+)";
+
+struct Cli {
+  int code;
+  std::string out, err;
+};
+
+Cli cli(std::vector<std::string> args) {
+  std::vector<const char*> argv{"ejecta"};
+  for (auto& a : args) argv.push_back(a.c_str());
+  std::ostringstream out, err;
+  const int code = app::ejectaMain(int(argv.size()), argv.data(), out, err);
+  return {code, out.str(), err.str()};
+}
+
+std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+class CliContract : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("ejecta_cli_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    deck_ = (dir_ / "two_blocks.toml").string();
+    std::ofstream(deck_) << kDeck;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+  std::string deck_;
+};
+
+TEST_F(CliContract, VersionAndCheck) {
+  Cli r = cli({"--version"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out.rfind("ejecta 0.", 0), 0u) << r.out;
+  r = cli({"check", deck_});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("ok: 72 nodes, 24 hexahedra, 2 part(s)"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(CliContract, RunWritesTheOutputFolder) {
+  const fs::path out = dir_ / "out";
+  const Cli r = cli({"run", deck_, "--out", out.string(), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+
+  std::ifstream js(out / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(js);
+  EXPECT_EQ(j["status"], "completed");
+  EXPECT_EQ(j["counts"]["elements"], 24);
+  EXPECT_EQ(j["state_hash"].get<std::string>().size(), 16u);
+  EXPECT_NEAR(j["end_time_s"].get<double>(), 20e-6, 1e-18);
+  // Kinetic energy of the moving block at t = 0 is 1/2 m v^2 = 0.5 * 8 g * 25 = 0.1 J and the
+  // free blocks conserve it (elastic, no contact): the summary's balance is tight.
+  EXPECT_LT(j["energy_balance_error"].get<double>(), 1e-3);
+  EXPECT_NEAR(j["parts"]["left"]["mass_kg"].get<double>(), 8000 * 1e-6, 1e-12);
+  EXPECT_NEAR(j["parts"]["right"]["mass_kg"].get<double>(), 8000 * 2e-6, 1e-12);
+
+  const auto gl = readCsv(out / "glstat.csv");
+  ASSERT_GE(gl.size(), 11u);  // header + t = 0 + 10 samples at 2 us
+  EXPECT_EQ(gl[0][0], "time");
+  EXPECT_EQ(gl[0][10], "energy_ratio");
+  for (std::size_t k = 1; k < gl.size(); ++k) {
+    ASSERT_EQ(gl[k].size(), gl[0].size());
+    EXPECT_NEAR(std::stod(gl[k][10]), 1.0, 1e-3) << "row " << k;
+    EXPECT_NEAR(std::stod(gl[k][9]), 0.1, 1e-4) << "total energy, row " << k;
+  }
+  const auto ms = readCsv(out / "matsum.csv");
+  ASSERT_EQ(ms.size(), 1 + 2 * (gl.size() - 1));  // one row per part per sample
+  const auto& last_left = ms[ms.size() - 2];
+  EXPECT_EQ(last_left[1], "left");
+  // Momentum of the isolated left block is conserved: m v = 8 g * 5 m/s.
+  EXPECT_NEAR(std::stod(last_left[6]), 0.04, 1e-9);
+
+  std::ifstream log(out / "log.txt");
+  std::stringstream ss;
+  ss << log.rdbuf();
+  for (const char* expect :
+       {"Ejecta ", "title:    cli contract", "part 'left': 8 elements", "part 'right': 16 elements",
+        "initial dt ", "limited by element", "ns per element-cycle", "state_hash "})
+    EXPECT_NE(ss.str().find(expect), std::string::npos) << expect << "\n" << ss.str();
+}
+
+}  // namespace
+}  // namespace ejecta
