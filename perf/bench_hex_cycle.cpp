@@ -4,7 +4,10 @@
 /// Figure of merit: ns per element-cycle; also state bytes per element.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <sstream>
+#include <vector>
 
 #include "core/driver/solver.hpp"
 #include "core/io/deck.hpp"
@@ -58,13 +61,21 @@ BENCHMARK(BM_HexCycle)
     ->ArgNames({"n", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
-    ->MinTime(1.0);
+    ->MinTime(1.0)
+    ->ComputeStatistics("min",
+                        [](const std::vector<double>& v) {
+                          return *std::min_element(v.begin(), v.end());
+                        })
+    ->ComputeStatistics("max", [](const std::vector<double>& v) {
+      return *std::max_element(v.begin(), v.end());
+    });
 
 }  // namespace
 
 int main(int argc, char** argv) {
   benchmark::AddCustomContext("ejecta_commit", EJECTA_COMMIT_FOR_BENCH);
   benchmark::AddCustomContext("figure_of_merit", "ns per element-cycle (lower is better)");
+  benchmark::AddCustomContext("ranks", "1");
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
