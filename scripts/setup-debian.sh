@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages Ejecta's build needs, only those missing.
-# Idempotent: a second run installs nothing and does not touch the network.
+# Installs the Debian 12 packages Ejecta's build needs, only those missing ('apt-get update'
+# once, and only when something is missing). Idempotent: a second run touches nothing.
+# Required packages must install; optional ones (MPI, FFTW, matplotlib) only warn.
 set -euo pipefail
 
 required=(
@@ -10,21 +11,30 @@ required=(
 )
 optional=(libopenmpi-dev openmpi-bin libfftw3-dev python3-matplotlib)
 
-missing=()
-for pkg in "${required[@]}" "${optional[@]}"; do
-  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
-    missing+=("$pkg")
-  fi
-done
+missing() {
+  local pkg
+  for pkg in "$@"; do
+    dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || echo "$pkg"
+  done
+}
 
-if ((${#missing[@]} == 0)); then
+mapfile -t need < <(missing "${required[@]}")
+mapfile -t want < <(missing "${optional[@]}")
+if ((${#need[@]} == 0 && ${#want[@]} == 0)); then
   echo "setup: all packages present"
   exit 0
 fi
 
 SUDO=""
 if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
-echo "setup: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+if ((${#need[@]} > 0)); then
+  echo "setup: installing ${need[*]}"
+  $SUDO apt-get install -y -qq --no-install-recommends "${need[@]}"
+fi
+if ((${#want[@]} > 0)); then
+  echo "setup: installing optional ${want[*]}"
+  $SUDO apt-get install -y -qq --no-install-recommends "${want[@]}" ||
+    echo "setup: warning: optional packages not installed (${want[*]}); the build turns those parts off"
+fi
