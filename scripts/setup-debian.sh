@@ -14,7 +14,7 @@ optional=(libopenmpi-dev openmpi-bin libfftw3-dev python3-matplotlib)
 missing() {
   local pkg
   for pkg in "$@"; do
-    dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || echo "$pkg"
+    dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep "install ok installed" >/dev/null || echo "$pkg"
   done
 }
 
