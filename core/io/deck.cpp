@@ -173,26 +173,6 @@ std::optional<double> DeckTable::optQuantity(const std::string& key, units::Dime
   return toQuantity(*n, key, d);
 }
 
-std::vector<std::optional<double>> DeckTable::optionalQuantityArray(const std::string& key,
-                                                                    units::Dimension d,
-                                                                    std::size_t n) {
-  const toml::node& nd = require(key);
-  const toml::array* arr = nd.as_array();
-  if (!arr || arr->size() != n)
-    error(key, "must be an array of " + std::to_string(n) + " values with units of " +
-                   units::describe(d));
-  std::vector<std::optional<double>> out;
-  for (const auto& item : *arr) {
-    if (item.is_string() &&
-        (*item.value<std::string>() == "free" || item.value<std::string>()->empty())) {
-      out.emplace_back(std::nullopt);
-      continue;
-    }
-    out.emplace_back(toQuantity(item, key, d));
-  }
-  return out;
-}
-
 std::vector<double> DeckTable::quantityArray(const std::string& key, units::Dimension d,
                                              std::size_t n) {
   const toml::node& nd = require(key);

@@ -55,8 +55,6 @@ class DeckTable {
   std::vector<double> quantityArray(const std::string& key, units::Dimension d, std::size_t n);
   /// Variable-length array of quantities.
   std::vector<double> quantityList(const std::string& key, units::Dimension d);
-  std::vector<std::optional<double>> optionalQuantityArray(const std::string& key,
-                                                           units::Dimension d, std::size_t n);
   /// Dimensionless number (TOML number).
   double number(const std::string& key);
   double number(const std::string& key, double fallback);

@@ -152,6 +152,17 @@ TEST(Backends, AtomicAddCountsEveryContribution) {
   });
 }
 
+TEST(Backends, DeepCopyAndFence) {
+  Array<Real> a("ejecta::test::src", 1000), b("ejecta::test::dst");
+  for (Index i = 0; i < a.size(); ++i) a[i] = 0.5 * i;
+  deep_copy(b, a);
+  fence();
+  ASSERT_EQ(b.size(), a.size());
+  for (Index i = 0; i < a.size(); ++i) EXPECT_EQ(b[i], a[i]);
+  const View<const Real> v = b.view().asConst();
+  EXPECT_EQ(v[999], 499.5);
+}
+
 TEST(Backends, ArrayIsLabelledAndAligned) {
   Array<Real> a("ejecta::test::array", 10, 2.5);
   EXPECT_EQ(a.label(), "ejecta::test::array");
