@@ -15,7 +15,7 @@
 namespace ejecta {
 
 /// Entities per reduction/scan block. Fixed, so the summation order is fixed.
-inline constexpr Index kReduceBlock = 2048;
+inline constexpr Index kReduceBlock = 256;
 
 /// Below this many iterations a parallel_for runs on the calling thread: a fork/join costs more
 /// than the work, and results are the same either way (each iteration writes only its own data).

@@ -48,6 +48,9 @@ DeviceModel deviceModel(const scene::Material& m) {
       m.model);
 }
 
+/// Elements per batch of the hex update (one AVX-512 register of doubles).
+constexpr int kHexBatch = 8;
+
 /// Reducer for a hex pass: MinLoc on the step, sums of the work terms.
 struct HexPassReducer {
   using value_type = fem::HexPassSums;
@@ -118,8 +121,17 @@ class SolverImpl final : public Solver {
           [&](const auto& model) {
             using M = std::decay_t<decltype(model)>;
             if constexpr (!std::is_same_v<M, std::monostate>) {
+              // Whole batches of kHexBatch elements (geometry in vector lanes), then the tail.
               fem::HexUpdate<M> f{v, p, model};
-              parallel_reduce<Exec>("ejecta::fem::hex_update", grp.range, f, HexPassReducer(r));
+              const Index batches = grp.range.size() / kHexBatch;
+              const Index tail = grp.range.begin + batches * kHexBatch;
+              fem::HexUpdateBatch<M, kHexBatch> fb{f, grp.range.begin};
+              parallel_reduce<Exec>("ejecta::fem::hex_update_batch", Range{0, batches}, fb,
+                                    HexPassReducer(r));
+              fem::HexPassSums rt = HexPassReducer::identity();
+              parallel_reduce<Exec>("ejecta::fem::hex_update", Range{tail, grp.range.end}, f,
+                                    HexPassReducer(rt));
+              HexPassReducer::join(r, rt);
             }
           },
           group_models_[g]);

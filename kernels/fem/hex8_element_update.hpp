@@ -83,6 +83,42 @@ struct HexPassSums {
 inline constexpr Real kFailedElementDt = -1.0;
 
 template <class Model>
+struct HexUpdate;
+
+/// The same update for W consecutive elements per call (index b covers elements
+/// begin + W b ... begin + W b + W - 1): the geometry runs across the W elements in vector
+/// lanes, the rest per element. Results are bitwise those of HexUpdate.
+template <class Model, int W>
+struct HexUpdateBatch {
+  HexUpdate<Model> k;
+  Index begin;
+
+  EJ_HD void operator()(Index b, HexPassSums& sums) const {
+    const Index e0 = begin + W * b;
+    Hex8Coords X[W];
+    Real V[W][3][8];
+    Real XB[3][8][W];
+    for (int w = 0; w < W; ++w) {
+      k.gather(e0 + w, X[w], V[w]);
+      for (int i = 0; i < 3; ++i)
+        for (int I = 0; I < 8; ++I) XB[i][I][w] = X[w].x[i][I];
+    }
+    Hex8GeometryBatch<W> gb;
+    computeHex8GeometryBatch<W>(XB, gb);
+    for (int w = 0; w < W; ++w) {
+      const Index e = e0 + w;
+      if (k.s.status[e] != kAlive) continue;
+      Hex8Geometry geo;
+      for (int i = 0; i < 3; ++i)
+        for (int I = 0; I < 8; ++I) geo.B[i][I] = gb.B[i][I][w];
+      geo.volume = gb.volume[w];
+      geo.max_face_area = gb.max_face_area[w];
+      k.update(e, X[w], V[w], geo, sums);
+    }
+  }
+};
+
+template <class Model>
 struct HexUpdate {
   HexUpdateViews s;
   HexStepParams p;
@@ -92,6 +128,14 @@ struct HexUpdate {
     if (s.status[e] != kAlive) return;
     Hex8Coords X;
     Real V[3][8];
+    gather(e, X, V);
+    Hex8Geometry geo;
+    computeHex8Geometry(X, geo);
+    update(e, X, V, geo, sums);
+  }
+
+  /// Node positions and velocities of element e.
+  EJ_HD void gather(Index e, Hex8Coords& X, Real V[3][8]) const {
     for (int I = 0; I < 8; ++I) {
       const Index n = s.connectivity[8 * e + I];
       for (int i = 0; i < 3; ++i) {
@@ -99,8 +143,11 @@ struct HexUpdate {
         V[i][I] = s.v[3 * n + i];
       }
     }
-    Hex8Geometry geo;
-    computeHex8Geometry(X, geo);
+  }
+
+  /// Everything after the geometry: kinematics, material, forces, energies, time step.
+  EJ_HD void update(Index e, const Hex8Coords& X, const Real V[3][8], const Hex8Geometry& geo,
+                    HexPassSums& sums) const {
     const Real vol = geo.volume;
     if (!(vol > 0.0)) {
       s.volume[e] = vol;

@@ -125,6 +125,88 @@ EJ_FORCEINLINE void computeHex8Geometry(const Hex8Coords& X, Hex8Geometry& g) {
   g.max_face_area = std::sqrt(a2);
 }
 
+/// W elements side by side, lane fastest: the arithmetic of computeHex8Geometry on every lane
+/// with the same operation order (so each lane's result is bitwise the scalar one), in loops
+/// the compiler vectorises across elements.
+template <int W>
+struct Hex8GeometryBatch {
+  Real B[3][8][W];
+  Real volume[W];
+  Real max_face_area[W];
+};
+
+template <int W>
+EJ_FORCEINLINE void hex8GradientComponentBatch(const Real a[8][W], const Real b[8][W],
+                                               Real out[8][W]) {
+  const Real k = 1.0 / 12.0;
+  for (int w = 0; w < W; ++w) {
+    out[0][w] =
+        k * (a[1][w] * (-b[2][w] - b[3][w] + b[4][w] + b[5][w]) + a[2][w] * (b[1][w] - b[3][w]) +
+             a[3][w] * (b[1][w] + b[2][w] - b[4][w] - b[7][w]) +
+             a[4][w] * (-b[1][w] + b[3][w] - b[5][w] + b[7][w]) + a[5][w] * (-b[1][w] + b[4][w]) +
+             a[7][w] * (b[3][w] - b[4][w]));
+    out[1][w] =
+        k * (a[0][w] * (b[2][w] + b[3][w] - b[4][w] - b[5][w]) +
+             a[2][w] * (-b[0][w] - b[3][w] + b[5][w] + b[6][w]) + a[3][w] * (-b[0][w] + b[2][w]) +
+             a[4][w] * (b[0][w] - b[5][w]) + a[5][w] * (b[0][w] - b[2][w] + b[4][w] - b[6][w]) +
+             a[6][w] * (-b[2][w] + b[5][w]));
+    out[2][w] =
+        k * (a[0][w] * (-b[1][w] + b[3][w]) + a[1][w] * (b[0][w] + b[3][w] - b[5][w] - b[6][w]) +
+             a[3][w] * (-b[0][w] - b[1][w] + b[6][w] + b[7][w]) + a[5][w] * (b[1][w] - b[6][w]) +
+             a[6][w] * (b[1][w] - b[3][w] + b[5][w] - b[7][w]) + a[7][w] * (-b[3][w] + b[6][w]));
+    out[3][w] =
+        k * (a[0][w] * (-b[1][w] - b[2][w] + b[4][w] + b[7][w]) + a[1][w] * (b[0][w] - b[2][w]) +
+             a[2][w] * (b[0][w] + b[1][w] - b[6][w] - b[7][w]) + a[4][w] * (-b[0][w] + b[7][w]) +
+             a[6][w] * (b[2][w] - b[7][w]) + a[7][w] * (-b[0][w] + b[2][w] - b[4][w] + b[6][w]));
+    out[4][w] =
+        k * (a[0][w] * (b[1][w] - b[3][w] + b[5][w] - b[7][w]) + a[1][w] * (-b[0][w] + b[5][w]) +
+             a[3][w] * (b[0][w] - b[7][w]) + a[5][w] * (-b[0][w] - b[1][w] + b[6][w] + b[7][w]) +
+             a[6][w] * (-b[5][w] + b[7][w]) + a[7][w] * (b[0][w] + b[3][w] - b[5][w] - b[6][w]));
+    out[5][w] =
+        k * (a[0][w] * (b[1][w] - b[4][w]) + a[1][w] * (-b[0][w] + b[2][w] - b[4][w] + b[6][w]) +
+             a[2][w] * (-b[1][w] + b[6][w]) + a[4][w] * (b[0][w] + b[1][w] - b[6][w] - b[7][w]) +
+             a[6][w] * (-b[1][w] - b[2][w] + b[4][w] + b[7][w]) + a[7][w] * (b[4][w] - b[6][w]));
+    out[6][w] =
+        k * (a[1][w] * (b[2][w] - b[5][w]) + a[2][w] * (-b[1][w] + b[3][w] - b[5][w] + b[7][w]) +
+             a[3][w] * (-b[2][w] + b[7][w]) + a[4][w] * (b[5][w] - b[7][w]) +
+             a[5][w] * (b[1][w] + b[2][w] - b[4][w] - b[7][w]) +
+             a[7][w] * (-b[2][w] - b[3][w] + b[4][w] + b[5][w]));
+    out[7][w] =
+        k * (a[0][w] * (-b[3][w] + b[4][w]) + a[2][w] * (b[3][w] - b[6][w]) +
+             a[3][w] * (b[0][w] - b[2][w] + b[4][w] - b[6][w]) +
+             a[4][w] * (-b[0][w] - b[3][w] + b[5][w] + b[6][w]) + a[5][w] * (-b[4][w] + b[6][w]) +
+             a[6][w] * (b[2][w] + b[3][w] - b[4][w] - b[5][w]));
+  }
+}
+
+template <int W>
+EJ_FORCEINLINE void computeHex8GeometryBatch(const Real X[3][8][W], Hex8GeometryBatch<W>& g) {
+  hex8GradientComponentBatch<W>(X[1], X[2], g.B[0]);
+  hex8GradientComponentBatch<W>(X[2], X[0], g.B[1]);
+  hex8GradientComponentBatch<W>(X[0], X[1], g.B[2]);
+  for (int w = 0; w < W; ++w) {
+    Real v = 0.0;
+    for (int i = 0; i < 3; ++i)
+      for (int I = 0; I < 8; ++I) v += X[i][I][w] * g.B[i][I][w];
+    g.volume[w] = v / 3.0;
+  }
+  for (int w = 0; w < W; ++w) {
+    Hex8Coords Xl;
+    for (int i = 0; i < 3; ++i)
+      for (int I = 0; I < 8; ++I) Xl.x[i][I] = X[i][I][w];
+    Real a2 = hex8FaceArea2(Xl, 0, 3, 2, 1);
+    const Real f1 = hex8FaceArea2(Xl, 4, 5, 6, 7), f2 = hex8FaceArea2(Xl, 0, 1, 5, 4);
+    const Real f3 = hex8FaceArea2(Xl, 2, 3, 7, 6), f4 = hex8FaceArea2(Xl, 0, 4, 7, 3);
+    const Real f5 = hex8FaceArea2(Xl, 1, 2, 6, 5);
+    a2 = f1 > a2 ? f1 : a2;
+    a2 = f2 > a2 ? f2 : a2;
+    a2 = f3 > a2 ? f3 : a2;
+    a2 = f4 > a2 ? f4 : a2;
+    a2 = f5 > a2 ? f5 : a2;
+    g.max_face_area[w] = std::sqrt(a2);
+  }
+}
+
 /// Velocity gradient L_ij = (1/V) sum_I v_iI B_jI (exact for linear velocity fields).
 EJ_INLINE void velocityGradient(const Real v[3][8], const Hex8Geometry& g, Real L[3][3]) {
   const Real inv_v = 1.0 / g.volume;

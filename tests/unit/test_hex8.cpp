@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cstring>
 #include <random>
 
 #include "kernels/fem/hex8_geometry.hpp"
@@ -225,6 +226,81 @@ TEST(Hex8, FastHourglassForcesEqualTheExplicitShapeVectorForm) {
       // 1e-9 relative: the two runs differ by round-off in stress and geometry over dt.
       EXPECT_NEAR(fast, ref[i][I], 1e-9 * std::fabs(kv)) << "node " << I << " axis " << i;
     }
+}
+
+}  // namespace
+}  // namespace ejecta::fem
+
+// The batched update (geometry in vector lanes across 8 elements) must give bitwise the same
+// element state and corner forces as the one-element update, including a dead lane.
+namespace ejecta::fem {
+namespace {
+
+TEST(Hex8, BatchedUpdateIsBitwiseTheScalarUpdate) {
+  constexpr int kElems = 8;
+  struct Many {
+    Index conn[8 * kElems];
+    Real x[24 * kElems], v[24 * kElems], mass[kElems];
+    std::uint8_t status[kElems];
+    Real stress[6 * kElems] = {}, eps_p[kElems] = {}, energy[kElems] = {}, rho[kElems] = {};
+    Real vol[kElems] = {}, hg[12 * kElems] = {}, q[kElems] = {}, corner[24 * kElems] = {};
+    HexUpdateViews views() {
+      HexUpdateViews s;
+      s.connectivity = {conn, 8 * kElems};
+      s.x = {x, 24 * kElems};
+      s.v = {v, 24 * kElems};
+      s.mass = {mass, kElems};
+      s.status = {status, kElems};
+      s.stress = {stress, 6 * kElems};
+      s.strain = {nullptr, 0};
+      s.plastic_strain = {eps_p, kElems};
+      s.energy = {energy, kElems};
+      s.density = {rho, kElems};
+      s.volume = {vol, kElems};
+      s.hourglass = {hg, 12 * kElems};
+      s.bulk_viscosity = {q, kElems};
+      s.history = {nullptr, 0};
+      s.corner_force = {corner, 24 * kElems};
+      return s;
+    }
+  };
+  auto fill = [](Many& m) {
+    std::mt19937 r2(3);
+    std::uniform_real_distribution<Real> u2(-1, 1);
+    for (int e = 0; e < kElems; ++e) {
+      const Hex8Coords X = distortedHex(100 + e, 0.2);
+      for (int I = 0; I < 8; ++I) {
+        m.conn[8 * e + I] = 8 * e + I;
+        for (int i = 0; i < 3; ++i) {
+          m.x[24 * e + 3 * I + i] = X.x[i][I];
+          m.v[24 * e + 3 * I + i] = u2(r2);
+        }
+      }
+      m.mass[e] = 8.0;
+      m.vol[e] = gaussVolume(X);
+      m.status[e] = e == 5 ? kEroded : kAlive;
+      for (int k = 0; k < 6; ++k) m.stress[6 * e + k] = 1e6 * u2(r2);
+    }
+  };
+  Many a, b;
+  fill(a);
+  fill(b);
+  HexStepParams p{};
+  p.dt = 1e-7;
+  p.hourglass_form = HourglassForm::Stiffness;
+  p.hourglass_coef = 0.05;
+  const materials::ElasticModel model{1e9, 5e8};
+  HexUpdate<materials::ElasticModel> fa{a.views(), p, model}, fbk{b.views(), p, model};
+  HexPassSums sa{{1e300, -1}, 0.0, 0.0}, sb{{1e300, -1}, 0.0, 0.0};
+  for (Index e = 0; e < kElems; ++e) fa(e, sa);
+  HexUpdateBatch<materials::ElasticModel, kElems> batch{fbk, 0};
+  batch(0, sb);
+  EXPECT_EQ(std::memcmp(a.corner, b.corner, sizeof a.corner), 0);
+  EXPECT_EQ(std::memcmp(a.stress, b.stress, sizeof a.stress), 0);
+  EXPECT_EQ(std::memcmp(a.vol, b.vol, sizeof a.vol), 0);
+  EXPECT_EQ(std::memcmp(a.hg, b.hg, sizeof a.hg), 0);
+  EXPECT_EQ(sa.dt.loc, sb.dt.loc);
+  EXPECT_EQ(sa.dt.val, sb.dt.val);
 }
 
 }  // namespace

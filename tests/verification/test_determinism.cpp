@@ -1,6 +1,6 @@
 /// \file
 /// Determinism: one deck on Serial, OpenMP x1 and OpenMP x2 gives the same state_hash (and
-/// bitwise-equal energies). The Taylor bar has 4320 elements: reductions span several blocks.
+/// bitwise-equal energies). The Taylor bar has 4320 elements: reductions span many blocks.
 #include <gtest/gtest.h>
 
 #include <cstring>
