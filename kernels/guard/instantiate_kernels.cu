@@ -30,6 +30,12 @@ template __global__ void reduceKernel(fem::HexUpdate<materials::J2PlasticModel>,
                                       fem::HexPassSums*);
 template __global__ void reduceKernel(fem::HexUpdate<materials::JohnsonCookModel>, Index,
                                       fem::HexPassSums*);
+template __global__ void reduceKernel(fem::HexUpdateBatch<materials::ElasticModel, 8>, Index,
+                                      fem::HexPassSums*);
+template __global__ void reduceKernel(fem::HexUpdateBatch<materials::J2PlasticModel, 8>, Index,
+                                      fem::HexPassSums*);
+template __global__ void reduceKernel(fem::HexUpdateBatch<materials::JohnsonCookModel, 8>, Index,
+                                      fem::HexPassSums*);
 template __global__ void sumKernel(update::NodeUpdate, Index, Real*);
 
 }  // namespace ejecta::guard
