@@ -87,7 +87,7 @@ struct HexUpdate;
 
 /// The same update for W consecutive elements per call (index b covers elements
 /// begin + W b ... begin + W b + W - 1): the geometry runs across the W elements in vector
-/// lanes, the rest per element. Results are bitwise those of HexUpdate.
+/// lanes, the rest (face areas included) per element. Results are bitwise those of HexUpdate.
 template <class Model, int W>
 struct HexUpdateBatch {
   HexUpdate<Model> k;
@@ -112,7 +112,7 @@ struct HexUpdateBatch {
       for (int i = 0; i < 3; ++i)
         for (int I = 0; I < 8; ++I) geo.B[i][I] = gb.B[i][I][w];
       geo.volume = gb.volume[w];
-      geo.max_face_area = gb.max_face_area[w];
+      geo.max_face_area = hex8MaxFaceArea(X[w]);
       k.update(e, X[w], V[w], geo, sums);
     }
   }

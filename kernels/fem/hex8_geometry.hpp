@@ -10,17 +10,8 @@
 
 namespace ejecta::fem {
 
-/// Node order (LS-DYNA): natural coordinates of node I are
+/// Natural coordinate of node I along axis a, each -1 or +1. Node order (LS-DYNA):
 /// xi = (-,+,+,-,-,+,+,-), eta = (-,-,+,+,-,-,+,+), zeta = (-,-,-,-,+,+,+,+).
-/// Face f, local node a (counter-clockwise seen from outside): bottom, top, front (eta = -1),
-/// back, left (xi = -1), right.
-EJ_INLINE int hex8FaceNode(int f, int a) {
-  constexpr int node[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
-                              {2, 3, 7, 6}, {0, 4, 7, 3}, {1, 2, 6, 5}};
-  return node[f][a];
-}
-
-/// Natural coordinate of node I along axis a (xi, eta, zeta), each -1 or +1.
 EJ_INLINE Real hex8NodeNatural(int I, int a) {
   constexpr Real xi[3][8] = {
       {-1, 1, 1, -1, -1, 1, 1, -1}, {-1, -1, 1, 1, -1, -1, 1, 1}, {-1, -1, -1, -1, 1, 1, 1, 1}};
@@ -96,23 +87,9 @@ EJ_FORCEINLINE Real hex8FaceArea2(const Hex8Coords& X, int n0, int n1, int n2, i
   return 0.25 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
 }
 
-/// Computes B exactly. dV/dx_I is the flux of node I's shape function through the boundary,
-/// a sum over the three faces that contain I. For a bilinear face with nodes a = 0..3 at
-/// (s_a, t_a) = (-,-), (+,-), (+,+), (-,+): x_s = A + H t, x_t = C + H s with
-/// A = (-x0+x1+x2-x3)/4, C = (-x0-x1+x2+x3)/4, H = (x0-x1+x2-x3)/4, so
-/// n dA = (AxC + s AxH + t HxC) ds dt and
-/// integral N_a n dA = AxC + (s_a/3) AxH + (t_a/3) HxC.
-/// Summed over the faces, this is the bilinear form of hex8GradientComponent, which is what is
-/// evaluated (straight-line code, each B entry written once). The volume follows from Euler's
-/// theorem for the cubic V(x): V = (1/3) sum_iI x_iI B_iI. Faces as in hex8FaceNode.
-EJ_FORCEINLINE void computeHex8Geometry(const Hex8Coords& X, Hex8Geometry& g) {
-  hex8GradientComponent(X.x[1], X.x[2], g.B[0]);
-  hex8GradientComponent(X.x[2], X.x[0], g.B[1]);
-  hex8GradientComponent(X.x[0], X.x[1], g.B[2]);
-  Real v = 0.0;
-  for (int i = 0; i < 3; ++i)
-    for (int I = 0; I < 8; ++I) v += X.x[i][I] * g.B[i][I];
-  g.volume = v / 3.0;
+/// Largest face area (m^2), for l_e = V / A_max. Faces (node quadruples counter-clockwise seen
+/// from outside): bottom, top, front (eta = -1), back, left (xi = -1), right.
+EJ_FORCEINLINE Real hex8MaxFaceArea(const Hex8Coords& X) {
   Real a2 = hex8FaceArea2(X, 0, 3, 2, 1);
   const Real f1 = hex8FaceArea2(X, 4, 5, 6, 7), f2 = hex8FaceArea2(X, 0, 1, 5, 4);
   const Real f3 = hex8FaceArea2(X, 2, 3, 7, 6), f4 = hex8FaceArea2(X, 0, 4, 7, 3);
@@ -122,17 +99,36 @@ EJ_FORCEINLINE void computeHex8Geometry(const Hex8Coords& X, Hex8Geometry& g) {
   a2 = f3 > a2 ? f3 : a2;
   a2 = f4 > a2 ? f4 : a2;
   a2 = f5 > a2 ? f5 : a2;
-  g.max_face_area = std::sqrt(a2);
+  return std::sqrt(a2);
 }
 
-/// W elements side by side, lane fastest: the arithmetic of computeHex8Geometry on every lane
-/// with the same operation order (so each lane's result is bitwise the scalar one), in loops
+/// Computes B exactly. dV/dx_I is the flux of node I's shape function through the boundary,
+/// a sum over the three faces that contain I. For a bilinear face with nodes a = 0..3 at
+/// (s_a, t_a) = (-,-), (+,-), (+,+), (-,+): x_s = A + H t, x_t = C + H s with
+/// A = (-x0+x1+x2-x3)/4, C = (-x0-x1+x2+x3)/4, H = (x0-x1+x2-x3)/4, so
+/// n dA = (AxC + s AxH + t HxC) ds dt and
+/// integral N_a n dA = AxC + (s_a/3) AxH + (t_a/3) HxC.
+/// Summed over the faces, this is the bilinear form of hex8GradientComponent, which is what is
+/// evaluated (straight-line code, each B entry written once). The volume follows from Euler's
+/// theorem for the cubic V(x): V = (1/3) sum_iI x_iI B_iI.
+EJ_FORCEINLINE void computeHex8Geometry(const Hex8Coords& X, Hex8Geometry& g) {
+  hex8GradientComponent(X.x[1], X.x[2], g.B[0]);
+  hex8GradientComponent(X.x[2], X.x[0], g.B[1]);
+  hex8GradientComponent(X.x[0], X.x[1], g.B[2]);
+  Real v = 0.0;
+  for (int i = 0; i < 3; ++i)
+    for (int I = 0; I < 8; ++I) v += X.x[i][I] * g.B[i][I];
+  g.volume = v / 3.0;
+  g.max_face_area = hex8MaxFaceArea(X);
+}
+
+/// W elements side by side, lane fastest: the gradient and volume of computeHex8Geometry on every
+/// lane with the same operation order (so each lane's result is bitwise the scalar one), in loops
 /// the compiler vectorises across elements.
 template <int W>
 struct Hex8GeometryBatch {
   Real B[3][8][W];
   Real volume[W];
-  Real max_face_area[W];
 };
 
 template <int W>
@@ -189,21 +185,6 @@ EJ_FORCEINLINE void computeHex8GeometryBatch(const Real X[3][8][W], Hex8Geometry
     for (int i = 0; i < 3; ++i)
       for (int I = 0; I < 8; ++I) v += X[i][I][w] * g.B[i][I][w];
     g.volume[w] = v / 3.0;
-  }
-  for (int w = 0; w < W; ++w) {
-    Hex8Coords Xl;
-    for (int i = 0; i < 3; ++i)
-      for (int I = 0; I < 8; ++I) Xl.x[i][I] = X[i][I][w];
-    Real a2 = hex8FaceArea2(Xl, 0, 3, 2, 1);
-    const Real f1 = hex8FaceArea2(Xl, 4, 5, 6, 7), f2 = hex8FaceArea2(Xl, 0, 1, 5, 4);
-    const Real f3 = hex8FaceArea2(Xl, 2, 3, 7, 6), f4 = hex8FaceArea2(Xl, 0, 4, 7, 3);
-    const Real f5 = hex8FaceArea2(Xl, 1, 2, 6, 5);
-    a2 = f1 > a2 ? f1 : a2;
-    a2 = f2 > a2 ? f2 : a2;
-    a2 = f3 > a2 ? f3 : a2;
-    a2 = f4 > a2 ? f4 : a2;
-    a2 = f5 > a2 ? f5 : a2;
-    g.max_face_area[w] = std::sqrt(a2);
   }
 }
 
