@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "backends/execution.hpp"
 #include "core/driver/run.hpp"
 #include "core/io/deck.hpp"
 #include "core/scene/scene_builder.hpp"
@@ -33,13 +34,7 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
   bool version = false;
   cli.add_flag("--version", version, "print the version and exit");
 
-  std::string deck_path, out_dir,
-      backend_name =
-#if defined(EJECTA_HAVE_OPENMP)
-          "openmp";
-#else
-          "serial";
-#endif
+  std::string deck_path, out_dir, backend_name(DefaultExecutionSpace::name);
   std::vector<std::string> overrides;
   int threads = 0;
   bool quiet = false;

@@ -75,12 +75,7 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   fs::create_directories(opts.out_dir);
   Log log(out, opts.out_dir / "log.txt", opts.quiet);
 
-  const int threads = opts.backend == Backend::Serial ? 1 :
-#if defined(EJECTA_HAVE_OPENMP)
-                                                      OpenMP::concurrency();
-#else
-                                                      1;
-#endif
+  const int threads = solver->threads();
   const Index ne = solver->hexes().size(), nn = solver->nodes().size();
   log.line(std::string("Ejecta ") + build::kVersion + " (commit " + build::kCommit + ", " +
            build::kBuildType + ") - explicit FEM-SPH for buried-charge loading");
@@ -131,11 +126,9 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
     return os.str();
   };
 
-  const Real t_end = s.run.end_time * (1 - 1e-12);
   std::string failure;
   try {
-    while (solver->time() < t_end &&
-           (s.run.max_cycles == 0 || solver->cycle() < s.run.max_cycles)) {
+    while (!solver->done()) {
       solver->step();
       if (solver->time() >= next_history * (1 - 1e-12)) {
         writeHistory();

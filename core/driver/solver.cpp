@@ -211,14 +211,15 @@ class SolverImpl final : public Solver {
     return out;
   }
 
+  int threads() const override { return Exec::concurrency(); }
+
   std::string stateHash() const override {
     const auto& x = nodes_.position();
     const auto& v = nodes_.velocity();
     const auto& s = hexes_.stress();
-    std::uint64_t seed = 1469598103934665603ull;
-    std::string h = scene::fnv1aHex(x.data(), x.size() * sizeof(Real), seed);
-    h = scene::fnv1aHex(v.data(), v.size() * sizeof(Real), std::stoull(h, nullptr, 16));
-    return scene::fnv1aHex(s.data(), s.size() * sizeof(Real), std::stoull(h, nullptr, 16));
+    std::uint64_t h = scene::fnv1a(x.data(), x.size() * sizeof(Real));
+    h = scene::fnv1a(v.data(), v.size() * sizeof(Real), h);
+    return scene::hex64(scene::fnv1a(s.data(), s.size() * sizeof(Real), h));
   }
 
  private:

@@ -71,6 +71,13 @@ class Solver {
 
   Real time() const { return time_; }
   std::int64_t cycle() const { return cycle_; }
+  /// True once the end time (to 1e-12 relative) or max_cycles is reached.
+  bool done() const {
+    return time_ >= scene_.run.end_time * (1 - 1e-12) ||
+           (scene_.run.max_cycles > 0 && cycle_ >= scene_.run.max_cycles);
+  }
+  /// Threads the solver's execution space runs on.
+  virtual int threads() const = 0;
   /// Step the next cycle will take (s) and the element limiting it.
   Real nextDt() const { return dt_next_; }
   Index limitingElement() const { return dt_element_; }

@@ -16,13 +16,17 @@ namespace ejecta::scene {
 
 namespace d = units::dim;
 
-std::string fnv1aHex(const void* data, std::size_t bytes, std::uint64_t seed) {
+std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t seed) {
   std::uint64_t h = seed;
   const auto* p = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < bytes; ++i) {
     h ^= p[i];
     h *= 1099511628211ull;
   }
+  return h;
+}
+
+std::string hex64(std::uint64_t h) {
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   return buf;
@@ -301,7 +305,7 @@ Scene buildScene(io::Deck& deck) {
   Scene s;
   s.deck_path = deck.path();
   const std::string hash_input = deck.hashInput();
-  s.deck_hash = fnv1aHex(hash_input.data(), hash_input.size());
+  s.deck_hash = hex64(fnv1a(hash_input.data(), hash_input.size()));
   io::DeckTable root = deck.root();
   readRun(root, s);
   readOutput(root, s);

@@ -31,10 +31,7 @@ std::unique_ptr<driver::Solver> makeTestSolver(const scene::Scene& s) {
 }
 
 void runToEnd(driver::Solver& solver) {
-  const auto& run = solver.scene().run;
-  while (solver.time() < run.end_time * (1 - 1e-12) &&
-         (run.max_cycles == 0 || solver.cycle() < run.max_cycles))
-    solver.step();
+  while (!solver.done()) solver.step();
 }
 
 std::string sourceDir() {

@@ -64,7 +64,7 @@ TEST(ElasticWave, ConfinedBarFrontSpeedIsThePWaveSpeed) {
         st[k].node = n;
   ASSERT_GE(st[0].node, 0);
   ASSERT_GE(st[1].node, 0);
-  while (solver->time() < s.run.end_time * (1 - 1e-12)) {
+  while (!solver->done()) {
     solver->step();
     for (auto& p : st) {
       const Real vz = solver->nodes().velocity()[3 * p.node + 2];
