@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/app/cli.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace ejecta {
 namespace {
@@ -47,10 +47,9 @@ CrushRun runCrush(const std::string& deck_text, const std::string& tag) {
   fs::create_directories(dir);
   const fs::path deck = dir / "crush.toml";
   std::ofstream(deck) << deck_text;
-  const std::string d = deck.string(), o = (dir / "out").string();
-  const char* argv[] = {"ejecta", "run", d.c_str(), "--out", o.c_str(), "--quiet"};
-  std::ostringstream out, err;
-  CrushRun r{app::ejectaMain(6, argv, out, err), err.str(), {}};
+  const test::CliResult cli =
+      test::runCli({"run", deck.string(), "--out", (dir / "out").string(), "--quiet"});
+  CrushRun r{cli.code, cli.err, {}};
   std::ifstream js(dir / "out" / "summary.json");
   if (js) r.summary = nlohmann::json::parse(js);
   fs::remove_all(dir);

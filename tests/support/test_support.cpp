@@ -3,6 +3,9 @@
 #include "tests/support/test_support.hpp"
 
 #include <cstdlib>
+#include <sstream>
+
+#include "core/app/cli.hpp"
 
 namespace ejecta::test {
 
@@ -32,6 +35,14 @@ std::unique_ptr<driver::Solver> makeTestSolver(const scene::Scene& s) {
 
 void runToEnd(driver::Solver& solver) {
   while (!solver.done()) solver.step();
+}
+
+CliResult runCli(const std::vector<std::string>& args) {
+  std::vector<const char*> argv{"ejecta"};
+  for (const auto& a : args) argv.push_back(a.c_str());
+  std::ostringstream out, err;
+  const int code = app::ejectaMain(int(argv.size()), argv.data(), out, err);
+  return {code, out.str(), err.str()};
 }
 
 std::string sourceDir() {

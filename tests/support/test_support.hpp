@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/driver/solver.hpp"
 #include "core/io/deck.hpp"
@@ -28,5 +29,12 @@ void runToEnd(driver::Solver& solver);
 
 /// Repository root (EJECTA_SOURCE_DIR, set by CTest).
 std::string sourceDir();
+
+/// What `ejecta ARGS...` returned and printed, run in-process through app::ejectaMain.
+struct CliResult {
+  int code;
+  std::string out, err;
+};
+CliResult runCli(const std::vector<std::string>& args);
 
 }  // namespace ejecta::test

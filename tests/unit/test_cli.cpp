@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/app/cli.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace ejecta {
 namespace {
@@ -50,18 +50,7 @@ part = "left"
 velocity = ["5 m/s", "0 m/s", "0 m/s"]
 )";
 
-struct Cli {
-  int code;
-  std::string out, err;
-};
-
-Cli cli(std::vector<std::string> args) {
-  std::vector<const char*> argv{"ejecta"};
-  for (auto& a : args) argv.push_back(a.c_str());
-  std::ostringstream out, err;
-  const int code = app::ejectaMain(int(argv.size()), argv.data(), out, err);
-  return {code, out.str(), err.str()};
-}
+using test::runCli;
 
 std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
   std::ifstream in(p);
@@ -92,10 +81,10 @@ class CliContract : public ::testing::Test {
 };
 
 TEST_F(CliContract, VersionAndCheck) {
-  Cli r = cli({"--version"});
+  test::CliResult r = runCli({"--version"});
   EXPECT_EQ(r.code, 0);
   EXPECT_EQ(r.out.rfind("ejecta 0.", 0), 0u) << r.out;
-  r = cli({"check", deck_});
+  r = runCli({"check", deck_});
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("ok: 72 nodes, 24 hexahedra, 2 part(s)"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
@@ -103,7 +92,7 @@ TEST_F(CliContract, VersionAndCheck) {
 
 TEST_F(CliContract, RunWritesTheOutputFolder) {
   const fs::path out = dir_ / "out";
-  const Cli r = cli({"run", deck_, "--out", out.string(), "--quiet"});
+  const test::CliResult r = runCli({"run", deck_, "--out", out.string(), "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
 
   std::ifstream js(out / "summary.json");

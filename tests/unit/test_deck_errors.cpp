@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/app/cli.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace ejecta {
 namespace {
@@ -64,18 +64,8 @@ std::string makeDeck(const BadDeck& c) {
   return out;
 }
 
-struct Outcome {
-  int code;
-  std::string err;
-};
-
-Outcome runCli(std::vector<std::string> args) {
-  std::vector<const char*> argv{"ejecta"};
-  for (auto& a : args) argv.push_back(a.c_str());
-  std::ostringstream out, err;
-  const int code = app::ejectaMain(int(argv.size()), argv.data(), out, err);
-  return {code, err.str()};
-}
+using test::runCli;
+using Outcome = test::CliResult;
 
 const std::vector<BadDeck> kCases = {
     {3, R"(end_time = "10 mm")", 3,
