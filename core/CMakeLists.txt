@@ -4,6 +4,7 @@ add_library(ejecta_core
   io/deck.cpp
   io/histories.cpp
   scene/material_params.cpp
+  scene/three_spring_soil.cpp
   scene/mesh_generators.cpp
   scene/scene_builder.cpp
   driver/solver.cpp

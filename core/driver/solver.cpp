@@ -34,8 +34,11 @@ std::size_t Solver::stateBytes() const {
 namespace {
 
 /// Device model per group; monostate marks a rigid group (never updated).
-using DeviceModel = std::variant<std::monostate, materials::ElasticModel, materials::J2PlasticModel,
-                                 materials::JohnsonCookModel>;
+using DeviceModel =
+    std::variant<std::monostate, materials::ElasticModel, materials::J2PlasticModel,
+                 materials::JohnsonCookModel, materials::NullModel<materials::LinearPolynomialEos>,
+                 materials::NullModel<materials::GruneisenEos>, materials::HighExplosiveModel,
+                 materials::SoilModel>;
 
 DeviceModel deviceModel(const scene::Material& m) {
   return std::visit(
@@ -116,6 +119,7 @@ class SolverImpl final : public Solver {
       const HexGroup& grp = hexes_.groups()[g];
       fem::HexStepParams p = group_params_[g];
       p.dt = dt;
+      p.time = time_;
       fem::HexPassSums r = HexPassReducer::identity();
       std::visit(
           [&](const auto& model) {
@@ -261,6 +265,35 @@ class SolverImpl final : public Solver {
       if (const auto* jc = std::get_if<scene::JohnsonCookParams>(&mat.model))
         for (Index e = g.range.begin; e < g.range.end; ++e)
           hexes_.history()[history * e] = jc->T_room;
+      const Real e0 = mat.initialSpecificEnergy();
+      for (Index e = g.range.begin; e < g.range.end; ++e) hexes_.energy()[e] = e0;
+      if (const auto* he = std::get_if<scene::HighExplosiveParams>(&mat.model))
+        setLightingTimes(g, he->D, history);
+    }
+  }
+
+  /// Lighting time of each element of an explosive group: the earliest arrival, at detonation
+  /// velocity D, of any detonation that applies to the part, at the initial centroid (infinity
+  /// when none does).
+  void setLightingTimes(const HexGroup& g, Real D, int history) {
+    const scene::Mesh& mesh = scene_.mesh;
+    for (Index e = g.range.begin; e < g.range.end; ++e) {
+      Real c[3] = {0, 0, 0};
+      for (int I = 0; I < 8; ++I)
+        for (int i = 0; i < 3; ++i) c[i] += 0.125 * mesh.x[3 * mesh.conn[8 * e + I] + i];
+      Real t_light = std::numeric_limits<Real>::infinity();
+      for (const auto& det : scene_.detonations) {
+        if (det.part && *det.part != g.part) continue;
+        Real r[3], dist = 0.0;
+        for (int i = 0; i < 3; ++i) r[i] = c[i] - det.point[i];
+        if (det.plane) {
+          dist = std::max(0.0, r[0] * det.normal[0] + r[1] * det.normal[1] + r[2] * det.normal[2]);
+        } else {
+          dist = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+        }
+        t_light = std::min(t_light, det.time + dist / D);
+      }
+      hexes_.history()[history * e] = t_light;
     }
   }
 

@@ -2,7 +2,13 @@
 /// Parsing and validation of the material models' parameters.
 #include "core/scene/material_params.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <limits>
+#include <optional>
+
+#include "core/scene/three_spring_soil.hpp"
 
 namespace ejecta::scene {
 
@@ -153,6 +159,8 @@ Real Material::referenceSoundSpeed() const {
         if constexpr (requires { m.elastic; }) {
           const auto& e = m.elastic;
           return std::sqrt((e.bulkModulus() + 4.0 * e.shearModulus() / 3.0) / e.density);
+        } else if constexpr (requires { m.referenceSoundSpeed(); }) {
+          return m.referenceSoundSpeed();
         } else {
           return 0.0;
         }
@@ -161,36 +169,296 @@ Real Material::referenceSoundSpeed() const {
 }
 
 int Material::historyStride() const {
-  return std::holds_alternative<JohnsonCookParams>(model) ? materials::JohnsonCookModel::kHistory
-                                                          : 0;
+  return std::visit(
+      [](const auto& m) -> int {
+        if constexpr (requires { m.device(); })
+          return decltype(m.device())::kHistory;
+        else
+          return 0;
+      },
+      model);
+}
+
+Real Material::initialSpecificEnergy() const {
+  return std::visit(
+      [](const auto& m) -> Real {
+        if constexpr (requires { m.initialSpecificEnergy(); })
+          return m.initialSpecificEnergy();
+        else
+          return 0.0;
+      },
+      model);
 }
 
 const char* Material::modelName() const {
-  switch (model.index()) {
-    case 0:
-      return "elastic";
-    case 1:
-      return "elastic_plastic";
-    case 2:
-      return "johnson_cook";
-    default:
-      return "rigid";
-  }
+  static const char* const kNames[] = {"elastic", "elastic_plastic", "johnson_cook",
+                                       "rigid",   "null",            "null",
+                                       "high_explosive", "soil"};
+  static_assert(std::size(kNames) == std::variant_size_v<MaterialModel>);
+  return kNames[model.index()];
 }
+
+// ---------------------------------------------------------------------------------------------
+// Equation-of-state materials.
+
+namespace {
+
+/// Wave speed of a device model at rest in its initial state (V = 1, e = e0, no burn).
+template <class Model>
+Real restSoundSpeed(const Model& model, Real rho0, Real e0) {
+  materials::StrainIncrement inc{};
+  inc.rho = rho0;
+  inc.length = 1.0;
+  Real history[4] = {std::numeric_limits<Real>::infinity(), 0.0, 0.0, 0.0};
+  if constexpr (!std::is_same_v<Model, materials::HighExplosiveModel>) history[0] = 0.0;
+  materials::MaterialPoint mp{math::Sym{{0, 0, 0, 0, 0, 0}}, 0.0, history, e0};
+  return model.update(inc, mp);
+}
+
+/// Lowest wave speed a hydrodynamic model reports: a thousandth of its reference speed, at
+/// least 1 m/s (keeps the stable step finite in a state of zero stiffness).
+Real cFloor(Real c_ref) {
+  return std::max(1e-3 * c_ref, 1.0);
+}
+
+Real parseTensileStrength(io::DeckTable& t, Real fallback) {
+  const Real ts = t.quantity("tensile_strength", d::Pressure, fallback);
+  if (!(ts >= 0.0)) t.error("tensile_strength", "must not be negative (it is a magnitude)");
+  return ts;
+}
+
+template <class Eos>
+NullParams<Eos> parseNullWith(io::DeckTable& t, io::DeckTable& eos, Real density) {
+  NullParams<Eos> p;
+  p.density = density;
+  p.tensile_strength = parseTensileStrength(t, std::numeric_limits<Real>::infinity());
+  p.E0 = t.quantity("initial_energy", d::Pressure, 0.0);
+  requireNonNegative(t, "initial_energy", p.E0);
+  if constexpr (std::is_same_v<Eos, materials::LinearPolynomialEos>) {
+    static const char* const kKeys[7] = {"C0", "C1", "C2", "C3", "C4", "C5", "C6"};
+    for (int k = 0; k < 7; ++k)
+      p.eos.C[k] = k < 4 ? eos.quantity(kKeys[k], d::Pressure, 0.0) : eos.number(kKeys[k], 0.0);
+  } else {
+    p.eos.rho0 = density;
+    p.eos.C = eos.quantity("sound_speed", d::Velocity);
+    requirePositive(eos, "sound_speed", p.eos.C);
+    p.eos.S1 = eos.number("S1");
+    p.eos.S2 = eos.number("S2", 0.0);
+    p.eos.S3 = eos.number("S3", 0.0);
+    p.eos.gamma0 = eos.number("gamma0", 0.0);
+    p.eos.a = eos.number("a", 0.0);
+    requireNonNegative(eos, "gamma0", p.eos.gamma0);
+  }
+  eos.finish();
+  if (!(p.referenceSoundSpeed() > 0.0))
+    t.error("eos", "gives no positive sound speed at the initial state (check the coefficients "
+                   "and initial_energy)");
+  return p;
+}
+
+}  // namespace
+
+template <class Eos>
+materials::NullModel<Eos> NullParams<Eos>::device() const {
+  materials::NullModel<Eos> m{eos, density, -tensile_strength, 1.0};
+  m.c_floor = cFloor(restSoundSpeed(m, density, initialSpecificEnergy()));
+  return m;
+}
+
+template <class Eos>
+Real NullParams<Eos>::referenceSoundSpeed() const {
+  materials::NullModel<Eos> m{eos, density, -tensile_strength, 0.0};
+  return restSoundSpeed(m, density, initialSpecificEnergy());
+}
+
+template struct NullParams<materials::LinearPolynomialEos>;
+template struct NullParams<materials::GruneisenEos>;
+
+namespace {
+
+/// JWL presets: LLNL Explosives Handbook (Dobratz & Crawford 1985), as tabulated in
+/// ../shared/VALIDATION.md section 3. A, B, E0 in Pa (E0 per unit initial volume).
+struct HePreset {
+  const char* name;
+  Real density, A, B, R1, R2, omega, E0, D, P_cj;
+};
+constexpr HePreset kHePresets[] = {
+    {"TNT", 1630, 373.8e9, 3.747e9, 4.15, 0.90, 0.35, 6.0e9, 6930, 21.0e9},
+    {"C-4", 1601, 609.77e9, 12.95e9, 4.5, 1.4, 0.25, 9.0e9, 8193, 28.0e9},
+    {"Comp B", 1717, 524.2e9, 7.678e9, 4.2, 1.1, 0.34, 8.5e9, 7980, 29.5e9},
+};
+
+}  // namespace
+
+HighExplosiveParams HighExplosiveParams::parse(io::DeckTable& t) {
+  HighExplosiveParams p;
+  const HePreset* pre = nullptr;
+  if (t.has("preset")) {
+    p.preset = t.choice("preset", {"TNT", "C-4", "Comp B"});
+    for (const auto& h : kHePresets)
+      if (p.preset == h.name) pre = &h;
+  }
+  // Without a preset every constant is required; with one, any given key overrides it.
+  auto get = [&](io::DeckTable& tab, const char* key, units::Dimension dim, Real preset_value) {
+    return pre ? tab.quantity(key, dim, preset_value) : tab.quantity(key, dim);
+  };
+  p.density = get(t, "density", d::Density, pre ? pre->density : 0);
+  requirePositive(t, "density", p.density);
+  p.D = get(t, "detonation_velocity", d::Velocity, pre ? pre->D : 0);
+  requirePositive(t, "detonation_velocity", p.D);
+  p.P_cj = get(t, "cj_pressure", d::Pressure, pre ? pre->P_cj : 0);
+  requirePositive(t, "cj_pressure", p.P_cj);
+  if (!(p.P_cj < p.density * p.D * p.D))
+    t.error("cj_pressure", "must be below rho0 D^2 (the CJ volume would not be positive)");
+  std::optional<io::DeckTable> jt = t.optTable("jwl");
+  if (!jt && !pre) t.error("jwl", "is required without a preset");
+  io::DeckTable& j = jt ? *jt : t;  // with a preset and no table, the lookups below fall back
+  auto jget = [&](const char* key, units::Dimension dim, Real preset_value) {
+    return jt ? get(j, key, dim, preset_value) : preset_value;
+  };
+  p.jwl.A = jget("A", d::Pressure, pre ? pre->A : 0);
+  p.jwl.B = jget("B", d::Pressure, pre ? pre->B : 0);
+  p.jwl.R1 = jget("R1", d::None, pre ? pre->R1 : 0);
+  p.jwl.R2 = jget("R2", d::None, pre ? pre->R2 : 0);
+  p.jwl.omega = jget("omega", d::None, pre ? pre->omega : 0);
+  p.E0 = jget("E0", d::Pressure, pre ? pre->E0 : 0);
+  if (jt) {
+    requireNonNegative(j, "A", p.jwl.A);
+    requireNonNegative(j, "B", p.jwl.B);
+    requirePositive(j, "R1", p.jwl.R1);
+    requirePositive(j, "R2", p.jwl.R2);
+    requirePositive(j, "omega", p.jwl.omega);
+    requirePositive(j, "E0", p.E0);
+    j.finish();
+  }
+  const std::string burn = t.choice("burn", {"programmed_beta", "programmed", "beta"},
+                                    "programmed_beta");
+  p.burn = burn == "programmed_beta" ? materials::HighExplosiveModel::kProgrammedBeta
+           : burn == "programmed"    ? materials::HighExplosiveModel::kProgrammed
+                                     : materials::HighExplosiveModel::kBeta;
+  return p;
+}
+
+materials::HighExplosiveModel HighExplosiveParams::device() const {
+  materials::HighExplosiveModel m{jwl, density, D, 1.0 - P_cj / (density * D * D), burn, 1.0};
+  m.c_floor = cFloor(referenceSoundSpeed());
+  return m;
+}
+
+Real HighExplosiveParams::referenceSoundSpeed() const {
+  materials::HighExplosiveModel m{jwl, density, D, 1.0 - P_cj / (density * D * D), burn, 0.0};
+  return restSoundSpeed(m, density, initialSpecificEnergy());
+}
+
+materials::Table makeTable(io::DeckTable& t, const std::string& x_key,
+                           const std::vector<double>& x, const std::string& y_key,
+                           const std::vector<double>& y, materials::Table::Extend extend) {
+  constexpr int kMax = materials::Table::kMaxPoints;
+  if (x.size() != y.size())
+    t.error(y_key, "must have as many entries as " + x_key + " (" + std::to_string(y.size()) +
+                       " vs " + std::to_string(x.size()) + ")");
+  if (x.size() < 2 || x.size() > static_cast<std::size_t>(kMax))
+    t.error(x_key, "must have between 2 and " + std::to_string(kMax) + " points, got " +
+                       std::to_string(x.size()));
+  materials::Table tab{};
+  tab.n = static_cast<int>(x.size());
+  tab.extend = extend;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    if (!std::isfinite(x[k]) || !std::isfinite(y[k])) t.error(x_key, "has a non-finite entry");
+    if (k > 0 && !(x[k] > x[k - 1]))
+      t.error(x_key, "must be monotonic (entry " + std::to_string(k) + " does not continue it)");
+    tab.x[k] = x[k];
+    tab.y[k] = y[k];
+  }
+  return tab;
+}
+
+SoilParams SoilParams::parse(io::DeckTable& t) {
+  SoilParams p;
+  p.density = t.quantity("density", d::Density);
+  requirePositive(t, "density", p.density);
+  io::DeckTable c = t.table("compaction");
+  // Deck convention (LS-DYNA): volumetric strain ln(V/V0) from 0 down; stored as x = -strain.
+  std::vector<double> x = c.quantityList("volumetric_strain", d::None);
+  if (x.empty() || x[0] != 0.0) c.error("volumetric_strain", "must start at 0");
+  for (double& v : x) v = -v;
+  const auto P = c.quantityList("pressure", d::Pressure);
+  for (std::size_t k = 0; k < P.size(); ++k) {
+    if (!(P[k] >= 0.0)) c.error("pressure", "must not be negative on the loading curve");
+    if (k > 0 && P[k] < P[k - 1]) c.error("pressure", "must not decrease with compaction");
+  }
+  const auto K = c.quantityList("unloading_bulk_modulus", d::Pressure);
+  for (double k : K)
+    if (!(k > 0.0)) c.error("unloading_bulk_modulus", "must be positive everywhere");
+  using E = materials::Table::Extend;
+  p.eos.pressure = makeTable(c, "volumetric_strain", x, "pressure", P, E::Slope);
+  p.eos.bulk = makeTable(c, "volumetric_strain", x, "unloading_bulk_modulus", K, E::Hold);
+  if (c.has("gamma"))
+    p.eos.gamma =
+        makeTable(c, "volumetric_strain", x, "gamma", c.quantityList("gamma", d::None), E::Hold);
+  c.finish();
+  io::DeckTable y = t.table("yield");
+  const auto yp = y.quantityList("pressure", d::Pressure);
+  const auto ys = y.quantityList("stress", d::Pressure);
+  for (double v : ys)
+    if (!(v >= 0.0)) y.error("stress", "must not be negative");
+  p.yield = makeTable(y, "pressure", yp, "stress", ys, E::Hold);
+  y.finish();
+  const bool has_g = t.has("shear_modulus"), has_nu = t.has("poisson_ratio");
+  if (has_g == has_nu) t.error("shear_modulus", "give exactly one of shear_modulus and poisson_ratio");
+  if (has_g) {
+    p.G = t.quantity("shear_modulus", d::Pressure);
+    requireNonNegative(t, "shear_modulus", p.G);
+  } else {
+    p.nu = t.number("poisson_ratio");
+    if (!(p.nu >= 0.0 && p.nu < 0.5)) t.error("poisson_ratio", "must lie in [0, 0.5)");
+  }
+  p.tensile_strength = parseTensileStrength(t, 0.0);
+  return p;
+}
+
+materials::SoilModel SoilParams::device() const {
+  materials::SoilModel m{eos, yield, G, nu, density, -tensile_strength, 1.0};
+  m.c_floor = cFloor(referenceSoundSpeed());
+  return m;
+}
+
+Real SoilParams::referenceSoundSpeed() const {
+  materials::SoilModel m{eos, yield, G, nu, density, -tensile_strength, 0.0};
+  return restSoundSpeed(m, density, 0.0);
+}
+
+// ---------------------------------------------------------------------------------------------
 
 Material parseMaterial(io::DeckTable& t) {
   Material m;
   m.name = t.string("name");
   const std::string kind =
-      t.choice("model", {"elastic", "elastic_plastic", "johnson_cook", "rigid"});
-  if (kind == "elastic")
+      t.choice("model", {"elastic", "elastic_plastic", "johnson_cook", "rigid", "null",
+                         "high_explosive", "soil", "three_spring_soil"});
+  if (kind == "elastic") {
     m.model = ElasticParams::parse(t);
-  else if (kind == "elastic_plastic")
+  } else if (kind == "elastic_plastic") {
     m.model = J2PlasticParams::parse(t);
-  else if (kind == "johnson_cook")
+  } else if (kind == "johnson_cook") {
     m.model = JohnsonCookParams::parse(t);
-  else
+  } else if (kind == "rigid") {
     m.model = RigidFixedParams::parse(t);
+  } else if (kind == "null") {
+    const Real rho = t.quantity("density", d::Density);
+    requirePositive(t, "density", rho);
+    io::DeckTable eos = t.table("eos");
+    if (eos.choice("model", {"linear_polynomial", "gruneisen"}) == "linear_polynomial")
+      m.model = parseNullWith<materials::LinearPolynomialEos>(t, eos, rho);
+    else
+      m.model = parseNullWith<materials::GruneisenEos>(t, eos, rho);
+  } else if (kind == "high_explosive") {
+    m.model = HighExplosiveParams::parse(t);
+  } else if (kind == "soil") {
+    m.model = SoilParams::parse(t);
+  } else {
+    m.model = parseThreeSpringSoil(t);
+  }
   t.finish();
   return m;
 }

@@ -8,8 +8,11 @@
 
 #include "core/io/deck.hpp"
 #include "kernels/materials/elastic.hpp"
+#include "kernels/materials/high_explosive.hpp"
 #include "kernels/materials/j2_plastic.hpp"
 #include "kernels/materials/johnson_cook.hpp"
+#include "kernels/materials/null_eos.hpp"
+#include "kernels/materials/soil.hpp"
 
 namespace ejecta::scene {
 
@@ -49,8 +52,48 @@ struct RigidFixedParams {
   static RigidFixedParams parse(io::DeckTable& t);
 };
 
+/// Null material with an EOS (water, gases): pressure only. E0 is the initial internal energy
+/// per unit initial volume (J/m^3), as in LS-DYNA.
+template <class Eos>
+struct NullParams {
+  Real density = 0;
+  Real tensile_strength = 0;  ///< tension cutoff magnitude (Pa); infinity: none
+  Real E0 = 0;
+  Eos eos{};
+  materials::NullModel<Eos> device() const;
+  Real referenceSoundSpeed() const;
+  Real initialSpecificEnergy() const { return E0 / density; }
+};
+
+/// High explosive, programmed burn on JWL (MAT_HIGH_EXPLOSIVE_BURN + EOS_JWL analogue).
+struct HighExplosiveParams {
+  std::string preset;  ///< "" when every constant was given
+  Real density = 0, D = 0, P_cj = 0, E0 = 0;
+  materials::JwlEos jwl{};
+  int burn = materials::HighExplosiveModel::kProgrammedBeta;
+  static HighExplosiveParams parse(io::DeckTable& t);
+  materials::HighExplosiveModel device() const;
+  Real referenceSoundSpeed() const;
+  Real initialSpecificEnergy() const { return E0 / density; }
+};
+
+/// Soil: tabulated compaction EOS with pressure-dependent strength. Built from explicit tables
+/// (model "soil") or by the three-spring builder (model "three_spring_soil").
+struct SoilParams {
+  Real density = 0;
+  materials::TabulatedCompactionEos eos{};
+  materials::Table yield{};
+  Real G = 0, nu = -1;  ///< nu < 0: G given
+  Real tensile_strength = 0;
+  static SoilParams parse(io::DeckTable& t);
+  materials::SoilModel device() const;
+  Real referenceSoundSpeed() const;
+};
+
 using MaterialModel =
-    std::variant<ElasticParams, J2PlasticParams, JohnsonCookParams, RigidFixedParams>;
+    std::variant<ElasticParams, J2PlasticParams, JohnsonCookParams, RigidFixedParams,
+                 NullParams<materials::LinearPolynomialEos>, NullParams<materials::GruneisenEos>,
+                 HighExplosiveParams, SoilParams>;
 
 struct Material {
   std::string name;
@@ -59,11 +102,19 @@ struct Material {
   /// Longitudinal sound speed at the reference density (m/s); 0 for rigid.
   Real referenceSoundSpeed() const;
   int historyStride() const;
+  /// Specific internal energy at t = 0 (J/kg): E0 / rho0 for EOS materials, 0 otherwise.
+  Real initialSpecificEnergy() const;
   bool isRigid() const { return std::holds_alternative<RigidFixedParams>(model); }
   const char* modelName() const;
 };
 
 /// Parses one [[material]] table (dispatching on its "model" key).
 Material parseMaterial(io::DeckTable& t);
+
+/// Fills a Table from parallel lists (x strictly increasing, at least 2 and at most
+/// Table::kMaxPoints points); errors name the table's keys.
+materials::Table makeTable(io::DeckTable& t, const std::string& x_key,
+                           const std::vector<double>& x, const std::string& y_key,
+                           const std::vector<double>& y, materials::Table::Extend extend);
 
 }  // namespace ejecta::scene

@@ -65,6 +65,17 @@ struct InitialVelocity {
   std::array<Real, 3> center{0, 0, 0};
 };
 
+/// Detonation of high-explosive parts: a point (lighting time t0 + |x - point| / D) or a plane
+/// (t0 + max(0, n . (x - point)) / D, n the unit normal pointing into the charge), evaluated at
+/// each element's initial centroid; the earliest lighting over all detonations wins.
+struct Detonation {
+  std::optional<Index> part;  ///< none: every high-explosive part
+  bool plane = false;
+  std::array<Real, 3> point{0, 0, 0};
+  std::array<Real, 3> normal{0, 0, 1};
+  Real time = 0;
+};
+
 struct Scene {
   std::string deck_path;
   std::string deck_hash;  ///< FNV-1a of the deck text (after overrides are applied)
@@ -76,6 +87,7 @@ struct Scene {
   std::vector<NodeSet> node_sets;
   std::vector<Boundary> boundaries;
   std::vector<InitialVelocity> initial_velocities;
+  std::vector<Detonation> detonations;
 };
 
 }  // namespace ejecta::scene

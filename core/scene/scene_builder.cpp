@@ -299,6 +299,53 @@ void readInitialVelocities(io::DeckTable& root, Scene& s) {
   }
 }
 
+void readDetonations(io::DeckTable& root, Scene& s) {
+  auto isExplosive = [&](Index part) {
+    return std::holds_alternative<HighExplosiveParams>(s.materials[s.parts[part].material].model);
+  };
+  for (auto& t : root.tableArray("detonation")) {
+    Detonation det;
+    if (t.has("point") == t.has("plane"))
+      t.errorHere("a detonation needs exactly one of 'point' or 'plane'");
+    if (t.has("point")) {
+      const auto x = t.quantityArray("point", d::Length, 3);
+      std::copy(x.begin(), x.end(), det.point.begin());
+    } else {
+      io::DeckTable pl = t.table("plane");
+      det.plane = true;
+      const auto x = pl.quantityArray("point", d::Length, 3);
+      const auto n = pl.quantityArray("normal", d::None, 3);
+      const Real len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      if (!(len > 0.0)) pl.error("normal", "must not be the zero vector");
+      for (int i = 0; i < 3; ++i) {
+        det.point[i] = x[i];
+        det.normal[i] = n[i] / len;
+      }
+      pl.finish();
+    }
+    det.time = t.quantity("time", d::Time, 0.0);
+    if (!(det.time >= 0.0)) t.error("time", "must not be negative");
+    if (t.has("part")) {
+      det.part = findByName(t, "part", s.parts, "part");
+      if (!isExplosive(*det.part)) t.error("part", "is not a high_explosive part");
+    }
+    t.finish();
+    s.detonations.push_back(det);
+  }
+  // A part that burns on its lighting time must be lit by something.
+  auto parts = root.tableArray("part");
+  for (std::size_t i = 0; i < s.parts.size(); ++i) {
+    const auto* he = std::get_if<HighExplosiveParams>(&s.materials[s.parts[i].material].model);
+    if (!he || he->burn == materials::HighExplosiveModel::kBeta) continue;
+    const bool lit = std::any_of(s.detonations.begin(), s.detonations.end(), [&](const auto& d) {
+      return !d.part || *d.part == static_cast<Index>(i);
+    });
+    if (!lit)
+      parts[i].error("material", "is a high explosive with a programmed burn, but no "
+                                 "[[detonation]] lights part '" + s.parts[i].name + "'");
+  }
+}
+
 }  // namespace
 
 Scene buildScene(io::Deck& deck) {
@@ -321,6 +368,7 @@ Scene buildScene(io::Deck& deck) {
   readNodeSets(root, s);
   readBoundaries(root, s);
   readInitialVelocities(root, s);
+  readDetonations(root, s);
   root.finish();
   return s;
 }

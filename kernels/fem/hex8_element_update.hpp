@@ -41,7 +41,8 @@ struct HexUpdateViews {
 
 /// Per-group control: step, viscosity, hourglass, erosion.
 struct HexStepParams {
-  Real dt;  ///< step just taken, dt^{n+1/2}; 0 on the initialisation pass
+  Real dt;    ///< step just taken, dt^{n+1/2}; 0 on the initialisation pass
+  Real time;  ///< t^{n+1}
   BulkViscosityParams bulk;
   HourglassForm hourglass_form;
   Real hourglass_coef;
@@ -170,23 +171,29 @@ struct HexUpdate {
         {0.5 * (L[0][1] - L[1][0]), 0.5 * (L[1][2] - L[2][1]), 0.5 * (L[2][0] - L[0][2])}};
     inc.dt = p.dt;
     inc.rho = s.mass[e] / vol;
+    inc.vdt = vol_mid * p.dt / s.mass[e];
+    inc.time = p.time;
+    const Real l = vol / geo.max_face_area;
+    inc.length = l;
+    const Real trD = math::trace(inc.D);
+    const Real q_old = s.bulk_viscosity[e];
+    constexpr bool kEos = materials::updatesEnergy<Model>;
 
     materials::MaterialPoint mp;
     for (int k = 0; k < 6; ++k) mp.sigma.c[k] = s.stress[6 * e + k];
-    const math::Sym sigma_old = mp.sigma;
+    [[maybe_unused]] const math::Sym sigma_old = mp.sigma;
     mp.eps_p = s.plastic_strain[e];
     mp.history = p.history_stride > 0 ? &s.history[p.history_stride * e] : nullptr;
+    mp.e = s.energy[e];
+    // Equation-of-state models take the bulk-viscosity work as heat (shock heating): the half
+    // from q^n before their pressure update, the half from q^{n+1} after it.
+    if constexpr (kEos) mp.e -= 0.5 * q_old * trD * inc.vdt;
     const Real c = model.update(inc, mp);
 
-    // Internal energy: trapezoidal stress power over the step.
-    const Real dE = 0.5 * math::ddot(math::add(sigma_old, mp.sigma), inc.D) * vol_mid * p.dt;
-    const Real trD = math::trace(inc.D);
-    const Real l = vol / geo.max_face_area;
     // Rate forces (bulk viscosity, viscous hourglass) act from the first step on: the set-up pass
     // (dt = 0) has no step behind it, and work they did there would be booked nowhere.
     const bool rates = p.dt > 0.0;
     const Real q = rates ? bulkViscosity(p.bulk, inc.rho, l, c, trD) : 0.0;
-    const Real q_old = s.bulk_viscosity[e];
 
     // Corner forces f_iI = -S_ij B_jI - (hourglass), S = sigma - q I - T, where T carries the
     // part of the FB hourglass force that lies along B (see hourglass()).
@@ -207,13 +214,20 @@ struct HexUpdate {
     if (!s.strain.empty())
       for (int k = 0; k < 6; ++k) s.strain[6 * e + k] += inc.D.c[k] * p.dt;
     s.plastic_strain[e] = mp.eps_p;
-    s.energy[e] += dE / s.mass[e];
+    // Trapezoidal like the stress power: the force of q^n acts between the half steps around t^n,
+    // so this is the work the q forces do on the nodes (exact energy bookkeeping).
+    [[maybe_unused]] const Real q_work = -0.5 * (q_old + q) * trD * vol_mid * p.dt;
+    if constexpr (kEos) {
+      s.energy[e] = mp.e - 0.5 * q * trD * inc.vdt;
+    } else {
+      // Internal energy: trapezoidal stress power over the step.
+      const Real dE = 0.5 * math::ddot(math::add(sigma_old, mp.sigma), inc.D) * vol_mid * p.dt;
+      s.energy[e] += dE / s.mass[e];
+      sums.viscous_work += q_work;
+    }
     s.density[e] = inc.rho;
     s.volume[e] = vol;
     sums.hourglass_work += dE_hg;
-    // Trapezoidal like the stress power: the force of q^n acts between the half steps around t^n,
-    // so this is the work the q forces do on the nodes (exact energy bookkeeping).
-    sums.viscous_work += -0.5 * (q_old + q) * trD * vol_mid * p.dt;
     s.bulk_viscosity[e] = q;
 
     const Real dt_e = elementTimeStep(p.bulk, l, c, trD);

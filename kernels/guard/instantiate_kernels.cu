@@ -2,8 +2,11 @@
 // generates (and checks) device code for it. Compile only; nothing here runs.
 #include "kernels/fem/hex8_element_update.hpp"
 #include "kernels/materials/elastic.hpp"
+#include "kernels/materials/high_explosive.hpp"
 #include "kernels/materials/j2_plastic.hpp"
 #include "kernels/materials/johnson_cook.hpp"
+#include "kernels/materials/null_eos.hpp"
+#include "kernels/materials/soil.hpp"
 #include "kernels/update/node_update.hpp"
 
 namespace ejecta::guard {
@@ -35,6 +38,14 @@ template __global__ void reduceKernel(fem::HexUpdateBatch<materials::ElasticMode
 template __global__ void reduceKernel(fem::HexUpdateBatch<materials::J2PlasticModel, 8>, Index,
                                       fem::HexPassSums*);
 template __global__ void reduceKernel(fem::HexUpdateBatch<materials::JohnsonCookModel, 8>, Index,
+                                      fem::HexPassSums*);
+template __global__ void reduceKernel(fem::HexUpdate<materials::NullModel<materials::LinearPolynomialEos>>,
+                                      Index, fem::HexPassSums*);
+template __global__ void reduceKernel(fem::HexUpdate<materials::NullModel<materials::GruneisenEos>>,
+                                      Index, fem::HexPassSums*);
+template __global__ void reduceKernel(fem::HexUpdate<materials::HighExplosiveModel>, Index,
+                                      fem::HexPassSums*);
+template __global__ void reduceKernel(fem::HexUpdateBatch<materials::SoilModel, 8>, Index,
                                       fem::HexPassSums*);
 template __global__ void sumKernel(update::NodeUpdate, Index, Real*);
 

@@ -9,20 +9,43 @@
 namespace ejecta::materials {
 
 /// Rate of deformation D and spin W (1/s) over the step dt (s), at current density rho.
+/// vdt = V_mid dt / m (m^3 s / kg): the specific volume change of the step is tr(D) vdt, the
+/// same volume change the element's energy bookkeeping uses. time is t^{n+1}; length is the
+/// element's characteristic length V / A_max (the programmed burn spreads over it).
 struct StrainIncrement {
   math::Sym D;
   math::Skew W;
   Real dt;
   Real rho;
+  Real vdt;
+  Real time;
+  Real length;
 };
 
 /// Material point state updated in place: Cauchy stress (Pa, tension positive), equivalent
-/// plastic strain, and the model's history variables.
+/// plastic strain, the model's history variables, and the specific internal energy e (J/kg).
+/// Models with kUpdatesEnergy advance e themselves (their pressure depends on it); for the
+/// others the element books the stress power.
 struct MaterialPoint {
   math::Sym sigma;
   Real eps_p;
   Real* history;
+  Real e;
 };
+
+/// True for models that advance the internal energy in their update (equation-of-state models).
+template <class M>
+inline constexpr bool updatesEnergy = requires { M::kUpdatesEnergy; };
+
+/// Pressure p = -tr(sigma) / 3 (compression positive).
+EJ_INLINE Real pressureOf(const math::Sym& sigma) {
+  return -math::trace(sigma) / 3.0;
+}
+
+/// sigma = s - p I.
+EJ_INLINE math::Sym stressFrom(const math::Sym& s, Real p) {
+  return math::Sym{{s.c[0] - p, s.c[1] - p, s.c[2] - p, s.c[3], s.c[4], s.c[5]}};
+}
 
 /// Objective (Jaumann) rotation of the stress followed by the isotropic elastic increment:
 /// sigma + dt (W sigma - sigma W) + dt (K tr(D) I + 2 G dev(D)).

@@ -26,7 +26,7 @@ StrainIncrement shearIncrement(Real rate, Real dt) {
 
 TEST(Materials, ElasticIncrementIsHookesLaw) {
   ElasticModel m{kK, kG};
-  MaterialPoint mp{math::Sym{{0, 0, 0, 0, 0, 0}}, 0, nullptr};
+  MaterialPoint mp{math::Sym{{0, 0, 0, 0, 0, 0}}, 0, nullptr, 0};
   const StrainIncrement inc = shearIncrement(1.0, 1e-6);
   const Real c = m.update(inc, mp);
   const Real lam = kK - 2 * kG / 3, tr = math::trace(inc.D) * inc.dt;
@@ -54,7 +54,7 @@ J2PlasticModel steel(Real cs_C = 0, Real cs_p = 1) {
 TEST(Materials, J2ReturnLandsOnTheHardeningCurve) {
   const J2PlasticModel m = steel();
   for (Real strain : {0.002, 0.01, 0.05, 0.3}) {  // crosses each segment and extrapolates
-    MaterialPoint mp{math::Sym{{0, 0, 0, 0, 0, 0}}, 0, nullptr};
+    MaterialPoint mp{math::Sym{{0, 0, 0, 0, 0, 0}}, 0, nullptr, 0};
     const StrainIncrement inc = shearIncrement(strain, 1.0);
     const math::Sym trial = elasticTrialStress(mp.sigma, inc, kK, kG);
     m.update(inc, mp);
@@ -76,7 +76,7 @@ TEST(Materials, J2ReturnLandsOnTheHardeningCurve) {
 TEST(Materials, CowperSymondsScalesTheYieldStress) {
   const Real C = 40.4, p = 5;  // mild-steel constants often quoted for Cowper-Symonds
   const J2PlasticModel m = steel(C, p);
-  MaterialPoint mp{math::Sym{{0, 0, 0, 0, 0, 0}}, 0, nullptr};
+  MaterialPoint mp{math::Sym{{0, 0, 0, 0, 0, 0}}, 0, nullptr, 0};
   const Real rate = 500;
   const StrainIncrement inc = shearIncrement(rate, 0.01 / rate);
   m.update(inc, mp);
@@ -119,7 +119,7 @@ TEST(Materials, JohnsonCookFlowStressFormula) {
 TEST(Materials, JohnsonCookReturnAndAdiabaticHeating) {
   const JohnsonCookModel m = copper();
   Real T = 293;
-  MaterialPoint mp{math::Sym{{0, 0, 0, 0, 0, 0}}, 0, &T};
+  MaterialPoint mp{math::Sym{{0, 0, 0, 0, 0, 0}}, 0, &T, 0};
   const Real rho = 8960;
   for (int k = 0; k < 50; ++k) {
     StrainIncrement inc = shearIncrement(1e4, 1e-6);
