@@ -41,6 +41,8 @@ ejecta_add_test(test_backends SOURCES unit/test_backends.cpp BACKENDS LABELS uni
 ejecta_add_test(test_units SOURCES unit/test_units.cpp LABELS unit)
 ejecta_add_test(test_hex8 SOURCES unit/test_hex8.cpp LABELS unit)
 ejecta_add_test(test_materials SOURCES unit/test_materials.cpp LABELS unit)
+ejecta_add_test(test_eos SOURCES unit/test_eos.cpp LABELS unit)
+ejecta_add_test(test_soil_builder SOURCES unit/test_soil_builder.cpp LABELS unit)
 ejecta_add_test(test_deck_errors SOURCES unit/test_deck_errors.cpp LABELS unit)
 ejecta_add_test(test_patch SOURCES verification/test_patch.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_objectivity SOURCES verification/test_objectivity.cpp BACKENDS

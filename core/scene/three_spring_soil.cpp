@@ -132,7 +132,7 @@ ThreeSpringSoil buildThreeSpringSoil(const ThreeSpringInput& in) {
     s.strain.push_back(std::log(v));
   }
   s.strain[0] = 0.0;  // matrixVolume(0) + a0 = 1 up to round-off
-  s.closure_strain = s.strain[xi_pts.size() - 1 - kClosedPoints];
+  s.closure_strain = s.air_fraction > 0.0 ? s.strain[xi_pts.size() - 1 - kClosedPoints] : 0.0;
   for (std::size_t k = 1; k < s.strain.size(); ++k)
     if (!(s.strain[k] < s.strain[k - 1])) fail("internal: the built compaction curve is not monotonic");
 
