@@ -179,7 +179,7 @@ SoilParams parseThreeSpringSoil(io::DeckTable& t) {
   in.tensile_strength = t.quantity("tensile_strength", d::Pressure, 0.0);
   if (!(in.friction_slope >= 0.0)) t.error("friction_slope", "must not be negative");
   if (!(in.cohesion >= 0.0)) t.error("cohesion", "must not be negative");
-  if (!(in.plateau_dry > 0.0)) t.error("strength_plateau_dry", "must be positive");
+  if (!(in.plateau_dry >= 0.0)) t.error("strength_plateau_dry", "must not be negative");
   if (!(in.plateau_saturated >= 0.0 && in.plateau_saturated <= in.plateau_dry))
     t.error("strength_plateau_saturated", "must lie in [0, strength_plateau_dry]");
   if (!(in.poisson_ratio >= 0.0 && in.poisson_ratio < 0.5))

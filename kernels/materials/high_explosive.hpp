@@ -13,8 +13,10 @@ namespace ejecta::materials {
 ///        characteristic length l = V / A_max in 1.5 l / D),
 ///   F2 = (1 - V) / (1 - V_CJ)    (beta: compression to the CJ volume burns the element),
 /// and p = F p_JWL(V, E). History: slot 0 the lighting time t_l (s), slot 1 the burn fraction
-/// reached (F never decreases). The wave speed is the fully burnt one, so the stable step is
-/// already small enough when the front arrives. Products carry no tension.
+/// reached (F never decreases). The wave speed reported is the fully burnt one, and not below D
+/// while the element has not burnt completely: the stable step then keeps the burn front to
+/// under one cell per step (D dt <= TSSF l), and is already small enough when the front arrives.
+/// Products carry no tension.
 struct HighExplosiveModel {
   static constexpr int kHistory = 2;
   static constexpr bool kUpdatesEnergy = true;
@@ -49,7 +51,8 @@ struct HighExplosiveModel {
     const Real p = eosEnergyUpdate(k, F, rho0, dv, e_star, 0.0, mp.e);
     mp.sigma = math::Sym{{-p, -p, -p, 0.0, 0.0, 0.0}};
     const Real p_full = k.A + k.B * rho0 * mp.e;
-    return eosSoundSpeed(k, 1.0, V, inc.rho, rho0, mp.e, p_full, c_floor);
+    const Real c = eosSoundSpeed(k, 1.0, V, inc.rho, rho0, mp.e, p_full, c_floor);
+    return F < 1.0 && c < D ? D : c;
   }
 };
 

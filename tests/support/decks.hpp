@@ -22,4 +22,24 @@ inline std::string elasticBoxDeck(int n, const std::string& size, const std::str
   return d.str();
 }
 
+/// A laterally confined column (uniaxial strain) of cells 1 x 1 x n, cross-section `width`,
+/// along z from 0 to `length`, of one part "column" made of `material_toml` (a [[material]] body
+/// without its header, named "m"); `extra` is appended verbatim (boundaries at z = 0, ...).
+inline std::string columnDeck(const std::string& material_toml, const std::string& width,
+                              const std::string& length, int n, const std::string& end_time,
+                              const std::string& extra, const std::string& run_extra = "") {
+  std::ostringstream d;
+  d << "[run]\nend_time = \"" << end_time << "\"\n"
+    << run_extra << "[[material]]\nname = \"m\"\n"
+    << material_toml << "\n[[part]]\nname = \"column\"\nmaterial = \"m\"\n"
+    << "[[mesh]]\ngenerator = \"box\"\npart = \"column\"\nmin = [0, 0, 0]\n"
+    << "max = [\"" << width << "\", \"" << width << "\", \"" << length << "\"]\n"
+    << "cells = [1, 1, " << n << "]\n"
+    << "[[node_set]]\nname = \"all\"\nall = true\n"
+    << "[[node_set]]\nname = \"base\"\nplane = { axis = \"z\", at = 0 }\n"
+    << "[[boundary]]\nnode_set = \"all\"\nfix = [\"x\", \"y\"]\n"
+    << extra;
+  return d.str();
+}
+
 }  // namespace ejecta::test
