@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -91,9 +92,13 @@ ThreeSpringSoil buildThreeSpringSoil(const ThreeSpringInput& in) {
   const double w_sat = s.porosity * kWaterRho / in.dry_density;
   s.moisture = in.saturated ? w_sat : in.moisture;
   if (!(s.moisture >= 0.0)) fail("moisture must not be negative");
-  if (s.moisture > w_sat * (1.0 + 1e-12))
-    fail("moisture " + std::to_string(s.moisture) + " exceeds the saturation moisture " +
-         std::to_string(w_sat) + " of this dry and grain density");
+  if (s.moisture > w_sat * (1.0 + 1e-12)) {
+    std::ostringstream os;
+    os.precision(4);
+    os << "moisture " << s.moisture << " exceeds the saturation moisture " << w_sat
+       << " of this dry and grain density";
+    fail(os.str());
+  }
   s.water_fraction = std::min(s.moisture * in.dry_density / kWaterRho, s.porosity);
   s.air_fraction = s.porosity - s.water_fraction;
   s.saturation = s.water_fraction / s.porosity;
@@ -192,7 +197,7 @@ SoilParams parseThreeSpringSoil(io::DeckTable& t) {
   try {
     s = buildThreeSpringSoil(in);
   } catch (const std::invalid_argument& e) {
-    t.error(in.saturated ? "dry_density" : "moisture", e.what());
+    t.error(in.saturated ? "dry_density" : "moisture", std::string("describes no soil: ") + e.what());
   }
   SoilParams p;
   p.density = s.bulk_density;

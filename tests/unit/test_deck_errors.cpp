@@ -67,6 +67,10 @@ std::string makeDeck(const BadDeck& c) {
 using test::runCli;
 using Outcome = test::CliResult;
 
+const std::string kChargeMesh =
+    "[[mesh]]\ngenerator = \"box\"\npart = \"charge\"\nmin = [0, 0, 0]\n"
+    "max = [\"1 mm\", \"1 mm\", \"1 mm\"]\ncells = [1, 1, 1]";
+
 const std::vector<BadDeck> kCases = {
     {3, R"(end_time = "10 mm")", 3,
      "'end_time' = \"10 mm\" has units of length (m), expected time (s)"},
@@ -124,6 +128,55 @@ const std::vector<BadDeck> kCases = {
      "did you mean \"stiffness\"?"},
     {10, "poisson_ratio = 0.3\nyield_stress = \"1 MPa\"", 11, "unknown key 'yield_stress'"},
     {0, "[[boundary]]\nnode_set = \"bottom\"", 34, "needs 'fix' and/or 'velocity'"},
+    // Blast materials.
+    {0,
+     "[[material]]\nname = \"sand\"\nmodel = \"soil\"\ndensity = \"1.7 g/cm^3\"\n"
+     "compaction = { volumetric_strain = [0, -0.1, -0.05], pressure = [\"0 MPa\", \"1 MPa\", \"2 MPa\"], "
+     "unloading_bulk_modulus = [\"1 GPa\", \"1 GPa\", \"1 GPa\"] }\n"
+     "yield = { pressure = [\"0 MPa\", \"10 MPa\"], stress = [\"0 MPa\", \"5 MPa\"] }\n"
+     "poisson_ratio = 0.3",
+     38, "'volumetric_strain' must be monotonic (entry 2"},
+    {0,
+     "[[material]]\nname = \"sand\"\nmodel = \"soil\"\ndensity = \"1.7 g/cm^3\"\n"
+     "compaction = { volumetric_strain = [0, -0.1, -0.2], pressure = [\"0 MPa\", \"1 MPa\", \"2 MPa\"], "
+     "unloading_bulk_modulus = [\"1 GPa\", \"-1 GPa\", \"1 GPa\"] }\n"
+     "yield = { pressure = [\"0 MPa\", \"10 MPa\"], stress = [\"0 MPa\", \"5 MPa\"] }\n"
+     "poisson_ratio = 0.3",
+     38, "'unloading_bulk_modulus' must be positive everywhere"},
+    {0,
+     "[[material]]\nname = \"sand\"\nmodel = \"soil\"\ndensity = \"1.7 g/cm^3\"\n"
+     "compaction = { volumetric_strain = [0], pressure = [\"0 MPa\"], "
+     "unloading_bulk_modulus = [\"1 GPa\"] }\n"
+     "yield = { pressure = [\"0 MPa\", \"10 MPa\"], stress = [\"0 MPa\", \"5 MPa\"] }\n"
+     "poisson_ratio = 0.3",
+     38, "'volumetric_strain' must have between 2 and 48 points, got 1"},
+    {0,
+     "[[material]]\nname = \"sand\"\nmodel = \"soil\"\ndensity = \"1.7 g/cm^3\"\n"
+     "compaction = { volumetric_strain = [0, -0.1, -0.2], pressure = [\"0 MPa\", \"2 MPa\", \"1 MPa\"], "
+     "unloading_bulk_modulus = [\"1 GPa\", \"1 GPa\", \"1 GPa\"] }\n"
+     "yield = { pressure = [\"0 MPa\", \"10 MPa\"], stress = [\"0 MPa\", \"5 MPa\"] }\n"
+     "poisson_ratio = 0.3",
+     38, "'pressure' must not decrease with compaction"},
+    {0,
+     "[[material]]\nname = \"sand\"\nmodel = \"three_spring_soil\"\n"
+     "dry_density = \"1.6 g/cm^3\"\nmoisture = 0.3",
+     38, "moisture 0.3 exceeds the saturation moisture 0.2476"},
+    {0,
+     "[[material]]\nname = \"c4\"\nmodel = \"high_explosive\"\npreset = \"C4\"", 37,
+     "did you mean \"C-4\"?"},
+    {0,
+     "[[material]]\nname = \"c4\"\nmodel = \"high_explosive\"\npreset = \"C-4\"\n"
+     "[[part]]\nname = \"charge\"\nmaterial = \"c4\"\n" + kChargeMesh,
+     40, "no [[detonation]] lights part 'charge'"},
+    {0,
+     "[[material]]\nname = \"c4\"\nmodel = \"high_explosive\"\npreset = \"C-4\"\n"
+     "[[part]]\nname = \"charge\"\nmaterial = \"c4\"\n" + kChargeMesh +
+         "\n[[detonation]]\npoint = [0, 0, 0]\nplane = { point = [0, 0, 0], normal = [0, 0, 1] }",
+     47, "exactly one of 'point' or 'plane'"},
+    {0,
+     "[[material]]\nname = \"water\"\nmodel = \"null\"\ndensity = \"1 g/cm^3\"\n"
+     "eos = { model = \"gruneisen\", sound_speed = \"-1500 m/s\", S1 = 1.75 }",
+     38, "'sound_speed' must be positive"},
 };
 
 class DeckErrors : public ::testing::Test {

@@ -15,25 +15,35 @@ struct Result {
   driver::Energies energies;
 };
 
-Result runOn(driver::Backend b, int threads) {
-  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/taylor_bar.toml");
-  deck.applyOverride("run.end_time=\"12 us\"");
+Result runOn(const std::string& deck_name, const std::string& end_time, driver::Backend b,
+            int threads) {
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/" + deck_name);
+  deck.applyOverride("run.end_time=\"" + end_time + "\"");
   const scene::Scene s = scene::buildScene(deck);
   auto solver = driver::makeSolver(s, b, threads);
   test::runToEnd(*solver);
   return {solver->stateHash(), solver->energies()};
 }
 
-TEST(Determinism, SameStateHashOnEveryBackendAndThreadCount) {
-  const Result serial = runOn(driver::Backend::Serial, 1);
+void expectSameEverywhere(const std::string& deck, const std::string& end_time) {
+  const Result serial = runOn(deck, end_time, driver::Backend::Serial, 1);
 #if defined(EJECTA_HAVE_OPENMP)
   for (int threads : {1, 2}) {
-    const Result omp = runOn(driver::Backend::OpenMP, threads);
-    EXPECT_EQ(omp.hash, serial.hash) << "OpenMP x" << threads;
-    EXPECT_EQ(std::memcmp(&omp.energies, &serial.energies, sizeof(driver::Energies)), 0);
+    const Result omp = runOn(deck, end_time, driver::Backend::OpenMP, threads);
+    EXPECT_EQ(omp.hash, serial.hash) << deck << " OpenMP x" << threads;
+    EXPECT_EQ(std::memcmp(&omp.energies, &serial.energies, sizeof(driver::Energies)), 0) << deck;
   }
 #endif
   EXPECT_EQ(serial.hash.size(), 16u);
+}
+
+TEST(Determinism, SameStateHashOnEveryBackendAndThreadCount) {
+  expectSameEverywhere("taylor_bar.toml", "12 us");
+}
+
+// Soil (2048 elements) and a detonating C-4 cube (512): the EOS, burn and strength kernels.
+TEST(Determinism, BlastMaterialsAreBitwiseIdenticalAcrossThreads) {
+  expectSameEverywhere("blast_materials.toml", "3 us");
 }
 
 }  // namespace
