@@ -191,9 +191,9 @@ Real Material::initialSpecificEnergy() const {
 }
 
 const char* Material::modelName() const {
-  static const char* const kNames[] = {"elastic", "elastic_plastic", "johnson_cook",
-                                       "rigid",   "null",            "null",
-                                       "high_explosive", "soil"};
+  static const char* const kNames[] = {
+      "elastic", "elastic_plastic", "johnson_cook", "rigid", "null",
+      "null",    "high_explosive",  "soil"};
   static_assert(std::size(kNames) == std::variant_size_v<MaterialModel>);
   return kNames[model.index()];
 }
@@ -251,8 +251,9 @@ NullParams<Eos> parseNullWith(io::DeckTable& t, io::DeckTable& eos, Real density
   }
   eos.finish();
   if (!(p.referenceSoundSpeed() > 0.0))
-    t.error("eos", "gives no positive sound speed at the initial state (check the coefficients "
-                   "and initial_energy)");
+    t.error("eos",
+            "gives no positive sound speed at the initial state (check the coefficients "
+            "and initial_energy)");
   return p;
 }
 
@@ -331,8 +332,8 @@ HighExplosiveParams HighExplosiveParams::parse(io::DeckTable& t) {
     requirePositive(j, "E0", p.E0);
     j.finish();
   }
-  const std::string burn = t.choice("burn", {"programmed_beta", "programmed", "beta"},
-                                    "programmed_beta");
+  const std::string burn =
+      t.choice("burn", {"programmed_beta", "programmed", "beta"}, "programmed_beta");
   p.burn = burn == "programmed_beta" ? materials::HighExplosiveModel::kProgrammedBeta
            : burn == "programmed"    ? materials::HighExplosiveModel::kProgrammed
                                      : materials::HighExplosiveModel::kBeta;
@@ -350,9 +351,9 @@ Real HighExplosiveParams::referenceSoundSpeed() const {
   return restSoundSpeed(m, density, initialSpecificEnergy());
 }
 
-materials::Table makeTable(io::DeckTable& t, const std::string& x_key,
-                           const std::vector<double>& x, const std::string& y_key,
-                           const std::vector<double>& y, materials::Table::Extend extend) {
+materials::Table makeTable(io::DeckTable& t, const std::string& x_key, const std::vector<double>& x,
+                           const std::string& y_key, const std::vector<double>& y,
+                           materials::Table::Extend extend) {
   constexpr int kMax = materials::Table::kMaxPoints;
   if (x.size() != y.size())
     t.error(y_key, "must have as many entries as " + x_key + " (" + std::to_string(y.size()) +
@@ -405,7 +406,8 @@ SoilParams SoilParams::parse(io::DeckTable& t) {
   p.yield = makeTable(y, "pressure", yp, "stress", ys, E::Hold);
   y.finish();
   const bool has_g = t.has("shear_modulus"), has_nu = t.has("poisson_ratio");
-  if (has_g == has_nu) t.error("shear_modulus", "give exactly one of shear_modulus and poisson_ratio");
+  if (has_g == has_nu)
+    t.error("shear_modulus", "give exactly one of shear_modulus and poisson_ratio");
   if (has_g) {
     p.G = t.quantity("shear_modulus", d::Pressure);
     requireNonNegative(t, "shear_modulus", p.G);

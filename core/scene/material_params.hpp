@@ -113,8 +113,8 @@ Material parseMaterial(io::DeckTable& t);
 
 /// Fills a Table from parallel lists (x strictly increasing, at least 2 and at most
 /// Table::kMaxPoints points); errors name the table's keys.
-materials::Table makeTable(io::DeckTable& t, const std::string& x_key,
-                           const std::vector<double>& x, const std::string& y_key,
-                           const std::vector<double>& y, materials::Table::Extend extend);
+materials::Table makeTable(io::DeckTable& t, const std::string& x_key, const std::vector<double>& x,
+                           const std::string& y_key, const std::vector<double>& y,
+                           materials::Table::Extend extend);
 
 }  // namespace ejecta::scene

@@ -341,8 +341,10 @@ void readDetonations(io::DeckTable& root, Scene& s) {
       return !d.part || *d.part == static_cast<Index>(i);
     });
     if (!lit)
-      parts[i].error("material", "is a high explosive with a programmed burn, but no "
-                                 "[[detonation]] lights part '" + s.parts[i].name + "'");
+      parts[i].error("material",
+                     "is a high explosive with a programmed burn, but no "
+                     "[[detonation]] lights part '" +
+                         s.parts[i].name + "'");
   }
 }
 

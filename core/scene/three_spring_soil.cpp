@@ -139,7 +139,8 @@ ThreeSpringSoil buildThreeSpringSoil(const ThreeSpringInput& in) {
   s.strain[0] = 0.0;  // matrixVolume(0) + a0 = 1 up to round-off
   s.closure_strain = s.air_fraction > 0.0 ? s.strain[xi_pts.size() - 1 - kClosedPoints] : 0.0;
   for (std::size_t k = 1; k < s.strain.size(); ++k)
-    if (!(s.strain[k] < s.strain[k - 1])) fail("internal: the built compaction curve is not monotonic");
+    if (!(s.strain[k] < s.strain[k - 1]))
+      fail("internal: the built compaction curve is not monotonic");
 
   // Unloading modulus: the stiffer of the local loading slope and a geometric blend, in xi, of
   // the initial loading slope (intact skeleton) and the matrix modulus (voids closed).
@@ -197,7 +198,8 @@ SoilParams parseThreeSpringSoil(io::DeckTable& t) {
   try {
     s = buildThreeSpringSoil(in);
   } catch (const std::invalid_argument& e) {
-    t.error(in.saturated ? "dry_density" : "moisture", std::string("describes no soil: ") + e.what());
+    t.error(in.saturated ? "dry_density" : "moisture",
+            std::string("describes no soil: ") + e.what());
   }
   SoilParams p;
   p.density = s.bulk_density;

@@ -39,8 +39,8 @@ template __global__ void reduceKernel(fem::HexUpdateBatch<materials::J2PlasticMo
                                       fem::HexPassSums*);
 template __global__ void reduceKernel(fem::HexUpdateBatch<materials::JohnsonCookModel, 8>, Index,
                                       fem::HexPassSums*);
-template __global__ void reduceKernel(fem::HexUpdate<materials::NullModel<materials::LinearPolynomialEos>>,
-                                      Index, fem::HexPassSums*);
+template __global__ void reduceKernel(
+    fem::HexUpdate<materials::NullModel<materials::LinearPolynomialEos>>, Index, fem::HexPassSums*);
 template __global__ void reduceKernel(fem::HexUpdate<materials::NullModel<materials::GruneisenEos>>,
                                       Index, fem::HexPassSums*);
 template __global__ void reduceKernel(fem::HexUpdate<materials::HighExplosiveModel>, Index,

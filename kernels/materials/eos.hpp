@@ -86,8 +86,8 @@ struct GruneisenEos {
     const Real N = k0 * mu * (1.0 + (1.0 - 0.5 * gamma0) * mu - 0.5 * a * mu * mu);
     const Real dN = k0 * (1.0 + (2.0 - gamma0) * mu - 1.5 * a * mu * mu);
     const Real g = 1.0 - (S1 - 1.0) * mu - S2 * mu * mu / m1 - S3 * mu * mu * mu / (m1 * m1);
-    const Real dg = -(S1 - 1.0) - S2 * mu * (mu + 2.0) / (m1 * m1) -
-                    S3 * mu * mu * (mu + 3.0) / (m1 * m1 * m1);
+    const Real dg =
+        -(S1 - 1.0) - S2 * mu * (mu + 2.0) / (m1 * m1) - S3 * mu * mu * (mu + 3.0) / (m1 * m1 * m1);
     r.A = N / (g * g);
     r.dA_dV = (dN / (g * g) - 2.0 * N * dg / (g * g * g)) * dmu;
     return r;
@@ -122,9 +122,9 @@ struct JwlEos {
 /// the last point. The tension cutoff is the caller's p_min.
 struct TabulatedCompactionEos {
   static constexpr int kHistory = 1;
-  Table pressure;   ///< P(x), Pa
-  Table bulk;       ///< K(x), Pa
-  Table gamma;      ///< gamma(x); n = 0 when absent
+  Table pressure;  ///< P(x), Pa
+  Table bulk;      ///< K(x), Pa
+  Table gamma;     ///< gamma(x); n = 0 when absent
   EJ_HD EosCoefficients coefficients(Real V, Real* h) const {
     const Real x = -std::log(V);
     Real& x_max = h[0];

@@ -19,11 +19,11 @@ struct SoilModel {
   static constexpr int kHistory = TabulatedCompactionEos::kHistory;
   static constexpr bool kUpdatesEnergy = true;
   TabulatedCompactionEos eos;
-  Table yield;    ///< sigma_y(p), Pa vs Pa
-  Real G;         ///< shear modulus (Pa); used when nu < 0
-  Real nu;        ///< Poisson ratio for G from K; < 0 when G is given
+  Table yield;  ///< sigma_y(p), Pa vs Pa
+  Real G;       ///< shear modulus (Pa); used when nu < 0
+  Real nu;      ///< Poisson ratio for G from K; < 0 when G is given
   Real rho0;
-  Real p_min;     ///< tension cutoff (Pa, <= 0)
+  Real p_min;  ///< tension cutoff (Pa, <= 0)
   Real c_floor;
 
   EJ_HD Real update(const StrainIncrement& inc, MaterialPoint& mp) const {

@@ -35,7 +35,9 @@ struct MaterialPoint {
 
 /// True for models that advance the internal energy in their update (equation-of-state models).
 template <class M>
-inline constexpr bool updatesEnergy = requires { M::kUpdatesEnergy; };
+inline constexpr bool updatesEnergy = requires {
+  M::kUpdatesEnergy;
+};
 
 /// Pressure p = -tr(sigma) / 3 (compression positive).
 EJ_INLINE Real pressureOf(const math::Sym& sigma) {

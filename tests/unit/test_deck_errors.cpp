@@ -131,14 +131,16 @@ const std::vector<BadDeck> kCases = {
     // Blast materials.
     {0,
      "[[material]]\nname = \"sand\"\nmodel = \"soil\"\ndensity = \"1.7 g/cm^3\"\n"
-     "compaction = { volumetric_strain = [0, -0.1, -0.05], pressure = [\"0 MPa\", \"1 MPa\", \"2 MPa\"], "
+     "compaction = { volumetric_strain = [0, -0.1, -0.05], pressure = [\"0 MPa\", \"1 MPa\", \"2 "
+     "MPa\"], "
      "unloading_bulk_modulus = [\"1 GPa\", \"1 GPa\", \"1 GPa\"] }\n"
      "yield = { pressure = [\"0 MPa\", \"10 MPa\"], stress = [\"0 MPa\", \"5 MPa\"] }\n"
      "poisson_ratio = 0.3",
      38, "'volumetric_strain' must be monotonic (entry 2"},
     {0,
      "[[material]]\nname = \"sand\"\nmodel = \"soil\"\ndensity = \"1.7 g/cm^3\"\n"
-     "compaction = { volumetric_strain = [0, -0.1, -0.2], pressure = [\"0 MPa\", \"1 MPa\", \"2 MPa\"], "
+     "compaction = { volumetric_strain = [0, -0.1, -0.2], pressure = [\"0 MPa\", \"1 MPa\", \"2 "
+     "MPa\"], "
      "unloading_bulk_modulus = [\"1 GPa\", \"-1 GPa\", \"1 GPa\"] }\n"
      "yield = { pressure = [\"0 MPa\", \"10 MPa\"], stress = [\"0 MPa\", \"5 MPa\"] }\n"
      "poisson_ratio = 0.3",
@@ -152,7 +154,8 @@ const std::vector<BadDeck> kCases = {
      38, "'volumetric_strain' must have between 2 and 48 points, got 1"},
     {0,
      "[[material]]\nname = \"sand\"\nmodel = \"soil\"\ndensity = \"1.7 g/cm^3\"\n"
-     "compaction = { volumetric_strain = [0, -0.1, -0.2], pressure = [\"0 MPa\", \"2 MPa\", \"1 MPa\"], "
+     "compaction = { volumetric_strain = [0, -0.1, -0.2], pressure = [\"0 MPa\", \"2 MPa\", \"1 "
+     "MPa\"], "
      "unloading_bulk_modulus = [\"1 GPa\", \"1 GPa\", \"1 GPa\"] }\n"
      "yield = { pressure = [\"0 MPa\", \"10 MPa\"], stress = [\"0 MPa\", \"5 MPa\"] }\n"
      "poisson_ratio = 0.3",
@@ -161,16 +164,17 @@ const std::vector<BadDeck> kCases = {
      "[[material]]\nname = \"sand\"\nmodel = \"three_spring_soil\"\n"
      "dry_density = \"1.6 g/cm^3\"\nmoisture = 0.3",
      38, "moisture 0.3 exceeds the saturation moisture 0.2476"},
-    {0,
-     "[[material]]\nname = \"c4\"\nmodel = \"high_explosive\"\npreset = \"C4\"", 37,
+    {0, "[[material]]\nname = \"c4\"\nmodel = \"high_explosive\"\npreset = \"C4\"", 37,
      "did you mean \"C-4\"?"},
     {0,
      "[[material]]\nname = \"c4\"\nmodel = \"high_explosive\"\npreset = \"C-4\"\n"
-     "[[part]]\nname = \"charge\"\nmaterial = \"c4\"\n" + kChargeMesh,
+     "[[part]]\nname = \"charge\"\nmaterial = \"c4\"\n" +
+         kChargeMesh,
      40, "no [[detonation]] lights part 'charge'"},
     {0,
      "[[material]]\nname = \"c4\"\nmodel = \"high_explosive\"\npreset = \"C-4\"\n"
-     "[[part]]\nname = \"charge\"\nmaterial = \"c4\"\n" + kChargeMesh +
+     "[[part]]\nname = \"charge\"\nmaterial = \"c4\"\n" +
+         kChargeMesh +
          "\n[[detonation]]\npoint = [0, 0, 0]\nplane = { point = [0, 0, 0], normal = [0, 0, 1] }",
      47, "exactly one of 'point' or 'plane'"},
     {0,

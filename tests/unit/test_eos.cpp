@@ -83,8 +83,9 @@ TEST(Eos, SoundSpeedsMatchIsentropicDifferences) {
   // (Not at rho0 itself: the branches meet there with different curvature, which the central
   // difference would straddle.)
   for (Real rho : {900.0, 1010.0, 1100.0, 1300.0})
-    EXPECT_NEAR(formulaSoundSpeed(water, 1000, rho, 1e5) / isentropicSoundSpeedFd(water, 1000, rho, 1e5),
-                1.0, 1e-6)
+    EXPECT_NEAR(
+        formulaSoundSpeed(water, 1000, rho, 1e5) / isentropicSoundSpeedFd(water, 1000, rho, 1e5),
+        1.0, 1e-6)
         << rho;
   // The same with a nonzero volume coefficient a and S2, S3 (all the derivative terms).
   const GruneisenEos general{1000, 1500, 1.9, -0.2, 0.05, 0.5, 0.3};
@@ -95,15 +96,17 @@ TEST(Eos, SoundSpeedsMatchIsentropicDifferences) {
   // Water as a linear polynomial (VALIDATION.md section 4).
   const LinearPolynomialEos poly{{0, 2.19e9, 9.224e9, 8.767e9, 0.4934, 0.4934, 1.3937}};
   for (Real rho : {950.0, 1100.0})
-    EXPECT_NEAR(formulaSoundSpeed(poly, 1000, rho, 1e5) / isentropicSoundSpeedFd(poly, 1000, rho, 1e5),
-                1.0, 1e-6);
+    EXPECT_NEAR(
+        formulaSoundSpeed(poly, 1000, rho, 1e5) / isentropicSoundSpeedFd(poly, 1000, rho, 1e5), 1.0,
+        1e-6);
   // C-4 products.
   const JwlCase& c = kJwl[1];
   const JwlEos jwl{c.A, c.B, c.R1, c.R2, c.omega};
   for (Real V : {0.75, 1.0, 2.0, 8.0}) {
     const Real rho = c.rho0 / V, e = c.E0 / c.rho0 / V;
-    EXPECT_NEAR(formulaSoundSpeed(jwl, c.rho0, rho, e) / isentropicSoundSpeedFd(jwl, c.rho0, rho, e),
-                1.0, 1e-6)
+    EXPECT_NEAR(
+        formulaSoundSpeed(jwl, c.rho0, rho, e) / isentropicSoundSpeedFd(jwl, c.rho0, rho, e), 1.0,
+        1e-6)
         << V;
   }
   // Ideal gas, gamma = 1.4: c = sqrt(gamma p / rho).
@@ -115,8 +118,8 @@ TEST(Eos, SoundSpeedsMatchIsentropicDifferences) {
 // follows p rho^-gamma = const (the exact adiabat) to second order in the step.
 TEST(Eos, IdealGasCompressionFollowsTheAdiabat) {
   const Real gamma = 1.4, rho0 = 1.0, e0 = 2.5;  // p0 = 1
-  NullModel<LinearPolynomialEos> gas{{{0, 0, 0, 0, gamma - 1, gamma - 1, 0}}, rho0,
-                                     -std::numeric_limits<Real>::infinity(), 1e-3};
+  NullModel<LinearPolynomialEos> gas{
+      {{0, 0, 0, 0, gamma - 1, gamma - 1, 0}}, rho0, -std::numeric_limits<Real>::infinity(), 1e-3};
   MaterialPoint mp{math::Sym{{-1, -1, -1, 0, 0, 0}}, 0, nullptr, e0};
   // Volume V(t) = exp(-r t): tr D = -r, specific volume v = V / rho0.
   const Real r = 1.0, dt = 1e-3;
@@ -228,9 +231,9 @@ TEST(Soil, ShearAtConstantPressureStaysOnTheYieldCurve) {
 // over 1.5 l / D; a fully burnt element at V = 1 has p_JWL(1, E0).
 TEST(HighExplosive, ProgrammedBurnFraction) {
   const JwlCase& c = kJwl[1];
-  HighExplosiveModel he{{c.A, c.B, c.R1, c.R2, c.omega}, c.rho0, c.D,
-                        1.0 - c.P_cj / (c.rho0 * c.D * c.D), HighExplosiveModel::kProgrammedBeta,
-                        1.0};
+  HighExplosiveModel he{
+      {c.A, c.B, c.R1, c.R2, c.omega},     c.rho0, c.D, 1.0 - c.P_cj / (c.rho0 * c.D * c.D),
+      HighExplosiveModel::kProgrammedBeta, 1.0};
   Real hist[2] = {1e-6, 0.0};
   const Real l = 1e-3;
   MaterialPoint mp{math::Sym{{0, 0, 0, 0, 0, 0}}, 0, hist, c.E0 / c.rho0};

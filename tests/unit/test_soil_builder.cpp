@@ -16,8 +16,8 @@ namespace {
 // Sjoebo sand (VALIDATION.md section 2) [seen]: density and pressure of the compaction curve.
 const double kRho[] = {1674.0, 1739.5, 1873.8, 1997.0, 2143.8,
                        2250.0, 2380.0, 2485.0, 2585.0, 2671.3};
-const double kP[] = {0.0, 4.577e6, 14.98e6, 29.15e6, 59.18e6, 98.10e6, 179.4e6, 289.4e6, 450.2e6,
-                     650.7e6};
+const double kP[] = {0.0,     4.577e6, 14.98e6, 29.15e6, 59.18e6,
+                     98.10e6, 179.4e6, 289.4e6, 450.2e6, 650.7e6};
 constexpr int kSub = 4;  // builder sub-points per reference segment
 
 /// Loading pressure of a built soil at volumetric strain eps (linear in the table, as the EOS).

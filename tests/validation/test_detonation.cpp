@@ -83,7 +83,8 @@ TEST(Detonation, ClosedVolumeBurnKeepsTheChargeEnergy) {
   // still carry.
   std::ostringstream d;
   d << "[run]\nend_time = \"8 us\"\ntime_step_scale = 0.67\n"
-    << "[[material]]\nname = \"c4\"\n" << kC4 << "\n"
+    << "[[material]]\nname = \"c4\"\n"
+    << kC4 << "\n"
     << "[[part]]\nname = \"charge\"\nmaterial = \"c4\"\n"
     << "[[mesh]]\ngenerator = \"box\"\npart = \"charge\"\nmin = [0, 0, 0]\n"
     << "max = [\"9 mm\", \"9 mm\", \"9 mm\"]\ncells = [3, 3, 3]\n";
@@ -98,9 +99,10 @@ TEST(Detonation, ClosedVolumeBurnKeepsTheChargeEnergy) {
   test::runToEnd(*solver);
   const Real V0 = 0.009 * 0.009 * 0.009, E0 = 9.0e9;
   const driver::Energies en = solver->energies();
-  std::printf("closed burn: internal %.6g J, E0 V0 %.6g J, kinetic %.3g J, hourglass %.3g J, "
-              "energy ratio %.6f\n",
-              en.internal, E0 * V0, en.kinetic, en.hourglass, en.ratio);
+  std::printf(
+      "closed burn: internal %.6g J, E0 V0 %.6g J, kinetic %.3g J, hourglass %.3g J, "
+      "energy ratio %.6f\n",
+      en.internal, E0 * V0, en.kinetic, en.hourglass, en.ratio);
   // The books balance whatever the split: nothing crosses the held boundary.
   EXPECT_NEAR(en.ratio, 1.0, 1e-3);
   // 1 %: the bound.

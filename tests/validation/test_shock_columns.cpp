@@ -32,8 +32,8 @@ PistonResult runPiston(const std::string& material, Real up, Real length, int n,
   w << length / n << " m";
   L << length << " m";
   t << t_end << " s";
-  const scene::Scene s = test::sceneFromString(
-      test::columnDeck(material, w.str(), L.str(), n, t.str(), bc.str()));
+  const scene::Scene s =
+      test::sceneFromString(test::columnDeck(material, w.str(), L.str(), n, t.str(), bc.str()));
   auto solver = test::makeTestSolver(s);
   Index node[2] = {-1, -1};
   const Real z[2] = {z0, z1};
@@ -59,8 +59,7 @@ PistonResult runPiston(const std::string& material, Real up, Real length, int n,
       arrive[k].observe(solver->nodes().velocity()[3 * node[k] + 2], solver->time());
   }
   EXPECT_TRUE(arrive[0].crossed() && arrive[1].crossed());
-  return {(z1 - z0) / (arrive[1].time - arrive[0].time),
-          -solver->hexes().stress()[6 * elem + 2]};
+  return {(z1 - z0) / (arrive[1].time - arrive[0].time), -solver->hexes().stress()[6 * elem + 2]};
 }
 
 // Water, LS-DYNA Grueneisen card (VALIDATION.md section 4) [seen]: Us = C + S1 up.
@@ -93,8 +92,8 @@ TEST(ShockColumns, SjoboSandShockStatesMatchLaineSandvik) {
   struct State {
     Real up, us, p;
   };
-  for (const State& st : {State{10.15, 269.5, 4.58e6}, State{88.01, 401.6, 59.2e6},
-                          State{380.94, 1020.0, 650.7e6}}) {
+  for (const State& st :
+       {State{10.15, 269.5, 4.58e6}, State{88.01, 401.6, 59.2e6}, State{380.94, 1020.0, 650.7e6}}) {
     const PistonResult r = runPiston(sand, st.up, 0.1, 200, 0.03, 0.07, 0.085 / st.us);
     std::printf("sand up %7.2f m/s: Us %8.2f (ref %8.2f), p %.4g Pa (ref %.4g)\n", st.up,
                 r.shock_speed, st.us, r.stress, st.p);

@@ -16,7 +16,7 @@ struct Result {
 };
 
 Result runOn(const std::string& deck_name, const std::string& end_time, driver::Backend b,
-            int threads) {
+             int threads) {
   io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/" + deck_name);
   deck.applyOverride("run.end_time=\"" + end_time + "\"");
   const scene::Scene s = scene::buildScene(deck);
