@@ -7,6 +7,7 @@ add_library(ejecta_core
   scene/three_spring_soil.cpp
   scene/mesh_generators.cpp
   scene/scene_builder.cpp
+  sph/neighbor_search.cpp
   driver/solver.cpp
   driver/run.cpp
   app/cli.cpp)

@@ -77,25 +77,36 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
 
   const int threads = solver->threads();
   const Index ne = solver->hexes().size(), nn = solver->nodes().size();
+  const Index np = solver->particles().size();
   log.line(std::string("Ejecta ") + build::kVersion + " (commit " + build::kCommit + ", " +
            build::kBuildType + ") - explicit FEM-SPH for buried-charge loading");
   if (!s.run.title.empty()) log.line("  title:    " + s.run.title);
   log.line("  deck:     " + s.deck_path + " (hash " + s.deck_hash + ")");
   log.line(std::string("  backend:  ") + backendName(opts.backend) + ", " +
            std::to_string(threads) + " thread(s) x 1 rank");
-  log.line("  mesh:     " + std::to_string(nn) + " nodes, " + std::to_string(ne) + " hexahedra");
+  log.line("  mesh:     " + std::to_string(nn) + " nodes, " + std::to_string(ne) + " hexahedra, " +
+           std::to_string(np) + " SPH particles");
   {
-    std::vector<Index> count(s.parts.size(), 0);
+    std::vector<Index> count(s.parts.size(), 0), pcount(s.parts.size(), 0);
     for (Index p : s.mesh.part) ++count[p];
+    for (Index p : s.particles.part) ++pcount[p];
     for (std::size_t p = 0; p < s.parts.size(); ++p)
-      log.line("    part '" + s.parts[p].name + "': " + std::to_string(count[p]) +
-               " elements, material '" + s.materials[s.parts[p].material].name + "' (" +
+      log.line("    part '" + s.parts[p].name + "': " +
+               (pcount[p] > 0 ? std::to_string(pcount[p]) + " particles"
+                              : std::to_string(count[p]) + " elements") +
+               ", material '" + s.materials[s.parts[p].material].name + "' (" +
                s.materials[s.parts[p].material].modelName() + ")");
   }
-  const Index lim = solver->limitingElement();
-  log.line("  initial dt " + fmt("%.4e", solver->nextDt()) + " s, limited by element " +
-           std::to_string(lim) + " of part '" + s.parts[solver->hexes().part()[lim]].name +
-           "' (TSSF " + fmt("%.3g", s.run.tssf) + ")");
+  if (np > 0) {
+    const auto& st = solver->neighbors().stats();
+    log.line("  SPH:      " + std::to_string(st.levels) + " smoothing-length level(s), " +
+             fmt("%.1f", double(st.pairs) / double(np)) + " neighbours per particle (max " +
+             std::to_string(st.max_count) + ", " + std::to_string(st.overflow) +
+             " dropped by the budgets)");
+  }
+  log.line("  initial dt " + fmt("%.4e", solver->nextDt()) + " s, limited by " +
+           solver->limitingDescription() + " (TSSF " + fmt("%.3g", s.run.tssf) +
+           (np > 0 ? ", SPH CFL " + fmt("%.3g", s.run.sph_cfl) : std::string()) + ")");
   log.line("  end time " + fmt("%.4e", s.run.end_time) + " s; state " +
            fmt("%.1f", double(solver->stateBytes()) / 1048576.0) + " MiB");
 
@@ -120,8 +131,8 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
     const Energies e = solver->energies();
     std::ostringstream os;
     os << "cycle " << solver->cycle() << "  t " << fmt("%.4e", solver->time()) << " s ("
-       << fmt("%.1f", 100 * frac) << "%)  dt " << fmt("%.3e", solver->nextDt()) << " (elem "
-       << solver->limitingElement() << ")  elapsed " << duration(elapsed) << "  ETA "
+       << fmt("%.1f", 100 * frac) << "%)  dt " << fmt("%.3e", solver->nextDt()) << " ("
+       << solver->limitingDescription() << ")  elapsed " << duration(elapsed) << "  ETA "
        << duration(eta) << "  |E ratio - 1| " << fmt("%.2e", std::fabs(e.ratio - 1));
     return os.str();
   };
@@ -189,10 +200,20 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   j["cycles"] = result.cycles;
   j["end_time_s"] = solver->time();
   j["ns_per_element_cycle"] = result.ns_per_element_cycle;
-  j["ns_per_particle_cycle"] = nullptr;
+  if (np > 0 && result.cycles > 0)
+    j["ns_per_particle_cycle"] = 1e9 * loop_s / (double(result.cycles) * double(np));
+  else
+    j["ns_per_particle_cycle"] = nullptr;
+  if (np > 0) {
+    const auto& st = solver->neighbors().stats();
+    j["neighbours"] = {{"per_particle", double(st.pairs) / double(np)},
+                       {"max", st.max_count},
+                       {"dropped_by_budget", st.overflow},
+                       {"list_builds", st.builds}};
+  }
   j["counts"] = {{"nodes", nn},
                  {"elements", ne},
-                 {"particles", 0},
+                 {"particles", np},
                  {"eroded_elements", solver->erodedCount()}};
   const Energies& e = result.energies;
   j["energies_J"] = {{"kinetic", e.kinetic},     {"internal", e.internal},

@@ -13,6 +13,7 @@
 #include "core/scene/scene_builder.hpp"
 #include "kernels/fem/hex8_element_update.hpp"
 #include "kernels/fem/hex8_geometry.hpp"
+#include "kernels/sph/sph_update.hpp"
 #include "kernels/update/node_update.hpp"
 
 namespace ejecta::driver {
@@ -28,7 +29,17 @@ Index Solver::erodedCount() const {
 }
 
 std::size_t Solver::stateBytes() const {
-  return nodes_.bytes() + hexes_.bytes();
+  return nodes_.bytes() + hexes_.bytes() + particles_.bytes();
+}
+
+std::string Solver::limitingDescription() const {
+  if (dt_particle_ >= 0)
+    return "particle " + std::to_string(particles_.globalId()[dt_particle_]) + " of part '" +
+           scene_.parts[particles_.part()[dt_particle_]].name + "'";
+  if (dt_element_ >= 0)
+    return "element " + std::to_string(hexes_.globalId()[dt_element_]) + " of part '" +
+           scene_.parts[hexes_.part()[dt_element_]].name + "'";
+  return "nothing";
 }
 
 namespace {
@@ -77,7 +88,9 @@ class SolverImpl final : public Solver {
     computeMasses();
     applyConstraintsAndInitialVelocities();
     buildCornerCsr();
+    allocateParticles();
     updateElements(0.0);  // forces and stable step of the initial state
+    updateParticles(0.0);
     initial_total_ = energies().total;
   }
 
@@ -87,8 +100,10 @@ class SolverImpl final : public Solver {
     if (dt > remaining && remaining > 0.0) dt = remaining;
     const Real dt_avg = cycle_ == 0 ? 0.5 * dt : 0.5 * (dt_prev_ + dt);
     external_work_ += integrateNodes(dt_avg, dt);
+    external_work_ += integrateParticles(dt_avg, dt);
     time_ += dt;
     updateElements(dt);
+    updateParticles(dt);
     dt_prev_ = dt;
     ++cycle_;
   }
@@ -144,15 +159,84 @@ class SolverImpl final : public Solver {
       group_viscous_[g] += r.viscous_work;
     }
     if (best.loc >= 0 && best.val == fem::kFailedElementDt) reportFailure(best.loc);
+    dt_particle_ = -1;
     if (best.loc < 0) {
-      // Every element eroded: the nodes fly on ballistically with the last step.
-      if (cycle_ > 0 || dt > 0.0) return;
+      dt_element_ = -1;
+      dt_next_ = std::numeric_limits<Real>::infinity();
+      // Particles set the step; or every element eroded and the nodes fly on ballistically
+      // with the last step.
+      if (particles_.size() > 0) return;
+      if (cycle_ > 0 || dt > 0.0) {
+        dt_next_ = dt_prev_ > 0.0 ? dt_prev_ : dt;
+        return;
+      }
       throw io::DeckError(scene_.deck_path +
                           ":1:1: error: the scene has no deformable element to integrate");
     }
     dt_element_ = best.loc;
     dt_next_ = scene_.run.tssf * best.val;
     if (scene_.run.dt_max > 0.0 && dt_next_ > scene_.run.dt_max) dt_next_ = scene_.run.dt_max;
+  }
+
+  Real integrateParticles(Real dt_avg, Real dt_new) override {
+    if (particles_.size() == 0) return 0.0;
+    sph::SphIntegrate f;
+    f.x = particles_.position().view();
+    f.v = particles_.velocity().view();
+    f.energy = particles_.energy().view();
+    f.a = particles_.acceleration().cview();
+    f.heating = particles_.heating().cview();
+    f.mass = particles_.mass().cview();
+    f.dt_avg = dt_avg;
+    f.dt = dt_new;
+    for (int i = 0; i < 3; ++i) f.gravity[i] = scene_.run.gravity[i];
+    Real work = 0.0;
+    parallel_reduce<Exec>("ejecta::sph::integrate", particles_.all(), f, Sum<Real>(work));
+    return work;
+  }
+
+  /// Neighbour upkeep, velocity gradient, material per part, forces and the particle step.
+  void updateParticles(Real dt) override {
+    if (particles_.size() == 0) return;
+    if (dt > 0.0 && neighbors_.stale<Exec>(particles_.position(), particles_.smoothingLength())) {
+      const Index every = scene_.run.neighbour_reorder;
+      if (every > 0 && (neighbors_.stats().builds % every) == 0) reorderParticles();
+      buildNeighbors();
+    }
+    sph::SphViews v = particleViews();
+    parallel_for<Exec>("ejecta::sph::velocity_gradient", particles_.all(), sph::SphGradient{v});
+    for (std::size_t g = 0; g < particles_.groups().size(); ++g) {
+      const ParticleGroup& grp = particles_.groups()[g];
+      const scene::Part& part = scene_.parts[grp.part];
+      sph::SphStepParams p{dt,
+                           time_,
+                           part.sph.hmin,
+                           part.sph.hmax,
+                           part.sph.artificial_stress,
+                           particles_.historyStride()};
+      std::visit(
+          [&](const auto& model) {
+            using M = std::decay_t<decltype(model)>;
+            if constexpr (!std::is_same_v<M, std::monostate>)
+              parallel_for<Exec>("ejecta::sph::material", grp.range,
+                                 sph::SphMaterial<M>{v, p, model});
+          },
+          particle_models_[g]);
+    }
+    sph::SphForceParams fp;
+    for (int i = 0; i < 3; ++i) fp.gravity[i] = scene_.run.gravity[i];
+    fp.cfl = scene_.run.sph_cfl;
+    fp.art_stress = particles_.artificialStress().size() > 0 ? 1 : 0;
+    ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
+    parallel_reduce<Exec>("ejecta::sph::force", particles_.all(), sph::SphForce{v, fp},
+                          MinLoc<Real>(best));
+    if (best.loc >= 0 && best.val < 0.0) reportParticleFailure(best.loc);
+    Real dt_p = best.val;
+    if (scene_.run.dt_max > 0.0 && dt_p > scene_.run.dt_max) dt_p = scene_.run.dt_max;
+    if (dt_p < dt_next_) {
+      dt_next_ = dt_p;
+      dt_particle_ = best.loc;
+    }
   }
 
   Energies energies() override {
@@ -175,6 +259,25 @@ class SolverImpl final : public Solver {
     for (std::size_t g = 0; g < group_hourglass_.size(); ++g) {
       en.hourglass += group_hourglass_[g];
       en.viscous += group_viscous_[g];
+    }
+    if (particles_.size() > 0) {
+      const auto pm = particles_.mass().cview();
+      const auto pv = particles_.velocity().cview();
+      const auto pe = particles_.energy().cview();
+      Real ke = 0.0, ie = 0.0;
+      parallel_reduce<Exec>(
+          "ejecta::diagnostics::particle_kinetic_energy", particles_.all(),
+          [=](Index i, Real& s) {
+            s += 0.5 * pm[i] *
+                 (pv[3 * i] * pv[3 * i] + pv[3 * i + 1] * pv[3 * i + 1] +
+                  pv[3 * i + 2] * pv[3 * i + 2]);
+          },
+          Sum<Real>(ke));
+      parallel_reduce<Exec>(
+          "ejecta::diagnostics::particle_internal_energy", particles_.all(),
+          [=](Index i, Real& s) { s += pm[i] * pe[i]; }, Sum<Real>(ie));
+      en.kinetic += ke;
+      en.internal += ie;
     }
     en.external_work = external_work_;
     en.total = en.kinetic + en.internal + en.hourglass + en.viscous;
@@ -212,6 +315,25 @@ class SolverImpl final : public Solver {
           Sum<PartSums>(ps));
       out[grp.part] += ps;
     }
+    const auto pm = particles_.mass().cview();
+    const auto pv = particles_.velocity().cview();
+    const auto pe = particles_.energy().cview();
+    for (const ParticleGroup& grp : particles_.groups()) {
+      PartSums ps;
+      parallel_reduce<Exec>(
+          "ejecta::diagnostics::particle_part_sums", grp.range,
+          [=](Index i, PartSums& s) {
+            const Real vx = pv[3 * i], vy = pv[3 * i + 1], vz = pv[3 * i + 2];
+            s.kinetic += 0.5 * pm[i] * (vx * vx + vy * vy + vz * vz);
+            s.momentum[0] += pm[i] * vx;
+            s.momentum[1] += pm[i] * vy;
+            s.momentum[2] += pm[i] * vz;
+            s.internal += pm[i] * pe[i];
+            s.mass += pm[i];
+          },
+          Sum<PartSums>(ps));
+      out[grp.part] += ps;
+    }
     return out;
   }
 
@@ -223,7 +345,13 @@ class SolverImpl final : public Solver {
     const auto& s = hexes_.stress();
     std::uint64_t h = scene::fnv1a(x.data(), x.size() * sizeof(Real));
     h = scene::fnv1a(v.data(), v.size() * sizeof(Real), h);
-    return scene::hex64(scene::fnv1a(s.data(), s.size() * sizeof(Real), h));
+    h = scene::fnv1a(s.data(), s.size() * sizeof(Real), h);
+    if (particles_.size() > 0) {
+      for (const Array<Real>* a :
+           {&particles_.position(), &particles_.velocity(), &particles_.stress()})
+        h = scene::fnv1a(a->data(), a->size() * sizeof(Real), h);
+    }
+    return scene::hex64(h);
   }
 
  private:
@@ -281,19 +409,7 @@ class SolverImpl final : public Solver {
       Real c[3] = {0, 0, 0};
       for (int I = 0; I < 8; ++I)
         for (int i = 0; i < 3; ++i) c[i] += 0.125 * mesh.x[3 * mesh.conn[8 * e + I] + i];
-      Real t_light = std::numeric_limits<Real>::infinity();
-      for (const auto& det : scene_.detonations) {
-        if (det.part && *det.part != g.part) continue;
-        Real r[3], dist = 0.0;
-        for (int i = 0; i < 3; ++i) r[i] = c[i] - det.point[i];
-        if (det.plane) {
-          dist = std::max(0.0, r[0] * det.normal[0] + r[1] * det.normal[1] + r[2] * det.normal[2]);
-        } else {
-          dist = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-        }
-        t_light = std::min(t_light, det.time + dist / D);
-      }
-      hexes_.history()[history * e] = t_light;
+      hexes_.history()[history * e] = lightingTime(c, g.part, D);
     }
   }
 
@@ -403,6 +519,132 @@ class SolverImpl final : public Solver {
     return v;
   }
 
+  /// Particle arrays, groups, per-part constants, and the first neighbour lists.
+  void allocateParticles() {
+    const scene::Particles& P = scene_.particles;
+    const Index n = P.size();
+    if (n == 0) return;
+    int history = 0;
+    bool art = false;
+    for (Index i = 0; i < n; ++i) {
+      const scene::Part& part = scene_.parts[P.part[i]];
+      history = std::max(history, scene_.materials[part.material].historyStride());
+      art |= part.sph.artificial_stress > 0.0;
+    }
+    particles_.resize(n, history, art);
+    // h0 per part: CSLH x the largest initial spacing in the part (LS-DYNA takes the largest
+    // nearest-neighbour distance).
+    std::vector<Real> spacing_max(scene_.parts.size(), 0.0);
+    for (Index i = 0; i < n; ++i)
+      spacing_max[P.part[i]] = std::max(spacing_max[P.part[i]], P.spacing[i]);
+    for (Index i = 0; i < n; ++i) {
+      const scene::Part& part = scene_.parts[P.part[i]];
+      const scene::Material& mat = scene_.materials[part.material];
+      for (int a = 0; a < 3; ++a) {
+        particles_.position()[3 * i + a] = P.x[3 * i + a];
+        particles_.velocity()[3 * i + a] = P.velocity[3 * i + a];
+      }
+      particles_.mass()[i] = mat.density() * P.volume[i];
+      particles_.density()[i] = mat.density();
+      particles_.spacing()[i] = P.spacing[i];
+      particles_.initialSmoothingLength()[i] = part.sph.cslh * spacing_max[P.part[i]];
+      particles_.smoothingLength()[i] = particles_.initialSmoothingLength()[i];
+      particles_.energy()[i] = mat.initialSpecificEnergy();
+      particles_.part()[i] = P.part[i];
+      if (i == 0 || P.part[i] != P.part[i - 1])
+        particles_.groups().push_back(ParticleGroup{Range{i, i + 1}, P.part[i]});
+      else
+        particles_.groups().back().range.end = i + 1;
+    }
+    for (const ParticleGroup& g : particles_.groups()) {
+      const scene::Material& mat = scene_.materials[scene_.parts[g.part].material];
+      particle_models_.push_back(deviceModel(mat));
+      for (Index i = g.range.begin; i < g.range.end; ++i) {
+        Real* h = history > 0 ? &particles_.history()[history * i] : nullptr;
+        if (const auto* jc = std::get_if<scene::JohnsonCookParams>(&mat.model)) h[0] = jc->T_room;
+        if (const auto* he = std::get_if<scene::HighExplosiveParams>(&mat.model))
+          h[0] = lightingTime(&particles_.position()[3 * i], g.part, he->D);
+      }
+    }
+    part_params_ = Array<Real>("ejecta::sph::part_params",
+                               sph::kPartStride * static_cast<Index>(scene_.parts.size()));
+    for (Index p = 0; p < static_cast<Index>(scene_.parts.size()); ++p) {
+      const scene::SphSettings& sp = scene_.parts[p].sph;
+      part_params_[sph::kPartStride * p + 0] = sp.alpha;
+      part_params_[sph::kPartStride * p + 1] = sp.beta;
+      part_params_[sph::kPartStride * p + 2] = sp.artificial_stress;
+      part_params_[sph::kPartStride * p + 3] = sp.kernel;
+      part_memory_.push_back(sp.memory);
+    }
+    Real h_min = std::numeric_limits<Real>::max();
+    for (Index i = 0; i < n; ++i) h_min = std::min(h_min, particles_.smoothingLength()[i]);
+    skin_ = 0.2 * h_min;
+    buildNeighbors();
+  }
+
+  void buildNeighbors() {
+    neighbors_.build<Exec>(particles_.position(), particles_.smoothingLength(), particles_.part(),
+                           part_memory_, skin_);
+  }
+
+  /// Particles in cell order within each part (groups keep their ranges).
+  void reorderParticles() {
+    particles_.permute(neighbors_.cellOrder(particles_.position(), particles_.smoothingLength(),
+                                            particles_.part()));
+  }
+
+  sph::SphViews particleViews() {
+    ParticleState& P = particles_;
+    sph::SphViews v;
+    v.x = P.position().cview();
+    v.v = P.velocity().cview();
+    v.mass = P.mass().cview();
+    v.density = P.density().view();
+    v.h = P.smoothingLength().view();
+    v.stress = P.stress().view();
+    v.energy = P.energy().view();
+    v.heating = P.heating().view();
+    v.plastic_strain = P.plasticStrain().view();
+    v.grad_v = P.velocityGradient().view();
+    v.sound_speed = P.soundSpeed().view();
+    v.art_stress = P.artificialStress().view();
+    v.a = P.acceleration().view();
+    v.history = P.history().view();
+    v.h0 = P.initialSmoothingLength().cview();
+    v.spacing = P.spacing().cview();
+    v.part = P.part().cview();
+    v.offset = neighbors_.offsets();
+    v.count = neighbors_.counts();
+    v.list = neighbors_.list();
+    v.part_params = part_params_.cview();
+    return v;
+  }
+
+  /// Earliest arrival at detonation velocity D of the detonations that apply to part.
+  Real lightingTime(const Real* c, Index part, Real D) const {
+    Real t_light = std::numeric_limits<Real>::infinity();
+    for (const auto& det : scene_.detonations) {
+      if (det.part && *det.part != part) continue;
+      Real r[3], dist = 0.0;
+      for (int i = 0; i < 3; ++i) r[i] = c[i] - det.point[i];
+      if (det.plane)
+        dist = std::max(0.0, r[0] * det.normal[0] + r[1] * det.normal[1] + r[2] * det.normal[2]);
+      else
+        dist = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+      t_light = std::min(t_light, det.time + dist / D);
+    }
+    return t_light;
+  }
+
+  [[noreturn]] void reportParticleFailure(Index i) {
+    std::ostringstream os;
+    os.precision(6);
+    os << "particle " << particles_.globalId()[i] << " of part '"
+       << scene_.parts[particles_.part()[i]].name << "' has a non-finite state at t = " << time_
+       << " s (cycle " << cycle_ << ")";
+    throw NumericalFailure(os.str(), i, particles_.part()[i], time_);
+  }
+
   [[noreturn]] void reportFailure(Index e) {
     const Index part = hexes_.part()[e];
     std::ostringstream os;
@@ -416,7 +658,10 @@ class SolverImpl final : public Solver {
     throw NumericalFailure(os.str(), e, part, time_);
   }
 
-  std::vector<DeviceModel> group_models_;
+  std::vector<DeviceModel> group_models_, particle_models_;
+  Array<Real> part_params_{"ejecta::sph::part_params"};
+  std::vector<Index> part_memory_;
+  Real skin_ = 0;
   std::vector<fem::HexStepParams> group_params_;
   std::vector<Real> group_hourglass_, group_viscous_;  ///< accumulated work per group (J)
   Array<Real> corner_force_{"ejecta::fem::corner_force"};

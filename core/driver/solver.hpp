@@ -12,7 +12,9 @@
 #include "backends/array.hpp"
 #include "core/fields/hex_state.hpp"
 #include "core/fields/node_state.hpp"
+#include "core/fields/particle_state.hpp"
 #include "core/scene/scene.hpp"
+#include "core/sph/neighbor_search.hpp"
 
 namespace ejecta::driver {
 
@@ -64,6 +66,9 @@ class Solver {
   /// The two halves of step(), public for verification tests that prescribe motion.
   virtual Real integrateNodes(Real dt_avg, Real dt_new) = 0;
   virtual void updateElements(Real dt) = 0;
+  /// The particle halves (no-ops without particles).
+  virtual Real integrateParticles(Real dt_avg, Real dt_new) = 0;
+  virtual void updateParticles(Real dt) = 0;
 
   virtual Energies energies() = 0;
   virtual std::vector<PartSums> partSums() = 0;
@@ -81,12 +86,19 @@ class Solver {
   /// Step the next cycle will take (s) and the element limiting it.
   Real nextDt() const { return dt_next_; }
   Index limitingElement() const { return dt_element_; }
+  /// Particle limiting the next step (-1 when an element does).
+  Index limitingParticle() const { return dt_particle_; }
+  /// "element N of part 'P'" or "particle N of part 'P'".
+  std::string limitingDescription() const;
   Index erodedCount() const;
 
   NodeState& nodes() { return nodes_; }
   HexState& hexes() { return hexes_; }
   const NodeState& nodes() const { return nodes_; }
   const HexState& hexes() const { return hexes_; }
+  ParticleState& particles() { return particles_; }
+  const ParticleState& particles() const { return particles_; }
+  const sph::NeighborSearch& neighbors() const { return neighbors_; }
   const scene::Scene& scene() const { return scene_; }
   std::size_t stateBytes() const;
 
@@ -96,6 +108,9 @@ class Solver {
   const scene::Scene& scene_;
   NodeState nodes_;
   HexState hexes_;
+  ParticleState particles_;
+  sph::NeighborSearch neighbors_;
+  Index dt_particle_ = -1;
   Real time_ = 0, dt_prev_ = 0, dt_next_ = 0, external_work_ = 0, initial_total_ = 0;
   Index dt_element_ = -1;
   std::int64_t cycle_ = 0;

@@ -16,9 +16,11 @@ namespace ejecta::scene {
 struct RunConfig {
   std::string title;
   Real end_time = 0;
-  Real tssf = 0.9;              ///< time-step scale factor
-  Real dt_max = 0;              ///< 0: no cap
-  std::int64_t max_cycles = 0;  ///< 0: no cap
+  Real tssf = 0.9;               ///< time-step scale factor
+  Real dt_max = 0;               ///< 0: no cap
+  Real sph_cfl = 0.3;            ///< particle step CFL min h / (c + |v|)
+  Index neighbour_reorder = 20;  ///< reorder particles by cell every this many list builds
+  std::int64_t max_cycles = 0;   ///< 0: no cap
   fem::BulkViscosityParams bulk;
   std::array<Real, 3> gravity{0, 0, 0};
 };
@@ -30,12 +32,33 @@ struct OutputConfig {
   bool element_strain = false;  ///< integrate and keep the total strain per element
 };
 
+/// SPH settings of a part (LS-DYNA *SECTION_SPH / *CONTROL_SPH analogues).
+struct SphSettings {
+  Real cslh = 1.2;               ///< h0 = cslh x initial particle spacing
+  Real hmin = 0.2, hmax = 2.0;   ///< h bounds as multiples of h0
+  Index memory = 250;            ///< neighbour budget per particle
+  int kernel = 0;                ///< sph::KernelKind
+  Real alpha = 1.0, beta = 2.0;  ///< Monaghan viscosity: linear and quadratic coefficients
+  Real artificial_stress = 0.0;  ///< Monaghan epsilon; 0: off
+};
+
 struct Part {
   std::string name;
   Index material = 0;
   fem::HourglassForm hourglass_form = fem::HourglassForm::Viscous;
   Real hourglass_coef = 0.1;
   bool erode_on_failure = false;
+  SphSettings sph;
+};
+
+/// SPH particles generated from the deck, in SI units, sorted by part.
+struct Particles {
+  std::vector<Real> x;        ///< 3 per particle
+  std::vector<Real> volume;   ///< initial volume (m^3)
+  std::vector<Real> spacing;  ///< initial spacing (m)
+  std::vector<Index> part;
+  std::vector<Real> velocity;  ///< 3 per particle (initial velocity)
+  Index size() const { return static_cast<Index>(part.size()); }
 };
 
 /// Conforming hexahedral mesh in SI units.
@@ -88,6 +111,7 @@ struct Scene {
   std::vector<Boundary> boundaries;
   std::vector<InitialVelocity> initial_velocities;
   std::vector<Detonation> detonations;
+  Particles particles;
 };
 
 }  // namespace ejecta::scene

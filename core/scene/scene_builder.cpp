@@ -11,6 +11,7 @@
 #include <numeric>
 
 #include "core/scene/mesh_generators.hpp"
+#include "kernels/fem/hex8_geometry.hpp"
 
 namespace ejecta::scene {
 
@@ -70,6 +71,11 @@ void readRun(io::DeckTable& root, Scene& s) {
     run.error("time_step_scale", "must lie in (0, 1] for a stable central-difference step");
   s.run.dt_max = run.quantity("max_time_step", d::Time, 0.0);
   if (s.run.dt_max < 0.0) run.error("max_time_step", "must not be negative");
+  s.run.sph_cfl = run.number("sph_cfl", 0.3);
+  if (!(s.run.sph_cfl > 0.0 && s.run.sph_cfl <= 1.0)) run.error("sph_cfl", "must lie in (0, 1]");
+  const auto reorder = run.integer("neighbour_reorder", 20);
+  if (reorder < 0) run.error("neighbour_reorder", "must not be negative (0: never reorder)");
+  s.run.neighbour_reorder = static_cast<Index>(reorder);
   s.run.max_cycles = run.integer("max_cycles", 0);
   if (s.run.max_cycles < 0) run.error("max_cycles", "must not be negative");
   if (auto bv = run.optTable("bulk_viscosity")) {
@@ -99,6 +105,34 @@ void readOutput(io::DeckTable& root, Scene& s) {
   out->finish();
 }
 
+/// A part's `sph = { ... }` table (LS-DYNA defaults: CSLH 1.2, HMIN 0.2, HMAX 2.0, MEMORY 250).
+SphSettings readSphSettings(io::DeckTable& t) {
+  SphSettings p;
+  p.cslh = t.number("cslh", p.cslh);
+  if (!(p.cslh > 0.0)) t.error("cslh", "must be positive");
+  p.hmin = t.number("hmin", p.hmin);
+  p.hmax = t.number("hmax", p.hmax);
+  if (!(p.hmin > 0.0)) t.error("hmin", "must be positive");
+  if (!(p.hmax >= p.hmin)) t.error("hmax", "must not be below hmin");
+  const auto memory = t.integer("memory", p.memory);
+  if (memory < 1 || memory > 100000) t.error("memory", "must be between 1 and 100000");
+  p.memory = static_cast<Index>(memory);
+  p.kernel =
+      t.choice("kernel", {"cubic_spline", "wendland_c2"}, "cubic_spline") == "cubic_spline" ? 0 : 1;
+  if (auto v = t.optTable("viscosity")) {
+    p.alpha = v->number("linear", p.alpha);
+    p.beta = v->number("quadratic", p.beta);
+    if (!(p.alpha >= 0.0)) v->error("linear", "must not be negative");
+    if (!(p.beta >= 0.0)) v->error("quadratic", "must not be negative");
+    v->finish();
+  }
+  p.artificial_stress = t.number("artificial_stress", 0.0);
+  if (!(p.artificial_stress >= 0.0 && p.artificial_stress <= 1.0))
+    t.error("artificial_stress", "must lie in [0, 1] (Monaghan's epsilon; 0.2-0.3 is usual)");
+  t.finish();
+  return p;
+}
+
 void readParts(io::DeckTable& root, Scene& s) {
   for (auto& t : root.tableArray("part")) {
     Part p;
@@ -116,57 +150,154 @@ void readParts(io::DeckTable& root, Scene& s) {
       hg->finish();
     }
     p.erode_on_failure = t.boolean("erode_on_failure", false);
+    if (auto sph = t.optTable("sph")) p.sph = readSphSettings(*sph);
     t.finish();
     s.parts.push_back(p);
   }
   if (s.parts.empty()) root.errorHere("the deck defines no [[part]]");
 }
 
-void readMeshes(io::DeckTable& root, Scene& s) {
-  auto meshes = root.tableArray("mesh");
-  if (meshes.empty()) root.errorHere("the deck defines no [[mesh]]");
-  for (auto& t : meshes) {
-    const std::string gen = t.choice("generator", {"box", "cylinder"});
-    const Index part = findByName(t, "part", s.parts, "part");
-    if (gen == "box") {
-      BoxSpec b;
-      const auto lo = t.quantityArray("min", d::Length, 3);
-      const auto hi = t.quantityArray("max", d::Length, 3);
-      const auto cells = t.integerArray("cells", 3);
-      for (int a = 0; a < 3; ++a) {
-        b.min[a] = lo[a];
-        b.max[a] = hi[a];
-        if (!(hi[a] > lo[a])) t.error("max", "must exceed min on every axis (zero-size box)");
-        if (cells[a] < 1 || cells[a] > 100000) t.error("cells", "must be between 1 and 100000");
-        b.cells[a] = static_cast<Index>(cells[a]);
-      }
-      appendBox(s.mesh, b, part);
+/// Parses a box or cylinder generator table (of a [[mesh]] or a [[particles]] block) and appends
+/// its cells to `mesh`. A box may give `spacing` instead of `cells` when `allow_spacing`.
+void appendGenerated(io::DeckTable& t, Mesh& mesh, Index part, bool allow_spacing) {
+  const std::string gen = t.choice("generator", {"box", "cylinder"});
+  if (gen == "box") {
+    BoxSpec b;
+    const auto lo = t.quantityArray("min", d::Length, 3);
+    const auto hi = t.quantityArray("max", d::Length, 3);
+    std::vector<std::int64_t> cells(3, 1);
+    if (allow_spacing && t.has("spacing")) {
+      if (t.has("cells")) t.error("cells", "give either cells or spacing, not both");
+      const Real dx = t.quantity("spacing", d::Length);
+      if (!(dx > 0.0)) t.error("spacing", "must be positive");
+      for (int a = 0; a < 3; ++a)
+        cells[a] = std::max<std::int64_t>(1, std::llround((hi[a] - lo[a]) / dx));
     } else {
-      CylinderSpec c;
-      c.radius = t.quantity("radius", d::Length);
-      if (!(c.radius > 0.0)) t.error("radius", "must be positive");
-      c.length = t.quantity("length", d::Length);
-      if (!(c.length > 0.0)) t.error("length", "must be positive");
-      c.axis = t.has("axis") ? parseAxis(t, "axis") : 2;
-      if (t.has("origin")) {
-        const auto o = t.quantityArray("origin", d::Length, 3);
-        std::copy(o.begin(), o.end(), c.origin.begin());
-      }
-      auto cells = t.table("cells");
-      const auto radial = cells.integer("radial");
-      const auto axial = cells.integer("axial");
-      if (radial < 2 || radial > 10000) cells.error("radial", "must be between 2 and 10000");
-      if (axial < 1 || axial > 100000) cells.error("axial", "must be between 1 and 100000");
-      cells.finish();
-      c.radial = static_cast<Index>(radial);
-      c.axial = static_cast<Index>(axial);
-      appendCylinder(s.mesh, c, part);
+      cells = t.integerArray("cells", 3);
     }
+    for (int a = 0; a < 3; ++a) {
+      b.min[a] = lo[a];
+      b.max[a] = hi[a];
+      if (!(hi[a] > lo[a])) t.error("max", "must exceed min on every axis (zero-size box)");
+      if (cells[a] < 1 || cells[a] > 100000)
+        t.error(t.has("cells") ? "cells" : "spacing",
+                t.has("cells") ? "must be between 1 and 100000"
+                               : "must give between 1 and 100000 cells per axis");
+      b.cells[a] = static_cast<Index>(cells[a]);
+    }
+    appendBox(mesh, b, part);
+  } else {
+    CylinderSpec c;
+    c.radius = t.quantity("radius", d::Length);
+    if (!(c.radius > 0.0)) t.error("radius", "must be positive");
+    c.length = t.quantity("length", d::Length);
+    if (!(c.length > 0.0)) t.error("length", "must be positive");
+    c.axis = t.has("axis") ? parseAxis(t, "axis") : 2;
+    if (t.has("origin")) {
+      const auto o = t.quantityArray("origin", d::Length, 3);
+      std::copy(o.begin(), o.end(), c.origin.begin());
+    }
+    auto cells = t.table("cells");
+    const auto radial = cells.integer("radial");
+    const auto axial = cells.integer("axial");
+    if (radial < 2 || radial > 10000) cells.error("radial", "must be between 2 and 10000");
+    if (axial < 1 || axial > 100000) cells.error("axial", "must be between 1 and 100000");
+    cells.finish();
+    c.radial = static_cast<Index>(radial);
+    c.axial = static_cast<Index>(axial);
+    appendCylinder(mesh, c, part);
+  }
+}
+
+void readMeshes(io::DeckTable& root, Scene& s) {
+  for (auto& t : root.tableArray("mesh")) {
+    const Index part = findByName(t, "part", s.parts, "part");
+    appendGenerated(t, s.mesh, part, false);
     t.finish();
   }
-  for (std::size_t p = 0; p < s.parts.size(); ++p)
-    if (std::find(s.mesh.part.begin(), s.mesh.part.end(), Index(p)) == s.mesh.part.end())
-      root.errorHere("part '" + s.parts[p].name + "' has no elements (no [[mesh]] uses it)");
+}
+
+/// [[particles]]: a box or cylinder generator whose cells each carry nq^3 particles at the
+/// natural coordinates xi_k = -1 + (2k - 1)/nq (nq = 1: one particle at the centre), with the
+/// cell's volume shared equally. Optional `velocity` (initial, 3 velocities).
+void readParticles(io::DeckTable& root, Scene& s) {
+  Particles& P = s.particles;
+  for (auto& t : root.tableArray("particles")) {
+    const Index part = findByName(t, "part", s.parts, "part");
+    Mesh cells;
+    appendGenerated(t, cells, part, true);
+    const auto nq_in = t.integer("nq", 1);
+    if (nq_in < 1 || nq_in > 3) t.error("nq", "must be 1, 2 or 3");
+    const int nq = static_cast<int>(nq_in);
+    std::array<Real, 3> v0{0, 0, 0};
+    if (t.has("velocity")) {
+      const auto v = t.quantityArray("velocity", d::Velocity, 3);
+      std::copy(v.begin(), v.end(), v0.begin());
+    }
+    t.finish();
+    for (Index e = 0; e < cells.elementCount(); ++e) {
+      fem::Hex8Coords X;
+      for (int I = 0; I < 8; ++I)
+        for (int i = 0; i < 3; ++i) X.x[i][I] = cells.x[3 * cells.conn[8 * e + I] + i];
+      fem::Hex8Geometry g;
+      fem::computeHex8Geometry(X, g);
+      const Real vol = g.volume / static_cast<Real>(nq * nq * nq);
+      for (int a = 0; a < nq; ++a)
+        for (int b = 0; b < nq; ++b)
+          for (int c = 0; c < nq; ++c) {
+            const Real q = static_cast<Real>(nq);
+            const Real xi[3] = {-1.0 + (2.0 * a + 1.0) / q, -1.0 + (2.0 * b + 1.0) / q,
+                                -1.0 + (2.0 * c + 1.0) / q};
+            Real N[8];
+            fem::hex8ShapeFunctions(xi[0], xi[1], xi[2], N);
+            for (int i = 0; i < 3; ++i) {
+              Real xc = 0.0;
+              for (int I = 0; I < 8; ++I) xc += N[I] * X.x[i][I];
+              P.x.push_back(xc);
+              P.velocity.push_back(v0[i]);
+            }
+            P.volume.push_back(vol);
+            P.spacing.push_back(std::cbrt(vol));
+            P.part.push_back(part);
+          }
+    }
+  }
+  // Sorted (stably) by part, like the elements: one dispatch per part.
+  std::vector<Index> order(P.part.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](Index a, Index b) { return P.part[a] < P.part[b]; });
+  Particles sorted;
+  for (Index k : order) {
+    for (int i = 0; i < 3; ++i) {
+      sorted.x.push_back(P.x[3 * k + i]);
+      sorted.velocity.push_back(P.velocity[3 * k + i]);
+    }
+    sorted.volume.push_back(P.volume[k]);
+    sorted.spacing.push_back(P.spacing[k]);
+    sorted.part.push_back(P.part[k]);
+  }
+  P = std::move(sorted);
+}
+
+void checkPartsAreUsed(io::DeckTable& root, const Scene& s) {
+  if (s.mesh.elementCount() == 0 && s.particles.size() == 0)
+    root.errorHere("the deck defines no [[mesh]] and no [[particles]]");
+  for (std::size_t p = 0; p < s.parts.size(); ++p) {
+    const bool has_elements =
+        std::find(s.mesh.part.begin(), s.mesh.part.end(), Index(p)) != s.mesh.part.end();
+    const bool has_particles = std::find(s.particles.part.begin(), s.particles.part.end(),
+                                         Index(p)) != s.particles.part.end();
+    if (!has_elements && !has_particles)
+      root.errorHere("part '" + s.parts[p].name +
+                     "' has no elements or particles (no [[mesh]] or [[particles]] uses it)");
+    if (has_particles && s.materials[s.parts[p].material].isRigid())
+      root.errorHere("part '" + s.parts[p].name +
+                     "' has particles but a rigid material (rigid particles are not supported)");
+    if (has_elements && has_particles)
+      root.errorHere("part '" + s.parts[p].name +
+                     "' has both elements and particles: use one part for each");
+  }
 }
 
 /// Elements sorted (stably) by part so that each part is one contiguous group.
@@ -366,6 +497,8 @@ Scene buildScene(io::Deck& deck) {
   if (s.materials.empty()) root.errorHere("the deck defines no [[material]]");
   readParts(root, s);
   readMeshes(root, s);
+  readParticles(root, s);
+  checkPartsAreUsed(root, s);
   sortElementsByPart(s.mesh);
   readNodeSets(root, s);
   readBoundaries(root, s);

@@ -1,0 +1,63 @@
+/// \file
+/// Verlet neighbour lists for SPH particles over one cell grid per smoothing-length level
+/// (count -> scan -> fill), rebuilt when particles have moved or grown by more than the skin
+/// allows. Full lists: each particle owns the list of its neighbours.
+#pragma once
+
+#include <vector>
+
+#include "backends/array.hpp"
+#include "kernels/sph/neighbors.hpp"
+
+namespace ejecta::sph {
+
+struct NeighborStats {
+  Index particles = 0;
+  std::int64_t pairs = 0;     ///< sum of kept list lengths
+  std::int64_t overflow = 0;  ///< candidates dropped by the budgets
+  Index max_count = 0;
+  int levels = 0;
+  std::int64_t builds = 0;
+};
+
+class NeighborSearch {
+ public:
+  /// Builds the grids and lists for positions x (3 per particle) and smoothing lengths h, with
+  /// skin `skin` (m) and the neighbour budget part_memory[part[i]].
+  template <class Exec>
+  void build(const Array<Real>& x, const Array<Real>& h, const Array<Index>& part,
+             const std::vector<Index>& part_memory, Real skin);
+
+  /// True when some pair may have come within reach since the last build:
+  /// 2 max|x - x_build| + 2 max(h - h_build) >= skin.
+  template <class Exec>
+  bool stale(const Array<Real>& x, const Array<Real>& h) const;
+
+  View<const Index> offsets() const { return offset_.cview(); }
+  View<const Index> counts() const { return count_.cview(); }
+  View<const Index> list() const { return list_.cview(); }
+  const NeighborStats& stats() const { return stats_; }
+  Real skin() const { return skin_; }
+
+  /// Particle order by a fine cell grid (z, y, x), stable and within each run of equal part:
+  /// new particle k is old order[k]. For locality after particles have mixed.
+  std::vector<Index> cellOrder(const Array<Real>& x, const Array<Real>& h,
+                               const Array<Index>& part) const;
+
+ private:
+  struct Level {
+    GridLevel view{};
+    Array<Index> start{"ejecta::sph::grid_start"}, items{"ejecta::sph::grid_items"};
+  };
+  Level levels_[kMaxLevels];
+  int n_levels_ = 0;
+  Real skin_ = 0;
+  Array<Index> offset_{"ejecta::sph::neighbor_offset"}, count_{"ejecta::sph::neighbor_count"};
+  Array<Index> list_{"ejecta::sph::neighbor_list"}, overflow_{"ejecta::sph::neighbor_overflow"};
+  Array<Index> memory_{"ejecta::sph::part_memory"};
+  Array<Real> dist2_{"ejecta::sph::neighbor_dist2"};
+  Array<Real> x_build_{"ejecta::sph::x_at_build"}, h_build_{"ejecta::sph::h_at_build"};
+  NeighborStats stats_;
+};
+
+}  // namespace ejecta::sph

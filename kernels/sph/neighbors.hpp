@@ -1,0 +1,158 @@
+/// \file
+/// Neighbour-list kernels: a query over one uniform cell grid per smoothing-length level, the
+/// count and fill passes, and the per-particle budget (keep the closest). Device-safe; the grids
+/// are built on the host (core/sph/neighbor_search.cpp).
+#pragma once
+
+#include <cmath>
+
+#include "backends/macros.hpp"
+#include "backends/types.hpp"
+#include "backends/view.hpp"
+
+namespace ejecta::sph {
+
+inline constexpr int kMaxLevels = 8;
+
+/// One level: the particles whose h lies in [h_min 2^l, h_min 2^(l+1)), binned in cubic cells of
+/// size 2 hmax + skin, so a same-level query spans one cell either side.
+struct GridLevel {
+  Real origin[3];
+  Real cell;
+  Index dims[3];
+  Real hmax;
+  View<const Index> start;  ///< cells + 1 offsets into items
+  View<const Index> items;  ///< particle indices, cell by cell, increasing within a cell
+};
+
+/// Pairs (i, j) with |x_i - x_j| < h_i + h_j + skin (the support of h_ij = (h_i + h_j)/2 is
+/// 2 h_ij, plus the Verlet skin), visited level by level, cell by cell: a fixed order.
+struct NeighborQuery {
+  View<const Real> x;
+  View<const Real> h;
+  GridLevel level[kMaxLevels];
+  int levels;
+  Real skin;
+
+  template <class Visit>
+  EJ_INLINE void forEach(Index i, Visit& visit) const {
+    const Real xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2], hi = h[i];
+    for (int l = 0; l < levels; ++l) {
+      const GridLevel& g = level[l];
+      const Real R = hi + g.hmax + skin;
+      Index lo[3], up[3];
+      const Real p[3] = {xi, yi, zi};
+      bool empty = false;
+      for (int a = 0; a < 3; ++a) {
+        Real fl = std::floor((p[a] - R - g.origin[a]) / g.cell);
+        Real fu = std::floor((p[a] + R - g.origin[a]) / g.cell);
+        if (fl < 0.0) fl = 0.0;
+        if (fu > Real(g.dims[a] - 1)) fu = Real(g.dims[a] - 1);
+        lo[a] = static_cast<Index>(fl);
+        up[a] = static_cast<Index>(fu);
+        if (fu < fl) empty = true;
+      }
+      if (empty) continue;
+      for (Index cz = lo[2]; cz <= up[2]; ++cz)
+        for (Index cy = lo[1]; cy <= up[1]; ++cy)
+          for (Index cx = lo[0]; cx <= up[0]; ++cx) {
+            const Index c = (cz * g.dims[1] + cy) * g.dims[0] + cx;
+            for (Index k = g.start[c]; k < g.start[c + 1]; ++k) {
+              const Index j = g.items[k];
+              if (j == i) continue;
+              const Real dx = xi - x[3 * j], dy = yi - x[3 * j + 1], dz = zi - x[3 * j + 2];
+              const Real r2 = dx * dx + dy * dy + dz * dz;
+              const Real rc = hi + h[j] + skin;
+              if (r2 < rc * rc) visit(j, r2);
+            }
+          }
+    }
+  }
+};
+
+struct CountNeighbors {
+  NeighborQuery q;
+  View<Index> count;
+  struct Counter {
+    Index n;
+    EJ_INLINE void operator()(Index, Real) { ++n; }
+  };
+  EJ_HD void operator()(Index i) const {
+    Counter c{0};
+    q.forEach(i, c);
+    count[i] = c.n;
+  }
+};
+
+/// Writes the candidates of i at offset[i], then keeps the `memory` closest (ties by index) in
+/// increasing index order; count[i] becomes the number kept, overflow[i] the number dropped.
+struct FillNeighbors {
+  NeighborQuery q;
+  View<const Index> offset;
+  View<const Index> part;
+  View<const Index> part_memory;
+  View<Index> list;
+  View<Real> dist2;
+  View<Index> count;
+  View<Index> overflow;
+
+  struct Writer {
+    Index* list;
+    Real* dist2;
+    Index n;
+    EJ_INLINE void operator()(Index j, Real r2) {
+      list[n] = j;
+      dist2[n] = r2;
+      ++n;
+    }
+  };
+
+  EJ_HD void operator()(Index i) const {
+    const Index o = offset[i];
+    Writer w{&list[o], &dist2[o], 0};
+    q.forEach(i, w);
+    const Index mem = part_memory[part[i]];
+    overflow[i] = w.n > mem ? w.n - mem : 0;
+    if (w.n > mem) keepClosest(w.list, w.dist2, w.n, mem);
+    count[i] = w.n < mem ? w.n : mem;
+  }
+
+  /// (r2, j) lexicographic order: a strict total order, so the kept set is unique.
+  EJ_INLINE static bool farther(const Index* l, const Real* d, Index a, Index b) {
+    return d[a] > d[b] || (d[a] == d[b] && l[a] > l[b]);
+  }
+  EJ_INLINE static void swapAt(Index* l, Real* d, Index a, Index b) {
+    const Index tl = l[a];
+    l[a] = l[b];
+    l[b] = tl;
+    const Real td = d[a];
+    d[a] = d[b];
+    d[b] = td;
+  }
+  EJ_INLINE static void siftDown(Index* l, Real* d, Index root, Index n) {
+    for (;;) {
+      Index big = root;
+      const Index c1 = 2 * root + 1, c2 = 2 * root + 2;
+      if (c1 < n && farther(l, d, c1, big)) big = c1;
+      if (c2 < n && farther(l, d, c2, big)) big = c2;
+      if (big == root) return;
+      swapAt(l, d, root, big);
+      root = big;
+    }
+  }
+  /// Max-heap of the first k (by distance), each later candidate closer than the top replaces
+  /// it; then the kept k sorted by particle index (insertion sort).
+  EJ_INLINE static void keepClosest(Index* l, Real* d, Index n, Index k) {
+    for (Index r = k / 2; r-- > 0;) siftDown(l, d, r, k);
+    for (Index m = k; m < n; ++m)
+      if (farther(l, d, 0, m)) {
+        l[0] = l[m];
+        d[0] = d[m];
+        siftDown(l, d, 0, k);
+      }
+    for (Index a = 1; a < k; ++a)
+      for (Index b = a; b > 0 && l[b - 1] > l[b]; --b) swapAt(l, d, b - 1, b);
+  }
+};
+
+}  // namespace ejecta::sph
