@@ -106,7 +106,7 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   }
   log.line("  initial dt " + fmt("%.4e", solver->nextDt()) + " s, limited by " +
            solver->limitingDescription() + " (TSSF " + fmt("%.3g", s.run.tssf) +
-           (np > 0 ? ", SPH CFL " + fmt("%.3g", s.run.sph_cfl) : std::string()) + ")");
+           (np > 0 ? ", SPH CFL " + fmt("%.3g", s.sph.cfl) : std::string()) + ")");
   log.line("  end time " + fmt("%.4e", s.run.end_time) + " s; state " +
            fmt("%.1f", double(solver->stateBytes()) / 1048576.0) + " MiB");
 

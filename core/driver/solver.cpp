@@ -187,9 +187,11 @@ class SolverImpl final : public Solver {
     f.a = particles_.acceleration().cview();
     f.heating = particles_.heating().cview();
     f.mass = particles_.mass().cview();
+    f.fixed = particles_.fixedAxes().cview();
     f.dt_avg = dt_avg;
     f.dt = dt_new;
     for (int i = 0; i < 3; ++i) f.gravity[i] = scene_.run.gravity[i];
+    f.periodic = periodic_;
     Real work = 0.0;
     parallel_reduce<Exec>("ejecta::sph::integrate", particles_.all(), f, Sum<Real>(work));
     return work;
@@ -199,7 +201,7 @@ class SolverImpl final : public Solver {
   void updateParticles(Real dt) override {
     if (particles_.size() == 0) return;
     if (dt > 0.0 && neighbors_.stale<Exec>(particles_.position(), particles_.smoothingLength())) {
-      const Index every = scene_.run.neighbour_reorder;
+      const Index every = scene_.sph.reorder;
       if (every > 0 && (neighbors_.stats().builds % every) == 0) reorderParticles();
       buildNeighbors();
     }
@@ -225,7 +227,7 @@ class SolverImpl final : public Solver {
     }
     sph::SphForceParams fp;
     for (int i = 0; i < 3; ++i) fp.gravity[i] = scene_.run.gravity[i];
-    fp.cfl = scene_.run.sph_cfl;
+    fp.cfl = scene_.sph.cfl;
     fp.art_stress = particles_.artificialStress().size() > 0 ? 1 : 0;
     ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
     parallel_reduce<Exec>("ejecta::sph::force", particles_.all(), sph::SphForce{v, fp},
@@ -551,6 +553,7 @@ class SolverImpl final : public Solver {
       particles_.smoothingLength()[i] = particles_.initialSmoothingLength()[i];
       particles_.energy()[i] = mat.initialSpecificEnergy();
       particles_.part()[i] = P.part[i];
+      particles_.fixedAxes()[i] = P.fixed[i];
       if (i == 0 || P.part[i] != P.part[i - 1])
         particles_.groups().push_back(ParticleGroup{Range{i, i + 1}, P.part[i]});
       else
@@ -578,13 +581,33 @@ class SolverImpl final : public Solver {
     }
     Real h_min = std::numeric_limits<Real>::max();
     for (Index i = 0; i < n; ++i) h_min = std::min(h_min, particles_.smoothingLength()[i]);
-    skin_ = 0.2 * h_min;
+    skin_ = scene_.sph.skin * h_min;
+    for (int a = 0; a < 3; ++a) {
+      periodic_.on[a] = scene_.sph.periodic[a] ? 1 : 0;
+      periodic_.lo[a] = scene_.sph.periodic_lo[a];
+      periodic_.len[a] = scene_.sph.periodic_len[a];
+    }
     buildNeighbors();
   }
 
   void buildNeighbors() {
+    // A periodic axis must be longer than twice the largest interaction radius, or a particle
+    // would meet two images of one neighbour (only the nearest is summed).
+    Real h_max = 0.0;
+    for (Index i = 0; i < particles_.size(); ++i)
+      h_max = std::max(h_max, particles_.smoothingLength()[i]);
+    for (int a = 0; a < 3; ++a)
+      if (periodic_.on[a] && 2.0 * (2.0 * h_max + skin_) > periodic_.len[a]) {
+        std::ostringstream os;
+        os << "the periodic length along " << "xyz"[a] << " (" << periodic_.len[a]
+           << " m) is shorter than twice the largest interaction radius 2 h + skin ("
+           << 2.0 * h_max + skin_ << " m)";
+        if (cycle_ == 0) throw io::DeckError(scene_.deck_path + ":1:1: error: " + os.str());
+        throw NumericalFailure(os.str() + " at t = " + std::to_string(time_) + " s", -1, -1,
+                               time_);
+      }
     neighbors_.build<Exec>(particles_.position(), particles_.smoothingLength(), particles_.part(),
-                           part_memory_, skin_);
+                           part_memory_, skin_, periodic_);
   }
 
   /// Particles in cell order within each part (groups keep their ranges).
@@ -617,6 +640,7 @@ class SolverImpl final : public Solver {
     v.count = neighbors_.counts();
     v.list = neighbors_.list();
     v.part_params = part_params_.cview();
+    v.periodic = periodic_;
     return v;
   }
 
@@ -662,6 +686,7 @@ class SolverImpl final : public Solver {
   Array<Real> part_params_{"ejecta::sph::part_params"};
   std::vector<Index> part_memory_;
   Real skin_ = 0;
+  sph::Periodic periodic_{};
   std::vector<fem::HexStepParams> group_params_;
   std::vector<Real> group_hourglass_, group_viscous_;  ///< accumulated work per group (J)
   Array<Real> corner_force_{"ejecta::fem::corner_force"};

@@ -45,6 +45,7 @@ class ParticleState {
     art_stress_ = Array<Real>("ejecta::sph::artificial_stress", artificial_stress ? 6 * n : 0);
     part_ = Array<Index>("ejecta::sph::part", n);
     status_ = Array<std::uint8_t>("ejecta::sph::status", n);
+    fixed_ = Array<std::uint8_t>("ejecta::sph::fixed_axes", n);
     parent_ = Array<Index>("ejecta::sph::parent_element", n, Index(-1));
     xi_ = Array<Real>("ejecta::sph::parent_natural_coordinates", 3 * n);
     history_ = Array<Real>("ejecta::sph::history", history_stride * n);
@@ -70,7 +71,7 @@ class ParticleState {
     apply(x_, 3), apply(v_, 3), apply(a_, 3), apply(mass_, 1), apply(density_, 1);
     apply(h_, 1), apply(h0_, 1), apply(spacing_, 1), apply(energy_, 1), apply(heating_, 1);
     apply(stress_, 6), apply(plastic_strain_, 1), apply(grad_v_, 9), apply(sound_speed_, 1);
-    apply(art_stress_, 6), apply(part_, 1), apply(status_, 1), apply(parent_, 1), apply(xi_, 3);
+    apply(art_stress_, 6), apply(part_, 1), apply(status_, 1), apply(fixed_, 1), apply(parent_, 1), apply(xi_, 3);
     apply(history_, history_stride_), apply(global_id_, 1);
   }
 
@@ -98,6 +99,7 @@ class ParticleState {
   EJECTA_FIELD(artificialStress, art_stress_, Real)
   EJECTA_FIELD(part, part_, Index)
   EJECTA_FIELD(status, status_, std::uint8_t)
+  EJECTA_FIELD(fixedAxes, fixed_, std::uint8_t)
   EJECTA_FIELD(parent, parent_, Index)
   EJECTA_FIELD(naturalCoordinates, xi_, Real)
   EJECTA_FIELD(history, history_, Real)
@@ -108,7 +110,7 @@ class ParticleState {
     return x_.bytes() + v_.bytes() + a_.bytes() + mass_.bytes() + density_.bytes() + h_.bytes() +
            h0_.bytes() + spacing_.bytes() + energy_.bytes() + heating_.bytes() + stress_.bytes() +
            plastic_strain_.bytes() + grad_v_.bytes() + sound_speed_.bytes() + art_stress_.bytes() +
-           part_.bytes() + status_.bytes() + parent_.bytes() + xi_.bytes() + history_.bytes() +
+           part_.bytes() + status_.bytes() + fixed_.bytes() + parent_.bytes() + xi_.bytes() + history_.bytes() +
            global_id_.bytes();
   }
 
@@ -119,7 +121,7 @@ class ParticleState {
   Array<Real> x_, v_, a_, mass_, density_, h_, h0_, spacing_, energy_, heating_, stress_;
   Array<Real> plastic_strain_, grad_v_, sound_speed_, art_stress_, xi_, history_;
   Array<Index> part_, parent_;
-  Array<std::uint8_t> status_;
+  Array<std::uint8_t> status_, fixed_;
   Array<GlobalId> global_id_;
 };
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,8 +19,6 @@ struct RunConfig {
   Real end_time = 0;
   Real tssf = 0.9;               ///< time-step scale factor
   Real dt_max = 0;               ///< 0: no cap
-  Real sph_cfl = 0.3;            ///< particle step CFL min h / (c + |v|)
-  Index neighbour_reorder = 20;  ///< reorder particles by cell every this many list builds
   std::int64_t max_cycles = 0;   ///< 0: no cap
   fem::BulkViscosityParams bulk;
   std::array<Real, 3> gravity{0, 0, 0};
@@ -51,6 +50,15 @@ struct Part {
   SphSettings sph;
 };
 
+/// Global SPH controls ([sph]).
+struct SphConfig {
+  Real cfl = 0.3;       ///< particle step: cfl * min h / (c + |v|)
+  Real skin = 0.4;      ///< Verlet skin as a fraction of the smallest initial h
+  Index reorder = 20;   ///< reorder particles by cell every this many list builds (0: never)
+  std::array<bool, 3> periodic{false, false, false};
+  std::array<Real, 3> periodic_lo{0, 0, 0}, periodic_len{0, 0, 0};
+};
+
 /// SPH particles generated from the deck, in SI units, sorted by part.
 struct Particles {
   std::vector<Real> x;        ///< 3 per particle
@@ -58,6 +66,7 @@ struct Particles {
   std::vector<Real> spacing;  ///< initial spacing (m)
   std::vector<Index> part;
   std::vector<Real> velocity;  ///< 3 per particle (initial velocity)
+  std::vector<std::uint8_t> fixed;  ///< bit a set: velocity component a held at 0
   Index size() const { return static_cast<Index>(part.size()); }
 };
 
@@ -112,6 +121,7 @@ struct Scene {
   std::vector<InitialVelocity> initial_velocities;
   std::vector<Detonation> detonations;
   Particles particles;
+  SphConfig sph;
 };
 
 }  // namespace ejecta::scene

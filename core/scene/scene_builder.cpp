@@ -71,11 +71,6 @@ void readRun(io::DeckTable& root, Scene& s) {
     run.error("time_step_scale", "must lie in (0, 1] for a stable central-difference step");
   s.run.dt_max = run.quantity("max_time_step", d::Time, 0.0);
   if (s.run.dt_max < 0.0) run.error("max_time_step", "must not be negative");
-  s.run.sph_cfl = run.number("sph_cfl", 0.3);
-  if (!(s.run.sph_cfl > 0.0 && s.run.sph_cfl <= 1.0)) run.error("sph_cfl", "must lie in (0, 1]");
-  const auto reorder = run.integer("neighbour_reorder", 20);
-  if (reorder < 0) run.error("neighbour_reorder", "must not be negative (0: never reorder)");
-  s.run.neighbour_reorder = static_cast<Index>(reorder);
   s.run.max_cycles = run.integer("max_cycles", 0);
   if (s.run.max_cycles < 0) run.error("max_cycles", "must not be negative");
   if (auto bv = run.optTable("bulk_viscosity")) {
@@ -234,6 +229,15 @@ void readParticles(io::DeckTable& root, Scene& s) {
       const auto v = t.quantityArray("velocity", d::Velocity, 3);
       std::copy(v.begin(), v.end(), v0.begin());
     }
+    std::uint8_t fixed = 0;
+    if (t.has("fix"))
+      for (const std::string& a : t.stringArray("fix")) {
+        if (a != "x" && a != "y" && a != "z")
+          t.error("fix", "unknown axis \"" + a + "\" (expected \"x\", \"y\" or \"z\")");
+        fixed |= static_cast<std::uint8_t>(1u << (a[0] - 'x'));
+      }
+    for (int a = 0; a < 3; ++a)
+      if (fixed & (1u << a)) v0[a] = 0.0;
     t.finish();
     for (Index e = 0; e < cells.elementCount(); ++e) {
       fem::Hex8Coords X;
@@ -259,6 +263,7 @@ void readParticles(io::DeckTable& root, Scene& s) {
             P.volume.push_back(vol);
             P.spacing.push_back(std::cbrt(vol));
             P.part.push_back(part);
+            P.fixed.push_back(fixed);
           }
     }
   }
@@ -276,8 +281,36 @@ void readParticles(io::DeckTable& root, Scene& s) {
     sorted.volume.push_back(P.volume[k]);
     sorted.spacing.push_back(P.spacing[k]);
     sorted.part.push_back(P.part[k]);
+    sorted.fixed.push_back(P.fixed[k]);
   }
   P = std::move(sorted);
+}
+
+/// [sph]: step CFL, Verlet skin, reordering, periodic axes.
+void readSphConfig(io::DeckTable& root, Scene& s) {
+  auto t = root.optTable("sph");
+  if (!t) return;
+  SphConfig& c = s.sph;
+  c.cfl = t->number("cfl", c.cfl);
+  if (!(c.cfl > 0.0 && c.cfl <= 1.0)) t->error("cfl", "must lie in (0, 1]");
+  c.skin = t->number("skin", c.skin);
+  if (!(c.skin > 0.0 && c.skin <= 2.0)) t->error("skin", "must lie in (0, 2] (a fraction of h)");
+  const auto reorder = t->integer("reorder_interval", c.reorder);
+  if (reorder < 0) t->error("reorder_interval", "must not be negative (0: never reorder)");
+  c.reorder = static_cast<Index>(reorder);
+  if (auto per = t->optTable("periodic")) {
+    const char* axes[3] = {"x", "y", "z"};
+    for (int a = 0; a < 3; ++a) {
+      if (!per->has(axes[a])) continue;
+      const auto r = per->quantityArray(axes[a], d::Length, 2);
+      if (!(r[1] > r[0])) per->error(axes[a], "must be [lo, hi] with hi > lo");
+      c.periodic[a] = true;
+      c.periodic_lo[a] = r[0];
+      c.periodic_len[a] = r[1] - r[0];
+    }
+    per->finish();
+  }
+  t->finish();
 }
 
 void checkPartsAreUsed(io::DeckTable& root, const Scene& s) {
@@ -498,6 +531,7 @@ Scene buildScene(io::Deck& deck) {
   readParts(root, s);
   readMeshes(root, s);
   readParticles(root, s);
+  readSphConfig(root, s);
   checkPartsAreUsed(root, s);
   sortElementsByPart(s.mesh);
   readNodeSets(root, s);

@@ -22,7 +22,8 @@ int levelOf(Real h, Real h_min) {
 
 template <class Exec>
 void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Array<Index>& part,
-                           const std::vector<Index>& part_memory, Real skin) {
+                           const std::vector<Index>& part_memory, Real skin,
+                           const Periodic& periodic) {
   const Index n = h.size();
   skin_ = skin;
   Real h_min = 1e300;
@@ -44,6 +45,11 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
     }
     // Cell 2 hmax + skin; enlarged while the grid would have more than 8 cells per particle
     // (sparse clouds of flying particles must not allocate a huge empty grid).
+    for (int a = 0; a < 3; ++a)
+      if (periodic.on[a]) {
+        lo[a] = periodic.lo[a];
+        hi[a] = periodic.lo[a] + periodic.len[a];
+      }
     Real cell = 2.0 * hmax + skin;
     auto cellsFor = [&](Real c) {
       double total = 1.0;
@@ -52,12 +58,18 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
     };
     while (cellsFor(cell) > 8.0 * double(members[l].size()) + 27.0) cell *= 1.5;
     GridLevel& g = L.view;
-    g.cell = cell;
     g.hmax = hmax;
     Index ncell = 1;
     for (int a = 0; a < 3; ++a) {
       g.origin[a] = lo[a];
-      g.dims[a] = static_cast<Index>(std::floor((hi[a] - lo[a]) / cell)) + 1;
+      if (periodic.on[a]) {
+        // Whole cells across the period, none smaller than the cubic size.
+        g.dims[a] = std::max<Index>(1, static_cast<Index>(std::floor(periodic.len[a] / cell)));
+        g.cell[a] = periodic.len[a] / g.dims[a];
+      } else {
+        g.dims[a] = static_cast<Index>(std::floor((hi[a] - lo[a]) / cell)) + 1;
+        g.cell[a] = cell;
+      }
       ncell *= g.dims[a];
     }
     // Counting sort by cell (stable: increasing index within a cell).
@@ -68,8 +80,8 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
       const Index i = members[l][k];
       Index c[3];
       for (int a = 0; a < 3; ++a)
-        c[a] = std::min(g.dims[a] - 1,
-                        static_cast<Index>(std::floor((x[3 * i + a] - g.origin[a]) / cell)));
+        c[a] = std::clamp(static_cast<Index>(std::floor((x[3 * i + a] - g.origin[a]) / g.cell[a])),
+                          Index(0), g.dims[a] - 1);
       key[k] = (c[2] * g.dims[1] + c[1]) * g.dims[0] + c[0];
       ++L.start[key[k] + 1];
     }
@@ -85,6 +97,7 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
   q.h = h.cview();
   q.levels = n_levels_;
   q.skin = skin;
+  q.periodic = periodic;
   for (int l = 0; l < n_levels_; ++l) q.level[l] = levels_[l].view;
 
   count_ = Array<Index>("ejecta::sph::neighbor_count", n);
@@ -162,11 +175,13 @@ std::vector<Index> NeighborSearch::cellOrder(const Array<Real>& x, const Array<R
 }
 
 template void NeighborSearch::build<Serial>(const Array<Real>&, const Array<Real>&,
-                                            const Array<Index>&, const std::vector<Index>&, Real);
+                                            const Array<Index>&, const std::vector<Index>&, Real,
+                                            const Periodic&);
 template bool NeighborSearch::stale<Serial>(const Array<Real>&, const Array<Real>&) const;
 #if defined(EJECTA_HAVE_OPENMP)
 template void NeighborSearch::build<OpenMP>(const Array<Real>&, const Array<Real>&,
-                                            const Array<Index>&, const std::vector<Index>&, Real);
+                                            const Array<Index>&, const std::vector<Index>&, Real,
+                                            const Periodic&);
 template bool NeighborSearch::stale<OpenMP>(const Array<Real>&, const Array<Real>&) const;
 #endif
 

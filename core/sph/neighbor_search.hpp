@@ -26,7 +26,7 @@ class NeighborSearch {
   /// skin `skin` (m) and the neighbour budget part_memory[part[i]].
   template <class Exec>
   void build(const Array<Real>& x, const Array<Real>& h, const Array<Index>& part,
-             const std::vector<Index>& part_memory, Real skin);
+             const std::vector<Index>& part_memory, Real skin, const Periodic& periodic);
 
   /// True when some pair may have come within reach since the last build:
   /// 2 max|x - x_build| + 2 max(h - h_build) >= skin.

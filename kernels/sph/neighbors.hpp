@@ -14,11 +14,21 @@ namespace ejecta::sph {
 
 inline constexpr int kMaxLevels = 8;
 
+/// Periodic axes: positions live in [lo, lo + len) and pair separations take the nearest image.
+struct Periodic {
+  int on[3];
+  Real lo[3], len[3];
+  EJ_INLINE void nearestImage(Real d[3]) const {
+    for (int a = 0; a < 3; ++a)
+      if (on[a]) d[a] -= len[a] * std::floor(d[a] / len[a] + 0.5);
+  }
+};
+
 /// One level: the particles whose h lies in [h_min 2^l, h_min 2^(l+1)), binned in cubic cells of
 /// size 2 hmax + skin, so a same-level query spans one cell either side.
 struct GridLevel {
   Real origin[3];
-  Real cell;
+  Real cell[3];  ///< cubic, except along periodic axes (len / dims)
   Index dims[3];
   Real hmax;
   View<const Index> start;  ///< cells + 1 offsets into items
@@ -33,6 +43,7 @@ struct NeighborQuery {
   GridLevel level[kMaxLevels];
   int levels;
   Real skin;
+  Periodic periodic;
 
   template <class Visit>
   EJ_INLINE void forEach(Index i, Visit& visit) const {
@@ -44,24 +55,37 @@ struct NeighborQuery {
       const Real p[3] = {xi, yi, zi};
       bool empty = false;
       for (int a = 0; a < 3; ++a) {
-        Real fl = std::floor((p[a] - R - g.origin[a]) / g.cell);
-        Real fu = std::floor((p[a] + R - g.origin[a]) / g.cell);
-        if (fl < 0.0) fl = 0.0;
-        if (fu > Real(g.dims[a] - 1)) fu = Real(g.dims[a] - 1);
+        Real fl = std::floor((p[a] - R - g.origin[a]) / g.cell[a]);
+        Real fu = std::floor((p[a] + R - g.origin[a]) / g.cell[a]);
+        if (periodic.on[a]) {
+          // Cells wrap; a range as wide as the box visits every cell once.
+          if (fu - fl + 1.0 >= Real(g.dims[a])) {
+            fl = 0.0;
+            fu = Real(g.dims[a] - 1);
+          }
+        } else {
+          if (fl < 0.0) fl = 0.0;
+          if (fu > Real(g.dims[a] - 1)) fu = Real(g.dims[a] - 1);
+        }
         lo[a] = static_cast<Index>(fl);
         up[a] = static_cast<Index>(fu);
         if (fu < fl) empty = true;
       }
       if (empty) continue;
+      auto wrap = [&g](Index c, int a) {
+        const Index n = g.dims[a];
+        return c < 0 ? c + n : (c >= n ? c - n : c);
+      };
       for (Index cz = lo[2]; cz <= up[2]; ++cz)
         for (Index cy = lo[1]; cy <= up[1]; ++cy)
           for (Index cx = lo[0]; cx <= up[0]; ++cx) {
-            const Index c = (cz * g.dims[1] + cy) * g.dims[0] + cx;
+            const Index c = (wrap(cz, 2) * g.dims[1] + wrap(cy, 1)) * g.dims[0] + wrap(cx, 0);
             for (Index k = g.start[c]; k < g.start[c + 1]; ++k) {
               const Index j = g.items[k];
               if (j == i) continue;
-              const Real dx = xi - x[3 * j], dy = yi - x[3 * j + 1], dz = zi - x[3 * j + 2];
-              const Real r2 = dx * dx + dy * dy + dz * dz;
+              Real d[3] = {xi - x[3 * j], yi - x[3 * j + 1], zi - x[3 * j + 2]};
+              periodic.nearestImage(d);
+              const Real r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
               const Real rc = hi + h[j] + skin;
               if (r2 < rc * rc) visit(j, r2);
             }

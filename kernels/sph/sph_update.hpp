@@ -7,12 +7,14 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 
 #include "backends/macros.hpp"
 #include "backends/parallel_types.hpp"
 #include "backends/view.hpp"
 #include "kernels/materials/strain_increment.hpp"
 #include "kernels/sph/kernel.hpp"
+#include "kernels/sph/neighbors.hpp"
 
 namespace ejecta::sph {
 
@@ -28,6 +30,7 @@ struct SphViews {
   View<const Index> part;
   View<const Index> offset, count, list;
   View<const Real> part_params;
+  Periodic periodic;
 };
 
 /// Kernel of a pair: the parts' common kernel, the cubic spline when they differ (symmetric).
@@ -37,10 +40,10 @@ EJ_INLINE KernelKind pairKernel(const SphViews& s, Index i, Index j) {
   return ki == kj ? static_cast<KernelKind>(static_cast<int>(ki)) : KernelKind::CubicSpline;
 }
 
-/// Velocity gradient L_i = -(1/rho_i) sum_j m_j (v_i - v_j) (x) grad_i W_ij, with
-/// h_ij = (h_i + h_j)/2. Its trace gives the continuity equation d rho_i/dt = -rho_i tr L_i, and
-/// sigma_i : L_i / rho_i is the work term of the energy equation below (semi-discrete energy
-/// conservation).
+/// Velocity gradient L_i = -sum_j (m_j / rho_j) (v_i - v_j) (x) grad_i W_ij, with
+/// h_ij = (h_i + h_j)/2. Its trace gives the continuity equation d rho_i/dt = -rho_i tr L_i (the
+/// volume-weighted form, which stays smooth across a density jump), and sigma_i : L_i / rho_i is
+/// the work term that matches the momentum equation below (semi-discrete energy conservation).
 struct SphGradient {
   SphViews s;
   EJ_HD void operator()(Index i) const {
@@ -53,17 +56,17 @@ struct SphGradient {
         d[a] = s.x[3 * i + a] - s.x[3 * j + a];
         dv[a] = s.v[3 * i + a] - s.v[3 * j + a];
       }
+      s.periodic.nearestImage(d);
       const Real r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
       const Real hij = 0.5 * (s.h[i] + s.h[j]);
       if (!(r > 0.0) || r >= 2.0 * hij) continue;
       Real dw;
       kernelValue(pairKernel(s, i, j), r, hij, dw);
-      const Real f = -s.mass[j] * dw / r;  // -m_j grad W = f d
+      const Real f = -s.mass[j] / s.density[j] * dw / r;  // -(m_j / rho_j) grad W = f d
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 3; ++b) L[3 * a + b] += f * dv[a] * d[b];
     }
-    const Real inv_rho = 1.0 / s.density[i];
-    for (int c = 0; c < 9; ++c) s.grad_v[9 * i + c] = L[c] * inv_rho;
+    for (int c = 0; c < 9; ++c) s.grad_v[9 * i + c] = L[c];
   }
 };
 
@@ -178,7 +181,11 @@ struct SphForceParams {
 };
 
 /// Momentum and energy, pair-symmetric:
-///   dv_i/dt = sum_j m_j (sigma_i/rho_i^2 + sigma_j/rho_j^2 + f^4 (R_i + R_j) - Pi_ij I) grad_i W
+///   dv_i/dt = sum_j m_j ((sigma_i + sigma_j)/(rho_i rho_j) + f^4 (R_i + R_j) - Pi_ij I) grad_i W
+/// (the (sigma_i + sigma_j)/(rho_i rho_j) form: sigma_i sum_j (m_j/rho_j) grad W vanishes for a
+/// full neighbourhood whatever the density field, so a contact between gases of different
+/// density feels no spurious push; the sigma/rho^2 form gave the light side a kick of
+/// sigma_i/rho_i^2 grad rho)
 ///   de_i/dt (beyond the material's sigma : L / rho) =
 ///     1/2 sum_j m_j (Pi_ij v_ij . grad_i W - v_ij . f^4 (R_i + R_j) grad_i W),
 /// Pi_ij = (-alpha c_ij mu_ij + beta mu_ij^2) / rho_ij for approaching pairs (Monaghan 1992),
@@ -201,6 +208,7 @@ struct SphForce {
         d[a] = s.x[3 * i + a] - s.x[3 * j + a];
         dv[a] = s.v[3 * i + a] - s.v[3 * j + a];
       }
+      s.periodic.nearestImage(d);
       const Real r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
       const Real r = std::sqrt(r2);
       const Real hij = 0.5 * (s.h[i] + s.h[j]);
@@ -212,9 +220,9 @@ struct SphForce {
       for (int a = 0; a < 3; ++a) g[a] = dw * d[a] / r;  // grad_i W_ij
       const Real rho_j = s.density[j];
       const Real* sj = &s.stress[6 * j];
-      const Real ai = 1.0 / (rho_i * rho_i), aj = 1.0 / (rho_j * rho_j);
+      const Real inv_rr = 1.0 / (rho_i * rho_j);
       Real T[6];
-      for (int c = 0; c < 6; ++c) T[c] = si[c] * ai + sj[c] * aj;
+      for (int c = 0; c < 6; ++c) T[c] = (si[c] + sj[c]) * inv_rr;
       // Monaghan viscosity, coefficients averaged over the pair's parts.
       const Real vr = dv[0] * d[0] + dv[1] * d[1] + dv[2] * d[2];
       Real Pi = 0.0;
@@ -269,15 +277,19 @@ struct SphForce {
 struct SphIntegrate {
   View<Real> x, v, energy;
   View<const Real> a, heating, mass;
+  View<const std::uint8_t> fixed;  ///< bit k: velocity component k held at 0
   Real dt_avg, dt;
   Real gravity[3];
+  Periodic periodic;
   EJ_HD void operator()(Index i, Real& work) const {
     Real gv = 0.0;
     for (int k = 0; k < 3; ++k) {
       const Real v_old = v[3 * i + k];
-      v[3 * i + k] = v_old + dt_avg * a[3 * i + k];
+      v[3 * i + k] = (fixed[i] >> k) & 1u ? 0.0 : v_old + dt_avg * a[3 * i + k];
       gv += gravity[k] * 0.5 * (v_old + v[3 * i + k]) * dt_avg;
-      x[3 * i + k] += dt * v[3 * i + k];
+      Real xk = x[3 * i + k] + dt * v[3 * i + k];
+      if (periodic.on[k]) xk -= periodic.len[k] * std::floor((xk - periodic.lo[k]) / periodic.len[k]);
+      x[3 * i + k] = xk;
     }
     energy[i] += dt_avg * heating[i];
     work += mass[i] * gv;
