@@ -7,6 +7,8 @@
 #include "kernels/materials/johnson_cook.hpp"
 #include "kernels/materials/null_eos.hpp"
 #include "kernels/materials/soil.hpp"
+#include "kernels/sph/neighbors.hpp"
+#include "kernels/sph/sph_update.hpp"
 #include "kernels/update/node_update.hpp"
 
 namespace ejecta::guard {
@@ -48,5 +50,28 @@ template __global__ void reduceKernel(fem::HexUpdate<materials::HighExplosiveMod
 template __global__ void reduceKernel(fem::HexUpdateBatch<materials::SoilModel, 8>, Index,
                                       fem::HexPassSums*);
 template __global__ void sumKernel(update::NodeUpdate, Index, Real*);
+template __global__ void sumKernel(sph::SphIntegrate, Index, Real*);
+
+template <class F>
+__global__ void forKernel(F f, Index n) {
+  const Index i = static_cast<Index>(blockIdx.x * blockDim.x + threadIdx.x);
+  if (i < n) f(i);
+}
+
+template <class F>
+__global__ void minLocKernel(F f, Index n, ValLoc<Real>* out) {
+  const Index i = static_cast<Index>(blockIdx.x * blockDim.x + threadIdx.x);
+  ValLoc<Real> acc{1e300, -1};
+  if (i < n) f(i, acc);
+  if (acc.loc >= 0) *out = acc;
+}
+
+template __global__ void forKernel(sph::CountNeighbors, Index);
+template __global__ void forKernel(sph::FillNeighbors, Index);
+template __global__ void forKernel(sph::SphGradient, Index);
+template __global__ void forKernel(sph::SphMaterial<materials::J2PlasticModel>, Index);
+template __global__ void forKernel(sph::SphMaterial<materials::SoilModel>, Index);
+template __global__ void forKernel(sph::SphMaterial<materials::HighExplosiveModel>, Index);
+template __global__ void minLocKernel(sph::SphForce, Index, ValLoc<Real>*);
 
 }  // namespace ejecta::guard

@@ -14,31 +14,36 @@ enum class KernelKind : int { CubicSpline = 0, WendlandC2 = 1 };
 
 inline constexpr Real kPi = 3.14159265358979323846;
 
-/// W(r, h) and dW/dr; zero for r >= 2h.
-EJ_INLINE Real kernelValue(KernelKind k, Real r, Real h, Real& dwdr) {
-  const Real q = r / h;
-  const Real h3 = h * h * h;
+/// W(r, h) and dW/dr from r and 1/h (the pair loops compute 1/h once); zero for r >= 2h.
+EJ_INLINE Real kernelValueInv(KernelKind k, Real r, Real inv_h, Real& dwdr) {
+  const Real q = r * inv_h;
+  const Real ih3 = inv_h * inv_h * inv_h;
   if (q >= 2.0) {
     dwdr = 0.0;
     return 0.0;
   }
   if (k == KernelKind::WendlandC2) {
     // W = 21 / (16 pi h^3) (1 - q/2)^4 (2 q + 1).
-    const Real s = 21.0 / (16.0 * kPi * h3);
+    const Real s = 21.0 / (16.0 * kPi) * ih3;
     const Real t = 1.0 - 0.5 * q;
     const Real t3 = t * t * t;
-    dwdr = s * (-5.0 * q) * t3 / h;
+    dwdr = s * (-5.0 * q) * t3 * inv_h;
     return s * t3 * t * (2.0 * q + 1.0);
   }
   // W = 1/(pi h^3) {1 - 3/2 q^2 + 3/4 q^3 (q < 1); 1/4 (2 - q)^3 (1 <= q < 2)}.
-  const Real s = 1.0 / (kPi * h3);
+  const Real s = ih3 / kPi;
   if (q < 1.0) {
-    dwdr = s * (-3.0 * q + 2.25 * q * q) / h;
+    dwdr = s * (-3.0 * q + 2.25 * q * q) * inv_h;
     return s * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
   }
   const Real t = 2.0 - q;
-  dwdr = s * (-0.75 * t * t) / h;
+  dwdr = s * (-0.75 * t * t) * inv_h;
   return s * 0.25 * t * t * t;
+}
+
+/// W(r, h) and dW/dr; zero for r >= 2h.
+EJ_INLINE Real kernelValue(KernelKind k, Real r, Real h, Real& dwdr) {
+  return kernelValueInv(k, r, 1.0 / h, dwdr);
 }
 
 }  // namespace ejecta::sph

@@ -57,12 +57,13 @@ struct SphGradient {
         dv[a] = s.v[3 * i + a] - s.v[3 * j + a];
       }
       s.periodic.nearestImage(d);
-      const Real r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      const Real r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
       const Real hij = 0.5 * (s.h[i] + s.h[j]);
-      if (!(r > 0.0) || r >= 2.0 * hij) continue;
+      if (!(r2 > 0.0) || r2 >= 4.0 * hij * hij) continue;
+      const Real r = std::sqrt(r2);
       Real dw;
-      kernelValue(pairKernel(s, i, j), r, hij, dw);
-      const Real f = -s.mass[j] / s.density[j] * dw / r;  // -(m_j / rho_j) grad W = f d
+      kernelValueInv(pairKernel(s, i, j), r, 2.0 / (s.h[i] + s.h[j]), dw);
+      const Real f = -s.mass[j] * dw / (s.density[j] * r);  // -(m_j / rho_j) grad W = f d
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 3; ++b) L[3 * a + b] += f * dv[a] * d[b];
     }
@@ -210,14 +211,15 @@ struct SphForce {
       }
       s.periodic.nearestImage(d);
       const Real r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      const Real r = std::sqrt(r2);
       const Real hij = 0.5 * (s.h[i] + s.h[j]);
-      if (!(r > 0.0) || r >= 2.0 * hij) continue;
+      if (!(r2 > 0.0) || r2 >= 4.0 * hij * hij) continue;
+      const Real r = std::sqrt(r2);
       const KernelKind kk = pairKernel(s, i, j);
       Real dw;
-      const Real w = kernelValue(kk, r, hij, dw);
+      const Real w = kernelValueInv(kk, r, 2.0 / (s.h[i] + s.h[j]), dw);
+      const Real dw_r = dw / r;
       Real g[3];
-      for (int a = 0; a < 3; ++a) g[a] = dw * d[a] / r;  // grad_i W_ij
+      for (int a = 0; a < 3; ++a) g[a] = dw_r * d[a];  // grad_i W_ij
       const Real rho_j = s.density[j];
       const Real* sj = &s.stress[6 * j];
       const Real inv_rr = 1.0 / (rho_i * rho_j);

@@ -128,6 +128,18 @@ const std::vector<BadDeck> kCases = {
      "did you mean \"stiffness\"?"},
     {10, "poisson_ratio = 0.3\nyield_stress = \"1 MPa\"", 11, "unknown key 'yield_stress'"},
     {0, "[[boundary]]\nnode_set = \"bottom\"", 34, "needs 'fix' and/or 'velocity'"},
+    // SPH parameters.
+    {14, "material = \"steel\"\nsph = { cslh = 0 }", 15, "'cslh' must be positive"},
+    {14, "material = \"steel\"\nsph = { hmin = 2.0, hmax = 1.5 }", 15,
+     "'hmax' must not be below hmin"},
+    {14, "material = \"steel\"\nsph = { memory = 0 }", 15, "'memory' must be between 1 and"},
+    {14, "material = \"steel\"\nsph = { kernel = \"quintic\" }", 15,
+     "'kernel' has unknown value \"quintic\""},
+    {0, "[sph]\ncfl = 1.5", 35, "'cfl' must lie in (0, 1]"},
+    {0,
+     "[[particles]]\npart = \"block\"\ngenerator = \"box\"\nmin = [0, 0, 0]\n"
+     "max = [\"1 mm\", \"1 mm\", \"1 mm\"]\nspacing = \"-1 mm\"",
+     39, "'spacing' must be positive"},
     // Blast materials.
     {0,
      "[[material]]\nname = \"sand\"\nmodel = \"soil\"\ndensity = \"1.7 g/cm^3\"\n"

@@ -41,6 +41,11 @@ TEST(Determinism, SameStateHashOnEveryBackendAndThreadCount) {
   expectSameEverywhere("taylor_bar.toml", "12 us");
 }
 
+// SPH particles: neighbour lists, reordering, material and force passes.
+TEST(Determinism, SphImpactIsBitwiseIdenticalAcrossThreads) {
+  expectSameEverywhere("sph_impact.toml", "10 us");
+}
+
 // Soil (2048 elements) and a detonating C-4 cube (512): the EOS, burn and strength kernels.
 TEST(Determinism, BlastMaterialsAreBitwiseIdenticalAcrossThreads) {
   expectSameEverywhere("blast_materials.toml", "3 us");

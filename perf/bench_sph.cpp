@@ -1,0 +1,112 @@
+/// \file
+/// SPH cycle cost: ns per particle-cycle (neighbour upkeep, velocity gradient, material, forces,
+/// integration) on an n^3 lattice block of steel spinning slowly (so lists age and get rebuilt),
+/// at about 60 and 150 neighbours, and with a mixed-h minority (5 % of the particles, CSLH 8
+/// against 1.2); and the neighbour-list build alone.
+#include <benchmark/benchmark.h>
+
+#include <sstream>
+
+#include "core/driver/solver.hpp"
+#include "core/io/deck.hpp"
+#include "core/scene/scene_builder.hpp"
+
+namespace {
+
+using namespace ejecta;
+
+enum Variant { kUniform60 = 0, kUniform150 = 1, kMixed = 2 };
+
+std::string blockDeck(int n, int variant) {
+  const double dx = 1e-3, L = n * dx;
+  std::ostringstream d;
+  d.precision(17);
+  d << "[run]\nend_time = 1\n"
+    << "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
+    << "youngs_modulus = 200e9\npoisson_ratio = 0.3\n"
+    << "[[part]]\nname = \"bulk\"\nmaterial = \"steel\"\nsph = { cslh = "
+    << (variant == kUniform150 ? 1.75 : 1.2) << " }\n";
+  auto block = [&](const char* part, double x0, double x1, int cells) {
+    d << "[[particles]]\npart = \"" << part << "\"\ngenerator = \"box\"\nmin = [" << x0 << ", 0, 0]"
+      << "\nmax = [" << x1 << ", " << L << ", " << L << "]\ncells = [" << cells << ", " << n
+      << ", " << n << "]\n";
+  };
+  if (variant == kMixed) {
+    // A slab of 5 % of the particles with CSLH 8 (the explosive's), the rest CSLH 1.2.
+    const int m = n / 20 > 0 ? n / 20 : 1;
+    d << "[[part]]\nname = \"wide\"\nmaterial = \"steel\"\nsph = { cslh = 8, memory = 250 }\n";
+    block("wide", 0.0, m * dx, m);
+    block("bulk", m * dx, L, n - m);
+  } else {
+    block("bulk", 0.0, L, n);
+  }
+  d << "[[initial_velocity]]\npart = \"bulk\"\nangular_velocity = [0, 0, 200]\ncenter = [" << L / 2
+    << ", " << L / 2 << ", 0]\n";
+  return d.str();
+}
+
+std::unique_ptr<driver::Solver> makeBlock(const scene::Scene& s, int threads) {
+  return driver::makeSolver(s, threads == 0 ? driver::Backend::Serial : driver::Backend::OpenMP,
+                            threads == 0 ? 1 : threads);
+}
+
+void BM_SphCycle(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const int variant = static_cast<int>(state.range(2));
+  io::Deck deck = io::Deck::fromString(blockDeck(n, variant), "bench.toml");
+  const scene::Scene s = scene::buildScene(deck);
+  auto solver = makeBlock(s, threads);
+  for (int k = 0; k < 5; ++k) solver->step();
+  const std::int64_t builds0 = solver->neighbors().stats().builds;
+  for (auto _ : state) solver->step();
+  const double np = double(solver->particles().size());
+  const auto& st = solver->neighbors().stats();
+  state.counters["ns_per_particle_cycle"] = benchmark::Counter(
+      double(state.iterations()) * np * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_pair"] =
+      benchmark::Counter(double(state.iterations()) * double(st.pairs) * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["neighbours"] = double(st.pairs) / np;
+  state.counters["particles"] = np;
+  state.counters["list_builds"] = double(st.builds - builds0);
+  static const char* const kNames[] = {"uniform ~60", "uniform ~150", "mixed h (5% x7)"};
+  state.SetLabel(std::string(kNames[variant]) + ", " +
+                 (threads == 0 ? "serial" : "openmp x" + std::to_string(threads)));
+}
+
+void BM_NeighborBuild(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int variant = static_cast<int>(state.range(1));
+  io::Deck deck = io::Deck::fromString(blockDeck(n, variant), "bench.toml");
+  const scene::Scene s = scene::buildScene(deck);
+  auto solver = makeBlock(s, 1);
+  sph::NeighborSearch search;
+  const ParticleState& P = solver->particles();
+  std::vector<Index> memory(s.parts.size(), 250);
+  const sph::Periodic none{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  for (auto _ : state)
+    search.build<DefaultExecutionSpace>(P.position(), P.smoothingLength(), P.part(), memory,
+                                        0.4 * 1.2e-3, none);
+  state.counters["ns_per_particle"] =
+      benchmark::Counter(double(state.iterations()) * double(P.size()) * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["neighbours"] = double(search.stats().pairs) / double(P.size());
+}
+
+BENCHMARK(BM_SphCycle)
+    ->ArgsProduct({{32}, {1, 2}, {kUniform60, kUniform150, kMixed}})
+    ->ArgNames({"n", "threads", "variant"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+BENCHMARK(BM_NeighborBuild)
+    ->ArgsProduct({{32}, {kUniform60, kMixed}})
+    ->ArgNames({"n", "variant"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
