@@ -2,6 +2,7 @@
 /// Box and O-grid cylinder generators. Elements come out in structured (locality) order.
 #include "core/scene/mesh_generators.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -125,6 +126,39 @@ void appendCylinder(Mesh& mesh, const CylinderSpec& s, Index part) {
         push(q);
       }
   }
+}
+
+void appendAnnulus(Mesh& mesh, const CylinderSpec& s, Index part) {
+  const Index base = mesh.nodeCount();
+  const Index nr = s.radial, nz = s.axial;
+  const Real dr = (s.radius - s.inner_radius) / Real(nr);
+  const Real r_mid = 0.5 * (s.radius + s.inner_radius);
+  const Index nt = std::max<Index>(
+      8, static_cast<Index>(std::lround(2.0 * std::numbers::pi * r_mid / dr)));
+  // Axis frame: a is the axis, (b, c) the section, right-handed.
+  const int a = s.axis, b = (s.axis + 1) % 3, c = (s.axis + 2) % 3;
+  for (Index k = 0; k <= nz; ++k)
+    for (Index j = 0; j < nt; ++j)
+      for (Index i = 0; i <= nr; ++i) {
+        const Real r = s.inner_radius + dr * Real(i);
+        const Real t = 2.0 * std::numbers::pi * Real(j) / Real(nt);
+        Real x[3];
+        x[a] = s.origin[a] + s.length * Real(k) / Real(nz);
+        x[b] = s.origin[b] + r * std::cos(t);
+        x[c] = s.origin[c] + r * std::sin(t);
+        mesh.x.insert(mesh.x.end(), x, x + 3);
+      }
+  auto id = [&](Index i, Index j, Index k) { return base + i + (nr + 1) * ((j % nt) + nt * k); };
+  for (Index k = 0; k < nz; ++k)
+    for (Index j = 0; j < nt; ++j)
+      for (Index i = 0; i < nr; ++i) {
+        // Counter-clockwise in the section (radial, then tangential) for a positive volume.
+        const Index e[8] = {id(i, j, k),         id(i + 1, j, k),     id(i + 1, j + 1, k),
+                            id(i, j + 1, k),     id(i, j, k + 1),     id(i + 1, j, k + 1),
+                            id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
+        mesh.conn.insert(mesh.conn.end(), e, e + 8);
+        mesh.part.push_back(part);
+      }
 }
 
 }  // namespace ejecta::scene

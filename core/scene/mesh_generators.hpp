@@ -19,10 +19,14 @@ struct CylinderSpec {
   int axis = 2;                         ///< 0 x, 1 y, 2 z
   std::array<Real, 3> origin{0, 0, 0};  ///< centre of the base face
   Index radial = 4, axial = 4;
+  Real inner_radius = 0;  ///< > 0: an annulus (polar grid) instead of the O-grid
 };
 
 /// Appends a block to the mesh with the given part; nodes are not merged with other blocks.
 void appendBox(Mesh& mesh, const BoxSpec& spec, Index part);
 void appendCylinder(Mesh& mesh, const CylinderSpec& spec, Index part);
+/// Annulus (inner_radius > 0): `radial` cells across the wall, as many around as keeps the
+/// mid-wall cells square, `axial` along the axis.
+void appendAnnulus(Mesh& mesh, const CylinderSpec& spec, Index part);
 
 }  // namespace ejecta::scene

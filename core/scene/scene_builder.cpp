@@ -200,7 +200,13 @@ void appendGenerated(io::DeckTable& t, Mesh& mesh, Index part, bool allow_spacin
     cells.finish();
     c.radial = static_cast<Index>(radial);
     c.axial = static_cast<Index>(axial);
-    appendCylinder(mesh, c, part);
+    c.inner_radius = t.quantity("inner_radius", d::Length, 0.0);
+    if (!(c.inner_radius >= 0.0 && c.inner_radius < c.radius))
+      t.error("inner_radius", "must lie in [0, radius)");
+    if (c.inner_radius > 0.0)
+      appendAnnulus(mesh, c, part);
+    else
+      appendCylinder(mesh, c, part);
   }
 }
 

@@ -25,7 +25,7 @@ struct Periodic {
 };
 
 /// One level: the particles whose h lies in [h_min 2^l, h_min 2^(l+1)), binned in cubic cells of
-/// size 2 hmax + skin, so a same-level query spans one cell either side.
+/// size (2 hmax + skin) / 2, so a same-level query spans two cells either side.
 struct GridLevel {
   Real origin[3];
   Real cell[3];  ///< cubic, except along periodic axes (len / dims)
