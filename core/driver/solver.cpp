@@ -636,6 +636,7 @@ class SolverImpl final : public Solver {
     v.h0 = P.initialSmoothingLength().cview();
     v.spacing = P.spacing().cview();
     v.part = P.part().cview();
+    v.fixed = P.fixedAxes().cview();
     v.offset = neighbors_.offsets();
     v.count = neighbors_.counts();
     v.list = neighbors_.list();

@@ -28,6 +28,7 @@ struct SphViews {
   View<Real> a, history;
   View<const Real> h0, spacing;
   View<const Index> part;
+  View<const std::uint8_t> fixed;  ///< held axes (bit per axis)
   View<const Index> offset, count, list;
   View<const Real> part_params;
   Periodic periodic;
@@ -129,8 +130,10 @@ struct SphStepParams {
 };
 
 /// Material update of one particle of a group: density by the continuity equation
-/// (rho^{n+1} = rho^n exp(-tr D dt)), smoothing length by dh/dt = (h/3) tr D within
-/// [hmin h0, hmax h0], stress (and energy) by the material model with the SPH velocity gradient.
+/// (rho^{n+1} = rho^n exp(-tr D dt)), smoothing length by dh/dt = (h/d) tr D within
+/// [hmin h0, hmax h0] with d the particle's free axes (3; 1 for a particle held to motion along
+/// one axis, whose volume change is all along it), stress (and energy) by the material model
+/// with the SPH velocity gradient.
 template <class Model>
 struct SphMaterial {
   SphViews s;
@@ -164,7 +167,9 @@ struct SphMaterial {
     s.energy[i] = mp.e;
     s.density[i] = rho;
     s.sound_speed[i] = c;
-    Real h = s.h[i] * std::exp(trD * p.dt / 3.0);
+    const std::uint8_t held = s.fixed[i];
+    const int free_axes = 3 - (held & 1u) - ((held >> 1) & 1u) - ((held >> 2) & 1u);
+    Real h = free_axes > 0 ? s.h[i] * std::exp(trD * p.dt / free_axes) : s.h[i];
     const Real lo = p.hmin * s.h0[i], hi = p.hmax * s.h0[i];
     s.h[i] = h < lo ? lo : (h > hi ? hi : h);
     if (p.art_eps > 0.0) {

@@ -57,11 +57,11 @@ std::string sodDeck(int cells_per_unit) {
     << "[sph]\nperiodic = { y = [0, " << nyz * dx << "], z = [0, " << nyz * dx << "] }\n";
   gas("left_gas", 1.0, 1.0 / (kGamma - 1.0));
   gas("right_gas", 0.125, 0.1 / (kGamma - 1.0));
-  // CSLH 1.5: particles spread only along the tube while h follows the 3-D law (h/3) div v, so
-  // through the rarefaction (density 1 -> 0.43) h / dx falls by 1.75; the default 1.2 would end
-  // below 0.7 particle spacings along x.
-  d << "[[part]]\nname = \"left\"\nmaterial = \"left_gas\"\nsph = { cslh = 1.5 }\n"
-    << "[[part]]\nname = \"right\"\nmaterial = \"right_gas\"\nsph = { cslh = 1.5 }\n";
+  // Default CSLH 1.2. Particles held to motion along the tube grow h with their 1-D volume
+  // change, so h / dx stays 1.2 through the rarefaction; HMIN = 1 because the lateral lattice
+  // spacing never shrinks (the shocked gas compresses only along the tube).
+  d << "[[part]]\nname = \"left\"\nmaterial = \"left_gas\"\nsph = { hmin = 1.0 }\n"
+    << "[[part]]\nname = \"right\"\nmaterial = \"right_gas\"\nsph = { hmin = 1.0 }\n";
   // The tube runs from -0.2 to 1.2, closed by 4 held layers at each end (no gas runs into
   // vacuum); no wave reaches them by t = 0.2.
   auto block = [&](const char* part, Real x0, Real x1, Real spacing, int ny, const char* fix) {
@@ -153,10 +153,11 @@ TEST(Sod, ShockTubeConvergesToTheExactSolution) {
     std::printf("Sod %s: L1 rho %.4f u %.4f p %.4f (fan rho %.4f); shock %.4f (0.8504), contact "
                 "%.4f (0.6855)\n",
                 name, r.l1_rho, r.l1_u, r.l1_p, r.l1_fan_rho, r.shock, r.contact);
-  // NOT MET (issue 4): the L1 errors do not fall from 1/100 to 1/200 (measured density 0.0121 ->
-  // 0.0171, fan alone 0.0025 -> 0.0038). The start-up error of the sharp jump leaves the star
-  // region ~9 % over-pressured at both resolutions, and the fan's tail overshoots in velocity;
-  // see docs/theory/sph.md. The figures are printed and recorded, not asserted.
+  // NOT MET (issue 4): the L1 errors do not all fall from 1/100 to 1/200. Measured: density
+  // 0.0101 -> 0.0130, velocity 0.0170 -> 0.0139, pressure 0.0124 -> 0.0135 (fan alone, density
+  // 0.0017 -> 0.0021). The contact carries a start-up density spike (+55 % over one bin) and
+  // the star region sits 3-6 % high at both resolutions; see docs/theory/sph.md. Printed and
+  // recorded, not asserted.
   // 2 % of the tube length: the issue's bound (the bins are 1 %).
   for (const SodResult& r : {coarse, fine}) {
     EXPECT_NEAR(r.shock, 0.8504, 0.02);
