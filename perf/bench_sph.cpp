@@ -28,8 +28,8 @@ std::string blockDeck(int n, int variant) {
     << (variant == kUniform150 ? 1.75 : 1.2) << " }\n";
   auto block = [&](const char* part, double x0, double x1, int cells) {
     d << "[[particles]]\npart = \"" << part << "\"\ngenerator = \"box\"\nmin = [" << x0 << ", 0, 0]"
-      << "\nmax = [" << x1 << ", " << L << ", " << L << "]\ncells = [" << cells << ", " << n
-      << ", " << n << "]\n";
+      << "\nmax = [" << x1 << ", " << L << ", " << L << "]\ncells = [" << cells << ", " << n << ", "
+      << n << "]\n";
   };
   if (variant == kMixed) {
     // A slab of 5 % of the particles with CSLH 8 (the explosive's), the rest CSLH 1.2.
@@ -62,8 +62,9 @@ void BM_SphCycle(benchmark::State& state) {
   for (auto _ : state) solver->step();
   const double np = double(solver->particles().size());
   const auto& st = solver->neighbors().stats();
-  state.counters["ns_per_particle_cycle"] = benchmark::Counter(
-      double(state.iterations()) * np * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_particle_cycle"] =
+      benchmark::Counter(double(state.iterations()) * np * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["ns_per_pair"] =
       benchmark::Counter(double(state.iterations()) * double(st.pairs) * 1e-9,
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);

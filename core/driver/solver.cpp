@@ -599,12 +599,12 @@ class SolverImpl final : public Solver {
     for (int a = 0; a < 3; ++a)
       if (periodic_.on[a] && 2.0 * (2.0 * h_max + skin_) > periodic_.len[a]) {
         std::ostringstream os;
-        os << "the periodic length along " << "xyz"[a] << " (" << periodic_.len[a]
+        os << "the periodic length along "
+           << "xyz"[a] << " (" << periodic_.len[a]
            << " m) is shorter than twice the largest interaction radius 2 h + skin ("
            << 2.0 * h_max + skin_ << " m)";
         if (cycle_ == 0) throw io::DeckError(scene_.deck_path + ":1:1: error: " + os.str());
-        throw NumericalFailure(os.str() + " at t = " + std::to_string(time_) + " s", -1, -1,
-                               time_);
+        throw NumericalFailure(os.str() + " at t = " + std::to_string(time_) + " s", -1, -1, time_);
       }
     neighbors_.build<Exec>(particles_.position(), particles_.smoothingLength(), particles_.part(),
                            part_memory_, skin_, periodic_);

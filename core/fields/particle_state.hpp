@@ -71,7 +71,8 @@ class ParticleState {
     apply(x_, 3), apply(v_, 3), apply(a_, 3), apply(mass_, 1), apply(density_, 1);
     apply(h_, 1), apply(h0_, 1), apply(spacing_, 1), apply(energy_, 1), apply(heating_, 1);
     apply(stress_, 6), apply(plastic_strain_, 1), apply(grad_v_, 9), apply(sound_speed_, 1);
-    apply(art_stress_, 6), apply(part_, 1), apply(status_, 1), apply(fixed_, 1), apply(parent_, 1), apply(xi_, 3);
+    apply(art_stress_, 6), apply(part_, 1), apply(status_, 1), apply(fixed_, 1), apply(parent_, 1),
+        apply(xi_, 3);
     apply(history_, history_stride_), apply(global_id_, 1);
   }
 
@@ -110,8 +111,8 @@ class ParticleState {
     return x_.bytes() + v_.bytes() + a_.bytes() + mass_.bytes() + density_.bytes() + h_.bytes() +
            h0_.bytes() + spacing_.bytes() + energy_.bytes() + heating_.bytes() + stress_.bytes() +
            plastic_strain_.bytes() + grad_v_.bytes() + sound_speed_.bytes() + art_stress_.bytes() +
-           part_.bytes() + status_.bytes() + fixed_.bytes() + parent_.bytes() + xi_.bytes() + history_.bytes() +
-           global_id_.bytes();
+           part_.bytes() + status_.bytes() + fixed_.bytes() + parent_.bytes() + xi_.bytes() +
+           history_.bytes() + global_id_.bytes();
   }
 
  private:

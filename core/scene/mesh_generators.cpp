@@ -133,8 +133,8 @@ void appendAnnulus(Mesh& mesh, const CylinderSpec& s, Index part) {
   const Index nr = s.radial, nz = s.axial;
   const Real dr = (s.radius - s.inner_radius) / Real(nr);
   const Real r_mid = 0.5 * (s.radius + s.inner_radius);
-  const Index nt = std::max<Index>(
-      8, static_cast<Index>(std::lround(2.0 * std::numbers::pi * r_mid / dr)));
+  const Index nt =
+      std::max<Index>(8, static_cast<Index>(std::lround(2.0 * std::numbers::pi * r_mid / dr)));
   // Axis frame: a is the axis, (b, c) the section, right-handed.
   const int a = s.axis, b = (s.axis + 1) % 3, c = (s.axis + 2) % 3;
   for (Index k = 0; k <= nz; ++k)
@@ -153,9 +153,9 @@ void appendAnnulus(Mesh& mesh, const CylinderSpec& s, Index part) {
     for (Index j = 0; j < nt; ++j)
       for (Index i = 0; i < nr; ++i) {
         // Counter-clockwise in the section (radial, then tangential) for a positive volume.
-        const Index e[8] = {id(i, j, k),         id(i + 1, j, k),     id(i + 1, j + 1, k),
-                            id(i, j + 1, k),     id(i, j, k + 1),     id(i + 1, j, k + 1),
-                            id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
+        const Index e[8] = {
+            id(i, j, k),     id(i + 1, j, k),     id(i + 1, j + 1, k),     id(i, j + 1, k),
+            id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
         mesh.conn.insert(mesh.conn.end(), e, e + 8);
         mesh.part.push_back(part);
       }

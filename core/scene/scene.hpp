@@ -17,9 +17,9 @@ namespace ejecta::scene {
 struct RunConfig {
   std::string title;
   Real end_time = 0;
-  Real tssf = 0.9;               ///< time-step scale factor
-  Real dt_max = 0;               ///< 0: no cap
-  std::int64_t max_cycles = 0;   ///< 0: no cap
+  Real tssf = 0.9;              ///< time-step scale factor
+  Real dt_max = 0;              ///< 0: no cap
+  std::int64_t max_cycles = 0;  ///< 0: no cap
   fem::BulkViscosityParams bulk;
   std::array<Real, 3> gravity{0, 0, 0};
 };
@@ -52,9 +52,9 @@ struct Part {
 
 /// Global SPH controls ([sph]).
 struct SphConfig {
-  Real cfl = 0.3;       ///< particle step: cfl * min h / (c + |v|)
-  Real skin = 0.4;      ///< Verlet skin as a fraction of the smallest initial h
-  Index reorder = 20;   ///< reorder particles by cell every this many list builds (0: never)
+  Real cfl = 0.3;      ///< particle step: cfl * min h / (c + |v|)
+  Real skin = 0.4;     ///< Verlet skin as a fraction of the smallest initial h
+  Index reorder = 20;  ///< reorder particles by cell every this many list builds (0: never)
   std::array<bool, 3> periodic{false, false, false};
   std::array<Real, 3> periodic_lo{0, 0, 0}, periodic_len{0, 0, 0};
 };
@@ -65,7 +65,7 @@ struct Particles {
   std::vector<Real> volume;   ///< initial volume (m^3)
   std::vector<Real> spacing;  ///< initial spacing (m)
   std::vector<Index> part;
-  std::vector<Real> velocity;  ///< 3 per particle (initial velocity)
+  std::vector<Real> velocity;       ///< 3 per particle (initial velocity)
   std::vector<std::uint8_t> fixed;  ///< bit a set: velocity component a held at 0
   Index size() const { return static_cast<Index>(part.size()); }
 };

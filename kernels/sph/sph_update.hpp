@@ -295,7 +295,8 @@ struct SphIntegrate {
       v[3 * i + k] = (fixed[i] >> k) & 1u ? 0.0 : v_old + dt_avg * a[3 * i + k];
       gv += gravity[k] * 0.5 * (v_old + v[3 * i + k]) * dt_avg;
       Real xk = x[3 * i + k] + dt * v[3 * i + k];
-      if (periodic.on[k]) xk -= periodic.len[k] * std::floor((xk - periodic.lo[k]) / periodic.len[k]);
+      if (periodic.on[k])
+        xk -= periodic.len[k] * std::floor((xk - periodic.lo[k]) / periodic.len[k]);
       x[3 * i + k] = xk;
     }
     energy[i] += dt_avg * heating[i];

@@ -33,8 +33,8 @@ Cloud makeCloud(int kind, unsigned seed) {
     for (int i = 0; i < 12; ++i)
       for (int j = 0; j < 12; ++j)
         for (int k = 0; k < 12; ++k) {
-          xs.insert(xs.end(), {(i + 0.1 * u(rng)) * 0.1, (j + 0.1 * u(rng)) * 0.1,
-                               (k + 0.1 * u(rng)) * 0.1});
+          xs.insert(xs.end(),
+                    {(i + 0.1 * u(rng)) * 0.1, (j + 0.1 * u(rng)) * 0.1, (k + 0.1 * u(rng)) * 0.1});
           hs.push_back(0.12);
         }
   } else if (kind == 1) {  // clustered: dense blobs in a sparse background

@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 #include <cstdio>
+#include <numbers>
 #include <numeric>
 #include <sstream>
 #include <vector>
@@ -17,7 +17,7 @@ namespace ejecta {
 namespace {
 
 struct RingsResult {
-  Real momentum_a;  ///< x-momentum of ring a at the end (it started positive)
+  Real momentum_a;    ///< x-momentum of ring a at the end (it started positive)
   int components[2];  ///< connected pieces per ring (links shorter than 1.5 x initial spacing)
   Index largest_missing[2];  ///< particles outside each ring's largest piece
 };
@@ -85,10 +85,12 @@ RingsResult runRings(Real eps, Real end_time) {
 constexpr Real kEnd = 4e-4;  // 400 us: contact, rebound and separation
 
 void report(const char* name, const RingsResult& r) {
-  std::printf("rubber rings %s: ring a momentum %.3g (started %.3g); pieces %d / %d, particles "
-              "off the main piece %d / %d\n",
-              name, r.momentum_a, 0.059 * std::sqrt(1e7) * std::numbers::pi * (0.04 * 0.04 - 0.03 * 0.03) * 0.012,
-              r.components[0], r.components[1], r.largest_missing[0], r.largest_missing[1]);
+  std::printf(
+      "rubber rings %s: ring a momentum %.3g (started %.3g); pieces %d / %d, particles "
+      "off the main piece %d / %d\n",
+      name, r.momentum_a,
+      0.059 * std::sqrt(1e7) * std::numbers::pi * (0.04 * 0.04 - 0.03 * 0.03) * 0.012,
+      r.components[0], r.components[1], r.largest_missing[0], r.largest_missing[1]);
 }
 
 TEST(RubberRings, ArtificialStressKeepsTheRingsIntact) {

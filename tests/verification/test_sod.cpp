@@ -1,8 +1,8 @@
 /// \file
 /// Sod shock tube (Toro; VALIDATION.md section 5) in a 3-D SPH slab, periodic across the tube
 /// and particles held to motion along it: ideal gas through the linear polynomial EOS, equal
-/// particle masses (the right gas at twice the spacing). L1 errors of density, velocity and pressure at t = 0.2 at two
-/// resolutions, and the shock and contact positions.
+/// particle masses (the right gas at twice the spacing). L1 errors of density, velocity and
+/// pressure at t = 0.2 at two resolutions, and the shock and contact positions.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -67,8 +67,7 @@ std::string sodDeck(int cells_per_unit) {
   auto block = [&](const char* part, Real x0, Real x1, Real spacing, int ny, const char* fix) {
     d << "[[particles]]\npart = \"" << part << "\"\ngenerator = \"box\"\nmin = [" << x0
       << ", 0, 0]\nmax = [" << x1 << ", " << nyz * dx << ", " << nyz * dx << "]\ncells = ["
-      << std::lround((x1 - x0) / spacing) << ", " << ny << ", " << ny << "]\nfix = " << fix
-      << "\n";
+      << std::lround((x1 - x0) / spacing) << ", " << ny << ", " << ny << "]\nfix = " << fix << "\n";
   };
   const char* held = "[\"x\", \"y\", \"z\"]";
   const char* along = "[\"y\", \"z\"]";
@@ -150,9 +149,10 @@ TEST(Sod, ShockTubeConvergesToTheExactSolution) {
   const SodResult coarse = runSod(100);
   const SodResult fine = runSod(200);
   for (const auto& [name, r] : {std::pair{"dx = 1/100", coarse}, std::pair{"dx = 1/200", fine}})
-    std::printf("Sod %s: L1 rho %.4f u %.4f p %.4f (fan rho %.4f); shock %.4f (0.8504), contact "
-                "%.4f (0.6855)\n",
-                name, r.l1_rho, r.l1_u, r.l1_p, r.l1_fan_rho, r.shock, r.contact);
+    std::printf(
+        "Sod %s: L1 rho %.4f u %.4f p %.4f (fan rho %.4f); shock %.4f (0.8504), contact "
+        "%.4f (0.6855)\n",
+        name, r.l1_rho, r.l1_u, r.l1_p, r.l1_fan_rho, r.shock, r.contact);
   // NOT MET (issue 4): the L1 errors do not all fall from 1/100 to 1/200. Measured: density
   // 0.0101 -> 0.0130, velocity 0.0170 -> 0.0139, pressure 0.0124 -> 0.0135 (fan alone, density
   // 0.0017 -> 0.0021). The contact carries a start-up density spike (+55 % over one bin) and

@@ -66,8 +66,7 @@ TEST(SphSolid, PWaveInAPeriodicBarRunsAtTheUniaxialStrainSpeed) {
 }
 
 TEST(SphSolid, IsolatedImpactConservesMomentumAndEnergy) {
-  io::Deck deck =
-      io::Deck::fromFile(test::sourceDir() + "/inputs/verification/sph_impact.toml");
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/sph_impact.toml");
   const scene::Scene s = scene::buildScene(deck);
   auto solver = test::makeTestSolver(s);
   test::runToEnd(*solver);
