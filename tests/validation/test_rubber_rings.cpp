@@ -1,11 +1,13 @@
 /// \file
 /// Colliding rubber rings (Gray, Monaghan & Swift 2001, as set up in PySPH; VALIDATION.md
 /// section 7) in a thin periodic 3-D slab: with Monaghan's artificial stress the rings bounce
-/// apart intact; without it the tensile instability tears them. Slow tier.
+/// apart intact; without it the tensile instability tears them. Slow tier (~15 min each run on
+/// one core of the development VM).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <numeric>
 #include <sstream>
@@ -22,14 +24,23 @@ struct RingsResult {
   Index largest_missing[2];  ///< particles outside each ring's largest piece
 };
 
+/// Particles across the ring wall (10 mm): RUBBER_RINGS_ACROSS, default 10. At 5 across both
+/// runs rebound intact (the instability needs the finer ring to show).
+int across() {
+  const char* e = std::getenv("RUBBER_RINGS_ACROSS");
+  return e ? std::atoi(e) : 10;
+}
+
 RingsResult runRings(Real eps, Real end_time) {
   const Real E = 1e7, nu = 0.3975, rho = 1.0;
   const Real v = 0.059 * std::sqrt(E / rho);  // 0.059 c_s each, towards each other
-  const Real dz = 2e-3;
+  const int n = across();
+  const Real dz = 0.01 / n;
+  const int layers = n >= 10 ? 7 : 6;  // period > twice the interaction radius
   std::ostringstream d;
   d.precision(17);
   d << "[run]\nend_time = " << end_time << "\n[output]\nhistory_interval = 1e-5\n"
-    << "[sph]\nperiodic = { z = [0, " << 6 * dz << "] }\n"
+    << "[sph]\nperiodic = { z = [0, " << layers * dz << "] }\n"
     << "[[material]]\nname = \"rubber\"\nmodel = \"elastic\"\ndensity = " << rho
     << "\nyoungs_modulus = " << E << "\npoisson_ratio = " << nu << "\n";
   for (int r = 0; r < 2; ++r) {
@@ -37,8 +48,9 @@ RingsResult runRings(Real eps, Real end_time) {
     d << "[[part]]\nname = \"" << name << "\"\nmaterial = \"rubber\"\n"
       << "sph = { artificial_stress = " << eps << ", hmax = 1.0 }\n"
       << "[[particles]]\npart = \"" << name << "\"\ngenerator = \"cylinder\"\nradius = 0.04\n"
-      << "inner_radius = 0.03\nlength = " << 6 * dz << "\naxis = \"z\"\norigin = ["
-      << (r == 0 ? -0.041 : 0.041) << ", 0, 0]\ncells = { radial = 5, axial = 6 }\n"
+      << "inner_radius = 0.03\nlength = " << layers * dz << "\naxis = \"z\"\norigin = ["
+      << (r == 0 ? -0.041 : 0.041) << ", 0, 0]\ncells = { radial = " << n << ", axial = " << layers
+      << " }\n"
       << "fix = [\"z\"]\nvelocity = [" << (r == 0 ? v : -v) << ", 0, 0]\n";
   }
   const scene::Scene s = test::sceneFromString(d.str());
@@ -63,7 +75,7 @@ RingsResult runRings(Real eps, Real end_time) {
         const Index i = ids[a], j = ids[b];
         Real dd[3];
         for (int k = 0; k < 3; ++k) dd[k] = P.position()[3 * i + k] - P.position()[3 * j + k];
-        dd[2] -= 6 * dz * std::floor(dd[2] / (6 * dz) + 0.5);
+        dd[2] -= layers * dz * std::floor(dd[2] / (layers * dz) + 0.5);
         const Real link = 1.5 * std::max(P.spacing()[i], P.spacing()[j]);
         if (dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2] < link * link)
           root[find(static_cast<Index>(a))] = find(static_cast<Index>(b));
@@ -72,9 +84,9 @@ RingsResult runRings(Real eps, Real end_time) {
     for (std::size_t a = 0; a < ids.size(); ++a) ++size[find(static_cast<Index>(a))];
     Index largest = 0;
     int pieces = 0;
-    for (Index n : size) {
-      pieces += n > 0 ? 1 : 0;
-      largest = std::max(largest, n);
+    for (Index members : size) {
+      pieces += members > 0 ? 1 : 0;
+      largest = std::max(largest, members);
     }
     out.components[r] = pieces;
     out.largest_missing[r] = static_cast<Index>(ids.size()) - largest;
@@ -102,11 +114,9 @@ TEST(RubberRings, ArtificialStressKeepsTheRingsIntact) {
   EXPECT_EQ(with.components[1], 1);
 }
 
-// NOT MET (issue 4): without artificial stress the rings should tear. At this resolution (5
-// particles across the wall, 2 mm) they rebound intact too (measured: ring a momentum -6.3e-4,
-// one piece each, no particle off it), only more weakly than with it (-2.3e-3). Kept, disabled,
-// so the gap stays visible; a finer ring (10 across) is the next thing to try.
-TEST(RubberRings, DISABLED_WithoutArtificialStressTheRingsTear) {
+// Without artificial stress the tensile instability tears the rings (measured at 10 across:
+// 4 and 6 pieces, 8120 and 10549 particles off the main piece; at 5 across they stayed whole).
+TEST(RubberRings, WithoutArtificialStressTheRingsTear) {
   const RingsResult without = runRings(0.0, kEnd);
   report("eps = 0", without);
   EXPECT_GT(without.largest_missing[0] + without.largest_missing[1], 0);
