@@ -7,6 +7,7 @@
 
 #include "backends/array.hpp"
 #include "backends/execution.hpp"
+#include "core/fields/field_accessors.hpp"
 
 namespace ejecta {
 
@@ -53,13 +54,6 @@ class HexState {
   std::vector<HexGroup>& groups() { return groups_; }
   const std::vector<HexGroup>& groups() const { return groups_; }
 
-#define EJECTA_FIELD(name, member, type) \
-  Array<type>& name() {                  \
-    return member;                       \
-  }                                      \
-  const Array<type>& name() const {      \
-    return member;                       \
-  }
   EJECTA_FIELD(connectivity, connectivity_, Index)
   EJECTA_FIELD(part, part_, Index)
   EJECTA_FIELD(status, status_, std::uint8_t)
@@ -75,7 +69,6 @@ class HexState {
   EJECTA_FIELD(bulkViscosity, bulk_viscosity_, Real)
   EJECTA_FIELD(history, history_, Real)
   EJECTA_FIELD(globalId, global_id_, GlobalId)
-#undef EJECTA_FIELD
 
   std::size_t bytes() const {
     return connectivity_.bytes() + part_.bytes() + status_.bytes() + stress_.bytes() +

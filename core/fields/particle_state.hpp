@@ -9,6 +9,7 @@
 
 #include "backends/array.hpp"
 #include "backends/execution.hpp"
+#include "core/fields/field_accessors.hpp"
 
 namespace ejecta {
 
@@ -76,13 +77,6 @@ class ParticleState {
     apply(history_, history_stride_), apply(global_id_, 1);
   }
 
-#define EJECTA_FIELD(name, member, type) \
-  Array<type>& name() {                  \
-    return member;                       \
-  }                                      \
-  const Array<type>& name() const {      \
-    return member;                       \
-  }
   EJECTA_FIELD(position, x_, Real)
   EJECTA_FIELD(velocity, v_, Real)
   EJECTA_FIELD(acceleration, a_, Real)
@@ -105,7 +99,6 @@ class ParticleState {
   EJECTA_FIELD(naturalCoordinates, xi_, Real)
   EJECTA_FIELD(history, history_, Real)
   EJECTA_FIELD(globalId, global_id_, GlobalId)
-#undef EJECTA_FIELD
 
   std::size_t bytes() const {
     return x_.bytes() + v_.bytes() + a_.bytes() + mass_.bytes() + density_.bytes() + h_.bytes() +

@@ -48,15 +48,16 @@ J2PlasticParams J2PlasticParams::parse(io::DeckTable& t) {
   J2PlasticParams p;
   p.elastic = ElasticConstants::parse(t);
   auto& c = p.curve;
+  c.extend = materials::Table::Extend::Slope;
   if (auto h = t.optTable("hardening")) {
     // Piecewise-linear curve: yield stress vs equivalent plastic strain, starting at 0.
     const auto eps = h->quantityList("plastic_strain", d::None);
     const auto sig = h->quantityList("stress", d::Pressure);
     if (eps.size() != sig.size()) h->error("stress", "must have as many entries as plastic_strain");
     if (eps.size() < 2 ||
-        eps.size() > static_cast<std::size_t>(materials::HardeningCurve::kMaxPoints))
+        eps.size() > static_cast<std::size_t>(J2PlasticParams::kMaxHardeningPoints))
       h->error("plastic_strain", "must have between 2 and " +
-                                     std::to_string(materials::HardeningCurve::kMaxPoints) +
+                                     std::to_string(J2PlasticParams::kMaxHardeningPoints) +
                                      " points");
     if (eps[0] != 0.0) h->error("plastic_strain", "must start at 0");
     for (std::size_t k = 0; k < eps.size(); ++k) {
@@ -64,8 +65,8 @@ J2PlasticParams J2PlasticParams::parse(io::DeckTable& t) {
       if (k > 0 && sig[k] < sig[k - 1])
         h->error("stress", "must not decrease (softening is not supported)");
       if (!(sig[k] > 0.0)) h->error("stress", "must be positive");
-      c.eps[k] = eps[k];
-      c.sig[k] = sig[k];
+      c.x[k] = eps[k];
+      c.y[k] = sig[k];
     }
     c.n = static_cast<int>(eps.size());
     h->finish();
@@ -78,10 +79,10 @@ J2PlasticParams J2PlasticParams::parse(io::DeckTable& t) {
     // Linear hardening as a two-point curve with plastic slope H = E Et / (E - Et).
     const double H = p.elastic.E * Et / (p.elastic.E - Et);
     c.n = 2;
-    c.eps[0] = 0.0;
-    c.sig[0] = sy;
-    c.eps[1] = 1.0;
-    c.sig[1] = sy + H;
+    c.x[0] = 0.0;
+    c.y[0] = sy;
+    c.x[1] = 1.0;
+    c.y[1] = sy + H;
   }
   p.cs_C = t.quantity("cowper_symonds_C", d::Rate, 0.0);
   requireNonNegative(t, "cowper_symonds_C", p.cs_C);

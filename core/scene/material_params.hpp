@@ -32,6 +32,8 @@ struct ElasticParams {
 
 struct J2PlasticParams {
   ElasticConstants elastic;
+  /// The deck's limit on hardening points (the device table holds up to Table::kMaxPoints).
+  static constexpr int kMaxHardeningPoints = 16;
   materials::HardeningCurve curve{};
   Real cs_C = 0, cs_p = 1;
   static J2PlasticParams parse(io::DeckTable& t);

@@ -101,9 +101,11 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
   q.periodic = periodic;
   for (int l = 0; l < n_levels_; ++l) q.level[l] = levels_[l].view;
 
-  count_ = Array<Index>("ejecta::sph::neighbor_count", n);
-  offset_ = Array<Index>("ejecta::sph::neighbor_offset", n + 1, 0);
-  overflow_ = Array<Index>("ejecta::sph::neighbor_overflow", n);
+  // Reused across rebuilds: every entry is written below.
+  count_.resize(n);
+  offset_.resize(n + 1);
+  overflow_.resize(n);
+  offset_[0] = 0;
   parallel_for<Exec>("ejecta::sph::count_neighbors", Range{0, n}, CountNeighbors{q, count_.view()});
   for (Index i = 0; i < n; ++i) offset_[i + 1] = offset_[i] + count_[i];
   const Index total = offset_[n];
@@ -111,7 +113,7 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
     list_ = Array<Index>("ejecta::sph::neighbor_list", total);
     dist2_ = Array<Real>("ejecta::sph::neighbor_dist2", total);
   }
-  memory_ = Array<Index>("ejecta::sph::part_memory", static_cast<Index>(part_memory.size()));
+  memory_.resize(static_cast<Index>(part_memory.size()));
   std::copy(part_memory.begin(), part_memory.end(), memory_.begin());
   parallel_for<Exec>("ejecta::sph::fill_neighbors", Range{0, n},
                      FillNeighbors{q, offset_.cview(), part.cview(), memory_.cview(), list_.view(),

@@ -7,28 +7,13 @@
 
 #include "kernels/materials/radial_return.hpp"
 #include "kernels/materials/strain_increment.hpp"
+#include "kernels/materials/table.hpp"
 
 namespace ejecta::materials {
 
-/// Yield stress vs equivalent plastic strain; linear between points, constant slope past the
-/// last one (the last segment is extrapolated).
-struct HardeningCurve {
-  static constexpr int kMaxPoints = 16;
-  int n;
-  Real eps[kMaxPoints];
-  Real sig[kMaxPoints];
-
-  EJ_HD Real eval(Real ep, Real& slope) const {
-    if (n == 1) {
-      slope = 0.0;
-      return sig[0];
-    }
-    int k = 0;
-    while (k < n - 2 && ep > eps[k + 1]) ++k;
-    slope = (sig[k + 1] - sig[k]) / (eps[k + 1] - eps[k]);
-    return sig[k] + slope * (ep - eps[k]);
-  }
-};
+/// Yield stress vs equivalent plastic strain: a Table with Extend::Slope (linear between
+/// points, the last segment extrapolated).
+using HardeningCurve = Table;
 
 struct J2PlasticModel {
   static constexpr int kHistory = 0;

@@ -41,6 +41,32 @@ EJ_INLINE KernelKind pairKernel(const SphViews& s, Index i, Index j) {
   return ki == kj ? static_cast<KernelKind>(static_cast<int>(ki)) : KernelKind::CubicSpline;
 }
 
+/// Geometry of a listed pair at the current positions: separation d = x_i - x_j (nearest
+/// image), v_ij, r, and the kernel at h_ij = (h_i + h_j)/2.
+struct SphPair {
+  Real d[3], dv[3];
+  Real r2, r;
+  KernelKind kernel;
+  Real w, dw;  ///< W(r, h_ij) and dW/dr
+};
+
+/// Fills p for (i, j); false when the pair lies outside the support 2 h_ij (listed through the
+/// Verlet skin only) or coincides.
+EJ_INLINE bool pairAt(const SphViews& s, Index i, Index j, SphPair& p) {
+  for (int a = 0; a < 3; ++a) {
+    p.d[a] = s.x[3 * i + a] - s.x[3 * j + a];
+    p.dv[a] = s.v[3 * i + a] - s.v[3 * j + a];
+  }
+  s.periodic.nearestImage(p.d);
+  p.r2 = p.d[0] * p.d[0] + p.d[1] * p.d[1] + p.d[2] * p.d[2];
+  const Real hij = 0.5 * (s.h[i] + s.h[j]);
+  if (!(p.r2 > 0.0) || p.r2 >= 4.0 * hij * hij) return false;
+  p.r = std::sqrt(p.r2);
+  p.kernel = pairKernel(s, i, j);
+  p.w = kernelValueInv(p.kernel, p.r, 2.0 / (s.h[i] + s.h[j]), p.dw);
+  return true;
+}
+
 /// Velocity gradient L_i = -sum_j (m_j / rho_j) (v_i - v_j) (x) grad_i W_ij, with
 /// h_ij = (h_i + h_j)/2. Its trace gives the continuity equation d rho_i/dt = -rho_i tr L_i (the
 /// volume-weighted form, which stays smooth across a density jump), and sigma_i : L_i / rho_i is
@@ -52,21 +78,11 @@ struct SphGradient {
     const Index o = s.offset[i], n = s.count[i];
     for (Index k = 0; k < n; ++k) {
       const Index j = s.list[o + k];
-      Real d[3], dv[3];
-      for (int a = 0; a < 3; ++a) {
-        d[a] = s.x[3 * i + a] - s.x[3 * j + a];
-        dv[a] = s.v[3 * i + a] - s.v[3 * j + a];
-      }
-      s.periodic.nearestImage(d);
-      const Real r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      const Real hij = 0.5 * (s.h[i] + s.h[j]);
-      if (!(r2 > 0.0) || r2 >= 4.0 * hij * hij) continue;
-      const Real r = std::sqrt(r2);
-      Real dw;
-      kernelValueInv(pairKernel(s, i, j), r, 2.0 / (s.h[i] + s.h[j]), dw);
-      const Real f = -s.mass[j] * dw / (s.density[j] * r);  // -(m_j / rho_j) grad W = f d
+      SphPair q;
+      if (!pairAt(s, i, j, q)) continue;
+      const Real f = -s.mass[j] * q.dw / (s.density[j] * q.r);  // -(m_j / rho_j) grad W = f d
       for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) L[3 * a + b] += f * dv[a] * d[b];
+        for (int b = 0; b < 3; ++b) L[3 * a + b] += f * q.dv[a] * q.d[b];
     }
     for (int c = 0; c < 9; ++c) s.grad_v[9 * i + c] = L[c];
   }
@@ -209,20 +225,12 @@ struct SphForce {
     const Real* pi = &s.part_params[kPartStride * s.part[i]];
     for (Index k = 0; k < n; ++k) {
       const Index j = s.list[o + k];
-      Real d[3], dv[3];
-      for (int a = 0; a < 3; ++a) {
-        d[a] = s.x[3 * i + a] - s.x[3 * j + a];
-        dv[a] = s.v[3 * i + a] - s.v[3 * j + a];
-      }
-      s.periodic.nearestImage(d);
-      const Real r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      const Real hij = 0.5 * (s.h[i] + s.h[j]);
-      if (!(r2 > 0.0) || r2 >= 4.0 * hij * hij) continue;
-      const Real r = std::sqrt(r2);
-      const KernelKind kk = pairKernel(s, i, j);
-      Real dw;
-      const Real w = kernelValueInv(kk, r, 2.0 / (s.h[i] + s.h[j]), dw);
-      const Real dw_r = dw / r;
+      SphPair q;
+      if (!pairAt(s, i, j, q)) continue;
+      const Real* d = q.d;
+      const Real* dv = q.dv;
+      const Real r2 = q.r2, hij = 0.5 * (s.h[i] + s.h[j]);
+      const Real dw_r = q.dw / q.r;
       Real g[3];
       for (int a = 0; a < 3; ++a) g[a] = dw_r * d[a];  // grad_i W_ij
       const Real rho_j = s.density[j];
@@ -244,9 +252,9 @@ struct SphForce {
       if (p.art_stress) {
         Real dwr;
         const Real dp = 0.5 * (s.spacing[i] + s.spacing[j]);
-        const Real wref = kernelValue(kk, dp, hij, dwr);
+        const Real wref = kernelValue(q.kernel, dp, hij, dwr);
         if (wref > 0.0) {
-          const Real f = w / wref, f4 = f * f * f * f;
+          const Real f = q.w / wref, f4 = f * f * f * f;
           for (int c = 0; c < 6; ++c)
             Rf[c] = f4 * (s.art_stress[6 * i + c] + s.art_stress[6 * j + c]);
         }
