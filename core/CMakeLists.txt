@@ -8,6 +8,7 @@ add_library(ejecta_core
   scene/mesh_generators.cpp
   scene/scene_builder.cpp
   sph/neighbor_search.cpp
+  contact/contact_system.cpp
   driver/solver.cpp
   driver/run.cpp
   app/cli.cpp)

@@ -110,7 +110,11 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   log.line("  end time " + fmt("%.4e", s.run.end_time) + " s; state " +
            fmt("%.1f", double(solver->stateBytes()) / 1048576.0) + " MiB");
 
-  io::HistoryWriter hist(opts.out_dir, s.parts);
+  for (const auto& c : s.contacts)
+    log.line("  contact '" + c.name + "': surface '" + s.parts[c.surface].name + "', damping " +
+             fmt("%.3g", c.damping) + " % of critical, stiffness scale " +
+             fmt("%.3g", c.stiffness_scale));
+  io::HistoryWriter hist(opts.out_dir, s.parts, !s.contacts.empty());
   const Real h_int =
       s.output.history_interval > 0 ? s.output.history_interval : s.run.end_time / 1000.0;
   std::int64_t last_written = -1;
@@ -218,10 +222,27 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   const Energies& e = result.energies;
   j["energies_J"] = {{"kinetic", e.kinetic},     {"internal", e.internal},
                      {"hourglass", e.hourglass}, {"bulk_viscosity", e.viscous},
-                     {"contact", 0.0},           {"external_work", e.external_work},
+                     {"contact", e.contact},     {"external_work", e.external_work},
                      {"total", e.total},         {"energy_ratio", e.ratio}};
   j["energy_balance_error"] = std::fabs(e.ratio - 1.0);
   j["impulse_per_target_Ns"] = nlohmann::json::object();
+  for (const auto& r : solver->contact().reports()) {
+    j["impulse_per_target_Ns"][r.name] = r.impulse;
+    j["contacts"][r.name] = {{"impulse_Ns", r.impulse},
+                             {"final_force_N", r.force},
+                             {"target_velocity_m_s", r.velocity},
+                             {"target_displacement_m", r.displacement},
+                             {"max_penetration_m", r.max_penetration},
+                             {"searches", r.builds}};
+  }
+  for (const auto& p : solver->contact().probes()) {
+    j["cor_probes"][p.name] = {{"inbound_m_s", p.inbound},
+                               {"rebound_m_s", p.rebound},
+                               {"cor", p.cor()},
+                               {"particles", p.ids.size()}};
+    log.line("COR probe '" + p.name + "': inbound " + fmt("%.4g", p.inbound) + " m/s, rebound " +
+             fmt("%.4g", p.rebound) + " m/s, COR " + fmt("%.4f", p.cor()));
+  }
   j["conversion_energy_J"] = 0.0;
   const auto parts = solver->partSums();
   for (std::size_t p = 0; p < parts.size(); ++p)
@@ -241,7 +262,8 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   j["state_hash"] = result.state_hash;
   writeJsonAtomically(opts.out_dir / "summary.json", j);
   log.line("results in " + fs::absolute(opts.out_dir).string() +
-           " (summary.json, glstat.csv, matsum.csv, log.txt)");
+           " (summary.json, glstat.csv, matsum.csv" +
+           std::string(s.contacts.empty() ? "" : ", rcforc.csv") + ", log.txt)");
   log.flush();
   return result;
 }

@@ -33,6 +33,7 @@ std::size_t Solver::stateBytes() const {
 }
 
 std::string Solver::limitingDescription() const {
+  if (dt_contact_) return contact_.limitingSlave();
   if (dt_particle_ >= 0)
     return "particle " + std::to_string(particles_.globalId()[dt_particle_]) + " of part '" +
            scene_.parts[particles_.part()[dt_particle_]].name + "'";
@@ -89,8 +90,10 @@ class SolverImpl final : public Solver {
     applyConstraintsAndInitialVelocities();
     buildCornerCsr();
     allocateParticles();
+    setupContact();
     updateElements(0.0);  // forces and stable step of the initial state
     updateParticles(0.0);
+    updateContact();
     initial_total_ = energies().total;
   }
 
@@ -99,11 +102,16 @@ class SolverImpl final : public Solver {
     const Real remaining = scene_.run.end_time - time_;
     if (dt > remaining && remaining > 0.0) dt = remaining;
     const Real dt_avg = cycle_ == 0 ? 0.5 * dt : 0.5 * (dt_prev_ + dt);
+    if (!contact_.empty())
+      external_work_ +=
+          contact_.beginStep<Exec>(nodes_, particles_, dt_avg, dt, scene_.run.gravity.data());
     external_work_ += integrateNodes(dt_avg, dt);
     external_work_ += integrateParticles(dt_avg, dt);
+    if (!contact_.empty()) contact_.endStep<Exec>(nodes_, particles_, dt_avg);
     time_ += dt;
     updateElements(dt);
     updateParticles(dt);
+    updateContact();
     dt_prev_ = dt;
     ++cycle_;
   }
@@ -116,6 +124,7 @@ class SolverImpl final : public Solver {
     f.s.mass = nodes_.mass().cview();
     f.s.boundary = nodes_.boundary().cview();
     f.s.prescribed_velocity = prescribed_velocity_.cview();
+    f.s.contact_force = contact_.nodeForces();
     f.s.x = nodes_.position().view();
     f.s.v = nodes_.velocity().view();
     f.s.a = nodes_.acceleration().view();
@@ -281,8 +290,10 @@ class SolverImpl final : public Solver {
       en.kinetic += ke;
       en.internal += ie;
     }
+    en.kinetic += contact_.targetKinetic();
+    en.contact = contact_.energy();
     en.external_work = external_work_;
-    en.total = en.kinetic + en.internal + en.hourglass + en.viscous;
+    en.total = en.kinetic + en.internal + en.hourglass + en.viscous + en.contact;
     const Real reference = initial_total_ + external_work_;
     en.ratio = reference != 0.0 ? en.total / reference : 1.0;
     return en;
@@ -614,6 +625,7 @@ class SolverImpl final : public Solver {
   void reorderParticles() {
     particles_.permute(neighbors_.cellOrder(particles_.position(), particles_.smoothingLength(),
                                             particles_.part()));
+    contact_.invalidate();
   }
 
   sph::SphViews particleViews() {
@@ -643,6 +655,47 @@ class SolverImpl final : public Solver {
     v.part_params = part_params_.cview();
     v.periodic = periodic_;
     return v;
+  }
+
+  /// Contact set-up; a free rigid target's elements carry its mass (matsum), its nodes none.
+  void setupContact() {
+    if (scene_.contacts.empty() && scene_.targets.empty() && scene_.cor_probes.empty()) return;
+    contact_.setup(scene_, nodes_, particles_);
+    for (const contact::RigidTarget& t : contact_.targets()) {
+      if (!t.free) continue;
+      Real part_mass = 0.0;
+      for (Index e = 0; e < hexes_.size(); ++e)
+        if (hexes_.part()[e] == t.part) part_mass += hexes_.mass()[e];
+      for (Index e = 0; e < hexes_.size(); ++e)
+        if (hexes_.part()[e] == t.part) hexes_.mass()[e] *= t.mass / part_mass;
+    }
+  }
+
+  /// Contact forces at the new state. The stiffness is built on the step the forces will act
+  /// over; that step may not exceed last pass's contact limit either (the limit of this pass
+  /// applies from here on), so it never grows past what the stiffness assumed.
+  void updateContact() {
+    dt_contact_ = false;
+    if (!contact_.hasContacts()) {
+      contact_.sampleProbes(particles_);
+      return;
+    }
+    Real dt_est = dt_next_;
+    if (cycle_ > 0 && contact_limit_ < dt_est) {
+      dt_est = contact_limit_;
+      dt_contact_ = true;
+    }
+    contact_limit_ = contact_.update<Exec>(nodes_, particles_, dt_est);
+    dt_next_ = dt_est;
+    if (contact_limit_ < dt_next_) {
+      dt_next_ = contact_limit_;
+      dt_contact_ = true;
+    }
+    if (dt_contact_) {
+      dt_element_ = -1;
+      dt_particle_ = -1;
+    }
+    contact_.sampleProbes(particles_);
   }
 
   /// Earliest arrival at detonation velocity D of the detonations that apply to part.

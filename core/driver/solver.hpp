@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "backends/array.hpp"
+#include "core/contact/contact_system.hpp"
 #include "core/fields/hex_state.hpp"
 #include "core/fields/node_state.hpp"
 #include "core/fields/particle_state.hpp"
@@ -20,9 +21,11 @@ namespace ejecta::driver {
 
 enum class Backend { Serial, OpenMP };
 
-/// Global energies (J). ratio = total / (initial total + external work).
+/// Global energies (J). ratio = total / (initial total + external work). contact: the energy
+/// the contact springs hold and their dampers dissipated (minus the work of contact forces).
 struct Energies {
-  Real kinetic = 0, internal = 0, hourglass = 0, viscous = 0, external_work = 0, total = 0;
+  Real kinetic = 0, internal = 0, hourglass = 0, viscous = 0, contact = 0, external_work = 0;
+  Real total = 0;
   Real ratio = 1;
 };
 
@@ -88,7 +91,7 @@ class Solver {
   Index limitingElement() const { return dt_element_; }
   /// Particle limiting the next step (-1 when an element does).
   Index limitingParticle() const { return dt_particle_; }
-  /// "element N of part 'P'" or "particle N of part 'P'".
+  /// "element N of part 'P'", "particle N of part 'P'" or "particle N in contact 'C'".
   std::string limitingDescription() const;
   Index erodedCount() const;
 
@@ -99,6 +102,7 @@ class Solver {
   ParticleState& particles() { return particles_; }
   const ParticleState& particles() const { return particles_; }
   const sph::NeighborSearch& neighbors() const { return neighbors_; }
+  const contact::ContactSystem& contact() const { return contact_; }
   const scene::Scene& scene() const { return scene_; }
   std::size_t stateBytes() const;
 
@@ -110,7 +114,10 @@ class Solver {
   HexState hexes_;
   ParticleState particles_;
   sph::NeighborSearch neighbors_;
+  contact::ContactSystem contact_;
   Index dt_particle_ = -1;
+  bool dt_contact_ = false;  ///< contact limits the next step
+  Real contact_limit_ = 0;   ///< the contact step limit of the last pass
   Real time_ = 0, dt_prev_ = 0, dt_next_ = 0, external_work_ = 0, initial_total_ = 0;
   Index dt_element_ = -1;
   std::int64_t cycle_ = 0;

@@ -1,5 +1,6 @@
 /// \file
-/// LS-DYNA-style history files: glstat.csv (global energies) and matsum.csv (per part).
+/// LS-DYNA-style history files: glstat.csv (global energies), matsum.csv (per part) and
+/// rcforc.csv (per contact: force on the surface, impulse, and the rigid target's motion).
 #pragma once
 
 #include <filesystem>
@@ -13,13 +14,14 @@ namespace ejecta::io {
 
 class HistoryWriter {
  public:
-  HistoryWriter(const std::filesystem::path& dir, const std::vector<scene::Part>& parts);
+  HistoryWriter(const std::filesystem::path& dir, const std::vector<scene::Part>& parts,
+                bool contacts = false);
   void write(const driver::Solver& solver, const driver::Energies& e,
              const std::vector<driver::PartSums>& parts);
   void flush();
 
  private:
-  std::ofstream glstat_, matsum_;
+  std::ofstream glstat_, matsum_, rcforc_;
   std::vector<std::string> part_names_;
 };
 

@@ -108,6 +108,42 @@ struct Detonation {
   Real time = 0;
 };
 
+/// Penalty contact ([[contact]]): FEM nodes and SPH particles against the outer faces of one
+/// solid part (the master surface).
+struct ContactDef {
+  std::string name;
+  Index surface = 0;                  ///< master part
+  std::vector<Index> particle_parts;  ///< slave SPH parts
+  std::vector<Index> node_sets;       ///< slave FEM node sets
+  Real damping = 0;                   ///< VDC: % of critical damping on the normal motion
+  Real stiffness_scale = 0.1;         ///< s in k = s m* / dt^2
+  Real node_thickness = 0;            ///< contact thickness of FEM-node slaves (m)
+  Real particle_thickness = 0.5;      ///< particles: this x their initial spacing
+  Real mu_s = 0, mu_d = 0, decay = 0; ///< Coulomb friction (decay in s/m)
+  Real dt_factor = 0.5;               ///< beta of the contact step limit; 0: no limit
+  Real skin = 0;                      ///< search skin (m); 0: automatic
+};
+
+/// A rigid part that contact loads: fixed, or a free body translating under the contact force
+/// (optionally along one axis only, optionally on a spring and dashpot to ground).
+struct Target {
+  Index part = 0;
+  bool free = false;
+  Real mass = 0;  ///< kg; 0: density x volume of the part
+  int axis = -1;  ///< -1: free in x, y and z
+  Real spring_k = 0, spring_c = 0;  ///< N/m and N s/m, along axis
+};
+
+/// COR probe ([[cor_probe]]): particles inside a box at t = 0 are tagged; the mean normal
+/// velocity (along `normal`) of the tagged set is tracked: its most negative value (inbound)
+/// and its value at the end of the run (rebound; run until the tagged particles have left the
+/// surface) give COR = rebound / -inbound.
+struct CorProbe {
+  std::string name;
+  std::array<Real, 3> lo{0, 0, 0}, hi{0, 0, 0};
+  std::array<Real, 3> normal{0, 0, 1};
+};
+
 struct Scene {
   std::string deck_path;
   std::string deck_hash;  ///< FNV-1a of the deck text (after overrides are applied)
@@ -122,6 +158,9 @@ struct Scene {
   std::vector<Detonation> detonations;
   Particles particles;
   SphConfig sph;
+  std::vector<ContactDef> contacts;
+  std::vector<Target> targets;
+  std::vector<CorProbe> cor_probes;
 };
 
 }  // namespace ejecta::scene

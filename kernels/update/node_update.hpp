@@ -1,6 +1,7 @@
 /// \file
 /// Nodal step of the central-difference scheme: gather corner forces through the node->corner
-/// CSR (deterministic, no atomics), add gravity, apply constraints, update v and x.
+/// CSR (deterministic, no atomics), add contact forces and gravity, apply constraints, update v
+/// and x.
 #pragma once
 
 #include <cstdint>
@@ -27,6 +28,7 @@ struct NodeUpdateViews {
   View<const Real> mass;
   View<const std::uint8_t> boundary;
   View<const Real> prescribed_velocity;  ///< 3 per node where a prescribed bit is set
+  View<const Real> contact_force;        ///< 3 per node; empty without node contact
   View<Real> x, v, a;
 };
 
@@ -54,6 +56,8 @@ struct NodeUpdate {
       fn[1] += fc[1];
       fn[2] += fc[2];
     }
+    if (!s.contact_force.empty())
+      for (int i = 0; i < 3; ++i) fn[i] += s.contact_force[3 * n + i];
     for (int i = 0; i < 3; ++i) {
       const Real f = fn[i];
       const Real v_old = s.v[3 * n + i];

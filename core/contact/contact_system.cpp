@@ -1,0 +1,556 @@
+/// \file
+/// Penalty contact on the host: set-up, search upkeep, deterministic force application, rigid
+/// targets and contact energy.
+#include "core/contact/contact_system.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+
+#include "backends/parallel.hpp"
+#include "core/io/deck.hpp"
+
+namespace ejecta::contact {
+
+namespace {
+
+/// Faces of a hexahedron by local corner (any orientation; made outward below).
+constexpr int kHexFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                 {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+
+}  // namespace
+
+void ContactSystem::setup(const scene::Scene& s, NodeState& nodes,
+                          const ParticleState& particles) {
+  const scene::Mesh& mesh = s.mesh;
+  // Rigid targets: every rigid part a contact names as its surface is one (fixed unless a
+  // [[target]] frees it).
+  auto targetOf = [&](Index part) -> int {
+    for (std::size_t t = 0; t < targets_.size(); ++t)
+      if (targets_[t].part == part) return static_cast<int>(t);
+    return -1;
+  };
+  for (const scene::Target& g : s.targets) {
+    RigidTarget t;
+    t.part = g.part;
+    t.free = g.free;
+    t.axis = g.axis;
+    t.spring_k = g.spring_k;
+    t.spring_c = g.spring_c;
+    std::vector<char> in(mesh.nodeCount(), 0);
+    Real part_mass = 0.0;
+    for (Index e = 0; e < mesh.elementCount(); ++e)
+      if (mesh.part[e] == g.part)
+        for (int k = 0; k < 8; ++k) in[mesh.conn[8 * e + k]] = 1;
+    for (Index n = 0; n < mesh.nodeCount(); ++n)
+      if (in[n]) {
+        t.nodes.push_back(n);
+        part_mass += nodes.mass()[n];
+      }
+    t.mass = g.mass > 0.0 ? g.mass : part_mass;
+    if (t.free)
+      for (Index n : t.nodes) nodes.mass()[n] = 0.0;  // the body carries the mass
+    targets_.push_back(std::move(t));
+  }
+  for (const scene::ContactDef& def : s.contacts) {
+    Contact c;
+    c.def = def;
+    const bool rigid = s.materials[s.parts[def.surface].material].isRigid();
+    c.rigid = rigid;
+    if (rigid) {
+      c.target = targetOf(def.surface);
+      if (c.target < 0) {  // a rigid surface without [[target]]: fixed
+        RigidTarget t;
+        t.part = def.surface;
+        targets_.push_back(std::move(t));
+        c.target = static_cast<int>(targets_.size()) - 1;
+      }
+    }
+    // Outer faces of the surface part: faces no other element of the part shares.
+    std::map<std::array<Index, 4>, std::pair<int, std::array<Index, 5>>> faces;
+    for (Index e = 0; e < mesh.elementCount(); ++e) {
+      if (mesh.part[e] != def.surface) continue;
+      for (const auto& f : kHexFaces) {
+        std::array<Index, 4> key;
+        for (int k = 0; k < 4; ++k) key[k] = mesh.conn[8 * e + f[k]];
+        std::array<Index, 5> val{key[0], key[1], key[2], key[3], e};
+        std::sort(key.begin(), key.end());
+        auto [it, fresh] = faces.try_emplace(key, 1, val);
+        if (!fresh) ++it->second.first;
+      }
+    }
+    std::vector<Index> seg;
+    for (const auto& [key, cv] : faces) {
+      if (cv.first != 1) continue;
+      std::array<Index, 5> q = cv.second;
+      // Outward: the face normal (diagonal cross product) points away from the centroid.
+      const Real* x = mesh.x.data();
+      Real fc[3] = {0, 0, 0}, ec[3] = {0, 0, 0};
+      for (int k = 0; k < 4; ++k)
+        for (int a = 0; a < 3; ++a) fc[a] += 0.25 * x[3 * q[k] + a];
+      for (int k = 0; k < 8; ++k)
+        for (int a = 0; a < 3; ++a) ec[a] += 0.125 * x[3 * mesh.conn[8 * q[4] + k] + a];
+      Real d1[3], d2[3];
+      for (int a = 0; a < 3; ++a) {
+        d1[a] = x[3 * q[2] + a] - x[3 * q[0] + a];
+        d2[a] = x[3 * q[3] + a] - x[3 * q[1] + a];
+      }
+      const Real n[3] = {d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2],
+                         d1[0] * d2[1] - d1[1] * d2[0]};
+      const Real out = n[0] * (fc[0] - ec[0]) + n[1] * (fc[1] - ec[1]) + n[2] * (fc[2] - ec[2]);
+      if (out < 0.0) std::swap(q[1], q[3]);
+      for (int k = 0; k < 4; ++k) seg.push_back(q[k]);
+    }
+    c.seg = Array<Index>("ejecta::contact::segments", static_cast<Index>(seg.size()));
+    std::copy(seg.begin(), seg.end(), c.seg.begin());
+    c.master_nodes = seg;
+    std::sort(c.master_nodes.begin(), c.master_nodes.end());
+    c.master_nodes.erase(std::unique(c.master_nodes.begin(), c.master_nodes.end()),
+                         c.master_nodes.end());
+    // Slaves: FEM nodes of the node sets (union), particles of the parts.
+    Real t_max = 0.0;
+    if (!def.node_sets.empty()) {
+      std::vector<Index> ids;
+      for (Index ns : def.node_sets)
+        ids.insert(ids.end(), s.node_sets[ns].nodes.begin(), s.node_sets[ns].nodes.end());
+      std::sort(ids.begin(), ids.end());
+      ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+      Side& sd = c.sides[c.n_sides++];
+      sd.ids.resize(static_cast<Index>(ids.size()));
+      std::copy(ids.begin(), ids.end(), sd.ids.begin());
+      sd.thickness = Array<Real>("ejecta::contact::slave_thickness", sd.ids.size(),
+                                 def.node_thickness);
+      t_max = std::max(t_max, def.node_thickness);
+    }
+    if (!def.particle_parts.empty()) {
+      Side& sd = c.sides[c.n_sides++];
+      sd.particles = true;
+      std::vector<Index> ids;
+      for (const ParticleGroup& g : particles.groups())
+        if (std::find(def.particle_parts.begin(), def.particle_parts.end(), g.part) !=
+            def.particle_parts.end())
+          for (Index i = g.range.begin; i < g.range.end; ++i) ids.push_back(i);
+      sd.ids.resize(static_cast<Index>(ids.size()));
+      std::copy(ids.begin(), ids.end(), sd.ids.begin());
+      sd.thickness.resize(sd.ids.size());
+      for (Index k = 0; k < sd.ids.size(); ++k) {
+        sd.thickness[k] = def.particle_thickness * particles.spacing()[sd.ids[k]];
+        t_max = std::max(t_max, sd.thickness[k]);
+      }
+      if (particle_force_.size() == 0)
+        particle_force_ = Array<Real>("ejecta::contact::particle_force", 3 * particles.size());
+    }
+    for (int k = 0; k < c.n_sides; ++k) {
+      Side& sd = c.sides[k];
+      sd.seg.resize(sd.ids.size(), -1);
+      sd.force.resize(3 * sd.ids.size(), 0.0);
+      sd.coord.resize(2 * sd.ids.size(), 0.0);
+      sd.penetration.resize(sd.ids.size(), 0.0);
+      sd.stiffness.resize(sd.ids.size(), 0.0);
+      if (!sd.particles && node_force_.size() == 0)
+        node_force_ = Array<Real>("ejecta::contact::node_force", 3 * nodes.size());
+    }
+    if (!c.rigid && node_force_.size() == 0)
+      node_force_ = Array<Real>("ejecta::contact::node_force", 3 * nodes.size());
+    // Skin: the given one, else twice the largest thickness or a quarter of the mean segment
+    // size, whichever is larger.
+    Real size = 0.0;
+    const Index nseg = c.seg.size() / 4;
+    for (Index g = 0; g < nseg; ++g) {
+      const Real* a = &mesh.x[3 * c.seg[4 * g]];
+      const Real* b = &mesh.x[3 * c.seg[4 * g + 2]];
+      size += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                        (a[2] - b[2]) * (a[2] - b[2])) /
+              std::sqrt(2.0);
+    }
+    size /= std::max<Index>(nseg, 1);
+    c.skin = def.skin > 0.0 ? def.skin : std::max(2.0 * t_max, 0.25 * size);
+    c.reach = t_max + c.skin;
+    contacts_.push_back(std::move(c));
+  }
+  for (const scene::CorProbe& p : s.cor_probes) {
+    CorProbeState st;
+    st.name = p.name;
+    for (int a = 0; a < 3; ++a) st.normal[a] = p.normal[a];
+    for (Index i = 0; i < particles.size(); ++i) {
+      bool in = true;
+      for (int a = 0; a < 3; ++a) {
+        const Real x = particles.position()[3 * i + a];
+        in &= x >= p.lo[a] && x <= p.hi[a];
+      }
+      if (in) st.ids.push_back(particles.globalId()[i]);
+    }
+    probes_.push_back(std::move(st));
+  }
+}
+
+SlaveViews ContactSystem::slaveViews(const Side& sd, const NodeState& nodes,
+                                     const ParticleState& particles) const {
+  SlaveViews v;
+  v.ids = sd.ids.cview();
+  v.thickness = sd.thickness.cview();
+  if (sd.particles) {
+    v.x = particles.position().cview();
+    v.v = particles.velocity().cview();
+    v.mass = particles.mass().cview();
+  } else {
+    v.x = nodes.position().cview();
+    v.v = nodes.velocity().cview();
+    v.mass = nodes.mass().cview();
+  }
+  return v;
+}
+
+template <class Exec>
+void ContactSystem::search(Contact& c, const NodeState& nodes, const ParticleState& particles) {
+  const Index nseg = c.seg.size() / 4;
+  const auto& x = nodes.position();
+  c.box.resize(6 * nseg);
+  Real lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, cell = 0.0;
+  for (Index g = 0; g < nseg; ++g) {
+    Real* b = &c.box[6 * g];
+    for (int a = 0; a < 3; ++a) {
+      b[a] = 1e300;
+      b[3 + a] = -1e300;
+    }
+    for (int k = 0; k < 4; ++k)
+      for (int a = 0; a < 3; ++a) {
+        const Real v = x[3 * c.seg[4 * g + k] + a];
+        b[a] = std::min(b[a], v);
+        b[3 + a] = std::max(b[3 + a], v);
+      }
+    for (int a = 0; a < 3; ++a) {
+      b[a] -= c.reach;
+      b[3 + a] += c.reach;
+      lo[a] = std::min(lo[a], b[a]);
+      hi[a] = std::max(hi[a], b[3 + a]);
+      cell = std::max(cell, b[3 + a] - b[a]);
+    }
+  }
+  // Cells as large as the largest inflated box: a segment touches at most 8. Enlarged while
+  // the grid would hold more than 4 cells per segment.
+  auto cellsFor = [&](Real h) {
+    double n = 1.0;
+    for (int a = 0; a < 3; ++a) n *= std::floor((hi[a] - lo[a]) / h) + 1.0;
+    return n;
+  };
+  while (cellsFor(cell) > 4.0 * double(nseg) + 64.0) cell *= 1.5;
+  SegmentGrid& G = c.grid;
+  G.cell = cell;
+  Index ncell = 1;
+  for (int a = 0; a < 3; ++a) {
+    G.origin[a] = lo[a];
+    G.dims[a] = static_cast<Index>(std::floor((hi[a] - lo[a]) / cell)) + 1;
+    ncell *= G.dims[a];
+  }
+  auto cellRange = [&](const Real* b, Index r0[3], Index r1[3]) {
+    for (int a = 0; a < 3; ++a) {
+      r0[a] = std::clamp(static_cast<Index>(std::floor((b[a] - lo[a]) / cell)), Index(0),
+                         G.dims[a] - 1);
+      r1[a] = std::clamp(static_cast<Index>(std::floor((b[3 + a] - lo[a]) / cell)), Index(0),
+                         G.dims[a] - 1);
+    }
+  };
+  c.grid_start = Array<Index>("ejecta::contact::grid_start", ncell + 1, 0);
+  Index r0[3], r1[3];
+  for (Index g = 0; g < nseg; ++g) {
+    cellRange(&c.box[6 * g], r0, r1);
+    for (Index k = r0[2]; k <= r1[2]; ++k)
+      for (Index j = r0[1]; j <= r1[1]; ++j)
+        for (Index i = r0[0]; i <= r1[0]; ++i) ++c.grid_start[(k * G.dims[1] + j) * G.dims[0] + i + 1];
+  }
+  for (Index q = 0; q < ncell; ++q) c.grid_start[q + 1] += c.grid_start[q];
+  c.grid_items = Array<Index>("ejecta::contact::grid", c.grid_start[ncell]);
+  std::vector<Index> fill(c.grid_start.data(), c.grid_start.data() + ncell);
+  for (Index g = 0; g < nseg; ++g) {
+    cellRange(&c.box[6 * g], r0, r1);
+    for (Index k = r0[2]; k <= r1[2]; ++k)
+      for (Index j = r0[1]; j <= r1[1]; ++j)
+        for (Index i = r0[0]; i <= r1[0]; ++i)
+          c.grid_items[fill[(k * G.dims[1] + j) * G.dims[0] + i]++] = g;
+  }
+  G.start = c.grid_start.cview();
+  G.items = c.grid_items.cview();
+  SurfaceView m;
+  m.seg = c.seg.cview();
+  m.x = nodes.position().cview();
+  m.box = c.box.cview();
+  for (int k = 0; k < c.n_sides; ++k) {
+    Side& sd = c.sides[k];
+    if (sd.particles)  // particles may have been permuted within their groups
+      for (Index q = 0; q < sd.ids.size(); ++q)
+        sd.thickness[q] = c.def.particle_thickness * particles.spacing()[sd.ids[q]];
+    const Index n = sd.ids.size();
+    CandidateQuery cq{G, m, slaveViews(sd, nodes, particles)};
+    sd.count.resize(n);
+    sd.offset.resize(n + 1);
+    parallel_for<Exec>("ejecta::contact::count_candidates", Range{0, n},
+                       CountCandidates{cq, sd.count.view()});
+    sd.offset[0] = 0;
+    for (Index q = 0; q < n; ++q) sd.offset[q + 1] = sd.offset[q] + sd.count[q];
+    if (sd.list.size() < sd.offset[n]) sd.list.resize(sd.offset[n]);
+    parallel_for<Exec>("ejecta::contact::fill_candidates", Range{0, n},
+                       FillCandidates{cq, sd.offset.cview(), sd.list.view()});
+    const auto& xs = sd.particles ? particles.position() : nodes.position();
+    sd.x_build.resize(3 * n);
+    for (Index q = 0; q < n; ++q)
+      for (int a = 0; a < 3; ++a) sd.x_build[3 * q + a] = xs[3 * sd.ids[q] + a];
+  }
+  c.master_x_build.resize(3 * static_cast<Index>(c.master_nodes.size()));
+  for (Index q = 0; q < static_cast<Index>(c.master_nodes.size()); ++q)
+    for (int a = 0; a < 3; ++a) c.master_x_build[3 * q + a] = x[3 * c.master_nodes[q] + a];
+  ++c.builds;
+}
+
+template <class Exec>
+bool ContactSystem::stale(const Contact& c, const NodeState& nodes,
+                          const ParticleState& particles) const {
+  auto maxMove = [](const Array<Real>& x_build, View<const Real> x, View<const Index> ids) {
+    const auto xb = x_build.cview();
+    Real worst = 0.0;
+    parallel_reduce<Exec>(
+        "ejecta::contact::staleness", Range{0, ids.size()},
+        [=](Index q, Real& m) {
+          Real d2 = 0.0;
+          for (int a = 0; a < 3; ++a) {
+            const Real d = x[3 * ids[q] + a] - xb[3 * q + a];
+            d2 += d * d;
+          }
+          if (d2 > m) m = d2;
+        },
+        Max<Real>(worst));
+    return std::sqrt(worst);
+  };
+  Real master = 0.0;
+  for (Index q = 0; q < static_cast<Index>(c.master_nodes.size()); ++q) {
+    Real d2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const Real d = nodes.position()[3 * c.master_nodes[q] + a] - c.master_x_build[3 * q + a];
+      d2 += d * d;
+    }
+    master = std::max(master, d2);
+  }
+  master = std::sqrt(master);
+  for (int k = 0; k < c.n_sides; ++k) {
+    const Side& sd = c.sides[k];
+    const auto x = sd.particles ? particles.position().cview() : nodes.position().cview();
+    if (maxMove(sd.x_build, x, sd.ids.cview()) + master >= c.skin) return true;
+  }
+  return false;
+}
+
+template <class Exec>
+Real ContactSystem::update(NodeState& nodes, ParticleState& particles, Real dt_est) {
+  if (node_force_.size() > 0) node_force_.fill(0.0);
+  if (particle_force_.size() > 0) particle_force_.fill(0.0);
+  for (RigidTarget& t : targets_) t.F[0] = t.F[1] = t.F[2] = 0.0;
+  limiting_.clear();
+  Real dt_limit = std::numeric_limits<Real>::infinity();
+  for (Contact& c : contacts_) {
+    if (stale_ || stale<Exec>(c, nodes, particles)) search<Exec>(c, nodes, particles);
+    SurfaceView m;
+    m.seg = c.seg.cview();
+    m.x = nodes.position().cview();
+    m.v = nodes.velocity().cview();
+    m.mass = nodes.mass().cview();
+    m.box = c.box.cview();
+    PenaltyParams p{};
+    p.dt = dt_est;
+    p.scale = c.def.stiffness_scale;
+    p.zeta = c.def.damping / 100.0;
+    p.mu_s = c.def.mu_s;
+    p.mu_d = c.def.mu_d;
+    p.decay = c.def.decay;
+    p.dt_factor = c.def.dt_factor;
+    p.rigid_master = c.rigid ? 1 : 0;
+    RigidTarget* target = c.target >= 0 ? &targets_[c.target] : nullptr;
+    // Against a rigid body the master velocity is the body's (its nodes are moved, not
+    // integrated).
+    if (target)
+      for (int a = 0; a < 3; ++a) p.master_v[a] = target->V[a];
+    for (int a = 0; a < 3; ++a) c.force[a] = 0.0;
+    c.active = 0;
+    for (int k = 0; k < c.n_sides; ++k) {
+      Side& sd = c.sides[k];
+      PenaltyForce f{m,
+                     slaveViews(sd, nodes, particles),
+                     sd.offset.cview(),
+                     sd.count.cview(),
+                     sd.list.cview(),
+                     p,
+                     sd.seg.view(),
+                     sd.force.view(),
+                     sd.coord.view(),
+                     sd.penetration.view(),
+                     sd.stiffness.view()};
+      ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
+      parallel_reduce<Exec>("ejecta::contact::penalty", Range{0, sd.ids.size()}, f,
+                            MinLoc<Real>(best));
+      if (best.loc >= 0 && best.val < dt_limit) {
+        dt_limit = best.val;
+        limiting_ = std::string(sd.particles ? "particle " : "node ") +
+                    std::to_string(sd.particles ? particles.globalId()[sd.ids[best.loc]]
+                                                : sd.ids[best.loc]) +
+                    " in contact '" + c.def.name + "'";
+      }
+      // Application, serial in slave order: the same sums for any thread count.
+      for (Index q = 0; q < sd.ids.size(); ++q) {
+        const Index g = sd.seg[q];
+        if (g < 0) continue;
+        ++c.active;
+        c.max_penetration = std::max(c.max_penetration, sd.penetration[q]);
+        const Real* fq = &sd.force[3 * q];
+        const Index id = sd.ids[q];
+        if (sd.particles) {
+          const Real inv_m = 1.0 / particles.mass()[id];
+          for (int a = 0; a < 3; ++a) {
+            particles.acceleration()[3 * id + a] += fq[a] * inv_m;
+            particle_force_[3 * id + a] += fq[a];
+          }
+        } else {
+          for (int a = 0; a < 3; ++a) node_force_[3 * id + a] += fq[a];
+        }
+        for (int a = 0; a < 3; ++a) c.force[a] -= fq[a];
+        if (target) {
+          for (int a = 0; a < 3; ++a) target->F[a] -= fq[a];
+        } else {
+          Real N[4];
+          quadShape(sd.coord[2 * q], sd.coord[2 * q + 1], N);
+          for (int v = 0; v < 4; ++v)
+            for (int a = 0; a < 3; ++a) node_force_[3 * c.seg[4 * g + v] + a] -= N[v] * fq[a];
+        }
+      }
+    }
+  }
+  stale_ = false;
+  return dt_limit;
+}
+
+template <class Exec>
+Real ContactSystem::power(const NodeState& nodes, const ParticleState& particles) const {
+  Real p = 0.0;
+  if (node_force_.size() > 0) {
+    const auto f = node_force_.cview();
+    const auto v = nodes.velocity().cview();
+    parallel_reduce<Exec>(
+        "ejecta::contact::node_power", Range{0, f.size()},
+        [=](Index i, Real& s) { s += f[i] * v[i]; }, Sum<Real>(p));
+  }
+  if (particle_force_.size() > 0) {
+    const auto f = particle_force_.cview();
+    const auto v = particles.velocity().cview();
+    Real pp = 0.0;
+    parallel_reduce<Exec>(
+        "ejecta::contact::particle_power", Range{0, f.size()},
+        [=](Index i, Real& s) { s += f[i] * v[i]; }, Sum<Real>(pp));
+    p += pp;
+  }
+  for (const RigidTarget& t : targets_)
+    p += t.F[0] * t.V[0] + t.F[1] * t.V[1] + t.F[2] * t.V[2];
+  return p;
+}
+
+template <class Exec>
+Real ContactSystem::beginStep(NodeState& nodes, const ParticleState& particles, Real dt_avg,
+                              Real dt, const Real gravity[3]) {
+  for (Contact& c : contacts_)
+    for (int a = 0; a < 3; ++a) c.impulse[a] += c.force[a] * dt_avg;
+  power_old_ = power<Exec>(nodes, particles);
+  Real work = 0.0;
+  for (RigidTarget& t : targets_) {
+    if (!t.free) continue;
+    // External forces on the body: gravity, and the spring and dashpot along its axis; a
+    // guided body keeps only the axis components (the guide's reaction does no work).
+    Real Fext[3];
+    for (int a = 0; a < 3; ++a) Fext[a] = t.mass * gravity[a];
+    if (t.axis >= 0) Fext[t.axis] -= t.spring_k * t.D[t.axis] + t.spring_c * t.V[t.axis];
+    for (int a = 0; a < 3; ++a) {
+      if (t.axis >= 0 && a != t.axis) continue;
+      const Real v_old = t.V[a];
+      t.V[a] += dt_avg * (Fext[a] + t.F[a]) / t.mass;
+      work += Fext[a] * 0.5 * (v_old + t.V[a]) * dt_avg;
+      t.D[a] += dt * t.V[a];
+    }
+    for (Index n : t.nodes)
+      for (int a = 0; a < 3; ++a) {
+        nodes.velocity()[3 * n + a] = t.V[a];
+        nodes.position()[3 * n + a] += dt * t.V[a];
+      }
+  }
+  return work;
+}
+
+template <class Exec>
+void ContactSystem::endStep(const NodeState& nodes, const ParticleState& particles, Real dt_avg) {
+  if (contacts_.empty()) return;
+  // The contact forces of the pass did work F . (v^{n-1/2} + v^{n+1/2}) / 2 dt_avg on every
+  // entity they act on; what the entities gained the contact springs and dampers lost.
+  energy_ -= 0.5 * (power_old_ + power<Exec>(nodes, particles)) * dt_avg;
+}
+
+void ContactSystem::sampleProbes(const ParticleState& particles) {
+  if (probes_.empty()) return;
+  if (probe_index_stale_) {  // particles were permuted: find the tagged ones again
+    std::map<GlobalId, Index> where;
+    for (Index i = 0; i < particles.size(); ++i) where[particles.globalId()[i]] = i;
+    for (CorProbeState& p : probes_) {
+      p.index.clear();
+      for (GlobalId id : p.ids) p.index.push_back(where.at(id));
+    }
+    probe_index_stale_ = false;
+  }
+  for (CorProbeState& p : probes_) {
+    Real vn = 0.0;
+    for (Index i : p.index) {
+      for (int a = 0; a < 3; ++a) vn += particles.velocity()[3 * i + a] * p.normal[a];
+    }
+    vn /= static_cast<Real>(p.ids.size());
+    // Inbound: the most negative mean normal velocity; rebound: the latest (damped contact
+    // pulls while the slaves leave, so the peak outward velocity overstates the rebound).
+    p.inbound = std::min(p.inbound, vn);
+    p.rebound = vn;
+  }
+}
+
+Real ContactSystem::targetKinetic() const {
+  Real ke = 0.0;
+  for (const RigidTarget& t : targets_)
+    if (t.free) ke += 0.5 * t.mass * (t.V[0] * t.V[0] + t.V[1] * t.V[1] + t.V[2] * t.V[2]);
+  return ke;
+}
+
+std::vector<ContactReport> ContactSystem::reports() const {
+  std::vector<ContactReport> out;
+  for (const Contact& c : contacts_) {
+    ContactReport r;
+    r.name = c.def.name;
+    for (int a = 0; a < 3; ++a) {
+      r.force[a] = c.force[a];
+      r.impulse[a] = c.impulse[a];
+      if (c.target >= 0) {
+        r.velocity[a] = targets_[c.target].V[a];
+        r.displacement[a] = targets_[c.target].D[a];
+      }
+    }
+    r.active = c.active;
+    r.max_penetration = c.max_penetration;
+    r.builds = c.builds;
+    out.push_back(r);
+  }
+  return out;
+}
+
+#define EJECTA_CONTACT_INSTANTIATE(Exec)                                                        \
+  template Real ContactSystem::update<Exec>(NodeState&, ParticleState&, Real);                \
+  template Real ContactSystem::beginStep<Exec>(NodeState&, const ParticleState&, Real, Real,   \
+                                               const Real[3]);                                \
+  template void ContactSystem::endStep<Exec>(const NodeState&, const ParticleState&, Real);
+EJECTA_CONTACT_INSTANTIATE(Serial)
+#if defined(EJECTA_HAVE_OPENMP)
+EJECTA_CONTACT_INSTANTIATE(OpenMP)
+#endif
+
+}  // namespace ejecta::contact

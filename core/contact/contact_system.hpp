@@ -1,0 +1,145 @@
+/// \file
+/// Host side of penalty contact: master segments from solid outer faces, slave sets, the
+/// bucket search with a skin, the deterministic application of the forces, rigid targets
+/// (fixed, free, guided, on a spring) and the per-contact force and impulse records.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "backends/array.hpp"
+#include "core/fields/node_state.hpp"
+#include "core/fields/particle_state.hpp"
+#include "core/scene/scene.hpp"
+#include "kernels/contact/penalty.hpp"
+
+namespace ejecta::contact {
+
+/// What rcforc.csv and summary.json report per contact.
+struct ContactReport {
+  std::string name;
+  Real force[3] = {0, 0, 0};    ///< on the master surface at the last force pass (N)
+  Real impulse[3] = {0, 0, 0};  ///< integral of that force over time (N s)
+  Real velocity[3] = {0, 0, 0}, displacement[3] = {0, 0, 0};  ///< the master's rigid body
+  Index active = 0;             ///< slaves in contact at the last pass
+  Real max_penetration = 0;     ///< largest penetration over the run (m)
+  Index builds = 0;             ///< candidate searches
+};
+
+/// A rigid body under contact: translation only (rotation is not modelled).
+struct RigidTarget {
+  Index part = 0;
+  bool free = false;
+  int axis = -1;
+  Real mass = 0, spring_k = 0, spring_c = 0;
+  Real V[3] = {0, 0, 0}, D[3] = {0, 0, 0}, F[3] = {0, 0, 0};
+  std::vector<Index> nodes;
+};
+
+/// COR probe state: the tagged particles by global id, and the extremes of their mean normal
+/// velocity.
+struct CorProbeState {
+  std::string name;
+  Real normal[3] = {0, 0, 1};
+  std::vector<GlobalId> ids;
+  std::vector<Index> index;  ///< their current particle indices
+  Real inbound = 0, rebound = 0;  ///< most negative, and the latest, mean normal velocity
+  Real cor() const { return inbound < 0.0 ? rebound / -inbound : 0.0; }
+};
+
+class ContactSystem {
+ public:
+  /// Segments, slaves and targets. Sets free targets' node masses to zero: the body carries
+  /// the mass and its nodes move with it.
+  void setup(const scene::Scene& s, NodeState& nodes, const ParticleState& particles);
+  bool empty() const { return contacts_.empty() && targets_.empty() && probes_.empty(); }
+  bool hasContacts() const { return !contacts_.empty(); }
+
+  /// Particles were permuted: particle candidate lists must be rebuilt.
+  void invalidate() {
+    stale_ = true;
+    probe_index_stale_ = true;
+  }
+
+  /// Forces at the current state for a step of at most dt_est (the stiffness uses it):
+  /// search upkeep, penalty pass, application (node forces, particle accelerations, targets).
+  /// Returns the step limit contact asks for (infinity when none).
+  template <class Exec>
+  Real update(NodeState& nodes, ParticleState& particles, Real dt_est);
+
+  /// Before the nodes move: impulses over dt_avg, contact power at v^{n-1/2}, rigid targets
+  /// integrated (their nodes moved); returns the external work of gravity and springs on them.
+  template <class Exec>
+  Real beginStep(NodeState& nodes, const ParticleState& particles, Real dt_avg, Real dt,
+                 const Real gravity[3]);
+  /// After nodes and particles moved: contact work over the step into the contact energy.
+  template <class Exec>
+  void endStep(const NodeState& nodes, const ParticleState& particles, Real dt_avg);
+  /// COR probes sample the mean normal velocity of their particles.
+  void sampleProbes(const ParticleState& particles);
+
+  /// Node contact forces (3 per node; empty without FEM slaves or deformable masters).
+  View<const Real> nodeForces() const { return node_force_.cview(); }
+  Real energy() const { return energy_; }
+  /// Kinetic energy of the free rigid targets (their nodes carry no mass).
+  Real targetKinetic() const;
+  /// Mass and momentum of free targets per part (for matsum), indexed by part.
+  const std::vector<RigidTarget>& targets() const { return targets_; }
+  std::vector<ContactReport> reports() const;
+  const std::vector<CorProbeState>& probes() const { return probes_; }
+  /// Step-limiting slave of the last pass, as "particle N" / "node N" (empty when none).
+  const std::string& limitingSlave() const { return limiting_; }
+
+ private:
+  struct Side {
+    bool particles = false;
+    Array<Index> ids{"ejecta::contact::slave_ids"};
+    Array<Real> thickness{"ejecta::contact::slave_thickness"};
+    Array<Index> offset{"ejecta::contact::candidate_offset"};
+    Array<Index> count{"ejecta::contact::candidate_count"};
+    Array<Index> list{"ejecta::contact::candidate_list"};
+    Array<Index> seg{"ejecta::contact::slave_segment"};
+    Array<Real> force{"ejecta::contact::slave_force"};
+    Array<Real> coord{"ejecta::contact::slave_coord"};
+    Array<Real> penetration{"ejecta::contact::slave_penetration"};
+    Array<Real> stiffness{"ejecta::contact::slave_stiffness"};
+    Array<Real> x_build{"ejecta::contact::slave_x_at_build"};
+  };
+  struct Contact {
+    scene::ContactDef def;
+    Array<Index> seg{"ejecta::contact::segments"};
+    Array<Real> box{"ejecta::contact::segment_box"};
+    std::vector<Index> master_nodes;
+    Array<Real> master_x_build{"ejecta::contact::master_x_at_build"};
+    Array<Index> grid_start{"ejecta::contact::grid_start"}, grid_items{"ejecta::contact::grid"};
+    SegmentGrid grid{};
+    Real reach = 0, skin = 0;
+    int target = -1;  ///< index into targets_ when the master is a rigid target
+    bool rigid = false;
+    Side sides[2];
+    int n_sides = 0;
+    Real force[3] = {0, 0, 0}, impulse[3] = {0, 0, 0};
+    Index active = 0, builds = 0;
+    Real max_penetration = 0;
+  };
+
+  template <class Exec>
+  void search(Contact& c, const NodeState& nodes, const ParticleState& particles);
+  template <class Exec>
+  bool stale(const Contact& c, const NodeState& nodes, const ParticleState& particles) const;
+  SlaveViews slaveViews(const Side& s, const NodeState& nodes,
+                        const ParticleState& particles) const;
+  template <class Exec>
+  Real power(const NodeState& nodes, const ParticleState& particles) const;
+
+  std::vector<Contact> contacts_;
+  std::vector<RigidTarget> targets_;
+  std::vector<CorProbeState> probes_;
+  Array<Real> node_force_{"ejecta::contact::node_force"};
+  Array<Real> particle_force_{"ejecta::contact::particle_force"};
+  Real energy_ = 0, power_old_ = 0;
+  bool stale_ = true, probe_index_stale_ = true;
+  std::string limiting_;
+};
+
+}  // namespace ejecta::contact
