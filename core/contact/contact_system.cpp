@@ -23,8 +23,7 @@ constexpr int kHexFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
 
 }  // namespace
 
-void ContactSystem::setup(const scene::Scene& s, NodeState& nodes,
-                          const ParticleState& particles) {
+void ContactSystem::setup(const scene::Scene& s, NodeState& nodes, const ParticleState& particles) {
   const scene::Mesh& mesh = s.mesh;
   // Rigid targets: every rigid part a contact names as its surface is one (fixed unless a
   // [[target]] frees it).
@@ -121,8 +120,8 @@ void ContactSystem::setup(const scene::Scene& s, NodeState& nodes,
       Side& sd = c.sides[c.n_sides++];
       sd.ids.resize(static_cast<Index>(ids.size()));
       std::copy(ids.begin(), ids.end(), sd.ids.begin());
-      sd.thickness = Array<Real>("ejecta::contact::slave_thickness", sd.ids.size(),
-                                 def.node_thickness);
+      sd.thickness =
+          Array<Real>("ejecta::contact::slave_thickness", sd.ids.size(), def.node_thickness);
       t_max = std::max(t_max, def.node_thickness);
     }
     if (!def.particle_parts.empty()) {
@@ -260,7 +259,8 @@ void ContactSystem::search(Contact& c, const NodeState& nodes, const ParticleSta
     cellRange(&c.box[6 * g], r0, r1);
     for (Index k = r0[2]; k <= r1[2]; ++k)
       for (Index j = r0[1]; j <= r1[1]; ++j)
-        for (Index i = r0[0]; i <= r1[0]; ++i) ++c.grid_start[(k * G.dims[1] + j) * G.dims[0] + i + 1];
+        for (Index i = r0[0]; i <= r1[0]; ++i)
+          ++c.grid_start[(k * G.dims[1] + j) * G.dims[0] + i + 1];
   }
   for (Index q = 0; q < ncell; ++q) c.grid_start[q + 1] += c.grid_start[q];
   c.grid_items = Array<Index>("ejecta::contact::grid", c.grid_start[ncell]);
@@ -448,8 +448,7 @@ Real ContactSystem::power(const NodeState& nodes, const ParticleState& particles
         [=](Index i, Real& s) { s += f[i] * v[i]; }, Sum<Real>(pp));
     p += pp;
   }
-  for (const RigidTarget& t : targets_)
-    p += t.F[0] * t.V[0] + t.F[1] * t.V[1] + t.F[2] * t.V[2];
+  for (const RigidTarget& t : targets_) p += t.F[0] * t.V[0] + t.F[1] * t.V[1] + t.F[2] * t.V[2];
   return p;
 }
 
@@ -543,10 +542,10 @@ std::vector<ContactReport> ContactSystem::reports() const {
   return out;
 }
 
-#define EJECTA_CONTACT_INSTANTIATE(Exec)                                                        \
-  template Real ContactSystem::update<Exec>(NodeState&, ParticleState&, Real);                \
-  template Real ContactSystem::beginStep<Exec>(NodeState&, const ParticleState&, Real, Real,   \
-                                               const Real[3]);                                \
+#define EJECTA_CONTACT_INSTANTIATE(Exec)                                                     \
+  template Real ContactSystem::update<Exec>(NodeState&, ParticleState&, Real);               \
+  template Real ContactSystem::beginStep<Exec>(NodeState&, const ParticleState&, Real, Real, \
+                                               const Real[3]);                               \
   template void ContactSystem::endStep<Exec>(const NodeState&, const ParticleState&, Real);
 EJECTA_CONTACT_INSTANTIATE(Serial)
 #if defined(EJECTA_HAVE_OPENMP)

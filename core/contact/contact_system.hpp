@@ -21,9 +21,9 @@ struct ContactReport {
   Real force[3] = {0, 0, 0};    ///< on the master surface at the last force pass (N)
   Real impulse[3] = {0, 0, 0};  ///< integral of that force over time (N s)
   Real velocity[3] = {0, 0, 0}, displacement[3] = {0, 0, 0};  ///< the master's rigid body
-  Index active = 0;             ///< slaves in contact at the last pass
-  Real max_penetration = 0;     ///< largest penetration over the run (m)
-  Index builds = 0;             ///< candidate searches
+  Index active = 0;          ///< slaves in contact at the last pass
+  Real max_penetration = 0;  ///< largest penetration over the run (m)
+  Index builds = 0;          ///< candidate searches
 };
 
 /// A rigid body under contact: translation only (rotation is not modelled).
@@ -42,7 +42,7 @@ struct CorProbeState {
   std::string name;
   Real normal[3] = {0, 0, 1};
   std::vector<GlobalId> ids;
-  std::vector<Index> index;  ///< their current particle indices
+  std::vector<Index> index;       ///< their current particle indices
   Real inbound = 0, rebound = 0;  ///< most negative, and the latest, mean normal velocity
   Real cor() const { return inbound < 0.0 ? rebound / -inbound : 0.0; }
 };

@@ -112,16 +112,16 @@ struct Detonation {
 /// solid part (the master surface).
 struct ContactDef {
   std::string name;
-  Index surface = 0;                  ///< master part
-  std::vector<Index> particle_parts;  ///< slave SPH parts
-  std::vector<Index> node_sets;       ///< slave FEM node sets
-  Real damping = 0;                   ///< VDC: % of critical damping on the normal motion
-  Real stiffness_scale = 0.1;         ///< s in k = s m* / dt^2
-  Real node_thickness = 0;            ///< contact thickness of FEM-node slaves (m)
-  Real particle_thickness = 0.5;      ///< particles: this x their initial spacing
-  Real mu_s = 0, mu_d = 0, decay = 0; ///< Coulomb friction (decay in s/m)
-  Real dt_factor = 0.5;               ///< beta of the contact step limit; 0: no limit
-  Real skin = 0;                      ///< search skin (m); 0: automatic
+  Index surface = 0;                   ///< master part
+  std::vector<Index> particle_parts;   ///< slave SPH parts
+  std::vector<Index> node_sets;        ///< slave FEM node sets
+  Real damping = 0;                    ///< VDC: % of critical damping on the normal motion
+  Real stiffness_scale = 0.1;          ///< s in k = s m* / dt^2
+  Real node_thickness = 0;             ///< contact thickness of FEM-node slaves (m)
+  Real particle_thickness = 0.5;       ///< particles: this x their initial spacing
+  Real mu_s = 0, mu_d = 0, decay = 0;  ///< Coulomb friction (decay in s/m)
+  Real dt_factor = 0.5;                ///< beta of the contact step limit; 0: no limit
+  Real skin = 0;                       ///< search skin (m); 0: automatic
 };
 
 /// A rigid part that contact loads: fixed, or a free body translating under the contact force
@@ -129,8 +129,8 @@ struct ContactDef {
 struct Target {
   Index part = 0;
   bool free = false;
-  Real mass = 0;  ///< kg; 0: density x volume of the part
-  int axis = -1;  ///< -1: free in x, y and z
+  Real mass = 0;                    ///< kg; 0: density x volume of the part
+  int axis = -1;                    ///< -1: free in x, y and z
   Real spring_k = 0, spring_c = 0;  ///< N/m and N s/m, along axis
 };
 

@@ -552,7 +552,8 @@ void readContacts(io::DeckTable& root, Scene& s) {
                              "' has no elements: a contact surface is made of solid faces");
     c.particle_parts = namesToIndices(t, "particles", s.parts, "part");
     for (Index p : c.particle_parts)
-      if (!has_particles[p]) t.error("particles", "part '" + s.parts[p].name + "' has no particles");
+      if (!has_particles[p])
+        t.error("particles", "part '" + s.parts[p].name + "' has no particles");
     c.node_sets = namesToIndices(t, "node_sets", s.node_sets, "node set");
     if (c.particle_parts.empty() && c.node_sets.empty())
       t.errorHere("contact '" + c.name + "' has no slaves: give 'particles' and/or 'node_sets'");
@@ -569,8 +570,9 @@ void readContacts(io::DeckTable& root, Scene& s) {
       t.error("particle_thickness", "must be positive (a multiple of the particle spacing)");
     c.dt_factor = t.number("step_limit", c.dt_factor);
     if (!(c.dt_factor >= 0.0 && c.dt_factor <= 1.0))
-      t.error("step_limit", "must lie in [0, 1] (the penetration bound as a fraction of the "
-                            "thickness; 0 turns the limit off)");
+      t.error("step_limit",
+              "must lie in [0, 1] (the penetration bound as a fraction of the "
+              "thickness; 0 turns the limit off)");
     c.skin = t.quantity("skin", d::Length, 0.0);
     if (!(c.skin >= 0.0)) t.error("skin", "must not be negative");
     if (auto f = t.optTable("friction")) {
@@ -626,7 +628,8 @@ void readContacts(io::DeckTable& root, Scene& s) {
     Index tagged = 0;
     for (Index i = 0; i < s.particles.size(); ++i) {
       bool in = true;
-      for (int a = 0; a < 3; ++a) in &= s.particles.x[3 * i + a] >= lo[a] && s.particles.x[3 * i + a] <= hi[a];
+      for (int a = 0; a < 3; ++a)
+        in &= s.particles.x[3 * i + a] >= lo[a] && s.particles.x[3 * i + a] <= hi[a];
       tagged += in ? 1 : 0;
     }
     if (tagged == 0) t.errorHere("cor_probe '" + c.name + "' tags no particle at t = 0");

@@ -161,14 +161,14 @@ struct FillCandidates {
 };
 
 struct PenaltyParams {
-  Real dt;               ///< the step the force will act over (stiffness k = s m* / dt^2)
-  Real scale;            ///< s
-  Real zeta;             ///< damping, fraction of critical
-  Real mu_s, mu_d;       ///< Coulomb friction: static, dynamic
-  Real decay;            ///< exponential decay coefficient (s/m): mu = mu_d + (mu_s-mu_d) e^{-dc v}
-  Real dt_factor;        ///< step limit beta t / (|v_n| (1 + 1/sqrt(s))); 0: no limit
-  int rigid_master;      ///< 1: the master is a rigid body (m* = slave mass)
-  Real master_v[3];      ///< the rigid body's velocity (rigid_master only)
+  Real dt;           ///< the step the force will act over (stiffness k = s m* / dt^2)
+  Real scale;        ///< s
+  Real zeta;         ///< damping, fraction of critical
+  Real mu_s, mu_d;   ///< Coulomb friction: static, dynamic
+  Real decay;        ///< exponential decay coefficient (s/m): mu = mu_d + (mu_s-mu_d) e^{-dc v}
+  Real dt_factor;    ///< step limit beta t / (|v_n| (1 + 1/sqrt(s))); 0: no limit
+  int rigid_master;  ///< 1: the master is a rigid body (m* = slave mass)
+  Real master_v[3];  ///< the rigid body's velocity (rigid_master only)
 };
 
 /// Per slave: the force on it, the segment and natural coordinates that take the reaction

@@ -1,0 +1,235 @@
+/// \file
+/// Penalty contact against a rigid plate: restitution against the damped linear oscillator,
+/// the penetration bound, momentum and impulse bookkeeping, free and spring-held targets, and
+/// FEM-node slaves.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+
+#include "tests/support/test_support.hpp"
+
+namespace ejecta {
+namespace {
+
+/// A rigid 20 x 20 x 4 mm plate (top face at z = 0) and sand-like grains above it falling at
+/// speed v. grains = 1: one particle; n > 1: an n x n layer spaced so that no two grains
+/// interact (2 h = 0.6 x spacing, and they move in parallel), each a single-particle bounce.
+struct Bounce {
+  Real v = 100.0, damping = 0.0;
+  int grains = 1;
+  std::string target;  ///< extra [[target]] keys for the plate ("" : fixed)
+  Real end_time = 40e-6;
+  std::string extra;  ///< appended to the deck
+};
+
+std::string bounceDeck(const Bounce& b) {
+  std::ostringstream d;
+  d.precision(17);
+  const Real gap = 1e-3;  // first grain layer starts 1 mm above the plate
+  d << "[run]\nend_time = " << b.end_time << "\n[output]\nhistory_interval = 1e-6\n"
+    << "[[material]]\nname = \"steel\"\nmodel = \"rigid\"\ndensity = 7850\n"
+    << "[[material]]\nname = \"sand\"\nmodel = \"elastic\"\ndensity = 1600\n"
+    << "youngs_modulus = 1e8\npoisson_ratio = 0.3\n"
+    << "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\n"
+    << "[[part]]\nname = \"grain\"\nmaterial = \"sand\"\nsph = { cslh = 0.3 }\n"
+    << "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [-0.01, -0.01, -0.004]\n"
+    << "max = [0.01, 0.01, 0]\ncells = [4, 4, 1]\n";
+  const int n = b.grains;
+  const Real span = n == 1 ? 1e-3 : 1.2e-2;  // the cloud stays over the plate
+  d << "[[particles]]\npart = \"grain\"\ngenerator = \"box\"\nmin = [" << -span / 2 << ", "
+    << -span / 2 << ", " << gap << "]\nmax = [" << span / 2 << ", " << span / 2 << ", "
+    << gap + span / n << "]\ncells = [" << n << ", " << n << ", 1]\nvelocity = [0, 0, " << -b.v
+    << "]\n";
+  d << "[[contact]]\nname = \"grains_on_plate\"\nsurface = \"plate\"\nparticles = [\"grain\"]\n"
+    << "damping = " << b.damping << "\n";
+  if (!b.target.empty()) d << "[[target]]\npart = \"plate\"\n" << b.target << "\n";
+  d << "[[cor_probe]]\nname = \"grains\"\nmin = [-0.01, -0.01, 0]\nmax = [0.01, 0.01, 0.01]\n"
+    << "normal = [0, 0, 1]\n"
+    << b.extra;
+  return d.str();
+}
+
+struct BounceResult {
+  Real cor, impulse_z, momentum_change_z, max_penetration, thickness, energy_ratio;
+  Real target_v_z, mass;
+};
+
+BounceResult runBounce(const Bounce& b) {
+  const scene::Scene s = test::sceneFromString(bounceDeck(b));
+  auto solver = test::makeTestSolver(s);
+  const ParticleState& P = solver->particles();
+  auto momentumZ = [&]() {
+    Real p = 0.0;
+    for (Index i = 0; i < P.size(); ++i) p += P.mass()[i] * P.velocity()[3 * i + 2];
+    return p;
+  };
+  BounceResult r{};
+  const Real p0 = momentumZ();
+  for (Index i = 0; i < P.size(); ++i) r.mass += P.mass()[i];
+  r.thickness = 0.5 * P.spacing()[0];
+  test::runToEnd(*solver);
+  r.cor = solver->contact().probes()[0].cor();
+  const auto rep = solver->contact().reports()[0];
+  r.impulse_z = rep.impulse[2];
+  r.max_penetration = rep.max_penetration;
+  r.target_v_z = rep.velocity[2];
+  r.momentum_change_z = momentumZ() - p0;
+  r.energy_ratio = solver->energies().ratio;
+  return r;
+}
+
+/// Restitution of the continuous linear spring-dashpot that the contact discretises.
+Real oscillatorCor(Real zeta) {
+  return zeta < 1.0 ? std::exp(-M_PI * zeta / std::sqrt(1.0 - zeta * zeta)) : 0.0;
+}
+
+TEST(Contact, ParticleRestitutionFollowsTheDampedOscillator) {
+  Real previous = 2.0;
+  for (Real vdc : {0.0, 10.0, 20.0, 30.0, 50.0, 70.0, 100.0}) {
+    Bounce b;
+    b.damping = vdc;
+    const BounceResult r = runBounce(b);
+    std::printf("VDC %5.1f: COR %.4f (oscillator %.4f), energy ratio %.6f\n", vdc, r.cor,
+                oscillatorCor(vdc / 100.0), r.energy_ratio);
+    // The issue's bounds: elastic at VDC = 0, near zero at critical damping, monotone between.
+    if (vdc == 0.0) EXPECT_GE(r.cor, 0.98);
+    if (vdc == 0.0) EXPECT_LE(r.cor, 1.02);
+    if (vdc == 100.0) EXPECT_LE(r.cor, 0.05);
+    EXPECT_LT(r.cor, previous);
+    previous = r.cor;
+    // omega dt = sqrt(0.1) over the contact: the discrete oscillator's own deviation from the
+    // continuous one is up to 0.03 at zeta = 0.5 (a scalar model of the same update), so 0.04.
+    EXPECT_NEAR(r.cor, oscillatorCor(vdc / 100.0), 0.04);
+    // Contact energy closes the balance (what the damper took is booked).
+    EXPECT_NEAR(r.energy_ratio, 1.0, 1e-9);
+  }
+}
+
+TEST(Contact, PenetrationStaysBelowTheBoundAt1000MetresPerSecond) {
+  // The step limit dt <= beta t / (|v_n| (1 + 1/sqrt(s))) bounds the penetration by beta t
+  // (beta = 0.5): the slave enters at most |v_n| dt deep and the spring stops it within
+  // |v_n| dt / sqrt(s) more.
+  for (Real vdc : {0.0, 20.0}) {
+    Bounce b;
+    b.v = 1000.0;
+    b.damping = vdc;
+    b.end_time = 8e-6;
+    const BounceResult r = runBounce(b);
+    std::printf("1000 m/s, VDC %.0f: max penetration %.4e m, thickness %.4e m (%.3f t), COR %.4f\n",
+                vdc, r.max_penetration, r.thickness, r.max_penetration / r.thickness, r.cor);
+    EXPECT_GT(r.max_penetration, 0.0);
+    EXPECT_LE(r.max_penetration, 0.5 * r.thickness);
+    if (vdc == 0.0) EXPECT_GE(r.cor, 0.98);
+  }
+}
+
+TEST(Contact, ImpulseOnTheFixedPlateEqualsTheMomentumChange) {
+  Bounce b;
+  b.grains = 8;  // 64 grains
+  b.v = 500.0;
+  b.damping = 20.0;
+  b.end_time = 20e-6;
+  const BounceResult cloud = runBounce(b);
+  // Newton's third law in the bookkeeping: the plate's impulse is the grains' momentum change
+  // (0.1 % is the issue's bound; the sums agree to round-off).
+  EXPECT_NEAR(-cloud.impulse_z, cloud.momentum_change_z, 1e-3 * std::fabs(cloud.momentum_change_z));
+  // Each grain bounces alone, so the plate takes m v (1 + e) with e the single grain's COR.
+  Bounce one = b;
+  one.grains = 1;
+  const BounceResult single = runBounce(one);
+  const Real expected = cloud.mass * b.v * (1.0 + single.cor);
+  std::printf("cloud: impulse %.6e N s, m v (1 + e) = %.6e (e = %.4f), momentum change %.6e\n",
+              -cloud.impulse_z, expected, single.cor, cloud.momentum_change_z);
+  EXPECT_NEAR(-cloud.impulse_z, expected, 0.02 * expected);
+}
+
+TEST(Contact, FreeTargetTakesTheTransferredMomentum) {
+  Bounce b;
+  b.grains = 8;
+  b.v = 500.0;
+  b.damping = 100.0;  // grains stick: the plate takes m v
+  b.end_time = 20e-6;
+  b.target = "motion = \"free\"\nmass = 0.5\naxis = \"z\"";
+  const BounceResult r = runBounce(b);
+  const Real p = -r.momentum_change_z;  // momentum the grains gave the plate (along z)
+  std::printf("free target: V %.6e m/s, p/M %.6e, -m v / M %.6e\n", r.target_v_z, p / 0.5,
+              -r.mass * b.v / 0.5);
+  EXPECT_NEAR(r.target_v_z, p / 0.5, 5e-3 * std::fabs(p / 0.5));
+  // Sticking grains: nearly all of m v goes to the plate (the light plate recoils, so the
+  // grains end at the plate's speed: p = m v M / (M + m)).
+  EXPECT_NEAR(-p, r.mass * b.v * 0.5 / (0.5 + r.mass), 0.01 * r.mass * b.v);
+  EXPECT_NEAR(r.energy_ratio, 1.0, 1e-9);
+}
+
+TEST(Contact, PistonOnASpringReachesTheImpulsivePeak) {
+  // M = 0.5 kg on K = 2e6 N/m: period 3.1 ms against a 10 us load, so the peak is
+  // I / (M omega) (impulsive limit; the finite load time changes it by < 0.01 %).
+  Bounce b;
+  b.grains = 8;
+  b.v = 500.0;
+  b.damping = 20.0;
+  b.end_time = 1.0e-3;  // past a quarter period (0.785 ms)
+  const Real M = 0.5, K = 2e6;
+  b.target = "motion = \"free\"\nmass = 0.5\naxis = \"z\"\nspring = { stiffness = 2e6 }";
+  const scene::Scene s = test::sceneFromString(bounceDeck(b));
+  auto solver = test::makeTestSolver(s);
+  Real peak = 0.0;
+  while (!solver->done()) {
+    solver->step();
+    peak = std::min(peak, solver->contact().reports()[0].displacement[2]);
+  }
+  const Real I = -solver->contact().reports()[0].impulse[2];
+  const Real expected = I / (M * std::sqrt(K / M));
+  std::printf("piston: peak %.6e m, I / (M omega) %.6e m (I %.6e N s)\n", -peak, expected, I);
+  EXPECT_NEAR(-peak, expected, 0.02 * expected);
+  EXPECT_NEAR(solver->energies().ratio, 1.0, 1e-6);
+}
+
+TEST(Contact, FemNodesBounceOffThePlate) {
+  // A 2 mm aluminium cube of 4^3 hexahedra falling flat at 10 m/s, all its nodes slaves. At
+  // VDC = 0 the centre of mass rebounds at nearly the impact speed (the contact lasts many of
+  // the cube's vibration periods, so little energy stays in vibration). Damping acts on each
+  // node's contact spring, not on the cube's own elastic rebound, so even critical damping
+  // leaves the body bouncing (measured 0.40): a body's COR is not the single node's. (A lone
+  // hexahedron, the literal "single FEM node" case, is unstable at TSSF 0.9 even without
+  // contact once it spins; see the closing note of issue 6.)
+  Real cor[2];
+  int k = 0;
+  for (Real vdc : {0.0, 100.0}) {
+    std::ostringstream d;
+    d << "[run]\nend_time = 4e-5\n"
+      << "[[material]]\nname = \"steel\"\nmodel = \"rigid\"\ndensity = 7850\n"
+      << "[[material]]\nname = \"al\"\nmodel = \"elastic\"\ndensity = 2700\n"
+      << "youngs_modulus = 7e10\npoisson_ratio = 0.3\n"
+      << "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\n"
+      << "[[part]]\nname = \"cube\"\nmaterial = \"al\"\n"
+      << "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [-0.01, -0.01, -0.004]\n"
+      << "max = [0.01, 0.01, 0]\ncells = [4, 4, 1]\n"
+      << "[[mesh]]\ngenerator = \"box\"\npart = \"cube\"\nmin = [-0.001, -0.001, 0.00002]\n"
+      << "max = [0.001, 0.001, 0.00202]\ncells = [4, 4, 4]\n"
+      << "[[node_set]]\nname = \"cube_nodes\"\npart = \"cube\"\nall = true\n"
+      << "[[initial_velocity]]\npart = \"cube\"\nvelocity = [0, 0, -10]\n"
+      << "[[contact]]\nname = \"cube_on_plate\"\nsurface = \"plate\"\nnode_sets = "
+         "[\"cube_nodes\"]\n"
+      << "damping = " << vdc << "\n";
+    const scene::Scene s = test::sceneFromString(d.str());
+    auto solver = test::makeTestSolver(s);
+    test::runToEnd(*solver);
+    const auto sums = solver->partSums();
+    cor[k] = sums[1].momentum[2] / sums[1].mass / 10.0;
+    std::printf("cube, VDC %.0f: centre-of-mass COR %.4f, energy ratio %.6f\n", vdc, cor[k],
+                solver->energies().ratio);
+    // FEM energy bookkeeping samples kinetic energy at half steps: 1e-3 covers that offset.
+    EXPECT_NEAR(solver->energies().ratio, 1.0, 1e-3);
+    ++k;
+  }
+  EXPECT_GE(cor[0], 0.98);
+  EXPECT_LE(cor[0], 1.02);
+  EXPECT_LT(cor[1], cor[0] - 0.3);
+}
+
+}  // namespace
+}  // namespace ejecta
