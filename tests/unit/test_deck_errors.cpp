@@ -193,6 +193,20 @@ const std::vector<BadDeck> kCases = {
      "[[material]]\nname = \"water\"\nmodel = \"null\"\ndensity = \"1 g/cm^3\"\n"
      "eos = { model = \"gruneisen\", sound_speed = \"-1500 m/s\", S1 = 1.75 }",
      38, "'sound_speed' must be positive"},
+    // Contact.
+    {0, "[[contact]]\nname = \"c\"\nsurface = \"blok\"\nnode_sets = [\"bottom\"]", 36,
+     "did you mean 'block'"},
+    {0, "[[contact]]\nname = \"c\"\nsurface = \"block\"\nnode_sets = [\"botom\"]", 37,
+     "unknown node set 'botom'"},
+    {0, "[[contact]]\nname = \"c\"\nsurface = \"block\"\nnode_sets = [\"bottom\"]\ndamping = -5",
+     38, "'damping' must lie in [0, 100]"},
+    {0, "[[contact]]\nname = \"c\"\nsurface = \"block\"", 34, "has no slaves"},
+    {0,
+     "[[part]]\nname = \"grains\"\nmaterial = \"steel\"\n[[particles]]\npart = \"grains\"\n"
+     "generator = \"box\"\nmin = [0, 0, 0.02]\nmax = [0.001, 0.001, 0.021]\ncells = [1, 1, 1]\n"
+     "[[contact]]\nname = \"c\"\nsurface = \"grains\"\nparticles = [\"grains\"]",
+     45, "has no elements: a contact surface is made of solid faces"},
+    {0, "[[target]]\npart = \"block\"", 35, "is not rigid"},
 };
 
 class DeckErrors : public ::testing::Test {

@@ -95,9 +95,13 @@ TEST(Contact, ParticleRestitutionFollowsTheDampedOscillator) {
     std::printf("VDC %5.1f: COR %.4f (oscillator %.4f), energy ratio %.6f\n", vdc, r.cor,
                 oscillatorCor(vdc / 100.0), r.energy_ratio);
     // The bounds: elastic at VDC = 0, near zero at critical damping, monotone between.
-    if (vdc == 0.0) EXPECT_GE(r.cor, 0.98);
-    if (vdc == 0.0) EXPECT_LE(r.cor, 1.02);
-    if (vdc == 100.0) EXPECT_LE(r.cor, 0.05);
+    if (vdc == 0.0) {
+      EXPECT_GE(r.cor, 0.98);
+      EXPECT_LE(r.cor, 1.02);
+    }
+    if (vdc == 100.0) {
+      EXPECT_LE(r.cor, 0.05);
+    }
     EXPECT_LT(r.cor, previous);
     previous = r.cor;
     // omega dt = sqrt(0.1) over the contact: the discrete oscillator's own deviation from the
@@ -122,7 +126,9 @@ TEST(Contact, PenetrationStaysBelowTheBoundAt1000MetresPerSecond) {
                 vdc, r.max_penetration, r.thickness, r.max_penetration / r.thickness, r.cor);
     EXPECT_GT(r.max_penetration, 0.0);
     EXPECT_LE(r.max_penetration, 0.5 * r.thickness);
-    if (vdc == 0.0) EXPECT_GE(r.cor, 0.98);
+    if (vdc == 0.0) {
+      EXPECT_GE(r.cor, 0.98);
+    }
   }
 }
 

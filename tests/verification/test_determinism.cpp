@@ -44,6 +44,8 @@ TEST(Determinism, SameStateHashOnEveryBackendAndThreadCount) {
 // SPH particles: neighbour lists, reordering, material and force passes.
 TEST(Determinism, SphImpactIsBitwiseIdenticalAcrossThreads) {
   expectSameEverywhere("sph_impact.toml", "10 us");
+  // Contact: particles on a deformable plate, FEM nodes on a guided mass on a spring.
+  expectSameEverywhere("contact_plate.toml", "15 us");
 }
 
 // Soil (2048 elements) and a detonating C-4 cube (512): the EOS, burn and strength kernels.
