@@ -7,3 +7,6 @@ set_target_properties(bench_hex_cycle PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAK
 add_executable(bench_sph bench_sph.cpp)
 target_link_libraries(bench_sph PRIVATE ejecta_core benchmark::benchmark ejecta_warnings)
 set_target_properties(bench_sph PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_executable(bench_contact bench_contact.cpp)
+target_link_libraries(bench_contact PRIVATE ejecta_core benchmark::benchmark ejecta_warnings)
+set_target_properties(bench_contact PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

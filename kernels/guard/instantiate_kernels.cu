@@ -1,5 +1,6 @@
 // Portability guard: instantiates every kernel functor inside a __global__ function so that nvcc
 // generates (and checks) device code for it. Compile only; nothing here runs.
+#include "kernels/contact/penalty.hpp"
 #include "kernels/fem/hex8_element_update.hpp"
 #include "kernels/materials/elastic.hpp"
 #include "kernels/materials/high_explosive.hpp"
@@ -73,5 +74,8 @@ template __global__ void forKernel(sph::SphMaterial<materials::J2PlasticModel>, 
 template __global__ void forKernel(sph::SphMaterial<materials::SoilModel>, Index);
 template __global__ void forKernel(sph::SphMaterial<materials::HighExplosiveModel>, Index);
 template __global__ void minLocKernel(sph::SphForce, Index, ValLoc<Real>*);
+template __global__ void forKernel(contact::CountCandidates, Index);
+template __global__ void forKernel(contact::FillCandidates, Index);
+template __global__ void minLocKernel(contact::PenaltyForce, Index, ValLoc<Real>*);
 
 }  // namespace ejecta::guard
