@@ -25,8 +25,9 @@ std::string layerDeck(int n) {
     << "youngs_modulus = 1e8\npoisson_ratio = 0.3\n"
     << "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\n"
     << "[[part]]\nname = \"sand\"\nmaterial = \"sand\"\nsph = { cslh = 0.3 }\n"
-    << "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [0, 0, -0.004]\nmax = [" << L
-    << ", " << L << ", 0]\ncells = [" << n / 4 << ", " << n / 4 << ", 1]\n"
+    << "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [0, 0, -0.004]\nmax = [" << L << ", "
+    << L << ", 0]\ncells = [" << n / 4 << ", " << n / 4
+    << ", 1]\n"
     // Particle centres at 0.4 s above the plate: thickness 0.5 s, so 0.1 s (0.2 t) deep.
     << "[[particles]]\npart = \"sand\"\ngenerator = \"box\"\nmin = [0, 0, " << -0.1 * s
     << "]\nmax = [" << L << ", " << L << ", " << 0.9 * s << "]\ncells = [" << n << ", " << n

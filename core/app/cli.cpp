@@ -2,7 +2,11 @@
 /// Command-line front end (CLI11): parses, validates the deck completely, then runs.
 #include "core/app/cli.hpp"
 
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -23,6 +27,83 @@ scene::Scene loadScene(const std::string& path, const std::vector<std::string>& 
   io::Deck deck = io::Deck::fromFile(path);
   for (const auto& o : overrides) deck.applyOverride(o);
   return scene::buildScene(deck);
+}
+
+/// Matplotlib script written next to the sweep's CSV: COR against damping, with the damped
+/// linear oscillator's e = exp(-pi z / sqrt(1 - z^2)) for reference.
+const char* kCorPlot = R"py(import csv, sys
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+rows = list(csv.DictReader(open(sys.argv[1])))
+d = [float(r["damping_percent"]) for r in rows]
+plt.figure(figsize=(5, 3.5))
+plt.plot(d, [float(r["cor"]) for r in rows], "o-", label="measured (COR probe)")
+plt.plot(d, [float(r["oscillator_cor"]) for r in rows], "k--", lw=1, label="damped linear oscillator")
+plt.xlabel("contact damping VDC (% of critical)")
+plt.ylabel("coefficient of restitution")
+plt.ylim(0, 1.05)
+plt.grid(alpha=0.3)
+plt.legend()
+plt.tight_layout()
+plt.savefig(sys.argv[2], dpi=120)
+)py";
+
+/// Runs the deck once per damping value of one contact and writes COR vs VDC (CSV, and a PNG
+/// when python3-matplotlib is installed). Returns the exit code.
+int corSweep(const std::string& deck_path, const std::vector<std::string>& overrides,
+             const std::string& contact, const std::string& probe,
+             const std::vector<double>& damping, const std::filesystem::path& out_dir,
+             std::ostream& out, std::ostream& err) {
+  struct Row {
+    double vdc, inbound, rebound, cor;
+  };
+  std::vector<Row> rows;
+  for (double vdc : damping) {
+    std::vector<std::string> o = overrides;
+    std::ostringstream set;
+    set.precision(17);
+    set << "contact." << contact << ".damping=" << vdc;
+    o.push_back(set.str());
+    const scene::Scene s = loadScene(deck_path, o);
+    if (s.cor_probes.empty())
+      throw io::DeckError(deck_path + ":1:1: error: cor-sweep needs a [[cor_probe]] in the deck");
+    auto solver = driver::makeSolver(s, driver::Backend::OpenMP, 0);
+    while (!solver->done()) solver->step();
+    const auto& probes = solver->contact().probes();
+    std::size_t k = 0;
+    if (!probe.empty()) {
+      while (k < probes.size() && probes[k].name != probe) ++k;
+      if (k == probes.size())
+        throw io::DeckError(deck_path + ":1:1: error: no [[cor_probe]] named '" + probe + "'");
+    }
+    rows.push_back({vdc, probes[k].inbound, probes[k].rebound, probes[k].cor()});
+    out << "VDC " << vdc << " %: COR " << probes[k].cor() << '\n';
+  }
+  std::filesystem::create_directories(out_dir);
+  const auto csv = out_dir / "cor_vs_damping.csv";
+  {
+    std::ofstream f(csv);
+    f.precision(10);
+    f << "damping_percent,inbound_m_s,rebound_m_s,cor,oscillator_cor\n";
+    for (const Row& r : rows) {
+      const double z = r.vdc / 100.0;
+      const double e = z < 1.0 ? std::exp(-M_PI * z / std::sqrt(1.0 - z * z)) : 0.0;
+      f << r.vdc << ',' << r.inbound << ',' << r.rebound << ',' << r.cor << ',' << e << '\n';
+    }
+  }
+  out << "wrote " << csv.string() << '\n';
+  const auto script = out_dir / "plot_cor.py";
+  std::ofstream(script) << kCorPlot;
+  const std::string png = (out_dir / "cor_vs_damping.png").string();
+  const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + csv.string() + "' '" +
+                          png + "' > /dev/null 2>&1";
+  if (std::system(cmd.c_str()) == 0)
+    out << "wrote " << png << '\n';
+  else
+    err << "ejecta: note: no PNG (needs /usr/bin/python3 with matplotlib: apt-get install "
+           "python3-matplotlib); the CSV is complete\n";
+  return 0;
 }
 }  // namespace
 
@@ -55,6 +136,21 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
   check->add_option("deck", check_path, "TOML deck")->required();
   check->add_option("--set", check_overrides, "override a deck value: key.path=value");
 
+  std::string sweep_path, sweep_contact, sweep_probe, sweep_out;
+  std::vector<double> sweep_damping;
+  std::vector<std::string> sweep_overrides;
+  CLI::App* sweep = cli.add_subcommand(
+      "cor-sweep", "run a deck over contact damping values and write COR vs VDC (CSV, PNG)");
+  sweep->add_option("deck", sweep_path, "TOML deck with a [[cor_probe]]")->required();
+  sweep->add_option("--contact", sweep_contact, "the [[contact]] whose damping varies")->required();
+  sweep->add_option("--damping", sweep_damping, "VDC values (% of critical), comma-separated")
+      ->required()
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 100.0));
+  sweep->add_option("--probe", sweep_probe, "the [[cor_probe]] to read (default: the first)");
+  sweep->add_option("--out", sweep_out, "output folder (default: out/<deck name>_cor)");
+  sweep->add_option("--set", sweep_overrides, "override a deck value: key.path=value");
+
   try {
     cli.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -70,7 +166,7 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
         << build::kBuildType << ")\n";
     return 0;
   }
-  if (!*run && !*check) {
+  if (!*run && !*check && !*sweep) {
     out << cli.help();
     return kBadInput;
   }
@@ -82,6 +178,14 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
           << " hexahedra, " << s.parts.size() << " part(s), initial dt " << solver->nextDt()
           << " s\n";
       return 0;
+    }
+    if (*sweep) {
+      const std::filesystem::path dir =
+          sweep_out.empty() ? std::filesystem::path("out") /
+                                  (std::filesystem::path(sweep_path).stem().string() + "_cor")
+                            : std::filesystem::path(sweep_out);
+      return corSweep(sweep_path, sweep_overrides, sweep_contact, sweep_probe, sweep_damping, dir,
+                      out, err);
     }
     if (run->count("--restart")) {
       err << "ejecta: error: --restart is not supported yet (restart files arrive with the "

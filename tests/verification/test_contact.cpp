@@ -6,8 +6,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "tests/support/test_support.hpp"
 
@@ -235,6 +238,33 @@ TEST(Contact, FemNodesBounceOffThePlate) {
   EXPECT_GE(cor[0], 0.98);
   EXPECT_LE(cor[0], 1.02);
   EXPECT_LT(cor[1], cor[0] - 0.3);
+}
+
+TEST(Contact, CorSweepWritesRestitutionAgainstDamping) {
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / "ejecta_cor_sweep_test";
+  fs::remove_all(out);
+  const auto r =
+      test::runCli({"cor-sweep", test::sourceDir() + "/inputs/verification/bounce_cor.toml",
+                    "--contact", "grain_on_plate", "--damping", "0,30,100", "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream csv(out / "cor_vs_damping.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "damping_percent,inbound_m_s,rebound_m_s,cor,oscillator_cor");
+  std::vector<double> cor;
+  while (std::getline(csv, line)) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) v.push_back(std::stod(f));
+    ASSERT_EQ(v.size(), 5u) << line;
+    cor.push_back(v[3]);
+    EXPECT_NEAR(v[3], v[4], 0.04) << line;  // as in the restitution test
+  }
+  ASSERT_EQ(cor.size(), 3u);
+  EXPECT_GT(cor[0], cor[1]);
+  EXPECT_GT(cor[1], cor[2]);
+  fs::remove_all(out);
 }
 
 }  // namespace
