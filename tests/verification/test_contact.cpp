@@ -107,9 +107,12 @@ TEST(Contact, ParticleRestitutionFollowsTheDampedOscillator) {
     }
     EXPECT_LT(r.cor, previous);
     previous = r.cor;
-    // omega dt = sqrt(0.1) over the contact: the discrete oscillator's own deviation from the
-    // continuous one is up to 0.03 at zeta = 0.5 (a scalar model of the same update), so 0.04.
-    EXPECT_NEAR(r.cor, oscillatorCor(vdc / 100.0), 0.04);
+    // omega dt = sqrt(0.1) over the contact: the discrete oscillator departs from the continuous
+    // one by an amount that depends on where in a step the grain touches down and leaves. A
+    // scalar model of the same update, over entry phases 0.05..0.95 of a step, gives
+    // 0.328..0.403 at zeta = 0.3 (continuous 0.372) and 0.133..0.186 at 0.5 (0.163): up to
+    // 0.045, hence 0.05.
+    EXPECT_NEAR(r.cor, oscillatorCor(vdc / 100.0), 0.05);
     // Contact energy closes the balance (what the damper took is booked).
     EXPECT_NEAR(r.energy_ratio, 1.0, 1e-9);
   }
@@ -259,7 +262,7 @@ TEST(Contact, CorSweepWritesRestitutionAgainstDamping) {
     for (std::string f; std::getline(ss, f, ',');) v.push_back(std::stod(f));
     ASSERT_EQ(v.size(), 5u) << line;
     cor.push_back(v[3]);
-    EXPECT_NEAR(v[3], v[4], 0.04) << line;  // as in the restitution test
+    EXPECT_NEAR(v[3], v[4], 0.05) << line;  // the entry-phase bound of the restitution test
   }
   ASSERT_EQ(cor.size(), 3u);
   EXPECT_GT(cor[0], cor[1]);
