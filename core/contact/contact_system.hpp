@@ -52,8 +52,11 @@ class ContactSystem {
   /// Segments, slaves and targets. Sets free targets' node masses to zero: the body carries
   /// the mass and its nodes move with it.
   void setup(const scene::Scene& s, NodeState& nodes, const ParticleState& particles);
-  bool empty() const { return contacts_.empty() && targets_.empty() && probes_.empty(); }
-  bool hasContacts() const { return !contacts_.empty(); }
+  bool empty() const {
+    return contacts_.empty() && ties_.empty() && targets_.empty() && probes_.empty();
+  }
+  bool hasContacts() const { return !contacts_.empty() || !ties_.empty(); }
+  Index tiedNodes() const { return static_cast<Index>(ties_.size()); }
 
   /// Particles were permuted: particle candidate lists must be rebuilt.
   void invalidate() {
@@ -132,7 +135,17 @@ class ContactSystem {
   template <class Exec>
   Real power(const NodeState& nodes, const ParticleState& particles) const;
 
+  /// A node held to a fixed point (xi, eta) of a segment, plus its initial offset.
+  struct Tie {
+    Index slave = 0;
+    Index master[4] = {0, 0, 0, 0};
+    Real N[4] = {0, 0, 0, 0};
+    Real offset[3] = {0, 0, 0};
+    Real scale = 0.1, stiffness = 0.0;  ///< stiffness set on the first pass, then held
+  };
+
   std::vector<Contact> contacts_;
+  std::vector<Tie> ties_;
   std::vector<RigidTarget> targets_;
   std::vector<CorProbeState> probes_;
   Array<Real> node_force_{"ejecta::contact::node_force"};

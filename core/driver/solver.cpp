@@ -125,6 +125,7 @@ class SolverImpl final : public Solver {
     f.s.boundary = nodes_.boundary().cview();
     f.s.prescribed_velocity = prescribed_velocity_.cview();
     f.s.contact_force = contact_.nodeForces();
+    f.s.load = load_.cview();
     f.s.x = nodes_.position().view();
     f.s.v = nodes_.velocity().view();
     f.s.a = nodes_.acceleration().view();
@@ -659,7 +660,15 @@ class SolverImpl final : public Solver {
 
   /// Contact set-up; a free rigid target's elements carry its mass (matsum), its nodes none.
   void setupContact() {
-    if (scene_.contacts.empty() && scene_.targets.empty() && scene_.cor_probes.empty()) return;
+    if (!scene_.loads.empty()) {
+      load_ = Array<Real>("ejecta::nodes::point_load", 3 * nodes_.size());
+      for (const scene::NodalLoad& l : scene_.loads)
+        for (Index n : scene_.node_sets[l.node_set].nodes)
+          for (int a = 0; a < 3; ++a) load_[3 * n + a] += l.force[a];
+    }
+    if (scene_.contacts.empty() && scene_.ties.empty() && scene_.targets.empty() &&
+        scene_.cor_probes.empty())
+      return;
     contact_.setup(scene_, nodes_, particles_);
     for (const contact::RigidTarget& t : contact_.targets()) {
       if (!t.free) continue;
@@ -746,6 +755,7 @@ class SolverImpl final : public Solver {
   Array<Real> corner_force_{"ejecta::fem::corner_force"};
   Array<Index> corner_offset_, corner_;
   Array<Real> prescribed_velocity_{"ejecta::nodes::prescribed_velocity"};
+  Array<Real> load_{"ejecta::nodes::point_load"};
 };
 
 std::unique_ptr<Solver> makeSolver(const scene::Scene& s, Backend backend, int threads) {

@@ -124,6 +124,22 @@ struct ContactDef {
   Real skin = 0;                       ///< search skin (m); 0: automatic
 };
 
+/// Tied contact ([[tied]]): each node of a node set is held, by a stiff penalty spring, to the
+/// point of the surface part's outer faces it lies on at t = 0 (null-shell load distributors).
+struct TiedDef {
+  std::string name;
+  Index node_set = 0;
+  Index surface = 0;
+  Real tolerance = 0;  ///< largest distance from the surface a node may be tied at (m)
+  Real stiffness_scale = 0.1;
+};
+
+/// A constant point load ([[load]]) on every node of a node set (N per node).
+struct NodalLoad {
+  Index node_set = 0;
+  std::array<Real, 3> force{0, 0, 0};
+};
+
 /// A rigid part that contact loads: fixed, or a free body translating under the contact force
 /// (optionally along one axis only, optionally on a spring and dashpot to ground).
 struct Target {
@@ -159,6 +175,8 @@ struct Scene {
   Particles particles;
   SphConfig sph;
   std::vector<ContactDef> contacts;
+  std::vector<TiedDef> ties;
+  std::vector<NodalLoad> loads;
   std::vector<Target> targets;
   std::vector<CorProbe> cor_probes;
 };

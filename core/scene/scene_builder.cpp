@@ -587,6 +587,31 @@ void readContacts(io::DeckTable& root, Scene& s) {
     t.finish();
     s.contacts.push_back(std::move(c));
   }
+  for (auto& t : root.tableArray("tied")) {
+    TiedDef c;
+    c.name = t.string("name");
+    checkUniqueName(t, s.ties, c.name);
+    c.node_set = findByName(t, "node_set", s.node_sets, "node set");
+    c.surface = findByName(t, "surface", s.parts, "part");
+    if (!has_elements[c.surface])
+      t.error("surface", "part '" + s.parts[c.surface].name +
+                             "' has no elements: a tied surface is made of solid faces");
+    c.tolerance = t.quantity("tolerance", d::Length, 0.0);
+    if (!(c.tolerance >= 0.0)) t.error("tolerance", "must not be negative");
+    c.stiffness_scale = t.number("stiffness_scale", c.stiffness_scale);
+    if (!(c.stiffness_scale > 0.0 && c.stiffness_scale <= 1.0))
+      t.error("stiffness_scale", "must lie in (0, 1]");
+    t.finish();
+    s.ties.push_back(std::move(c));
+  }
+  for (auto& t : root.tableArray("load")) {
+    NodalLoad l;
+    l.node_set = findByName(t, "node_set", s.node_sets, "node set");
+    const auto f = t.quantityArray("force", d::Force, 3);
+    std::copy(f.begin(), f.end(), l.force.begin());
+    t.finish();
+    s.loads.push_back(l);
+  }
   for (auto& t : root.tableArray("target")) {
     Target g;
     g.part = findByName(t, "part", s.parts, "part");

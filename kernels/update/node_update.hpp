@@ -29,6 +29,7 @@ struct NodeUpdateViews {
   View<const std::uint8_t> boundary;
   View<const Real> prescribed_velocity;  ///< 3 per node where a prescribed bit is set
   View<const Real> contact_force;        ///< 3 per node; empty without node contact
+  View<const Real> load;                 ///< 3 per node: applied point loads; empty without
   View<Real> x, v, a;
 };
 
@@ -39,8 +40,9 @@ struct NodeStepParams {
 };
 
 /// v^{n+1/2} = v^{n-1/2} + dt_avg f/m; x^{n+1} = x^n + dt_new v^{n+1/2}. Accumulates the work of
-/// the external forces (gravity and constraint reactions), F_ext . v_avg dt_avg with
-/// F_ext dt_avg = m dv - f_int dt_avg, which is consistent with the kinetic energy change.
+/// the external forces (gravity, point loads and constraint reactions), F_ext . v_avg dt_avg
+/// with F_ext dt_avg = m dv - f_int dt_avg, which is consistent with the kinetic energy change
+/// (f_int: element and contact forces).
 struct NodeUpdate {
   NodeUpdateViews s;
   NodeStepParams p;
@@ -60,8 +62,9 @@ struct NodeUpdate {
       for (int i = 0; i < 3; ++i) fn[i] += s.contact_force[3 * n + i];
     for (int i = 0; i < 3; ++i) {
       const Real f = fn[i];
+      const Real f_load = s.load.empty() ? 0.0 : s.load[3 * n + i];
       const Real v_old = s.v[3 * n + i];
-      Real v_new = v_old + p.dt_avg * (f / m + p.gravity[i]);
+      Real v_new = v_old + p.dt_avg * ((f + f_load) / m + p.gravity[i]);
       if (code & (kFixX << i)) v_new = 0.0;
       if (code & (kPrescribeX << i)) v_new = s.prescribed_velocity[3 * n + i];
       const Real dv = v_new - v_old;

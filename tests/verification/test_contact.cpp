@@ -243,6 +243,76 @@ TEST(Contact, FemNodesBounceOffThePlate) {
   EXPECT_LT(cor[1], cor[0] - 0.3);
 }
 
+TEST(Contact, TiedDistributorSpreadsAPointLoadAndConservesForceAndMoment) {
+  // A soft 4 x 4 x 0.5 mm "distributor" block whose lower nodes sit at interior points of the
+  // faces of a 20 x 20 x 2 mm steel plate (cells 2.5 mm, the block offset by 0.625 mm), tied
+  // there; a 100 N point load on one tied node.
+  std::ostringstream d;
+  d << "[run]\nend_time = 5e-6\n"
+    << "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
+    << "youngs_modulus = 2e11\npoisson_ratio = 0.3\n"
+    << "[[material]]\nname = \"soft\"\nmodel = \"elastic\"\ndensity = 100\n"
+    << "youngs_modulus = 1e6\npoisson_ratio = 0.3\n"
+    << "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\n"
+    << "[[part]]\nname = \"distributor\"\nmaterial = \"soft\"\n"
+    << "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [-0.01, -0.01, -0.002]\n"
+    << "max = [0.01, 0.01, 0]\ncells = [8, 8, 1]\n"
+    << "[[mesh]]\ngenerator = \"box\"\npart = \"distributor\"\nmin = [-0.001375, -0.001375, 0]\n"
+    << "max = [0.002625, 0.002625, 0.0005]\ncells = [1, 1, 1]\n"
+    << "[[node_set]]\nname = \"feet\"\npart = \"distributor\"\nplane = { axis = \"z\", at = 0 }\n"
+    << "[[node_set]]\nname = \"loaded\"\npart = \"distributor\"\n"
+    << "box = { min = [-0.0014, -0.0014, -0.0001], max = [-0.0013, -0.0013, 0.0001] }\n"
+    << "[[tied]]\nname = \"distributor_on_plate\"\nnode_set = \"feet\"\nsurface = \"plate\"\n"
+    << "[[load]]\nnode_set = \"loaded\"\nforce = [0, 0, -100]\n";
+  const scene::Scene s = test::sceneFromString(d.str());
+  ASSERT_EQ(s.node_sets[1].nodes.size(), 1u);
+  auto solver = test::makeTestSolver(s);
+  EXPECT_EQ(solver->contact().tiedNodes(), 4);
+  Real t_prev = 0.0, impulse = 0.0;
+  while (!solver->done()) {
+    const Real t0 = solver->time();
+    solver->step();
+    impulse += -100.0 * 0.5 * ((solver->time() - t0) + (t0 - t_prev));  // load over dt_avg
+    t_prev = t0;
+  }
+  // The tie forces of the last pass: they sum to zero force and zero moment (round-off).
+  const auto F = solver->contact().nodeForces();
+  const auto& x = solver->nodes().position();
+  Real sum[3] = {0, 0, 0}, moment[3] = {0, 0, 0}, scale = 0.0;
+  int plate_nodes_loaded = 0;
+  std::vector<char> in_plate(solver->nodes().size(), 0);
+  for (Index e = 0; e < solver->hexes().size(); ++e)
+    if (solver->hexes().part()[e] == 0)
+      for (int k = 0; k < 8; ++k) in_plate[solver->hexes().connectivity()[8 * e + k]] = 1;
+  for (Index n = 0; n < solver->nodes().size(); ++n) {
+    const Real* f = &F[3 * n];
+    const Real* p = &x[3 * n];
+    for (int a = 0; a < 3; ++a) sum[a] += f[a];
+    moment[0] += p[1] * f[2] - p[2] * f[1];
+    moment[1] += p[2] * f[0] - p[0] * f[2];
+    moment[2] += p[0] * f[1] - p[1] * f[0];
+    scale = std::max(scale, std::fabs(f[0]) + std::fabs(f[1]) + std::fabs(f[2]));
+    if (in_plate[n] && std::fabs(f[2]) > 1e-6 * 100.0) ++plate_nodes_loaded;
+  }
+  std::printf(
+      "tied: %d plate nodes carry tie forces; |sum F| %.3e N, |sum x × F| %.3e N m "
+      "(largest nodal force %.3e N)\n",
+      plate_nodes_loaded, std::fabs(sum[0]) + std::fabs(sum[1]) + std::fabs(sum[2]),
+      std::fabs(moment[0]) + std::fabs(moment[1]) + std::fabs(moment[2]), scale);
+  EXPECT_GE(plate_nodes_loaded, 4);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(sum[a], 0.0, 1e-12 * scale);
+    EXPECT_NEAR(moment[a], 0.0, 1e-12 * scale * 0.01);  // lever arms ~ 1 cm
+  }
+  // The structure and distributor together gain the load's impulse.
+  Real pz = 0.0;
+  for (const auto& ps : solver->partSums()) pz += ps.momentum[2];
+  std::printf("tied: momentum %.6e N s, load impulse %.6e N s, plate share %.6e\n", pz, impulse,
+              solver->partSums()[0].momentum[2]);
+  EXPECT_NEAR(pz, impulse, 1e-9 * std::fabs(impulse));
+  EXPECT_LT(solver->partSums()[0].momentum[2], 0.5 * impulse);  // most went into the plate
+}
+
 TEST(Contact, CorSweepWritesRestitutionAgainstDamping) {
   namespace fs = std::filesystem;
   const fs::path out = fs::temp_directory_path() / "ejecta_cor_sweep_test";
