@@ -133,7 +133,7 @@ struct FillNeighbors {
 
   EJ_HD void operator()(Index i) const {
     const Index o = offset[i];
-    Writer w{&list[o], &dist2[o], 0};
+    Writer w{list.data() + o, dist2.data() + o, 0};  // (no element reference: lists may be empty)
     q.forEach(i, w);
     const Index mem = part_memory[part[i]];
     overflow[i] = w.n > mem ? w.n - mem : 0;
