@@ -44,7 +44,10 @@ TEST(Determinism, SameStateHashOnEveryBackendAndThreadCount) {
 // SPH particles: neighbour lists, reordering, material and force passes.
 TEST(Determinism, SphImpactIsBitwiseIdenticalAcrossThreads) {
   expectSameEverywhere("sph_impact.toml", "10 us");
-  // Contact: particles on a deformable plate, FEM nodes on a guided mass on a spring.
+}
+
+// Contact: particles on a deformable plate with friction, FEM nodes on a guided spring mass.
+TEST(Determinism, ContactIsBitwiseIdenticalAcrossThreads) {
   expectSameEverywhere("contact_plate.toml", "15 us");
 }
 
