@@ -26,13 +26,18 @@ struct Bounce {
   std::string target;  ///< extra [[target]] keys for the plate ("" : fixed)
   Real end_time = 40e-6;
   std::string extra;  ///< appended to the deck
+  Real gap = 1e-3;    ///< from the plate to the bottom of the grain layer's cells
+  Real vx = 0.0;      ///< sliding velocity
+  Real gravity = 0.0;
+  std::string friction;  ///< the contact's friction table, if any
 };
 
 std::string bounceDeck(const Bounce& b) {
   std::ostringstream d;
   d.precision(17);
-  const Real gap = 1e-3;  // first grain layer starts 1 mm above the plate
-  d << "[run]\nend_time = " << b.end_time << "\n[output]\nhistory_interval = 1e-6\n"
+  const Real gap = b.gap;
+  d << "[run]\nend_time = " << b.end_time << "\ngravity = [0, 0, " << -b.gravity << "]\n"
+    << "[output]\nhistory_interval = 1e-6\n"
     << "[[material]]\nname = \"steel\"\nmodel = \"rigid\"\ndensity = 7850\n"
     << "[[material]]\nname = \"sand\"\nmodel = \"elastic\"\ndensity = 1600\n"
     << "youngs_modulus = 1e8\npoisson_ratio = 0.3\n"
@@ -44,10 +49,11 @@ std::string bounceDeck(const Bounce& b) {
   const Real span = n == 1 ? 1e-3 : 1.2e-2;  // the cloud stays over the plate
   d << "[[particles]]\npart = \"grain\"\ngenerator = \"box\"\nmin = [" << -span / 2 << ", "
     << -span / 2 << ", " << gap << "]\nmax = [" << span / 2 << ", " << span / 2 << ", "
-    << gap + span / n << "]\ncells = [" << n << ", " << n << ", 1]\nvelocity = [0, 0, " << -b.v
-    << "]\n";
+    << gap + span / n << "]\ncells = [" << n << ", " << n << ", 1]\nvelocity = [" << b.vx << ", 0, "
+    << -b.v << "]\n";
   d << "[[contact]]\nname = \"grains_on_plate\"\nsurface = \"plate\"\nparticles = [\"grain\"]\n"
     << "damping = " << b.damping << "\n";
+  if (!b.friction.empty()) d << "friction = " << b.friction << "\n";
   if (!b.target.empty()) d << "[[target]]\npart = \"plate\"\n" << b.target << "\n";
   d << "[[cor_probe]]\nname = \"grains\"\nmin = [-0.01, -0.01, 0]\nmax = [0.01, 0.01, 0.01]\n"
     << "normal = [0, 0, 1]\n"
@@ -311,6 +317,32 @@ TEST(Contact, TiedDistributorSpreadsAPointLoadAndConservesForceAndMoment) {
               solver->partSums()[0].momentum[2]);
   EXPECT_NEAR(pz, impulse, 1e-9 * std::fabs(impulse));
   EXPECT_LT(solver->partSums()[0].momentum[2], 0.5 * impulse);  // most went into the plate
+}
+
+TEST(Contact, CoulombFrictionStopsASlidingGrainAtTheAnalyticDistance) {
+  // A grain resting on the plate under g = 1000 m/s^2 (scaled so the run is short), sliding
+  // at 1 m/s with mu = 0.3: it decelerates at mu g and stops after v^2 / (2 mu g) = 1.667 mm.
+  Bounce b;
+  b.v = 0.0;
+  b.damping = 50.0;  // settles the grain into its static contact deflection quickly
+  b.end_time = 5e-3;
+  b.gap = 0.0;  // resting: centre at the contact thickness (0.5 mm) above the plate
+  b.vx = 1.0;
+  b.gravity = 1000.0;
+  b.friction = "{ static = 0.3, dynamic = 0.3 }";
+  const std::string deck = bounceDeck(b);
+  const scene::Scene s = test::sceneFromString(deck);
+  auto solver = test::makeTestSolver(s);
+  const Real x0 = solver->particles().position()[0];
+  test::runToEnd(*solver);
+  const Real slid = solver->particles().position()[0] - x0;
+  const Real expected = 1.0 / (2.0 * 0.3 * 1000.0);
+  std::printf("friction: slid %.5e m (v^2 / (2 mu g) = %.5e), final v_x %.3e m/s\n", slid, expected,
+              solver->particles().velocity()[0]);
+  // The normal force rings briefly while the grain settles (VDC 50), which the sliding
+  // integrates; 1 % covers it (measured: equal to 6 digits).
+  EXPECT_NEAR(slid, expected, 0.01 * expected);
+  EXPECT_NEAR(solver->particles().velocity()[0], 0.0, 1e-6);
 }
 
 TEST(Contact, CorSweepWritesRestitutionAgainstDamping) {
