@@ -34,9 +34,9 @@ set_package_properties(tomlplusplus PROPERTIES TYPE REQUIRED PURPOSE "TOML deck 
 set_package_properties(CLI11 PROPERTIES TYPE REQUIRED PURPOSE "command line")
 set_package_properties(nlohmann_json PROPERTIES TYPE REQUIRED PURPOSE "summary.json")
 
-# HDF5 is found now so that field output and restart (a later issue) link without build changes.
-find_package(HDF5 COMPONENTS C)
-set_package_properties(HDF5 PROPERTIES TYPE RECOMMENDED PURPOSE "field output and restart (XDMF/HDF5)")
+# HDF5 (serial C library): field output (XDMF/HDF5) and restart files.
+find_package(HDF5 REQUIRED COMPONENTS C)
+set_package_properties(HDF5 PROPERTIES TYPE REQUIRED PURPOSE "field output and restart (XDMF/HDF5)")
 
 if(EJECTA_ENABLE_OPENMP)
   find_package(OpenMP REQUIRED COMPONENTS CXX)

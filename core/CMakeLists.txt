@@ -3,6 +3,8 @@ add_library(ejecta_core
   io/units.cpp
   io/deck.cpp
   io/histories.cpp
+  io/h5.cpp
+  io/field_output.cpp
   scene/material_params.cpp
   scene/three_spring_soil.cpp
   scene/mesh_generators.cpp
@@ -15,7 +17,7 @@ add_library(ejecta_core
 target_include_directories(ejecta_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(ejecta_core
   PUBLIC ejecta_kernels tomlplusplus::tomlplusplus Eigen3::Eigen
-  PRIVATE ejecta_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
+  PRIVATE ejecta_warnings CLI11::CLI11 nlohmann_json::nlohmann_json HDF5::HDF5)
 
 add_executable(ejecta app/main.cpp)
 target_link_libraries(ejecta PRIVATE ejecta_core ejecta_warnings)

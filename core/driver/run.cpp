@@ -9,10 +9,12 @@
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <memory>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "core/io/field_output.hpp"
 #include "core/io/histories.hpp"
 #include "ejecta_version.hpp"
 
@@ -125,6 +127,18 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   };
   writeHistory();
   Real next_history = h_int;
+  std::unique_ptr<io::FieldWriter> fields;
+  double field_seconds = 0.0;
+  Real next_field = s.output.field_interval;
+  auto writeFields = [&]() {
+    const auto t0 = Clock::now();
+    fields->write(*solver);
+    field_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  if (s.output.field_interval > 0.0) {
+    fields = std::make_unique<io::FieldWriter>(opts.out_dir, s);
+    writeFields();
+  }
 
   const auto t_loop = Clock::now();
   auto last_status = t_loop;
@@ -149,6 +163,10 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
         writeHistory();
         while (next_history <= solver->time() * (1 + 1e-12)) next_history += h_int;
       }
+      if (fields && solver->time() >= next_field * (1 - 1e-12)) {
+        writeFields();
+        while (next_field <= solver->time() * (1 + 1e-12)) next_field += s.output.field_interval;
+      }
       if ((solver->cycle() & 63) == 0) {
         const auto now = Clock::now();
         const double since = std::chrono::duration<double>(now - last_status).count();
@@ -170,6 +188,8 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   if (opts.terminal && !opts.quiet) out << '\n';
   writeHistory();
   hist.flush();
+  if (fields && fields->count() > 0 && solver->time() > next_field - s.output.field_interval)
+    writeFields();  // the final state, unless the last snapshot already is it
 
   result.cycles = solver->cycle();
   result.wall_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
@@ -259,11 +279,17 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
       }
     j["final_bounding_box_m"] = {{"min", lo}, {"max", hi}};
   }
+  if (fields)
+    j["fields"] = {{"snapshots", fields->count()},
+                   {"index", "fields.xdmf"},
+                   {"seconds", field_seconds},
+                   {"last_snapshot_bytes", fields->lastBytes()}};
   j["state_hash"] = result.state_hash;
   writeJsonAtomically(opts.out_dir / "summary.json", j);
   log.line("results in " + fs::absolute(opts.out_dir).string() +
            " (summary.json, glstat.csv, matsum.csv" +
-           std::string(s.contacts.empty() ? "" : ", rcforc.csv") + ", log.txt)");
+           std::string(s.contacts.empty() ? "" : ", rcforc.csv") +
+           std::string(fields ? ", fields.xdmf + fields_*.h5" : "") + ", log.txt)");
   log.flush();
   return result;
 }

@@ -97,6 +97,21 @@ void readOutput(io::DeckTable& root, Scene& s) {
   s.output.status_interval = out->quantity("status_interval", d::Time, 10.0);
   if (!(s.output.status_interval > 0.0)) out->error("status_interval", "must be positive");
   s.output.element_strain = out->boolean("element_strain", false);
+  if (out->has("fields")) {
+    static const std::vector<std::string> known = {"pressure", "von_mises",    "plastic_strain",
+                                                   "density",  "part",         "status",
+                                                   "velocity", "displacement", "h"};
+    for (const std::string& f : out->stringArray("fields")) {
+      if (std::find(known.begin(), known.end(), f) == known.end()) {
+        const std::string near = io::closestMatch(f, known);
+        out->error("fields", "names unknown field '" + f + "'" +
+                                 (near.empty() ? "" : "; did you mean '" + near + "'?"));
+      }
+      s.output.fields.push_back(f);
+    }
+  }
+  s.output.field_float32 =
+      out->choice("field_precision", {"double", "float"}, std::string("double")) == "float";
   out->finish();
 }
 

@@ -1,0 +1,201 @@
+/// \file
+/// XDMF3 + HDF5 snapshots.
+#include "core/io/field_output.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "core/io/h5.hpp"
+
+namespace ejecta::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Pressure (-tr sigma / 3) and von Mises stress of a symmetric stress (xx yy zz xy yz zx).
+void pressureAndMises(const Real* s, Real& p, Real& vm) {
+  p = -(s[0] + s[1] + s[2]) / 3.0;
+  const Real d0 = s[0] + p, d1 = s[1] + p, d2 = s[2] + p;
+  vm = std::sqrt(1.5 *
+                 (d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5])));
+}
+
+struct Field {
+  std::string name;
+  bool vector;  ///< 3 components
+  bool cell;    ///< cell-centred (structure) rather than node
+  bool integer;
+};
+
+}  // namespace
+
+FieldWriter::FieldWriter(const fs::path& dir, const scene::Scene& s) : dir_(dir), scene_(s) {}
+
+bool FieldWriter::wants(const std::string& field) const {
+  const auto& f = scene_.output.fields;
+  return f.empty() || std::find(f.begin(), f.end(), field) != f.end();
+}
+
+void FieldWriter::write(const driver::Solver& solver) {
+  char name[32];
+  std::snprintf(name, sizeof name, "fields_%04zu.h5", steps_.size());
+  const fs::path final_path = dir_ / name, tmp = dir_ / (std::string(name) + ".tmp");
+  const bool f32 = scene_.output.field_float32;
+  Step st;
+  st.time = solver.time();
+  st.file = name;
+  {
+    H5File h = H5File::create(tmp.string());
+    h.attribute("time", static_cast<double>(solver.time()));
+    h.attribute("cycle", static_cast<std::int64_t>(solver.cycle()));
+    const NodeState& N = solver.nodes();
+    const HexState& H = solver.hexes();
+    const std::uint64_t nn = static_cast<std::uint64_t>(N.size()),
+                        ne = static_cast<std::uint64_t>(H.size());
+    st.nodes = nn;
+    st.elements = ne;
+    if (ne > 0) {
+      h.write("/structure/coordinates", N.position().data(), {nn, 3});
+      std::vector<std::int64_t> conn(H.connectivity().data(), H.connectivity().data() + 8 * ne);
+      h.write("/structure/connectivity", conn.data(), {ne, 8});
+      std::vector<double> p(ne), vm(ne);
+      for (std::uint64_t e = 0; e < ne; ++e)
+        pressureAndMises(H.stress().data() + 6 * e, p[e], vm[e]);
+      if (wants("pressure")) h.write("/structure/cell/pressure", p.data(), {ne}, f32);
+      if (wants("von_mises")) h.write("/structure/cell/von_mises", vm.data(), {ne}, f32);
+      if (wants("plastic_strain"))
+        h.write("/structure/cell/plastic_strain", H.plasticStrain().data(), {ne}, f32);
+      if (wants("density")) h.write("/structure/cell/density", H.density().data(), {ne}, f32);
+      if (wants("part")) {
+        std::vector<std::int32_t> part(H.part().data(), H.part().data() + ne);
+        h.write("/structure/cell/part", part.data(), {ne});
+      }
+      if (wants("status")) h.write("/structure/cell/status", H.status().data(), {ne});
+      if (wants("velocity")) h.write("/structure/node/velocity", N.velocity().data(), {nn, 3}, f32);
+      if (wants("displacement")) {
+        std::vector<double> u(3 * nn);
+        for (std::uint64_t i = 0; i < 3 * nn; ++i) u[i] = N.position().data()[i] - scene_.mesh.x[i];
+        h.write("/structure/node/displacement", u.data(), {nn, 3}, f32);
+      }
+    }
+    const ParticleState& P = solver.particles();
+    const std::uint64_t np = static_cast<std::uint64_t>(P.size());
+    st.particles = np;
+    if (np > 0) {
+      h.write("/sph/coordinates", P.position().data(), {np, 3});
+      std::vector<std::int64_t> ids(np);
+      for (std::uint64_t i = 0; i < np; ++i) ids[i] = static_cast<std::int64_t>(i);
+      h.write("/sph/connectivity", ids.data(), {np});
+      if (wants("velocity")) h.write("/sph/velocity", P.velocity().data(), {np, 3}, f32);
+      if (wants("density")) h.write("/sph/density", P.density().data(), {np}, f32);
+      if (wants("h")) h.write("/sph/h", P.smoothingLength().data(), {np}, f32);
+      if (wants("pressure")) {
+        std::vector<double> p(np), vm(np);
+        for (std::uint64_t i = 0; i < np; ++i)
+          pressureAndMises(P.stress().data() + 6 * i, p[i], vm[i]);
+        h.write("/sph/pressure", p.data(), {np}, f32);
+      }
+      if (wants("part")) {
+        std::vector<std::int32_t> part(P.part().data(), P.part().data() + np);
+        h.write("/sph/part", part.data(), {np});
+      }
+      if (wants("status")) h.write("/sph/status", P.status().data(), {np});
+    }
+    h.close();
+  }
+  fs::rename(tmp, final_path);
+  last_bytes_ = fs::file_size(final_path);
+  steps_.push_back(st);
+  writeIndex();
+}
+
+void FieldWriter::writeIndex() const {
+  const bool f32 = scene_.output.field_float32;
+  auto item = [&](std::ostream& o, const std::string& file, const std::string& path,
+                  const std::string& dims, const char* type, int precision) {
+    o << "<DataItem Dimensions=\"" << dims << "\" NumberType=\"" << type << "\" Precision=\""
+      << precision << "\" Format=\"HDF\">" << file << ":" << path << "</DataItem>";
+  };
+  const std::vector<Field> structure = {{"pressure", false, true, false},
+                                        {"von_mises", false, true, false},
+                                        {"plastic_strain", false, true, false},
+                                        {"density", false, true, false},
+                                        {"part", false, true, true},
+                                        {"status", false, true, true},
+                                        {"velocity", true, false, false},
+                                        {"displacement", true, false, false}};
+  const std::vector<Field> sph = {
+      {"velocity", true, false, false}, {"density", false, false, false},
+      {"h", false, false, false},       {"pressure", false, false, false},
+      {"part", false, false, true},     {"status", false, false, true}};
+  std::ostringstream o;
+  o.precision(17);
+  o << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
+    << "<Grid Name=\"fields\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t k = 0; k < steps_.size(); ++k) {
+    const Step& st = steps_[k];
+    o << "<Grid Name=\"step_" << k << "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
+      << "<Time Value=\"" << st.time << "\"/>\n";
+    if (st.elements > 0) {
+      const std::string ne = std::to_string(st.elements), nn = std::to_string(st.nodes);
+      o << "<Grid Name=\"structure\" GridType=\"Uniform\">\n<Topology TopologyType=\"Hexahedron\" "
+        << "NumberOfElements=\"" << ne << "\">";
+      item(o, st.file, "/structure/connectivity", ne + " 8", "Int", 8);
+      o << "</Topology>\n<Geometry GeometryType=\"XYZ\">";
+      item(o, st.file, "/structure/coordinates", nn + " 3", "Float", 8);
+      o << "</Geometry>\n";
+      for (const Field& f : structure) {
+        if (!wants(f.name)) continue;
+        const std::string path = std::string("/structure/") + (f.cell ? "cell/" : "node/") + f.name;
+        const std::string& n = f.cell ? ne : nn;
+        o << "<Attribute Name=\"" << f.name << "\" AttributeType=\""
+          << (f.vector ? "Vector" : "Scalar") << "\" Center=\"" << (f.cell ? "Cell" : "Node")
+          << "\">";
+        if (f.integer)
+          item(o, st.file, path, n, f.name == "status" ? "UChar" : "Int",
+               f.name == "status" ? 1 : 4);
+        else
+          item(o, st.file, path, f.vector ? n + " 3" : n, "Float", f32 ? 4 : 8);
+        o << "</Attribute>\n";
+      }
+      o << "</Grid>\n";
+    }
+    if (st.particles > 0) {
+      const std::string np = std::to_string(st.particles);
+      o << "<Grid Name=\"sph\" GridType=\"Uniform\">\n<Topology TopologyType=\"Polyvertex\" "
+        << "NumberOfElements=\"" << np << "\" NodesPerElement=\"1\">";
+      item(o, st.file, "/sph/connectivity", np, "Int", 8);
+      o << "</Topology>\n<Geometry GeometryType=\"XYZ\">";
+      item(o, st.file, "/sph/coordinates", np + " 3", "Float", 8);
+      o << "</Geometry>\n";
+      for (const Field& f : sph) {
+        if (!wants(f.name)) continue;
+        o << "<Attribute Name=\"" << f.name << "\" AttributeType=\""
+          << (f.vector ? "Vector" : "Scalar") << "\" Center=\"Node\">";
+        if (f.integer)
+          item(o, st.file, "/sph/" + f.name, np, f.name == "status" ? "UChar" : "Int",
+               f.name == "status" ? 1 : 4);
+        else
+          item(o, st.file, "/sph/" + f.name, f.vector ? np + " 3" : np, "Float", f32 ? 4 : 8);
+        o << "</Attribute>\n";
+      }
+      o << "</Grid>\n";
+    }
+    o << "</Grid>\n";
+  }
+  o << "</Grid>\n</Domain>\n</Xdmf>\n";
+  const fs::path tmp = dir_ / "fields.xdmf.tmp";
+  {
+    std::ofstream f(tmp);
+    f << o.str();
+    f.flush();
+    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, dir_ / "fields.xdmf");
+}
+
+}  // namespace ejecta::io

@@ -1,0 +1,42 @@
+/// \file
+/// Field output for ParaView: one HDF5 file per snapshot (fields_NNNN.h5, written to a temporary
+/// name and renamed) and an XDMF3 index (fields.xdmf: a Temporal collection of Spatial
+/// collections holding a `structure` hexahedron grid and an `sph` Polyvertex grid), rewritten
+/// atomically after every snapshot with HDF5 paths relative to it. A run killed at any point
+/// leaves an index that names only complete files.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/driver/solver.hpp"
+
+namespace ejecta::io {
+
+class FieldWriter {
+ public:
+  FieldWriter(const std::filesystem::path& dir, const scene::Scene& s);
+  /// Writes the solver's current state as the next snapshot and rewrites the index.
+  void write(const driver::Solver& solver);
+  /// Snapshots written so far.
+  std::size_t count() const { return steps_.size(); }
+  /// Bytes of the last snapshot file.
+  std::uintmax_t lastBytes() const { return last_bytes_; }
+
+ private:
+  struct Step {
+    double time = 0;
+    std::string file;
+    std::uint64_t nodes = 0, elements = 0, particles = 0;
+  };
+  bool wants(const std::string& field) const;
+  void writeIndex() const;
+
+  std::filesystem::path dir_;
+  const scene::Scene& scene_;
+  std::vector<Step> steps_;
+  std::uintmax_t last_bytes_ = 0;
+};
+
+}  // namespace ejecta::io

@@ -1,0 +1,161 @@
+/// \file
+/// Field output: the XDMF index parses as XML (balanced tags), every HDF5 path it names exists
+/// with the shape it states, times increase, connectivity stays in range, particle counts per
+/// step match the state; float32 output; and a run killed with SIGKILL mid-series leaves an
+/// index naming only complete files.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/io/h5.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace ejecta {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// Well-formedness: every element closed in order (prolog and self-closing tags allowed).
+bool balancedXml(const std::string& x, std::string& why) {
+  std::vector<std::string> open;
+  const std::regex tag(R"re(<(/?)([A-Za-z_][\w.-]*)([^<>]*?)(/?)>)re");
+  std::size_t pos = x.find("?>");
+  if (x.rfind("<?xml", 0) != 0 || pos == std::string::npos) {
+    why = "no XML declaration";
+    return false;
+  }
+  for (auto it = std::sregex_iterator(x.begin() + static_cast<long>(pos) + 2, x.end(), tag);
+       it != std::sregex_iterator(); ++it) {
+    const auto& m = *it;
+    if (m[4] == "/") continue;  // <X ... />
+    if (m[1] == "/") {
+      if (open.empty() || open.back() != m[2]) {
+        why = "unbalanced </" + m[2].str() + ">";
+        return false;
+      }
+      open.pop_back();
+    } else {
+      open.push_back(m[2]);
+    }
+  }
+  if (!open.empty()) why = "unclosed <" + open.back() + ">";
+  return open.empty();
+}
+
+struct Series {
+  std::vector<double> times;
+  std::vector<std::uint64_t> particles;  ///< per step (0 when no sph grid)
+  int items = 0;
+};
+
+/// Checks every DataItem against its HDF5 file; returns what the index describes.
+Series checkSeries(const fs::path& dir, int expect_precision) {
+  Series s;
+  const std::string x = slurp(dir / "fields.xdmf");
+  std::string why;
+  EXPECT_TRUE(balancedXml(x, why)) << why;
+  const std::regex time(R"re(<Time Value="([^"]+)"/>)re");
+  for (auto it = std::sregex_iterator(x.begin(), x.end(), time); it != std::sregex_iterator(); ++it)
+    s.times.push_back(std::stod((*it)[1]));
+  const std::regex item(
+      R"re(<DataItem Dimensions="([^"]+)" NumberType="(\w+)" Precision="(\d)" Format="HDF">([^:<]+):([^<]+)</DataItem>)re");
+  for (auto it = std::sregex_iterator(x.begin(), x.end(), item); it != std::sregex_iterator();
+       ++it) {
+    const auto& m = *it;
+    ++s.items;
+    const fs::path file = dir / m[4].str();  // relative to the index
+    EXPECT_TRUE(fs::exists(file)) << file;
+    if (!fs::exists(file)) continue;
+    io::H5File h = io::H5File::open(file.string());
+    const std::string path = m[5];
+    EXPECT_TRUE(h.exists(path)) << file << ":" << path;
+    if (!h.exists(path)) continue;
+    std::vector<std::uint64_t> dims;
+    std::istringstream ds(m[1]);
+    for (std::uint64_t d; ds >> d;) dims.push_back(d);
+    EXPECT_EQ(h.dims(path), dims) << path;
+    if (m[2] == "Float" && path.find("coordinates") == std::string::npos) {
+      EXPECT_EQ(std::stoi(m[3]), expect_precision) << path;
+    }
+    if (path == "/structure/connectivity") {
+      const auto conn = h.readInt64(path);
+      const auto nodes = h.dims("/structure/coordinates")[0];
+      std::size_t bad = 0;
+      for (auto c : conn) bad += (c >= 0 && static_cast<std::uint64_t>(c) < nodes) ? 0 : 1;
+      EXPECT_EQ(bad, 0u) << "connectivity out of range";
+    }
+    if (path == "/sph/connectivity") {
+      const auto ids = h.readInt64(path);
+      std::size_t bad = 0;
+      for (std::size_t i = 0; i < ids.size(); ++i)
+        bad += ids[i] == static_cast<std::int64_t>(i) ? 0 : 1;
+      EXPECT_EQ(bad, 0u) << "sph connectivity is not 0..N-1";
+      s.particles.push_back(ids.size());
+      EXPECT_EQ(h.attributeDouble("time"), s.times[s.particles.size() - 1]);
+    }
+  }
+  for (std::size_t k = 1; k < s.times.size(); ++k) EXPECT_GT(s.times[k], s.times[k - 1]);
+  return s;
+}
+
+const std::string kDeck = "/inputs/verification/contact_plate.toml";
+
+TEST(FieldOutput, SeriesReadsBackThroughTheHdf5Api) {
+  const fs::path out = fs::temp_directory_path() / "ejecta_fields_test";
+  fs::remove_all(out);
+  const auto r = test::runCli({"run", test::sourceDir() + kDeck, "--out", out.string(), "--quiet",
+                               "--set", "output.field_interval=\"5 us\""});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Series s = checkSeries(out, 8);
+  // t = 0, 5, ..., 30 us.
+  ASSERT_EQ(s.times.size(), 7u);
+  EXPECT_NEAR(s.times.back(), 30e-6, 1e-12);
+  ASSERT_EQ(s.particles.size(), 7u);
+  for (auto n : s.particles) EXPECT_EQ(n, 2048u);  // 16 x 16 x 8 sand particles
+  EXPECT_GT(s.items, 7 * 10);
+  // Fields select and float32 shrinks the files.
+  const fs::path out32 = fs::temp_directory_path() / "ejecta_fields_test32";
+  fs::remove_all(out32);
+  const auto r32 = test::runCli({"run", test::sourceDir() + kDeck, "--out", out32.string(),
+                                 "--quiet", "--set", "output.field_interval=\"10 us\"", "--set",
+                                 "output.field_precision=\"float\""});
+  ASSERT_EQ(r32.code, 0) << r32.err;
+  checkSeries(out32, 4);
+  EXPECT_LT(fs::file_size(out32 / "fields_0001.h5"), fs::file_size(out / "fields_0001.h5"));
+  fs::remove_all(out);
+  fs::remove_all(out32);
+}
+
+TEST(FieldOutput, KilledRunLeavesAReadableSeries) {
+  const fs::path out = fs::temp_directory_path() / "ejecta_fields_killed";
+  fs::remove_all(out);
+  // A snapshot every cycle of a long run, killed with SIGKILL after 1.5 s.
+  const std::string cmd = "timeout -s KILL 1.5 " + std::string(EJECTA_BINARY) + " run " +
+                          test::sourceDir() + kDeck + " --out " + out.string() +
+                          " --quiet --set run.end_time=\"10 ms\" --set "
+                          "output.field_interval=\"1 ns\" > /dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  ASSERT_NE(rc, 0) << "the run should have been killed";
+  ASSERT_TRUE(fs::exists(out / "fields.xdmf"));
+  const Series s = checkSeries(out, 8);
+  EXPECT_GE(s.times.size(), 2u);
+  std::printf("killed run: %zu complete snapshots in the index\n", s.times.size());
+  fs::remove_all(out);
+}
+
+}  // namespace
+}  // namespace ejecta
