@@ -58,6 +58,7 @@ ejecta_add_test(test_energy SOURCES verification/test_energy.cpp BACKENDS LABELS
 ejecta_add_test(test_sod SOURCES verification/test_sod.cpp LABELS verification)
 ejecta_add_test(test_sph_solid SOURCES verification/test_sph_solid.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_contact SOURCES verification/test_contact.cpp BACKENDS LABELS verification)
+ejecta_add_test(test_restart SOURCES verification/test_restart.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_determinism SOURCES verification/test_determinism.cpp LABELS verification)
 ejecta_add_test(test_shock_columns SOURCES validation/test_shock_columns.cpp LABELS validation)
 ejecta_add_test(test_detonation SOURCES validation/test_detonation.cpp LABELS validation)

@@ -128,7 +128,8 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
       ->check(CLI::IsMember({"serial", "openmp"}));
   run->add_option("--set", overrides, "override a deck value: key.path=value (repeatable)");
   run->add_flag("--quiet", quiet, "no progress lines");
-  run->add_option("--restart", "restart file (not yet supported)");
+  std::string restart_path;
+  run->add_option("--restart", restart_path, "continue from a restart file (restart_NNNN.h5)");
 
   std::string check_path;
   std::vector<std::string> check_overrides;
@@ -187,11 +188,6 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
       return corSweep(sweep_path, sweep_overrides, sweep_contact, sweep_probe, sweep_damping, dir,
                       out, err);
     }
-    if (run->count("--restart")) {
-      err << "ejecta: error: --restart is not supported yet (restart files arrive with the "
-             "field-output issue)\n";
-      return kBadInput;
-    }
     const scene::Scene s = loadScene(deck_path, overrides);
     driver::RunOptions opts;
     opts.out_dir = out_dir.empty()
@@ -201,6 +197,7 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
     opts.threads = threads;
     opts.terminal = terminal;
     opts.quiet = quiet;
+    opts.restart = restart_path;
     return driver::runScene(s, opts, out, err).exit_code;
   } catch (const io::DeckError& e) {
     err << e.what() << '\n';

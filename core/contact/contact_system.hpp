@@ -81,6 +81,51 @@ class ContactSystem {
   /// COR probes sample the mean normal velocity of their particles.
   void sampleProbes(const ParticleState& particles);
 
+  /// Restart archive: candidate lists, per-slave records and held stiffnesses, rigid bodies,
+  /// impulses, energy and the forces of the last pass.
+  template <class Ar>
+  void archive(Ar& ar) {
+    for (std::size_t i = 0; i < contacts_.size(); ++i) {
+      Contact& c = contacts_[i];
+      const std::string p = "contact/" + std::to_string(i) + "/";
+      ar(p + "master_x_build", c.master_x_build);
+      for (int a = 0; a < 3; ++a) {
+        ar.scalar(p + "force" + char('x' + a), c.force[a]);
+        ar.scalar(p + "impulse" + char('x' + a), c.impulse[a]);
+      }
+      ar.scalar(p + "active", c.active), ar.scalar(p + "builds", c.builds);
+      ar.scalar(p + "max_penetration", c.max_penetration);
+      for (int k = 0; k < c.n_sides; ++k) {
+        Side& sd = c.sides[k];
+        const std::string q = p + "side" + std::to_string(k) + "/";
+        // Candidate lists sized by the archived build.
+        sd.count.resize(sd.ids.size()), sd.offset.resize(sd.ids.size() + 1);
+        ar(q + "count", sd.count), ar(q + "offset", sd.offset);
+        sd.list.resize(sd.offset[sd.ids.size()]);
+        ar(q + "list", sd.list), ar(q + "x_build", sd.x_build), ar(q + "thickness", sd.thickness);
+        ar(q + "seg", sd.seg), ar(q + "force", sd.force), ar(q + "coord", sd.coord);
+        ar(q + "penetration", sd.penetration), ar(q + "stiffness", sd.stiffness);
+      }
+    }
+    for (std::size_t i = 0; i < ties_.size(); ++i)
+      ar.scalar("tie/" + std::to_string(i) + "/stiffness", ties_[i].stiffness);
+    for (std::size_t i = 0; i < targets_.size(); ++i)
+      for (int a = 0; a < 3; ++a) {
+        const std::string p = "target/" + std::to_string(i) + "/";
+        ar.scalar(p + "V" + char('x' + a), targets_[i].V[a]);
+        ar.scalar(p + "D" + char('x' + a), targets_[i].D[a]);
+        ar.scalar(p + "F" + char('x' + a), targets_[i].F[a]);
+      }
+    for (std::size_t i = 0; i < probes_.size(); ++i) {
+      ar.scalar("probe/" + std::to_string(i) + "/inbound", probes_[i].inbound);
+      ar.scalar("probe/" + std::to_string(i) + "/rebound", probes_[i].rebound);
+    }
+    ar("contact/node_force", node_force_), ar("contact/particle_force", particle_force_);
+    ar.scalar("contact/energy", energy_), ar.scalar("contact/power_old", power_old_);
+    ar.scalar("contact/stale", stale_);
+    probe_index_stale_ = true;
+  }
+
   /// Node contact forces (3 per node; empty without FEM slaves or deformable masters).
   View<const Real> nodeForces() const { return node_force_.cview(); }
   Real energy() const { return energy_; }

@@ -6,6 +6,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
@@ -67,6 +68,29 @@ void writeJsonAtomically(const fs::path& path, const nlohmann::json& j) {
   fs::rename(tmp, path);
 }
 
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void onStopSignal(int sig) {
+  g_stop_signal = sig;
+}
+
+/// SIGINT / SIGTERM set a flag for the duration of a run; the old handlers come back after.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    old_int_ = std::signal(SIGINT, onStopSignal);
+    old_term_ = std::signal(SIGTERM, onStopSignal);
+  }
+  ~StopSignals() {
+    std::signal(SIGINT, old_int_);
+    std::signal(SIGTERM, old_term_);
+  }
+
+ private:
+  void (*old_int_)(int);
+  void (*old_term_)(int);
+};
+
 }  // namespace
 
 RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& out,
@@ -74,6 +98,7 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   RunResult result;
   const auto t_start = Clock::now();
   auto solver = makeSolver(s, opts.backend, opts.threads);  // may throw before anything is written
+  if (!opts.restart.empty()) solver->readCheckpoint(opts.restart);  // likewise
   fs::create_directories(opts.out_dir);
   Log log(out, opts.out_dir / "log.txt", opts.quiet);
 
@@ -155,10 +180,46 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
     return os.str();
   };
 
+  // Restart files: every checkpoint_cycles, every checkpoint_wall_time, on a stop request and
+  // at the end.
+  std::vector<std::string> checkpoints;
+  auto last_checkpoint = Clock::now();
+  auto writeCheckpoint = [&]() {
+    char name[32];
+    std::snprintf(name, sizeof name, "restart_%04zu.h5", checkpoints.size());
+    solver->writeCheckpoint((opts.out_dir / name).string(), s.deck_hash);
+    checkpoints.push_back(name);
+    last_checkpoint = Clock::now();
+    log.line("  checkpoint " + std::string(name) + " at cycle " + std::to_string(solver->cycle()) +
+                 ", t = " + fmt("%.6e", solver->time()) + " s",
+             false);
+  };
+  if (!opts.restart.empty())
+    log.line("  restarted from " + opts.restart + " at cycle " + std::to_string(solver->cycle()) +
+             ", t = " + fmt("%.6e", solver->time()) + " s");
+  StopSignals signals;
+  std::string stopped;
+  const fs::path stop_file = opts.out_dir / "STOP";
+
   std::string failure;
   try {
     while (!solver->done()) {
       solver->step();
+      if (g_stop_signal != 0) {
+        stopped = g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM";
+        break;
+      }
+      if ((solver->cycle() & 63) == 0 && fs::exists(stop_file)) {
+        fs::remove(stop_file);
+        stopped = "STOP file";
+        break;
+      }
+      if (s.output.checkpoint_cycles > 0 && solver->cycle() % s.output.checkpoint_cycles == 0)
+        writeCheckpoint();
+      else if (s.output.checkpoint_wall > 0.0 &&
+               std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >=
+                   s.output.checkpoint_wall)
+        writeCheckpoint();
       if (solver->time() >= next_history * (1 - 1e-12)) {
         writeHistory();
         while (next_history <= solver->time() * (1 + 1e-12)) next_history += h_int;
@@ -188,6 +249,16 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   if (opts.terminal && !opts.quiet) out << '\n';
   writeHistory();
   hist.flush();
+  if (failure.empty() &&
+      (checkpoints.empty() || !stopped.empty() || s.output.checkpoint_cycles == 0 ||
+       solver->cycle() % s.output.checkpoint_cycles != 0))
+    writeCheckpoint();  // the final state (unless the periodic one just wrote it)
+  if (!stopped.empty()) {
+    result.exit_code = kStoppedExitCode;
+    log.line("STOPPED by " + stopped + " at cycle " + std::to_string(solver->cycle()) +
+             ", t = " + fmt("%.6e", solver->time()) + " s; continue with --restart " +
+             (opts.out_dir / checkpoints.back()).string());
+  }
   if (fields && fields->count() > 0 && solver->time() > next_field - s.output.field_interval)
     writeFields();  // the final state, unless the last snapshot already is it
 
@@ -209,7 +280,10 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
            fmt("%.6f", result.energies.ratio) + ", state_hash " + result.state_hash);
 
   nlohmann::json j;
-  j["status"] = failure.empty() ? "completed" : "numerical_failure";
+  j["status"] =
+      !failure.empty() ? "numerical_failure" : (stopped.empty() ? "completed" : "stopped");
+  if (!opts.restart.empty()) j["restarted_from"] = opts.restart;
+  j["checkpoints"] = checkpoints;
   if (!failure.empty()) j["failure"] = failure;
   j["version"] = build::kVersion;
   j["commit"] = build::kCommit;

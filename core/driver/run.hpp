@@ -16,7 +16,11 @@ struct RunOptions {
   int threads = 0;        ///< 0: the OpenMP default
   bool terminal = false;  ///< status line with carriage return, throttled to 4 Hz
   bool quiet = false;     ///< no progress lines (banner and summary still go to log.txt)
+  std::string restart;    ///< restart file to continue from (empty: start at t = 0)
 };
+
+/// Exit code of a run stopped on request (STOP file, SIGINT, SIGTERM) after its checkpoint.
+inline constexpr int kStoppedExitCode = 4;
 
 struct RunResult {
   int exit_code = 0;  ///< 0 done, 3 numerical failure

@@ -4,11 +4,13 @@
 #include "core/driver/solver.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <sstream>
 #include <variant>
 
 #include "backends/parallel.hpp"
+#include "core/io/checkpoint.hpp"
 #include "core/io/deck.hpp"
 #include "core/scene/scene_builder.hpp"
 #include "kernels/fem/hex8_element_update.hpp"
@@ -349,6 +351,70 @@ class SolverImpl final : public Solver {
       out[grp.part] += ps;
     }
     return out;
+  }
+
+  /// Everything the next cycle reads: one description for both directions.
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar.scalar("time", time_), ar.scalar("dt_prev", dt_prev_), ar.scalar("dt_next", dt_next_);
+    ar.scalar("external_work", external_work_), ar.scalar("initial_total", initial_total_);
+    ar.scalar("cycle", cycle_), ar.scalar("dt_element", dt_element_);
+    ar.scalar("dt_particle", dt_particle_), ar.scalar("dt_contact", dt_contact_);
+    ar.scalar("contact_limit", contact_limit_);
+    nodes_.archive(ar);
+    hexes_.archive(ar);
+    ar("hexes/corner_force", corner_force_);
+    ar.vector("hexes/group_hourglass_work", group_hourglass_);
+    ar.vector("hexes/group_viscous_work", group_viscous_);
+    if (particles_.size() > 0) {
+      particles_.archive(ar);
+      neighbors_.archive(ar);
+    }
+    contact_.archive(ar);
+  }
+
+  void writeCheckpoint(const std::string& path, const std::string& deck_hash) override {
+    const std::string tmp = path + ".tmp";
+    {
+      io::H5File h = io::H5File::create(tmp);
+      h.attribute("format", std::string("ejecta-restart-1"));
+      h.attribute("deck_hash", deck_hash);
+      h.attribute("nodes", static_cast<std::int64_t>(nodes_.size()));
+      h.attribute("elements", static_cast<std::int64_t>(hexes_.size()));
+      h.attribute("particles", static_cast<std::int64_t>(particles_.size()));
+      io::CheckpointWriter w(h);
+      archive(w);
+      h.attribute("complete", std::int64_t{1});  // last: a file cut short lacks it
+      h.close();
+    }
+    std::filesystem::rename(tmp, path);
+  }
+
+  void readCheckpoint(const std::string& path) override {
+    auto bad = [&](const std::string& why) {
+      throw io::DeckError(path + ":1:1: error: cannot restart from this file: " + why);
+    };
+    try {
+      const io::H5File h = io::H5File::open(path);
+      if (h.attributeString("format") != "ejecta-restart-1") bad("not an Ejecta restart file");
+      if (h.attributeInt64("complete") != 1) bad("incomplete (written by a run that was killed)");
+      if (h.attributeInt64("nodes") != nodes_.size() ||
+          h.attributeInt64("elements") != hexes_.size() ||
+          h.attributeInt64("particles") != particles_.size())
+        bad("its node, element and particle counts differ from the deck's (" +
+            std::to_string(h.attributeInt64("nodes")) + ", " +
+            std::to_string(h.attributeInt64("elements")) + ", " +
+            std::to_string(h.attributeInt64("particles")) + " against " +
+            std::to_string(nodes_.size()) + ", " + std::to_string(hexes_.size()) + ", " +
+            std::to_string(particles_.size()) + ")");
+      io::CheckpointReader r(h);
+      archive(r);
+    } catch (const std::runtime_error& e) {
+      if (dynamic_cast<const io::DeckError*>(&e)) throw;
+      bad(e.what());
+    }
+    if (particles_.size() > 0)
+      neighbors_.restore<Exec>(particles_.part(), part_memory_, skin_, periodic_);
   }
 
   int threads() const override { return Exec::concurrency(); }

@@ -73,6 +73,12 @@ class Solver {
   virtual Real integrateParticles(Real dt_avg, Real dt_new) = 0;
   virtual void updateParticles(Real dt) = 0;
 
+  /// Complete state to an HDF5 restart file (written to path + ".tmp", then renamed).
+  virtual void writeCheckpoint(const std::string& path, const std::string& deck_hash) = 0;
+  /// Replaces the state by a restart file's; throws io::DeckError when the file is unreadable,
+  /// truncated or does not match this scene (counts of nodes, elements, particles).
+  virtual void readCheckpoint(const std::string& path) = 0;
+
   virtual Energies energies() = 0;
   virtual std::vector<PartSums> partSums() = 0;
   virtual std::string stateHash() const = 0;

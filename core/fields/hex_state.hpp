@@ -51,6 +51,16 @@ class HexState {
   Range owned() const { return Range{0, n_owned_}; }
   int historyStride() const { return history_stride_; }
 
+  /// Restart archive of the state (see core/io/checkpoint.hpp).
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar("hexes/status", status_), ar("hexes/stress", stress_), ar("hexes/strain", strain_);
+    ar("hexes/plastic_strain", plastic_strain_), ar("hexes/energy", energy_);
+    ar("hexes/density", density_), ar("hexes/volume", volume_), ar("hexes/mass", mass_);
+    ar("hexes/hourglass", hourglass_), ar("hexes/bulk_viscosity", bulk_viscosity_);
+    ar("hexes/history", history_);
+  }
+
   std::vector<HexGroup>& groups() { return groups_; }
   const std::vector<HexGroup>& groups() const { return groups_; }
 

@@ -47,6 +47,13 @@ class NodeState {
   const Array<std::uint8_t>& boundary() const { return boundary_; }
   const Array<GlobalId>& globalId() const { return global_id_; }
 
+  /// Restart archive of the state (see core/io/checkpoint.hpp).
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar("nodes/x", x_), ar("nodes/v", v_), ar("nodes/a", a_), ar("nodes/mass", mass_);
+    ar("nodes/boundary", boundary_);
+  }
+
   std::size_t bytes() const {
     return x_.bytes() + v_.bytes() + a_.bytes() + mass_.bytes() + boundary_.bytes() +
            global_id_.bytes();

@@ -60,21 +60,33 @@ class ParticleState {
   std::vector<ParticleGroup>& groups() { return groups_; }
   const std::vector<ParticleGroup>& groups() const { return groups_; }
 
+  /// Calls f(name, array, components per particle) for every per-particle array.
+  template <class F>
+  void forEachArray(F&& f) {
+    f("x", x_, 3), f("v", v_, 3), f("a", a_, 3), f("mass", mass_, 1), f("density", density_, 1);
+    f("h", h_, 1), f("h0", h0_, 1), f("spacing", spacing_, 1), f("energy", energy_, 1);
+    f("heating", heating_, 1), f("stress", stress_, 6), f("plastic_strain", plastic_strain_, 1);
+    f("grad_v", grad_v_, 9), f("sound_speed", sound_speed_, 1), f("art_stress", art_stress_, 6);
+    f("part", part_, 1), f("status", status_, 1), f("fixed", fixed_, 1), f("parent", parent_, 1);
+    f("xi", xi_, 3), f("history", history_, history_stride_), f("global_id", global_id_, 1);
+  }
+
   /// Reorders every per-particle array: new particle k is old particle order[k]. Groups must
   /// stay contiguous (the caller keeps the order stable within each part).
   void permute(const std::vector<Index>& order) {
-    auto apply = [&](auto& arr, int stride) {
+    forEachArray([&](const char*, auto& arr, int stride) {
       if (arr.size() == 0) return;
       std::vector<std::decay_t<decltype(arr[0])>> copy(arr.data(), arr.data() + arr.size());
       for (Index k = 0; k < n_; ++k)
         for (int c = 0; c < stride; ++c) arr[stride * k + c] = copy[stride * order[k] + c];
-    };
-    apply(x_, 3), apply(v_, 3), apply(a_, 3), apply(mass_, 1), apply(density_, 1);
-    apply(h_, 1), apply(h0_, 1), apply(spacing_, 1), apply(energy_, 1), apply(heating_, 1);
-    apply(stress_, 6), apply(plastic_strain_, 1), apply(grad_v_, 9), apply(sound_speed_, 1);
-    apply(art_stress_, 6), apply(part_, 1), apply(status_, 1), apply(fixed_, 1), apply(parent_, 1),
-        apply(xi_, 3);
-    apply(history_, history_stride_), apply(global_id_, 1);
+    });
+  }
+
+  /// Restart archive of the state (see core/io/checkpoint.hpp).
+  template <class Ar>
+  void archive(Ar& ar) {
+    forEachArray(
+        [&](const char* name, auto& arr, int) { ar(std::string("particles/") + name, arr); });
   }
 
   EJECTA_FIELD(position, x_, Real)

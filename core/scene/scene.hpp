@@ -25,12 +25,14 @@ struct RunConfig {
 };
 
 struct OutputConfig {
-  Real history_interval = 0;    ///< 0: every 100 cycles
-  Real field_interval = 0;      ///< XDMF/HDF5 snapshots every this long (0: none)
-  std::vector<std::string> fields;  ///< field names to write (empty: all)
-  bool field_float32 = false;       ///< store real-valued fields as 32-bit floats
-  Real status_interval = 10;    ///< seconds between plain progress lines (not a terminal)
-  bool element_strain = false;  ///< integrate and keep the total strain per element
+  Real history_interval = 0;           ///< 0: every 100 cycles
+  Real field_interval = 0;             ///< XDMF/HDF5 snapshots every this long (0: none)
+  std::vector<std::string> fields;     ///< field names to write (empty: all)
+  bool field_float32 = false;          ///< store real-valued fields as 32-bit floats
+  std::int64_t checkpoint_cycles = 0;  ///< restart file every this many cycles (0: none)
+  Real checkpoint_wall = 0;            ///< restart file every this many wall seconds (0: none)
+  Real status_interval = 10;           ///< seconds between plain progress lines (not a terminal)
+  bool element_strain = false;         ///< integrate and keep the total strain per element
 };
 
 /// SPH settings of a part (LS-DYNA *SECTION_SPH / *CONTROL_SPH analogues).

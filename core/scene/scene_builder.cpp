@@ -110,6 +110,10 @@ void readOutput(io::DeckTable& root, Scene& s) {
       s.output.fields.push_back(f);
     }
   }
+  s.output.checkpoint_cycles = out->integer("checkpoint_cycles", 0);
+  if (s.output.checkpoint_cycles < 0) out->error("checkpoint_cycles", "must not be negative");
+  s.output.checkpoint_wall = out->quantity("checkpoint_wall_time", d::Time, 0.0);
+  if (s.output.checkpoint_wall < 0.0) out->error("checkpoint_wall_time", "must not be negative");
   s.output.field_float32 =
       out->choice("field_precision", {"double", "float"}, std::string("double")) == "float";
   out->finish();

@@ -33,6 +33,25 @@ class NeighborSearch {
   template <class Exec>
   bool stale(const Array<Real>& x, const Array<Real>& h) const;
 
+  /// Restart archive: the positions and h of the last build and the build count; restore()
+  /// rebuilds the same lists from them.
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar("neighbors/x_build", x_build_), ar("neighbors/h_build", h_build_);
+    ar.scalar("neighbors/builds", stats_.builds);
+  }
+  /// Rebuilds the lists of the archived build (after archive() read x_build, h_build, builds).
+  template <class Exec>
+  void restore(const Array<Index>& part, const std::vector<Index>& part_memory, Real skin,
+               const Periodic& periodic) {
+    Array<Real> x("ejecta::sph::x_restore"), h("ejecta::sph::h_restore");
+    deep_copy(x, x_build_);
+    deep_copy(h, h_build_);
+    const std::int64_t builds = stats_.builds;
+    build<Exec>(x, h, part, part_memory, skin, periodic);
+    stats_.builds = builds;
+  }
+
   View<const Index> offsets() const { return offset_.cview(); }
   View<const Index> counts() const { return count_.cview(); }
   View<const Index> list() const { return list_.cview(); }

@@ -5,6 +5,7 @@
 /// index naming only complete files.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -147,13 +148,43 @@ TEST(FieldOutput, KilledRunLeavesAReadableSeries) {
   const std::string cmd = "timeout -s KILL 1.5 " + std::string(EJECTA_BINARY) + " run " +
                           test::sourceDir() + kDeck + " --out " + out.string() +
                           " --quiet --set run.end_time=\"10 ms\" --set "
-                          "output.field_interval=\"1 ns\" > /dev/null 2>&1";
+                          "output.field_interval=\"1 ns\" --set output.checkpoint_cycles=7 "
+                          "> /dev/null 2>&1";
   const int rc = std::system(cmd.c_str());
   ASSERT_NE(rc, 0) << "the run should have been killed";
   ASSERT_TRUE(fs::exists(out / "fields.xdmf"));
   const Series s = checkSeries(out, 8);
   EXPECT_GE(s.times.size(), 2u);
   std::printf("killed run: %zu complete snapshots in the index\n", s.times.size());
+  // The last complete checkpoint loads (a half-written one is only ever a .tmp file).
+  fs::path last;
+  for (const auto& e : fs::directory_iterator(out))
+    if (e.path().extension() == ".h5" && e.path().filename().string().rfind("restart_", 0) == 0 &&
+        (last.empty() || e.path().filename() > last.filename()))
+      last = e.path();
+  ASSERT_FALSE(last.empty()) << "no checkpoint survived";
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + kDeck);
+  const scene::Scene sc = scene::buildScene(deck);
+  auto solver = test::makeTestSolver(sc);
+  EXPECT_NO_THROW(solver->readCheckpoint(last.string())) << last;
+  EXPECT_GT(solver->cycle(), 0);
+  fs::remove_all(out);
+}
+
+TEST(FieldOutput, SigtermStopsWithACheckpoint) {
+  const fs::path out = fs::temp_directory_path() / "ejecta_sigterm";
+  fs::remove_all(out);
+  const std::string cmd = "timeout --preserve-status -s TERM 1 " + std::string(EJECTA_BINARY) +
+                          " run " + test::sourceDir() + kDeck + " --out " + out.string() +
+                          " --quiet --set run.end_time=\"10 ms\" > /dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(rc));
+  EXPECT_EQ(WEXITSTATUS(rc), 4);  // driver::kStoppedExitCode
+  EXPECT_TRUE(fs::exists(out / "restart_0000.h5"));
+  std::ifstream f(out / "summary.json");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  EXPECT_NE(ss.str().find("\"status\": \"stopped\""), std::string::npos) << ss.str().substr(0, 300);
   fs::remove_all(out);
 }
 
