@@ -49,6 +49,68 @@ plt.tight_layout()
 plt.savefig(sys.argv[2], dpi=120)
 )py";
 
+/// Plots of a run's output folder: energies, impulse per contact (with the deck's reference
+/// band), particle count; each against time.
+const char* kRunPlots = R"py(import csv, json, os, sys
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+d = sys.argv[1]
+rows = list(csv.DictReader(open(os.path.join(d, "glstat.csv"))))
+tmax = max(float(r["time"]) for r in rows)
+scale, unit = (1e6, "us") if tmax < 1e-3 else ((1e3, "ms") if tmax < 1.0 else (1.0, "s"))
+t = [scale * float(r["time"]) for r in rows]
+plt.figure(figsize=(6, 4))
+for key, label in [("kinetic_energy", "kinetic"), ("internal_energy", "internal"),
+                   ("hourglass_energy", "hourglass"), ("contact_energy", "contact"),
+                   ("bulk_viscosity_energy", "bulk viscosity"), ("external_work", "external work"),
+                   ("total_energy", "total")]:
+    v = [float(r[key]) for r in rows]
+    if any(x != 0.0 for x in v):
+        plt.plot(t, v, "k-" if key == "total_energy" else "-", label=label)
+plt.xlabel("time (" + unit + ")"); plt.ylabel("energy (J)"); plt.grid(alpha=0.3); plt.legend()
+plt.title("energies"); plt.tight_layout(); plt.savefig(os.path.join(d, "energies.png"), dpi=120)
+print("energies.png")
+rc = os.path.join(d, "rcforc.csv")
+if os.path.exists(rc):
+    summary = json.load(open(os.path.join(d, "summary.json")))
+    rows = list(csv.DictReader(open(rc)))
+    plt.figure(figsize=(6, 4))
+    for name in dict.fromkeys(r["contact"] for r in rows):
+        mine = [r for r in rows if r["contact"] == name]
+        imp = [sum(float(r["impulse_" + a]) ** 2 for a in "xyz") ** 0.5 for r in mine]
+        line, = plt.plot([scale * float(r["time"]) for r in mine], imp, label=name)
+        band = summary.get("contacts", {}).get(name, {}).get("impulse_reference_Ns")
+        if band:
+            plt.axhspan(band[0], band[1], color=line.get_color(), alpha=0.15,
+                        label=name + " reference")
+    plt.xlabel("time (" + unit + ")"); plt.ylabel("|impulse| (N s)"); plt.grid(alpha=0.3); plt.legend()
+    plt.title("impulse per contact"); plt.tight_layout()
+    plt.savefig(os.path.join(d, "impulse.png"), dpi=120)
+    print("impulse.png")
+rows = list(csv.DictReader(open(os.path.join(d, "glstat.csv"))))
+n = [int(r.get("particles", "0")) for r in rows]
+if any(n):
+    plt.figure(figsize=(6, 4))
+    plt.plot(t, n)
+    plt.xlabel("time (" + unit + ")"); plt.ylabel("particles"); plt.grid(alpha=0.3)
+    plt.title("SPH particle count"); plt.tight_layout()
+    plt.savefig(os.path.join(d, "particles.png"), dpi=120)
+    print("particles.png")
+)py";
+
+/// Writes an embedded matplotlib script into dir and runs it with /usr/bin/python3; false when
+/// python3 or matplotlib is missing (or the script failed).
+bool runPlotScript(const std::filesystem::path& dir, const char* name, const char* script,
+                   const std::string& args) {
+  const auto path = dir / name;
+  std::ofstream(path) << script;
+  const std::string cmd =
+      "/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1 && /usr/bin/python3 '" +
+      path.string() + "' " + args + " > /dev/null 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
 /// Runs the deck once per damping value of one contact and writes COR vs VDC (CSV, and a PNG
 /// when python3-matplotlib is installed). Returns the exit code.
 int corSweep(const std::string& deck_path, const std::vector<std::string>& overrides,
@@ -93,12 +155,8 @@ int corSweep(const std::string& deck_path, const std::vector<std::string>& overr
     }
   }
   out << "wrote " << csv.string() << '\n';
-  const auto script = out_dir / "plot_cor.py";
-  std::ofstream(script) << kCorPlot;
   const std::string png = (out_dir / "cor_vs_damping.png").string();
-  const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + csv.string() + "' '" +
-                          png + "' > /dev/null 2>&1";
-  if (std::system(cmd.c_str()) == 0)
+  if (runPlotScript(out_dir, "plot_cor.py", kCorPlot, "'" + csv.string() + "' '" + png + "'"))
     out << "wrote " << png << '\n';
   else
     err << "ejecta: note: no PNG (needs /usr/bin/python3 with matplotlib: apt-get install "
@@ -152,6 +210,11 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
   sweep->add_option("--out", sweep_out, "output folder (default: out/<deck name>_cor)");
   sweep->add_option("--set", sweep_overrides, "override a deck value: key.path=value");
 
+  std::string plot_dir;
+  CLI::App* plot = cli.add_subcommand(
+      "plot", "write PNG plots of a run's output folder (energies, impulse, particle count)");
+  plot->add_option("outdir", plot_dir, "output folder of a run")->required();
+
   try {
     cli.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -167,7 +230,7 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
         << build::kBuildType << ")\n";
     return 0;
   }
-  if (!*run && !*check && !*sweep) {
+  if (!*run && !*check && !*sweep && !*plot) {
     out << cli.help();
     return kBadInput;
   }
@@ -178,6 +241,23 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
       out << check_path << ": ok: " << s.mesh.nodeCount() << " nodes, " << s.mesh.elementCount()
           << " hexahedra, " << s.parts.size() << " part(s), initial dt " << solver->nextDt()
           << " s\n";
+      return 0;
+    }
+    if (*plot) {
+      const std::filesystem::path dir(plot_dir);
+      if (!std::filesystem::exists(dir / "glstat.csv")) {
+        err << "ejecta: error: " << plot_dir
+            << " holds no glstat.csv (not a run's output folder)\n";
+        return kBadInput;
+      }
+      if (!runPlotScript(dir, "plot_run.py", kRunPlots, "'" + dir.string() + "'")) {
+        err << "ejecta: error: plotting needs /usr/bin/python3 with matplotlib (apt-get install "
+               "python3-matplotlib)\n";
+        return 1;
+      }
+      out << "wrote the plots into " << dir.string() << " (energies.png"
+          << (std::filesystem::exists(dir / "impulse.png") ? ", impulse.png" : "")
+          << (std::filesystem::exists(dir / "particles.png") ? ", particles.png" : "") << ")\n";
       return 0;
     }
     if (*sweep) {

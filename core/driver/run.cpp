@@ -329,6 +329,9 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
                              {"max_penetration_m", r.max_penetration},
                              {"searches", r.builds}};
   }
+  for (const auto& c : s.contacts) {
+    if (c.impulse_reference) j["contacts"][c.name]["impulse_reference_Ns"] = *c.impulse_reference;
+  }
   for (const auto& p : solver->contact().probes()) {
     j["cor_probes"][p.name] = {{"inbound_m_s", p.inbound},
                                {"rebound_m_s", p.rebound},

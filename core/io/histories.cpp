@@ -19,7 +19,7 @@ HistoryWriter::HistoryWriter(const std::filesystem::path& dir,
   for (const auto& p : parts) part_names_.push_back(p.name);
   glstat_ << "time,cycle,dt,kinetic_energy,internal_energy,hourglass_energy,contact_energy,"
              "bulk_viscosity_energy,external_work,total_energy,energy_ratio,limiting_element,"
-             "eroded_elements\n";
+             "eroded_elements,particles\n";
   matsum_ << "time,part,kinetic_energy,internal_energy,hourglass_energy,bulk_viscosity_energy,"
              "momentum_x,momentum_y,momentum_z,mass\n";
   glstat_ << std::setprecision(17);
@@ -31,7 +31,7 @@ void HistoryWriter::write(const driver::Solver& s, const driver::Energies& e,
   glstat_ << s.time() << ',' << s.cycle() << ',' << s.nextDt() << ',' << e.kinetic << ','
           << e.internal << ',' << e.hourglass << ',' << e.contact << ',' << e.viscous << ','
           << e.external_work << ',' << e.total << ',' << e.ratio << ',' << s.limitingElement()
-          << ',' << s.erodedCount() << '\n';
+          << ',' << s.erodedCount() << ',' << s.particles().size() << '\n';
   for (std::size_t p = 0; p < parts.size(); ++p) {
     const auto& ps = parts[p];
     matsum_ << s.time() << ',' << part_names_[p] << ',' << ps.kinetic << ',' << ps.internal << ','

@@ -126,6 +126,7 @@ struct ContactDef {
   Real mu_s = 0, mu_d = 0, decay = 0;  ///< Coulomb friction (decay in s/m)
   Real dt_factor = 0.5;                ///< beta of the contact step limit; 0: no limit
   Real skin = 0;                       ///< search skin (m); 0: automatic
+  std::optional<std::array<Real, 2>> impulse_reference;  ///< N s band for plots (|impulse|)
 };
 
 /// Tied contact ([[tied]]): each node of a node set is held, by a stiff penalty spring, to the

@@ -594,6 +594,12 @@ void readContacts(io::DeckTable& root, Scene& s) {
               "thickness; 0 turns the limit off)");
     c.skin = t.quantity("skin", d::Length, 0.0);
     if (!(c.skin >= 0.0)) t.error("skin", "must not be negative");
+    if (t.has("impulse_reference")) {
+      const auto band = t.quantityArray("impulse_reference", d::Force * d::Time, 2);
+      if (!(band[0] >= 0.0 && band[1] >= band[0]))
+        t.error("impulse_reference", "must be [low, high] with 0 <= low <= high");
+      c.impulse_reference = std::array<Real, 2>{band[0], band[1]};
+    }
     if (auto f = t.optTable("friction")) {
       c.mu_s = f->number("static", 0.0);
       c.mu_d = f->number("dynamic", c.mu_s);

@@ -188,5 +188,30 @@ TEST(FieldOutput, SigtermStopsWithACheckpoint) {
   fs::remove_all(out);
 }
 
+TEST(FieldOutput, PlotCommandWritesPngs) {
+  const fs::path out = fs::temp_directory_path() / "ejecta_plot_test";
+  fs::remove_all(out);
+  ASSERT_EQ(test::runCli({"run", test::sourceDir() + kDeck, "--out", out.string(), "--quiet"}).code,
+            0);
+  const auto r = test::runCli({"plot", out.string()});
+  const bool matplotlib =
+      std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") == 0;
+  if (matplotlib) {
+    EXPECT_EQ(r.code, 0) << r.err;
+    for (const char* png : {"energies.png", "impulse.png", "particles.png"}) {
+      ASSERT_TRUE(fs::exists(out / png)) << png;
+      std::ifstream f(out / png, std::ios::binary);
+      char sig[8] = {};
+      f.read(sig, 8);
+      EXPECT_EQ(std::string(sig + 1, 3), "PNG") << png;
+    }
+  } else {  // a clear error, not a traceback
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("python3-matplotlib"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(test::runCli({"plot", (out / "nowhere").string()}).code, 2);
+  fs::remove_all(out);
+}
+
 }  // namespace
 }  // namespace ejecta

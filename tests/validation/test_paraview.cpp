@@ -1,0 +1,62 @@
+/// \file
+/// Slow tier: ParaView opens the XDMF series (pvpython under xvfb-run), sees every time step
+/// and both grids, and saves a screenshot. Skipped where pvpython or xvfb-run is missing
+/// (Debian packages paraview, python3-paraview, xvfb).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "tests/support/test_support.hpp"
+
+namespace ejecta {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(ParaView, OpensTheSeriesAndSavesAScreenshot) {
+  if (std::system("command -v pvpython > /dev/null 2>&1 && command -v xvfb-run > /dev/null 2>&1") !=
+      0)
+    GTEST_SKIP() << "pvpython / xvfb-run not installed";
+  const fs::path out = fs::temp_directory_path() / "ejecta_paraview_test";
+  fs::remove_all(out);
+  const auto r =
+      test::runCli({"run", test::sourceDir() + "/inputs/verification/contact_plate.toml", "--out",
+                    out.string(), "--quiet", "--set", "output.field_interval=\"10 us\""});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path script = out / "check.py";
+  std::ofstream(script) << R"py(import sys
+from paraview.simple import *
+reader = XDMFReader(FileNames=[sys.argv[1]])
+reader.UpdatePipelineInformation()
+times = list(reader.TimestepValues)
+print("TIMES", len(times))
+assert len(times) == 4, times
+reader.UpdatePipeline(times[-1])
+info = reader.GetDataInformation()
+print("POINTS", info.GetNumberOfPoints(), "CELLS", info.GetNumberOfCells())
+assert info.GetNumberOfCells() == 516 + 2048, info.GetNumberOfCells()
+view = GetActiveViewOrCreate("RenderView")
+view.ViewSize = [800, 600]
+display = Show(reader, view)
+ColorBy(display, ("POINTS", "velocity", "Magnitude"))
+view.ViewTime = times[-1]
+ResetCamera()
+SaveScreenshot(sys.argv[2], view)
+print("OK")
+)py";
+  const std::string cmd = "xvfb-run -a pvpython '" + script.string() + "' '" +
+                          (out / "fields.xdmf").string() + "' '" + (out / "shot.png").string() +
+                          "' > '" + (out / "pv.log").string() + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::ifstream log(out / "pv.log");
+  std::stringstream ss;
+  ss << log.rdbuf();
+  EXPECT_EQ(rc, 0) << ss.str();
+  EXPECT_NE(ss.str().find("OK"), std::string::npos) << ss.str();
+  EXPECT_TRUE(fs::exists(out / "shot.png"));
+}
+
+}  // namespace
+}  // namespace ejecta
