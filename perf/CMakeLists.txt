@@ -10,3 +10,6 @@ set_target_properties(bench_sph PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINA
 add_executable(bench_contact bench_contact.cpp)
 target_link_libraries(bench_contact PRIVATE ejecta_core benchmark::benchmark ejecta_warnings)
 set_target_properties(bench_contact PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_executable(bench_output bench_output.cpp)
+target_link_libraries(bench_output PRIVATE ejecta_core benchmark::benchmark ejecta_warnings)
+set_target_properties(bench_output PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
