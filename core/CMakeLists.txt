@@ -8,6 +8,8 @@ add_library(ejecta_core
   scene/material_params.cpp
   scene/three_spring_soil.cpp
   scene/mesh_generators.cpp
+  scene/buried_charge_mesh.cpp
+  scene/mesh_quality.cpp
   scene/scene_builder.cpp
   sph/neighbor_search.cpp
   contact/contact_system.cpp

@@ -39,6 +39,7 @@ endfunction()
 
 ejecta_add_test(test_backends SOURCES unit/test_backends.cpp BACKENDS LABELS unit)
 ejecta_add_test(test_field_output SOURCES unit/test_field_output.cpp LABELS unit)
+ejecta_add_test(test_buried_charge_mesh SOURCES unit/test_buried_charge_mesh.cpp LABELS unit)
 ejecta_add_test(test_paraview SOURCES validation/test_paraview.cpp LABELS slow)
 target_compile_definitions(test_field_output PRIVATE EJECTA_BINARY="$<TARGET_FILE:ejecta>")
 add_dependencies(test_field_output ejecta)

@@ -17,6 +17,7 @@
 
 #include "core/io/field_output.hpp"
 #include "core/io/histories.hpp"
+#include "core/scene/mesh_quality.hpp"
 #include "ejecta_version.hpp"
 
 namespace ejecta::driver {
@@ -137,6 +138,18 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   log.line("  end time " + fmt("%.4e", s.run.end_time) + " s; state " +
            fmt("%.1f", double(solver->stateBytes()) / 1048576.0) + " MiB");
 
+  if (ne > 0) {
+    const auto quality = scene::meshQuality(s.mesh, s.parts.size());
+    log.line("  mesh quality (per part: elements, edge min / max, min scaled Jacobian):");
+    for (std::size_t p = 0; p < s.parts.size(); ++p) {
+      const auto& q = quality[p];
+      if (q.elements == 0) continue;
+      log.line("    '" + s.parts[p].name + "': " + std::to_string(q.elements) + ", " +
+               fmt("%.4g", q.min_edge) + " / " + fmt("%.4g", q.max_edge) + " m, " +
+               fmt("%.3f", q.min_scaled_jacobian) +
+               (q.min_scaled_jacobian < 0.2 ? "  (WARNING: distorted elements)" : ""));
+    }
+  }
   for (const auto& c : s.contacts)
     log.line("  contact '" + c.name + "': surface '" + s.parts[c.surface].name + "', damping " +
              fmt("%.3g", c.damping) + " % of critical, stiffness scale " +

@@ -74,11 +74,16 @@ struct Particles {
   Index size() const { return static_cast<Index>(part.size()); }
 };
 
+inline constexpr std::uint8_t kZonePlain = 0, kZoneTransition = 1, kZoneAdaptable = 2;
+
 /// Conforming hexahedral mesh in SI units.
 struct Mesh {
   std::vector<Real> x;      ///< 3 per node
   std::vector<Index> conn;  ///< 8 per element
   std::vector<Index> part;  ///< per element
+  /// Conversion zone per element (kZonePlain / kZoneTransition / kZoneAdaptable); empty when
+  /// no generator tagged zones.
+  std::vector<std::uint8_t> zone;
   Index nodeCount() const { return static_cast<Index>(x.size() / 3); }
   Index elementCount() const { return static_cast<Index>(part.size()); }
 };

@@ -10,6 +10,7 @@
 #include <map>
 #include <numeric>
 
+#include "core/scene/buried_charge_mesh.hpp"
 #include "core/scene/mesh_generators.hpp"
 #include "kernels/fem/hex8_geometry.hpp"
 
@@ -229,10 +230,84 @@ void appendGenerated(io::DeckTable& t, Mesh& mesh, Index part, bool allow_spacin
   }
 }
 
+/// Buried-charge generators: the butterfly soil hemisphere (with its charge and zones) and the
+/// V-plate target.
+void appendBuriedCharge(io::DeckTable& t, Scene& s, Index part, const std::string& gen) {
+  Mesh& mesh = s.mesh;
+  const Index first = mesh.elementCount();
+  auto positive = [&](io::DeckTable& tt, const char* key, Real fallback = -1.0) {
+    const Real v =
+        fallback < 0.0 ? tt.quantity(key, d::Length) : tt.quantity(key, d::Length, fallback);
+    if (!(v > 0.0)) tt.error(key, "must be positive");
+    return v;
+  };
+  if (gen == "v_plate") {
+    VPlateSpec v;
+    v.span = positive(t, "span");
+    v.length = positive(t, "length");
+    v.thickness = positive(t, "thickness");
+    v.angle_deg = t.number("angle", 120.0);
+    if (!(v.angle_deg > 0.0 && v.angle_deg <= 180.0))
+      t.error("angle", "must lie in (0, 180] degrees");
+    v.standoff = t.quantity("standoff", d::Length);
+    const auto cells = t.integerArray("cells", 3);
+    for (int a = 0; a < 3; ++a)
+      if (cells[a] < 1 || cells[a] > 100000) t.error("cells", "must be between 1 and 100000");
+    v.cells_across = static_cast<Index>(cells[0]);
+    v.cells_along = static_cast<Index>(cells[1]);
+    v.cells_through = static_cast<Index>(cells[2]);
+    appendVPlate(mesh, v, part);
+  } else {
+    ButterflySpec b;
+    b.soil_part = part;
+    b.core_size = positive(t, "core_size");
+    b.core_half_width = positive(t, "core_half_width");
+    b.core_depth = positive(t, "core_depth");
+    b.radius = positive(t, "radius");
+    b.max_size = positive(t, "max_size");
+    if (auto c = t.optTable("charge")) {
+      b.charge_part = findByName(*c, "part", s.parts, "part");
+      b.charge_diameter = positive(*c, "diameter");
+      b.charge_height = positive(*c, "height");
+      b.depth_of_burial = positive(*c, "depth_of_burial");
+      c->finish();
+    }
+    try {
+      appendButterfly(mesh, b);
+    } catch (const std::invalid_argument& e) {
+      t.errorHere(std::string("butterfly mesh: ") + e.what());
+    }
+    // Zones of the soil by distance of an element's centroid from the charge's centre.
+    if (auto z = t.optTable("zones")) {
+      if (!b.charge_part) z->errorHere("zones are measured from the charge: give 'charge'");
+      const Real ra = positive(*z, "adaptable"), rt = positive(*z, "transition");
+      if (!(rt >= ra)) z->error("transition", "must not be below 'adaptable'");
+      z->finish();
+      const Real zc = -b.depth_of_burial - 0.5 * b.charge_height;
+      mesh.zone.resize(mesh.elementCount(), kZonePlain);
+      for (Index e = first; e < mesh.elementCount(); ++e) {
+        if (mesh.part[e] != part) continue;
+        Real c[3] = {0, 0, 0};
+        for (int k = 0; k < 8; ++k)
+          for (int a = 0; a < 3; ++a) c[a] += 0.125 * mesh.x[3 * mesh.conn[8 * e + k] + a];
+        const Real dist = std::sqrt(c[0] * c[0] + c[1] * c[1] + (c[2] - zc) * (c[2] - zc));
+        mesh.zone[e] = dist <= ra ? kZoneAdaptable : (dist <= rt ? kZoneTransition : kZonePlain);
+      }
+    }
+  }
+}
+
 void readMeshes(io::DeckTable& root, Scene& s) {
   for (auto& t : root.tableArray("mesh")) {
     const Index part = findByName(t, "part", s.parts, "part");
-    appendGenerated(t, s.mesh, part, false);
+    const std::string gen = t.has("generator")
+                                ? t.choice("generator", {"box", "cylinder", "butterfly", "v_plate"})
+                                : std::string();
+    if (gen == "butterfly" || gen == "v_plate")
+      appendBuriedCharge(t, s, part, gen);
+    else
+      appendGenerated(t, s.mesh, part, false);
+    if (!s.mesh.zone.empty()) s.mesh.zone.resize(s.mesh.elementCount(), kZonePlain);
     t.finish();
   }
 }
@@ -365,12 +440,15 @@ void sortElementsByPart(Mesh& m) {
   std::stable_sort(order.begin(), order.end(),
                    [&](Index a, Index b) { return m.part[a] < m.part[b]; });
   std::vector<Index> conn(m.conn.size()), part(m.part.size());
+  std::vector<std::uint8_t> zone(m.zone.size());
   for (std::size_t e = 0; e < order.size(); ++e) {
     part[e] = m.part[order[e]];
     std::copy_n(&m.conn[8 * order[e]], 8, &conn[8 * e]);
+    if (!zone.empty()) zone[e] = m.zone[order[e]];
   }
   m.conn.swap(conn);
   m.part.swap(part);
+  m.zone.swap(zone);
 }
 
 void readNodeSets(io::DeckTable& root, Scene& s) {
