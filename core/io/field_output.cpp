@@ -75,6 +75,8 @@ void FieldWriter::write(const driver::Solver& solver) {
         h.write("/structure/cell/part", part.data(), {ne});
       }
       if (wants("status")) h.write("/structure/cell/status", H.status().data(), {ne});
+      if (!scene_.mesh.zone.empty() && wants("zone"))
+        h.write("/structure/cell/zone", scene_.mesh.zone.data(), {ne});
       if (wants("velocity")) h.write("/structure/node/velocity", N.velocity().data(), {nn, 3}, f32);
       if (wants("displacement")) {
         std::vector<double> u(3 * nn);
@@ -127,7 +129,8 @@ void FieldWriter::writeIndex() const {
                                         {"part", false, true, true},
                                         {"status", false, true, true},
                                         {"velocity", true, false, false},
-                                        {"displacement", true, false, false}};
+                                        {"displacement", true, false, false},
+                                        {"zone", false, true, true}};
   const std::vector<Field> sph = {
       {"velocity", true, false, false}, {"density", false, false, false},
       {"h", false, false, false},       {"pressure", false, false, false},
@@ -149,15 +152,15 @@ void FieldWriter::writeIndex() const {
       item(o, st.file, "/structure/coordinates", nn + " 3", "Float", 8);
       o << "</Geometry>\n";
       for (const Field& f : structure) {
-        if (!wants(f.name)) continue;
+        if (!wants(f.name) || (f.name == "zone" && scene_.mesh.zone.empty())) continue;
         const std::string path = std::string("/structure/") + (f.cell ? "cell/" : "node/") + f.name;
         const std::string& n = f.cell ? ne : nn;
         o << "<Attribute Name=\"" << f.name << "\" AttributeType=\""
           << (f.vector ? "Vector" : "Scalar") << "\" Center=\"" << (f.cell ? "Cell" : "Node")
           << "\">";
         if (f.integer)
-          item(o, st.file, path, n, f.name == "status" ? "UChar" : "Int",
-               f.name == "status" ? 1 : 4);
+          item(o, st.file, path, n, f.name == "status" || f.name == "zone" ? "UChar" : "Int",
+               f.name == "status" || f.name == "zone" ? 1 : 4);
         else
           item(o, st.file, path, f.vector ? n + " 3" : n, "Float", f32 ? 4 : 8);
         o << "</Attribute>\n";

@@ -99,9 +99,9 @@ void readOutput(io::DeckTable& root, Scene& s) {
   if (!(s.output.status_interval > 0.0)) out->error("status_interval", "must be positive");
   s.output.element_strain = out->boolean("element_strain", false);
   if (out->has("fields")) {
-    static const std::vector<std::string> known = {"pressure", "von_mises",    "plastic_strain",
-                                                   "density",  "part",         "status",
-                                                   "velocity", "displacement", "h"};
+    static const std::vector<std::string> known = {
+        "pressure", "von_mises", "plastic_strain", "density", "part",
+        "status",   "velocity",  "displacement",   "h",       "zone"};
     for (const std::string& f : out->stringArray("fields")) {
       if (std::find(known.begin(), known.end(), f) == known.end()) {
         const std::string near = io::closestMatch(f, known);
