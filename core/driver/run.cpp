@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iomanip>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -154,7 +155,10 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
     log.line("  contact '" + c.name + "': surface '" + s.parts[c.surface].name + "', damping " +
              fmt("%.3g", c.damping) + " % of critical, stiffness scale " +
              fmt("%.3g", c.stiffness_scale));
-  io::HistoryWriter hist(opts.out_dir, s.parts, !s.contacts.empty());
+  // A restart continues the histories and field series of the folder it writes to.
+  const std::optional<double> resume =
+      opts.restart.empty() ? std::nullopt : std::optional<double>(solver->time());
+  io::HistoryWriter hist(opts.out_dir, s.parts, !s.contacts.empty(), resume);
   const Real h_int =
       s.output.history_interval > 0 ? s.output.history_interval : s.run.end_time / 1000.0;
   std::int64_t last_written = -1;
@@ -163,8 +167,9 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
     last_written = solver->cycle();
     hist.write(*solver, solver->energies(), solver->partSums());
   };
-  writeHistory();
+  if (!resume) writeHistory();  // a restart's rows continue the regular samples
   Real next_history = h_int;
+  while (next_history <= solver->time() * (1 + 1e-12)) next_history += h_int;  // restarts
   std::unique_ptr<io::FieldWriter> fields;
   double field_seconds = 0.0;
   Real next_field = s.output.field_interval;
@@ -174,8 +179,13 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
     field_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   };
   if (s.output.field_interval > 0.0) {
-    fields = std::make_unique<io::FieldWriter>(opts.out_dir, s);
-    writeFields();
+    fields = std::make_unique<io::FieldWriter>(opts.out_dir, s, resume);
+    if (fields->count() > 0) {  // resumed: the next snapshot follows the last one kept
+      next_field = s.output.field_interval;
+      while (next_field <= solver->time() * (1 + 1e-12)) next_field += s.output.field_interval;
+    } else {
+      writeFields();
+    }
   }
 
   const auto t_loop = Clock::now();
@@ -197,9 +207,17 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   // at the end.
   std::vector<std::string> checkpoints;
   auto last_checkpoint = Clock::now();
+  std::size_t checkpoint_number = 0;
+  if (resume) {  // continue the numbering of the folder's restart files
+    char probe[32];
+    for (;; ++checkpoint_number) {
+      std::snprintf(probe, sizeof probe, "restart_%04zu.h5", checkpoint_number);
+      if (!fs::exists(opts.out_dir / probe)) break;
+    }
+  }
   auto writeCheckpoint = [&]() {
     char name[32];
-    std::snprintf(name, sizeof name, "restart_%04zu.h5", checkpoints.size());
+    std::snprintf(name, sizeof name, "restart_%04zu.h5", checkpoint_number++);
     solver->writeCheckpoint((opts.out_dir / name).string(), s.deck_hash);
     checkpoints.push_back(name);
     last_checkpoint = Clock::now();

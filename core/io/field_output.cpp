@@ -33,7 +33,29 @@ struct Field {
 
 }  // namespace
 
-FieldWriter::FieldWriter(const fs::path& dir, const scene::Scene& s) : dir_(dir), scene_(s) {}
+FieldWriter::FieldWriter(const fs::path& dir, const scene::Scene& s,
+                         std::optional<double> resume_time)
+    : dir_(dir), scene_(s) {
+  if (!resume_time) return;
+  // Snapshots of the run being continued, in order, up to the restart time.
+  for (std::size_t k = 0;; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "fields_%04zu.h5", k);
+    if (!fs::exists(dir / name)) break;
+    const H5File h = H5File::open((dir / name).string());
+    const double t = h.attributeDouble("time");
+    if (t > *resume_time * (1 + 1e-12)) break;
+    Step st;
+    st.time = t;
+    st.file = name;
+    if (h.exists("/structure/coordinates")) {
+      st.nodes = h.dims("/structure/coordinates")[0];
+      st.elements = h.dims("/structure/connectivity")[0];
+    }
+    if (h.exists("/sph/coordinates")) st.particles = h.dims("/sph/coordinates")[0];
+    steps_.push_back(st);
+  }
+}
 
 bool FieldWriter::wants(const std::string& field) const {
   const auto& f = scene_.output.fields;

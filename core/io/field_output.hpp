@@ -7,6 +7,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,10 @@ namespace ejecta::io {
 
 class FieldWriter {
  public:
-  FieldWriter(const std::filesystem::path& dir, const scene::Scene& s);
+  /// resume_time: continue a series already in dir (a restart): snapshots up to it are kept
+  /// in the index, later ones are replaced.
+  FieldWriter(const std::filesystem::path& dir, const scene::Scene& s,
+              std::optional<double> resume_time = std::nullopt);
   /// Writes the solver's current state as the next snapshot and rewrites the index.
   void write(const driver::Solver& solver);
   /// Snapshots written so far.

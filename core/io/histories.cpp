@@ -2,28 +2,58 @@
 /// CSV history writers. Numbers are written with 17 significant digits (round-trip exact).
 #include "core/io/histories.hpp"
 
+#include <cstdlib>
 #include <iomanip>
+#include <string>
+#include <vector>
 
 namespace ejecta::io {
 
-HistoryWriter::HistoryWriter(const std::filesystem::path& dir,
-                             const std::vector<scene::Part>& parts, bool contacts)
-    : glstat_(dir / "glstat.csv"), matsum_(dir / "matsum.csv") {
-  if (contacts) {
-    rcforc_.open(dir / "rcforc.csv");
-    rcforc_ << "time,contact,force_x,force_y,force_z,impulse_x,impulse_y,impulse_z,velocity_x,"
-               "velocity_y,velocity_z,displacement_x,displacement_y,displacement_z,"
-               "active_slaves\n";
-    rcforc_ << std::setprecision(17);
+namespace {
+
+/// Opens a history file: fresh with its header, or, when resuming at time t_resume, keeping the
+/// header and the rows before t_resume (a row at t_resume is the stopped run's final one, not
+/// a regular sample; later rows were written after the checkpoint and are recomputed) and
+/// appending after them.
+void openHistory(std::ofstream& f, const std::filesystem::path& path, const std::string& header,
+                 const std::optional<double>& t_resume) {
+  std::vector<std::string> keep;
+  if (t_resume && std::filesystem::exists(path)) {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      const double t = std::strtod(line.c_str(), nullptr);
+      if (t < *t_resume * (1 - 1e-12)) keep.push_back(line);
+    }
   }
+  f.open(path, std::ios::trunc);
+  f << header << '\n';
+  for (const auto& l : keep) f << l << '\n';
+  f << std::setprecision(17);
+}
+
+}  // namespace
+
+HistoryWriter::HistoryWriter(const std::filesystem::path& dir,
+                             const std::vector<scene::Part>& parts, bool contacts,
+                             std::optional<double> resume_time) {
+  if (contacts)
+    openHistory(rcforc_, dir / "rcforc.csv",
+                "time,contact,force_x,force_y,force_z,impulse_x,impulse_y,impulse_z,velocity_x,"
+                "velocity_y,velocity_z,displacement_x,displacement_y,displacement_z,"
+                "active_slaves",
+                resume_time);
   for (const auto& p : parts) part_names_.push_back(p.name);
-  glstat_ << "time,cycle,dt,kinetic_energy,internal_energy,hourglass_energy,contact_energy,"
-             "bulk_viscosity_energy,external_work,total_energy,energy_ratio,limiting_element,"
-             "eroded_elements,particles\n";
-  matsum_ << "time,part,kinetic_energy,internal_energy,hourglass_energy,bulk_viscosity_energy,"
-             "momentum_x,momentum_y,momentum_z,mass\n";
-  glstat_ << std::setprecision(17);
-  matsum_ << std::setprecision(17);
+  openHistory(glstat_, dir / "glstat.csv",
+              "time,cycle,dt,kinetic_energy,internal_energy,hourglass_energy,contact_energy,"
+              "bulk_viscosity_energy,external_work,total_energy,energy_ratio,limiting_element,"
+              "eroded_elements,particles",
+              resume_time);
+  openHistory(matsum_, dir / "matsum.csv",
+              "time,part,kinetic_energy,internal_energy,hourglass_energy,bulk_viscosity_energy,"
+              "momentum_x,momentum_y,momentum_z,mass",
+              resume_time);
 }
 
 void HistoryWriter::write(const driver::Solver& s, const driver::Energies& e,

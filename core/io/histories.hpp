@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,8 +15,9 @@ namespace ejecta::io {
 
 class HistoryWriter {
  public:
+  /// resume_time: continue the files already in dir (a restart), keeping their rows up to it.
   HistoryWriter(const std::filesystem::path& dir, const std::vector<scene::Part>& parts,
-                bool contacts = false);
+                bool contacts = false, std::optional<double> resume_time = std::nullopt);
   void write(const driver::Solver& solver, const driver::Energies& e,
              const std::vector<driver::PartSums>& parts);
   void flush();

@@ -5,8 +5,10 @@
 /// STOP file ends a run with a checkpoint that continues to the same result.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "core/driver/run.hpp"
 #include "tests/support/test_support.hpp"
@@ -108,17 +110,52 @@ TEST(Restart, StopFileEndsWithACheckpointThatContinues) {
   const fs::path dir = fs::temp_directory_path() / "ejecta_stop_test";
   fs::remove_all(dir);
   const std::string deck = test::sourceDir() + "/inputs/verification/contact_plate.toml";
-  const auto full = test::runCli({"run", deck, "--out", (dir / "full").string(), "--quiet"});
+  const std::string fields = "output.field_interval=\"5 us\"";
+  const auto full =
+      test::runCli({"run", deck, "--out", (dir / "full").string(), "--quiet", "--set", fields});
   ASSERT_EQ(full.code, 0) << full.err;
   fs::create_directories(dir / "stopped");
   std::ofstream(dir / "stopped" / "STOP") << "";
-  const auto st = test::runCli({"run", deck, "--out", (dir / "stopped").string(), "--quiet"});
+  const auto st =
+      test::runCli({"run", deck, "--out", (dir / "stopped").string(), "--quiet", "--set", fields});
   EXPECT_EQ(st.code, driver::kStoppedExitCode) << st.err;
   ASSERT_TRUE(fs::exists(dir / "stopped" / "restart_0000.h5"));
   EXPECT_FALSE(fs::exists(dir / "stopped" / "STOP"));
-  const auto cont = test::runCli({"run", deck, "--out", (dir / "cont").string(), "--quiet",
-                                  "--restart", (dir / "stopped" / "restart_0000.h5").string()});
+  // Continue into the same folder, with field output: the histories and the series go on.
+  const auto cont =
+      test::runCli({"run", deck, "--out", (dir / "stopped").string(), "--quiet", "--set", fields,
+                    "--restart", (dir / "stopped" / "restart_0000.h5").string()});
   ASSERT_EQ(cont.code, 0) << cont.err;
+  EXPECT_TRUE(fs::exists(dir / "stopped" / "restart_0001.h5"));  // numbering continues
+  auto times = [&](const fs::path& csv) {
+    std::ifstream f(csv);
+    std::string line;
+    std::getline(f, line);
+    std::vector<double> t;
+    while (std::getline(f, line)) t.push_back(std::stod(line));
+    return t;
+  };
+  const auto t_full = times(dir / "full" / "glstat.csv"),
+             t_cont = times(dir / "stopped" / "glstat.csv");
+  ASSERT_EQ(t_cont.size(), t_full.size());  // the same rows, none lost or doubled
+  for (std::size_t k = 0; k < t_full.size(); ++k) EXPECT_EQ(t_cont[k], t_full[k]) << k;
+  // The field series goes on: every snapshot time of the uninterrupted run is in the continued
+  // index (plus the stop-time snapshot), in increasing order.
+  auto snapshotTimes = [&](const fs::path& xdmf) {
+    std::ifstream f(xdmf);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    std::vector<double> t;
+    const std::string x = ss.str(), tag = "<Time Value=\"";
+    for (auto k = x.find(tag); k != std::string::npos; k = x.find(tag, k + 1))
+      t.push_back(std::stod(x.substr(k + tag.size())));
+    return t;
+  };
+  const auto f_full = snapshotTimes(dir / "full" / "fields.xdmf");
+  const auto f_cont = snapshotTimes(dir / "stopped" / "fields.xdmf");
+  EXPECT_EQ(f_cont.size(), f_full.size() + 1);
+  for (std::size_t k = 1; k < f_cont.size(); ++k) EXPECT_GT(f_cont[k], f_cont[k - 1]);
+  for (double t : f_full) EXPECT_NE(std::find(f_cont.begin(), f_cont.end(), t), f_cont.end()) << t;
   auto hash = [&](const fs::path& p) {
     std::ifstream f(p / "summary.json");
     std::stringstream ss;
@@ -127,7 +164,7 @@ TEST(Restart, StopFileEndsWithACheckpointThatContinues) {
     const auto k = t.find("\"state_hash\"");
     return t.substr(k, 40);
   };
-  EXPECT_EQ(hash(dir / "cont"), hash(dir / "full"));
+  EXPECT_EQ(hash(dir / "stopped"), hash(dir / "full"));
   fs::remove_all(dir);
 }
 
