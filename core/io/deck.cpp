@@ -252,6 +252,11 @@ DeckTable DeckTable::table(const std::string& key) {
   return DeckTable(*n.as_table(), context_.empty() ? key : context_ + "." + key, file_, origins_);
 }
 
+bool DeckTable::isTable(const std::string& key) {
+  const toml::node* n = node(key);
+  return n && n->is_table();
+}
+
 std::optional<DeckTable> DeckTable::optTable(const std::string& key) {
   if (!has(key)) return std::nullopt;
   return table(key);

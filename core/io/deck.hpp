@@ -66,6 +66,8 @@ class DeckTable {
 
   DeckTable table(const std::string& key);
   std::optional<DeckTable> optTable(const std::string& key);
+  /// True when the key holds a table (for keys that take a value or a table).
+  bool isTable(const std::string& key);
   /// Array of tables ([[name]]); empty when absent.
   std::vector<DeckTable> tableArray(const std::string& key);
 

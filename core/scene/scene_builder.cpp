@@ -277,22 +277,84 @@ void appendBuriedCharge(io::DeckTable& t, Scene& s, Index part, const std::strin
     } catch (const std::invalid_argument& e) {
       t.errorHere(std::string("butterfly mesh: ") + e.what());
     }
-    // Zones of the soil by distance of an element's centroid from the charge's centre.
+    // Zones of the soil: adaptable by distance from the charge's centre or by a box (element
+    // centroids); transition by distance or by a number of element layers around the
+    // adaptable zone; the rest plain.
     if (auto z = t.optTable("zones")) {
-      if (!b.charge_part) z->errorHere("zones are measured from the charge: give 'charge'");
-      const Real ra = positive(*z, "adaptable"), rt = positive(*z, "transition");
-      if (!(rt >= ra)) z->error("transition", "must not be below 'adaptable'");
-      z->finish();
       const Real zc = -b.depth_of_burial - 0.5 * b.charge_height;
-      mesh.zone.resize(mesh.elementCount(), kZonePlain);
-      for (Index e = first; e < mesh.elementCount(); ++e) {
-        if (mesh.part[e] != part) continue;
-        Real c[3] = {0, 0, 0};
+      auto centroid = [&](Index e) {
+        std::array<Real, 3> c{0, 0, 0};
         for (int k = 0; k < 8; ++k)
           for (int a = 0; a < 3; ++a) c[a] += 0.125 * mesh.x[3 * mesh.conn[8 * e + k] + a];
-        const Real dist = std::sqrt(c[0] * c[0] + c[1] * c[1] + (c[2] - zc) * (c[2] - zc));
-        mesh.zone[e] = dist <= ra ? kZoneAdaptable : (dist <= rt ? kZoneTransition : kZonePlain);
+        return c;
+      };
+      auto distance = [&](const std::array<Real, 3>& c) {
+        return std::sqrt(c[0] * c[0] + c[1] * c[1] + (c[2] - zc) * (c[2] - zc));
+      };
+      auto needCharge = [&](const char* key) {
+        if (!b.charge_part) z->error(key, "a distance is measured from the charge: give 'charge'");
+      };
+      mesh.zone.resize(mesh.elementCount(), kZonePlain);
+      Real ra = 0.0;
+      std::array<Real, 3> lo{}, hi{};
+      const bool box = z->isTable("adaptable");
+      if (box) {
+        auto bt = z->table("adaptable");
+        const auto l = bt.quantityArray("min", d::Length, 3),
+                   h = bt.quantityArray("max", d::Length, 3);
+        for (int a = 0; a < 3; ++a) {
+          if (!(h[a] > l[a])) bt.error("max", "must exceed 'min' on every axis");
+          lo[a] = l[a];
+          hi[a] = h[a];
+        }
+        bt.finish();
+      } else {
+        needCharge("adaptable");
+        ra = positive(*z, "adaptable");
       }
+      for (Index e = first; e < mesh.elementCount(); ++e) {
+        if (mesh.part[e] != part) continue;
+        const auto c = centroid(e);
+        bool in = true;
+        if (box)
+          for (int a = 0; a < 3; ++a) in &= c[a] >= lo[a] && c[a] <= hi[a];
+        else
+          in = distance(c) <= ra;
+        if (in) mesh.zone[e] = kZoneAdaptable;
+      }
+      if (z->isTable("transition")) {
+        auto lt = z->table("transition");
+        const auto layers = lt.integer("layers");
+        if (layers < 1 || layers > 1000) lt.error("layers", "must be between 1 and 1000");
+        lt.finish();
+        // Element layers through shared nodes, soil only.
+        std::vector<std::vector<Index>> node_elems(mesh.nodeCount());
+        for (Index e = first; e < mesh.elementCount(); ++e)
+          if (mesh.part[e] == part)
+            for (int k = 0; k < 8; ++k) node_elems[mesh.conn[8 * e + k]].push_back(e);
+        std::vector<Index> front;
+        for (Index e = first; e < mesh.elementCount(); ++e)
+          if (mesh.zone[e] == kZoneAdaptable) front.push_back(e);
+        for (std::int64_t l = 0; l < layers; ++l) {
+          std::vector<Index> next;
+          for (Index e : front)
+            for (int k = 0; k < 8; ++k)
+              for (Index f : node_elems[mesh.conn[8 * e + k]])
+                if (mesh.zone[f] == kZonePlain) {
+                  mesh.zone[f] = kZoneTransition;
+                  next.push_back(f);
+                }
+          front.swap(next);
+        }
+      } else {
+        needCharge("transition");
+        const Real rt = positive(*z, "transition");
+        if (!box && !(rt >= ra)) z->error("transition", "must not be below 'adaptable'");
+        for (Index e = first; e < mesh.elementCount(); ++e)
+          if (mesh.part[e] == part && mesh.zone[e] == kZonePlain && distance(centroid(e)) <= rt)
+            mesh.zone[e] = kZoneTransition;
+      }
+      z->finish();
     }
   }
 }

@@ -161,6 +161,26 @@ TEST(ButterflyMesh, ConformingPositiveAndOfTheRightVolumes) {
   EXPECT_NEAR(v_adapt, V_ball - V_charge, 0.06 * (V_ball - V_charge));
 }
 
+TEST(ButterflyMesh, ZonesByBoxAndByLayers) {
+  // A box of 4 x 8 x 6 core cubes beside the charge column (its faces on cell faces, so every
+  // centroid is clearly in or out), and one layer of elements around it: the 6 x 10 x 7 block
+  // (the box touches the surface, so it grows only downward) minus the box.
+  std::string mesh = kButterfly;
+  const std::string from = "zones = { adaptable = \"70 mm\", transition = \"120 mm\" }";
+  ASSERT_NE(mesh.find(from), std::string::npos);
+  mesh.replace(mesh.find(from), from.size(),
+               "zones = { adaptable = { min = [0.05, -0.04, -0.06], max = [0.09, 0.04, 0] },"
+               " transition = { layers = 1 } }");
+  const scene::Scene s = test::sceneFromString(deck(mesh));
+  int adaptable = 0, transition = 0;
+  for (Index e = 0; e < s.mesh.elementCount(); ++e) {
+    adaptable += s.mesh.zone[e] == scene::kZoneAdaptable;
+    transition += s.mesh.zone[e] == scene::kZoneTransition;
+  }
+  EXPECT_EQ(adaptable, 4 * 8 * 6);
+  EXPECT_EQ(transition, 6 * 10 * 7 - 4 * 8 * 6);
+}
+
 TEST(ButterflyMesh, BadGeometryIsRejected) {
   auto bad = [&](const std::string& from, const std::string& to, const std::string& fragment) {
     std::string m = kButterfly;
