@@ -11,6 +11,8 @@
 ///   charge volume is pi D^2 H / 4 exactly);
 /// - shell: every outer face of the core but the surface is extruded to the hemisphere of
 ///   radius R along p -> R p / |p|, in layers growing geometrically from h to about max_size.
+///   Cylindrical bed: the core's bottom goes straight down to the floor, and the sides of the
+///   core and of that prism radially (z kept) to the wall.
 /// Nodes are merged by position, so blocks conform wherever they meet.
 #include "core/scene/buried_charge_mesh.hpp"
 
@@ -155,13 +157,38 @@ std::vector<Quad2> columnGrid(Real b, Index m, Real r) {
   return quads;
 }
 
+/// Fractions 0 = t_0 < ... < t_L = 1 of a length split into layers growing geometrically from
+/// h to about h_max (sizes h g^l, g^(L-1) = h_max / h), the fewest layers that reach it.
+std::vector<Real> gradedFractions(Real h, Real h_max, Real length) {
+  for (Index L = 1;; ++L) {
+    const Real g = L > 1 ? std::pow(h_max / h, 1.0 / Real(L - 1)) : 1.0;
+    Real sum = 0.0;
+    for (Index l = 0; l < L; ++l) sum += h * std::pow(g, Real(l));
+    if (sum >= length || L > 10000) {
+      std::vector<Real> t{0.0};
+      Real acc = 0.0;
+      for (Index l = 0; l < L; ++l) {
+        acc += h * std::pow(g, Real(l));
+        t.push_back(acc / sum);
+      }
+      t.back() = 1.0;
+      return t;
+    }
+  }
+}
+
 }  // namespace
 
 Index appendButterfly(Mesh& mesh, const ButterflySpec& sp) {
   const Real h = sp.core_size, w = sp.core_half_width, d = sp.core_depth, R = sp.radius;
   const Index nxy = multipleOf(2.0 * w, h, "2 x core_half_width");
   const Index nz = multipleOf(d, h, "core_depth");
-  if (!(std::sqrt(2.0 * w * w + d * d) < 0.8 * R))
+  if (sp.cylinder && !(std::sqrt(2.0) * w < 0.8 * R))
+    throw std::invalid_argument("radius must exceed 1.25 x the core's corner distance (" +
+                                std::to_string(1.25 * std::sqrt(2.0) * w) + " m)");
+  if (sp.cylinder && !(sp.depth >= d + h))
+    throw std::invalid_argument("depth must exceed core_depth by at least core_size");
+  if (!sp.cylinder && !(std::sqrt(2.0 * w * w + d * d) < 0.8 * R))
     throw std::invalid_argument("radius must exceed 1.25 x the core's corner distance (" +
                                 std::to_string(1.25 * std::sqrt(2.0 * w * w + d * d)) + " m)");
   if (!(sp.max_size >= h)) throw std::invalid_argument("max_size must not be below core_size");
@@ -226,30 +253,22 @@ Index appendButterfly(Mesh& mesh, const ButterflySpec& sp) {
       }
     }
   }
-  // Shell: the outer faces of the core (4 sides and the bottom) extruded to the hemisphere.
-  // Layer fractions: sizes h g^l with g^(L-1) = max_size / h, summing to R - w.
-  const Real ell = R - w;
-  Index L = 1;
-  std::vector<Real> t{0.0};
-  for (;; ++L) {
-    const Real g = L > 1 ? std::pow(sp.max_size / h, 1.0 / Real(L - 1)) : 1.0;
-    Real sum = 0.0;
-    for (Index l = 0; l < L; ++l) sum += h * std::pow(g, Real(l));
-    if (sum >= ell || L > 10000) {
-      t.assign(1, 0.0);
-      Real acc = 0.0;
-      for (Index l = 0; l < L; ++l) {
-        acc += h * std::pow(g, Real(l));
-        t.push_back(acc / sum);
-      }
-      t.back() = 1.0;
-      break;
-    }
-  }
+  // Shell: the outer faces of the core (4 sides and the bottom) extruded to the hemisphere,
+  // or, for a cylindrical bed, the bottom straight down to the bed's floor and the sides of the
+  // core and that prism radially to the wall (mapping the bottom onto the disc would unfold the
+  // square's corners to 180 degrees).
+  const std::vector<Real> t = gradedFractions(h, sp.max_size, R - w);
+  const Index L = static_cast<Index>(t.size()) - 1;
   auto shell = [&](const P3& p, Index l) -> P3 {
-    const Real len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
     P3 q;
-    for (int a = 0; a < 3; ++a) q[a] = p[a] + t[l] * (R * p[a] / len - p[a]);
+    if (sp.cylinder) {
+      const Real rxy = std::hypot(p[0], p[1]);
+      q = {R * p[0] / rxy, R * p[1] / rxy, p[2]};
+    } else {
+      const Real len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+      q = {R * p[0] / len, R * p[1] / len, R * p[2] / len};
+    }
+    for (int a = 0; a < 3; ++a) q[a] = p[a] + t[l] * (q[a] - p[a]);
     return q;
   };
   auto extrude = [&](const P3(&f)[4]) {
@@ -260,30 +279,48 @@ Index appendButterfly(Mesh& mesh, const ButterflySpec& sp) {
       B.hex(c, sp.soil_part);
     }
   };
-  for (Index k = 0; k < nz; ++k)
+  // The core's bottom faces (lattice and column O-grid), at z = -d.
+  std::vector<std::array<P3, 4>> bottom;
+  for (Index j = 0; j < nxy; ++j)
+    for (Index i = 0; i < nxy; ++i)
+      if (!inColumn(i, j))
+        bottom.push_back({lattice(i, j, 0), lattice(i + 1, j, 0), lattice(i + 1, j + 1, 0),
+                          lattice(i, j + 1, 0)});
+  for (const Quad2& q : column) {
+    std::array<P3, 4> f;
+    for (int v = 0; v < 4; ++v) f[v] = {q.c[v][0], q.c[v][1], -d};
+    bottom.push_back(f);
+  }
+  // z levels of the side faces: the core's lattice, and below it the cylinder's bottom prism.
+  std::vector<Real> zs;
+  if (sp.cylinder) {
+    const std::vector<Real> tb = gradedFractions(h, sp.max_size, sp.depth - d);
+    for (std::size_t l = tb.size() - 1; l > 0; --l) zs.push_back(-d - tb[l] * (sp.depth - d));
+    for (const auto& f : bottom)
+      for (std::size_t l = 0; l + 1 < tb.size(); ++l) {
+        P3 c[8];
+        for (int v = 0; v < 4; ++v) {
+          c[v] = {f[v][0], f[v][1], -d - tb[l] * (sp.depth - d)};
+          c[v + 4] = {f[v][0], f[v][1], -d - tb[l + 1] * (sp.depth - d)};
+        }
+        B.hex(c, sp.soil_part);
+      }
+  } else {
+    for (const auto& f : bottom) {
+      const P3 ff[4] = {f[0], f[1], f[2], f[3]};
+      extrude(ff);
+    }
+  }
+  for (Index k = 0; k <= nz; ++k) zs.push_back(-d + h * Real(k));
+  for (std::size_t k = 0; k + 1 < zs.size(); ++k)
     for (Index u = 0; u < nxy; ++u) {
-      const P3 xp[4] = {lattice(nxy, u, k), lattice(nxy, u + 1, k), lattice(nxy, u + 1, k + 1),
-                        lattice(nxy, u, k + 1)};
-      const P3 xm[4] = {lattice(0, u, k), lattice(0, u + 1, k), lattice(0, u + 1, k + 1),
-                        lattice(0, u, k + 1)};
-      const P3 yp[4] = {lattice(u, nxy, k), lattice(u + 1, nxy, k), lattice(u + 1, nxy, k + 1),
-                        lattice(u, nxy, k + 1)};
-      const P3 ym[4] = {lattice(u, 0, k), lattice(u + 1, 0, k), lattice(u + 1, 0, k + 1),
-                        lattice(u, 0, k + 1)};
+      const Real a0 = -w + h * Real(u), a1 = a0 + h, z0 = zs[k], z1 = zs[k + 1];
+      const P3 xp[4] = {{w, a0, z0}, {w, a1, z0}, {w, a1, z1}, {w, a0, z1}};
+      const P3 xm[4] = {{-w, a0, z0}, {-w, a1, z0}, {-w, a1, z1}, {-w, a0, z1}};
+      const P3 yp[4] = {{a0, w, z0}, {a1, w, z0}, {a1, w, z1}, {a0, w, z1}};
+      const P3 ym[4] = {{a0, -w, z0}, {a1, -w, z0}, {a1, -w, z1}, {a0, -w, z1}};
       extrude(xp), extrude(xm), extrude(yp), extrude(ym);
     }
-  for (Index j = 0; j < nxy; ++j)
-    for (Index i = 0; i < nxy; ++i) {
-      if (inColumn(i, j)) continue;
-      const P3 f[4] = {lattice(i, j, 0), lattice(i + 1, j, 0), lattice(i + 1, j + 1, 0),
-                       lattice(i, j + 1, 0)};
-      extrude(f);
-    }
-  for (const Quad2& q : column) {
-    P3 f[4];
-    for (int v = 0; v < 4; ++v) f[v] = {q.c[v][0], q.c[v][1], -d};
-    extrude(f);
-  }
   for (Index e = elements0; e < mesh.elementCount(); ++e) soil += mesh.part[e] == sp.soil_part;
   return soil;
 }

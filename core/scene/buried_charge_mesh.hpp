@@ -18,7 +18,9 @@ struct ButterflySpec {
   Real core_size = 0.01;             ///< edge of the core's cubes (m)
   Real core_half_width = 0.2;        ///< core spans [-w, w]^2 in x, y
   Real core_depth = 0.2;             ///< and [-d, 0] in z
-  Real radius = 1.0;                 ///< hemisphere radius R
+  bool cylinder = false;             ///< a cylindrical bed (box-like test beds) instead
+  Real radius = 1.0;                 ///< hemisphere (or bed) radius R
+  Real depth = 0.0;                  ///< cylindrical bed: depth of its floor
   Real max_size = 0.1;               ///< radial element size reached at R
   Real charge_diameter = 0.1, charge_height = 0.05;
   Real depth_of_burial = 0.05;  ///< from the soil surface to the top of the charge

@@ -263,7 +263,10 @@ void appendBuriedCharge(io::DeckTable& t, Scene& s, Index part, const std::strin
     b.core_size = positive(t, "core_size");
     b.core_half_width = positive(t, "core_half_width");
     b.core_depth = positive(t, "core_depth");
+    b.cylinder =
+        t.choice("shape", {"hemisphere", "cylinder"}, std::string("hemisphere")) == "cylinder";
     b.radius = positive(t, "radius");
+    if (b.cylinder) b.depth = positive(t, "depth");
     b.max_size = positive(t, "max_size");
     if (auto c = t.optTable("charge")) {
       b.charge_part = findByName(*c, "part", s.parts, "part");

@@ -161,6 +161,54 @@ TEST(ButterflyMesh, ConformingPositiveAndOfTheRightVolumes) {
   EXPECT_NEAR(v_adapt, V_ball - V_charge, 0.06 * (V_ball - V_charge));
 }
 
+TEST(ButterflyMesh, CylindricalBedHasTheCylindersVolume) {
+  std::string mesh = kButterfly;
+  mesh.replace(mesh.find("radius = \"500 mm\""), 17,
+               "shape = \"cylinder\"\nradius = \"400 mm\"\ndepth = \"300 mm\"");
+  const scene::Scene s = test::sceneFromString(deck(mesh));
+  const scene::Mesh& m = s.mesh;
+  Real worst = 1.0, v_soil = 0.0, v_charge = 0.0;
+  for (Index e = 0; e < m.elementCount(); ++e) {
+    for (int c = 0; c < 8; ++c) worst = std::min(worst, scene::scaledJacobian(m, e, c));
+    if (m.part[e] == 0) v_soil += elementVolume(m, e);
+    if (m.part[e] == 1) v_charge += elementVolume(m, e);
+  }
+  static constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                       {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  std::map<std::array<Index, 4>, int> faces;
+  for (Index e = 0; e < m.elementCount(); ++e) {
+    if (m.part[e] == 2) continue;
+    for (const auto& f : kFaces) {
+      std::array<Index, 4> k;
+      for (int i = 0; i < 4; ++i) k[i] = m.conn[8 * e + f[i]];
+      std::sort(k.begin(), k.end());
+      ++faces[k];
+    }
+  }
+  int over = 0, stray = 0;
+  for (const auto& [k, n] : faces) {
+    over += n > 2;
+    if (n != 1) continue;
+    Real c[3] = {0, 0, 0};
+    for (Index v : k)
+      for (int a = 0; a < 3; ++a) c[a] += 0.25 * m.x[3 * v + a];
+    const bool top = std::fabs(c[2]) < 1e-9, bottom = std::fabs(c[2] + 0.3) < 1e-9,
+               side = std::fabs(std::hypot(c[0], c[1]) - 0.4) < 0.01;
+    stray += !(top || bottom || side);
+  }
+  // The wall's facets fall inside the circle: 0.5 %.
+  const Real V_charge = kPi * 0.03 * 0.03 * 0.03, V = kPi * 0.4 * 0.4 * 0.3 - V_charge;
+  std::printf(
+      "cylindrical bed: %d elements, min scaled Jacobian %.3f, soil %.6e m^3 (analytic "
+      "%.6e, %+.3f %%)\n",
+      m.elementCount(), worst, v_soil, V, 100 * (v_soil / V - 1));
+  EXPECT_GT(worst, 0.3);
+  EXPECT_EQ(over, 0);
+  EXPECT_EQ(stray, 0);
+  EXPECT_NEAR(v_soil, V, 5e-3 * V);
+  EXPECT_NEAR(v_charge, V_charge, 1e-9 * V_charge);
+}
+
 TEST(ButterflyMesh, ZonesByBoxAndByLayers) {
   // A box of 4 x 8 x 6 core cubes beside the charge column (its faces on cell faces, so every
   // centroid is clearly in or out), and one layer of elements around it: the 6 x 10 x 7 block
