@@ -61,6 +61,20 @@ std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part) {
   return seg;
 }
 
+/// Mean face size: the diagonal / sqrt 2 averaged over the faces (4 node ids each).
+Real meanFaceSize(const scene::Mesh& mesh, const std::vector<Index>& seg) {
+  const std::size_t n = seg.size() / 4;
+  Real size = 0.0;
+  for (std::size_t g = 0; g < n; ++g) {
+    const Real* a = &mesh.x[3 * static_cast<std::size_t>(seg[4 * g])];
+    const Real* b = &mesh.x[3 * static_cast<std::size_t>(seg[4 * g + 2])];
+    size += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                      (a[2] - b[2]) * (a[2] - b[2])) /
+            std::sqrt(2.0);
+  }
+  return n > 0 ? size / static_cast<Real>(n) : 0.0;
+}
+
 }  // namespace
 
 void ContactSystem::setup(const scene::Scene& s, NodeState& nodes, const ParticleState& particles) {
@@ -162,16 +176,7 @@ void ContactSystem::setup(const scene::Scene& s, NodeState& nodes, const Particl
       node_force_ = Array<Real>("ejecta::contact::node_force", 3 * nodes.size());
     // Skin: the given one, else twice the largest thickness or a quarter of the mean segment
     // size, whichever is larger.
-    Real size = 0.0;
-    const Index nseg = c.seg.size() / 4;
-    for (Index g = 0; g < nseg; ++g) {
-      const Real* a = &mesh.x[3 * c.seg[4 * g]];
-      const Real* b = &mesh.x[3 * c.seg[4 * g + 2]];
-      size += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                        (a[2] - b[2]) * (a[2] - b[2])) /
-              std::sqrt(2.0);
-    }
-    size /= std::max<Index>(nseg, 1);
+    const Real size = meanFaceSize(mesh, seg);
     c.skin = def.skin > 0.0 ? def.skin : std::max(2.0 * t_max, 0.25 * size);
     c.reach = t_max + c.skin;
     contacts_.push_back(std::move(c));
@@ -179,14 +184,7 @@ void ContactSystem::setup(const scene::Scene& s, NodeState& nodes, const Particl
   for (const scene::TiedDef& def : s.ties) {
     const std::vector<Index> seg = outerFaces(mesh, def.surface);
     const Index nseg = static_cast<Index>(seg.size() / 4);
-    Real size = 0.0;
-    for (Index g = 0; g < nseg; ++g) {
-      const Real* a = &mesh.x[3 * seg[4 * g]];
-      const Real* b = &mesh.x[3 * seg[4 * g + 2]];
-      size += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                        (a[2] - b[2]) * (a[2] - b[2])) /
-              std::sqrt(2.0) / static_cast<Real>(nseg);
-    }
+    const Real size = meanFaceSize(mesh, seg);
     const Real tol = def.tolerance > 0.0 ? def.tolerance : 0.05 * size;
     std::vector<Index> own(seg);
     std::sort(own.begin(), own.end());

@@ -75,18 +75,11 @@ std::array<Real, 3> centroid(const scene::Mesh& m, Index e) {
   return c;
 }
 
-TEST(ButterflyMesh, ConformingPositiveAndOfTheRightVolumes) {
-  const scene::Scene s = test::sceneFromString(deck(kButterfly));
-  const scene::Mesh& m = s.mesh;
-  const Index soil = 0, charge = 1;
-  // Every corner of every element positive.
-  Real worst = 1.0;
-  for (Index e = 0; e < m.elementCount(); ++e)
-    for (int c = 0; c < 8; ++c) worst = std::min(worst, scene::scaledJacobian(m, e, c));
-  std::printf("butterfly: %d elements, min scaled Jacobian %.3f\n", m.elementCount(), worst);
-  EXPECT_GT(worst, 0.3);
-  // Faces: interior ones shared by exactly two elements; boundary ones of the soil block lie on
-  // the hemisphere (|c| within a facet's sag of R) or on the surface z = 0.
+/// Faces of the soil and charge blocks: how many are shared by more than two elements, and how
+/// many boundary faces (used once) fail `on_boundary` (their centroid is not on the domain's
+/// outer surface: a non-conforming interface).
+template <class OnBoundary>
+std::pair<int, int> faceCheck(const scene::Mesh& m, OnBoundary on_boundary) {
   static constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
                                        {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
   std::map<std::array<Index, 4>, int> faces;
@@ -106,10 +99,27 @@ TEST(ButterflyMesh, ConformingPositiveAndOfTheRightVolumes) {
     Real c[3] = {0, 0, 0};
     for (Index v : k)
       for (int a = 0; a < 3; ++a) c[a] += 0.25 * m.x[3 * v + a];
-    const Real r = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-    const bool on_surface = std::fabs(c[2]) < 1e-9, on_sphere = std::fabs(r - 0.5) < 0.01;
-    stray += !(on_surface || on_sphere);
+    stray += !on_boundary(c);
   }
+  return {over, stray};
+}
+
+TEST(ButterflyMesh, ConformingPositiveAndOfTheRightVolumes) {
+  const scene::Scene s = test::sceneFromString(deck(kButterfly));
+  const scene::Mesh& m = s.mesh;
+  const Index soil = 0, charge = 1;
+  // Every corner of every element positive.
+  Real worst = 1.0;
+  for (Index e = 0; e < m.elementCount(); ++e)
+    for (int c = 0; c < 8; ++c) worst = std::min(worst, scene::scaledJacobian(m, e, c));
+  std::printf("butterfly: %d elements, min scaled Jacobian %.3f\n", m.elementCount(), worst);
+  EXPECT_GT(worst, 0.3);
+  // Faces: interior ones shared by exactly two elements; boundary ones of the soil block lie on
+  // the hemisphere (|c| within a facet's sag of R) or on the surface z = 0.
+  const auto [over, stray] = faceCheck(m, [](const Real* c) {
+    const Real r = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    return std::fabs(c[2]) < 1e-9 || std::fabs(r - 0.5) < 0.01;
+  });
   EXPECT_EQ(over, 0) << "faces shared by more than two elements";
   EXPECT_EQ(stray, 0) << "boundary faces inside the domain (a non-conforming interface)";
   // Volumes.
@@ -173,29 +183,10 @@ TEST(ButterflyMesh, CylindricalBedHasTheCylindersVolume) {
     if (m.part[e] == 0) v_soil += elementVolume(m, e);
     if (m.part[e] == 1) v_charge += elementVolume(m, e);
   }
-  static constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
-                                       {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-  std::map<std::array<Index, 4>, int> faces;
-  for (Index e = 0; e < m.elementCount(); ++e) {
-    if (m.part[e] == 2) continue;
-    for (const auto& f : kFaces) {
-      std::array<Index, 4> k;
-      for (int i = 0; i < 4; ++i) k[i] = m.conn[8 * e + f[i]];
-      std::sort(k.begin(), k.end());
-      ++faces[k];
-    }
-  }
-  int over = 0, stray = 0;
-  for (const auto& [k, n] : faces) {
-    over += n > 2;
-    if (n != 1) continue;
-    Real c[3] = {0, 0, 0};
-    for (Index v : k)
-      for (int a = 0; a < 3; ++a) c[a] += 0.25 * m.x[3 * v + a];
-    const bool top = std::fabs(c[2]) < 1e-9, bottom = std::fabs(c[2] + 0.3) < 1e-9,
-               side = std::fabs(std::hypot(c[0], c[1]) - 0.4) < 0.01;
-    stray += !(top || bottom || side);
-  }
+  const auto [over, stray] = faceCheck(m, [](const Real* c) {
+    return std::fabs(c[2]) < 1e-9 || std::fabs(c[2] + 0.3) < 1e-9 ||
+           std::fabs(std::hypot(c[0], c[1]) - 0.4) < 0.01;
+  });
   // The wall's facets fall inside the circle: 0.5 %.
   const Real V_charge = kPi * 0.03 * 0.03 * 0.03, V = kPi * 0.4 * 0.4 * 0.3 - V_charge;
   std::printf(
