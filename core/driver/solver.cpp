@@ -626,6 +626,7 @@ class SolverImpl final : public Solver {
       }
       particles_.mass()[i] = mat.density() * P.volume[i];
       particles_.density()[i] = mat.density();
+      particles_.volume()[i] = particles_.mass()[i] / mat.density();
       particles_.spacing()[i] = P.spacing[i];
       particles_.initialSmoothingLength()[i] = part.sph.cslh * spacing_max[P.part[i]];
       particles_.smoothingLength()[i] = particles_.initialSmoothingLength()[i];
@@ -702,6 +703,7 @@ class SolverImpl final : public Solver {
     v.v = P.velocity().cview();
     v.mass = P.mass().cview();
     v.density = P.density().view();
+    v.volume = P.volume().view();
     v.h = P.smoothingLength().view();
     v.stress = P.stress().view();
     v.energy = P.energy().view();

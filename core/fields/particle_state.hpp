@@ -34,6 +34,7 @@ class ParticleState {
     a_ = Array<Real>("ejecta::sph::acceleration", 3 * n);
     mass_ = Array<Real>("ejecta::sph::mass", n);
     density_ = Array<Real>("ejecta::sph::density", n);
+    volume_ = Array<Real>("ejecta::sph::volume", n);
     h_ = Array<Real>("ejecta::sph::smoothing_length", n);
     h0_ = Array<Real>("ejecta::sph::initial_smoothing_length", n);
     spacing_ = Array<Real>("ejecta::sph::initial_spacing", n);
@@ -64,6 +65,7 @@ class ParticleState {
   template <class F>
   void forEachArray(F&& f) {
     f("x", x_, 3), f("v", v_, 3), f("a", a_, 3), f("mass", mass_, 1), f("density", density_, 1);
+    f("volume", volume_, 1);
     f("h", h_, 1), f("h0", h0_, 1), f("spacing", spacing_, 1), f("energy", energy_, 1);
     f("heating", heating_, 1), f("stress", stress_, 6), f("plastic_strain", plastic_strain_, 1);
     f("grad_v", grad_v_, 9), f("sound_speed", sound_speed_, 1), f("art_stress", art_stress_, 6);
@@ -94,6 +96,7 @@ class ParticleState {
   EJECTA_FIELD(acceleration, a_, Real)
   EJECTA_FIELD(mass, mass_, Real)
   EJECTA_FIELD(density, density_, Real)
+  EJECTA_FIELD(volume, volume_, Real)  ///< m / rho, kept by the material pass
   EJECTA_FIELD(smoothingLength, h_, Real)
   EJECTA_FIELD(initialSmoothingLength, h0_, Real)
   EJECTA_FIELD(spacing, spacing_, Real)
@@ -113,7 +116,7 @@ class ParticleState {
   EJECTA_FIELD(globalId, global_id_, GlobalId)
 
   std::size_t bytes() const {
-    return x_.bytes() + v_.bytes() + a_.bytes() + mass_.bytes() + density_.bytes() + h_.bytes() +
+    return x_.bytes() + v_.bytes() + a_.bytes() + mass_.bytes() + density_.bytes() + volume_.bytes() + h_.bytes() +
            h0_.bytes() + spacing_.bytes() + energy_.bytes() + heating_.bytes() + stress_.bytes() +
            plastic_strain_.bytes() + grad_v_.bytes() + sound_speed_.bytes() + art_stress_.bytes() +
            part_.bytes() + status_.bytes() + fixed_.bytes() + parent_.bytes() + xi_.bytes() +
@@ -124,7 +127,7 @@ class ParticleState {
   Index n_ = 0;
   int history_stride_ = 0;
   std::vector<ParticleGroup> groups_;
-  Array<Real> x_, v_, a_, mass_, density_, h_, h0_, spacing_, energy_, heating_, stress_;
+  Array<Real> x_, v_, a_, mass_, density_, volume_, h_, h0_, spacing_, energy_, heating_, stress_;
   Array<Real> plastic_strain_, grad_v_, sound_speed_, art_stress_, xi_, history_;
   Array<Index> part_, parent_;
   Array<std::uint8_t> status_, fixed_;

@@ -41,6 +41,32 @@ EJ_INLINE Real kernelValueInv(KernelKind k, Real r, Real inv_h, Real& dwdr) {
   return s * 0.25 * t * t * t;
 }
 
+/// W(r, h) and (dW/dr) / r from r and 1/h, the form the pair loops use (grad W = (dW/dr / r) d):
+/// the inner branch of the cubic spline and the Wendland C2 need no division.
+EJ_INLINE Real kernelValueGradInv(KernelKind k, Real r, Real inv_h, Real& dwdr_over_r) {
+  const Real q = r * inv_h;
+  const Real ih3 = inv_h * inv_h * inv_h;
+  if (q >= 2.0) {
+    dwdr_over_r = 0.0;
+    return 0.0;
+  }
+  if (k == KernelKind::WendlandC2) {
+    const Real s = 21.0 / (16.0 * kPi) * ih3;
+    const Real t = 1.0 - 0.5 * q;
+    const Real t3 = t * t * t;
+    dwdr_over_r = s * (-5.0) * t3 * inv_h * inv_h;
+    return s * t3 * t * (2.0 * q + 1.0);
+  }
+  const Real s = ih3 / kPi;
+  if (q < 1.0) {
+    dwdr_over_r = s * (-3.0 + 2.25 * q) * inv_h * inv_h;
+    return s * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+  }
+  const Real t = 2.0 - q;
+  dwdr_over_r = s * (-0.75 * t * t) * inv_h / r;
+  return s * 0.25 * t * t * t;
+}
+
 /// W(r, h) and dW/dr; zero for r >= 2h.
 EJ_INLINE Real kernelValue(KernelKind k, Real r, Real h, Real& dwdr) {
   return kernelValueInv(k, r, 1.0 / h, dwdr);

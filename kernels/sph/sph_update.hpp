@@ -24,7 +24,7 @@ inline constexpr int kPartStride = 4;
 /// Views shared by the passes.
 struct SphViews {
   View<const Real> x, v, mass;
-  View<Real> density, h, stress, energy, heating, plastic_strain, grad_v, sound_speed, art_stress;
+  View<Real> density, volume, h, stress, energy, heating, plastic_strain, grad_v, sound_speed, art_stress;
   View<Real> a, history;
   View<const Real> h0, spacing;
   View<const Index> part;
@@ -47,7 +47,7 @@ struct SphPair {
   Real d[3], dv[3];
   Real r2, r;
   KernelKind kernel;
-  Real w, dw;  ///< W(r, h_ij) and dW/dr
+  Real w, dw_r;  ///< W(r, h_ij) and (dW/dr) / r
 };
 
 /// Fills p for (i, j); false when the pair lies outside the support 2 h_ij (listed through the
@@ -63,7 +63,7 @@ EJ_INLINE bool pairAt(const SphViews& s, Index i, Index j, SphPair& p) {
   if (!(p.r2 > 0.0) || p.r2 >= 4.0 * hij * hij) return false;
   p.r = std::sqrt(p.r2);
   p.kernel = pairKernel(s, i, j);
-  p.w = kernelValueInv(p.kernel, p.r, 2.0 / (s.h[i] + s.h[j]), p.dw);
+  p.w = kernelValueGradInv(p.kernel, p.r, 2.0 / (s.h[i] + s.h[j]), p.dw_r);
   return true;
 }
 
@@ -80,7 +80,7 @@ struct SphGradient {
       const Index j = s.list[o + k];
       SphPair q;
       if (!pairAt(s, i, j, q)) continue;
-      const Real f = -s.mass[j] * q.dw / (s.density[j] * q.r);  // -(m_j / rho_j) grad W = f d
+      const Real f = -s.volume[j] * q.dw_r;  // -(m_j / rho_j) grad W = f d
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 3; ++b) L[3 * a + b] += f * q.dv[a] * q.d[b];
     }
@@ -182,6 +182,7 @@ struct SphMaterial {
     s.plastic_strain[i] = mp.eps_p;
     s.energy[i] = mp.e;
     s.density[i] = rho;
+    s.volume[i] = s.mass[i] / rho;
     s.sound_speed[i] = c;
     const std::uint8_t held = s.fixed[i];
     const int free_axes = 3 - (held & 1u) - ((held >> 1) & 1u) - ((held >> 2) & 1u);
@@ -220,6 +221,7 @@ struct SphForce {
     Real acc[3] = {0, 0, 0};
     Real heat = 0.0;
     const Real rho_i = s.density[i];
+    const Real inv_rho_i = 1.0 / rho_i;
     const Real* si = &s.stress[6 * i];
     const Index o = s.offset[i], n = s.count[i];
     const Real* pi = &s.part_params[kPartStride * s.part[i]];
@@ -230,14 +232,17 @@ struct SphForce {
       const Real* d = q.d;
       const Real* dv = q.dv;
       const Real r2 = q.r2, hij = 0.5 * (s.h[i] + s.h[j]);
-      const Real dw_r = q.dw / q.r;
+      const Real dw_r = q.dw_r;
       Real g[3];
       for (int a = 0; a < 3; ++a) g[a] = dw_r * d[a];  // grad_i W_ij
       const Real rho_j = s.density[j];
       const Real* sj = &s.stress[6 * j];
-      const Real inv_rr = 1.0 / (rho_i * rho_j);
-      Real T[6];
-      for (int c = 0; c < 6; ++c) T[c] = (si[c] + sj[c]) * inv_rr;
+      // m_j (sigma_i + sigma_j) / (rho_i rho_j) = (V_j / rho_i) (sigma_i + sigma_j): the pair's
+      // stress term per unit m_j, with V_j = m_j / rho_j kept by the material pass.
+      const Real mj = s.mass[j];
+      const Real cs = s.volume[j] * inv_rho_i;
+      Real T[6];  // m_j (...) grad W: the stress part carries cs, the rest m_j
+      for (int c = 0; c < 6; ++c) T[c] = (si[c] + sj[c]) * cs;
       // Monaghan viscosity, coefficients averaged over the pair's parts.
       const Real vr = dv[0] * d[0] + dv[1] * d[1] + dv[2] * d[2];
       Real Pi = 0.0;
@@ -259,14 +264,13 @@ struct SphForce {
             Rf[c] = f4 * (s.art_stress[6 * i + c] + s.art_stress[6 * j + c]);
         }
       }
-      for (int c = 0; c < 6; ++c) T[c] += Rf[c];
-      T[0] -= Pi;
-      T[1] -= Pi;
-      T[2] -= Pi;
-      const Real mj = s.mass[j];
-      acc[0] += mj * (T[0] * g[0] + T[3] * g[1] + T[5] * g[2]);
-      acc[1] += mj * (T[3] * g[0] + T[1] * g[1] + T[4] * g[2]);
-      acc[2] += mj * (T[5] * g[0] + T[4] * g[1] + T[2] * g[2]);
+      for (int c = 0; c < 6; ++c) T[c] += mj * Rf[c];
+      T[0] -= mj * Pi;
+      T[1] -= mj * Pi;
+      T[2] -= mj * Pi;
+      acc[0] += T[0] * g[0] + T[3] * g[1] + T[5] * g[2];
+      acc[1] += T[3] * g[0] + T[1] * g[1] + T[4] * g[2];
+      acc[2] += T[5] * g[0] + T[4] * g[1] + T[2] * g[2];
       const Real vg = dv[0] * g[0] + dv[1] * g[1] + dv[2] * g[2];
       const Real Rg[3] = {Rf[0] * g[0] + Rf[3] * g[1] + Rf[5] * g[2],
                           Rf[3] * g[0] + Rf[1] * g[1] + Rf[4] * g[2],
