@@ -111,9 +111,7 @@ void ContactSystem::setup(const scene::Scene& s, NodeState& nodes, const Particl
   for (const scene::ContactDef& def : s.contacts) {
     Contact c;
     c.def = def;
-    const bool rigid = s.materials[s.parts[def.surface].material].isRigid();
-    c.rigid = rigid;
-    if (rigid) {
+    if (s.materials[s.parts[def.surface].material].isRigid()) {
       c.target = targetOf(def.surface);
       if (c.target < 0) {  // a rigid surface without [[target]]: fixed
         RigidTarget t;
@@ -172,7 +170,7 @@ void ContactSystem::setup(const scene::Scene& s, NodeState& nodes, const Particl
       if (!sd.particles && node_force_.size() == 0)
         node_force_ = Array<Real>("ejecta::contact::node_force", 3 * nodes.size());
     }
-    if (!c.rigid && node_force_.size() == 0)
+    if (c.target < 0 && node_force_.size() == 0)  // a deformable master takes nodal reactions
       node_force_ = Array<Real>("ejecta::contact::node_force", 3 * nodes.size());
     // Skin: the given one, else twice the largest thickness or a quarter of the mean segment
     // size, whichever is larger.
@@ -426,7 +424,7 @@ Real ContactSystem::update(NodeState& nodes, ParticleState& particles, Real dt_e
     p.mu_d = c.def.mu_d;
     p.decay = c.def.decay;
     p.dt_factor = c.def.dt_factor;
-    p.rigid_master = c.rigid ? 1 : 0;
+    p.rigid_master = c.target >= 0 ? 1 : 0;
     RigidTarget* target = c.target >= 0 ? &targets_[c.target] : nullptr;
     // Against a rigid body the master velocity is the body's (its nodes are moved, not
     // integrated).

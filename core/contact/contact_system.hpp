@@ -162,8 +162,7 @@ class ContactSystem {
     Array<Index> grid_start{"ejecta::contact::grid_start"}, grid_items{"ejecta::contact::grid"};
     SegmentGrid grid{};
     Real reach = 0, skin = 0;
-    int target = -1;  ///< index into targets_ when the master is a rigid target
-    bool rigid = false;
+    int target = -1;  ///< index into targets_ when the master is rigid (every rigid one is)
     Side sides[2];
     int n_sides = 0;
     Real force[3] = {0, 0, 0}, impulse[3] = {0, 0, 0};

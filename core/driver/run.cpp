@@ -61,6 +61,17 @@ std::string duration(double s) {
   return fmt("%.2f h", s / 3600);
 }
 
+/// Output times every `interval` seconds: due once t reaches the next one; advancePast(t) moves
+/// the next one beyond t (also past a restart time).
+struct Schedule {
+  Real interval, next;
+  Schedule(Real every, Real t) : interval(every), next(every) { advancePast(t); }
+  bool due(Real t) const { return t >= next * (1 - 1e-12); }
+  void advancePast(Real t) {
+    while (next <= t * (1 + 1e-12)) next += interval;
+  }
+};
+
 void writeJsonAtomically(const fs::path& path, const nlohmann::json& j) {
   const fs::path tmp = path.string() + ".tmp";
   {
@@ -168,24 +179,24 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
     hist.write(*solver, solver->energies(), solver->partSums());
   };
   if (!resume) writeHistory();  // a restart's rows continue the regular samples
-  Real next_history = h_int;
-  while (next_history <= solver->time() * (1 + 1e-12)) next_history += h_int;  // restarts
+  Schedule history_times(h_int, solver->time());
   std::unique_ptr<io::FieldWriter> fields;
+  std::optional<Schedule> field_times;
   double field_seconds = 0.0;
-  Real next_field = s.output.field_interval;
+  std::int64_t last_field_cycle = -1;
   auto writeFields = [&]() {
     const auto t0 = Clock::now();
     fields->write(*solver);
     field_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    last_field_cycle = solver->cycle();
   };
   if (s.output.field_interval > 0.0) {
     fields = std::make_unique<io::FieldWriter>(opts.out_dir, s, resume);
-    if (fields->count() > 0) {  // resumed: the next snapshot follows the last one kept
-      next_field = s.output.field_interval;
-      while (next_field <= solver->time() * (1 + 1e-12)) next_field += s.output.field_interval;
-    } else {
+    field_times.emplace(s.output.field_interval, solver->time());
+    if (fields->count() > 0)  // resumed: the next snapshot follows the last one kept
+      last_field_cycle = solver->cycle();
+    else
       writeFields();
-    }
   }
 
   const auto t_loop = Clock::now();
@@ -215,11 +226,13 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
       if (!fs::exists(opts.out_dir / probe)) break;
     }
   }
+  std::int64_t last_checkpoint_cycle = -1;
   auto writeCheckpoint = [&]() {
     char name[32];
     std::snprintf(name, sizeof name, "restart_%04zu.h5", checkpoint_number++);
     solver->writeCheckpoint((opts.out_dir / name).string(), s.deck_hash);
     checkpoints.push_back(name);
+    last_checkpoint_cycle = solver->cycle();
     last_checkpoint = Clock::now();
     log.line("  checkpoint " + std::string(name) + " at cycle " + std::to_string(solver->cycle()) +
                  ", t = " + fmt("%.6e", solver->time()) + " s",
@@ -251,13 +264,13 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
                std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >=
                    s.output.checkpoint_wall)
         writeCheckpoint();
-      if (solver->time() >= next_history * (1 - 1e-12)) {
+      if (history_times.due(solver->time())) {
         writeHistory();
-        while (next_history <= solver->time() * (1 + 1e-12)) next_history += h_int;
+        history_times.advancePast(solver->time());
       }
-      if (fields && solver->time() >= next_field * (1 - 1e-12)) {
+      if (fields && field_times->due(solver->time())) {
         writeFields();
-        while (next_field <= solver->time() * (1 + 1e-12)) next_field += s.output.field_interval;
+        field_times->advancePast(solver->time());
       }
       if ((solver->cycle() & 63) == 0) {
         const auto now = Clock::now();
@@ -280,17 +293,15 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   if (opts.terminal && !opts.quiet) out << '\n';
   writeHistory();
   hist.flush();
-  if (failure.empty() &&
-      (checkpoints.empty() || !stopped.empty() || s.output.checkpoint_cycles == 0 ||
-       solver->cycle() % s.output.checkpoint_cycles != 0))
-    writeCheckpoint();  // the final state (unless the periodic one just wrote it)
+  if (failure.empty() && last_checkpoint_cycle != solver->cycle())
+    writeCheckpoint();  // the final state, unless a periodic one just wrote it
   if (!stopped.empty()) {
     result.exit_code = kStoppedExitCode;
     log.line("STOPPED by " + stopped + " at cycle " + std::to_string(solver->cycle()) +
              ", t = " + fmt("%.6e", solver->time()) + " s; continue with --restart " +
              (opts.out_dir / checkpoints.back()).string());
   }
-  if (fields && fields->count() > 0 && solver->time() > next_field - s.output.field_interval)
+  if (fields && last_field_cycle != solver->cycle())
     writeFields();  // the final state, unless the last snapshot already is it
 
   result.cycles = solver->cycle();

@@ -8,6 +8,25 @@
 
 namespace ejecta::scene {
 
+namespace {
+
+/// The ni x nj x nk hexahedra of a structured block whose node (i, j, k) is id(i, j, k), in
+/// i-fastest order, corners in the box order.
+template <class Id>
+void appendStructuredHexes(Mesh& mesh, Index ni, Index nj, Index nk, const Id& id, Index part) {
+  for (Index k = 0; k < nk; ++k)
+    for (Index j = 0; j < nj; ++j)
+      for (Index i = 0; i < ni; ++i) {
+        const Index c[8] = {
+            id(i, j, k),     id(i + 1, j, k),     id(i + 1, j + 1, k),     id(i, j + 1, k),
+            id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
+        mesh.conn.insert(mesh.conn.end(), c, c + 8);
+        mesh.part.push_back(part);
+      }
+}
+
+}  // namespace
+
 void appendBox(Mesh& mesh, const BoxSpec& s, Index part) {
   const Index base = mesh.nodeCount();
   const Index nx = s.cells[0], ny = s.cells[1], nz = s.cells[2];
@@ -19,15 +38,7 @@ void appendBox(Mesh& mesh, const BoxSpec& s, Index part) {
           mesh.x.push_back(s.min[a] + (s.max[a] - s.min[a]) * Real(ijk[a]) / Real(s.cells[a]));
       }
   auto id = [&](Index i, Index j, Index k) { return base + i + (nx + 1) * (j + (ny + 1) * k); };
-  for (Index k = 0; k < nz; ++k)
-    for (Index j = 0; j < ny; ++j)
-      for (Index i = 0; i < nx; ++i) {
-        const Index c[8] = {
-            id(i, j, k),     id(i + 1, j, k),     id(i + 1, j + 1, k),     id(i, j + 1, k),
-            id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
-        mesh.conn.insert(mesh.conn.end(), c, c + 8);
-        mesh.part.push_back(part);
-      }
+  appendStructuredHexes(mesh, nx, ny, nz, id, part);
 }
 
 // Layout per axial level: a square core of (2k+1)^2 nodes, k = max(1, radial/2), half-width
@@ -149,16 +160,8 @@ void appendAnnulus(Mesh& mesh, const CylinderSpec& s, Index part) {
         mesh.x.insert(mesh.x.end(), x, x + 3);
       }
   auto id = [&](Index i, Index j, Index k) { return base + i + (nr + 1) * ((j % nt) + nt * k); };
-  for (Index k = 0; k < nz; ++k)
-    for (Index j = 0; j < nt; ++j)
-      for (Index i = 0; i < nr; ++i) {
-        // Counter-clockwise in the section (radial, then tangential) for a positive volume.
-        const Index e[8] = {
-            id(i, j, k),     id(i + 1, j, k),     id(i + 1, j + 1, k),     id(i, j + 1, k),
-            id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
-        mesh.conn.insert(mesh.conn.end(), e, e + 8);
-        mesh.part.push_back(part);
-      }
+  // Counter-clockwise in the section (radial, then tangential) for a positive volume.
+  appendStructuredHexes(mesh, nr, nt, nz, id, part);
 }
 
 }  // namespace ejecta::scene

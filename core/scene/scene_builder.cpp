@@ -36,19 +36,29 @@ std::string hex64(std::uint64_t h) {
 
 namespace {
 
-/// Name -> index lookup with "did you mean" errors.
+/// Index of the item called `name`, or -1 with the closest other name in *near.
 template <class T>
-Index findByName(io::DeckTable& t, const std::string& key, const std::vector<T>& items,
-                 const char* what) {
-  const std::string name = t.string(key);
+Index indexOfName(const std::vector<T>& items, const std::string& name, std::string* near) {
   std::vector<std::string> names;
   for (std::size_t i = 0; i < items.size(); ++i) {
     if (items[i].name == name) return static_cast<Index>(i);
     names.push_back(items[i].name);
   }
-  const std::string near = io::closestMatch(name, names);
-  t.error(key, "refers to undefined " + std::string(what) + " '" + name + "'" +
-                   (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+  *near = io::closestMatch(name, names);
+  return -1;
+}
+
+/// Name -> index lookup with "did you mean" errors.
+template <class T>
+Index findByName(io::DeckTable& t, const std::string& key, const std::vector<T>& items,
+                 const char* what) {
+  const std::string name = t.string(key);
+  std::string near;
+  const Index i = indexOfName(items, name, &near);
+  if (i < 0)
+    t.error(key, "refers to undefined " + std::string(what) + " '" + name + "'" +
+                     (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+  return i;
 }
 
 template <class T>
@@ -687,15 +697,12 @@ std::vector<Index> namesToIndices(io::DeckTable& t, const std::string& key,
   std::vector<Index> out;
   if (!t.has(key)) return out;
   for (const std::string& name : t.stringArray(key)) {
-    auto it = std::find_if(items.begin(), items.end(), [&](const T& x) { return x.name == name; });
-    if (it == items.end()) {
-      std::vector<std::string> names;
-      for (const auto& x : items) names.push_back(x.name);
-      const std::string near = io::closestMatch(name, names);
+    std::string near;
+    const Index i = indexOfName(items, name, &near);
+    if (i < 0)
       t.error(key, std::string("names unknown ") + what + " '" + name + "'" +
                        (near.empty() ? "" : "; did you mean '" + near + "'?"));
-    }
-    out.push_back(static_cast<Index>(it - items.begin()));
+    out.push_back(i);
   }
   return out;
 }

@@ -14,33 +14,6 @@ enum class KernelKind : int { CubicSpline = 0, WendlandC2 = 1 };
 
 inline constexpr Real kPi = 3.14159265358979323846;
 
-/// W(r, h) and dW/dr from r and 1/h (the pair loops compute 1/h once); zero for r >= 2h.
-EJ_INLINE Real kernelValueInv(KernelKind k, Real r, Real inv_h, Real& dwdr) {
-  const Real q = r * inv_h;
-  const Real ih3 = inv_h * inv_h * inv_h;
-  if (q >= 2.0) {
-    dwdr = 0.0;
-    return 0.0;
-  }
-  if (k == KernelKind::WendlandC2) {
-    // W = 21 / (16 pi h^3) (1 - q/2)^4 (2 q + 1).
-    const Real s = 21.0 / (16.0 * kPi) * ih3;
-    const Real t = 1.0 - 0.5 * q;
-    const Real t3 = t * t * t;
-    dwdr = s * (-5.0 * q) * t3 * inv_h;
-    return s * t3 * t * (2.0 * q + 1.0);
-  }
-  // W = 1/(pi h^3) {1 - 3/2 q^2 + 3/4 q^3 (q < 1); 1/4 (2 - q)^3 (1 <= q < 2)}.
-  const Real s = ih3 / kPi;
-  if (q < 1.0) {
-    dwdr = s * (-3.0 * q + 2.25 * q * q) * inv_h;
-    return s * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
-  }
-  const Real t = 2.0 - q;
-  dwdr = s * (-0.75 * t * t) * inv_h;
-  return s * 0.25 * t * t * t;
-}
-
 /// W(r, h) and (dW/dr) / r from r and 1/h, the form the pair loops use (grad W = (dW/dr / r) d):
 /// the inner branch of the cubic spline and the Wendland C2 need no division.
 EJ_INLINE Real kernelValueGradInv(KernelKind k, Real r, Real inv_h, Real& dwdr_over_r) {
@@ -51,12 +24,14 @@ EJ_INLINE Real kernelValueGradInv(KernelKind k, Real r, Real inv_h, Real& dwdr_o
     return 0.0;
   }
   if (k == KernelKind::WendlandC2) {
+    // W = 21 / (16 pi h^3) (1 - q/2)^4 (2 q + 1).
     const Real s = 21.0 / (16.0 * kPi) * ih3;
     const Real t = 1.0 - 0.5 * q;
     const Real t3 = t * t * t;
     dwdr_over_r = s * (-5.0) * t3 * inv_h * inv_h;
     return s * t3 * t * (2.0 * q + 1.0);
   }
+  // W = 1/(pi h^3) {1 - 3/2 q^2 + 3/4 q^3 (q < 1); 1/4 (2 - q)^3 (1 <= q < 2)}.
   const Real s = ih3 / kPi;
   if (q < 1.0) {
     dwdr_over_r = s * (-3.0 + 2.25 * q) * inv_h * inv_h;
@@ -69,7 +44,10 @@ EJ_INLINE Real kernelValueGradInv(KernelKind k, Real r, Real inv_h, Real& dwdr_o
 
 /// W(r, h) and dW/dr; zero for r >= 2h.
 EJ_INLINE Real kernelValue(KernelKind k, Real r, Real h, Real& dwdr) {
-  return kernelValueInv(k, r, 1.0 / h, dwdr);
+  Real dw_r;
+  const Real w = kernelValueGradInv(k, r, 1.0 / h, dw_r);
+  dwdr = dw_r * r;
+  return w;
 }
 
 }  // namespace ejecta::sph

@@ -1,7 +1,7 @@
 /// \file
 /// Slow tier: ParaView opens the XDMF series (pvpython under xvfb-run), sees every time step
 /// and both grids, and saves a screenshot. Skipped where pvpython or xvfb-run is missing
-/// (Debian packages paraview, python3-paraview, xvfb).
+/// (Debian packages paraview, python3-paraview, xvfb) unless EJECTA_REQUIRE_PARAVIEW is set.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -16,9 +16,12 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(ParaView, OpensTheSeriesAndSavesAScreenshot) {
-  if (std::system("command -v pvpython > /dev/null 2>&1 && command -v xvfb-run > /dev/null 2>&1") !=
-      0)
-    GTEST_SKIP() << "pvpython / xvfb-run not installed";
+  const bool have = std::system(
+                        "command -v pvpython > /dev/null 2>&1 && "
+                        "command -v xvfb-run > /dev/null 2>&1") == 0;
+  // EJECTA_REQUIRE_PARAVIEW=1 (a machine that promises ParaView) turns the skip into a failure.
+  if (!have && std::getenv("EJECTA_REQUIRE_PARAVIEW")) FAIL() << "pvpython / xvfb-run missing";
+  if (!have) GTEST_SKIP() << "pvpython / xvfb-run not installed";
   const fs::path out = fs::temp_directory_path() / "ejecta_paraview_test";
   fs::remove_all(out);
   const auto r =
