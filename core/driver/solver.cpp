@@ -218,7 +218,7 @@ class SolverImpl final : public Solver {
       buildNeighbors();
     }
     sph::SphViews v = particleViews();
-    parallel_for<Exec>("ejecta::sph::velocity_gradient", particles_.all(), sph::SphGradient{v});
+    parallel_for<Exec>("ejecta::sph::velocity_gradient", particles_.all(), sph::SphGradient{v, dt});
     for (std::size_t g = 0; g < particles_.groups().size(); ++g) {
       const ParticleGroup& grp = particles_.groups()[g];
       const scene::Part& part = scene_.parts[grp.part];

@@ -24,7 +24,8 @@ inline constexpr int kPartStride = 4;
 /// Views shared by the passes.
 struct SphViews {
   View<const Real> x, v, mass;
-  View<Real> density, volume, h, stress, energy, heating, plastic_strain, grad_v, sound_speed, art_stress;
+  View<Real> density, volume, h, stress, energy, heating, plastic_strain, grad_v, sound_speed,
+      art_stress;
   View<Real> a, history;
   View<const Real> h0, spacing;
   View<const Index> part;
@@ -52,12 +53,13 @@ struct SphPair {
 
 /// Fills p for (i, j); false when the pair lies outside the support 2 h_ij (listed through the
 /// Verlet skin only) or coincides.
-EJ_INLINE bool pairAt(const SphViews& s, Index i, Index j, SphPair& p) {
+EJ_INLINE bool pairAt(const SphViews& s, Index i, Index j, SphPair& p, Real back = 0.0) {
   for (int a = 0; a < 3; ++a) {
     p.d[a] = s.x[3 * i + a] - s.x[3 * j + a];
     p.dv[a] = s.v[3 * i + a] - s.v[3 * j + a];
   }
   s.periodic.nearestImage(p.d);
+  for (int a = 0; a < 3; ++a) p.d[a] -= back * p.dv[a];
   p.r2 = p.d[0] * p.d[0] + p.d[1] * p.d[1] + p.d[2] * p.d[2];
   const Real hij = 0.5 * (s.h[i] + s.h[j]);
   if (!(p.r2 > 0.0) || p.r2 >= 4.0 * hij * hij) return false;
@@ -73,13 +75,14 @@ EJ_INLINE bool pairAt(const SphViews& s, Index i, Index j, SphPair& p) {
 /// the work term that matches the momentum equation below (semi-discrete energy conservation).
 struct SphGradient {
   SphViews s;
+  Real dt;  ///< step just taken: the pair geometry is taken at mid-step, x^{n+1} - dt/2 v^{n+1/2}
   EJ_HD void operator()(Index i) const {
     Real L[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
     const Index o = s.offset[i], n = s.count[i];
     for (Index k = 0; k < n; ++k) {
       const Index j = s.list[o + k];
       SphPair q;
-      if (!pairAt(s, i, j, q)) continue;
+      if (!pairAt(s, i, j, q, 0.5 * dt)) continue;
       const Real f = -s.volume[j] * q.dw_r;  // -(m_j / rho_j) grad W = f d
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 3; ++b) L[3 * a + b] += f * q.dv[a] * q.d[b];
