@@ -22,3 +22,13 @@
 #else
 #define EJ_FORCEINLINE inline
 #endif
+
+/// A loop whose iterations are independent but for the listed sums, which the host compiler
+/// may split into vector lanes (OpenMP SIMD reduction): the order of the additions is then
+/// fixed by the build, the same for every thread count. Nothing on the device.
+#define EJ_PRAGMA(x) _Pragma(#x)
+#if !defined(__CUDACC__) && defined(_OPENMP)
+#define EJ_SIMD_SUM(...) EJ_PRAGMA(omp simd reduction(+ : __VA_ARGS__))
+#else
+#define EJ_SIMD_SUM(...)
+#endif

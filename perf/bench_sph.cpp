@@ -96,7 +96,7 @@ void BM_NeighborBuild(benchmark::State& state) {
 }
 
 BENCHMARK(BM_SphCycle)
-    ->ArgsProduct({{32}, {1, 2}, {kUniform60, kUniform150, kMixed}})
+    ->ArgsProduct({{16, 32}, {1, 2}, {kUniform60, kUniform150, kMixed}})
     ->ArgNames({"n", "threads", "variant"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()

@@ -658,6 +658,10 @@ class SolverImpl final : public Solver {
       part_params_[sph::kPartStride * p + 3] = sp.kernel;
       part_memory_.push_back(sp.memory);
     }
+    // One kernel for every particle part (the usual case) spares the pair loops the lookup.
+    uniform_kernel_ = scene_.parts[particles_.groups().front().part].sph.kernel;
+    for (const ParticleGroup& g : particles_.groups())
+      if (scene_.parts[g.part].sph.kernel != uniform_kernel_) uniform_kernel_ = -1;
     Real h_min = std::numeric_limits<Real>::max();
     for (Index i = 0; i < n; ++i) h_min = std::min(h_min, particles_.smoothingLength()[i]);
     skin_ = scene_.sph.skin * h_min;
@@ -722,6 +726,7 @@ class SolverImpl final : public Solver {
     v.count = neighbors_.counts();
     v.list = neighbors_.list();
     v.part_params = part_params_.cview();
+    v.kernel = uniform_kernel_;
     v.periodic = periodic_;
     return v;
   }
@@ -815,6 +820,7 @@ class SolverImpl final : public Solver {
 
   std::vector<DeviceModel> group_models_, particle_models_;
   Array<Real> part_params_{"ejecta::sph::part_params"};
+  int uniform_kernel_ = -1;  ///< the particle parts' common kernel, -1 when they differ
   std::vector<Index> part_memory_;
   Real skin_ = 0;
   sph::Periodic periodic_{};

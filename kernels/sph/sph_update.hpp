@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "backends/macros.hpp"
 #include "backends/parallel_types.hpp"
@@ -33,40 +34,102 @@ struct SphViews {
   View<const Index> offset, count, list;
   View<const Real> part_params;
   Periodic periodic;
+  int kernel = -1;  ///< the kernel every part uses, or -1 when the parts differ
 };
 
-/// Kernel of a pair: the parts' common kernel, the cubic spline when they differ (symmetric).
-EJ_INLINE KernelKind pairKernel(const SphViews& s, Index i, Index j) {
-  const Real ki = s.part_params[kPartStride * s.part[i] + 3];
-  const Real kj = s.part_params[kPartStride * s.part[j] + 3];
-  return ki == kj ? static_cast<KernelKind>(static_cast<int>(ki)) : KernelKind::CubicSpline;
+/// How a pair loop picks its kernel: every part's common one, or per pair (the cubic spline
+/// unless both parts ask for the Wendland C2: the pair kernel must be symmetric).
+enum class PairKernels { Cubic, Wendland, Mixed };
+
+/// W and (dW/dr)/r of a pair; `wendland` says whether both parts use the Wendland C2 (read only
+/// for Mixed). Zero outside the support.
+template <PairKernels PK>
+EJ_INLINE Real pairKernel(Real r, Real inv_h, Real inv_r, bool wendland, Real& dw_r) {
+  if constexpr (PK == PairKernels::Cubic) {
+    return kernelValueGradInv(KernelKind::CubicSpline, r, inv_h, inv_r, dw_r);
+  } else if constexpr (PK == PairKernels::Wendland) {
+    return kernelValueGradInv(KernelKind::WendlandC2, r, inv_h, inv_r, dw_r);
+  } else {
+    Real gc, gw;
+    const Real wc = kernelValueGradInv(KernelKind::CubicSpline, r, inv_h, inv_r, gc);
+    const Real ww = kernelValueGradInv(KernelKind::WendlandC2, r, inv_h, inv_r, gw);
+    dw_r = wendland ? gw : gc;
+    return wendland ? ww : wc;
+  }
 }
 
-/// Geometry of a listed pair at the current positions: separation d = x_i - x_j (nearest
-/// image), v_ij, r, and the kernel at h_ij = (h_i + h_j)/2.
-struct SphPair {
-  Real d[3], dv[3];
-  Real r2, r;
-  KernelKind kernel;
-  Real w, dw_r;  ///< W(r, h_ij) and (dW/dr) / r
+/// Plain pointers to what the pair loops read, so that a loop reads nothing through the views'
+/// structure and the host compiler can vectorise it over the pairs (gathers).
+struct PairData {
+  const Real* __restrict x;
+  const Real* __restrict v;
+  const Real* __restrict h;
+  const Real* __restrict volume;
+  const Index* __restrict part;
+  const Real* __restrict part_params;
+  Periodic periodic;
+  explicit EJ_INLINE PairData(const SphViews& s)
+      : x(s.x.data()),
+        v(s.v.data()),
+        h(s.h.data()),
+        volume(s.volume.data()),
+        part(s.part.data()),
+        part_params(s.part_params.data()),
+        periodic(s.periodic) {}
+  EJ_INLINE bool wendland(Index i) const {
+    return part_params[kPartStride * part[i] + 3] == Real(KernelKind::WendlandC2);
+  }
 };
 
-/// Fills p for (i, j); false when the pair lies outside the support 2 h_ij (listed through the
-/// Verlet skin only) or coincides.
-EJ_INLINE bool pairAt(const SphViews& s, Index i, Index j, SphPair& p, Real back = 0.0) {
-  for (int a = 0; a < 3; ++a) {
-    p.d[a] = s.x[3 * i + a] - s.x[3 * j + a];
-    p.dv[a] = s.v[3 * i + a] - s.v[3 * j + a];
+/// Velocity gradient of particle i over its list, the pair geometry at mid-step (back = dt/2:
+/// x_ij^{n+1} - dt/2 v_ij^{n+1/2}). No jump inside the loop: pairs outside the support add zero.
+template <PairKernels PK, bool kPeriodic>
+EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9]) {
+  const PairData P(s);
+  const Index* __restrict list = s.list.data() + s.offset[i];
+  const Index n = s.count[i];
+  const Real xi = P.x[3 * i], yi = P.x[3 * i + 1], zi = P.x[3 * i + 2];
+  const Real ui = P.v[3 * i], vi = P.v[3 * i + 1], wi = P.v[3 * i + 2], hi = P.h[i];
+  const bool wend_i = PK == PairKernels::Mixed && P.wendland(i);
+  Real L0 = 0, L1 = 0, L2 = 0, L3 = 0, L4 = 0, L5 = 0, L6 = 0, L7 = 0, L8 = 0;
+  EJ_SIMD_SUM(L0, L1, L2, L3, L4, L5, L6, L7, L8)
+  for (Index k = 0; k < n; ++k) {
+    const Index j = list[k];
+    Real d[3] = {xi - P.x[3 * j], yi - P.x[3 * j + 1], zi - P.x[3 * j + 2]};
+    if constexpr (kPeriodic) P.periodic.nearestImage(d);
+    const Real du = ui - P.v[3 * j], dv = vi - P.v[3 * j + 1], dw = wi - P.v[3 * j + 2];
+    const Real dx = d[0] - back * du, dy = d[1] - back * dv, dz = d[2] - back * dw;
+    const Real r2 = dx * dx + dy * dy + dz * dz;
+    const Real hsum = hi + P.h[j];
+    const bool in = (r2 > 0.0) & (r2 < hsum * hsum);  // r < 2 h_ij
+    const Real r = std::sqrt(r2);
+    Real dw_r;
+    pairKernel<PK>(r, 2.0 / hsum, 1.0 / (in ? r : 1.0), wend_i & P.wendland(j), dw_r);
+    const Real f = in ? -P.volume[j] * dw_r : 0.0;  // -(m_j / rho_j) grad W = f d
+    const Real fu = f * du, fv = f * dv, fw = f * dw;
+    L0 += fu * dx, L1 += fu * dy, L2 += fu * dz;
+    L3 += fv * dx, L4 += fv * dy, L5 += fv * dz;
+    L6 += fw * dx, L7 += fw * dy, L8 += fw * dz;
   }
-  s.periodic.nearestImage(p.d);
-  for (int a = 0; a < 3; ++a) p.d[a] -= back * p.dv[a];
-  p.r2 = p.d[0] * p.d[0] + p.d[1] * p.d[1] + p.d[2] * p.d[2];
-  const Real hij = 0.5 * (s.h[i] + s.h[j]);
-  if (!(p.r2 > 0.0) || p.r2 >= 4.0 * hij * hij) return false;
-  p.r = std::sqrt(p.r2);
-  p.kernel = pairKernel(s, i, j);
-  p.w = kernelValueGradInv(p.kernel, p.r, 2.0 / (s.h[i] + s.h[j]), p.dw_r);
-  return true;
+  L[0] = L0, L[1] = L1, L[2] = L2, L[3] = L3, L[4] = L4, L[5] = L5, L[6] = L6, L[7] = L7, L[8] = L8;
+}
+
+/// Calls f.template run<PK, kPeriodic>() for the views' kernel choice and periodicity.
+template <class F>
+EJ_INLINE void dispatchPairLoop(const SphViews& s, F& f) {
+  const bool periodic = s.periodic.on[0] || s.periodic.on[1] || s.periodic.on[2];
+  auto go = [&](auto pk) {
+    if (periodic)
+      f.template run<decltype(pk)::value, true>();
+    else
+      f.template run<decltype(pk)::value, false>();
+  };
+  if (s.kernel == static_cast<int>(KernelKind::CubicSpline))
+    go(std::integral_constant<PairKernels, PairKernels::Cubic>{});
+  else if (s.kernel == static_cast<int>(KernelKind::WendlandC2))
+    go(std::integral_constant<PairKernels, PairKernels::Wendland>{});
+  else
+    go(std::integral_constant<PairKernels, PairKernels::Mixed>{});
 }
 
 /// Velocity gradient L_i = -sum_j (m_j / rho_j) (v_i - v_j) (x) grad_i W_ij, with
@@ -76,17 +139,20 @@ EJ_INLINE bool pairAt(const SphViews& s, Index i, Index j, SphPair& p, Real back
 struct SphGradient {
   SphViews s;
   Real dt;  ///< step just taken: the pair geometry is taken at mid-step, x^{n+1} - dt/2 v^{n+1/2}
-  EJ_HD void operator()(Index i) const {
-    Real L[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-    const Index o = s.offset[i], n = s.count[i];
-    for (Index k = 0; k < n; ++k) {
-      const Index j = s.list[o + k];
-      SphPair q;
-      if (!pairAt(s, i, j, q, 0.5 * dt)) continue;
-      const Real f = -s.volume[j] * q.dw_r;  // -(m_j / rho_j) grad W = f d
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) L[3 * a + b] += f * q.dv[a] * q.d[b];
+  struct Run {
+    const SphViews& s;
+    Index i;
+    Real back;
+    Real* L;
+    template <PairKernels PK, bool kPeriodic>
+    EJ_INLINE void run() {
+      gradientSum<PK, kPeriodic>(s, i, back, L);
     }
+  };
+  EJ_HD void operator()(Index i) const {
+    Real L[9];
+    Run r{s, i, 0.5 * dt, L};
+    dispatchPairLoop(s, r);
     for (int c = 0; c < 9; ++c) s.grad_v[9 * i + c] = L[c];
   }
 };
@@ -199,13 +265,6 @@ struct SphMaterial {
   }
 };
 
-/// What the force pass reduces: the smallest particle step and its particle.
-struct SphForceParams {
-  Real gravity[3];
-  Real cfl;
-  int art_stress;  ///< 1 when the artificial-stress array exists
-};
-
 /// Momentum and energy, pair-symmetric:
 ///   dv_i/dt = sum_j m_j ((sigma_i + sigma_j)/(rho_i rho_j) + f^4 (R_i + R_j) - Pi_ij I) grad_i W
 /// (the (sigma_i + sigma_j)/(rho_i rho_j) form: sigma_i sum_j (m_j/rho_j) grad W vanishes for a
@@ -215,71 +274,117 @@ struct SphForceParams {
 ///   de_i/dt (beyond the material's sigma : L / rho) =
 ///     1/2 sum_j m_j (Pi_ij v_ij . grad_i W - v_ij . f^4 (R_i + R_j) grad_i W),
 /// Pi_ij = (-alpha c_ij mu_ij + beta mu_ij^2) / rho_ij for approaching pairs (Monaghan 1992),
-/// mu_ij = h_ij v_ij . x_ij / (r^2 + 0.01 h_ij^2); f = W(r, h_ij) / W(dp_ij, h_ij) with dp the
-/// initial spacing (Monaghan 2000). Writes a_i, the heating rate, and the step h_i/(c_i+|v_i|).
+/// mu_ij = h_ij v_ij . x_ij / (r^2 + 0.01 h_ij^2), coefficients averaged over the pair's parts;
+/// f = W(r, h_ij) / W(dp_ij, h_ij) with dp the initial spacing (Monaghan 2000). Sums of
+/// particle i over its list, with no jump inside the loop (see gradientSum).
+template <PairKernels PK, bool kPeriodic, bool kArtStress>
+EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating) {
+  const PairData P(s);
+  const Real* __restrict rho = s.density.data();
+  const Real* __restrict sig = s.stress.data();
+  const Real* __restrict mass = s.mass.data();
+  const Real* __restrict c = s.sound_speed.data();
+  const Real* __restrict art = s.art_stress.data();
+  const Real* __restrict spacing = s.spacing.data();
+  const Index* __restrict list = s.list.data() + s.offset[i];
+  const Index n = s.count[i];
+  const Real xi = P.x[3 * i], yi = P.x[3 * i + 1], zi = P.x[3 * i + 2];
+  const Real ui = P.v[3 * i], vi = P.v[3 * i + 1], wi = P.v[3 * i + 2], hi = P.h[i];
+  const Real rho_i = rho[i], inv_rho_i = 1.0 / rho_i, c_i = c[i];
+  const Real s0 = sig[6 * i], s1 = sig[6 * i + 1], s2 = sig[6 * i + 2];
+  const Real s3 = sig[6 * i + 3], s4 = sig[6 * i + 4], s5 = sig[6 * i + 5];
+  const Real* pp_i = &P.part_params[kPartStride * P.part[i]];
+  const Real alpha_i = pp_i[0], beta_i = pp_i[1];
+  const bool wend_i = PK == PairKernels::Mixed && P.wendland(i);
+  Real ax = 0, ay = 0, az = 0, heat = 0;
+  EJ_SIMD_SUM(ax, ay, az, heat)
+  for (Index k = 0; k < n; ++k) {
+    const Index j = list[k];
+    Real d[3] = {xi - P.x[3 * j], yi - P.x[3 * j + 1], zi - P.x[3 * j + 2]};
+    if constexpr (kPeriodic) P.periodic.nearestImage(d);
+    const Real du = ui - P.v[3 * j], dv = vi - P.v[3 * j + 1], dw = wi - P.v[3 * j + 2];
+    const Real r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    const Real hsum = hi + P.h[j], hij = 0.5 * hsum;
+    const bool in = (r2 > 0.0) & (r2 < hsum * hsum);  // r < 2 h_ij
+    const Real r = std::sqrt(r2);
+    const bool wend = wend_i & P.wendland(j);
+    Real dw_r;
+    const Real w = pairKernel<PK>(r, 2.0 / hsum, 1.0 / (in ? r : 1.0), wend, dw_r);
+    const Real gs = in ? dw_r : 0.0;
+    const Real gx = gs * d[0], gy = gs * d[1], gz = gs * d[2];  // grad_i W_ij
+    // m_j (sigma_i + sigma_j) / (rho_i rho_j) = (V_j / rho_i) (sigma_i + sigma_j), with
+    // V_j = m_j / rho_j kept by the material pass.
+    const Real cs = P.volume[j] * inv_rho_i, mj = mass[j];
+    Real T0 = (s0 + sig[6 * j]) * cs, T1 = (s1 + sig[6 * j + 1]) * cs;
+    Real T2 = (s2 + sig[6 * j + 2]) * cs, T3 = (s3 + sig[6 * j + 3]) * cs;
+    Real T4 = (s4 + sig[6 * j + 4]) * cs, T5 = (s5 + sig[6 * j + 5]) * cs;
+    // Monaghan viscosity, evaluated for every pair and kept for approaching ones: mu = hv / A
+    // with hv = h_ij v_ij . x_ij, A = r^2 + 0.01 h_ij^2, over one division.
+    const Real vr = du * d[0] + dv * d[1] + dw * d[2];
+    const Real* pp_j = &P.part_params[kPartStride * P.part[j]];
+    const Real alpha = 0.5 * (alpha_i + pp_j[0]), beta = 0.5 * (beta_i + pp_j[1]);
+    const Real hv = hij * vr, A = r2 + 0.01 * hij * hij;
+    const Real Pi_all =
+        (-alpha * 0.5 * (c_i + c[j]) * hv * A + beta * hv * hv) / (A * A * 0.5 * (rho_i + rho[j]));
+    const Real Pi = vr < 0.0 ? Pi_all : 0.0;
+    Real Rg = 0.0;  // v_ij . f^4 (R_i + R_j) grad W
+    if constexpr (kArtStress) {
+      const Real dp = 0.5 * (spacing[i] + spacing[j]);
+      Real unused;
+      const Real wref = pairKernel<PK>(dp, 2.0 / hsum, 1.0 / dp, wend, unused);
+      const Real f = wref > 0.0 ? w / wref : 0.0, f4 = f * f * f * f;
+      const Real R0 = f4 * mj * (art[6 * i] + art[6 * j]);
+      const Real R1 = f4 * mj * (art[6 * i + 1] + art[6 * j + 1]);
+      const Real R2 = f4 * mj * (art[6 * i + 2] + art[6 * j + 2]);
+      const Real R3 = f4 * mj * (art[6 * i + 3] + art[6 * j + 3]);
+      const Real R4 = f4 * mj * (art[6 * i + 4] + art[6 * j + 4]);
+      const Real R5 = f4 * mj * (art[6 * i + 5] + art[6 * j + 5]);
+      Rg = du * (R0 * gx + R3 * gy + R5 * gz) + dv * (R3 * gx + R1 * gy + R4 * gz) +
+           dw * (R5 * gx + R4 * gy + R2 * gz);
+      T0 += R0, T1 += R1, T2 += R2, T3 += R3, T4 += R4, T5 += R5;
+    } else {
+      (void)w;
+    }
+    const Real mPi = mj * Pi;
+    T0 -= mPi, T1 -= mPi, T2 -= mPi;
+    ax += T0 * gx + T3 * gy + T5 * gz;
+    ay += T3 * gx + T1 * gy + T4 * gz;
+    az += T5 * gx + T4 * gy + T2 * gz;
+    heat += 0.5 * (mPi * (du * gx + dv * gy + dw * gz) - Rg);
+  }
+  acc[0] = ax, acc[1] = ay, acc[2] = az;
+  heating = heat;
+}
+
+/// What the force pass reduces: the smallest particle step and its particle.
+struct SphForceParams {
+  Real gravity[3];
+  Real cfl;
+  int art_stress;  ///< 1 when the artificial-stress array exists
+};
+
+/// The momentum and energy sums (forceSum), the heating rate, and the step h_i/(c_i+|v_i|).
 struct SphForce {
   SphViews s;
   SphForceParams p;
-  EJ_HD void operator()(Index i, ValLoc<Real>& dt_min) const {
-    Real acc[3] = {0, 0, 0};
-    Real heat = 0.0;
-    const Real rho_i = s.density[i];
-    const Real inv_rho_i = 1.0 / rho_i;
-    const Real* si = &s.stress[6 * i];
-    const Index o = s.offset[i], n = s.count[i];
-    const Real* pi = &s.part_params[kPartStride * s.part[i]];
-    for (Index k = 0; k < n; ++k) {
-      const Index j = s.list[o + k];
-      SphPair q;
-      if (!pairAt(s, i, j, q)) continue;
-      const Real* d = q.d;
-      const Real* dv = q.dv;
-      const Real r2 = q.r2, hij = 0.5 * (s.h[i] + s.h[j]);
-      const Real dw_r = q.dw_r;
-      Real g[3];
-      for (int a = 0; a < 3; ++a) g[a] = dw_r * d[a];  // grad_i W_ij
-      const Real rho_j = s.density[j];
-      const Real* sj = &s.stress[6 * j];
-      // m_j (sigma_i + sigma_j) / (rho_i rho_j) = (V_j / rho_i) (sigma_i + sigma_j): the pair's
-      // stress term per unit m_j, with V_j = m_j / rho_j kept by the material pass.
-      const Real mj = s.mass[j];
-      const Real cs = s.volume[j] * inv_rho_i;
-      Real T[6];  // m_j (...) grad W: the stress part carries cs, the rest m_j
-      for (int c = 0; c < 6; ++c) T[c] = (si[c] + sj[c]) * cs;
-      // Monaghan viscosity, coefficients averaged over the pair's parts.
-      const Real vr = dv[0] * d[0] + dv[1] * d[1] + dv[2] * d[2];
-      Real Pi = 0.0;
-      if (vr < 0.0) {
-        const Real* pj = &s.part_params[kPartStride * s.part[j]];
-        const Real alpha = 0.5 * (pi[0] + pj[0]), beta = 0.5 * (pi[1] + pj[1]);
-        const Real mu = hij * vr / (r2 + 0.01 * hij * hij);
-        const Real cij = 0.5 * (s.sound_speed[i] + s.sound_speed[j]);
-        Pi = (-alpha * cij * mu + beta * mu * mu) / (0.5 * (rho_i + rho_j));
-      }
-      Real Rf[6] = {0, 0, 0, 0, 0, 0};
-      if (p.art_stress) {
-        Real dwr;
-        const Real dp = 0.5 * (s.spacing[i] + s.spacing[j]);
-        const Real wref = kernelValue(q.kernel, dp, hij, dwr);
-        if (wref > 0.0) {
-          const Real f = q.w / wref, f4 = f * f * f * f;
-          for (int c = 0; c < 6; ++c)
-            Rf[c] = f4 * (s.art_stress[6 * i + c] + s.art_stress[6 * j + c]);
-        }
-      }
-      for (int c = 0; c < 6; ++c) T[c] += mj * Rf[c];
-      T[0] -= mj * Pi;
-      T[1] -= mj * Pi;
-      T[2] -= mj * Pi;
-      acc[0] += T[0] * g[0] + T[3] * g[1] + T[5] * g[2];
-      acc[1] += T[3] * g[0] + T[1] * g[1] + T[4] * g[2];
-      acc[2] += T[5] * g[0] + T[4] * g[1] + T[2] * g[2];
-      const Real vg = dv[0] * g[0] + dv[1] * g[1] + dv[2] * g[2];
-      const Real Rg[3] = {Rf[0] * g[0] + Rf[3] * g[1] + Rf[5] * g[2],
-                          Rf[3] * g[0] + Rf[1] * g[1] + Rf[4] * g[2],
-                          Rf[5] * g[0] + Rf[4] * g[1] + Rf[2] * g[2]};
-      heat += 0.5 * mj * (Pi * vg - (dv[0] * Rg[0] + dv[1] * Rg[1] + dv[2] * Rg[2]));
+  struct Run {
+    const SphViews& s;
+    Index i;
+    bool art;
+    Real* acc;
+    Real& heat;
+    template <PairKernels PK, bool kPeriodic>
+    EJ_INLINE void run() {
+      if (art)
+        forceSum<PK, kPeriodic, true>(s, i, acc, heat);
+      else
+        forceSum<PK, kPeriodic, false>(s, i, acc, heat);
     }
+  };
+  EJ_HD void operator()(Index i, ValLoc<Real>& dt_min) const {
+    Real acc[3], heat;
+    Run r{s, i, p.art_stress != 0, acc, heat};
+    dispatchPairLoop(s, r);
     for (int a = 0; a < 3; ++a) s.a[3 * i + a] = acc[a] + p.gravity[a];
     s.heating[i] = heat;
     const Real* vi = &s.v[3 * i];

@@ -40,19 +40,17 @@ TEST(SphKernel, NormalisedWithCompactSupport) {
 // sum_j V_j (f_j - f_i) grad_i W = grad f for linear f, to the lattice's discretisation error;
 // grad_i W_ij = -grad_j W_ji term by term.
 TEST(SphKernel, GradientOverRadiusFormMatchesTheDerivative) {
-  // The pair loops' division-free (dW/dr)/r against a central finite difference of W divided by
-  // r, over both branches of the cubic spline and the Wendland C2 (the difference's truncation
-  // and round-off: 1e-6 relative).
-  const Real h = 0.7, e = 1e-6;
+  // The pair loops' (dW/dr)/r, from 1/h_ij = 2/(h_i + h_j) for h_i = 0.6, h_j = 0.8 and 1/r,
+  // against a central finite difference of W divided by r, over both branches of the cubic
+  // spline and the Wendland C2 (the difference's truncation and round-off: 1e-6 relative).
+  const Real hi = 0.6, hj = 0.8, h = 0.7, e = 1e-6;
   for (KernelKind k : {KernelKind::CubicSpline, KernelKind::WendlandC2})
     for (int n = 1; n < 200; ++n) {
       const Real r = 2.0 * h * n / 200.0;
       if (std::fabs(r - h) < 2 * e) continue;  // the cubic's branch point
       Real dw_r, d1, d2;
-      kernelValueGradInv(k, r, 1.0 / h, dw_r);
-      const Real fd =
-          (kernelValueGradInv(k, r + e, 1.0 / h, d1) - kernelValueGradInv(k, r - e, 1.0 / h, d2)) /
-          (2 * e);
+      kernelValueGradInv(k, r, 2.0 / (hi + hj), 1.0 / r, dw_r);
+      const Real fd = (kernelValue(k, r + e, h, d1) - kernelValue(k, r - e, h, d2)) / (2 * e);
       EXPECT_NEAR(dw_r, fd / r, 1e-6 * std::fabs(fd / r) + 1e-9) << r;
     }
 }
