@@ -1,12 +1,16 @@
 /// \file
 /// Solid SPH: the P wave in a laterally periodic bar (uniaxial strain) travels at
 /// sqrt((lambda + 2G)/rho); an isolated impact of two blocks keeps linear momentum to round-off
-/// and total energy within 1 %.
+/// and total energy within 1 %, with one kernel, with two (per-pair select) and with artificial
+/// stress.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include "tests/support/front.hpp"
 #include "tests/support/test_support.hpp"
@@ -65,25 +69,53 @@ TEST(SphSolid, PWaveInAPeriodicBarRunsAtTheUniaxialStrainSpeed) {
   EXPECT_NEAR(speed / c, 1.0, 0.03);
 }
 
+/// The impact deck with the parts' SPH settings replaced: `left` and `right` get the given
+/// inline tables (empty: the defaults).
+std::string impactDeck(const std::string& left, const std::string& right) {
+  std::ifstream in(test::sourceDir() + "/inputs/verification/sph_impact.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string d = text.str();
+  for (const auto& [name, sph] : {std::pair{std::string("left"), left}, {"right", right}}) {
+    const std::string key = "name = \"" + name + "\"\nmaterial = \"aluminium\"\n";
+    const std::size_t at = d.find(key);
+    EXPECT_NE(at, std::string::npos) << name;
+    if (at != std::string::npos && !sph.empty())
+      d.insert(at + key.size(), "sph = { " + sph + " }\n");
+  }
+  return d;
+}
+
 TEST(SphSolid, IsolatedImpactConservesMomentumAndEnergy) {
-  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/sph_impact.toml");
-  const scene::Scene s = scene::buildScene(deck);
-  auto solver = test::makeTestSolver(s);
-  test::runToEnd(*solver);
-  Real p[3] = {0, 0, 0}, p_abs = 0;
-  for (const auto& ps : solver->partSums())
-    for (int a = 0; a < 3; ++a) {
-      p[a] += ps.momentum[a];
-      p_abs += std::fabs(ps.momentum[a]);
-    }
-  const driver::Energies e = solver->energies();
-  std::printf("SPH impact: momentum (%.3g, %.3g, %.3g) of %.3g kg m/s; energy ratio %.6f\n", p[0],
-              p[1], p[2], p_abs, e.ratio);
-  // Round-off: pair forces are antisymmetric bit for bit; only the summation order differs.
-  for (int a = 0; a < 3; ++a) EXPECT_LT(std::fabs(p[a]), 1e-12 * p_abs) << a;
-  // 1 %: the bound.
-  EXPECT_NEAR(e.ratio, 1.0, 0.01);
-  EXPECT_EQ(solver->neighbors().stats().overflow, 0);
+  // The default pair loop; parts with different kernels (a per-pair kernel select, which must
+  // be symmetric for the pair forces to cancel); and artificial stress on both (its own kernel
+  // ratio and heating term).
+  const std::pair<const char*, std::string> cases[] = {
+      {"cubic spline", impactDeck("", "")},
+      {"cubic | Wendland", impactDeck("", "kernel = \"wendland_c2\"")},
+      {"artificial stress, cubic | Wendland",
+       impactDeck("artificial_stress = 0.3", "artificial_stress = 0.3, kernel = \"wendland_c2\"")},
+  };
+  for (const auto& [label, text] : cases) {
+    io::Deck deck = io::Deck::fromString(text, "sph_impact.toml");
+    const scene::Scene s = scene::buildScene(deck);
+    auto solver = test::makeTestSolver(s);
+    test::runToEnd(*solver);
+    Real p[3] = {0, 0, 0}, p_abs = 0;
+    for (const auto& ps : solver->partSums())
+      for (int a = 0; a < 3; ++a) {
+        p[a] += ps.momentum[a];
+        p_abs += std::fabs(ps.momentum[a]);
+      }
+    const driver::Energies e = solver->energies();
+    std::printf("SPH impact (%s): momentum (%.3g, %.3g, %.3g) of %.3g kg m/s; energy ratio %.6f\n",
+                label, p[0], p[1], p[2], p_abs, e.ratio);
+    // Round-off: pair forces are antisymmetric bit for bit; only the summation order differs.
+    for (int a = 0; a < 3; ++a) EXPECT_LT(std::fabs(p[a]), 1e-12 * p_abs) << label << " " << a;
+    // 1 %: the bound.
+    EXPECT_NEAR(e.ratio, 1.0, 0.01) << label;
+    EXPECT_EQ(solver->neighbors().stats().overflow, 0) << label;
+  }
 }
 
 }  // namespace
