@@ -142,9 +142,17 @@ struct FillNeighbors {
   }
 
   /// (r2, j) lexicographic order: a strict total order, so the kept set is unique.
-  EJ_INLINE static bool farther(const Index* l, const Real* d, Index a, Index b) {
-    return d[a] > d[b] || (d[a] == d[b] && l[a] > l[b]);
-  }
+  struct Farther {
+    EJ_INLINE bool operator()(const Index* l, const Real* d, Index a, Index b) const {
+      return d[a] > d[b] || (d[a] == d[b] && l[a] > l[b]);
+    }
+  };
+  /// Particle-index order (the kept list's final order).
+  struct LaterIndex {
+    EJ_INLINE bool operator()(const Index* l, const Real*, Index a, Index b) const {
+      return l[a] > l[b];
+    }
+  };
   EJ_INLINE static void swapAt(Index* l, Real* d, Index a, Index b) {
     const Index tl = l[a];
     l[a] = l[b];
@@ -153,29 +161,36 @@ struct FillNeighbors {
     d[a] = d[b];
     d[b] = td;
   }
-  EJ_INLINE static void siftDown(Index* l, Real* d, Index root, Index n) {
+  /// Max-heap sift-down of entry `root` among the first n under `greater`.
+  template <class Greater>
+  EJ_INLINE static void siftDown(Index* l, Real* d, Index root, Index n, Greater greater) {
     for (;;) {
       Index big = root;
       const Index c1 = 2 * root + 1, c2 = 2 * root + 2;
-      if (c1 < n && farther(l, d, c1, big)) big = c1;
-      if (c2 < n && farther(l, d, c2, big)) big = c2;
+      if (c1 < n && greater(l, d, c1, big)) big = c1;
+      if (c2 < n && greater(l, d, c2, big)) big = c2;
       if (big == root) return;
       swapAt(l, d, root, big);
       root = big;
     }
   }
   /// Max-heap of the first k (by distance), each later candidate closer than the top replaces
-  /// it; then the kept k sorted by particle index (insertion sort).
+  /// it; then the kept k sorted by particle index by heapsort (O(k log k): an insertion sort
+  /// was O(k^2) and took three quarters of the list build of a mixed-h scene, whose
+  /// large-h particles each keep 250 of thousands of candidates).
   EJ_INLINE static void keepClosest(Index* l, Real* d, Index n, Index k) {
-    for (Index r = k / 2; r-- > 0;) siftDown(l, d, r, k);
+    for (Index r = k / 2; r-- > 0;) siftDown(l, d, r, k, Farther{});
     for (Index m = k; m < n; ++m)
-      if (farther(l, d, 0, m)) {
+      if (Farther{}(l, d, 0, m)) {
         l[0] = l[m];
         d[0] = d[m];
-        siftDown(l, d, 0, k);
+        siftDown(l, d, 0, k, Farther{});
       }
-    for (Index a = 1; a < k; ++a)
-      for (Index b = a; b > 0 && l[b - 1] > l[b]; --b) swapAt(l, d, b - 1, b);
+    for (Index r = k / 2; r-- > 0;) siftDown(l, d, r, k, LaterIndex{});
+    for (Index end = k - 1; end > 0; --end) {
+      swapAt(l, d, 0, end);
+      siftDown(l, d, 0, end, LaterIndex{});
+    }
   }
 };
 

@@ -2,6 +2,8 @@
 /// Test helpers.
 #include "tests/support/test_support.hpp"
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <sstream>
 
@@ -48,6 +50,10 @@ CliResult runCli(const std::vector<std::string>& args) {
 std::string sourceDir() {
   const char* s = std::getenv("EJECTA_SOURCE_DIR");
   return s ? s : EJECTA_SOURCE_DIR_DEFAULT;
+}
+
+std::filesystem::path scratchPath(const std::string& name) {
+  return std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
 }
 
 }  // namespace ejecta::test

@@ -3,6 +3,7 @@
 /// deck strings, running a solver to its end time.
 #pragma once
 
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +30,10 @@ void runToEnd(driver::Solver& solver);
 
 /// Repository root (EJECTA_SOURCE_DIR, set by CTest).
 std::string sourceDir();
+
+/// A scratch path under the system temporary directory, unique to this process: tests that run
+/// once per backend run concurrently under `ctest -j` and must not share files.
+std::filesystem::path scratchPath(const std::string& name);
 
 /// What `ejecta ARGS...` returned and printed, run in-process through app::ejectaMain.
 struct CliResult {

@@ -116,7 +116,7 @@ Series checkSeries(const fs::path& dir, int expect_precision) {
 const std::string kDeck = "/inputs/verification/contact_plate.toml";
 
 TEST(FieldOutput, SeriesReadsBackThroughTheHdf5Api) {
-  const fs::path out = fs::temp_directory_path() / "ejecta_fields_test";
+  const fs::path out = test::scratchPath("ejecta_fields_test");
   fs::remove_all(out);
   const auto r = test::runCli({"run", test::sourceDir() + kDeck, "--out", out.string(), "--quiet",
                                "--set", "output.field_interval=\"5 us\""});
@@ -129,7 +129,7 @@ TEST(FieldOutput, SeriesReadsBackThroughTheHdf5Api) {
   for (auto n : s.particles) EXPECT_EQ(n, 2048u);  // 16 x 16 x 8 sand particles
   EXPECT_GT(s.items, 7 * 10);
   // Fields select and float32 shrinks the files.
-  const fs::path out32 = fs::temp_directory_path() / "ejecta_fields_test32";
+  const fs::path out32 = test::scratchPath("ejecta_fields_test32");
   fs::remove_all(out32);
   const auto r32 = test::runCli({"run", test::sourceDir() + kDeck, "--out", out32.string(),
                                  "--quiet", "--set", "output.field_interval=\"10 us\"", "--set",
@@ -142,7 +142,7 @@ TEST(FieldOutput, SeriesReadsBackThroughTheHdf5Api) {
 }
 
 TEST(FieldOutput, KilledRunLeavesAReadableSeries) {
-  const fs::path out = fs::temp_directory_path() / "ejecta_fields_killed";
+  const fs::path out = test::scratchPath("ejecta_fields_killed");
   fs::remove_all(out);
   // A snapshot every cycle of a long run, killed with SIGKILL after 1.5 s.
   const std::string cmd = "timeout -s KILL 1.5 " + std::string(EJECTA_BINARY) + " run " +
@@ -172,7 +172,7 @@ TEST(FieldOutput, KilledRunLeavesAReadableSeries) {
 }
 
 TEST(FieldOutput, SigtermStopsWithACheckpoint) {
-  const fs::path out = fs::temp_directory_path() / "ejecta_sigterm";
+  const fs::path out = test::scratchPath("ejecta_sigterm");
   fs::remove_all(out);
   const std::string cmd = "timeout --preserve-status -s TERM 1 " + std::string(EJECTA_BINARY) +
                           " run " + test::sourceDir() + kDeck + " --out " + out.string() +
@@ -189,7 +189,7 @@ TEST(FieldOutput, SigtermStopsWithACheckpoint) {
 }
 
 TEST(FieldOutput, PlotCommandWritesPngs) {
-  const fs::path out = fs::temp_directory_path() / "ejecta_plot_test";
+  const fs::path out = test::scratchPath("ejecta_plot_test");
   fs::remove_all(out);
   ASSERT_EQ(test::runCli({"run", test::sourceDir() + kDeck, "--out", out.string(), "--quiet"}).code,
             0);

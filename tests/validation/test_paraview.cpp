@@ -22,7 +22,7 @@ TEST(ParaView, OpensTheSeriesAndSavesAScreenshot) {
   // EJECTA_REQUIRE_PARAVIEW=1 (a machine that promises ParaView) turns the skip into a failure.
   if (!have && std::getenv("EJECTA_REQUIRE_PARAVIEW")) FAIL() << "pvpython / xvfb-run missing";
   if (!have) GTEST_SKIP() << "pvpython / xvfb-run not installed";
-  const fs::path out = fs::temp_directory_path() / "ejecta_paraview_test";
+  const fs::path out = test::scratchPath("ejecta_paraview_test");
   fs::remove_all(out);
   const auto r =
       test::runCli({"run", test::sourceDir() + "/inputs/verification/contact_plate.toml", "--out",

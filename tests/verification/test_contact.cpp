@@ -347,7 +347,7 @@ TEST(Contact, CoulombFrictionStopsASlidingGrainAtTheAnalyticDistance) {
 
 TEST(Contact, CorSweepWritesRestitutionAgainstDamping) {
   namespace fs = std::filesystem;
-  const fs::path out = fs::temp_directory_path() / "ejecta_cor_sweep_test";
+  const fs::path out = test::scratchPath("ejecta_cor_sweep_test");
   fs::remove_all(out);
   const auto r =
       test::runCli({"cor-sweep", test::sourceDir() + "/inputs/verification/bounce_cor.toml",

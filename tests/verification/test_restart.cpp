@@ -28,7 +28,7 @@ void expectRestartIsExact(const std::string& deck, const std::vector<std::string
   const scene::Scene s = loadDeck(deck, sets);
   auto full = test::makeTestSolver(s);
   for (int k = 0; k < 2 * n; ++k) full->step();
-  const fs::path file = fs::temp_directory_path() / ("ejecta_restart_" + deck + ".h5");
+  const fs::path file = test::scratchPath("ejecta_restart_" + deck + ".h5");
   {
     auto half = test::makeTestSolver(s);
     for (int k = 0; k < n; ++k) half->step();
@@ -63,7 +63,7 @@ TEST(Restart, ContactContinuesBitForBit) {
 
 TEST(Restart, BadRestartFilesAreRejected) {
   const scene::Scene s = loadDeck("taylor_bar.toml", {});
-  const fs::path dir = fs::temp_directory_path() / "ejecta_bad_restart";
+  const fs::path dir = test::scratchPath("ejecta_bad_restart");
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path good = dir / "good.h5";
@@ -107,7 +107,7 @@ TEST(Restart, BadRestartFilesAreRejected) {
 }
 
 TEST(Restart, StopFileEndsWithACheckpointThatContinues) {
-  const fs::path dir = fs::temp_directory_path() / "ejecta_stop_test";
+  const fs::path dir = test::scratchPath("ejecta_stop_test");
   fs::remove_all(dir);
   const std::string deck = test::sourceDir() + "/inputs/verification/contact_plate.toml";
   const std::string fields = "output.field_interval=\"5 us\"";
