@@ -81,6 +81,33 @@ struct PairData {
   }
 };
 
+/// One listed pair (i, j): separation d = x_i - x_j (nearest image; with kMidStep moved back
+/// by back v_ij), v_ij, r^2, h_i + h_j, W and g = (dW/dr)/r at h_ij = (h_i + h_j)/2; g = 0
+/// outside the support (listed through the Verlet skin only) or for coincident particles.
+/// Shared by the gradient and force loops.
+struct PairTerm {
+  Real d[3], dv[3], r2, hsum, w, g;
+};
+template <PairKernels PK, bool kPeriodic, bool kMidStep>
+EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index j, Real back, bool wend_i) {
+  PairTerm t;
+  for (int a = 0; a < 3; ++a) {
+    t.dv[a] = P.v[3 * i + a] - P.v[3 * j + a];
+    t.d[a] = P.x[3 * i + a] - P.x[3 * j + a];
+  }
+  if constexpr (kPeriodic) P.periodic.nearestImage(t.d);
+  if constexpr (kMidStep)
+    for (int a = 0; a < 3; ++a) t.d[a] -= back * t.dv[a];
+  t.r2 = t.d[0] * t.d[0] + t.d[1] * t.d[1] + t.d[2] * t.d[2];
+  t.hsum = P.h[i] + P.h[j];
+  const bool in = (t.r2 > 0.0) & (t.r2 < t.hsum * t.hsum);  // r < 2 h_ij
+  const Real r = std::sqrt(t.r2);
+  Real g;
+  t.w = pairKernel<PK>(r, 2.0 / t.hsum, 1.0 / (in ? r : 1.0), wend_i & P.wendland(j), g);
+  t.g = in ? g : 0.0;
+  return t;
+}
+
 /// Velocity gradient of particle i over its list, the pair geometry at mid-step (back = dt/2:
 /// x_ij^{n+1} - dt/2 v_ij^{n+1/2}). No jump inside the loop: pairs outside the support add zero.
 template <PairKernels PK, bool kPeriodic>
@@ -88,25 +115,15 @@ EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9]) {
   const PairData P(s);
   const Index* __restrict list = s.list.data() + s.offset[i];
   const Index n = s.count[i];
-  const Real xi = P.x[3 * i], yi = P.x[3 * i + 1], zi = P.x[3 * i + 2];
-  const Real ui = P.v[3 * i], vi = P.v[3 * i + 1], wi = P.v[3 * i + 2], hi = P.h[i];
   const bool wend_i = PK == PairKernels::Mixed && P.wendland(i);
   Real L0 = 0, L1 = 0, L2 = 0, L3 = 0, L4 = 0, L5 = 0, L6 = 0, L7 = 0, L8 = 0;
   EJ_SIMD_SUM(L0, L1, L2, L3, L4, L5, L6, L7, L8)
   for (Index k = 0; k < n; ++k) {
     const Index j = list[k];
-    Real d[3] = {xi - P.x[3 * j], yi - P.x[3 * j + 1], zi - P.x[3 * j + 2]};
-    if constexpr (kPeriodic) P.periodic.nearestImage(d);
-    const Real du = ui - P.v[3 * j], dv = vi - P.v[3 * j + 1], dw = wi - P.v[3 * j + 2];
-    const Real dx = d[0] - back * du, dy = d[1] - back * dv, dz = d[2] - back * dw;
-    const Real r2 = dx * dx + dy * dy + dz * dz;
-    const Real hsum = hi + P.h[j];
-    const bool in = (r2 > 0.0) & (r2 < hsum * hsum);  // r < 2 h_ij
-    const Real r = std::sqrt(r2);
-    Real dw_r;
-    pairKernel<PK>(r, 2.0 / hsum, 1.0 / (in ? r : 1.0), wend_i & P.wendland(j), dw_r);
-    const Real f = in ? -P.volume[j] * dw_r : 0.0;  // -(m_j / rho_j) grad W = f d
-    const Real fu = f * du, fv = f * dv, fw = f * dw;
+    const PairTerm t = pairTerm<PK, kPeriodic, true>(P, i, j, back, wend_i);
+    const Real f = -P.volume[j] * t.g;  // -(m_j / rho_j) grad W = f d
+    const Real fu = f * t.dv[0], fv = f * t.dv[1], fw = f * t.dv[2];
+    const Real dx = t.d[0], dy = t.d[1], dz = t.d[2];
     L0 += fu * dx, L1 += fu * dy, L2 += fu * dz;
     L3 += fv * dx, L4 += fv * dy, L5 += fv * dz;
     L6 += fw * dx, L7 += fw * dy, L8 += fw * dz;
@@ -288,8 +305,6 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating) 
   const Real* __restrict spacing = s.spacing.data();
   const Index* __restrict list = s.list.data() + s.offset[i];
   const Index n = s.count[i];
-  const Real xi = P.x[3 * i], yi = P.x[3 * i + 1], zi = P.x[3 * i + 2];
-  const Real ui = P.v[3 * i], vi = P.v[3 * i + 1], wi = P.v[3 * i + 2], hi = P.h[i];
   const Real rho_i = rho[i], inv_rho_i = 1.0 / rho_i, c_i = c[i];
   const Real s0 = sig[6 * i], s1 = sig[6 * i + 1], s2 = sig[6 * i + 2];
   const Real s3 = sig[6 * i + 3], s4 = sig[6 * i + 4], s5 = sig[6 * i + 5];
@@ -300,18 +315,11 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating) 
   EJ_SIMD_SUM(ax, ay, az, heat)
   for (Index k = 0; k < n; ++k) {
     const Index j = list[k];
-    Real d[3] = {xi - P.x[3 * j], yi - P.x[3 * j + 1], zi - P.x[3 * j + 2]};
-    if constexpr (kPeriodic) P.periodic.nearestImage(d);
-    const Real du = ui - P.v[3 * j], dv = vi - P.v[3 * j + 1], dw = wi - P.v[3 * j + 2];
-    const Real r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    const Real hsum = hi + P.h[j], hij = 0.5 * hsum;
-    const bool in = (r2 > 0.0) & (r2 < hsum * hsum);  // r < 2 h_ij
-    const Real r = std::sqrt(r2);
-    const bool wend = wend_i & P.wendland(j);
-    Real dw_r;
-    const Real w = pairKernel<PK>(r, 2.0 / hsum, 1.0 / (in ? r : 1.0), wend, dw_r);
-    const Real gs = in ? dw_r : 0.0;
-    const Real gx = gs * d[0], gy = gs * d[1], gz = gs * d[2];  // grad_i W_ij
+    const PairTerm t = pairTerm<PK, kPeriodic, false>(P, i, j, 0.0, wend_i);
+    const Real* d = t.d;
+    const Real du = t.dv[0], dv = t.dv[1], dw = t.dv[2];
+    const Real r2 = t.r2, hsum = t.hsum, hij = 0.5 * hsum;
+    const Real gx = t.g * d[0], gy = t.g * d[1], gz = t.g * d[2];  // grad_i W_ij
     // m_j (sigma_i + sigma_j) / (rho_i rho_j) = (V_j / rho_i) (sigma_i + sigma_j), with
     // V_j = m_j / rho_j kept by the material pass.
     const Real cs = P.volume[j] * inv_rho_i, mj = mass[j];
@@ -331,8 +339,8 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating) 
     if constexpr (kArtStress) {
       const Real dp = 0.5 * (spacing[i] + spacing[j]);
       Real unused;
-      const Real wref = pairKernel<PK>(dp, 2.0 / hsum, 1.0 / dp, wend, unused);
-      const Real f = wref > 0.0 ? w / wref : 0.0, f4 = f * f * f * f;
+      const Real wref = pairKernel<PK>(dp, 2.0 / hsum, 1.0 / dp, wend_i & P.wendland(j), unused);
+      const Real f = wref > 0.0 ? t.w / wref : 0.0, f4 = f * f * f * f;
       const Real R0 = f4 * mj * (art[6 * i] + art[6 * j]);
       const Real R1 = f4 * mj * (art[6 * i + 1] + art[6 * j + 1]);
       const Real R2 = f4 * mj * (art[6 * i + 2] + art[6 * j + 2]);
@@ -342,8 +350,6 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating) 
       Rg = du * (R0 * gx + R3 * gy + R5 * gz) + dv * (R3 * gx + R1 * gy + R4 * gz) +
            dw * (R5 * gx + R4 * gy + R2 * gz);
       T0 += R0, T1 += R1, T2 += R2, T3 += R3, T4 += R4, T5 += R5;
-    } else {
-      (void)w;
     }
     const Real mPi = mj * Pi;
     T0 -= mPi, T1 -= mPi, T2 -= mPi;
