@@ -74,3 +74,7 @@ ejecta_add_test(test_inversion SOURCES stability/test_inversion.cpp LABELS stabi
 target_link_libraries(test_inversion PRIVATE nlohmann_json::nlohmann_json)
 ejecta_add_test(test_cli SOURCES unit/test_cli.cpp LABELS unit)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
+ejecta_add_test(test_state_hashes SOURCES verification/test_state_hashes.cpp LABELS verification)
+if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT EJECTA_NATIVE AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  target_compile_definitions(test_state_hashes PRIVATE EJECTA_PORTABLE_RELEASE)
+endif()
