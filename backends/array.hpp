@@ -17,7 +17,8 @@
 namespace ejecta {
 
 /// Owning array of trivially copyable T, 64-byte aligned, with a label for diagnostics and
-/// memory reports. Resizing never happens inside a cycle: the driver sizes arrays at set-up.
+/// memory reports. Resizing never happens inside a kernel: the host sizes arrays at set-up and
+/// when the population changes (births, restart), with reserve() for amortised growth.
 template <class T>
 class Array {
   static_assert(std::is_trivially_copyable_v<T>, "Array holds trivially copyable types only");
@@ -39,18 +40,22 @@ class Array {
 
   /// Resize, keeping the first min(old, new) entries and filling new ones with value.
   void resize(Index n, T value = T{}) {
-    if (n > capacity_) {
-      const std::size_t bytes = ((static_cast<std::size_t>(n) * sizeof(T) + 63) / 64) * 64;
-      T* fresh = static_cast<T*>(std::aligned_alloc(64, bytes));
-      if (!fresh) throw std::bad_alloc();
-      if (size_ > 0) std::memcpy(fresh, data_, static_cast<std::size_t>(size_) * sizeof(T));
-      std::free(data_);
-      data_ = fresh;
-      capacity_ = n;
-    }
+    reserve(n);
     for (Index i = size_; i < n; ++i) data_[i] = value;
     size_ = n;
   }
+  /// Room for n entries without reallocation; keeps the contents.
+  void reserve(Index n) {
+    if (n <= capacity_) return;
+    const std::size_t bytes = ((static_cast<std::size_t>(n) * sizeof(T) + 63) / 64) * 64;
+    T* fresh = static_cast<T*>(std::aligned_alloc(64, bytes));
+    if (!fresh) throw std::bad_alloc();
+    if (size_ > 0) std::memcpy(fresh, data_, static_cast<std::size_t>(size_) * sizeof(T));
+    std::free(data_);
+    data_ = fresh;
+    capacity_ = n;
+  }
+  Index capacity() const { return capacity_; }
   void fill(T value) { std::fill(data_, data_ + size_, value); }
   void clear() { size_ = 0; }
 

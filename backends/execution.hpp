@@ -29,6 +29,19 @@ using DefaultExecutionSpace = OpenMP;
 using DefaultExecutionSpace = Serial;
 #endif
 
+/// The one list of execution spaces this build has. Host code never tests the backend with
+/// `#if`: it instantiates per space with EJECTA_FOR_EACH_EXECUTION_SPACE(MACRO) (MACRO(Space)
+/// once per space) and selects at run time through ExecutionSpaces (see driver::makeSolver).
+template <class... Spaces>
+struct SpaceList {};
+#if defined(EJECTA_HAVE_OPENMP)
+using ExecutionSpaces = SpaceList<Serial, OpenMP>;
+#define EJECTA_FOR_EACH_EXECUTION_SPACE(MACRO) MACRO(Serial) MACRO(OpenMP)
+#else
+using ExecutionSpaces = SpaceList<Serial>;
+#define EJECTA_FOR_EACH_EXECUTION_SPACE(MACRO) MACRO(Serial)
+#endif
+
 /// Half-open index range [begin, end).
 struct Range {
   Index begin = 0;

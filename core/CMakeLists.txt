@@ -5,13 +5,20 @@ add_library(ejecta_core
   io/histories.cpp
   io/h5.cpp
   io/field_output.cpp
+  io/run_report.cpp
   scene/material_params.cpp
   scene/three_spring_soil.cpp
   scene/mesh_generators.cpp
   scene/buried_charge_mesh.cpp
   scene/mesh_quality.cpp
   scene/scene_builder.cpp
+  scene/phase_reader.cpp
+  fields/initial_state.cpp
+  diagnostics/energies.cpp
+  fem/hex_system.cpp
+  fem/node_integrator.cpp
   sph/neighbor_search.cpp
+  sph/sph_system.cpp
   contact/contact_system.cpp
   driver/solver.cpp
   driver/run.cpp

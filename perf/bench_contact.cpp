@@ -45,7 +45,7 @@ void run(benchmark::State& state, bool search) {
       s, std::is_same_v<Exec, Serial> ? driver::Backend::Serial : driver::Backend::OpenMP,
       static_cast<int>(state.range(1)));
   contact::ContactSystem c;
-  c.setup(s, solver->nodes(), solver->particles());
+  c.setup(s, solver->nodes(), solver->particles(), {});  // no [[target]]
   const Real dt = 1e-7;
   c.update<Exec>(solver->nodes(), solver->particles(), dt);
   for (auto _ : state) {

@@ -39,7 +39,7 @@ void BM_FieldSnapshot(benchmark::State& state) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   io::FieldWriter w(dir, s);
-  for (auto _ : state) w.write(*solver);
+  for (auto _ : state) w.write(solver->state());
   const double n = particles ? double(solver->particles().size()) : double(solver->hexes().size());
   state.counters["s_per_snapshot"] =
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate |

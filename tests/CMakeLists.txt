@@ -78,3 +78,5 @@ ejecta_add_test(test_state_hashes SOURCES verification/test_state_hashes.cpp LAB
 if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT EJECTA_NATIVE AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
   target_compile_definitions(test_state_hashes PRIVATE EJECTA_PORTABLE_RELEASE)
 endif()
+ejecta_add_test(test_births SOURCES verification/test_births.cpp BACKENDS LABELS verification)
+ejecta_add_test(test_phases SOURCES verification/test_phases.cpp BACKENDS LABELS verification)

@@ -285,7 +285,7 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
   } catch (const std::filesystem::filesystem_error& e) {
     err << "ejecta: error: " << e.what() << '\n';
     return kBadInput;
-  } catch (const driver::NumericalFailure& e) {  // in the set-up pass, before the output exists
+  } catch (const NumericalFailure& e) {  // in the set-up pass, before the output exists
     err << "ejecta: numerical failure: " << e.what() << '\n';
     return 3;
   }

@@ -77,7 +77,8 @@ Real meanFaceSize(const scene::Mesh& mesh, const std::vector<Index>& seg) {
 
 }  // namespace
 
-void ContactSystem::setup(const scene::Scene& s, NodeState& nodes, const ParticleState& particles) {
+void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
+                          const ParticleState& particles, const std::vector<Real>& target_mass) {
   const scene::Mesh& mesh = s.mesh;
   // Rigid targets: every rigid part a contact names as its surface is one (fixed unless a
   // [[target]] frees it).
@@ -86,26 +87,16 @@ void ContactSystem::setup(const scene::Scene& s, NodeState& nodes, const Particl
       if (targets_[t].part == part) return static_cast<int>(t);
     return -1;
   };
-  for (const scene::Target& g : s.targets) {
+  for (std::size_t k = 0; k < s.targets.size(); ++k) {
+    const scene::Target& g = s.targets[k];
     RigidTarget t;
     t.part = g.part;
     t.free = g.free;
     t.axis = g.axis;
     t.spring_k = g.spring_k;
     t.spring_c = g.spring_c;
-    std::vector<char> in(mesh.nodeCount(), 0);
-    Real part_mass = 0.0;
-    for (Index e = 0; e < mesh.elementCount(); ++e)
-      if (mesh.part[e] == g.part)
-        for (int k = 0; k < 8; ++k) in[mesh.conn[8 * e + k]] = 1;
-    for (Index n = 0; n < mesh.nodeCount(); ++n)
-      if (in[n]) {
-        t.nodes.push_back(n);
-        part_mass += nodes.mass()[n];
-      }
-    t.mass = g.mass > 0.0 ? g.mass : part_mass;
-    if (t.free)
-      for (Index n : t.nodes) nodes.mass()[n] = 0.0;  // the body carries the mass
+    t.nodes = scene::partNodes(mesh, g.part);
+    t.mass = target_mass[k];  // the body's mass: core/fields/initial_state.cpp
     targets_.push_back(std::move(t));
   }
   for (const scene::ContactDef& def : s.contacts) {
@@ -402,7 +393,7 @@ bool ContactSystem::stale(const Contact& c, const NodeState& nodes,
 }
 
 template <class Exec>
-Real ContactSystem::update(NodeState& nodes, ParticleState& particles, Real dt_est) {
+Real ContactSystem::update(const NodeState& nodes, const ParticleState& particles, Real dt_est) {
   if (node_force_.size() > 0) node_force_.fill(0.0);
   if (particle_force_.size() > 0) particle_force_.fill(0.0);
   for (RigidTarget& t : targets_) t.F[0] = t.F[1] = t.F[2] = 0.0;
@@ -464,11 +455,7 @@ Real ContactSystem::update(NodeState& nodes, ParticleState& particles, Real dt_e
         const Real* fq = &sd.force[3 * q];
         const Index id = sd.ids[q];
         if (sd.particles) {
-          const Real inv_m = 1.0 / particles.mass()[id];
-          for (int a = 0; a < 3; ++a) {
-            particles.acceleration()[3 * id + a] += fq[a] * inv_m;
-            particle_force_[3 * id + a] += fq[a];
-          }
+          for (int a = 0; a < 3; ++a) particle_force_[3 * id + a] += fq[a];
         } else {
           for (int a = 0; a < 3; ++a) node_force_[3 * id + a] += fq[a];
         }
@@ -600,6 +587,61 @@ void ContactSystem::sampleProbes(const ParticleState& particles) {
   }
 }
 
+void ContactSystem::clearForces() {
+  if (node_force_.size() > 0) node_force_.fill(0.0);
+  if (particle_force_.size() > 0) particle_force_.fill(0.0);
+  for (RigidTarget& t : targets_) t.F[0] = t.F[1] = t.F[2] = 0.0;
+  for (Contact& c : contacts_) {
+    for (int a = 0; a < 3; ++a) c.force[a] = 0.0;
+    c.active = 0;
+  }
+}
+
+void ContactSystem::particlesChanged(const ParticleState& particles,
+                                     const std::vector<Index>& order, Index old_count) {
+  if (particle_force_.size() > 0) {
+    Array<Real> f("ejecta::contact::particle_force", 3 * particles.size());
+    for (Index i = 0; i < particles.size(); ++i)
+      if (order[i] < old_count)
+        for (int a = 0; a < 3; ++a) f[3 * i + a] = particle_force_[3 * order[i] + a];
+    particle_force_ = std::move(f);
+  }
+  for (Contact& c : contacts_)
+    for (int k = 0; k < c.n_sides; ++k) {
+      Side& sd = c.sides[k];
+      if (!sd.particles) continue;
+      std::vector<Index> slot_of_old(static_cast<std::size_t>(old_count), -1);
+      for (Index q = 0; q < sd.ids.size(); ++q) slot_of_old[sd.ids[q]] = q;
+      Side fresh;
+      fresh.particles = true;
+      std::vector<Index> ids;
+      for (const ParticleGroup& g : particles.groups())
+        if (std::find(c.def.particle_parts.begin(), c.def.particle_parts.end(), g.part) !=
+            c.def.particle_parts.end())
+          for (Index i = g.range.begin; i < g.range.end; ++i) ids.push_back(i);
+      const Index n = static_cast<Index>(ids.size());
+      fresh.ids.resize(n);
+      std::copy(ids.begin(), ids.end(), fresh.ids.begin());
+      fresh.thickness.resize(n), fresh.seg.resize(n, -1), fresh.force.resize(3 * n, 0.0);
+      fresh.coord.resize(2 * n, 0.0), fresh.penetration.resize(n, 0.0);
+      fresh.stiffness.resize(n, 0.0);
+      for (Index q = 0; q < n; ++q) {
+        const Index i = fresh.ids[q];
+        fresh.thickness[q] = c.def.particle_thickness * particles.spacing()[i];
+        const Index old = order[i] < old_count ? slot_of_old[order[i]] : -1;
+        if (old < 0) continue;  // newborn, or not a slave before
+        fresh.seg[q] = sd.seg[old];
+        fresh.penetration[q] = sd.penetration[old];
+        fresh.stiffness[q] = sd.stiffness[old];
+        for (int a = 0; a < 3; ++a) fresh.force[3 * q + a] = sd.force[3 * old + a];
+        for (int a = 0; a < 2; ++a) fresh.coord[2 * q + a] = sd.coord[2 * old + a];
+      }
+      sd = std::move(fresh);
+    }
+  stale_ = true;  // new candidate lists (and x_build) at the next pass
+  probe_index_stale_ = true;
+}
+
 Real ContactSystem::targetKinetic() const {
   Real ke = 0.0;
   for (const RigidTarget& t : targets_)
@@ -629,13 +671,10 @@ std::vector<ContactReport> ContactSystem::reports() const {
 }
 
 #define EJECTA_CONTACT_INSTANTIATE(Exec)                                                     \
-  template Real ContactSystem::update<Exec>(NodeState&, ParticleState&, Real);               \
+  template Real ContactSystem::update<Exec>(const NodeState&, const ParticleState&, Real);   \
   template Real ContactSystem::beginStep<Exec>(NodeState&, const ParticleState&, Real, Real, \
                                                const Real[3]);                               \
   template void ContactSystem::endStep<Exec>(const NodeState&, const ParticleState&, Real);
-EJECTA_CONTACT_INSTANTIATE(Serial)
-#if defined(EJECTA_HAVE_OPENMP)
-EJECTA_CONTACT_INSTANTIATE(OpenMP)
-#endif
+EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_CONTACT_INSTANTIATE)
 
 }  // namespace ejecta::contact

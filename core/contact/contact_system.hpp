@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "backends/array.hpp"
+#include "core/diagnostics/contact_report.hpp"
 #include "core/fields/node_state.hpp"
 #include "core/fields/particle_state.hpp"
 #include "core/scene/scene.hpp"
@@ -15,16 +16,7 @@
 
 namespace ejecta::contact {
 
-/// What rcforc.csv and summary.json report per contact.
-struct ContactReport {
-  std::string name;
-  Real force[3] = {0, 0, 0};    ///< on the master surface at the last force pass (N)
-  Real impulse[3] = {0, 0, 0};  ///< integral of that force over time (N s)
-  Real velocity[3] = {0, 0, 0}, displacement[3] = {0, 0, 0};  ///< the master's rigid body
-  Index active = 0;          ///< slaves in contact at the last pass
-  Real max_penetration = 0;  ///< largest penetration over the run (m)
-  Index builds = 0;          ///< candidate searches
-};
+using diagnostics::ContactReport;
 
 /// A rigid body under contact: translation only (rotation is not modelled).
 struct RigidTarget {
@@ -49,26 +41,34 @@ struct CorProbeState {
 
 class ContactSystem {
  public:
-  /// Segments, slaves and targets. Sets free targets' node masses to zero: the body carries
-  /// the mass and its nodes move with it.
-  void setup(const scene::Scene& s, NodeState& nodes, const ParticleState& particles);
+  /// Segments, slaves and targets; target_mass: each [[target]] body's mass in scene order
+  /// (masses are assigned in core/fields/initial_state.cpp, free bodies' nodes carry none).
+  void setup(const scene::Scene& s, const NodeState& nodes, const ParticleState& particles,
+             const std::vector<Real>& target_mass);
   bool empty() const {
     return contacts_.empty() && ties_.empty() && targets_.empty() && probes_.empty();
   }
   bool hasContacts() const { return !contacts_.empty() || !ties_.empty(); }
   Index tiedNodes() const { return static_cast<Index>(ties_.size()); }
 
-  /// Particles were permuted: particle candidate lists must be rebuilt.
+  /// Particles were permuted within their parts (re-sorting): particle candidate lists must be
+  /// rebuilt. (Per-slave records stay with the slave position, as before births existed.)
   void invalidate() {
     stale_ = true;
     probe_index_stale_ = true;
   }
+  /// The particle population changed (births, then the stable sort by part): particle slave
+  /// lists are rebuilt from the parts, each surviving particle keeps its records (new particle
+  /// i was old particle order[i]; order[i] >= old_count marks a newborn), and a search follows.
+  void particlesChanged(const ParticleState& particles, const std::vector<Index>& order,
+                        Index old_count);
 
   /// Forces at the current state for a step of at most dt_est (the stiffness uses it):
-  /// search upkeep, penalty pass, application (node forces, particle accelerations, targets).
+  /// search upkeep, penalty pass, application into this system's force arrays (node forces,
+  /// particle forces, target forces), which the integrators gather.
   /// Returns the step limit contact asks for (infinity when none).
   template <class Exec>
-  Real update(NodeState& nodes, ParticleState& particles, Real dt_est);
+  Real update(const NodeState& nodes, const ParticleState& particles, Real dt_est);
 
   /// Before the nodes move: impulses over dt_avg, contact power at v^{n-1/2}, rigid targets
   /// integrated (their nodes moved); returns the external work of gravity and springs on them.
@@ -98,8 +98,12 @@ class ContactSystem {
       for (int k = 0; k < c.n_sides; ++k) {
         Side& sd = c.sides[k];
         const std::string q = p + "side" + std::to_string(k) + "/";
-        // Candidate lists sized by the archived build.
-        sd.count.resize(sd.ids.size()), sd.offset.resize(sd.ids.size() + 1);
+        // Slaves and candidate lists sized by the archive (births change the particle side).
+        ar(q + "ids", sd.ids);
+        const Index n = sd.ids.size();
+        sd.thickness.resize(n), sd.seg.resize(n), sd.force.resize(3 * n), sd.coord.resize(2 * n);
+        sd.penetration.resize(n), sd.stiffness.resize(n), sd.x_build.resize(3 * n);
+        sd.count.resize(n), sd.offset.resize(n + 1);
         ar(q + "count", sd.count), ar(q + "offset", sd.offset);
         sd.list.resize(sd.offset[sd.ids.size()]);
         ar(q + "list", sd.list), ar(q + "x_build", sd.x_build), ar(q + "thickness", sd.thickness);
@@ -128,6 +132,10 @@ class ContactSystem {
 
   /// Node contact forces (3 per node; empty without FEM slaves or deformable masters).
   View<const Real> nodeForces() const { return node_force_.cview(); }
+  /// Particle contact forces (3 per particle; empty without particle slaves).
+  View<const Real> particleForces() const { return particle_force_.cview(); }
+  /// Zeroes every force this system applies (a phase without contact).
+  void clearForces();
   Real energy() const { return energy_; }
   /// Kinetic energy of the free rigid targets (their nodes carry no mass).
   Real targetKinetic() const;

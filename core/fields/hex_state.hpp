@@ -8,6 +8,7 @@
 #include "backends/array.hpp"
 #include "backends/execution.hpp"
 #include "core/fields/field_accessors.hpp"
+#include "core/fields/field_registry.hpp"
 
 namespace ejecta {
 
@@ -17,52 +18,40 @@ struct HexGroup {
   Index part = 0;
 };
 
+/// What a scene's elements carry beyond the always-present fields.
+struct HexLayout {
+  int history_stride = 0;        ///< history values per element (the widest material's)
+  bool hourglass_state = false;  ///< some part has hourglass control (12 forces per element)
+  bool track_strain = false;     ///< output asks for the strain tensor
+};
+
 /// Element fields. Tensors are entity-major (6 components of element e at 6e..6e+5).
 /// The hourglass forces are allocated only when some part has hourglass control, the strain only
 /// when output asks for it, and history only as wide as the widest material needs.
 class HexState {
  public:
-  void resize(Index n_owned, Index n_ghost, int history_stride, bool hourglass_state,
-              bool track_strain) {
+  /// Sized for n_owned + n_ghost elements with the given layout; new elements are zero with
+  /// global ids continuing.
+  void resize(Index n_owned, Index n_ghost, const HexLayout& layout) {
+    const Index old = size();
+    layout_ = layout;
     n_owned_ = n_owned;
     n_ghost_ = n_ghost;
-    history_stride_ = history_stride;
-    const Index n = n_owned + n_ghost;
-    connectivity_ = Array<Index>("ejecta::hex::connectivity", 8 * n);
-    part_ = Array<Index>("ejecta::hex::part", n);
-    status_ = Array<std::uint8_t>("ejecta::hex::status", n);
-    stress_ = Array<Real>("ejecta::hex::stress", 6 * n);
-    strain_ = Array<Real>("ejecta::hex::strain", track_strain ? 6 * n : 0);
-    plastic_strain_ = Array<Real>("ejecta::hex::plastic_strain", n);
-    energy_ = Array<Real>("ejecta::hex::specific_internal_energy", n);
-    density_ = Array<Real>("ejecta::hex::density", n);
-    volume_ = Array<Real>("ejecta::hex::volume", n);
-    volume0_ = Array<Real>("ejecta::hex::initial_volume", n);
-    mass_ = Array<Real>("ejecta::hex::mass", n);
-    hourglass_ = Array<Real>("ejecta::hex::hourglass_force", hourglass_state ? 12 * n : 0);
-    bulk_viscosity_ = Array<Real>("ejecta::hex::bulk_viscosity", n);
-    history_ = Array<Real>("ejecta::hex::history", history_stride * n);
-    global_id_ = Array<GlobalId>("ejecta::hex::global_id", n);
-    for (Index i = 0; i < n; ++i) global_id_[i] = i;
+    fields::resizeFields(*this, size(), false);
+    for (Index i = old; i < size(); ++i) global_id_[i] = i;
   }
 
   Index size() const { return n_owned_ + n_ghost_; }
   Index ownedCount() const { return n_owned_; }
+  Index ghostCount() const { return n_ghost_; }
   Range owned() const { return Range{0, n_owned_}; }
-  int historyStride() const { return history_stride_; }
-
-  /// Restart archive of the state (see core/io/checkpoint.hpp).
-  template <class Ar>
-  void archive(Ar& ar) {
-    ar("hexes/status", status_), ar("hexes/stress", stress_), ar("hexes/strain", strain_);
-    ar("hexes/plastic_strain", plastic_strain_), ar("hexes/energy", energy_);
-    ar("hexes/density", density_), ar("hexes/volume", volume_), ar("hexes/mass", mass_);
-    ar("hexes/hourglass", hourglass_), ar("hexes/bulk_viscosity", bulk_viscosity_);
-    ar("hexes/history", history_);
-  }
+  int historyStride() const { return layout_.history_stride; }
+  const HexLayout& layout() const { return layout_; }
 
   std::vector<HexGroup>& groups() { return groups_; }
   const std::vector<HexGroup>& groups() const { return groups_; }
+  /// Groups from the part array (elements sorted by part).
+  void rebuildGroups() { groups_ = fields::groupsByPart<HexGroup>(part_, size()); }
 
   EJECTA_FIELD(connectivity, connectivity_, Index)
   EJECTA_FIELD(part, part_, Index)
@@ -80,22 +69,48 @@ class HexState {
   EJECTA_FIELD(history, history_, Real)
   EJECTA_FIELD(globalId, global_id_, GlobalId)
 
-  std::size_t bytes() const {
-    return connectivity_.bytes() + part_.bytes() + status_.bytes() + stress_.bytes() +
-           strain_.bytes() + plastic_strain_.bytes() + energy_.bytes() + density_.bytes() +
-           volume_.bytes() + volume0_.bytes() + mass_.bytes() + hourglass_.bytes() +
-           bulk_viscosity_.bytes() + history_.bytes() + global_id_.bytes();
+  /// The field registry: f(name, array, components per element; 0 = not allocated).
+  template <class F>
+  void forEachField(F&& f) {
+    fieldList(*this, f);
+  }
+  template <class F>
+  void forEachField(F&& f) const {
+    fieldList(*this, f);
   }
 
+  /// Restart archive of the state (see core/io/checkpoint.hpp).
+  template <class Ar>
+  void archive(Ar& ar) {
+    fields::archiveFields(*this, ar, "hexes/");
+  }
+  std::size_t bytes() const { return fields::fieldBytes(*this); }
+
  private:
+  template <class Self, class F>
+  static void fieldList(Self& s, F& f) {
+    const HexLayout& l = s.layout_;
+    f("connectivity", s.connectivity_, 8), f("part", s.part_, 1), f("status", s.status_, 1);
+    f("stress", s.stress_, 6), f("strain", s.strain_, l.track_strain ? 6 : 0);
+    f("plastic_strain", s.plastic_strain_, 1), f("energy", s.energy_, 1);
+    f("density", s.density_, 1), f("volume", s.volume_, 1), f("initial_volume", s.volume0_, 1);
+    f("mass", s.mass_, 1), f("hourglass", s.hourglass_, l.hourglass_state ? 12 : 0);
+    f("bulk_viscosity", s.bulk_viscosity_, 1), f("history", s.history_, l.history_stride);
+    f("global_id", s.global_id_, 1);
+  }
+
   Index n_owned_ = 0, n_ghost_ = 0;
-  int history_stride_ = 0;
+  HexLayout layout_;
   std::vector<HexGroup> groups_;
-  Array<Index> connectivity_, part_;
-  Array<std::uint8_t> status_;
-  Array<Real> stress_, strain_, plastic_strain_, energy_, density_, volume_, volume0_, mass_;
-  Array<Real> hourglass_, bulk_viscosity_, history_;
-  Array<GlobalId> global_id_;
+  Array<Index> connectivity_{"ejecta::hex::connectivity"}, part_{"ejecta::hex::part"};
+  Array<std::uint8_t> status_{"ejecta::hex::status"};
+  Array<Real> stress_{"ejecta::hex::stress"}, strain_{"ejecta::hex::strain"};
+  Array<Real> plastic_strain_{"ejecta::hex::plastic_strain"};
+  Array<Real> energy_{"ejecta::hex::specific_internal_energy"}, density_{"ejecta::hex::density"};
+  Array<Real> volume_{"ejecta::hex::volume"}, volume0_{"ejecta::hex::initial_volume"};
+  Array<Real> mass_{"ejecta::hex::mass"}, hourglass_{"ejecta::hex::hourglass_force"};
+  Array<Real> bulk_viscosity_{"ejecta::hex::bulk_viscosity"}, history_{"ejecta::hex::history"};
+  Array<GlobalId> global_id_{"ejecta::hex::global_id"};
 };
 
 }  // namespace ejecta

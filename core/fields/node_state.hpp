@@ -6,6 +6,8 @@
 
 #include "backends/array.hpp"
 #include "backends/execution.hpp"
+#include "core/fields/field_accessors.hpp"
+#include "core/fields/field_registry.hpp"
 
 namespace ejecta {
 
@@ -16,54 +18,57 @@ class NodeState {
   NodeState() = default;
   explicit NodeState(Index n_owned, Index n_ghost = 0) { resize(n_owned, n_ghost); }
 
+  /// Sized for n_owned + n_ghost nodes; new nodes are zero with global ids continuing.
   void resize(Index n_owned, Index n_ghost = 0) {
+    const Index old = size();
     n_owned_ = n_owned;
     n_ghost_ = n_ghost;
-    const Index n = n_owned + n_ghost;
-    x_ = Array<Real>("ejecta::nodes::position", 3 * n);
-    v_ = Array<Real>("ejecta::nodes::velocity", 3 * n);
-    a_ = Array<Real>("ejecta::nodes::acceleration", 3 * n);
-    mass_ = Array<Real>("ejecta::nodes::mass", n);
-    boundary_ = Array<std::uint8_t>("ejecta::nodes::boundary", n);
-    global_id_ = Array<GlobalId>("ejecta::nodes::global_id", n);
-    for (Index i = 0; i < n; ++i) global_id_[i] = i;
+    fields::resizeFields(*this, size(), false);
+    for (Index i = old; i < size(); ++i) global_id_[i] = i;
   }
 
   Index size() const { return n_owned_ + n_ghost_; }
   Index ownedCount() const { return n_owned_; }
+  Index ghostCount() const { return n_ghost_; }
   Range owned() const { return Range{0, n_owned_}; }
   Range all() const { return Range{0, size()}; }
 
-  Array<Real>& position() { return x_; }
-  Array<Real>& velocity() { return v_; }
-  Array<Real>& acceleration() { return a_; }
-  Array<Real>& mass() { return mass_; }
-  Array<std::uint8_t>& boundary() { return boundary_; }
-  Array<GlobalId>& globalId() { return global_id_; }
-  const Array<Real>& position() const { return x_; }
-  const Array<Real>& velocity() const { return v_; }
-  const Array<Real>& acceleration() const { return a_; }
-  const Array<Real>& mass() const { return mass_; }
-  const Array<std::uint8_t>& boundary() const { return boundary_; }
-  const Array<GlobalId>& globalId() const { return global_id_; }
+  EJECTA_FIELD(position, x_, Real)
+  EJECTA_FIELD(velocity, v_, Real)
+  EJECTA_FIELD(acceleration, a_, Real)
+  EJECTA_FIELD(mass, mass_, Real)
+  EJECTA_FIELD(boundary, boundary_, std::uint8_t)
+  EJECTA_FIELD(globalId, global_id_, GlobalId)
+
+  /// The field registry: f(name, array, components per node) for every per-node array.
+  template <class F>
+  void forEachField(F&& f) {
+    fieldList(*this, f);
+  }
+  template <class F>
+  void forEachField(F&& f) const {
+    fieldList(*this, f);
+  }
 
   /// Restart archive of the state (see core/io/checkpoint.hpp).
   template <class Ar>
   void archive(Ar& ar) {
-    ar("nodes/x", x_), ar("nodes/v", v_), ar("nodes/a", a_), ar("nodes/mass", mass_);
-    ar("nodes/boundary", boundary_);
+    fields::archiveFields(*this, ar, "nodes/");
   }
-
-  std::size_t bytes() const {
-    return x_.bytes() + v_.bytes() + a_.bytes() + mass_.bytes() + boundary_.bytes() +
-           global_id_.bytes();
-  }
+  std::size_t bytes() const { return fields::fieldBytes(*this); }
 
  private:
+  template <class Self, class F>
+  static void fieldList(Self& s, F& f) {
+    f("x", s.x_, 3), f("v", s.v_, 3), f("a", s.a_, 3), f("mass", s.mass_, 1);
+    f("boundary", s.boundary_, 1), f("global_id", s.global_id_, 1);
+  }
+
   Index n_owned_ = 0, n_ghost_ = 0;
-  Array<Real> x_, v_, a_, mass_;
-  Array<std::uint8_t> boundary_;
-  Array<GlobalId> global_id_;
+  Array<Real> x_{"ejecta::nodes::position"}, v_{"ejecta::nodes::velocity"};
+  Array<Real> a_{"ejecta::nodes::acceleration"}, mass_{"ejecta::nodes::mass"};
+  Array<std::uint8_t> boundary_{"ejecta::nodes::boundary"};
+  Array<GlobalId> global_id_{"ejecta::nodes::global_id"};
 };
 
 }  // namespace ejecta

@@ -1,15 +1,17 @@
 /// \file
 /// SPH particle state, structure of arrays (DESIGN.md §4), contiguous by part so that a part's
-/// material dispatches once. Allocated only when a scene has particles.
+/// material dispatches once. Allocated only when a scene has particles; grows by births
+/// (append, count-then-fill) with amortised capacity.
 #pragma once
 
 #include <cstdint>
-#include <type_traits>
+#include <stdexcept>
 #include <vector>
 
 #include "backends/array.hpp"
 #include "backends/execution.hpp"
 #include "core/fields/field_accessors.hpp"
+#include "core/fields/field_registry.hpp"
 
 namespace ejecta {
 
@@ -21,75 +23,78 @@ struct ParticleGroup {
   Index part = 0;
 };
 
+/// What a scene's particles carry beyond the always-present fields.
+struct ParticleLayout {
+  int history_stride = 0;          ///< history values per particle (the widest material's)
+  bool artificial_stress = false;  ///< some part uses Monaghan's artificial stress
+};
+
 /// Vectors and tensors are entity-major (3 or 6 or 9 components of particle i contiguous).
 /// The velocity gradient L (9, row-major L_ab = dv_a/dx_b) is the rate pass's output; the
-/// artificial stress R (6) exists only when a part uses it.
+/// artificial stress R (6) exists only when a part uses it. Owned particles first, ghosts
+/// after (ghosts are the halo layer's; births need none present).
 class ParticleState {
  public:
-  void resize(Index n, int history_stride, bool artificial_stress) {
-    n_ = n;
-    history_stride_ = history_stride;
-    x_ = Array<Real>("ejecta::sph::position", 3 * n);
-    v_ = Array<Real>("ejecta::sph::velocity", 3 * n);
-    a_ = Array<Real>("ejecta::sph::acceleration", 3 * n);
-    mass_ = Array<Real>("ejecta::sph::mass", n);
-    density_ = Array<Real>("ejecta::sph::density", n);
-    volume_ = Array<Real>("ejecta::sph::volume", n);
-    h_ = Array<Real>("ejecta::sph::smoothing_length", n);
-    h0_ = Array<Real>("ejecta::sph::initial_smoothing_length", n);
-    spacing_ = Array<Real>("ejecta::sph::initial_spacing", n);
-    energy_ = Array<Real>("ejecta::sph::specific_internal_energy", n);
-    heating_ = Array<Real>("ejecta::sph::viscous_heating_rate", n);
-    stress_ = Array<Real>("ejecta::sph::stress", 6 * n);
-    plastic_strain_ = Array<Real>("ejecta::sph::plastic_strain", n);
-    grad_v_ = Array<Real>("ejecta::sph::velocity_gradient", 9 * n);
-    sound_speed_ = Array<Real>("ejecta::sph::sound_speed", n);
-    art_stress_ = Array<Real>("ejecta::sph::artificial_stress", artificial_stress ? 6 * n : 0);
-    part_ = Array<Index>("ejecta::sph::part", n);
-    status_ = Array<std::uint8_t>("ejecta::sph::status", n);
-    fixed_ = Array<std::uint8_t>("ejecta::sph::fixed_axes", n);
-    parent_ = Array<Index>("ejecta::sph::parent_element", n, Index(-1));
-    xi_ = Array<Real>("ejecta::sph::parent_natural_coordinates", 3 * n);
-    history_ = Array<Real>("ejecta::sph::history", history_stride * n);
-    global_id_ = Array<GlobalId>("ejecta::sph::global_id", n);
-    for (Index i = 0; i < n; ++i) global_id_[i] = i;
+  /// Sized for n_owned + n_ghost particles; new particles are zero, unbonded (parent -1), with
+  /// global ids continuing.
+  void resize(Index n_owned, Index n_ghost, const ParticleLayout& layout) {
+    layout_ = layout;
+    grow(n_owned, n_ghost, false);
   }
 
-  Index size() const { return n_; }
-  Range all() const { return Range{0, n_}; }
-  int historyStride() const { return history_stride_; }
-  std::vector<ParticleGroup>& groups() { return groups_; }
-  const std::vector<ParticleGroup>& groups() const { return groups_; }
-
-  /// Calls f(name, array, components per particle) for every per-particle array.
-  template <class F>
-  void forEachArray(F&& f) {
-    f("x", x_, 3), f("v", v_, 3), f("a", a_, 3), f("mass", mass_, 1), f("density", density_, 1);
-    f("volume", volume_, 1);
-    f("h", h_, 1), f("h0", h0_, 1), f("spacing", spacing_, 1), f("energy", energy_, 1);
-    f("heating", heating_, 1), f("stress", stress_, 6), f("plastic_strain", plastic_strain_, 1);
-    f("grad_v", grad_v_, 9), f("sound_speed", sound_speed_, 1), f("art_stress", art_stress_, 6);
-    f("part", part_, 1), f("status", status_, 1), f("fixed", fixed_, 1), f("parent", parent_, 1);
-    f("xi", xi_, 3), f("history", history_, history_stride_), f("global_id", global_id_, 1);
+  /// Births, step one of count-then-fill: room for `count` more owned particles at the end
+  /// (amortised growth), returned as their range for the caller to fill. sortByPart() then
+  /// restores the part groups.
+  Range append(Index count) {
+    if (n_ghost_ != 0)
+      throw std::logic_error("ParticleState::append: ghosts must be dropped before births");
+    const Index first = n_owned_;
+    grow(n_owned_ + count, 0, true);
+    return Range{first, n_owned_};
   }
 
+  /// Stable sort by part (groups contiguous again after births); returns the permutation applied
+  /// (new particle k is old order[k]).
+  std::vector<Index> sortByPart() {
+    std::vector<Index> order = fields::orderByPart(part_, size());
+    permute(order);
+    return order;
+  }
   /// Reorders every per-particle array: new particle k is old particle order[k]. Groups must
   /// stay contiguous (the caller keeps the order stable within each part).
   void permute(const std::vector<Index>& order) {
-    forEachArray([&](const char*, auto& arr, int stride) {
-      if (arr.size() == 0) return;
-      std::vector<std::decay_t<decltype(arr[0])>> copy(arr.data(), arr.data() + arr.size());
-      for (Index k = 0; k < n_; ++k)
-        for (int c = 0; c < stride; ++c) arr[stride * k + c] = copy[stride * order[k] + c];
-    });
+    fields::permuteFields(*this, order);
+    rebuildGroups();
+  }
+  void rebuildGroups() { groups_ = fields::groupsByPart<ParticleGroup>(part_, size()); }
+
+  Index size() const { return n_owned_ + n_ghost_; }
+  Index ownedCount() const { return n_owned_; }
+  Index ghostCount() const { return n_ghost_; }
+  Range owned() const { return Range{0, n_owned_}; }
+  Range all() const { return Range{0, size()}; }
+  int historyStride() const { return layout_.history_stride; }
+  const ParticleLayout& layout() const { return layout_; }
+  std::vector<ParticleGroup>& groups() { return groups_; }
+  const std::vector<ParticleGroup>& groups() const { return groups_; }
+
+  /// The field registry: f(name, array, components per particle; 0 = not allocated).
+  template <class F>
+  void forEachField(F&& f) {
+    fieldList(*this, f);
+  }
+  template <class F>
+  void forEachField(F&& f) const {
+    fieldList(*this, f);
   }
 
-  /// Restart archive of the state (see core/io/checkpoint.hpp).
+  /// Restart archive of the state (see core/io/checkpoint.hpp): the arrays and the next id.
   template <class Ar>
   void archive(Ar& ar) {
-    forEachArray(
-        [&](const char* name, auto& arr, int) { ar(std::string("particles/") + name, arr); });
+    fields::archiveFields(*this, ar, "particles/");
+    ar.scalar("particles/next_global_id", next_id_);
   }
+  std::size_t bytes() const { return fields::fieldBytes(*this); }
 
   EJECTA_FIELD(position, x_, Real)
   EJECTA_FIELD(velocity, v_, Real)
@@ -115,23 +120,51 @@ class ParticleState {
   EJECTA_FIELD(history, history_, Real)
   EJECTA_FIELD(globalId, global_id_, GlobalId)
 
-  std::size_t bytes() const {
-    return x_.bytes() + v_.bytes() + a_.bytes() + mass_.bytes() + density_.bytes() + volume_.bytes() + h_.bytes() +
-           h0_.bytes() + spacing_.bytes() + energy_.bytes() + heating_.bytes() + stress_.bytes() +
-           plastic_strain_.bytes() + grad_v_.bytes() + sound_speed_.bytes() + art_stress_.bytes() +
-           part_.bytes() + status_.bytes() + fixed_.bytes() + parent_.bytes() + xi_.bytes() +
-           history_.bytes() + global_id_.bytes();
+ private:
+  void grow(Index n_owned, Index n_ghost, bool amortised) {
+    const Index old = size();
+    n_owned_ = n_owned;
+    n_ghost_ = n_ghost;
+    fields::resizeFields(*this, size(), amortised);
+    for (Index i = old; i < size(); ++i) {
+      parent_[i] = -1;
+      global_id_[i] = next_id_++;
+    }
   }
 
- private:
-  Index n_ = 0;
-  int history_stride_ = 0;
+  template <class Self, class F>
+  static void fieldList(Self& s, F& f) {
+    const ParticleLayout& l = s.layout_;
+    f("x", s.x_, 3), f("v", s.v_, 3), f("a", s.a_, 3), f("mass", s.mass_, 1);
+    f("density", s.density_, 1), f("volume", s.volume_, 1), f("h", s.h_, 1);
+    f("h0", s.h0_, 1), f("spacing", s.spacing_, 1), f("energy", s.energy_, 1);
+    f("heating", s.heating_, 1), f("stress", s.stress_, 6);
+    f("plastic_strain", s.plastic_strain_, 1), f("grad_v", s.grad_v_, 9);
+    f("sound_speed", s.sound_speed_, 1), f("art_stress", s.art_stress_, l.artificial_stress ? 6 : 0);
+    f("part", s.part_, 1), f("status", s.status_, 1), f("fixed", s.fixed_, 1);
+    f("parent", s.parent_, 1), f("xi", s.xi_, 3), f("history", s.history_, l.history_stride);
+    f("global_id", s.global_id_, 1);
+  }
+
+  Index n_owned_ = 0, n_ghost_ = 0;
+  GlobalId next_id_ = 0;
+  ParticleLayout layout_;
   std::vector<ParticleGroup> groups_;
-  Array<Real> x_, v_, a_, mass_, density_, volume_, h_, h0_, spacing_, energy_, heating_, stress_;
-  Array<Real> plastic_strain_, grad_v_, sound_speed_, art_stress_, xi_, history_;
-  Array<Index> part_, parent_;
-  Array<std::uint8_t> status_, fixed_;
-  Array<GlobalId> global_id_;
+  Array<Real> x_{"ejecta::sph::position"}, v_{"ejecta::sph::velocity"};
+  Array<Real> a_{"ejecta::sph::acceleration"}, mass_{"ejecta::sph::mass"};
+  Array<Real> density_{"ejecta::sph::density"}, volume_{"ejecta::sph::volume"};
+  Array<Real> h_{"ejecta::sph::smoothing_length"}, h0_{"ejecta::sph::initial_smoothing_length"};
+  Array<Real> spacing_{"ejecta::sph::initial_spacing"};
+  Array<Real> energy_{"ejecta::sph::specific_internal_energy"};
+  Array<Real> heating_{"ejecta::sph::viscous_heating_rate"}, stress_{"ejecta::sph::stress"};
+  Array<Real> plastic_strain_{"ejecta::sph::plastic_strain"};
+  Array<Real> grad_v_{"ejecta::sph::velocity_gradient"}, sound_speed_{"ejecta::sph::sound_speed"};
+  Array<Real> art_stress_{"ejecta::sph::artificial_stress"};
+  Array<Index> part_{"ejecta::sph::part"};
+  Array<std::uint8_t> status_{"ejecta::sph::status"}, fixed_{"ejecta::sph::fixed_axes"};
+  Array<Index> parent_{"ejecta::sph::parent_element"};
+  Array<Real> xi_{"ejecta::sph::parent_natural_coordinates"}, history_{"ejecta::sph::history"};
+  Array<GlobalId> global_id_{"ejecta::sph::global_id"};
 };
 
 }  // namespace ejecta

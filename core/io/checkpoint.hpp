@@ -2,7 +2,7 @@
 /// Restart archives: one visitor interface, two directions. State owners describe themselves
 /// once in `template <class Ar> void archive(Ar& ar)` by calling ar(name, array), ar.scalar(name,
 /// value) and ar.vector(name, std::vector); CheckpointWriter stores each as an HDF5 dataset,
-/// CheckpointReader reads it back, checking that the sizes match the scene being restarted.
+/// CheckpointReader reads it back, sizing each array from the file.
 #pragma once
 
 #include <algorithm>
@@ -42,9 +42,12 @@ class CheckpointWriter {
 class CheckpointReader {
  public:
   explicit CheckpointReader(const H5File& h) : h_(h) {}
+  /// Reads the array, sized from the file (the state takes the file's entity counts: births
+  /// change them after set-up).
   template <class T>
   void operator()(const std::string& name, Array<T>& a) {
-    const auto v = read<T>("/" + name, a.size());
+    const auto v = read<T>("/" + name, -1);
+    a.resize(static_cast<Index>(v.size()));
     std::copy(v.begin(), v.end(), a.begin());
   }
   void vector(const std::string& name, std::vector<Real>& v) {

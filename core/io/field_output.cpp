@@ -62,20 +62,20 @@ bool FieldWriter::wants(const std::string& field) const {
   return f.empty() || std::find(f.begin(), f.end(), field) != f.end();
 }
 
-void FieldWriter::write(const driver::Solver& solver) {
+void FieldWriter::write(const State& state) {
   char name[32];
   std::snprintf(name, sizeof name, "fields_%04zu.h5", steps_.size());
   const fs::path final_path = dir_ / name, tmp = dir_ / (std::string(name) + ".tmp");
   const bool f32 = scene_.output.field_float32;
   Step st;
-  st.time = solver.time();
+  st.time = state.clock.time;
   st.file = name;
   {
     H5File h = H5File::create(tmp.string());
-    h.attribute("time", static_cast<double>(solver.time()));
-    h.attribute("cycle", static_cast<std::int64_t>(solver.cycle()));
-    const NodeState& N = solver.nodes();
-    const HexState& H = solver.hexes();
+    h.attribute("time", static_cast<double>(state.clock.time));
+    h.attribute("cycle", static_cast<std::int64_t>(state.clock.cycle));
+    const NodeState& N = state.nodes;
+    const HexState& H = state.hexes;
     const std::uint64_t nn = static_cast<std::uint64_t>(N.size()),
                         ne = static_cast<std::uint64_t>(H.size());
     st.nodes = nn;
@@ -106,7 +106,7 @@ void FieldWriter::write(const driver::Solver& solver) {
         h.write("/structure/node/displacement", u.data(), {nn, 3}, f32);
       }
     }
-    const ParticleState& P = solver.particles();
+    const ParticleState& P = state.particles;
     const std::uint64_t np = static_cast<std::uint64_t>(P.size());
     st.particles = np;
     if (np > 0) {

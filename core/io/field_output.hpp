@@ -11,7 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "core/driver/solver.hpp"
+#include "core/fields/state.hpp"
+#include "core/scene/scene.hpp"
 
 namespace ejecta::io {
 
@@ -21,8 +22,8 @@ class FieldWriter {
   /// in the index, later ones are replaced.
   FieldWriter(const std::filesystem::path& dir, const scene::Scene& s,
               std::optional<double> resume_time = std::nullopt);
-  /// Writes the solver's current state as the next snapshot and rewrites the index.
-  void write(const driver::Solver& solver);
+  /// Writes the state as the next snapshot and rewrites the index.
+  void write(const State& state);
   /// Snapshots written so far.
   std::size_t count() const { return steps_.size(); }
   /// Bytes of the last snapshot file.

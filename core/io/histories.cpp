@@ -56,25 +56,26 @@ HistoryWriter::HistoryWriter(const std::filesystem::path& dir,
               resume_time);
 }
 
-void HistoryWriter::write(const driver::Solver& s, const driver::Energies& e,
-                          const std::vector<driver::PartSums>& parts) {
-  glstat_ << s.time() << ',' << s.cycle() << ',' << s.nextDt() << ',' << e.kinetic << ','
-          << e.internal << ',' << e.hourglass << ',' << e.contact << ',' << e.viscous << ','
-          << e.external_work << ',' << e.total << ',' << e.ratio << ',' << s.limitingElement()
-          << ',' << s.erodedCount() << ',' << s.particles().size() << '\n';
-  for (std::size_t p = 0; p < parts.size(); ++p) {
-    const auto& ps = parts[p];
-    matsum_ << s.time() << ',' << part_names_[p] << ',' << ps.kinetic << ',' << ps.internal << ','
+void HistoryWriter::write(const HistoryRow& r) {
+  const diagnostics::Energies& e = r.energies;
+  glstat_ << r.time << ',' << r.cycle << ',' << r.dt << ',' << e.kinetic << ',' << e.internal
+          << ',' << e.hourglass << ',' << e.contact << ',' << e.viscous << ',' << e.external_work
+          << ',' << e.total << ',' << e.ratio << ',' << r.limiting_element << ',' << r.eroded
+          << ',' << r.particles << '\n';
+  for (std::size_t p = 0; p < r.parts.size(); ++p) {
+    const auto& ps = r.parts[p];
+    matsum_ << r.time << ',' << part_names_[p] << ',' << ps.kinetic << ',' << ps.internal << ','
             << ps.hourglass << ',' << ps.viscous << ',' << ps.momentum[0] << ',' << ps.momentum[1]
             << ',' << ps.momentum[2] << ',' << ps.mass << '\n';
   }
-  if (!rcforc_.is_open()) return;
-  for (const auto& r : s.contact().reports()) {
-    rcforc_ << s.time() << ',' << r.name;
-    for (const Real* v : {r.force, r.impulse, r.velocity, r.displacement})
-      for (int a = 0; a < 3; ++a) rcforc_ << ',' << v[a];
-    rcforc_ << ',' << r.active << '\n';
-  }
+  if (rcforc_.is_open())
+    for (const auto& c : r.contacts) {
+      rcforc_ << r.time << ',' << c.name;
+      for (const Real* v : {c.force, c.impulse, c.velocity, c.displacement})
+        for (int a = 0; a < 3; ++a) rcforc_ << ',' << v[a];
+      rcforc_ << ',' << c.active << '\n';
+    }
+  flush();
 }
 
 void HistoryWriter::flush() {

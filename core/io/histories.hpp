@@ -9,17 +9,30 @@
 #include <string>
 #include <vector>
 
-#include "core/driver/solver.hpp"
+#include "core/diagnostics/contact_report.hpp"
+#include "core/diagnostics/energies.hpp"
+#include "core/scene/scene.hpp"
 
 namespace ejecta::io {
+
+/// One sample of the run for the history files.
+struct HistoryRow {
+  Real time = 0, dt = 0;
+  std::int64_t cycle = 0;
+  Index limiting_element = -1;  ///< -1 when no element limits the step
+  Index eroded = 0, particles = 0;
+  diagnostics::Energies energies;
+  std::vector<diagnostics::PartSums> parts;
+  std::vector<diagnostics::ContactReport> contacts;
+};
 
 class HistoryWriter {
  public:
   /// resume_time: continue the files already in dir (a restart), keeping their rows up to it.
   HistoryWriter(const std::filesystem::path& dir, const std::vector<scene::Part>& parts,
                 bool contacts = false, std::optional<double> resume_time = std::nullopt);
-  void write(const driver::Solver& solver, const driver::Energies& e,
-             const std::vector<driver::PartSums>& parts);
+  /// Appends the row to every file and flushes them (a reader can follow with tail -f).
+  void write(const HistoryRow& row);
   void flush();
 
  private:

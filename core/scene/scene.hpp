@@ -93,6 +93,18 @@ struct NodeSet {
   std::vector<Index> nodes;  ///< sorted, unique
 };
 
+/// Nodes of the elements of `part`, ascending.
+inline std::vector<Index> partNodes(const Mesh& mesh, Index part) {
+  std::vector<char> in(static_cast<std::size_t>(mesh.nodeCount()), 0);
+  for (Index e = 0; e < mesh.elementCount(); ++e)
+    if (mesh.part[e] == part)
+      for (int k = 0; k < 8; ++k) in[static_cast<std::size_t>(mesh.conn[8 * e + k])] = 1;
+  std::vector<Index> nodes;
+  for (Index n = 0; n < mesh.nodeCount(); ++n)
+    if (in[static_cast<std::size_t>(n)]) nodes.push_back(n);
+  return nodes;
+}
+
 struct Boundary {
   Index node_set = 0;
   std::array<bool, 3> fix{false, false, false};
@@ -170,6 +182,17 @@ struct CorProbe {
   std::array<Real, 3> normal{0, 0, 1};
 };
 
+/// The systems a run can have, as bits of a set.
+enum SystemBits : unsigned { kSystemHex = 1, kSystemSph = 2, kSystemContact = 4 };
+
+/// A phase ([[phase]]): from `start` until the next phase's start, only `systems` run (a system
+/// that is off computes no forces: nodes and particles move ballistically under the others).
+struct PhaseDef {
+  std::string name;
+  Real start = 0;        ///< s
+  unsigned systems = 0;  ///< SystemBits
+};
+
 struct Scene {
   std::string deck_path;
   std::string deck_hash;  ///< FNV-1a of the deck text (after overrides are applied)
@@ -189,6 +212,18 @@ struct Scene {
   std::vector<NodalLoad> loads;
   std::vector<Target> targets;
   std::vector<CorProbe> cor_probes;
+  std::vector<PhaseDef> phases;  ///< empty: one phase with every system the scene has
 };
+
+/// The systems the scene's content needs: elements (hex), particles (sph), contacts, ties,
+/// targets or COR probes (contact).
+inline unsigned sceneSystems(const Scene& s) {
+  unsigned bits = 0;
+  if (s.mesh.elementCount() > 0) bits |= kSystemHex;
+  if (s.particles.size() > 0) bits |= kSystemSph;
+  if (!s.contacts.empty() || !s.ties.empty() || !s.targets.empty() || !s.cor_probes.empty())
+    bits |= kSystemContact;
+  return bits;
+}
 
 }  // namespace ejecta::scene

@@ -12,6 +12,7 @@
 
 #include "core/scene/buried_charge_mesh.hpp"
 #include "core/scene/mesh_generators.hpp"
+#include "core/scene/phase_reader.hpp"
 #include "kernels/fem/hex8_geometry.hpp"
 
 namespace ejecta::scene {
@@ -865,6 +866,7 @@ Scene buildScene(io::Deck& deck) {
   readInitialVelocities(root, s);
   readDetonations(root, s);
   readContacts(root, s);
+  readPhases(root, s);
   root.finish();
   return s;
 }

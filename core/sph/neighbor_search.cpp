@@ -177,15 +177,11 @@ std::vector<Index> NeighborSearch::cellOrder(const Array<Real>& x, const Array<R
   return order;
 }
 
-template void NeighborSearch::build<Serial>(const Array<Real>&, const Array<Real>&,
-                                            const Array<Index>&, const std::vector<Index>&, Real,
-                                            const Periodic&);
-template bool NeighborSearch::stale<Serial>(const Array<Real>&, const Array<Real>&) const;
-#if defined(EJECTA_HAVE_OPENMP)
-template void NeighborSearch::build<OpenMP>(const Array<Real>&, const Array<Real>&,
-                                            const Array<Index>&, const std::vector<Index>&, Real,
-                                            const Periodic&);
-template bool NeighborSearch::stale<OpenMP>(const Array<Real>&, const Array<Real>&) const;
-#endif
+#define EJECTA_NEIGHBOR_INSTANTIATE(Exec)                                                   \
+  template void NeighborSearch::build<Exec>(const Array<Real>&, const Array<Real>&,          \
+                                            const Array<Index>&, const std::vector<Index>&, \
+                                            Real, const Periodic&);                         \
+  template bool NeighborSearch::stale<Exec>(const Array<Real>&, const Array<Real>&) const;
+EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_NEIGHBOR_INSTANTIATE)
 
 }  // namespace ejecta::sph

@@ -407,18 +407,25 @@ struct SphForce {
 /// Central difference for particles: v^{n+1/2} = v^{n-1/2} + dt_avg a^n, x^{n+1} = x^n +
 /// dt v^{n+1/2}; the viscous / artificial-stress heating of the last force pass enters e over
 /// dt_avg. Reduces the work of gravity over the step (the only external force on particles).
+/// a^n is the one gather of the particle force sources: a_SPH + f_contact / m (contact_force
+/// empty without particle contact).
 struct SphIntegrate {
   View<Real> x, v, energy;
-  View<const Real> a, heating, mass;
+  View<const Real> a, contact_force, heating, mass;
   View<const std::uint8_t> fixed;  ///< bit k: velocity component k held at 0
   Real dt_avg, dt;
   Real gravity[3];
   Periodic periodic;
   EJ_HD void operator()(Index i, Real& work) const {
     Real gv = 0.0;
+    Real a_i[3] = {a[3 * i], a[3 * i + 1], a[3 * i + 2]};
+    if (!contact_force.empty()) {
+      const Real inv_m = 1.0 / mass[i];
+      for (int k = 0; k < 3; ++k) a_i[k] += contact_force[3 * i + k] * inv_m;
+    }
     for (int k = 0; k < 3; ++k) {
       const Real v_old = v[3 * i + k];
-      v[3 * i + k] = (fixed[i] >> k) & 1u ? 0.0 : v_old + dt_avg * a[3 * i + k];
+      v[3 * i + k] = (fixed[i] >> k) & 1u ? 0.0 : v_old + dt_avg * a_i[k];
       gv += gravity[k] * 0.5 * (v_old + v[3 * i + k]) * dt_avg;
       Real xk = x[3 * i + k] + dt * v[3 * i + k];
       if (periodic.on[k])

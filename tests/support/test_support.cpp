@@ -8,6 +8,9 @@
 #include <sstream>
 
 #include "core/app/cli.hpp"
+#include "core/fem/hex_system.hpp"
+#include "core/fem/node_integrator.hpp"
+#include "core/fields/initial_state.hpp"
 
 namespace ejecta::test {
 
@@ -33,6 +36,45 @@ scene::Scene sceneFromString(const std::string& text, const std::string& name) {
 
 std::unique_ptr<driver::Solver> makeTestSolver(const scene::Scene& s) {
   return driver::makeSolver(s, testBackend(), testThreads());
+}
+
+namespace {
+
+template <class Exec>
+class FemHarnessImpl final : public FemHarness {
+ public:
+  explicit FemHarnessImpl(const scene::Scene& s) {
+    initializeState(s, state_);
+    nodes_.setup(s, state_);
+    hex_.setup(s, state_);
+    hex_.computeForces(state_, 0.0);  // the initial pass, as the solver's
+  }
+  void updateElements(Real dt) override { hex_.computeForces(state_, dt); }
+  void integrateNodes(Real dt_avg, Real dt_new) override {
+    nodes_.integrate(state_, hex_.cornerForces(), {}, dt_avg, dt_new);
+  }
+  driver::Energies energies() const override {
+    diagnostics::EnergySources src;
+    src.group_hourglass = &hex_.groupHourglassWork();
+    src.group_viscous = &hex_.groupViscousWork();
+    return diagnostics::computeEnergies<Exec>(state_, src);
+  }
+
+ private:
+  fem::NodeIntegrator<Exec> nodes_;
+  fem::HexSystem<Exec> hex_;
+};
+
+}  // namespace
+
+std::unique_ptr<FemHarness> makeFemHarness(const scene::Scene& s) {
+#if defined(EJECTA_HAVE_OPENMP)
+  if (testBackend() == driver::Backend::OpenMP) {
+    if (testThreads() > 0) OpenMP::setThreads(testThreads());
+    return std::make_unique<FemHarnessImpl<OpenMP>>(s);
+  }
+#endif
+  return std::make_unique<FemHarnessImpl<Serial>>(s);
 }
 
 void runToEnd(driver::Solver& solver) {

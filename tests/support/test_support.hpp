@@ -25,6 +25,24 @@ scene::Scene sceneFromString(const std::string& text, const std::string& name = 
 /// Solver on the test backend.
 std::unique_ptr<driver::Solver> makeTestSolver(const scene::Scene& s);
 
+/// The hexahedron system and node integrator on the test backend without the driver, for tests
+/// that prescribe the motion (patch test, objectivity): element and node passes on demand.
+class FemHarness {
+ public:
+  virtual ~FemHarness() = default;
+  /// Element pass for the step dt just taken (0: forces of the current stress, no increment).
+  virtual void updateElements(Real dt) = 0;
+  /// Node pass: gathers the corner forces, v += dt_avg a, x += dt_new v.
+  virtual void integrateNodes(Real dt_avg, Real dt_new) = 0;
+  virtual driver::Energies energies() const = 0;
+  NodeState& nodes() { return state_.nodes; }
+  HexState& hexes() { return state_.hexes; }
+
+ protected:
+  State state_;
+};
+std::unique_ptr<FemHarness> makeFemHarness(const scene::Scene& s);
+
 /// Steps until the scene's end time (or max_cycles).
 void runToEnd(driver::Solver& solver);
 

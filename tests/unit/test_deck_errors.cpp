@@ -128,6 +128,26 @@ const std::vector<BadDeck> kCases = {
      "did you mean \"stiffness\"?"},
     {10, "poisson_ratio = 0.3\nyield_stress = \"1 MPa\"", 11, "unknown key 'yield_stress'"},
     {0, "[[boundary]]\nnode_set = \"bottom\"", 34, "needs 'fix' and/or 'velocity'"},
+    // Phases.
+    {0, "[[phase]]\nname = \"a\"\nstart = \"1 ns\"\nsystems = [\"hex\"]", 36,
+     "the first phase starts at 0 s"},
+    {0, "[[phase]]\nname = \"a\"\nsystems = [\"fem\"]", 36,
+     "unknown system 'fem' (hex, sph, contact)"},
+    {0, "[[phase]]\nname = \"a\"\nsystems = [\"sph\"]", 36,
+     "system 'sph' needs SPH particles, which the scene lacks"},
+    {0, "[[phase]]\nname = \"a\"\nsystems = [\"hex\", \"hex\"]", 36, "lists 'hex' twice"},
+    {0,
+     "[[phase]]\nname = \"a\"\nsystems = [\"hex\"]\n[[phase]]\nname = \"b\"\n"
+     "start = \"0 s\"\nsystems = []",
+     39, "must be later than the previous phase's start"},
+    {0,
+     "[[phase]]\nname = \"a\"\nsystems = [\"hex\"]\n[[phase]]\nname = \"b\"\n"
+     "start = \"5 us\"\nsystems = []",
+     39, "must be earlier than the run's end_time"},
+    {0,
+     "[[phase]]\nname = \"a\"\nsystems = [\"hex\"]\n[[phase]]\nname = \"a\"\n"
+     "start = \"0.5 us\"\nsystems = []",
+     38, "a phase named 'a' already exists"},
     // SPH parameters.
     {14, "material = \"steel\"\nsph = { cslh = 0 }", 15, "'cslh' must be positive"},
     {14, "material = \"steel\"\nsph = { hmin = 2.0, hmax = 1.5 }", 15,

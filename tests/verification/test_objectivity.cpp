@@ -17,7 +17,7 @@ constexpr Real kE = 200e9;
 
 /// Drives every node on x(t) = R_z(omega t) (X - c) + c, with the velocity that lands each node
 /// exactly on its next position, and updates the elements after each step.
-void spin(driver::Solver& solver, Real total_angle, int cycles) {
+void spin(test::FemHarness& solver, Real total_angle, int cycles) {
   const Real dt = 1e-7;
   const Real c[3] = {0.05, 0.05, 0.05};
   auto& x = solver.nodes().position();
@@ -42,7 +42,7 @@ void spin(driver::Solver& solver, Real total_angle, int cycles) {
 TEST(Objectivity, RigidRotationStaysStressFree) {
   const scene::Scene s = test::sceneFromString(
       test::elasticBoxDeck(3, "100 mm", "1 us", "{ form = \"stiffness\", coefficient = 0.1 }"));
-  auto solver = test::makeTestSolver(s);
+  auto solver = test::makeFemHarness(s);
   spin(*solver, 2 * std::numbers::pi, 10000);  // one full turn in 10,000 cycles
   Real worst = 0;
   for (Index e = 0; e < solver->hexes().size(); ++e)
@@ -56,7 +56,7 @@ TEST(Objectivity, RigidRotationStaysStressFree) {
 TEST(Objectivity, PrestressRotatesWithTheBody) {
   const scene::Scene s = test::sceneFromString(
       test::elasticBoxDeck(2, "100 mm", "1 us", "{ form = \"viscous\", coefficient = 0.1 }"));
-  auto solver = test::makeTestSolver(s);
+  auto solver = test::makeFemHarness(s);
   const math::Sym s0{{3e8, -1e8, 0.5e8, 1.2e8, 0.4e8, -0.7e8}};
   for (Index e = 0; e < solver->hexes().size(); ++e)
     for (int k = 0; k < 6; ++k) solver->hexes().stress()[6 * e + k] = s0.c[k];

@@ -67,7 +67,7 @@ TEST(PatchTest, LinearVelocityGivesExactUniformGradientInEveryElement) {
 
 TEST(PatchTest, SolverStrainIncrementIsUniformForLinearVelocity) {
   const scene::Scene s = irregularScene();
-  auto solver = test::makeTestSolver(s);
+  auto solver = test::makeFemHarness(s);
   auto& x = solver->nodes().position();
   auto& v = solver->nodes().velocity();
   for (Index n = 0; n < solver->nodes().size(); ++n)
@@ -92,7 +92,7 @@ TEST(PatchTest, SolverStrainIncrementIsUniformForLinearVelocity) {
 
 TEST(PatchTest, UniformStressGivesZeroForceOnInteriorNodes) {
   const scene::Scene s = irregularScene();
-  auto solver = test::makeTestSolver(s);
+  auto solver = test::makeFemHarness(s);
   const Real sigma[6] = {1e8, -3e7, 5e7, 2e7, -4e7, 6e7};  // Pa
   for (Index e = 0; e < solver->hexes().size(); ++e)
     for (int k = 0; k < 6; ++k) solver->hexes().stress()[6 * e + k] = sigma[k];

@@ -1,0 +1,21 @@
+/// \file
+/// What rcforc.csv and summary.json report per contact.
+#pragma once
+
+#include <string>
+
+#include "backends/types.hpp"
+
+namespace ejecta::diagnostics {
+
+struct ContactReport {
+  std::string name;
+  Real force[3] = {0, 0, 0};    ///< on the master surface at the last force pass (N)
+  Real impulse[3] = {0, 0, 0};  ///< integral of that force over time (N s)
+  Real velocity[3] = {0, 0, 0}, displacement[3] = {0, 0, 0};  ///< the master's rigid body
+  Index active = 0;          ///< slaves in contact at the last pass
+  Real max_penetration = 0;  ///< largest penetration over the run (m)
+  Index builds = 0;          ///< candidate searches
+};
+
+}  // namespace ejecta::diagnostics

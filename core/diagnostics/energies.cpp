@@ -1,0 +1,152 @@
+/// \file
+/// Energies, part sums and the state hash: blocked reductions, the same sums for any thread
+/// count (backends/parallel.hpp).
+#include "core/diagnostics/energies.hpp"
+
+#include "backends/parallel.hpp"
+#include "core/scene/scene_builder.hpp"
+#include "kernels/fem/hex8_element_update.hpp"
+
+namespace ejecta::diagnostics {
+
+namespace {
+
+/// sum of m |v|^2 / 2 over a range of point masses (nodes or particles).
+template <class Exec>
+Real kineticEnergy(const char* label, Range r, View<const Real> m, View<const Real> v) {
+  Real ke = 0.0;
+  parallel_reduce<Exec>(
+      label, r,
+      [=](Index i, Real& s) {
+        s += 0.5 * m[i] * (v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2]);
+      },
+      Sum<Real>(ke));
+  return ke;
+}
+
+/// sum of m e over a range (elements or particles).
+template <class Exec>
+Real internalEnergy(const char* label, Range r, View<const Real> m, View<const Real> e) {
+  Real ie = 0.0;
+  parallel_reduce<Exec>(
+      label, r, [=](Index i, Real& s) { s += m[i] * e[i]; }, Sum<Real>(ie));
+  return ie;
+}
+
+}  // namespace
+
+template <class Exec>
+Energies computeEnergies(const State& s, const EnergySources& src) {
+  Energies en;
+  const NodeState& N = s.nodes;
+  const HexState& H = s.hexes;
+  const ParticleState& P = s.particles;
+  en.kinetic = kineticEnergy<Exec>("ejecta::diagnostics::kinetic_energy", N.all(),
+                                   N.mass().cview(), N.velocity().cview());
+  en.internal = internalEnergy<Exec>("ejecta::diagnostics::internal_energy", H.owned(),
+                                     H.mass().cview(), H.energy().cview());
+  if (src.group_hourglass)
+    for (std::size_t g = 0; g < src.group_hourglass->size(); ++g) {
+      en.hourglass += (*src.group_hourglass)[g];
+      en.viscous += (*src.group_viscous)[g];
+    }
+  if (P.size() > 0) {
+    const Real ke = kineticEnergy<Exec>("ejecta::diagnostics::particle_kinetic_energy", P.all(),
+                                        P.mass().cview(), P.velocity().cview());
+    const Real ie = internalEnergy<Exec>("ejecta::diagnostics::particle_internal_energy",
+                                         P.all(), P.mass().cview(), P.energy().cview());
+    en.kinetic += ke;
+    en.internal += ie;
+  }
+  en.kinetic += src.target_kinetic;
+  en.contact = src.contact;
+  en.external_work = s.budget.external_work;
+  en.total = en.kinetic + en.internal + en.hourglass + en.viscous + en.contact;
+  const Real reference = s.budget.initial_total + s.budget.external_work;
+  en.ratio = reference != 0.0 ? en.total / reference : 1.0;
+  return en;
+}
+
+template <class Exec>
+std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, Index parts) {
+  std::vector<PartSums> out(static_cast<std::size_t>(parts));
+  const HexState& H = s.hexes;
+  const auto conn = H.connectivity().cview();
+  const auto vel = s.nodes.velocity().cview();
+  const auto me = H.mass().cview();
+  const auto e = H.energy().cview();
+  for (std::size_t g = 0; g < H.groups().size(); ++g) {
+    const HexGroup& grp = H.groups()[g];
+    PartSums ps;
+    parallel_reduce<Exec>(
+        "ejecta::diagnostics::part_sums", grp.range,
+        [=](Index i, PartSums& acc) {
+          const Real share = me[i] / 8.0;
+          for (int k = 0; k < 8; ++k) {
+            const Index n = conn[8 * i + k];
+            const Real vx = vel[3 * n], vy = vel[3 * n + 1], vz = vel[3 * n + 2];
+            acc.kinetic += 0.5 * share * (vx * vx + vy * vy + vz * vz);
+            acc.momentum[0] += share * vx;
+            acc.momentum[1] += share * vy;
+            acc.momentum[2] += share * vz;
+          }
+          acc.internal += me[i] * e[i];
+          acc.mass += me[i];
+        },
+        Sum<PartSums>(ps));
+    // The group's work terms after the reduction, which writes its whole result.
+    if (src.group_hourglass) {
+      ps.hourglass = (*src.group_hourglass)[g];
+      ps.viscous = (*src.group_viscous)[g];
+    }
+    out[static_cast<std::size_t>(grp.part)] += ps;
+  }
+  const ParticleState& P = s.particles;
+  const auto pm = P.mass().cview();
+  const auto pv = P.velocity().cview();
+  const auto pe = P.energy().cview();
+  for (const ParticleGroup& grp : P.groups()) {
+    PartSums ps;
+    parallel_reduce<Exec>(
+        "ejecta::diagnostics::particle_part_sums", grp.range,
+        [=](Index i, PartSums& acc) {
+          const Real vx = pv[3 * i], vy = pv[3 * i + 1], vz = pv[3 * i + 2];
+          acc.kinetic += 0.5 * pm[i] * (vx * vx + vy * vy + vz * vz);
+          acc.momentum[0] += pm[i] * vx;
+          acc.momentum[1] += pm[i] * vy;
+          acc.momentum[2] += pm[i] * vz;
+          acc.internal += pm[i] * pe[i];
+          acc.mass += pm[i];
+        },
+        Sum<PartSums>(ps));
+    out[static_cast<std::size_t>(grp.part)] += ps;
+  }
+  return out;
+}
+
+std::string stateHash(const State& s) {
+  const auto& x = s.nodes.position();
+  const auto& v = s.nodes.velocity();
+  const auto& st = s.hexes.stress();
+  std::uint64_t h = scene::fnv1a(x.data(), x.size() * sizeof(Real));
+  h = scene::fnv1a(v.data(), v.size() * sizeof(Real), h);
+  h = scene::fnv1a(st.data(), st.size() * sizeof(Real), h);
+  const ParticleState& P = s.particles;
+  if (P.size() > 0)
+    for (const Array<Real>* a : {&P.position(), &P.velocity(), &P.stress()})
+      h = scene::fnv1a(a->data(), a->size() * sizeof(Real), h);
+  return scene::hex64(h);
+}
+
+Index erodedCount(const HexState& h) {
+  Index n = 0;
+  for (Index e = 0; e < h.size(); ++e) n += h.status()[e] == fem::kEroded ? 1 : 0;
+  return n;
+}
+
+#define EJECTA_DIAGNOSTICS_INSTANTIATE(Exec)                                     \
+  template Energies computeEnergies<Exec>(const State&, const EnergySources&); \
+  template std::vector<PartSums> computePartSums<Exec>(const State&, const EnergySources&, Index);
+EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_DIAGNOSTICS_INSTANTIATE)
+
+}  // namespace ejecta::diagnostics

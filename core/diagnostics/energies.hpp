@@ -1,0 +1,60 @@
+/// \file
+/// Global energies, per-part sums and the state hash, read from the State and the work the
+/// systems accumulated (never from a solver).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/fields/state.hpp"
+
+namespace ejecta::diagnostics {
+
+/// Global energies (J). ratio = total / (initial total + external work). contact: the energy
+/// the contact springs hold and their dampers dissipated (minus the work of contact forces).
+struct Energies {
+  Real kinetic = 0, internal = 0, hourglass = 0, viscous = 0, contact = 0, external_work = 0;
+  Real total = 0;
+  Real ratio = 1;
+};
+
+/// Per-part sums: energies (J), momentum (kg m/s), mass (kg). Kinetic energy and momentum of a
+/// part use each element's m/8 share of its nodes.
+struct PartSums {
+  Real kinetic = 0, internal = 0, hourglass = 0, viscous = 0;
+  Real momentum[3] = {0, 0, 0};
+  Real mass = 0;
+  PartSums& operator+=(const PartSums& o) {
+    kinetic += o.kinetic;
+    internal += o.internal;
+    hourglass += o.hourglass;
+    viscous += o.viscous;
+    for (int i = 0; i < 3; ++i) momentum[i] += o.momentum[i];
+    mass += o.mass;
+    return *this;
+  }
+};
+
+/// Energies held outside the State's fields: hourglass and bulk-viscosity work per hexahedron
+/// group (J, accumulated by the hexahedron system), contact energy and the kinetic energy of
+/// free rigid targets (whose nodes carry no mass).
+struct EnergySources {
+  const std::vector<Real>* group_hourglass = nullptr;
+  const std::vector<Real>* group_viscous = nullptr;
+  Real contact = 0, target_kinetic = 0;
+};
+
+template <class Exec>
+Energies computeEnergies(const State& s, const EnergySources& src);
+
+/// Sums per part (indexed by part; parts without entities stay zero).
+template <class Exec>
+std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, Index parts);
+
+/// Hash of the final state (node x, v, element stress; particle x, v, stress): 16 hex digits.
+std::string stateHash(const State& s);
+
+/// Elements eroded so far.
+Index erodedCount(const HexState& h);
+
+}  // namespace ejecta::diagnostics

@@ -1,0 +1,134 @@
+/// \file
+/// HexSystem<Exec>: set-up of the groups and the corner CSR, and the element pass.
+#include "core/fem/hex_system.hpp"
+
+#include <limits>
+#include <sstream>
+
+#include "backends/parallel.hpp"
+#include "core/diagnostics/numerical_failure.hpp"
+
+namespace ejecta::fem {
+
+namespace {
+
+/// Elements per batch of the hex update (one AVX-512 register of doubles).
+constexpr int kHexBatch = 8;
+
+/// Reducer for a hex pass: MinLoc on the step, sums of the work terms.
+struct HexPassReducer {
+  using value_type = HexPassSums;
+  value_type& result;
+  explicit HexPassReducer(value_type& r) : result(r) {}
+  static value_type identity() { return {MinLoc<Real>::identity(), 0.0, 0.0}; }
+  static void join(value_type& a, const value_type& b) {
+    MinLoc<Real>::join(a.dt, b.dt);
+    a.hourglass_work += b.hourglass_work;
+    a.viscous_work += b.viscous_work;
+  }
+};
+
+}  // namespace
+
+template <class Exec>
+void HexSystem<Exec>::setup(const scene::Scene& s, const State& st) {
+  scene_ = &s;
+  const HexState& H = st.hexes;
+  for (const HexGroup& g : H.groups()) {
+    const scene::Part& part = s.parts[g.part];
+    models_.push_back(scene::deviceModel(s.materials[part.material]));
+    HexStepParams p{};
+    p.bulk = s.run.bulk;
+    p.hourglass_form = part.hourglass_form;
+    p.hourglass_coef = part.hourglass_coef;
+    p.erode_on_failure = part.erode_on_failure ? 1 : 0;
+    p.history_stride = H.historyStride();
+    params_.push_back(p);
+    group_hourglass_.push_back(0.0);
+    group_viscous_.push_back(0.0);
+  }
+  corner_force_.resize(24 * H.size());
+  // Node -> corner CSR (count, scan, fill); corners of a node in increasing element order, so
+  // the force gather sums in a fixed order for any thread count.
+  const Index nn = st.nodes.size(), ne = H.size();
+  corner_offset_.resize(nn + 1, 0);
+  const auto& conn = H.connectivity();
+  for (Index c = 0; c < 8 * ne; ++c) ++corner_offset_[conn[c] + 1];
+  for (Index n = 0; n < nn; ++n) corner_offset_[n + 1] += corner_offset_[n];
+  corner_.resize(8 * ne);
+  std::vector<Index> fill(corner_offset_.begin(), corner_offset_.end() - 1);
+  for (Index c = 0; c < 8 * ne; ++c) corner_[fill[conn[c]]++] = c;
+}
+
+template <class Exec>
+driver::StepLimit HexSystem<Exec>::computeForces(State& st, Real dt) {
+  HexState& H = st.hexes;
+  HexUpdateViews v;
+  v.connectivity = H.connectivity().cview();
+  v.x = st.nodes.position().cview();
+  v.v = st.nodes.velocity().cview();
+  v.mass = H.mass().cview();
+  v.status = H.status().view();
+  v.stress = H.stress().view();
+  v.strain = H.strain().view();
+  v.plastic_strain = H.plasticStrain().view();
+  v.energy = H.energy().view();
+  v.density = H.density().view();
+  v.volume = H.volume().view();
+  v.hourglass = H.hourglass().view();
+  v.bulk_viscosity = H.bulkViscosity().view();
+  v.history = H.history().view();
+  v.corner_force = corner_force_.view();
+  ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
+  for (std::size_t g = 0; g < H.groups().size(); ++g) {
+    const HexGroup& grp = H.groups()[g];
+    HexStepParams p = params_[g];
+    p.dt = dt;
+    p.time = st.clock.time;
+    HexPassSums r = HexPassReducer::identity();
+    std::visit(
+        [&](const auto& model) {
+          using M = std::decay_t<decltype(model)>;
+          if constexpr (!std::is_same_v<M, std::monostate>) {
+            // Whole batches of kHexBatch elements (geometry in vector lanes), then the tail.
+            HexUpdate<M> f{v, p, model};
+            const Index batches = grp.range.size() / kHexBatch;
+            const Index tail = grp.range.begin + batches * kHexBatch;
+            HexUpdateBatch<M, kHexBatch> fb{f, grp.range.begin};
+            parallel_reduce<Exec>("ejecta::fem::hex_update_batch", Range{0, batches}, fb,
+                                  HexPassReducer(r));
+            HexPassSums rt = HexPassReducer::identity();
+            parallel_reduce<Exec>("ejecta::fem::hex_update", Range{tail, grp.range.end}, f,
+                                  HexPassReducer(rt));
+            HexPassReducer::join(r, rt);
+          }
+        },
+        models_[g]);
+    MinLoc<Real>::join(best, r.dt);
+    group_hourglass_[g] += r.hourglass_work;
+    group_viscous_[g] += r.viscous_work;
+  }
+  if (best.loc >= 0 && best.val == kFailedElementDt) reportFailure(st, best.loc);
+  if (best.loc < 0) return {};
+  return {best.val, driver::LimitKind::Element, best.loc};
+}
+
+template <class Exec>
+void HexSystem<Exec>::reportFailure(const State& st, Index e) const {
+  const HexState& H = st.hexes;
+  const Index part = H.part()[e];
+  std::ostringstream os;
+  os.precision(6);
+  os << "element " << H.globalId()[e] << " of part '" << scene_->parts[part].name << "' ";
+  if (!(H.volume()[e] > 0.0))
+    os << "inverted (volume " << H.volume()[e] << " m^3)";
+  else
+    os << "has a non-finite stress or energy";
+  os << " at t = " << st.clock.time << " s (cycle " << st.clock.cycle << ")";
+  throw NumericalFailure(os.str(), e, part, st.clock.time);
+}
+
+#define EJECTA_HEX_SYSTEM_INSTANTIATE(Exec) template class HexSystem<Exec>;
+EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_HEX_SYSTEM_INSTANTIATE)
+
+}  // namespace ejecta::fem

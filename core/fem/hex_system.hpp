@@ -1,0 +1,63 @@
+/// \file
+/// The hexahedron system: per material group, strain rate -> material update -> corner forces
+/// (hourglass and bulk viscosity included), and the elements' critical step. Owns the corner
+/// forces (its force array), the node->corner CSR the node gather reads, and the hourglass and
+/// bulk-viscosity work per group.
+#pragma once
+
+#include <vector>
+
+#include "backends/array.hpp"
+#include "core/driver/step_control.hpp"
+#include "core/fields/state.hpp"
+#include "core/scene/device_model.hpp"
+#include "kernels/fem/hex8_element_update.hpp"
+
+namespace ejecta::fem {
+
+/// What the node gather reads from the hexahedron system.
+struct CornerForces {
+  View<const Index> offset;  ///< node -> corner CSR offsets (nodes + 1)
+  View<const Index> corner;  ///< corner ids 8 e + I, by element per node
+  View<const Real> force;    ///< 24 per element
+};
+
+template <class Exec>
+class HexSystem {
+ public:
+  /// Device models and step parameters per group, the corner CSR and force array.
+  void setup(const scene::Scene& s, const State& st);
+  /// Element pass at the state's time for the step dt just taken (0: the initial pass).
+  /// Returns the smallest raw critical step (before TSSF), kind None when no element is alive.
+  /// Throws NumericalFailure for an inverted element or a non-finite stress.
+  driver::StepLimit computeForces(State& st, Real dt);
+  /// Zero corner forces (a phase without the system: the nodes move ballistically).
+  void clearForces() { corner_force_.fill(0.0); }
+
+  CornerForces cornerForces() const {
+    return {corner_offset_.cview(), corner_.cview(), corner_force_.cview()};
+  }
+  const std::vector<Real>& groupHourglassWork() const { return group_hourglass_; }
+  const std::vector<Real>& groupViscousWork() const { return group_viscous_; }
+
+  /// Restart archive: corner forces (read by the next node gather) and the work per group.
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar("hexes/corner_force", corner_force_);
+    ar.vector("hexes/group_hourglass_work", group_hourglass_);
+    ar.vector("hexes/group_viscous_work", group_viscous_);
+  }
+
+ private:
+  [[noreturn]] void reportFailure(const State& st, Index e) const;
+
+  const scene::Scene* scene_ = nullptr;
+  std::vector<scene::DeviceModel> models_;
+  std::vector<HexStepParams> params_;
+  std::vector<Real> group_hourglass_, group_viscous_;  ///< accumulated work per group (J)
+  Array<Real> corner_force_{"ejecta::fem::corner_force"};
+  Array<Index> corner_offset_{"ejecta::fem::node_corner_offset"};
+  Array<Index> corner_{"ejecta::fem::node_corner"};
+};
+
+}  // namespace ejecta::fem

@@ -1,0 +1,95 @@
+/// \file
+/// NodeIntegrator<Exec>: constraints and initial velocities at set-up, the nodal step.
+#include "core/fem/node_integrator.hpp"
+
+#include "backends/parallel.hpp"
+#include "kernels/update/node_update.hpp"
+
+namespace ejecta::fem {
+
+template <class Exec>
+void NodeIntegrator<Exec>::setup(const scene::Scene& s, State& st) {
+  const scene::Mesh& mesh = s.mesh;
+  NodeState& nodes = st.nodes;
+  for (int i = 0; i < 3; ++i) gravity_[i] = s.run.gravity[i];
+  auto& v = nodes.velocity();
+  auto& x = nodes.position();
+  for (const auto& iv : s.initial_velocities) {
+    auto apply = [&](Index n) {
+      const Real r[3] = {x[3 * n] - iv.center[0], x[3 * n + 1] - iv.center[1],
+                         x[3 * n + 2] - iv.center[2]};
+      const auto& w = iv.angular_velocity;
+      const Real wxr[3] = {w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2],
+                           w[0] * r[1] - w[1] * r[0]};
+      for (int i = 0; i < 3; ++i) v[3 * n + i] = iv.velocity[i] + wxr[i];
+    };
+    if (iv.node_set) {
+      for (Index n : s.node_sets[*iv.node_set].nodes) apply(n);
+    } else {
+      for (Index e = 0; e < mesh.elementCount(); ++e)
+        if (mesh.part[e] == *iv.part)
+          for (int I = 0; I < 8; ++I) apply(mesh.conn[8 * e + I]);
+    }
+  }
+  auto& code = nodes.boundary();
+  bool prescribed = false;
+  for (const auto& b : s.boundaries)
+    for (int a = 0; a < 3; ++a) prescribed |= b.velocity[a].has_value();
+  if (prescribed) prescribed_velocity_.resize(3 * nodes.size());
+  for (const auto& b : s.boundaries)
+    for (Index n : s.node_sets[b.node_set].nodes)
+      for (int a = 0; a < 3; ++a) {
+        if (b.fix[a]) code[n] |= std::uint8_t(update::kFixX << a);
+        if (b.velocity[a]) {
+          code[n] |= std::uint8_t(update::kPrescribeX << a);
+          prescribed_velocity_[3 * n + a] = *b.velocity[a];
+        }
+      }
+  // Rigid-fixed parts hold their nodes in place.
+  for (Index e = 0; e < mesh.elementCount(); ++e)
+    if (s.materials[s.parts[mesh.part[e]].material].isRigid())
+      for (int I = 0; I < 8; ++I)
+        code[mesh.conn[8 * e + I]] |= update::kFixX | update::kFixY | update::kFixZ;
+  // Constraints act on the initial velocity too, so the initial energy is what is integrated.
+  for (Index n = 0; n < nodes.size(); ++n)
+    for (int a = 0; a < 3; ++a) {
+      if (code[n] & (update::kFixX << a)) v[3 * n + a] = 0.0;
+      if (code[n] & (update::kPrescribeX << a)) v[3 * n + a] = prescribed_velocity_[3 * n + a];
+    }
+  if (!s.loads.empty()) {
+    load_.resize(3 * nodes.size());
+    for (const scene::NodalLoad& l : s.loads)
+      for (Index n : s.node_sets[l.node_set].nodes)
+        for (int a = 0; a < 3; ++a) load_[3 * n + a] += l.force[a];
+  }
+}
+
+template <class Exec>
+Real NodeIntegrator<Exec>::integrate(State& st, const CornerForces& corners,
+                                     View<const Real> contact_force, Real dt_avg,
+                                     Real dt_new) const {
+  NodeState& nodes = st.nodes;
+  update::NodeUpdate f;
+  f.s.corner_offset = corners.offset;
+  f.s.corner = corners.corner;
+  f.s.corner_force = corners.force;
+  f.s.mass = nodes.mass().cview();
+  f.s.boundary = nodes.boundary().cview();
+  f.s.prescribed_velocity = prescribed_velocity_.cview();
+  f.s.contact_force = contact_force;
+  f.s.load = load_.cview();
+  f.s.x = nodes.position().view();
+  f.s.v = nodes.velocity().view();
+  f.s.a = nodes.acceleration().view();
+  f.p.dt_avg = dt_avg;
+  f.p.dt_new = dt_new;
+  for (int i = 0; i < 3; ++i) f.p.gravity[i] = gravity_[i];
+  Real work = 0.0;
+  parallel_reduce<Exec>("ejecta::update::node_update", nodes.all(), f, Sum<Real>(work));
+  return work;
+}
+
+#define EJECTA_NODE_INTEGRATOR_INSTANTIATE(Exec) template class NodeIntegrator<Exec>;
+EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_NODE_INTEGRATOR_INSTANTIATE)
+
+}  // namespace ejecta::fem

@@ -1,0 +1,31 @@
+/// \file
+/// Central-difference step of the nodes: the one gather of every nodal force source (corner
+/// forces of the hexahedron system, contact node forces, point loads, gravity), constraints
+/// (fixed, prescribed velocity) and v, x. Owns the constraint values and the point loads.
+#pragma once
+
+#include "backends/array.hpp"
+#include "core/fem/hex_system.hpp"
+#include "core/fields/state.hpp"
+#include "core/scene/scene.hpp"
+
+namespace ejecta::fem {
+
+template <class Exec>
+class NodeIntegrator {
+ public:
+  /// Initial velocities (translation + rotation), boundary codes and their values, rigid-fixed
+  /// parts held, constraints applied to the initial velocity; point loads summed per node.
+  void setup(const scene::Scene& s, State& st);
+  /// v^{n+1/2}, x^{n+1} from the corner forces and contact_force (3 per node, or empty);
+  /// returns the work of the external forces over the step.
+  Real integrate(State& st, const CornerForces& corners, View<const Real> contact_force,
+                 Real dt_avg, Real dt_new) const;
+
+ private:
+  Real gravity_[3] = {0, 0, 0};
+  Array<Real> prescribed_velocity_{"ejecta::nodes::prescribed_velocity"};
+  Array<Real> load_{"ejecta::nodes::point_load"};
+};
+
+}  // namespace ejecta::fem

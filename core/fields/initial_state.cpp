@@ -1,0 +1,156 @@
+/// \file
+/// Scene -> State at t = 0 (see initial_state.hpp).
+#include "core/fields/initial_state.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+#include "core/io/deck.hpp"
+#include "core/scene/lighting_time.hpp"
+#include "core/sph/smoothing_length.hpp"
+#include "kernels/fem/hex8_geometry.hpp"
+
+namespace ejecta {
+
+namespace {
+
+void initializeHexes(const scene::Scene& sc, State& s) {
+  const scene::Mesh& mesh = sc.mesh;
+  s.nodes.resize(mesh.nodeCount());
+  std::copy(mesh.x.begin(), mesh.x.end(), s.nodes.position().begin());
+  HexLayout layout;
+  for (const auto& p : sc.parts) {
+    layout.hourglass_state |= p.hourglass_form != fem::HourglassForm::None;
+    layout.history_stride =
+        std::max(layout.history_stride, sc.materials[p.material].historyStride());
+  }
+  layout.track_strain = sc.output.element_strain;
+  HexState& H = s.hexes;
+  H.resize(mesh.elementCount(), 0, layout);
+  std::copy(mesh.conn.begin(), mesh.conn.end(), H.connectivity().begin());
+  std::copy(mesh.part.begin(), mesh.part.end(), H.part().begin());
+  H.rebuildGroups();  // elements were sorted by part when the scene was built
+  const int history = layout.history_stride;
+  for (const HexGroup& g : H.groups()) {
+    const scene::Material& mat = sc.materials[sc.parts[g.part].material];
+    // Johnson-Cook temperature starts at the room temperature.
+    if (const auto* jc = std::get_if<scene::JohnsonCookParams>(&mat.model))
+      for (Index e = g.range.begin; e < g.range.end; ++e) H.history()[history * e] = jc->T_room;
+    const Real e0 = mat.initialSpecificEnergy();
+    for (Index e = g.range.begin; e < g.range.end; ++e) H.energy()[e] = e0;
+    // Explosive: lighting time at the initial centroid.
+    if (const auto* he = std::get_if<scene::HighExplosiveParams>(&mat.model))
+      for (Index e = g.range.begin; e < g.range.end; ++e) {
+        Real c[3] = {0, 0, 0};
+        for (int I = 0; I < 8; ++I)
+          for (int i = 0; i < 3; ++i) c[i] += 0.125 * mesh.x[3 * mesh.conn[8 * e + I] + i];
+        H.history()[history * e] = scene::lightingTime(sc, c, g.part, he->D);
+      }
+  }
+}
+
+void initializeParticles(const scene::Scene& sc, State& s) {
+  const scene::Particles& P = sc.particles;
+  const Index n = P.size();
+  if (n == 0) return;
+  ParticleLayout layout;
+  for (Index i = 0; i < n; ++i) {
+    const scene::Part& part = sc.parts[P.part[i]];
+    layout.history_stride =
+        std::max(layout.history_stride, sc.materials[part.material].historyStride());
+    layout.artificial_stress |= part.sph.artificial_stress > 0.0;
+  }
+  ParticleState& S = s.particles;
+  S.resize(n, 0, layout);
+  const std::vector<Real> spacing_max = sph::partSpacingMax(P.spacing, P.part, sc.parts.size());
+  for (Index i = 0; i < n; ++i) {
+    const scene::Part& part = sc.parts[P.part[i]];
+    const scene::Material& mat = sc.materials[part.material];
+    for (int a = 0; a < 3; ++a) {
+      S.position()[3 * i + a] = P.x[3 * i + a];
+      S.velocity()[3 * i + a] = P.velocity[3 * i + a];
+    }
+    S.mass()[i] = mat.density() * P.volume[i];
+    S.density()[i] = mat.density();
+    S.volume()[i] = S.mass()[i] / mat.density();
+    S.spacing()[i] = P.spacing[i];
+    S.initialSmoothingLength()[i] =
+        sph::initialSmoothingLength(part.sph.cslh, spacing_max[P.part[i]]);
+    S.smoothingLength()[i] = S.initialSmoothingLength()[i];
+    S.energy()[i] = mat.initialSpecificEnergy();
+    S.part()[i] = P.part[i];
+    S.fixedAxes()[i] = P.fixed[i];
+  }
+  S.rebuildGroups();
+  const int history = layout.history_stride;
+  for (const ParticleGroup& g : S.groups()) {
+    const scene::Material& mat = sc.materials[sc.parts[g.part].material];
+    for (Index i = g.range.begin; i < g.range.end; ++i) {
+      Real* h = history > 0 ? &S.history()[history * i] : nullptr;
+      if (const auto* jc = std::get_if<scene::JohnsonCookParams>(&mat.model)) h[0] = jc->T_room;
+      if (const auto* he = std::get_if<scene::HighExplosiveParams>(&mat.model))
+        h[0] = scene::lightingTime(sc, &S.position()[3 * i], g.part, he->D);
+    }
+  }
+}
+
+/// Element volume, density and mass from the undeformed mesh; m_e / 8 to each of its nodes.
+void assignElementMasses(const scene::Scene& sc, State& s) {
+  const scene::Mesh& mesh = sc.mesh;
+  for (Index e = 0; e < mesh.elementCount(); ++e) {
+    fem::Hex8Coords X;
+    for (int I = 0; I < 8; ++I)
+      for (int i = 0; i < 3; ++i) X.x[i][I] = mesh.x[3 * mesh.conn[8 * e + I] + i];
+    fem::Hex8Geometry g;
+    fem::computeHex8Geometry(X, g);
+    if (!(g.volume > 0.0)) {
+      std::ostringstream os;
+      os << sc.deck_path << ":1:1: error: element " << e << " of part '"
+         << sc.parts[mesh.part[e]].name << "' has non-positive initial volume " << g.volume
+         << " m^3 (inverted or degenerate mesh)";
+      throw io::DeckError(os.str());
+    }
+    const Real rho = sc.materials[sc.parts[mesh.part[e]].material].density();
+    s.hexes.volume()[e] = g.volume;
+    s.hexes.initialVolume()[e] = g.volume;
+    s.hexes.density()[e] = rho;
+    s.hexes.mass()[e] = rho * g.volume;
+    for (int I = 0; I < 8; ++I) s.nodes.mass()[mesh.conn[8 * e + I]] += rho * g.volume / 8.0;
+  }
+}
+
+/// A target body's mass is the given one, else its nodes' lumped mass. A free body carries it
+/// itself: its nodes' masses become zero (they move with the body) and its elements' masses
+/// are scaled to sum to the body's.
+std::vector<Real> assignTargetMasses(const scene::Scene& sc, State& s) {
+  std::vector<Real> mass;
+  for (const scene::Target& t : sc.targets) {
+    const std::vector<Index> nodes = scene::partNodes(sc.mesh, t.part);
+    Real node_mass = 0.0;
+    for (Index n : nodes) node_mass += s.nodes.mass()[n];
+    mass.push_back(t.mass > 0.0 ? t.mass : node_mass);
+    if (t.free)
+      for (Index n : nodes) s.nodes.mass()[n] = 0.0;
+  }
+  for (std::size_t k = 0; k < sc.targets.size(); ++k) {
+    if (!sc.targets[k].free) continue;
+    const Index part = sc.targets[k].part;
+    Real part_mass = 0.0;
+    for (Index e = 0; e < s.hexes.size(); ++e)
+      if (s.hexes.part()[e] == part) part_mass += s.hexes.mass()[e];
+    for (Index e = 0; e < s.hexes.size(); ++e)
+      if (s.hexes.part()[e] == part) s.hexes.mass()[e] *= mass[k] / part_mass;
+  }
+  return mass;
+}
+
+}  // namespace
+
+std::vector<Real> initializeState(const scene::Scene& scene, State& s) {
+  initializeHexes(scene, s);
+  assignElementMasses(scene, s);
+  initializeParticles(scene, s);
+  return assignTargetMasses(scene, s);
+}
+
+}  // namespace ejecta

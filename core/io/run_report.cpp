@@ -1,0 +1,170 @@
+/// \file
+/// Banner and summary.json.
+#include "core/io/run_report.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+
+#include <nlohmann/json.hpp>
+
+#include "core/io/log.hpp"
+#include "core/scene/mesh_quality.hpp"
+#include "ejecta_version.hpp"
+
+namespace ejecta::io {
+
+namespace fs = std::filesystem;
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+std::string duration(double s) {
+  if (!std::isfinite(s)) return "--";
+  if (s < 60) return fmt("%.1f s", s);
+  if (s < 3600) return fmt("%.1f min", s / 60);
+  return fmt("%.2f h", s / 3600);
+}
+
+std::vector<std::string> bannerLines(const scene::Scene& s, const State& st, const RunFacts& f) {
+  std::vector<std::string> out;
+  const Index ne = st.hexes.size(), nn = st.nodes.size(), np = st.particles.size();
+  out.push_back(std::string("Ejecta ") + build::kVersion + " (commit " + build::kCommit + ", " +
+                build::kBuildType + ") - explicit FEM-SPH for buried-charge loading");
+  if (!s.run.title.empty()) out.push_back("  title:    " + s.run.title);
+  out.push_back("  deck:     " + s.deck_path + " (hash " + s.deck_hash + ")");
+  out.push_back("  backend:  " + f.backend + ", " + std::to_string(f.threads) +
+                " thread(s) x 1 rank");
+  out.push_back("  mesh:     " + std::to_string(nn) + " nodes, " + std::to_string(ne) +
+                " hexahedra, " + std::to_string(np) + " SPH particles");
+  std::vector<Index> count(s.parts.size(), 0), pcount(s.parts.size(), 0);
+  for (Index e = 0; e < ne; ++e) ++count[st.hexes.part()[e]];
+  for (Index i = 0; i < np; ++i) ++pcount[st.particles.part()[i]];
+  for (std::size_t p = 0; p < s.parts.size(); ++p)
+    out.push_back("    part '" + s.parts[p].name + "': " +
+                  (pcount[p] > 0 ? std::to_string(pcount[p]) + " particles"
+                                 : std::to_string(count[p]) + " elements") +
+                  ", material '" + s.materials[s.parts[p].material].name + "' (" +
+                  s.materials[s.parts[p].material].modelName() + ")");
+  for (const std::string& ph : f.phases) out.push_back("  phase    " + ph);
+  if (f.neighbors && np > 0) {
+    const auto& n = *f.neighbors;
+    out.push_back("  SPH:      " + std::to_string(n.levels) + " smoothing-length level(s), " +
+                  fmt("%.1f", double(n.pairs) / double(np)) + " neighbours per particle (max " +
+                  std::to_string(n.max_count) + ", " + std::to_string(n.overflow) +
+                  " dropped by the budgets)");
+  }
+  out.push_back("  initial dt " + fmt("%.4e", f.dt_next) + " s, limited by " + f.limiting +
+                " (TSSF " + fmt("%.3g", s.run.tssf) +
+                (np > 0 ? ", SPH CFL " + fmt("%.3g", s.sph.cfl) : std::string()) + ")");
+  out.push_back("  end time " + fmt("%.4e", s.run.end_time) + " s; state " +
+                fmt("%.1f", double(st.bytes()) / 1048576.0) + " MiB");
+  if (ne > 0) {
+    const auto quality = scene::meshQuality(s.mesh, s.parts.size());
+    out.push_back("  mesh quality (per part: elements, edge min / max, min scaled Jacobian):");
+    for (std::size_t p = 0; p < s.parts.size(); ++p) {
+      const auto& q = quality[p];
+      if (q.elements == 0) continue;
+      out.push_back("    '" + s.parts[p].name + "': " + std::to_string(q.elements) + ", " +
+                    fmt("%.4g", q.min_edge) + " / " + fmt("%.4g", q.max_edge) + " m, " +
+                    fmt("%.3f", q.min_scaled_jacobian) +
+                    (q.min_scaled_jacobian < 0.2 ? "  (WARNING: distorted elements)" : ""));
+    }
+  }
+  for (const auto& c : s.contacts)
+    out.push_back("  contact '" + c.name + "': surface '" + s.parts[c.surface].name +
+                  "', damping " + fmt("%.3g", c.damping) + " % of critical, stiffness scale " +
+                  fmt("%.3g", c.stiffness_scale));
+  return out;
+}
+
+void writeSummary(const fs::path& path, const scene::Scene& s, const State& st,
+                  const RunFacts& f, const RunOutcome& o) {
+  const Index ne = st.hexes.size(), nn = st.nodes.size(), np = st.particles.size();
+  nlohmann::json j;
+  j["status"] = o.status;
+  if (!o.restarted_from.empty()) j["restarted_from"] = o.restarted_from;
+  j["checkpoints"] = o.checkpoints;
+  if (!o.failure.empty()) j["failure"] = o.failure;
+  j["version"] = build::kVersion;
+  j["commit"] = build::kCommit;
+  j["deck"] = s.deck_path;
+  j["deck_hash"] = s.deck_hash;
+  j["title"] = s.run.title;
+  j["backend"] = f.backend;
+  j["threads"] = f.threads;
+  j["ranks"] = 1;
+  j["wall_time_s"] = o.wall_seconds;
+  j["loop_time_s"] = o.loop_seconds;
+  j["cycles"] = o.cycles;
+  j["end_time_s"] = st.clock.time;
+  j["ns_per_element_cycle"] = o.ns_per_element_cycle;
+  if (np > 0 && o.cycles > 0)
+    j["ns_per_particle_cycle"] = 1e9 * o.loop_seconds / (double(o.cycles) * double(np));
+  else
+    j["ns_per_particle_cycle"] = nullptr;
+  if (f.neighbors && np > 0) {
+    const auto& n = *f.neighbors;
+    j["neighbours"] = {{"per_particle", double(n.pairs) / double(np)},
+                       {"max", n.max_count},
+                       {"dropped_by_budget", n.overflow},
+                       {"list_builds", n.builds}};
+  }
+  j["counts"] = {{"nodes", nn}, {"elements", ne}, {"particles", np}, {"eroded_elements", f.eroded}};
+  const diagnostics::Energies& e = o.energies;
+  j["energies_J"] = {{"kinetic", e.kinetic},     {"internal", e.internal},
+                     {"hourglass", e.hourglass}, {"bulk_viscosity", e.viscous},
+                     {"contact", e.contact},     {"external_work", e.external_work},
+                     {"total", e.total},         {"energy_ratio", e.ratio}};
+  j["energy_balance_error"] = std::fabs(e.ratio - 1.0);
+  j["impulse_per_target_Ns"] = nlohmann::json::object();
+  for (const auto& r : f.contacts) {
+    j["impulse_per_target_Ns"][r.name] = r.impulse;
+    j["contacts"][r.name] = {{"impulse_Ns", r.impulse},
+                             {"final_force_N", r.force},
+                             {"target_velocity_m_s", r.velocity},
+                             {"target_displacement_m", r.displacement},
+                             {"max_penetration_m", r.max_penetration},
+                             {"searches", r.builds}};
+  }
+  for (const auto& c : s.contacts)
+    if (c.impulse_reference) j["contacts"][c.name]["impulse_reference_Ns"] = *c.impulse_reference;
+  for (const auto& p : f.probes)
+    j["cor_probes"][p.name] = {{"inbound_m_s", p.inbound},
+                               {"rebound_m_s", p.rebound},
+                               {"cor", p.cor},
+                               {"particles", p.particles}};
+  j["conversion_energy_J"] = 0.0;  // no conversion exists yet (issue 15)
+  for (std::size_t p = 0; p < o.parts.size(); ++p)
+    j["parts"][s.parts[p].name] = {{"mass_kg", o.parts[p].mass},
+                                   {"kinetic_J", o.parts[p].kinetic},
+                                   {"internal_J", o.parts[p].internal}};
+  std::array<Real, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  const auto& x = st.nodes.position();
+  for (Index n = 0; n < nn; ++n)
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], x[3 * n + a]);
+      hi[a] = std::max(hi[a], x[3 * n + a]);
+    }
+  j["final_bounding_box_m"] = {{"min", lo}, {"max", hi}};
+  if (o.field_snapshots > 0)
+    j["fields"] = {{"snapshots", o.field_snapshots},
+                   {"index", "fields.xdmf"},
+                   {"seconds", o.field_seconds},
+                   {"last_snapshot_bytes", o.field_last_bytes}};
+  j["state_hash"] = o.state_hash;
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << std::setw(2) << j << '\n';
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace ejecta::io

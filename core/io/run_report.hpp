@@ -1,0 +1,64 @@
+/// \file
+/// What a run reports about itself: the start-up banner and summary.json. Both read the Scene,
+/// the State and a few facts only the driver knows (RunFacts), never the solver.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/diagnostics/contact_report.hpp"
+#include "core/diagnostics/energies.hpp"
+#include "core/fields/state.hpp"
+#include "core/scene/scene.hpp"
+#include "core/sph/neighbor_search.hpp"
+
+namespace ejecta::io {
+
+/// One COR probe's result.
+struct CorReport {
+  std::string name;
+  Real inbound = 0, rebound = 0, cor = 0;
+  std::size_t particles = 0;
+};
+
+/// The driver's side of the report.
+struct RunFacts {
+  std::string backend;
+  int threads = 1;
+  Real dt_next = 0;
+  std::string limiting;                          ///< what limits dt_next
+  std::optional<sph::NeighborStats> neighbors;   ///< when the SPH system runs
+  std::vector<std::string> phases;               ///< "'name' from t s: systems"
+  std::vector<diagnostics::ContactReport> contacts;
+  std::vector<CorReport> probes;
+  Index eroded = 0;
+};
+
+/// How the run ended and what it cost.
+struct RunOutcome {
+  std::string status;  ///< completed | stopped | numerical_failure
+  std::string failure, restarted_from;
+  std::vector<std::string> checkpoints;
+  double wall_seconds = 0, loop_seconds = 0;
+  std::int64_t cycles = 0;
+  double ns_per_element_cycle = 0;
+  diagnostics::Energies energies;
+  std::vector<diagnostics::PartSums> parts;
+  std::string state_hash;
+  /// Field series (snapshots = 0: none).
+  std::size_t field_snapshots = 0;
+  double field_seconds = 0;
+  std::uintmax_t field_last_bytes = 0;
+};
+
+/// Start-up banner: version, deck, backend, counts per part, phases, SPH lists, initial step,
+/// mesh quality, contacts.
+std::vector<std::string> bannerLines(const scene::Scene& s, const State& st, const RunFacts& f);
+
+/// summary.json, written atomically (temporary name, then renamed).
+void writeSummary(const std::filesystem::path& path, const scene::Scene& s, const State& st,
+                  const RunFacts& f, const RunOutcome& o);
+
+}  // namespace ejecta::io

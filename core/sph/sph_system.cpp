@@ -1,0 +1,196 @@
+/// \file
+/// SphSystem<Exec>: per-part set-up, neighbour upkeep and the SPH force pass.
+#include "core/sph/sph_system.hpp"
+
+#include <limits>
+#include <sstream>
+
+#include "backends/parallel.hpp"
+#include "core/diagnostics/numerical_failure.hpp"
+#include "core/io/deck.hpp"
+
+namespace ejecta::sph {
+
+Periodic scenePeriodic(const scene::Scene& s) {
+  Periodic p{};
+  for (int a = 0; a < 3; ++a) {
+    p.on[a] = s.sph.periodic[a] ? 1 : 0;
+    p.lo[a] = s.sph.periodic_lo[a];
+    p.len[a] = s.sph.periodic_len[a];
+  }
+  return p;
+}
+
+template <class Exec>
+void SphSystem<Exec>::setup(const scene::Scene& s, const State& st) {
+  scene_ = &s;
+  const ParticleState& P = st.particles;
+  for (const scene::Part& part : s.parts)
+    models_.push_back(scene::deviceModel(s.materials[part.material]));
+  part_params_.resize(kPartStride * static_cast<Index>(s.parts.size()));
+  for (Index p = 0; p < static_cast<Index>(s.parts.size()); ++p) {
+    const scene::SphSettings& sp = s.parts[p].sph;
+    part_params_[kPartStride * p + 0] = sp.alpha;
+    part_params_[kPartStride * p + 1] = sp.beta;
+    part_params_[kPartStride * p + 2] = sp.artificial_stress;
+    part_params_[kPartStride * p + 3] = sp.kernel;
+    part_memory_.push_back(sp.memory);
+  }
+  // One kernel for every particle part (the usual case) spares the pair loops the lookup.
+  uniform_kernel_ = s.parts[P.groups().front().part].sph.kernel;
+  for (const ParticleGroup& g : P.groups())
+    if (s.parts[g.part].sph.kernel != uniform_kernel_) uniform_kernel_ = -1;
+  Real h_min = std::numeric_limits<Real>::max();
+  for (Index i = 0; i < P.size(); ++i) h_min = std::min(h_min, P.smoothingLength()[i]);
+  skin_ = s.sph.skin * h_min;
+  periodic_ = scenePeriodic(s);
+  buildNeighbors(st);
+}
+
+template <class Exec>
+void SphSystem<Exec>::buildNeighbors(const State& st) {
+  const ParticleState& P = st.particles;
+  // A periodic axis must be longer than twice the largest interaction radius, or a particle
+  // would meet two images of one neighbour (only the nearest is summed).
+  Real h_max = 0.0;
+  for (Index i = 0; i < P.size(); ++i) h_max = std::max(h_max, P.smoothingLength()[i]);
+  for (int a = 0; a < 3; ++a)
+    if (periodic_.on[a] && 2.0 * (2.0 * h_max + skin_) > periodic_.len[a]) {
+      std::ostringstream os;
+      os << "the periodic length along " << "xyz"[a] << " (" << periodic_.len[a]
+         << " m) is shorter than twice the largest interaction radius 2 h + skin ("
+         << 2.0 * h_max + skin_ << " m)";
+      if (st.clock.cycle == 0) throw io::DeckError(scene_->deck_path + ":1:1: error: " + os.str());
+      throw NumericalFailure(os.str() + " at t = " + std::to_string(st.clock.time) + " s", -1,
+                             -1, st.clock.time);
+    }
+  neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), part_memory_, skin_,
+                         periodic_);
+}
+
+template <class Exec>
+bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
+  ParticleState& P = st.particles;
+  if (!(dt > 0.0 && neighbors_.stale<Exec>(P.position(), P.smoothingLength()))) return false;
+  bool permuted = false;
+  const Index every = scene_->sph.reorder;
+  if (every > 0 && (neighbors_.stats().builds % every) == 0) {
+    // Particles in cell order within each part (groups keep their ranges).
+    P.permute(neighbors_.cellOrder(P.position(), P.smoothingLength(), P.part()));
+    permuted = true;
+  }
+  buildNeighbors(st);
+  return permuted;
+}
+
+template <class Exec>
+SphViews SphSystem<Exec>::views(State& st) {
+  ParticleState& P = st.particles;
+  SphViews v;
+  v.x = P.position().cview();
+  v.v = P.velocity().cview();
+  v.mass = P.mass().cview();
+  v.density = P.density().view();
+  v.volume = P.volume().view();
+  v.h = P.smoothingLength().view();
+  v.stress = P.stress().view();
+  v.energy = P.energy().view();
+  v.heating = P.heating().view();
+  v.plastic_strain = P.plasticStrain().view();
+  v.grad_v = P.velocityGradient().view();
+  v.sound_speed = P.soundSpeed().view();
+  v.art_stress = P.artificialStress().view();
+  v.a = P.acceleration().view();
+  v.history = P.history().view();
+  v.h0 = P.initialSmoothingLength().cview();
+  v.spacing = P.spacing().cview();
+  v.part = P.part().cview();
+  v.fixed = P.fixedAxes().cview();
+  v.offset = neighbors_.offsets();
+  v.count = neighbors_.counts();
+  v.list = neighbors_.list();
+  v.part_params = part_params_.cview();
+  v.kernel = uniform_kernel_;
+  v.periodic = periodic_;
+  return v;
+}
+
+template <class Exec>
+driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
+  ParticleState& P = st.particles;
+  SphViews v = views(st);
+  parallel_for<Exec>("ejecta::sph::velocity_gradient", P.all(), SphGradient{v, dt});
+  for (const ParticleGroup& grp : P.groups()) {
+    const scene::Part& part = scene_->parts[grp.part];
+    SphStepParams p{dt,         st.clock.time,           part.sph.hmin,
+                    part.sph.hmax, part.sph.artificial_stress, P.historyStride()};
+    std::visit(
+        [&](const auto& model) {
+          using M = std::decay_t<decltype(model)>;
+          if constexpr (!std::is_same_v<M, std::monostate>)
+            parallel_for<Exec>("ejecta::sph::material", grp.range, SphMaterial<M>{v, p, model});
+        },
+        models_[grp.part]);
+  }
+  SphForceParams fp;
+  for (int i = 0; i < 3; ++i) fp.gravity[i] = scene_->run.gravity[i];
+  fp.cfl = scene_->sph.cfl;
+  fp.art_stress = P.artificialStress().size() > 0 ? 1 : 0;
+  ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
+  parallel_reduce<Exec>("ejecta::sph::force", P.all(), SphForce{v, fp}, MinLoc<Real>(best));
+  if (best.loc >= 0 && best.val < 0.0) reportFailure(st, best.loc);
+  if (best.loc < 0) return {};
+  return {best.val, driver::LimitKind::Particle, best.loc};
+}
+
+template <class Exec>
+void SphSystem<Exec>::populationChanged(const State& st) {
+  buildNeighbors(st);
+}
+
+template <class Exec>
+void SphSystem<Exec>::restore(const State& st) {
+  neighbors_.restore<Exec>(st.particles.part(), part_memory_, skin_, periodic_);
+}
+
+template <class Exec>
+void SphSystem<Exec>::reportFailure(const State& st, Index i) const {
+  const ParticleState& P = st.particles;
+  std::ostringstream os;
+  os.precision(6);
+  os << "particle " << P.globalId()[i] << " of part '" << scene_->parts[P.part()[i]].name
+     << "' has a non-finite state at t = " << st.clock.time << " s (cycle " << st.clock.cycle
+     << ")";
+  throw NumericalFailure(os.str(), i, P.part()[i], st.clock.time);
+}
+
+template <class Exec>
+Real integrateParticles(State& st, View<const Real> contact_force, const Periodic& periodic,
+                        const Real gravity[3], Real dt_avg, Real dt_new) {
+  ParticleState& P = st.particles;
+  if (P.size() == 0) return 0.0;
+  SphIntegrate f;
+  f.x = P.position().view();
+  f.v = P.velocity().view();
+  f.energy = P.energy().view();
+  f.a = P.acceleration().cview();
+  f.contact_force = contact_force;
+  f.heating = P.heating().cview();
+  f.mass = P.mass().cview();
+  f.fixed = P.fixedAxes().cview();
+  f.dt_avg = dt_avg;
+  f.dt = dt_new;
+  for (int i = 0; i < 3; ++i) f.gravity[i] = gravity[i];
+  f.periodic = periodic;
+  Real work = 0.0;
+  parallel_reduce<Exec>("ejecta::sph::integrate", P.all(), f, Sum<Real>(work));
+  return work;
+}
+
+#define EJECTA_SPH_SYSTEM_INSTANTIATE(Exec)                                                 \
+  template class SphSystem<Exec>;                                                           \
+  template Real integrateParticles<Exec>(State&, View<const Real>, const Periodic&, const Real[3], \
+                                         Real, Real);
+EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_SPH_SYSTEM_INSTANTIATE)
+
+}  // namespace ejecta::sph
