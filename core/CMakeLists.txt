@@ -19,6 +19,10 @@ add_library(ejecta_core
   fem/node_integrator.cpp
   sph/neighbor_search.cpp
   sph/sph_system.cpp
+  contact/surfaces.cpp
+  contact/tied_contact.cpp
+  contact/rigid_target.cpp
+  contact/cor_probe.cpp
   contact/contact_system.cpp
   driver/solver.cpp
   driver/run.cpp

@@ -11,71 +11,10 @@
 #include <numeric>
 
 #include "backends/parallel.hpp"
+#include "core/contact/surfaces.hpp"
 #include "core/io/deck.hpp"
 
 namespace ejecta::contact {
-
-namespace {
-
-/// Faces of a hexahedron by local corner (any orientation; made outward below).
-constexpr int kHexFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
-                                 {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-
-/// Outer faces of a part's hexahedra (faces no other element of the part shares), 4 node ids
-/// each, ordered so that the bilinear normal points out of the element.
-std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part) {
-  std::map<std::array<Index, 4>, std::pair<int, std::array<Index, 5>>> faces;
-  for (Index e = 0; e < mesh.elementCount(); ++e) {
-    if (mesh.part[e] != part) continue;
-    for (const auto& f : kHexFaces) {
-      std::array<Index, 4> key;
-      for (int k = 0; k < 4; ++k) key[k] = mesh.conn[8 * e + f[k]];
-      std::array<Index, 5> val{key[0], key[1], key[2], key[3], e};
-      std::sort(key.begin(), key.end());
-      auto [it, fresh] = faces.try_emplace(key, 1, val);
-      if (!fresh) ++it->second.first;
-    }
-  }
-  std::vector<Index> seg;
-  for (const auto& [key, cv] : faces) {
-    if (cv.first != 1) continue;
-    std::array<Index, 5> q = cv.second;
-    // Outward: the face normal (diagonal cross product) points away from the centroid.
-    const Real* x = mesh.x.data();
-    Real fc[3] = {0, 0, 0}, ec[3] = {0, 0, 0};
-    for (int k = 0; k < 4; ++k)
-      for (int a = 0; a < 3; ++a) fc[a] += 0.25 * x[3 * q[k] + a];
-    for (int k = 0; k < 8; ++k)
-      for (int a = 0; a < 3; ++a) ec[a] += 0.125 * x[3 * mesh.conn[8 * q[4] + k] + a];
-    Real d1[3], d2[3];
-    for (int a = 0; a < 3; ++a) {
-      d1[a] = x[3 * q[2] + a] - x[3 * q[0] + a];
-      d2[a] = x[3 * q[3] + a] - x[3 * q[1] + a];
-    }
-    const Real n[3] = {d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2],
-                       d1[0] * d2[1] - d1[1] * d2[0]};
-    const Real out = n[0] * (fc[0] - ec[0]) + n[1] * (fc[1] - ec[1]) + n[2] * (fc[2] - ec[2]);
-    if (out < 0.0) std::swap(q[1], q[3]);
-    for (int k = 0; k < 4; ++k) seg.push_back(q[k]);
-  }
-  return seg;
-}
-
-/// Mean face size: the diagonal / sqrt 2 averaged over the faces (4 node ids each).
-Real meanFaceSize(const scene::Mesh& mesh, const std::vector<Index>& seg) {
-  const std::size_t n = seg.size() / 4;
-  Real size = 0.0;
-  for (std::size_t g = 0; g < n; ++g) {
-    const Real* a = &mesh.x[3 * static_cast<std::size_t>(seg[4 * g])];
-    const Real* b = &mesh.x[3 * static_cast<std::size_t>(seg[4 * g + 2])];
-    size += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                      (a[2] - b[2]) * (a[2] - b[2])) /
-            std::sqrt(2.0);
-  }
-  return n > 0 ? size / static_cast<Real>(n) : 0.0;
-}
-
-}  // namespace
 
 void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
                           const ParticleState& particles, const std::vector<Real>& target_mass) {
@@ -170,70 +109,10 @@ void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
     c.reach = t_max + c.skin;
     contacts_.push_back(std::move(c));
   }
-  for (const scene::TiedDef& def : s.ties) {
-    const std::vector<Index> seg = outerFaces(mesh, def.surface);
-    const Index nseg = static_cast<Index>(seg.size() / 4);
-    const Real size = meanFaceSize(mesh, seg);
-    const Real tol = def.tolerance > 0.0 ? def.tolerance : 0.05 * size;
-    std::vector<Index> own(seg);
-    std::sort(own.begin(), own.end());
-    for (Index node : s.node_sets[def.node_set].nodes)
-      if (std::binary_search(own.begin(), own.end(), node))
-        throw io::DeckError(s.deck_path + ":1:1: error: tied '" + def.name + "': node set '" +
-                            s.node_sets[def.node_set].name + "' holds nodes of the surface part '" +
-                            s.parts[def.surface].name + "' itself (node " + std::to_string(node) +
-                            ")");
-    Index untied = 0;
-    for (Index node : s.node_sets[def.node_set].nodes) {
-      // Closest segment the node projects into (set-up only: a scan over the segments).
-      QuadPoint best;
-      Index best_seg = -1;
-      for (Index g = 0; g < nseg; ++g) {
-        Real X[4][3];
-        for (int k = 0; k < 4; ++k)
-          for (int a = 0; a < 3; ++a) X[k][a] = mesh.x[3 * seg[4 * g + k] + a];
-        const QuadPoint q = closestPoint(X, &mesh.x[3 * node]);
-        if (q.inside && std::fabs(q.s) <= tol &&
-            (best_seg < 0 || std::fabs(q.s) < std::fabs(best.s))) {
-          best = q;
-          best_seg = g;
-        }
-      }
-      if (best_seg < 0) {
-        ++untied;
-        continue;
-      }
-      Tie t;
-      t.slave = node;
-      for (int k = 0; k < 4; ++k) t.master[k] = seg[4 * best_seg + k];
-      quadShape(best.xi, best.eta, t.N);
-      for (int a = 0; a < 3; ++a) t.offset[a] = mesh.x[3 * node + a] - best.c[a];
-      t.scale = def.stiffness_scale;
-      ties_.push_back(t);
-    }
-    if (untied > 0)
-      throw io::DeckError(
-          s.deck_path + ":1:1: error: tied '" + def.name + "': " + std::to_string(untied) + " of " +
-          std::to_string(s.node_sets[def.node_set].nodes.size()) + " nodes of set '" +
-          s.node_sets[def.node_set].name + "' lie on no face of part '" +
-          s.parts[def.surface].name + "' within the tolerance " + std::to_string(tol) + " m");
-    if (node_force_.size() == 0)
-      node_force_ = Array<Real>("ejecta::contact::node_force", 3 * nodes.size());
-  }
-  for (const scene::CorProbe& p : s.cor_probes) {
-    CorProbeState st;
-    st.name = p.name;
-    for (int a = 0; a < 3; ++a) st.normal[a] = p.normal[a];
-    for (Index i = 0; i < particles.size(); ++i) {
-      bool in = true;
-      for (int a = 0; a < 3; ++a) {
-        const Real x = particles.position()[3 * i + a];
-        in &= x >= p.lo[a] && x <= p.hi[a];
-      }
-      if (in) st.ids.push_back(particles.globalId()[i]);
-    }
-    probes_.push_back(std::move(st));
-  }
+  ties_.setup(s);
+  if (ties_.size() > 0 && node_force_.size() == 0)
+    node_force_ = Array<Real>("ejecta::contact::node_force", 3 * nodes.size());
+  probes_.setup(s, particles);
 }
 
 SlaveViews ContactSystem::slaveViews(const Side& sd, const NodeState& nodes,
@@ -471,33 +350,7 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
       }
     }
   }
-  // Ties: a spring from each tied node to its surface point (plus the initial offset). The
-  // force lies along the separation, so force and moment balance exactly between the node and
-  // the segment's nodes (the point is sum N_a x_a).
-  const auto& x = nodes.position();
-  for (Tie& t : ties_) {
-    const Real ms = nodes.mass()[t.slave];
-    Real mm = 0.0, d[3];
-    for (int a = 0; a < 3; ++a) {
-      Real xc = t.offset[a];
-      for (int k = 0; k < 4; ++k) xc += t.N[k] * x[3 * t.master[k] + a];
-      d[a] = xc - x[3 * t.slave + a];
-    }
-    for (int k = 0; k < 4; ++k) mm += t.N[k] * nodes.mass()[t.master[k]];
-    if (!(ms > 0.0 && mm > 0.0)) continue;
-    const Real mstar = ms * mm / (ms + mm);
-    if (t.stiffness == 0.0) t.stiffness = t.scale * mstar / (dt_est * dt_est);
-    const Real lim = std::sqrt(t.scale * mstar / t.stiffness);
-    if (lim < dt_limit) {
-      dt_limit = lim;
-      limiting_ = "node " + std::to_string(t.slave) + " of a tied contact";
-    }
-    for (int a = 0; a < 3; ++a) {
-      const Real f = t.stiffness * d[a];
-      node_force_[3 * t.slave + a] += f;
-      for (int k = 0; k < 4; ++k) node_force_[3 * t.master[k] + a] -= t.N[k] * f;
-    }
-  }
+  ties_.addForces(nodes, dt_est, node_force_, dt_limit, limiting_);
   stale_ = false;
   return dt_limit;
 }
@@ -531,28 +384,7 @@ Real ContactSystem::beginStep(NodeState& nodes, const ParticleState& particles, 
   for (Contact& c : contacts_)
     for (int a = 0; a < 3; ++a) c.impulse[a] += c.force[a] * dt_avg;
   power_old_ = power<Exec>(nodes, particles);
-  Real work = 0.0;
-  for (RigidTarget& t : targets_) {
-    if (!t.free) continue;
-    // External forces on the body: gravity, and the spring and dashpot along its axis; a
-    // guided body keeps only the axis components (the guide's reaction does no work).
-    Real Fext[3];
-    for (int a = 0; a < 3; ++a) Fext[a] = t.mass * gravity[a];
-    if (t.axis >= 0) Fext[t.axis] -= t.spring_k * t.D[t.axis] + t.spring_c * t.V[t.axis];
-    for (int a = 0; a < 3; ++a) {
-      if (t.axis >= 0 && a != t.axis) continue;
-      const Real v_old = t.V[a];
-      t.V[a] += dt_avg * (Fext[a] + t.F[a]) / t.mass;
-      work += Fext[a] * 0.5 * (v_old + t.V[a]) * dt_avg;
-      t.D[a] += dt * t.V[a];
-    }
-    for (Index n : t.nodes)
-      for (int a = 0; a < 3; ++a) {
-        nodes.velocity()[3 * n + a] = t.V[a];
-        nodes.position()[3 * n + a] += dt * t.V[a];
-      }
-  }
-  return work;
+  return advanceTargets(targets_, nodes, dt_avg, dt, gravity);
 }
 
 template <class Exec>
@@ -561,30 +393,6 @@ void ContactSystem::endStep(const NodeState& nodes, const ParticleState& particl
   // The contact forces of the pass did work F . (v^{n-1/2} + v^{n+1/2}) / 2 dt_avg on every
   // entity they act on; what the entities gained the contact springs and dampers lost.
   energy_ -= 0.5 * (power_old_ + power<Exec>(nodes, particles)) * dt_avg;
-}
-
-void ContactSystem::sampleProbes(const ParticleState& particles) {
-  if (probes_.empty()) return;
-  if (probe_index_stale_) {  // particles were permuted: find the tagged ones again
-    std::map<GlobalId, Index> where;
-    for (Index i = 0; i < particles.size(); ++i) where[particles.globalId()[i]] = i;
-    for (CorProbeState& p : probes_) {
-      p.index.clear();
-      for (GlobalId id : p.ids) p.index.push_back(where.at(id));
-    }
-    probe_index_stale_ = false;
-  }
-  for (CorProbeState& p : probes_) {
-    Real vn = 0.0;
-    for (Index i : p.index) {
-      for (int a = 0; a < 3; ++a) vn += particles.velocity()[3 * i + a] * p.normal[a];
-    }
-    vn /= static_cast<Real>(p.ids.size());
-    // Inbound: the most negative mean normal velocity; rebound: the latest (damped contact
-    // pulls while the slaves leave, so the peak outward velocity overstates the rebound).
-    p.inbound = std::min(p.inbound, vn);
-    p.rebound = vn;
-  }
 }
 
 void ContactSystem::clearForces() {
@@ -639,14 +447,7 @@ void ContactSystem::particlesChanged(const ParticleState& particles,
       sd = std::move(fresh);
     }
   stale_ = true;  // new candidate lists (and x_build) at the next pass
-  probe_index_stale_ = true;
-}
-
-Real ContactSystem::targetKinetic() const {
-  Real ke = 0.0;
-  for (const RigidTarget& t : targets_)
-    if (t.free) ke += 0.5 * t.mass * (t.V[0] * t.V[0] + t.V[1] * t.V[1] + t.V[2] * t.V[2]);
-  return ke;
+  probes_.invalidate();
 }
 
 std::vector<ContactReport> ContactSystem::reports() const {

@@ -8,6 +8,9 @@
 #include <vector>
 
 #include "backends/array.hpp"
+#include "core/contact/cor_probe.hpp"
+#include "core/contact/rigid_target.hpp"
+#include "core/contact/tied_contact.hpp"
 #include "core/diagnostics/contact_report.hpp"
 #include "core/fields/node_state.hpp"
 #include "core/fields/particle_state.hpp"
@@ -18,27 +21,6 @@ namespace ejecta::contact {
 
 using diagnostics::ContactReport;
 
-/// A rigid body under contact: translation only (rotation is not modelled).
-struct RigidTarget {
-  Index part = 0;
-  bool free = false;
-  int axis = -1;
-  Real mass = 0, spring_k = 0, spring_c = 0;
-  Real V[3] = {0, 0, 0}, D[3] = {0, 0, 0}, F[3] = {0, 0, 0};
-  std::vector<Index> nodes;
-};
-
-/// COR probe state: the tagged particles by global id, and the extremes of their mean normal
-/// velocity.
-struct CorProbeState {
-  std::string name;
-  Real normal[3] = {0, 0, 1};
-  std::vector<GlobalId> ids;
-  std::vector<Index> index;       ///< their current particle indices
-  Real inbound = 0, rebound = 0;  ///< most negative, and the latest, mean normal velocity
-  Real cor() const { return inbound < 0.0 ? rebound / -inbound : 0.0; }
-};
-
 class ContactSystem {
  public:
   /// Segments, slaves and targets; target_mass: each [[target]] body's mass in scene order
@@ -46,16 +28,16 @@ class ContactSystem {
   void setup(const scene::Scene& s, const NodeState& nodes, const ParticleState& particles,
              const std::vector<Real>& target_mass);
   bool empty() const {
-    return contacts_.empty() && ties_.empty() && targets_.empty() && probes_.empty();
+    return contacts_.empty() && ties_.size() == 0 && targets_.empty() && probes_.empty();
   }
-  bool hasContacts() const { return !contacts_.empty() || !ties_.empty(); }
-  Index tiedNodes() const { return static_cast<Index>(ties_.size()); }
+  bool hasContacts() const { return !contacts_.empty() || ties_.size() > 0; }
+  Index tiedNodes() const { return ties_.size(); }
 
   /// Particles were permuted within their parts (re-sorting): particle candidate lists must be
   /// rebuilt. (Per-slave records stay with the slave position, as before births existed.)
   void invalidate() {
     stale_ = true;
-    probe_index_stale_ = true;
+    probes_.invalidate();
   }
   /// The particle population changed (births, then the stable sort by part): particle slave
   /// lists are rebuilt from the parts, each surviving particle keeps its records (new particle
@@ -79,7 +61,7 @@ class ContactSystem {
   template <class Exec>
   void endStep(const NodeState& nodes, const ParticleState& particles, Real dt_avg);
   /// COR probes sample the mean normal velocity of their particles.
-  void sampleProbes(const ParticleState& particles);
+  void sampleProbes(const ParticleState& particles) { probes_.sample(particles); }
 
   /// Restart archive: candidate lists, per-slave records and held stiffnesses, rigid bodies,
   /// impulses, energy and the forces of the last pass.
@@ -111,8 +93,7 @@ class ContactSystem {
         ar(q + "penetration", sd.penetration), ar(q + "stiffness", sd.stiffness);
       }
     }
-    for (std::size_t i = 0; i < ties_.size(); ++i)
-      ar.scalar("tie/" + std::to_string(i) + "/stiffness", ties_[i].stiffness);
+    ties_.archive(ar);
     for (std::size_t i = 0; i < targets_.size(); ++i)
       for (int a = 0; a < 3; ++a) {
         const std::string p = "target/" + std::to_string(i) + "/";
@@ -120,14 +101,10 @@ class ContactSystem {
         ar.scalar(p + "D" + char('x' + a), targets_[i].D[a]);
         ar.scalar(p + "F" + char('x' + a), targets_[i].F[a]);
       }
-    for (std::size_t i = 0; i < probes_.size(); ++i) {
-      ar.scalar("probe/" + std::to_string(i) + "/inbound", probes_[i].inbound);
-      ar.scalar("probe/" + std::to_string(i) + "/rebound", probes_[i].rebound);
-    }
+    probes_.archive(ar);
     ar("contact/node_force", node_force_), ar("contact/particle_force", particle_force_);
     ar.scalar("contact/energy", energy_), ar.scalar("contact/power_old", power_old_);
     ar.scalar("contact/stale", stale_);
-    probe_index_stale_ = true;
   }
 
   /// Node contact forces (3 per node; empty without FEM slaves or deformable masters).
@@ -138,11 +115,11 @@ class ContactSystem {
   void clearForces();
   Real energy() const { return energy_; }
   /// Kinetic energy of the free rigid targets (their nodes carry no mass).
-  Real targetKinetic() const;
+  Real targetKinetic() const { return contact::targetKinetic(targets_); }
   /// Mass and momentum of free targets per part (for matsum), indexed by part.
   const std::vector<RigidTarget>& targets() const { return targets_; }
   std::vector<ContactReport> reports() const;
-  const std::vector<CorProbeState>& probes() const { return probes_; }
+  const std::vector<CorProbeState>& probes() const { return probes_.list(); }
   /// Step-limiting slave of the last pass, as "particle N" / "node N" (empty when none).
   const std::string& limitingSlave() const { return limiting_; }
 
@@ -187,23 +164,14 @@ class ContactSystem {
   template <class Exec>
   Real power(const NodeState& nodes, const ParticleState& particles) const;
 
-  /// A node held to a fixed point (xi, eta) of a segment, plus its initial offset.
-  struct Tie {
-    Index slave = 0;
-    Index master[4] = {0, 0, 0, 0};
-    Real N[4] = {0, 0, 0, 0};
-    Real offset[3] = {0, 0, 0};
-    Real scale = 0.1, stiffness = 0.0;  ///< stiffness set on the first pass, then held
-  };
-
   std::vector<Contact> contacts_;
-  std::vector<Tie> ties_;
+  TiedContact ties_;
   std::vector<RigidTarget> targets_;
-  std::vector<CorProbeState> probes_;
+  CorProbes probes_;
   Array<Real> node_force_{"ejecta::contact::node_force"};
   Array<Real> particle_force_{"ejecta::contact::particle_force"};
   Real energy_ = 0, power_old_ = 0;
-  bool stale_ = true, probe_index_stale_ = true;
+  bool stale_ = true;
   std::string limiting_;
 };
 

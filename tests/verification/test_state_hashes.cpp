@@ -56,7 +56,9 @@ std::string runCase(const Case& c) {
   io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/" + c.deck);
   for (const auto& s : c.sets) deck.applyOverride(s);
   const scene::Scene s = scene::buildScene(deck);
-  auto solver = test::makeTestSolver(s);
+  // Serial: the hash is the same on every backend (test_determinism), and one thread keeps
+  // this test from oversubscribing the cores while ctest runs others beside it.
+  auto solver = driver::makeSolver(s, driver::Backend::Serial, 1);
   if (c.cycles == 0)
     test::runToEnd(*solver);
   else

@@ -1,0 +1,74 @@
+/// \file
+/// Contact surfaces from the mesh: outer faces of a part, their mean size.
+#include "core/contact/surfaces.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+
+namespace ejecta::contact {
+
+namespace {
+/// Faces of a hexahedron by local corner (any orientation; made outward below).
+constexpr int kHexFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                 {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+
+}  // namespace
+
+/// Outer faces of a part's hexahedra (faces no other element of the part shares), 4 node ids
+/// each, ordered so that the bilinear normal points out of the element.
+std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part) {
+  std::map<std::array<Index, 4>, std::pair<int, std::array<Index, 5>>> faces;
+  for (Index e = 0; e < mesh.elementCount(); ++e) {
+    if (mesh.part[e] != part) continue;
+    for (const auto& f : kHexFaces) {
+      std::array<Index, 4> key;
+      for (int k = 0; k < 4; ++k) key[k] = mesh.conn[8 * e + f[k]];
+      std::array<Index, 5> val{key[0], key[1], key[2], key[3], e};
+      std::sort(key.begin(), key.end());
+      auto [it, fresh] = faces.try_emplace(key, 1, val);
+      if (!fresh) ++it->second.first;
+    }
+  }
+  std::vector<Index> seg;
+  for (const auto& [key, cv] : faces) {
+    if (cv.first != 1) continue;
+    std::array<Index, 5> q = cv.second;
+    // Outward: the face normal (diagonal cross product) points away from the centroid.
+    const Real* x = mesh.x.data();
+    Real fc[3] = {0, 0, 0}, ec[3] = {0, 0, 0};
+    for (int k = 0; k < 4; ++k)
+      for (int a = 0; a < 3; ++a) fc[a] += 0.25 * x[3 * q[k] + a];
+    for (int k = 0; k < 8; ++k)
+      for (int a = 0; a < 3; ++a) ec[a] += 0.125 * x[3 * mesh.conn[8 * q[4] + k] + a];
+    Real d1[3], d2[3];
+    for (int a = 0; a < 3; ++a) {
+      d1[a] = x[3 * q[2] + a] - x[3 * q[0] + a];
+      d2[a] = x[3 * q[3] + a] - x[3 * q[1] + a];
+    }
+    const Real n[3] = {d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2],
+                       d1[0] * d2[1] - d1[1] * d2[0]};
+    const Real out = n[0] * (fc[0] - ec[0]) + n[1] * (fc[1] - ec[1]) + n[2] * (fc[2] - ec[2]);
+    if (out < 0.0) std::swap(q[1], q[3]);
+    for (int k = 0; k < 4; ++k) seg.push_back(q[k]);
+  }
+  return seg;
+}
+
+/// Mean face size: the diagonal / sqrt 2 averaged over the faces (4 node ids each).
+Real meanFaceSize(const scene::Mesh& mesh, const std::vector<Index>& seg) {
+  const std::size_t n = seg.size() / 4;
+  Real size = 0.0;
+  for (std::size_t g = 0; g < n; ++g) {
+    const Real* a = &mesh.x[3 * static_cast<std::size_t>(seg[4 * g])];
+    const Real* b = &mesh.x[3 * static_cast<std::size_t>(seg[4 * g + 2])];
+    size += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                      (a[2] - b[2]) * (a[2] - b[2])) /
+            std::sqrt(2.0);
+  }
+  return n > 0 ? size / static_cast<Real>(n) : 0.0;
+}
+
+
+}  // namespace ejecta::contact
