@@ -80,26 +80,53 @@ inline Index blockCount(const Range& r) {
 }
 }  // namespace detail
 
-/// Calls f(i) for every i in r. Labels follow "ejecta::<module>::<kernel>".
-template <class Exec, class F>
-void parallel_for(const char* /*label*/, Range r, const F& f) {
-  detail::assertLaunchable<F>();
-  // Each thread runs a private copy of the functor: its views then cannot alias the memory the
-  // kernel writes, so the compiler keeps them in registers (a shared functor whose address
-  // escapes to the OpenMP runtime cost ~30 % in the hex update).
-  if (std::is_same_v<Exec, Serial> || r.size() < kMinParallelFor) {
+/// How each execution space runs a loop: Serial in order on the calling thread, OpenMP over the
+/// team with a static schedule. The only place that knows the spaces apart.
+template <class Exec>
+struct Launch {
+  /// f(i) for i in r, on a private copy of the functor.
+  template <class F>
+  static void forEach(Range r, const F& f) {
     const F fl = f;
     for (Index i = r.begin; i < r.end; ++i) fl(i);
-  } else {
+  }
+  /// body(b) for every block b in [0, n).
+  template <class B>
+  static void forBlocks(Index n, const B& body) {
+    for (Index b = 0; b < n; ++b) body(b);
+  }
+};
+
 #if defined(EJECTA_HAVE_OPENMP)
+template <>
+struct Launch<OpenMP> {
+  template <class F>
+  static void forEach(Range r, const F& f) {
+    if (r.size() < kMinParallelFor) return Launch<Serial>::forEach(r, f);
+    // Each thread runs a private copy of the functor: its views then cannot alias the memory
+    // the kernel writes, so the compiler keeps them in registers (a shared functor whose
+    // address escapes to the OpenMP runtime cost ~30 % in the hex update).
 #pragma omp parallel
     {
       const F fl = f;
 #pragma omp for schedule(static)
       for (Index i = r.begin; i < r.end; ++i) fl(i);
     }
-#endif
   }
+  template <class B>
+  static void forBlocks(Index n, const B& body) {
+    if (n == 1) return body(0);
+#pragma omp parallel for schedule(static)
+    for (Index b = 0; b < n; ++b) body(b);
+  }
+};
+#endif
+
+/// Calls f(i) for every i in r. Labels follow "ejecta::<module>::<kernel>".
+template <class Exec, class F>
+void parallel_for(const char* /*label*/, Range r, const F& f) {
+  detail::assertLaunchable<F>();
+  Launch<Exec>::forEach(r, f);
 }
 
 /// Reduces f(i, acc) over r with reducer R (Sum, Min, Max, MinLoc); writes R.result.
@@ -118,14 +145,7 @@ void parallel_reduce(const char* /*label*/, Range r, const F& f, R reducer) {
     for (Index i = lo; i < hi; ++i) fl(i, acc);
     partial[static_cast<std::size_t>(b)] = acc;
   };
-  if (std::is_same_v<Exec, Serial> || nb == 1) {
-    for (Index b = 0; b < nb; ++b) block(b);
-  } else {
-#if defined(EJECTA_HAVE_OPENMP)
-#pragma omp parallel for schedule(static)
-    for (Index b = 0; b < nb; ++b) block(b);
-#endif
-  }
+  Launch<Exec>::forBlocks(nb, block);
   T total = R::identity();
   for (Index b = 0; b < nb; ++b) R::join(total, partial[static_cast<std::size_t>(b)]);
   reducer.result = total;
@@ -147,14 +167,7 @@ T parallel_scan(const char* /*label*/, Range r, const F& f) {
     if (!final_pass) offset[static_cast<std::size_t>(b) + 1] = acc;
   };
   auto runPass = [&](bool final_pass) {
-    if (std::is_same_v<Exec, Serial> || nb == 1) {
-      for (Index b = 0; b < nb; ++b) pass(b, final_pass);
-    } else {
-#if defined(EJECTA_HAVE_OPENMP)
-#pragma omp parallel for schedule(static)
-      for (Index b = 0; b < nb; ++b) pass(b, final_pass);
-#endif
-    }
+    Launch<Exec>::forBlocks(nb, [&](Index b) { pass(b, final_pass); });
   };
   runPass(false);
   offset[0] = T{};

@@ -16,6 +16,24 @@
 
 namespace ejecta::fields {
 
+/// Base of a state class (CRTP): the registry visitor and memory bytes from the class's one
+/// static field list `fieldList(self, f)` (made visible by befriending FieldSet).
+template <class Derived>
+class FieldSet {
+ public:
+  /// f(name, array, components per entity; 0 = not allocated) for every per-entity array.
+  template <class F>
+  void forEachField(F&& f) {
+    Derived::fieldList(static_cast<Derived&>(*this), f);
+  }
+  template <class F>
+  void forEachField(F&& f) const {
+    Derived::fieldList(static_cast<const Derived&>(*this), f);
+  }
+  /// Bytes held (capacity, not size).
+  std::size_t bytes() const;
+};
+
 /// Capacity for `needed` entities when `capacity` is too small: at least 1.5x the old one, so
 /// repeated births reallocate O(log n) times.
 inline Index grownCapacity(Index capacity, Index needed) {
@@ -63,11 +81,10 @@ void archiveFields(S& s, Ar& ar, const std::string& prefix) {
   s.forEachField([&](const char* name, auto& arr, int) { ar(prefix + name, arr); });
 }
 
-/// Bytes held (capacity, not size).
-template <class S>
-std::size_t fieldBytes(const S& s) {
+template <class Derived>
+std::size_t FieldSet<Derived>::bytes() const {
   std::size_t b = 0;
-  s.forEachField([&](const char*, const auto& arr, int) { b += arr.bytes(); });
+  forEachField([&](const char*, const auto& arr, int) { b += arr.bytes(); });
   return b;
 }
 

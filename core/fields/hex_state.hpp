@@ -28,7 +28,9 @@ struct HexLayout {
 /// Element fields. Tensors are entity-major (6 components of element e at 6e..6e+5).
 /// The hourglass forces are allocated only when some part has hourglass control, the strain only
 /// when output asks for it, and history only as wide as the widest material needs.
-class HexState {
+class HexState : public fields::FieldSet<HexState> {
+  friend class fields::FieldSet<HexState>;
+
  public:
   /// Sized for n_owned + n_ghost elements with the given layout; new elements are zero with
   /// global ids continuing.
@@ -69,22 +71,12 @@ class HexState {
   EJECTA_FIELD(history, history_, Real)
   EJECTA_FIELD(globalId, global_id_, GlobalId)
 
-  /// The field registry: f(name, array, components per element; 0 = not allocated).
-  template <class F>
-  void forEachField(F&& f) {
-    fieldList(*this, f);
-  }
-  template <class F>
-  void forEachField(F&& f) const {
-    fieldList(*this, f);
-  }
 
   /// Restart archive of the state (see core/io/checkpoint.hpp).
   template <class Ar>
   void archive(Ar& ar) {
     fields::archiveFields(*this, ar, "hexes/");
   }
-  std::size_t bytes() const { return fields::fieldBytes(*this); }
 
  private:
   template <class Self, class F>

@@ -13,7 +13,9 @@ namespace ejecta {
 
 /// Vectors are stored entity-major (x, y, z of node i at 3i..3i+2): one cache line brings all
 /// three components to the gather, see docs/decisions.md.
-class NodeState {
+class NodeState : public fields::FieldSet<NodeState> {
+  friend class fields::FieldSet<NodeState>;
+
  public:
   NodeState() = default;
   explicit NodeState(Index n_owned, Index n_ghost = 0) { resize(n_owned, n_ghost); }
@@ -40,22 +42,12 @@ class NodeState {
   EJECTA_FIELD(boundary, boundary_, std::uint8_t)
   EJECTA_FIELD(globalId, global_id_, GlobalId)
 
-  /// The field registry: f(name, array, components per node) for every per-node array.
-  template <class F>
-  void forEachField(F&& f) {
-    fieldList(*this, f);
-  }
-  template <class F>
-  void forEachField(F&& f) const {
-    fieldList(*this, f);
-  }
 
   /// Restart archive of the state (see core/io/checkpoint.hpp).
   template <class Ar>
   void archive(Ar& ar) {
     fields::archiveFields(*this, ar, "nodes/");
   }
-  std::size_t bytes() const { return fields::fieldBytes(*this); }
 
  private:
   template <class Self, class F>

@@ -33,7 +33,9 @@ struct ParticleLayout {
 /// The velocity gradient L (9, row-major L_ab = dv_a/dx_b) is the rate pass's output; the
 /// artificial stress R (6) exists only when a part uses it. Owned particles first, ghosts
 /// after (ghosts are the halo layer's; births need none present).
-class ParticleState {
+class ParticleState : public fields::FieldSet<ParticleState> {
+  friend class fields::FieldSet<ParticleState>;
+
  public:
   /// Sized for n_owned + n_ghost particles; new particles are zero, unbonded (parent -1), with
   /// global ids continuing.
@@ -78,15 +80,6 @@ class ParticleState {
   std::vector<ParticleGroup>& groups() { return groups_; }
   const std::vector<ParticleGroup>& groups() const { return groups_; }
 
-  /// The field registry: f(name, array, components per particle; 0 = not allocated).
-  template <class F>
-  void forEachField(F&& f) {
-    fieldList(*this, f);
-  }
-  template <class F>
-  void forEachField(F&& f) const {
-    fieldList(*this, f);
-  }
 
   /// Restart archive of the state (see core/io/checkpoint.hpp): the arrays and the next id.
   template <class Ar>
@@ -94,7 +87,6 @@ class ParticleState {
     fields::archiveFields(*this, ar, "particles/");
     ar.scalar("particles/next_global_id", next_id_);
   }
-  std::size_t bytes() const { return fields::fieldBytes(*this); }
 
   EJECTA_FIELD(position, x_, Real)
   EJECTA_FIELD(velocity, v_, Real)
