@@ -13,6 +13,8 @@ add_library(ejecta_core
   scene/mesh_quality.cpp
   scene/scene_builder.cpp
   scene/phase_reader.cpp
+  scene/contact_reader.cpp
+  scene/mesh_reader.cpp
   fields/initial_state.cpp
   diagnostics/energies.cpp
   fem/hex_system.cpp

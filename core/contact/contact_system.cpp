@@ -16,16 +16,19 @@
 
 namespace ejecta::contact {
 
+namespace {
+
+/// Nodal force arrays are allocated on first use (3 per node).
+void needNodeForces(Array<Real>& node_force, Index nodes) {
+  if (node_force.size() == 0) node_force = Array<Real>("ejecta::contact::node_force", 3 * nodes);
+}
+
+}  // namespace
+
 void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
                           const ParticleState& particles, const std::vector<Real>& target_mass) {
-  const scene::Mesh& mesh = s.mesh;
   // Rigid targets: every rigid part a contact names as its surface is one (fixed unless a
   // [[target]] frees it).
-  auto targetOf = [&](Index part) -> int {
-    for (std::size_t t = 0; t < targets_.size(); ++t)
-      if (targets_[t].part == part) return static_cast<int>(t);
-    return -1;
-  };
   for (std::size_t k = 0; k < s.targets.size(); ++k) {
     const scene::Target& g = s.targets[k];
     RigidTarget t;
@@ -34,85 +37,93 @@ void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
     t.axis = g.axis;
     t.spring_k = g.spring_k;
     t.spring_c = g.spring_c;
-    t.nodes = scene::partNodes(mesh, g.part);
+    t.nodes = scene::partNodes(s.mesh, g.part);
     t.mass = target_mass[k];  // the body's mass: core/fields/initial_state.cpp
     targets_.push_back(std::move(t));
   }
-  for (const scene::ContactDef& def : s.contacts) {
-    Contact c;
-    c.def = def;
-    if (s.materials[s.parts[def.surface].material].isRigid()) {
-      c.target = targetOf(def.surface);
-      if (c.target < 0) {  // a rigid surface without [[target]]: fixed
-        RigidTarget t;
-        t.part = def.surface;
-        targets_.push_back(std::move(t));
-        c.target = static_cast<int>(targets_.size()) - 1;
-      }
-    }
-    const std::vector<Index> seg = outerFaces(mesh, def.surface);
-    c.seg = Array<Index>("ejecta::contact::segments", static_cast<Index>(seg.size()));
-    std::copy(seg.begin(), seg.end(), c.seg.begin());
-    c.master_nodes = seg;
-    std::sort(c.master_nodes.begin(), c.master_nodes.end());
-    c.master_nodes.erase(std::unique(c.master_nodes.begin(), c.master_nodes.end()),
-                         c.master_nodes.end());
-    // Slaves: FEM nodes of the node sets (union), particles of the parts.
-    Real t_max = 0.0;
-    if (!def.node_sets.empty()) {
-      std::vector<Index> ids;
-      for (Index ns : def.node_sets)
-        ids.insert(ids.end(), s.node_sets[ns].nodes.begin(), s.node_sets[ns].nodes.end());
-      std::sort(ids.begin(), ids.end());
-      ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-      Side& sd = c.sides[c.n_sides++];
-      sd.ids.resize(static_cast<Index>(ids.size()));
-      std::copy(ids.begin(), ids.end(), sd.ids.begin());
-      sd.thickness =
-          Array<Real>("ejecta::contact::slave_thickness", sd.ids.size(), def.node_thickness);
-      t_max = std::max(t_max, def.node_thickness);
-    }
-    if (!def.particle_parts.empty()) {
-      Side& sd = c.sides[c.n_sides++];
-      sd.particles = true;
-      std::vector<Index> ids;
-      for (const ParticleGroup& g : particles.groups())
-        if (std::find(def.particle_parts.begin(), def.particle_parts.end(), g.part) !=
-            def.particle_parts.end())
-          for (Index i = g.range.begin; i < g.range.end; ++i) ids.push_back(i);
-      sd.ids.resize(static_cast<Index>(ids.size()));
-      std::copy(ids.begin(), ids.end(), sd.ids.begin());
-      sd.thickness.resize(sd.ids.size());
-      for (Index k = 0; k < sd.ids.size(); ++k) {
-        sd.thickness[k] = def.particle_thickness * particles.spacing()[sd.ids[k]];
-        t_max = std::max(t_max, sd.thickness[k]);
-      }
-      if (particle_force_.size() == 0)
-        particle_force_ = Array<Real>("ejecta::contact::particle_force", 3 * particles.size());
-    }
-    for (int k = 0; k < c.n_sides; ++k) {
-      Side& sd = c.sides[k];
-      sd.seg.resize(sd.ids.size(), -1);
-      sd.force.resize(3 * sd.ids.size(), 0.0);
-      sd.coord.resize(2 * sd.ids.size(), 0.0);
-      sd.penetration.resize(sd.ids.size(), 0.0);
-      sd.stiffness.resize(sd.ids.size(), 0.0);
-      if (!sd.particles && node_force_.size() == 0)
-        node_force_ = Array<Real>("ejecta::contact::node_force", 3 * nodes.size());
-    }
-    if (c.target < 0 && node_force_.size() == 0)  // a deformable master takes nodal reactions
-      node_force_ = Array<Real>("ejecta::contact::node_force", 3 * nodes.size());
-    // Skin: the given one, else twice the largest thickness or a quarter of the mean segment
-    // size, whichever is larger.
-    const Real size = meanFaceSize(mesh, seg);
-    c.skin = def.skin > 0.0 ? def.skin : std::max(2.0 * t_max, 0.25 * size);
-    c.reach = t_max + c.skin;
-    contacts_.push_back(std::move(c));
-  }
+  for (const scene::ContactDef& def : s.contacts) addContact(s, def, nodes, particles);
   ties_.setup(s);
-  if (ties_.size() > 0 && node_force_.size() == 0)
-    node_force_ = Array<Real>("ejecta::contact::node_force", 3 * nodes.size());
+  if (ties_.size() > 0) needNodeForces(node_force_, nodes.size());
   probes_.setup(s, particles);
+}
+
+Real ContactSystem::fillParticleSide(Side& sd, const scene::ContactDef& def,
+                                     const ParticleState& particles) {
+  sd.particles = true;
+  std::vector<Index> ids;
+  for (const ParticleGroup& g : particles.groups())
+    if (std::find(def.particle_parts.begin(), def.particle_parts.end(), g.part) !=
+        def.particle_parts.end())
+      for (Index i = g.range.begin; i < g.range.end; ++i) ids.push_back(i);
+  sd.ids.resize(static_cast<Index>(ids.size()));
+  std::copy(ids.begin(), ids.end(), sd.ids.begin());
+  sd.thickness.resize(sd.ids.size());
+  Real t_max = 0.0;
+  for (Index k = 0; k < sd.ids.size(); ++k) {
+    sd.thickness[k] = def.particle_thickness * particles.spacing()[sd.ids[k]];
+    t_max = std::max(t_max, sd.thickness[k]);
+  }
+  return t_max;
+}
+
+void ContactSystem::sizeSlaveRecords(Side& sd) {
+  sd.seg.resize(sd.ids.size(), -1);
+  sd.force.resize(3 * sd.ids.size(), 0.0);
+  sd.coord.resize(2 * sd.ids.size(), 0.0);
+  sd.penetration.resize(sd.ids.size(), 0.0);
+  sd.stiffness.resize(sd.ids.size(), 0.0);
+}
+
+void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& def,
+                               const NodeState& nodes, const ParticleState& particles) {
+  Contact c;
+  c.def = def;
+  if (s.materials[s.parts[def.surface].material].isRigid()) {
+    for (std::size_t t = 0; t < targets_.size() && c.target < 0; ++t)
+      if (targets_[t].part == def.surface) c.target = static_cast<int>(t);
+    if (c.target < 0) {  // a rigid surface without [[target]]: fixed
+      RigidTarget t;
+      t.part = def.surface;
+      targets_.push_back(std::move(t));
+      c.target = static_cast<int>(targets_.size()) - 1;
+    }
+  }
+  const std::vector<Index> seg = outerFaces(s.mesh, def.surface);
+  c.seg = Array<Index>("ejecta::contact::segments", static_cast<Index>(seg.size()));
+  std::copy(seg.begin(), seg.end(), c.seg.begin());
+  c.master_nodes = seg;
+  std::sort(c.master_nodes.begin(), c.master_nodes.end());
+  c.master_nodes.erase(std::unique(c.master_nodes.begin(), c.master_nodes.end()),
+                       c.master_nodes.end());
+  // Slaves: FEM nodes of the node sets (union), particles of the parts.
+  Real t_max = 0.0;
+  if (!def.node_sets.empty()) {
+    std::vector<Index> ids;
+    for (Index ns : def.node_sets)
+      ids.insert(ids.end(), s.node_sets[ns].nodes.begin(), s.node_sets[ns].nodes.end());
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    Side& sd = c.sides[c.n_sides++];
+    sd.ids.resize(static_cast<Index>(ids.size()));
+    std::copy(ids.begin(), ids.end(), sd.ids.begin());
+    sd.thickness =
+        Array<Real>("ejecta::contact::slave_thickness", sd.ids.size(), def.node_thickness);
+    t_max = std::max(t_max, def.node_thickness);
+    needNodeForces(node_force_, nodes.size());
+  }
+  if (!def.particle_parts.empty()) {
+    t_max = std::max(t_max, fillParticleSide(c.sides[c.n_sides++], def, particles));
+    if (particle_force_.size() == 0)
+      particle_force_ = Array<Real>("ejecta::contact::particle_force", 3 * particles.size());
+  }
+  for (int k = 0; k < c.n_sides; ++k) sizeSlaveRecords(c.sides[k]);
+  if (c.target < 0) needNodeForces(node_force_, nodes.size());  // nodal reactions
+  // Skin: the given one, else twice the largest thickness or a quarter of the mean segment
+  // size, whichever is larger.
+  const Real size = meanFaceSize(s.mesh, seg);
+  c.skin = def.skin > 0.0 ? def.skin : std::max(2.0 * t_max, 0.25 * size);
+  c.reach = t_max + c.skin;
+  contacts_.push_back(std::move(c));
 }
 
 SlaveViews ContactSystem::slaveViews(const Side& sd, const NodeState& nodes,
@@ -421,21 +432,11 @@ void ContactSystem::particlesChanged(const ParticleState& particles,
       std::vector<Index> slot_of_old(static_cast<std::size_t>(old_count), -1);
       for (Index q = 0; q < sd.ids.size(); ++q) slot_of_old[sd.ids[q]] = q;
       Side fresh;
-      fresh.particles = true;
-      std::vector<Index> ids;
-      for (const ParticleGroup& g : particles.groups())
-        if (std::find(c.def.particle_parts.begin(), c.def.particle_parts.end(), g.part) !=
-            c.def.particle_parts.end())
-          for (Index i = g.range.begin; i < g.range.end; ++i) ids.push_back(i);
-      const Index n = static_cast<Index>(ids.size());
-      fresh.ids.resize(n);
-      std::copy(ids.begin(), ids.end(), fresh.ids.begin());
-      fresh.thickness.resize(n), fresh.seg.resize(n, -1), fresh.force.resize(3 * n, 0.0);
-      fresh.coord.resize(2 * n, 0.0), fresh.penetration.resize(n, 0.0);
-      fresh.stiffness.resize(n, 0.0);
+      fillParticleSide(fresh, c.def, particles);
+      sizeSlaveRecords(fresh);
+      const Index n = fresh.ids.size();
       for (Index q = 0; q < n; ++q) {
         const Index i = fresh.ids[q];
-        fresh.thickness[q] = c.def.particle_thickness * particles.spacing()[i];
         const Index old = order[i] < old_count ? slot_of_old[order[i]] : -1;
         if (old < 0) continue;  // newborn, or not a slave before
         fresh.seg[q] = sd.seg[old];

@@ -155,6 +155,14 @@ class ContactSystem {
     Real max_penetration = 0;
   };
 
+  void addContact(const scene::Scene& s, const scene::ContactDef& def, const NodeState& nodes,
+                  const ParticleState& particles);
+  /// Every particle of the contact's parts as a slave, in index order; returns the largest
+  /// slave thickness.
+  static Real fillParticleSide(Side& sd, const scene::ContactDef& def,
+                               const ParticleState& particles);
+  /// Per-slave records sized for the side's slaves, as before the first pass.
+  static void sizeSlaveRecords(Side& sd);
   template <class Exec>
   void search(Contact& c, const NodeState& nodes, const ParticleState& particles);
   template <class Exec>

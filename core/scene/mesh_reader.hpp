@@ -1,0 +1,15 @@
+/// \file
+/// Readers of the geometry tables: [[mesh]] (elements) and [[particles]] (SPH blocks).
+#pragma once
+
+#include "core/io/deck.hpp"
+#include "core/scene/scene.hpp"
+
+namespace ejecta::scene {
+
+/// [[mesh]] tables, appended to s.mesh (parts must be read).
+void readMeshes(io::DeckTable& root, Scene& s);
+/// [[particles]] tables, appended to s.particles.
+void readParticles(io::DeckTable& root, Scene& s);
+
+}  // namespace ejecta::scene
