@@ -179,12 +179,10 @@ struct HexUpdate {
     const Real q_old = s.bulk_viscosity[e];
     constexpr bool kEos = materials::updatesEnergy<Model>;
 
-    materials::MaterialPoint mp;
-    for (int k = 0; k < 6; ++k) mp.sigma.c[k] = s.stress[6 * e + k];
+    materials::MaterialPoint mp = materials::loadMaterialPoint(
+        s.stress.data(), s.plastic_strain.data(), s.history.data(), p.history_stride,
+        s.energy.data(), e);
     [[maybe_unused]] const math::Sym sigma_old = mp.sigma;
-    mp.eps_p = s.plastic_strain[e];
-    mp.history = p.history_stride > 0 ? &s.history[p.history_stride * e] : nullptr;
-    mp.e = s.energy[e];
     // Equation-of-state models take the bulk-viscosity work as heat (shock heating): the half
     // from q^n before their pressure update, the half from q^{n+1} after it.
     if constexpr (kEos) mp.e -= 0.5 * q_old * trD * inc.vdt;
@@ -210,10 +208,9 @@ struct HexUpdate {
 
     for (int I = 0; I < 8; ++I)
       for (int i = 0; i < 3; ++i) s.corner_force[24 * e + 3 * I + i] = f[i][I];
-    for (int k = 0; k < 6; ++k) s.stress[6 * e + k] = mp.sigma.c[k];
+    materials::storeMaterialPoint(mp, s.stress.data(), s.plastic_strain.data(), e);
     if (!s.strain.empty())
       for (int k = 0; k < 6; ++k) s.strain[6 * e + k] += inc.D.c[k] * p.dt;
-    s.plastic_strain[e] = mp.eps_p;
     // Trapezoidal like the stress power: the force of q^n acts between the half steps around t^n,
     // so this is the work the q forces do on the nodes (exact energy bookkeeping).
     [[maybe_unused]] const Real q_work = -0.5 * (q_old + q) * trD * vol_mid * p.dt;

@@ -33,6 +33,28 @@ struct MaterialPoint {
   Real e;
 };
 
+/// The material point of entity i (element or particle) from its state arrays: stress (6 per
+/// entity), equivalent plastic strain, history (stride per entity, none when 0), specific
+/// internal energy. Elements and particles share it, so both hand the models the same point.
+EJ_HD inline MaterialPoint loadMaterialPoint(const Real* stress, const Real* plastic_strain,
+                                             Real* history, int history_stride,
+                                             const Real* energy, Index i) {
+  MaterialPoint mp;
+  for (int k = 0; k < 6; ++k) mp.sigma.c[k] = stress[6 * i + k];
+  mp.eps_p = plastic_strain[i];
+  mp.history = history_stride > 0 ? &history[history_stride * i] : nullptr;
+  mp.e = energy[i];
+  return mp;
+}
+
+/// Stress and plastic strain of the updated point back to entity i (energy is booked by the
+/// caller: elements and particles integrate it differently).
+EJ_HD inline void storeMaterialPoint(const MaterialPoint& mp, Real* stress, Real* plastic_strain,
+                                     Index i) {
+  for (int k = 0; k < 6; ++k) stress[6 * i + k] = mp.sigma.c[k];
+  plastic_strain[i] = mp.eps_p;
+}
+
 /// True for models that advance the internal energy in their update (equation-of-state models).
 template <class M>
 inline constexpr bool updatesEnergy = requires {

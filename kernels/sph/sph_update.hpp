@@ -255,17 +255,14 @@ struct SphMaterial {
     inc.vdt = p.dt / std::sqrt(rho_old * rho);
     inc.time = p.time;
     inc.length = s.h[i];
-    materials::MaterialPoint mp;
-    for (int k = 0; k < 6; ++k) mp.sigma.c[k] = s.stress[6 * i + k];
+    materials::MaterialPoint mp = materials::loadMaterialPoint(
+        s.stress.data(), s.plastic_strain.data(), s.history.data(), p.history_stride,
+        s.energy.data(), i);
     [[maybe_unused]] const math::Sym sigma_old = mp.sigma;
-    mp.eps_p = s.plastic_strain[i];
-    mp.history = p.history_stride > 0 ? &s.history[p.history_stride * i] : nullptr;
-    mp.e = s.energy[i];
     const Real c = model.update(inc, mp);
     if constexpr (!materials::updatesEnergy<Model>)
       mp.e += 0.5 * math::ddot(math::add(sigma_old, mp.sigma), inc.D) * inc.vdt;
-    for (int k = 0; k < 6; ++k) s.stress[6 * i + k] = mp.sigma.c[k];
-    s.plastic_strain[i] = mp.eps_p;
+    materials::storeMaterialPoint(mp, s.stress.data(), s.plastic_strain.data(), i);
     s.energy[i] = mp.e;
     s.density[i] = rho;
     s.volume[i] = s.mass[i] / rho;

@@ -1,7 +1,7 @@
 /// \file
 /// Energy balance: a free elastic block, spinning and with a kicked corner (which excites
 /// hourglass modes), keeps |energy ratio - 1| < 0.5 % over 20,000 cycles with either form of
-/// hourglass control.
+/// hourglass control. The per-part sums (matsum.csv) add up to the global energies (glstat).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -60,6 +60,33 @@ TEST(Energy, VibratingBlockWithStiffnessHourglass) {
 
 TEST(Energy, VibratingBlockWithViscousHourglass) {
   checkEnergyBalance("{ form = \"viscous\", coefficient = 0.1 }");
+}
+
+/// matsum's parts against glstat's totals: the hourglass and bulk-viscosity work per part are
+/// the same numbers regrouped (equal to round-off of the regrouped sum); kinetic energy per part
+/// uses each element's m/8 share of its nodes, which sums to the lumped nodal mass (round-off);
+/// internal energy is the same element sum. Regression: the per-part work terms were 0 (the
+/// reduction overwrote them).
+void expectPartsSumToTotals(const std::string& deck_name, const std::string& end_time) {
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/" + deck_name);
+  deck.applyOverride("run.end_time=\"" + end_time + "\"");
+  const scene::Scene s = scene::buildScene(deck);
+  auto solver = test::makeTestSolver(s);
+  test::runToEnd(*solver);
+  const driver::Energies e = solver->energies();
+  driver::PartSums sum;
+  for (const auto& ps : solver->partSums()) sum += ps;
+  const Real scale = e.total;
+  EXPECT_GT(e.hourglass, 1e-9 * scale) << deck_name << ": the case must exercise hourglass work";
+  EXPECT_NEAR(sum.hourglass, e.hourglass, 1e-12 * scale) << deck_name;
+  EXPECT_NEAR(sum.viscous, e.viscous, 1e-12 * scale) << deck_name;
+  EXPECT_NEAR(sum.internal, e.internal, 1e-12 * scale) << deck_name;
+  EXPECT_NEAR(sum.kinetic, e.kinetic, 1e-10 * scale) << deck_name;
+}
+
+TEST(EnergyBalance, PartSumsAddUpToTheGlobalEnergies) {
+  expectPartsSumToTotals("taylor_bar.toml", "12 us");       // one part, stiffness hourglass
+  expectPartsSumToTotals("blast_materials.toml", "3 us");   // soil and a detonating C-4 cube
 }
 
 }  // namespace
