@@ -151,6 +151,9 @@ class RunLoop {
                 ", t = " + fmt("%.6e", solver_->time()) + " s; continue with --restart " +
                 (opts_.out_dir / checkpoints_.files().back()).string());
     }
+    if (!solver_->endReason().empty())
+      log_.line("ended at t = " + fmt("%.6e", solver_->time()) + " s, before the end time: " +
+                solver_->endReason());
     if (fields_ && !field_times_->writtenAt(solver_->cycle()))
       writeFields();  // the final state, unless the last snapshot already is it
     finish(result, failure, loop_s, err);
@@ -253,6 +256,7 @@ class RunLoop {
     io::RunOutcome o;
     o.status = !failure.empty() ? "numerical_failure" : (stopped_.empty() ? "completed" : "stopped");
     o.failure = failure;
+    o.end_reason = solver_->endReason();
     o.restarted_from = opts_.restart;
     o.checkpoints = checkpoints_.files();
     o.wall_seconds = result.wall_seconds;

@@ -4,7 +4,9 @@
 /// step control.
 #include "core/driver/solver.hpp"
 
+#include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <limits>
 #include <stdexcept>
 
@@ -55,6 +57,7 @@ class SolverImpl final : public Solver {
     if (plan_.uses(scene::kSystemContact))
       contact_.setup(s, state_.nodes, state_.particles, target_mass);
     computeForces(0.0);  // forces and stable step of the initial state
+    state_.clock.dt_initial = state_.clock.dt_next;
     state_.budget.initial_total = energies().total;
   }
 
@@ -197,9 +200,35 @@ class SolverImpl final : public Solver {
         throw io::DeckError(scene_.deck_path +
                             ":1:1: error: the scene has no deformable element to integrate");
       limit_.dt = c.dt_prev > 0.0 ? c.dt_prev : dt;
+      const bool contact_acts = running(scene::kSystemContact) && contact_.hasContacts();
+      if (running(scene::kSystemHex) && state_.particles.size() == 0 && !contact_acts)
+        end_reason_ = "nothing left to integrate: no deformable element is left (" +
+                      std::to_string(erodedCount()) + " eroded) and there are no particles";
     }
     c.dt_next = limit_.dt;
     if (running(scene::kSystemContact)) contactStep();
+    checkStepFloor();
+  }
+
+  /// A step below min_time_step_ratio x the initial step is a numerical failure (the mesh or
+  /// a particle has collapsed; running on would take forever).
+  void checkStepFloor() const {
+    const RunClock& c = state_.clock;
+    const Real floor = scene_.run.min_step_ratio * c.dt_initial;
+    if (!(c.dt_initial > 0.0) || !(c.dt_next < floor)) return;
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "the time step fell to %.4e s, below %.3g of the initial step %.4e s "
+                  "(min_time_step_ratio), limited by ",
+                  c.dt_next, scene_.run.min_step_ratio, c.dt_initial);
+    std::ostringstream os;
+    os << buf << limitingDescription() << " at t = " << c.time << " s (cycle " << c.cycle << ")";
+    const bool entity = limit_.kind == LimitKind::Element || limit_.kind == LimitKind::Particle;
+    const Index part = !entity ? -1
+                       : limit_.kind == LimitKind::Element
+                           ? state_.hexes.part()[limit_.index]
+                           : state_.particles.part()[limit_.index];
+    throw NumericalFailure(os.str(), entity ? limit_.index : -1, part, c.time);
   }
 
   /// Contact forces on the coming step. The stiffness is built on the step the forces will act

@@ -52,11 +52,15 @@ class Solver {
 
   Real time() const { return state_.clock.time; }
   std::int64_t cycle() const { return state_.clock.cycle; }
-  /// True once the end time (to 1e-12 relative) or max_cycles is reached.
+  /// True once the end time (to 1e-12 relative) or max_cycles is reached, or nothing is left
+  /// to integrate (endReason()).
   bool done() const {
     return time() >= scene_.run.end_time * (1 - 1e-12) ||
-           (scene_.run.max_cycles > 0 && cycle() >= scene_.run.max_cycles);
+           (scene_.run.max_cycles > 0 && cycle() >= scene_.run.max_cycles) ||
+           !end_reason_.empty();
   }
+  /// Why the run ends before its end time (empty while it does not): nothing left to integrate.
+  const std::string& endReason() const { return end_reason_; }
   /// Threads the solver's execution space runs on.
   virtual int threads() const = 0;
   /// Step the next cycle will take (s) and what limits it.
@@ -94,6 +98,7 @@ class Solver {
   State state_;
   StepLimit limit_;
   contact::ContactSystem contact_;
+  std::string end_reason_;
 };
 
 /// Builds the solver for a backend (the one runtime -> template switch). threads applies to

@@ -16,6 +16,7 @@ struct RunClock {
   Real time = 0;
   Real dt_prev = 0;  ///< step of the last cycle, dt^{n-1/2}
   Real dt_next = 0;  ///< step the next cycle takes, dt^{n+1/2}
+  Real dt_initial = 0;  ///< the step of the initial state (the floor is a fraction of it)
   std::int64_t cycle = 0;
 };
 
@@ -40,6 +41,7 @@ struct State {
   void archive(Ar& ar) {
     ar.scalar("time", clock.time), ar.scalar("dt_prev", clock.dt_prev);
     ar.scalar("dt_next", clock.dt_next), ar.scalar("cycle", clock.cycle);
+    ar.scalar("dt_initial", clock.dt_initial);
     ar.scalar("external_work", budget.external_work);
     ar.scalar("initial_total", budget.initial_total);
     nodes.archive(ar);

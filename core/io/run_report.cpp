@@ -92,6 +92,7 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st,
   if (!o.restarted_from.empty()) j["restarted_from"] = o.restarted_from;
   j["checkpoints"] = o.checkpoints;
   if (!o.failure.empty()) j["failure"] = o.failure;
+  if (!o.end_reason.empty()) j["end_reason"] = o.end_reason;
   j["version"] = build::kVersion;
   j["commit"] = build::kCommit;
   j["deck"] = s.deck_path;

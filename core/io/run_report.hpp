@@ -40,6 +40,7 @@ struct RunFacts {
 struct RunOutcome {
   std::string status;  ///< completed | stopped | numerical_failure
   std::string failure, restarted_from;
+  std::string end_reason;  ///< why the run ended before its end time (empty: it did not)
   std::vector<std::string> checkpoints;
   double wall_seconds = 0, loop_seconds = 0;
   std::int64_t cycles = 0;

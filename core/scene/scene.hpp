@@ -20,6 +20,8 @@ struct RunConfig {
   Real tssf = 0.9;              ///< time-step scale factor
   Real dt_max = 0;              ///< 0: no cap
   std::int64_t max_cycles = 0;  ///< 0: no cap
+  /// A step below this fraction of the initial step is a numerical failure (0: off).
+  Real min_step_ratio = 1e-6;
   fem::BulkViscosityParams bulk;
   std::array<Real, 3> gravity{0, 0, 0};
 };

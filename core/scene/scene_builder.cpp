@@ -53,6 +53,9 @@ void readRun(io::DeckTable& root, Scene& s) {
   if (s.run.dt_max < 0.0) run.error("max_time_step", "must not be negative");
   s.run.max_cycles = run.integer("max_cycles", 0);
   if (s.run.max_cycles < 0) run.error("max_cycles", "must not be negative");
+  s.run.min_step_ratio = run.number("min_time_step_ratio", s.run.min_step_ratio);
+  if (!(s.run.min_step_ratio >= 0.0 && s.run.min_step_ratio < 1.0))
+    run.error("min_time_step_ratio", "must lie in [0, 1) (a fraction of the initial step; 0: off)");
   if (auto bv = run.optTable("bulk_viscosity")) {
     s.run.bulk.q1 = bv->number("quadratic", 1.5);
     s.run.bulk.q2 = bv->number("linear", 0.06);
@@ -70,10 +73,23 @@ void readRun(io::DeckTable& root, Scene& s) {
 void readOutput(io::DeckTable& root, Scene& s) {
   auto out = root.optTable("output");
   if (!out) return;
-  s.output.history_interval = out->quantity("history_interval", d::Time, 0.0);
-  if (s.output.history_interval < 0.0) out->error("history_interval", "must not be negative");
-  s.output.field_interval = out->quantity("field_interval", d::Time, 0.0);
-  if (s.output.field_interval < 0.0) out->error("field_interval", "must not be negative");
+  // An interval is a number of samples over the run: more than kMaxSamples is a mistake (and an
+  // interval below the resolution of t would never advance).
+  constexpr double kMaxSamples = 1e8;
+  auto interval = [&](const char* key) {
+    const Real v = out->quantity(key, d::Time, 0.0);
+    if (v < 0.0) out->error(key, "must not be negative");
+    if (v > 0.0 && !(s.run.end_time / v <= kMaxSamples)) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf,
+                    "gives more than 1e8 samples over end_time (%g s); use at least %g s",
+                    s.run.end_time, s.run.end_time / kMaxSamples);
+      out->error(key, buf);
+    }
+    return v;
+  };
+  s.output.history_interval = interval("history_interval");
+  s.output.field_interval = interval("field_interval");
   s.output.status_interval = out->quantity("status_interval", d::Time, 10.0);
   if (!(s.output.status_interval > 0.0)) out->error("status_interval", "must be positive");
   s.output.element_strain = out->boolean("element_strain", false);

@@ -19,9 +19,10 @@ namespace fs = std::filesystem;
 
 // One 1 mm steel cube; the top face is driven down at 20 km/s while the base is fixed, so the
 // element passes through zero volume within two steps.
-std::string crushDeck(bool erode) {
+std::string crushDeck(bool erode, const std::string& speed = "20 km/s",
+                      const std::string& run_extra = "") {
   std::ostringstream d;
-  d << "[run]\nend_time = \"1 us\"\n"
+  d << "[run]\nend_time = \"1 us\"\n" << run_extra
     << "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = \"7850 kg/m^3\"\n"
     << "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.3\n"
     << "[[part]]\nname = \"crushed\"\nmaterial = \"steel\"\nerode_on_failure = "
@@ -31,7 +32,7 @@ std::string crushDeck(bool erode) {
     << "[[node_set]]\nname = \"base\"\nplane = { axis = \"z\", at = \"0 mm\" }\n"
     << "[[node_set]]\nname = \"top\"\nplane = { axis = \"z\", at = \"1 mm\" }\n"
     << "[[boundary]]\nnode_set = \"base\"\nfix = [\"all\"]\n"
-    << "[[boundary]]\nnode_set = \"top\"\nvelocity = { z = \"-20 km/s\" }\n";
+    << "[[boundary]]\nnode_set = \"top\"\nvelocity = { z = \"-" << speed << "\" }\n";
   return d.str();
 }
 
@@ -73,6 +74,25 @@ TEST(Inversion, ErodesWhereThePartAllowsIt) {
   ASSERT_FALSE(r.summary.is_null());
   EXPECT_EQ(r.summary["counts"]["eroded_elements"], 1);
   EXPECT_TRUE(std::isfinite(r.summary["energies_J"]["total"].get<double>()));
+  // Nothing is left to integrate once the only element has eroded: the run ends there with
+  // its reason (it used to cycle on at the last step, and with a collapsed step forever).
+  EXPECT_NE(r.summary.value("end_reason", "").find("nothing left to integrate"),
+            std::string::npos)
+      << r.summary.dump();
+  EXPECT_LT(r.summary["cycles"].get<int>(), 100);
+  EXPECT_LT(r.summary["end_time_s"].get<double>(), 1e-6);
+}
+
+// A step below the stated floor is a numerical failure naming what limits it. Crushed at
+// 500 m/s the element shortens and its bulk viscosity grows, so the step falls steadily; a
+// floor of 0.9 of the initial step trips well before the element inverts.
+TEST(Inversion, StepBelowTheFloorIsANumericalFailure) {
+  const CrushRun r = runCrush(crushDeck(false, "500 m/s", "min_time_step_ratio = 0.9\n"), "floor");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("below 0.9 of the initial step"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("element 0 of part 'crushed'"), std::string::npos) << r.err;
+  ASSERT_FALSE(r.summary.is_null());
+  EXPECT_EQ(r.summary["status"], "numerical_failure");
 }
 
 }  // namespace

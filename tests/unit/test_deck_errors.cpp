@@ -128,6 +128,13 @@ const std::vector<BadDeck> kCases = {
      "did you mean \"stiffness\"?"},
     {10, "poisson_ratio = 0.3\nyield_stress = \"1 MPa\"", 11, "unknown key 'yield_stress'"},
     {0, "[[boundary]]\nnode_set = \"bottom\"", 34, "needs 'fix' and/or 'velocity'"},
+    // Output intervals below what the run can resolve (the schedule used to loop forever).
+    {0, "[output]\nhistory_interval = \"1e-20 s\"", 35,
+     "'history_interval' gives more than 1e8 samples over end_time (1e-06 s)"},
+    {0, "[output]\nfield_interval = \"1e-30 s\"", 35,
+     "'field_interval' gives more than 1e8 samples"},
+    {3, "end_time = \"1 us\"\nmin_time_step_ratio = 1.5", 4,
+     "'min_time_step_ratio' must lie in [0, 1)"},
     // Phases.
     {0, "[[phase]]\nname = \"a\"\nstart = \"1 ns\"\nsystems = [\"hex\"]", 36,
      "the first phase starts at 0 s"},
