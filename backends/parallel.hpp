@@ -100,12 +100,12 @@ struct Launch {
 #if defined(EJECTA_HAVE_OPENMP)
 template <>
 struct Launch<OpenMP> {
+  // Each thread runs a private copy of the functor: its views then cannot alias the memory the
+  // kernel writes, so the compiler keeps them in registers (a shared functor whose address
+  // escapes to the OpenMP runtime cost ~30 % in the hex update).
   template <class F>
   static void forEach(Range r, const F& f) {
     if (r.size() < kMinParallelFor) return Launch<Serial>::forEach(r, f);
-    // Each thread runs a private copy of the functor: its views then cannot alias the memory
-    // the kernel writes, so the compiler keeps them in registers (a shared functor whose
-    // address escapes to the OpenMP runtime cost ~30 % in the hex update).
 #pragma omp parallel
     {
       const F fl = f;

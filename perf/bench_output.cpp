@@ -41,9 +41,8 @@ void BM_FieldSnapshot(benchmark::State& state) {
   io::FieldWriter w(dir, s);
   for (auto _ : state) w.write(solver->state());
   const double n = particles ? double(solver->particles().size()) : double(solver->hexes().size());
-  state.counters["s_per_snapshot"] =
-      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate |
-                                                         benchmark::Counter::kInvert);
+  state.counters["s_per_snapshot"] = benchmark::Counter(
+      double(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters[particles ? "bytes_per_particle" : "bytes_per_element"] =
       double(w.lastBytes()) / n;
   state.counters["MB_per_snapshot"] = double(w.lastBytes()) / 1e6;

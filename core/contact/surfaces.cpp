@@ -70,5 +70,4 @@ Real meanFaceSize(const scene::Mesh& mesh, const std::vector<Index>& seg) {
   return n > 0 ? size / static_cast<Real>(n) : 0.0;
 }
 
-
 }  // namespace ejecta::contact

@@ -18,7 +18,8 @@ Real kineticEnergy(const char* label, Range r, View<const Real> m, View<const Re
   parallel_reduce<Exec>(
       label, r,
       [=](Index i, Real& s) {
-        s += 0.5 * m[i] * (v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2]);
+        s += 0.5 * m[i] *
+             (v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2]);
       },
       Sum<Real>(ke));
   return ke;
@@ -41,8 +42,8 @@ Energies computeEnergies(const State& s, const EnergySources& src) {
   const NodeState& N = s.nodes;
   const HexState& H = s.hexes;
   const ParticleState& P = s.particles;
-  en.kinetic = kineticEnergy<Exec>("ejecta::diagnostics::kinetic_energy", N.all(),
-                                   N.mass().cview(), N.velocity().cview());
+  en.kinetic = kineticEnergy<Exec>("ejecta::diagnostics::kinetic_energy", N.all(), N.mass().cview(),
+                                   N.velocity().cview());
   en.internal = internalEnergy<Exec>("ejecta::diagnostics::internal_energy", H.owned(),
                                      H.mass().cview(), H.energy().cview());
   if (src.group_hourglass)
@@ -53,8 +54,8 @@ Energies computeEnergies(const State& s, const EnergySources& src) {
   if (P.size() > 0) {
     const Real ke = kineticEnergy<Exec>("ejecta::diagnostics::particle_kinetic_energy", P.all(),
                                         P.mass().cview(), P.velocity().cview());
-    const Real ie = internalEnergy<Exec>("ejecta::diagnostics::particle_internal_energy",
-                                         P.all(), P.mass().cview(), P.energy().cview());
+    const Real ie = internalEnergy<Exec>("ejecta::diagnostics::particle_internal_energy", P.all(),
+                                         P.mass().cview(), P.energy().cview());
     en.kinetic += ke;
     en.internal += ie;
   }
@@ -144,7 +145,7 @@ Index erodedCount(const HexState& h) {
   return n;
 }
 
-#define EJECTA_DIAGNOSTICS_INSTANTIATE(Exec)                                     \
+#define EJECTA_DIAGNOSTICS_INSTANTIATE(Exec)                                   \
   template Energies computeEnergies<Exec>(const State&, const EnergySources&); \
   template std::vector<PartSums> computePartSums<Exec>(const State&, const EnergySources&, Index);
 EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_DIAGNOSTICS_INSTANTIATE)

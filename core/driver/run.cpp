@@ -110,9 +110,9 @@ class RunLoop {
         resume_(opts.restart.empty() ? std::nullopt : std::optional<double>(solver_->time())),
         log_(out, opts.out_dir / "log.txt", opts.quiet),
         hist_(opts.out_dir, s.parts, !s.contacts.empty(), resume_),
-        history_times_(s.output.history_interval > 0 ? s.output.history_interval
-                                                     : s.run.end_time / 1000.0,
-                       solver_->time()),
+        history_times_(
+            s.output.history_interval > 0 ? s.output.history_interval : s.run.end_time / 1000.0,
+            solver_->time()),
         checkpoints_(opts.out_dir, resume_.has_value()) {
     for (const std::string& l : io::bannerLines(s, solver_->state(), facts())) log_.line(l);
     if (!resume_) writeHistory();  // a restart's rows continue the regular samples
@@ -152,8 +152,8 @@ class RunLoop {
                 (opts_.out_dir / checkpoints_.files().back()).string());
     }
     if (!solver_->endReason().empty())
-      log_.line("ended at t = " + fmt("%.6e", solver_->time()) + " s, before the end time: " +
-                solver_->endReason());
+      log_.line("ended at t = " + fmt("%.6e", solver_->time()) +
+                " s, before the end time: " + solver_->endReason());
     if (fields_ && !field_times_->writtenAt(solver_->cycle()))
       writeFields();  // the final state, unless the last snapshot already is it
     finish(result, failure, loop_s, err);
@@ -248,13 +248,14 @@ class RunLoop {
       err << "ejecta: numerical failure: " << failure << '\n';
       log_.line("NUMERICAL FAILURE: " + failure);
     }
-    log_.line("done: " + std::to_string(result.cycles) + " cycles, t = " +
-              fmt("%.6e", solver_->time()) + " s, wall " + duration(result.wall_seconds) +
-              " (loop " + duration(loop_s) + "), " + fmt("%.1f", result.ns_per_element_cycle) +
-              " ns per element-cycle, energy ratio " + fmt("%.6f", result.energies.ratio) +
-              ", state_hash " + result.state_hash);
+    log_.line("done: " + std::to_string(result.cycles) +
+              " cycles, t = " + fmt("%.6e", solver_->time()) + " s, wall " +
+              duration(result.wall_seconds) + " (loop " + duration(loop_s) + "), " +
+              fmt("%.1f", result.ns_per_element_cycle) + " ns per element-cycle, energy ratio " +
+              fmt("%.6f", result.energies.ratio) + ", state_hash " + result.state_hash);
     io::RunOutcome o;
-    o.status = !failure.empty() ? "numerical_failure" : (stopped_.empty() ? "completed" : "stopped");
+    o.status =
+        !failure.empty() ? "numerical_failure" : (stopped_.empty() ? "completed" : "stopped");
     o.failure = failure;
     o.end_reason = solver_->endReason();
     o.restarted_from = opts_.restart;
@@ -273,8 +274,8 @@ class RunLoop {
     }
     const io::RunFacts f = facts();
     for (const auto& p : f.probes)
-      log_.line("COR probe '" + p.name + "': inbound " + fmt("%.4g", p.inbound) +
-                " m/s, rebound " + fmt("%.4g", p.rebound) + " m/s, COR " + fmt("%.4f", p.cor));
+      log_.line("COR probe '" + p.name + "': inbound " + fmt("%.4g", p.inbound) + " m/s, rebound " +
+                fmt("%.4g", p.rebound) + " m/s, COR " + fmt("%.4f", p.cor));
     io::writeSummary(opts_.out_dir / "summary.json", s_, solver_->state(), f, o);
     log_.line("results in " + fs::absolute(opts_.out_dir).string() +
               " (summary.json, glstat.csv, matsum.csv" +

@@ -6,8 +6,8 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "backends/parallel.hpp"
@@ -135,8 +135,7 @@ class SolverImpl final : public Solver {
         bad("its node and element counts differ from the deck's (" +
             std::to_string(h.attributeInt64("nodes")) + ", " +
             std::to_string(h.attributeInt64("elements")) + " against " +
-            std::to_string(state_.nodes.size()) + ", " + std::to_string(state_.hexes.size()) +
-            ")");
+            std::to_string(state_.nodes.size()) + ", " + std::to_string(state_.hexes.size()) + ")");
       if (np > 0 && !plan_.uses(scene::kSystemSph))
         bad("it holds " + std::to_string(np) + " particles and the deck runs no SPH");
       // Sized from the file: births change the particle count after set-up.
@@ -224,10 +223,9 @@ class SolverImpl final : public Solver {
     std::ostringstream os;
     os << buf << limitingDescription() << " at t = " << c.time << " s (cycle " << c.cycle << ")";
     const bool entity = limit_.kind == LimitKind::Element || limit_.kind == LimitKind::Particle;
-    const Index part = !entity ? -1
-                       : limit_.kind == LimitKind::Element
-                           ? state_.hexes.part()[limit_.index]
-                           : state_.particles.part()[limit_.index];
+    const Index part = !entity                             ? -1
+                       : limit_.kind == LimitKind::Element ? state_.hexes.part()[limit_.index]
+                                                           : state_.particles.part()[limit_.index];
     throw NumericalFailure(os.str(), entity ? limit_.index : -1, part, c.time);
   }
 

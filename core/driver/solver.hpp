@@ -56,8 +56,7 @@ class Solver {
   /// to integrate (endReason()).
   bool done() const {
     return time() >= scene_.run.end_time * (1 - 1e-12) ||
-           (scene_.run.max_cycles > 0 && cycle() >= scene_.run.max_cycles) ||
-           !end_reason_.empty();
+           (scene_.run.max_cycles > 0 && cycle() >= scene_.run.max_cycles) || !end_reason_.empty();
   }
   /// Why the run ends before its end time (empty while it does not): nothing left to integrate.
   const std::string& endReason() const { return end_reason_; }

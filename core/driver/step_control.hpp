@@ -19,8 +19,8 @@ struct StepLimit {
 };
 
 struct StepControl {
-  Real tssf = 0.9;   ///< scale on the elements' critical step (the SPH CFL is in its estimate)
-  Real dt_max = 0;   ///< largest step, 0 = none
+  Real tssf = 0.9;  ///< scale on the elements' critical step (the SPH CFL is in its estimate)
+  Real dt_max = 0;  ///< largest step, 0 = none
 
   Real capped(Real dt) const { return dt_max > 0.0 && dt > dt_max ? dt_max : dt; }
 

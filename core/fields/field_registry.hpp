@@ -92,8 +92,7 @@ std::size_t FieldSet<Derived>::bytes() const {
 inline std::vector<Index> orderByPart(const Array<Index>& part, Index n) {
   std::vector<Index> order(static_cast<std::size_t>(n));
   for (Index i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](Index a, Index b) { return part[a] < part[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return part[a] < part[b]; });
   return order;
 }
 

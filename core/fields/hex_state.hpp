@@ -71,7 +71,6 @@ class HexState : public fields::FieldSet<HexState> {
   EJECTA_FIELD(history, history_, Real)
   EJECTA_FIELD(globalId, global_id_, GlobalId)
 
-
   /// Restart archive of the state (see core/io/checkpoint.hpp).
   template <class Ar>
   void archive(Ar& ar) {

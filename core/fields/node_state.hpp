@@ -42,7 +42,6 @@ class NodeState : public fields::FieldSet<NodeState> {
   EJECTA_FIELD(boundary, boundary_, std::uint8_t)
   EJECTA_FIELD(globalId, global_id_, GlobalId)
 
-
   /// Restart archive of the state (see core/io/checkpoint.hpp).
   template <class Ar>
   void archive(Ar& ar) {

@@ -80,7 +80,6 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   std::vector<ParticleGroup>& groups() { return groups_; }
   const std::vector<ParticleGroup>& groups() const { return groups_; }
 
-
   /// Restart archive of the state (see core/io/checkpoint.hpp): the arrays and the next id.
   template <class Ar>
   void archive(Ar& ar) {
@@ -132,7 +131,8 @@ class ParticleState : public fields::FieldSet<ParticleState> {
     f("h0", s.h0_, 1), f("spacing", s.spacing_, 1), f("energy", s.energy_, 1);
     f("heating", s.heating_, 1), f("stress", s.stress_, 6);
     f("plastic_strain", s.plastic_strain_, 1), f("grad_v", s.grad_v_, 9);
-    f("sound_speed", s.sound_speed_, 1), f("art_stress", s.art_stress_, l.artificial_stress ? 6 : 0);
+    f("sound_speed", s.sound_speed_, 1),
+        f("art_stress", s.art_stress_, l.artificial_stress ? 6 : 0);
     f("part", s.part_, 1), f("status", s.status_, 1), f("fixed", s.fixed_, 1);
     f("parent", s.parent_, 1), f("xi", s.xi_, 3), f("history", s.history_, l.history_stride);
     f("global_id", s.global_id_, 1);

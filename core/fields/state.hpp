@@ -14,8 +14,8 @@ namespace ejecta {
 /// Time, the two steps of the central-difference scheme, and the cycle count.
 struct RunClock {
   Real time = 0;
-  Real dt_prev = 0;  ///< step of the last cycle, dt^{n-1/2}
-  Real dt_next = 0;  ///< step the next cycle takes, dt^{n+1/2}
+  Real dt_prev = 0;     ///< step of the last cycle, dt^{n-1/2}
+  Real dt_next = 0;     ///< step the next cycle takes, dt^{n+1/2}
   Real dt_initial = 0;  ///< the step of the initial state (the floor is a fraction of it)
   std::int64_t cycle = 0;
 };

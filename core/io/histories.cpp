@@ -58,10 +58,10 @@ HistoryWriter::HistoryWriter(const std::filesystem::path& dir,
 
 void HistoryWriter::write(const HistoryRow& r) {
   const diagnostics::Energies& e = r.energies;
-  glstat_ << r.time << ',' << r.cycle << ',' << r.dt << ',' << e.kinetic << ',' << e.internal
-          << ',' << e.hourglass << ',' << e.contact << ',' << e.viscous << ',' << e.external_work
-          << ',' << e.total << ',' << e.ratio << ',' << r.limiting_element << ',' << r.eroded
-          << ',' << r.particles << '\n';
+  glstat_ << r.time << ',' << r.cycle << ',' << r.dt << ',' << e.kinetic << ',' << e.internal << ','
+          << e.hourglass << ',' << e.contact << ',' << e.viscous << ',' << e.external_work << ','
+          << e.total << ',' << e.ratio << ',' << r.limiting_element << ',' << r.eroded << ','
+          << r.particles << '\n';
   for (std::size_t p = 0; p < r.parts.size(); ++p) {
     const auto& ps = r.parts[p];
     matsum_ << r.time << ',' << part_names_[p] << ',' << ps.kinetic << ',' << ps.internal << ','

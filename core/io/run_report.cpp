@@ -84,8 +84,8 @@ std::vector<std::string> bannerLines(const scene::Scene& s, const State& st, con
   return out;
 }
 
-void writeSummary(const fs::path& path, const scene::Scene& s, const State& st,
-                  const RunFacts& f, const RunOutcome& o) {
+void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, const RunFacts& f,
+                  const RunOutcome& o) {
   const Index ne = st.hexes.size(), nn = st.nodes.size(), np = st.particles.size();
   nlohmann::json j;
   j["status"] = o.status;

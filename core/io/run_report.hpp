@@ -28,9 +28,9 @@ struct RunFacts {
   std::string backend;
   int threads = 1;
   Real dt_next = 0;
-  std::string limiting;                          ///< what limits dt_next
-  std::optional<sph::NeighborStats> neighbors;   ///< when the SPH system runs
-  std::vector<std::string> phases;               ///< "'name' from t s: systems"
+  std::string limiting;                         ///< what limits dt_next
+  std::optional<sph::NeighborStats> neighbors;  ///< when the SPH system runs
+  std::vector<std::string> phases;              ///< "'name' from t s: systems"
   std::vector<diagnostics::ContactReport> contacts;
   std::vector<CorReport> probes;
   Index eroded = 0;

@@ -17,7 +17,9 @@ struct DeviceOf {
   using type = std::monostate;
 };
 template <class P>
-  requires requires(const P& p) { p.device(); }
+requires requires(const P& p) {
+  p.device();
+}
 struct DeviceOf<P> {
   using type = decltype(std::declval<const P&>().device());
 };

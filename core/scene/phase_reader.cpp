@@ -34,8 +34,7 @@ void readPhases(io::DeckTable& root, Scene& s) {
       t.error("start", "the first phase starts at 0 s (the run starts in it)");
     if (!s.phases.empty() && !(p.start > s.phases.back().start))
       t.error("start", "must be later than the previous phase's start");
-    if (!(p.start < s.run.end_time))
-      t.error("start", "must be earlier than the run's end_time");
+    if (!(p.start < s.run.end_time)) t.error("start", "must be earlier than the run's end_time");
     for (const std::string& name : t.stringArray("systems")) {
       const SystemName* sys = nullptr;
       for (const SystemName& k : kSystems)

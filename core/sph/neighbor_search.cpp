@@ -177,10 +177,10 @@ std::vector<Index> NeighborSearch::cellOrder(const Array<Real>& x, const Array<R
   return order;
 }
 
-#define EJECTA_NEIGHBOR_INSTANTIATE(Exec)                                                   \
-  template void NeighborSearch::build<Exec>(const Array<Real>&, const Array<Real>&,          \
-                                            const Array<Index>&, const std::vector<Index>&, \
-                                            Real, const Periodic&);                         \
+#define EJECTA_NEIGHBOR_INSTANTIATE(Exec)                                                         \
+  template void NeighborSearch::build<Exec>(const Array<Real>&, const Array<Real>&,               \
+                                            const Array<Index>&, const std::vector<Index>&, Real, \
+                                            const Periodic&);                                     \
   template bool NeighborSearch::stale<Exec>(const Array<Real>&, const Array<Real>&) const;
 EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_NEIGHBOR_INSTANTIATE)
 

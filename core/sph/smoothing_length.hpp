@@ -20,7 +20,8 @@ inline std::vector<Real> partSpacingMax(const std::vector<Real>& spacing,
                                         const std::vector<Index>& part, std::size_t parts) {
   std::vector<Real> s(parts, 0.0);
   for (std::size_t i = 0; i < part.size(); ++i)
-    s[static_cast<std::size_t>(part[i])] = std::max(s[static_cast<std::size_t>(part[i])], spacing[i]);
+    s[static_cast<std::size_t>(part[i])] =
+        std::max(s[static_cast<std::size_t>(part[i])], spacing[i]);
   return s;
 }
 

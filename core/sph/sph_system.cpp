@@ -57,12 +57,13 @@ void SphSystem<Exec>::buildNeighbors(const State& st) {
   for (int a = 0; a < 3; ++a)
     if (periodic_.on[a] && 2.0 * (2.0 * h_max + skin_) > periodic_.len[a]) {
       std::ostringstream os;
-      os << "the periodic length along " << "xyz"[a] << " (" << periodic_.len[a]
+      os << "the periodic length along "
+         << "xyz"[a] << " (" << periodic_.len[a]
          << " m) is shorter than twice the largest interaction radius 2 h + skin ("
          << 2.0 * h_max + skin_ << " m)";
       if (st.clock.cycle == 0) throw io::DeckError(scene_->deck_path + ":1:1: error: " + os.str());
-      throw NumericalFailure(os.str() + " at t = " + std::to_string(st.clock.time) + " s", -1,
-                             -1, st.clock.time);
+      throw NumericalFailure(os.str() + " at t = " + std::to_string(st.clock.time) + " s", -1, -1,
+                             st.clock.time);
     }
   neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), part_memory_, skin_,
                          periodic_);
@@ -122,8 +123,12 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   parallel_for<Exec>("ejecta::sph::velocity_gradient", P.all(), SphGradient{v, dt});
   for (const ParticleGroup& grp : P.groups()) {
     const scene::Part& part = scene_->parts[grp.part];
-    SphStepParams p{dt,         st.clock.time,           part.sph.hmin,
-                    part.sph.hmax, part.sph.artificial_stress, P.historyStride()};
+    SphStepParams p{dt,
+                    st.clock.time,
+                    part.sph.hmin,
+                    part.sph.hmax,
+                    part.sph.artificial_stress,
+                    P.historyStride()};
     std::visit(
         [&](const auto& model) {
           using M = std::decay_t<decltype(model)>;
@@ -187,8 +192,8 @@ Real integrateParticles(State& st, View<const Real> contact_force, const Periodi
   return work;
 }
 
-#define EJECTA_SPH_SYSTEM_INSTANTIATE(Exec)                                                 \
-  template class SphSystem<Exec>;                                                           \
+#define EJECTA_SPH_SYSTEM_INSTANTIATE(Exec)                                                        \
+  template class SphSystem<Exec>;                                                                  \
   template Real integrateParticles<Exec>(State&, View<const Real>, const Periodic&, const Real[3], \
                                          Real, Real);
 EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_SPH_SYSTEM_INSTANTIATE)

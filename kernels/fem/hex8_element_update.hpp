@@ -179,9 +179,9 @@ struct HexUpdate {
     const Real q_old = s.bulk_viscosity[e];
     constexpr bool kEos = materials::updatesEnergy<Model>;
 
-    materials::MaterialPoint mp = materials::loadMaterialPoint(
-        s.stress.data(), s.plastic_strain.data(), s.history.data(), p.history_stride,
-        s.energy.data(), e);
+    materials::MaterialPoint mp =
+        materials::loadMaterialPoint(s.stress.data(), s.plastic_strain.data(), s.history.data(),
+                                     p.history_stride, s.energy.data(), e);
     [[maybe_unused]] const math::Sym sigma_old = mp.sigma;
     // Equation-of-state models take the bulk-viscosity work as heat (shock heating): the half
     // from q^n before their pressure update, the half from q^{n+1} after it.

@@ -37,8 +37,8 @@ struct MaterialPoint {
 /// entity), equivalent plastic strain, history (stride per entity, none when 0), specific
 /// internal energy. Elements and particles share it, so both hand the models the same point.
 EJ_HD inline MaterialPoint loadMaterialPoint(const Real* stress, const Real* plastic_strain,
-                                             Real* history, int history_stride,
-                                             const Real* energy, Index i) {
+                                             Real* history, int history_stride, const Real* energy,
+                                             Index i) {
   MaterialPoint mp;
   for (int k = 0; k < 6; ++k) mp.sigma.c[k] = stress[6 * i + k];
   mp.eps_p = plastic_strain[i];

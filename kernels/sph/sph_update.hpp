@@ -255,9 +255,9 @@ struct SphMaterial {
     inc.vdt = p.dt / std::sqrt(rho_old * rho);
     inc.time = p.time;
     inc.length = s.h[i];
-    materials::MaterialPoint mp = materials::loadMaterialPoint(
-        s.stress.data(), s.plastic_strain.data(), s.history.data(), p.history_stride,
-        s.energy.data(), i);
+    materials::MaterialPoint mp =
+        materials::loadMaterialPoint(s.stress.data(), s.plastic_strain.data(), s.history.data(),
+                                     p.history_stride, s.energy.data(), i);
     [[maybe_unused]] const math::Sym sigma_old = mp.sigma;
     const Real c = model.update(inc, mp);
     if constexpr (!materials::updatesEnergy<Model>)

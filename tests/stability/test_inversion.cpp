@@ -22,7 +22,8 @@ namespace fs = std::filesystem;
 std::string crushDeck(bool erode, const std::string& speed = "20 km/s",
                       const std::string& run_extra = "") {
   std::ostringstream d;
-  d << "[run]\nend_time = \"1 us\"\n" << run_extra
+  d << "[run]\nend_time = \"1 us\"\n"
+    << run_extra
     << "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = \"7850 kg/m^3\"\n"
     << "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.3\n"
     << "[[part]]\nname = \"crushed\"\nmaterial = \"steel\"\nerode_on_failure = "
@@ -76,8 +77,7 @@ TEST(Inversion, ErodesWhereThePartAllowsIt) {
   EXPECT_TRUE(std::isfinite(r.summary["energies_J"]["total"].get<double>()));
   // Nothing is left to integrate once the only element has eroded: the run ends there with
   // its reason (it used to cycle on at the last step, and with a collapsed step forever).
-  EXPECT_NE(r.summary.value("end_reason", "").find("nothing left to integrate"),
-            std::string::npos)
+  EXPECT_NE(r.summary.value("end_reason", "").find("nothing left to integrate"), std::string::npos)
       << r.summary.dump();
   EXPECT_LT(r.summary["cycles"].get<int>(), 100);
   EXPECT_LT(r.summary["end_time_s"].get<double>(), 1e-6);

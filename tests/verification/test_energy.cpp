@@ -85,8 +85,8 @@ void expectPartsSumToTotals(const std::string& deck_name, const std::string& end
 }
 
 TEST(EnergyBalance, PartSumsAddUpToTheGlobalEnergies) {
-  expectPartsSumToTotals("taylor_bar.toml", "12 us");       // one part, stiffness hourglass
-  expectPartsSumToTotals("blast_materials.toml", "3 us");   // soil and a detonating C-4 cube
+  expectPartsSumToTotals("taylor_bar.toml", "12 us");      // one part, stiffness hourglass
+  expectPartsSumToTotals("blast_materials.toml", "3 us");  // soil and a detonating C-4 cube
 }
 
 }  // namespace

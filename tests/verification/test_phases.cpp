@@ -34,8 +34,8 @@ TEST(Phases, SystemsNoPhaseListsAreNeverSetUp) {
   // Contact only on the FEM side: no SPH sums, so no neighbour grid is ever built, and the
   // particles keep their initial velocity exactly until... there is no contact either: they
   // pass through the plate.
-  const scene::Scene s = deckWith("contact_plate.toml",
-                                  "[[phase]]\nname = \"fem\"\nsystems = [\"hex\"]\n");
+  const scene::Scene s =
+      deckWith("contact_plate.toml", "[[phase]]\nname = \"fem\"\nsystems = [\"hex\"]\n");
   auto solver = test::makeTestSolver(s);
   for (int k = 0; k < 200; ++k) solver->step();
   EXPECT_EQ(solver->neighbors().stats().builds, 0);
@@ -46,10 +46,10 @@ TEST(Phases, SystemsNoPhaseListsAreNeverSetUp) {
 }
 
 TEST(Phases, ParticlesFlyBallisticallyOnceSphStops) {
-  const scene::Scene s = deckWith(
-      "sph_impact.toml",
-      "[[phase]]\nname = \"impact\"\nsystems = [\"sph\"]\n"
-      "[[phase]]\nname = \"ballistic\"\nstart = \"8 us\"\nsystems = []\n");
+  const scene::Scene s =
+      deckWith("sph_impact.toml",
+               "[[phase]]\nname = \"impact\"\nsystems = [\"sph\"]\n"
+               "[[phase]]\nname = \"ballistic\"\nstart = \"8 us\"\nsystems = []\n");
   auto solver = test::makeTestSolver(s);
   while (solver->time() < 8e-6 * (1 - 1e-12)) solver->step();
   EXPECT_EQ(solver->phase(), 1u);
