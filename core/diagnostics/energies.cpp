@@ -3,6 +3,9 @@
 /// count (backends/parallel.hpp).
 #include "core/diagnostics/energies.hpp"
 
+#include <cmath>
+#include <utility>
+
 #include "backends/parallel.hpp"
 #include "core/scene/scene_builder.hpp"
 #include "kernels/fem/hex8_element_update.hpp"
@@ -137,6 +140,35 @@ std::string stateHash(const State& s) {
     for (const Array<Real>* a : {&P.position(), &P.velocity(), &P.stress()})
       h = scene::fnv1a(a->data(), a->size() * sizeof(Real), h);
   return scene::hex64(h);
+}
+
+namespace {
+
+/// First entity of n whose 3-vector in a is not finite (-1: none).
+Index firstNonFinite(const Array<Real>& a, Index n) {
+  for (Index i = 0; i < n; ++i)
+    if (!std::isfinite(a[3 * i] + a[3 * i + 1] + a[3 * i + 2])) return i;
+  return -1;
+}
+
+}  // namespace
+
+std::string nonFinite(const State& s, const Energies& e, const std::vector<std::string>& parts) {
+  const NodeState& N = s.nodes;
+  const ParticleState& P = s.particles;
+  for (const auto& [what, a] : {std::pair{"position", &N.position()}, {"velocity", &N.velocity()}})
+    if (const Index n = firstNonFinite(*a, N.size()); n >= 0)
+      return "node " + std::to_string(N.globalId()[n]) + " has a non-finite " + what;
+  for (const auto& [what, a] : {std::pair{"position", &P.position()}, {"velocity", &P.velocity()}})
+    if (const Index i = firstNonFinite(*a, P.size()); i >= 0)
+      return "particle " + std::to_string(P.globalId()[i]) + " of part '" +
+             parts[static_cast<std::size_t>(P.part()[i])] + "' has a non-finite " + what;
+  const std::pair<const char*, Real> terms[] = {
+      {"kinetic", e.kinetic},     {"internal", e.internal}, {"hourglass", e.hourglass},
+      {"bulk-viscosity", e.viscous}, {"contact", e.contact}, {"external work", e.external_work}};
+  for (const auto& [what, v] : terms)
+    if (!std::isfinite(v)) return std::string("the ") + what + " energy is " + std::to_string(v);
+  return "";
 }
 
 Index erodedCount(const HexState& h) {

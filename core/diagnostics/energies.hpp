@@ -54,6 +54,11 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
 /// Hash of the final state (node x, v, element stress; particle x, v, stress): 16 hex digits.
 std::string stateHash(const State& s);
 
+/// Empty when the energies and every node's and particle's position and velocity are finite;
+/// otherwise what is not ("particle 12 of part 'sand' has a non-finite velocity", "the kinetic
+/// energy is inf"), the first entity found by index.
+std::string nonFinite(const State& s, const Energies& e, const std::vector<std::string>& parts);
+
 /// Elements eroded so far.
 Index erodedCount(const HexState& h);
 

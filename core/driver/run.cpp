@@ -136,6 +136,7 @@ class RunLoop {
     std::string failure;
     try {
       cycle(t_loop);
+      checkFinite();  // the state the run ends on, sampled or not
     } catch (const NumericalFailure& f) {
       failure = f.what();
       result.exit_code = 3;
@@ -187,6 +188,9 @@ class RunLoop {
       if (history_times_.due(solver_->time())) {
         writeHistory();
         history_times_.advancePast(solver_->time());
+        checkFinite();
+      } else if ((c & 255) == 0) {
+        checkFinite();  // between samples too: a run with a collapsed step may never reach one
       }
       if (fields_ && field_times_->due(solver_->time())) {
         writeFields();
@@ -204,6 +208,18 @@ class RunLoop {
         }
       }
     }
+  }
+
+  /// A non-finite energy, position or velocity is a numerical failure, never a result: checked
+  /// at every history sample, every 256 cycles and at the end.
+  void checkFinite() const {
+    std::vector<std::string> parts;
+    for (const auto& p : s_.parts) parts.push_back(p.name);
+    const std::string what = diagnostics::nonFinite(solver_->state(), solver_->energies(), parts);
+    if (what.empty()) return;
+    throw NumericalFailure(what + " at t = " + fmt("%.6e", solver_->time()) + " s (cycle " +
+                               std::to_string(solver_->cycle()) + ")",
+                           -1, -1, solver_->time());
   }
 
   void writeHistory() {

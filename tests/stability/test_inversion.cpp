@@ -95,5 +95,38 @@ TEST(Inversion, StepBelowTheFloorIsANumericalFailure) {
   EXPECT_EQ(r.summary["status"], "numerical_failure");
 }
 
+// A non-finite state is a failure, never a result (it was reported as "completed" with energy
+// ratio nan): a 1 km SPH "grain" thrown at 1e150 m/s has an infinite kinetic energy from the
+// start (m v^2 overflows; v^2 does not), and a step (1e-148 s) that never reaches the first
+// history sample.
+TEST(Inversion, NonFiniteEnergyIsANumericalFailure) {
+  const std::string deck = R"([run]
+end_time = "1 us"
+max_cycles = 100000
+[[material]]
+name = "sand"
+model = "elastic"
+density = "1600 kg/m^3"
+youngs_modulus = "200 MPa"
+poisson_ratio = 0.3
+[[part]]
+name = "grain"
+material = "sand"
+[[particles]]
+part = "grain"
+generator = "box"
+min = [0, 0, 0]
+max = ["1 km", "1 km", "1 km"]
+cells = [1, 1, 1]
+velocity = ["1e150 m/s", "0 m/s", "0 m/s"]
+)";
+  const CrushRun r = runCrush(deck, "nonfinite");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("the kinetic energy is inf"), std::string::npos) << r.err;
+  ASSERT_FALSE(r.summary.is_null());
+  EXPECT_EQ(r.summary["status"], "numerical_failure");
+  EXPECT_LE(r.summary["cycles"].get<int>(), 256) << "caught within 256 cycles";
+}
+
 }  // namespace
 }  // namespace ejecta

@@ -3,9 +3,10 @@
 /// determinism / restart case, run through the library and compared bit for bit with
 /// tests/data/state_hashes.txt. Refactors that change no physics must keep every row.
 ///
-/// The hash is of IEEE doubles, so it depends on the compiler's arithmetic: the table is valid
-/// for the portable Release build it was recorded with (-O3, no -march=native); other builds
-/// (Debug and its SIMD-free reductions, native FMA contraction) skip the comparison.
+/// The hash is of IEEE doubles, so it depends on the compiler's arithmetic and on libm: the
+/// table is valid for the portable Release build it was recorded with (g++ 12, -O3, no
+/// -march=native, Debian 12's glibc); other builds (Debug and its SIMD-free reductions, native
+/// FMA contraction) skip the comparison. A new toolchain is a reason to re-record.
 /// Re-record on purpose only, with EJECTA_RECORD_STATE_HASHES=1, and say why in the commit.
 #include <gtest/gtest.h>
 
