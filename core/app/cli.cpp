@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <new>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -288,6 +289,13 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
   } catch (const NumericalFailure& e) {  // in the set-up pass, before the output exists
     err << "ejecta: numerical failure: " << e.what() << '\n';
     return 3;
+  } catch (const std::bad_alloc&) {
+    err << "ejecta: error: out of memory while setting up or running the scene (fewer elements "
+           "or particles, or a machine with more memory)\n";
+    return kBadInput;
+  } catch (const std::exception& e) {  // a defect: say so instead of aborting
+    err << "ejecta: internal error: " << e.what() << " (please report it with the deck)\n";
+    return 1;
   }
 }
 

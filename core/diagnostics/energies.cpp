@@ -164,8 +164,8 @@ std::string nonFinite(const State& s, const Energies& e, const std::vector<std::
       return "particle " + std::to_string(P.globalId()[i]) + " of part '" +
              parts[static_cast<std::size_t>(P.part()[i])] + "' has a non-finite " + what;
   const std::pair<const char*, Real> terms[] = {
-      {"kinetic", e.kinetic},     {"internal", e.internal}, {"hourglass", e.hourglass},
-      {"bulk-viscosity", e.viscous}, {"contact", e.contact}, {"external work", e.external_work}};
+      {"kinetic", e.kinetic},        {"internal", e.internal}, {"hourglass", e.hourglass},
+      {"bulk-viscosity", e.viscous}, {"contact", e.contact},   {"external work", e.external_work}};
   for (const auto& [what, v] : terms)
     if (!std::isfinite(v)) return std::string("the ") + what + " energy is " + std::to_string(v);
   return "";

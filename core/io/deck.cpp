@@ -3,7 +3,9 @@
 #include "core/io/deck.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace ejecta::io {
@@ -141,7 +143,21 @@ std::string DeckTable::choice(const std::string& key, const std::vector<std::str
 
 double DeckTable::toQuantity(const toml::node& n, const std::string& key,
                              units::Dimension d) const {
-  if (n.is_number()) return *n.value<double>();
+  if (n.is_integer()) {
+    // Integers beyond 2^53 have no exact double (toml++ then gives none): refuse, never guess.
+    const std::int64_t i = *n.value<std::int64_t>();
+    constexpr std::int64_t kExact = std::int64_t{1} << 53;
+    if (i > kExact || i < -kExact)
+      error(key, "= " + std::to_string(i) +
+                     " is an integer beyond 2^53, which a floating-point value cannot hold "
+                     "exactly; write it as a float (e.g. 1.0e16)");
+    return static_cast<double>(i);
+  }
+  if (n.is_floating_point()) {
+    const double v = *n.value<double>();
+    if (!std::isfinite(v)) error(key, "must be a finite number");
+    return checkRange(v, key, "");
+  }
   if (!n.is_string())
     error(key, std::string("must be a number or a string with units, got ") + typeName(n.type()));
   const std::string text = *n.value<std::string>();
@@ -155,7 +171,18 @@ double DeckTable::toQuantity(const toml::node& n, const std::string& key,
     error(key, "= \"" + text + "\" has units of " + units::describe(q->dim) + ", expected " +
                    units::describe(d));
   }
-  return q->value;
+  return checkRange(q->value, key, " = \"" + text + "\"");
+}
+
+double DeckTable::checkRange(double v, const std::string& key, const std::string& shown) const {
+  // After unit scaling: no overflow to infinity, no underflow into the denormals (where
+  // products lose their precision and later divisions overflow).
+  const std::string lead = shown.empty() ? "" : shown.substr(1) + " ";
+  if (!std::isfinite(v))
+    error(key, lead + "overflows a floating-point number in SI units (beyond 1.8e308)");
+  if (v != 0.0 && std::fabs(v) < std::numeric_limits<double>::min())
+    error(key, lead + "underflows below 2.2e-308 in SI units (a denormal number)");
+  return v;
 }
 
 double DeckTable::quantity(const std::string& key, units::Dimension d) {
@@ -343,7 +370,8 @@ void Deck::applyOverride(const std::string& assignment) {
         const auto* nm = item.as_table()->get("name");
         if (nm && nm->is_string() && *nm->value<std::string>() == sel) found = item.as_table();
       }
-      if (!found && !sel.empty() && std::all_of(sel.begin(), sel.end(), ::isdigit)) {
+      if (!found && !sel.empty() && sel.size() <= 9 &&
+          std::all_of(sel.begin(), sel.end(), ::isdigit)) {
         const std::size_t idx = std::stoul(sel);
         if (idx < arr.size()) found = arr[idx].as_table();
       }

@@ -3,8 +3,11 @@
 /// Scene.
 #include "core/scene/mesh_reader.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 
 #include "core/scene/buried_charge_mesh.hpp"
@@ -17,9 +20,35 @@ namespace {
 
 namespace d = units::dim;
 
+/// Bytes of memory a run needs per hexahedron and per SPH particle, from below (state, mesh,
+/// corner forces and CSR; particle state and ~60 listed neighbours): a scene that needs more
+/// than the machine has is refused before anything is allocated.
+constexpr double kBytesPerElement = 600, kBytesPerParticle = 500;
+
+/// Refuses (at `key` of t) a block of `count` more entities of `bytes_each` when, with the
+/// `already` entities before it, the scene needs more than the machine's physical memory.
+void checkFits(io::DeckTable& t, const std::string& key, double already, double count,
+               double bytes_each, const char* what) {
+  const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGESIZE));
+  const double need = (already + count) * bytes_each;
+  if (have > 0.0 && need > have) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "asks for %.3g %s, which need at least %.3g GiB (%.0f bytes each); this machine "
+                  "has %.3g GiB",
+                  already + count, what, need / 1073741824.0, bytes_each, have / 1073741824.0);
+    t.error(key, buf);
+  }
+  if (already + count > 2.0e9)
+    t.error(key, "asks for more than 2e9 " + std::string(what) + " on one rank (32-bit indices)");
+}
+
 /// Parses a box or cylinder generator table (of a [[mesh]] or a [[particles]] block) and appends
-/// its cells to `mesh`. A box may give `spacing` instead of `cells` when `allow_spacing`.
-void appendGenerated(io::DeckTable& t, Mesh& mesh, Index part, bool allow_spacing) {
+/// its cells to `mesh`. A box may give `spacing` instead of `cells` when `allow_spacing`. Each
+/// cell will cost `bytes_per_cell` (checked against the machine's memory with `already` cells
+/// of the same kind before it).
+void appendGenerated(io::DeckTable& t, Mesh& mesh, Index part, bool allow_spacing,
+                     double bytes_per_cell, double already, const char* what) {
   const std::string gen = t.choice("generator", {"box", "cylinder"});
   if (gen == "box") {
     BoxSpec b;
@@ -45,6 +74,8 @@ void appendGenerated(io::DeckTable& t, Mesh& mesh, Index part, bool allow_spacin
                                : "must give between 1 and 100000 cells per axis");
       b.cells[a] = static_cast<Index>(cells[a]);
     }
+    checkFits(t, t.has("cells") ? "cells" : "spacing", already,
+              double(cells[0]) * double(cells[1]) * double(cells[2]), bytes_per_cell, what);
     appendBox(mesh, b, part);
   } else {
     CylinderSpec c;
@@ -65,6 +96,9 @@ void appendGenerated(io::DeckTable& t, Mesh& mesh, Index part, bool allow_spacin
     cells.finish();
     c.radial = static_cast<Index>(radial);
     c.axial = static_cast<Index>(axial);
+    // About radial^2 cells per layer (the generators' O-grid has more).
+    checkFits(t, "cells", already, double(radial) * double(radial) * double(axial), bytes_per_cell,
+              what);
     c.inner_radius = t.quantity("inner_radius", d::Length, 0.0);
     if (!(c.inner_radius >= 0.0 && c.inner_radius < c.radius))
       t.error("inner_radius", "must lie in [0, radius)");
@@ -218,7 +252,7 @@ void readMeshes(io::DeckTable& root, Scene& s) {
     if (gen == "butterfly" || gen == "v_plate")
       appendBuriedCharge(t, s, part, gen);
     else
-      appendGenerated(t, s.mesh, part, false);
+      appendGenerated(t, s.mesh, part, false, kBytesPerElement, s.mesh.elementCount(), "hexahedra");
     if (!s.mesh.zone.empty()) s.mesh.zone.resize(s.mesh.elementCount(), kZonePlain);
     t.finish();
   }
@@ -231,11 +265,12 @@ void readParticles(io::DeckTable& root, Scene& s) {
   Particles& P = s.particles;
   for (auto& t : root.tableArray("particles")) {
     const Index part = findByName(t, "part", s.parts, "part");
-    Mesh cells;
-    appendGenerated(t, cells, part, true);
     const auto nq_in = t.integer("nq", 1);
     if (nq_in < 1 || nq_in > 3) t.error("nq", "must be 1, 2 or 3");
     const int nq = static_cast<int>(nq_in);
+    Mesh cells;  // nq^3 particles per cell
+    appendGenerated(t, cells, part, true, kBytesPerParticle * nq * nq * nq,
+                    double(P.size()) / double(nq * nq * nq), "particle cells");
     std::array<Real, 3> v0{0, 0, 0};
     if (t.has("velocity")) {
       const auto v = t.quantityArray("velocity", d::Velocity, 3);

@@ -128,6 +128,21 @@ const std::vector<BadDeck> kCases = {
      "did you mean \"stiffness\"?"},
     {10, "poisson_ratio = 0.3\nyield_stress = \"1 MPa\"", 11, "unknown key 'yield_stress'"},
     {0, "[[boundary]]\nnode_set = \"bottom\"", 34, "needs 'fix' and/or 'velocity'"},
+    // Scenes larger than the machine (std::bad_alloc escaped before: rc 134).
+    {21, "cells = [1291, 1291, 1291]", 21,
+     "'cells' asks for 2.15e+09 hexahedra, which need at least 1.2e+03 GiB"},
+    {0,
+     "[[part]]\nname = \"grains\"\nmaterial = \"steel\"\n[[particles]]\npart = \"grains\"\n"
+     "generator = \"box\"\nmin = [0, 0, 0]\nmax = [1, 1, 1]\ncells = [2000, 2000, 1500]",
+     42, "'cells' asks for 6e+09 particle cells"},
+    // Numbers the floating-point range cannot hold (UB before: *value<double>() was empty).
+    {3, "end_time = \"1 us\"\ntime_step_scale = 9007199254740993", 4, "is an integer beyond 2^53"},
+    {8, "density = -9223372036854775808", 8, "is an integer beyond 2^53"},
+    {9, R"(youngs_modulus = "1e308 GPa")", 9,
+     "= \"1e308 GPa\" overflows a floating-point number in SI units"},
+    {8, R"(density = "1e-320 g/cm^3")", 8, "underflows below 2.2e-308 in SI units"},
+    {10, "poisson_ratio = inf", 10, "'poisson_ratio' must be a finite number"},
+    {10, "poisson_ratio = nan", 10, "'poisson_ratio' must be a finite number"},
     // Output intervals below what the run can resolve (the schedule used to loop forever).
     {0, "[output]\nhistory_interval = \"1e-20 s\"", 35,
      "'history_interval' gives more than 1e8 samples over end_time (1e-06 s)"},
@@ -288,6 +303,13 @@ TEST_F(DeckErrors, MissingFileAndBadOverrides) {
       {"run", deck.string(), "--out", (dir_ / "o").string(), "--set", "part.nope.material=\"x\""});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("no [[part]] named or numbered 'nope'"), std::string::npos) << r.err;
+  // An index beyond every integer type (std::out_of_range escaped before: rc 134).
+  r = runCli({"run", deck.string(), "--out", (dir_ / "o").string(), "--set",
+              "mesh.99999999999999999999999.cells=[1,1,1]"});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("no [[mesh]] named or numbered '99999999999999999999999'"),
+            std::string::npos)
+      << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "o"));
   r = runCli({"run", deck.string(), "--threads", "0"});
   EXPECT_EQ(r.code, 2);
