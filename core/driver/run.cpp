@@ -166,9 +166,9 @@ class RunLoop {
 
   void cycle(Clock::time_point t_loop) {
     auto last_status = t_loop;
+    last_status_cycle_ = solver_->cycle();
     const double status_period = opts_.terminal ? 0.25 : s_.output.status_interval;
     const fs::path stop_file = opts_.out_dir / "STOP";
-    StopSignals signals;
     while (!solver_->done()) {
       solver_->step();
       if (StopSignals::received() != 0) {
@@ -199,8 +199,10 @@ class RunLoop {
       if ((c & 63) == 0) {
         const auto now = Clock::now();
         if (seconds(last_status, now) >= status_period) {
+          const double per_cycle = seconds(last_status, now) / double(c - last_status_cycle_);
           last_status = now;
-          const std::string text = statusText(seconds(t_loop, now));
+          last_status_cycle_ = c;
+          const std::string text = statusText(seconds(t_loop, now), per_cycle);
           if (opts_.terminal)
             log_.status(text);
           else
@@ -240,9 +242,12 @@ class RunLoop {
               false);
   }
 
-  std::string statusText(double elapsed) const {
+  /// ETA from the recent wall time per cycle and the current step (a linear estimate in
+  /// simulated time overstates progress when the step falls).
+  std::string statusText(double elapsed, double wall_per_cycle) const {
     const double frac = solver_->time() / s_.run.end_time;
-    const double eta = frac > 0 ? elapsed * (1 - frac) / frac : NAN;
+    const double cycles_left = (s_.run.end_time - solver_->time()) / solver_->nextDt();
+    const double eta = cycles_left * wall_per_cycle;
     const Energies e = solver_->energies();
     std::ostringstream os;
     os << "cycle " << solver_->cycle() << "  t " << fmt("%.4e", solver_->time()) << " s ("
@@ -250,6 +255,14 @@ class RunLoop {
        << solver_->limitingDescription() << ")  elapsed " << duration(elapsed) << "  ETA "
        << duration(eta) << "  |E ratio - 1| " << fmt("%.2e", std::fabs(e.ratio - 1));
     return os.str();
+  }
+
+  /// ", N ns per particle-cycle" for runs with particles.
+  std::string particleCost(double loop_s, std::int64_t cycles) const {
+    const Index np = solver_->particles().size();
+    if (np == 0 || cycles == 0) return "";
+    return ", " + fmt("%.1f", 1e9 * loop_s / (double(cycles) * double(np))) +
+           " ns per particle-cycle";
   }
 
   void finish(RunResult& result, const std::string& failure, double loop_s, std::ostream& err) {
@@ -264,10 +277,10 @@ class RunLoop {
       err << "ejecta: numerical failure: " << failure << '\n';
       log_.line("NUMERICAL FAILURE: " + failure);
     }
-    log_.line("done: " + std::to_string(result.cycles) +
-              " cycles, t = " + fmt("%.6e", solver_->time()) + " s, wall " +
-              duration(result.wall_seconds) + " (loop " + duration(loop_s) + "), " +
-              fmt("%.1f", result.ns_per_element_cycle) + " ns per element-cycle, energy ratio " +
+    log_.line("done: " + std::to_string(result.cycles) + " cycles, t = " +
+              fmt("%.6e", solver_->time()) + " s, wall " + duration(result.wall_seconds) +
+              " (loop " + duration(loop_s) + "), " + fmt("%.1f", result.ns_per_element_cycle) +
+              " ns per element-cycle" + particleCost(loop_s, result.cycles) + ", energy ratio " +
               fmt("%.6f", result.energies.ratio) + ", state_hash " + result.state_hash);
     io::RunOutcome o;
     o.status =
@@ -312,6 +325,7 @@ class RunLoop {
   double field_seconds_ = 0.0;
   CheckpointSeries checkpoints_;
   std::string stopped_;
+  std::int64_t last_status_cycle_ = 0;
 };
 
 }  // namespace
@@ -332,6 +346,8 @@ int StopSignals::received() {
 RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& out,
                    std::ostream& err) {
   const auto t_start = Clock::now();
+  // From the start: a stop request during set-up ends the run after its first cycle.
+  StopSignals signals;
   auto solver = makeSolver(s, opts.backend, opts.threads);  // may throw before anything is written
   if (!opts.restart.empty()) solver->readCheckpoint(opts.restart);  // likewise
   fs::create_directories(opts.out_dir);

@@ -141,16 +141,28 @@ TEST(FieldOutput, SeriesReadsBackThroughTheHdf5Api) {
   fs::remove_all(out32);
 }
 
+/// Runs cmd in the background, waits (up to 10 min) until `ready` exists, sends it SIG<sig> and
+/// returns its exit status (128 + the signal when it died of one).
+int runAndSignal(const std::string& cmd, const fs::path& ready, const std::string& sig) {
+  const std::string script = cmd + " > /dev/null 2>&1 & pid=$!; i=0; while [ ! -e '" +
+                             ready.string() +
+                             "' ] && [ $i -lt 6000 ] && kill -0 $pid 2>/dev/null; do sleep 0.1; "
+                             "i=$((i+1)); done; kill -s " +
+                             sig + " $pid; wait $pid";
+  const int rc = std::system(script.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
 TEST(FieldOutput, KilledRunLeavesAReadableSeries) {
   const fs::path out = test::scratchPath("ejecta_fields_killed");
   fs::remove_all(out);
-  // A snapshot every cycle of a long run, killed with SIGKILL after 1.5 s.
-  const std::string cmd = "timeout -s KILL 1.5 " + std::string(EJECTA_BINARY) + " run " +
-                          test::sourceDir() + kDeck + " --out " + out.string() +
+  // A snapshot every cycle of a long run, killed with SIGKILL once its second checkpoint exists
+  // (waiting on the file, not on a clock: a sanitizer build is 30x slower).
+  const std::string cmd = std::string(EJECTA_BINARY) + " run " + test::sourceDir() + kDeck +
+                          " --out " + out.string() +
                           " --quiet --set run.end_time=\"10 ms\" --set "
-                          "output.field_interval=\"1 ns\" --set output.checkpoint_cycles=7 "
-                          "> /dev/null 2>&1";
-  const int rc = std::system(cmd.c_str());
+                          "output.field_interval=\"1 ns\" --set output.checkpoint_cycles=7";
+  const int rc = runAndSignal(cmd, out / "restart_0001.h5", "KILL");
   ASSERT_NE(rc, 0) << "the run should have been killed";
   ASSERT_TRUE(fs::exists(out / "fields.xdmf"));
   const Series s = checkSeries(out, 8);
@@ -174,12 +186,11 @@ TEST(FieldOutput, KilledRunLeavesAReadableSeries) {
 TEST(FieldOutput, SigtermStopsWithACheckpoint) {
   const fs::path out = test::scratchPath("ejecta_sigterm");
   fs::remove_all(out);
-  const std::string cmd = "timeout --preserve-status -s TERM 1 " + std::string(EJECTA_BINARY) +
-                          " run " + test::sourceDir() + kDeck + " --out " + out.string() +
-                          " --quiet --set run.end_time=\"10 ms\" > /dev/null 2>&1";
-  const int rc = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(rc));
-  EXPECT_EQ(WEXITSTATUS(rc), 4);  // driver::kStoppedExitCode
+  // SIGTERM once the run has written its log (its handlers are set before the set-up).
+  const std::string cmd = std::string(EJECTA_BINARY) + " run " + test::sourceDir() + kDeck +
+                          " --out " + out.string() + " --quiet --set run.end_time=\"10 ms\"";
+  const int rc = runAndSignal(cmd, out / "log.txt", "TERM");
+  EXPECT_EQ(rc, 4);  // driver::kStoppedExitCode
   EXPECT_TRUE(fs::exists(out / "restart_0000.h5"));
   std::ifstream f(out / "summary.json");
   std::stringstream ss;
