@@ -189,6 +189,9 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
   run->add_flag("--quiet", quiet, "no progress lines");
   std::string restart_path;
   run->add_option("--restart", restart_path, "continue from a restart file (restart_NNNN.h5)");
+  bool restart_changed_deck = false;
+  run->add_flag("--restart-changed-deck", restart_changed_deck,
+                "accept a restart file written by a different deck (deliberate changes)");
 
   std::string check_path;
   std::vector<std::string> check_overrides;
@@ -279,6 +282,7 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
     opts.terminal = terminal;
     opts.quiet = quiet;
     opts.restart = restart_path;
+    opts.restart_changed_deck = restart_changed_deck;
     return driver::runScene(s, opts, out, err).exit_code;
   } catch (const io::DeckError& e) {
     err << e.what() << '\n';

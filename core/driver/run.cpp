@@ -349,7 +349,8 @@ RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& 
   // From the start: a stop request during set-up ends the run after its first cycle.
   StopSignals signals;
   auto solver = makeSolver(s, opts.backend, opts.threads);  // may throw before anything is written
-  if (!opts.restart.empty()) solver->readCheckpoint(opts.restart);  // likewise
+  if (!opts.restart.empty())
+    solver->readCheckpoint(opts.restart, opts.restart_changed_deck);  // likewise
   fs::create_directories(opts.out_dir);
   RunLoop loop(s, opts, std::move(solver), out, t_start);
   return loop.run(err);

@@ -17,6 +17,7 @@ struct RunOptions {
   bool terminal = false;  ///< status line with carriage return, throttled to 4 Hz
   bool quiet = false;     ///< no progress lines (banner and summary still go to log.txt)
   std::string restart;    ///< restart file to continue from (empty: start at t = 0)
+  bool restart_changed_deck = false;  ///< accept a restart file written by a different deck
 };
 
 /// Exit code of a run stopped on request (STOP file, SIGINT, SIGTERM) after its checkpoint.

@@ -43,6 +43,31 @@ std::string Solver::limitingDescription() const {
 
 namespace {
 
+/// "line N: 'old' -> 'new'" for the first line where two deck texts differ (overrides follow
+/// the file's text, one per line).
+std::string firstDifference(const std::string& a, const std::string& b) {
+  std::istringstream sa(a), sb(b);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool ha = static_cast<bool>(std::getline(sa, la));
+    const bool hb = static_cast<bool>(std::getline(sb, lb));
+    if (!ha && !hb) return "the texts differ";
+    // Past the end of one text, name the other's next non-blank line.
+    if (!ha) {
+      la = "(end)";
+      while (lb.empty() && std::getline(sb, lb)) {
+      }
+    }
+    if (!hb) {
+      lb = "(end)";
+      while (la.empty() && std::getline(sa, la)) {
+      }
+    }
+    if (!ha || !hb || la != lb)
+      return "line " + std::to_string(line) + " was '" + la + "', is '" + lb + "'";
+  }
+}
+
 template <class Exec>
 class SolverImpl final : public Solver {
  public:
@@ -113,6 +138,9 @@ class SolverImpl final : public Solver {
       h.attribute("nodes", static_cast<std::int64_t>(state_.nodes.size()));
       h.attribute("elements", static_cast<std::int64_t>(state_.hexes.size()));
       h.attribute("particles", static_cast<std::int64_t>(state_.particles.size()));
+      const std::string& text = scene_.deck_text;
+      h.write("/deck_text", reinterpret_cast<const std::uint8_t*>(text.data()),
+              {static_cast<std::uint64_t>(text.size())});
       io::CheckpointWriter w(h);
       archive(w);
       h.attribute("complete", std::int64_t{1});  // last: a file cut short lacks it
@@ -121,7 +149,7 @@ class SolverImpl final : public Solver {
     std::filesystem::rename(tmp, path);
   }
 
-  void readCheckpoint(const std::string& path) override {
+  void readCheckpoint(const std::string& path, bool allow_changed_deck) override {
     auto bad = [&](const std::string& why) {
       throw io::DeckError(path + ":1:1: error: cannot restart from this file: " + why);
     };
@@ -136,6 +164,13 @@ class SolverImpl final : public Solver {
             std::to_string(h.attributeInt64("nodes")) + ", " +
             std::to_string(h.attributeInt64("elements")) + " against " +
             std::to_string(state_.nodes.size()) + ", " + std::to_string(state_.hexes.size()) + ")");
+      if (!allow_changed_deck && h.attributeString("deck_hash") != scene_.deck_hash) {
+        const std::vector<std::uint8_t> old = h.readUInt8("/deck_text");
+        bad("it was written by a different deck (hash " + h.attributeString("deck_hash") +
+            ", this deck " + scene_.deck_hash +
+            "): " + firstDifference(std::string(old.begin(), old.end()), scene_.deck_text) +
+            "; continue anyway with --restart-changed-deck");
+      }
       if (np > 0 && !plan_.uses(scene::kSystemSph))
         bad("it holds " + std::to_string(np) + " particles and the deck runs no SPH");
       // Sized from the file: births change the particle count after set-up.

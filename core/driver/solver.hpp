@@ -43,8 +43,9 @@ class Solver {
   virtual void writeCheckpoint(const std::string& path, const std::string& deck_hash) = 0;
   /// Replaces the state by a restart file's, sized from the file (the particle count may differ
   /// from the deck's after births); throws io::DeckError when the file is unreadable, truncated
-  /// or does not match this scene (node and element counts).
-  virtual void readCheckpoint(const std::string& path) = 0;
+  /// or does not match this scene (node and element counts), and, unless allow_changed_deck,
+  /// when it was written by a different deck (naming the first line that differs).
+  virtual void readCheckpoint(const std::string& path, bool allow_changed_deck = false) = 0;
 
   virtual Energies energies() const = 0;
   virtual std::vector<PartSums> partSums() const = 0;

@@ -198,6 +198,7 @@ struct PhaseDef {
 struct Scene {
   std::string deck_path;
   std::string deck_hash;  ///< FNV-1a of the deck text (after overrides are applied)
+  std::string deck_text;  ///< that text (restart files keep it, to say what a new deck changed)
   RunConfig run;
   OutputConfig output;
   std::vector<Material> materials;

@@ -402,6 +402,7 @@ Scene buildScene(io::Deck& deck) {
   Scene s;
   s.deck_path = deck.path();
   const std::string hash_input = deck.hashInput();
+  s.deck_text = hash_input;
   s.deck_hash = hex64(fnv1a(hash_input.data(), hash_input.size()));
   io::DeckTable root = deck.root();
   readRun(root, s);

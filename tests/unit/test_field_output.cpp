@@ -178,7 +178,8 @@ TEST(FieldOutput, KilledRunLeavesAReadableSeries) {
   io::Deck deck = io::Deck::fromFile(test::sourceDir() + kDeck);
   const scene::Scene sc = scene::buildScene(deck);
   auto solver = test::makeTestSolver(sc);
-  EXPECT_NO_THROW(solver->readCheckpoint(last.string())) << last;
+  // (The run's deck had overrides: a changed deck, accepted on purpose.)
+  EXPECT_NO_THROW(solver->readCheckpoint(last.string(), true)) << last;
   EXPECT_GT(solver->cycle(), 0);
   fs::remove_all(out);
 }

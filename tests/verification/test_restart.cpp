@@ -95,6 +95,24 @@ TEST(Restart, BadRestartFilesAreRejected) {
   } catch (const io::DeckError& e) {
     EXPECT_NE(std::string(e.what()).find("counts differ"), std::string::npos) << e.what();
   }
+  // The same counts from a changed deck (density 8.96 -> 2 g/cm^3): refused, naming the line,
+  // unless the change is declared (it was accepted silently).
+  {
+    const scene::Scene changed =
+        loadDeck("taylor_bar.toml", {"material.ofhc_copper.density=\"2 g/cm^3\""});
+    auto c = test::makeTestSolver(changed);
+    try {
+      c->readCheckpoint(good.string());
+      ADD_FAILURE() << "a restart from a changed deck was accepted";
+    } catch (const io::DeckError& e) {
+      EXPECT_NE(std::string(e.what()).find("written by a different deck"), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("density"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("--restart-changed-deck"), std::string::npos);
+    }
+    EXPECT_NO_THROW(c->readCheckpoint(good.string(), true));
+    EXPECT_EQ(c->cycle(), 1);
+  }
   // Through the CLI: exit code 2, one message, no output folder.
   const fs::path out = dir / "out";
   const auto r =
