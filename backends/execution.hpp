@@ -2,6 +2,8 @@
 /// Execution spaces (Kokkos vocabulary): Serial and OpenMP now, Cuda/Kokkos later.
 #pragma once
 
+#include <stdexcept>
+#include <string>
 #include <string_view>
 
 #include "backends/types.hpp"
@@ -41,6 +43,30 @@ using ExecutionSpaces = SpaceList<Serial, OpenMP>;
 using ExecutionSpaces = SpaceList<Serial>;
 #define EJECTA_FOR_EACH_EXECUTION_SPACE(MACRO) MACRO(Serial)
 #endif
+
+namespace detail {
+template <class F, class Space, class... Rest>
+auto withSpace(SpaceList<Space, Rest...>, std::string_view name, int threads, F& f)
+    -> decltype(f(Space{})) {
+  if (Space::name == name) {
+    if constexpr (requires { Space::setThreads(threads); })
+      if (threads > 0) Space::setThreads(threads);
+    return f(Space{});
+  }
+  if constexpr (sizeof...(Rest) > 0)
+    return withSpace(SpaceList<Rest...>{}, name, threads, f);
+  else
+    throw std::runtime_error("this build has no '" + std::string(name) + "' backend");
+}
+}  // namespace detail
+
+/// The runtime -> template switch: calls f(Space{}) for the space of ExecutionSpaces called
+/// `name` ("serial", "openmp"), after setting its thread count (threads > 0, where it has one);
+/// throws std::runtime_error when the build has no such space.
+template <class F>
+auto withSpace(std::string_view name, int threads, F&& f) {
+  return detail::withSpace(ExecutionSpaces{}, name, threads, f);
+}
 
 /// Half-open index range [begin, end).
 struct Range {

@@ -80,11 +80,10 @@ class ContactSystem {
       for (int k = 0; k < c.n_sides; ++k) {
         Side& sd = c.sides[k];
         const std::string q = p + "side" + std::to_string(k) + "/";
-        // Slaves and candidate lists sized by the archive (births change the particle side).
+        // Slaves first (births change the particle side; the reader sizes every array from the
+        // file); the candidate lists sized to them even before the first search.
         ar(q + "ids", sd.ids);
         const Index n = sd.ids.size();
-        sd.thickness.resize(n), sd.seg.resize(n), sd.force.resize(3 * n), sd.coord.resize(2 * n);
-        sd.penetration.resize(n), sd.stiffness.resize(n), sd.x_build.resize(3 * n);
         sd.count.resize(n), sd.offset.resize(n + 1);
         ar(q + "count", sd.count), ar(q + "offset", sd.offset);
         sd.list.resize(sd.offset[sd.ids.size()]);

@@ -153,7 +153,7 @@ Index firstNonFinite(const Array<Real>& a, Index n) {
 
 }  // namespace
 
-std::string nonFinite(const State& s, const Energies& e, const std::vector<std::string>& parts) {
+std::string nonFinite(const State& s, const Energies& e, const std::vector<scene::Part>& parts) {
   const NodeState& N = s.nodes;
   const ParticleState& P = s.particles;
   for (const auto& [what, a] : {std::pair{"position", &N.position()}, {"velocity", &N.velocity()}})
@@ -162,7 +162,7 @@ std::string nonFinite(const State& s, const Energies& e, const std::vector<std::
   for (const auto& [what, a] : {std::pair{"position", &P.position()}, {"velocity", &P.velocity()}})
     if (const Index i = firstNonFinite(*a, P.size()); i >= 0)
       return "particle " + std::to_string(P.globalId()[i]) + " of part '" +
-             parts[static_cast<std::size_t>(P.part()[i])] + "' has a non-finite " + what;
+             parts[static_cast<std::size_t>(P.part()[i])].name + "' has a non-finite " + what;
   const std::pair<const char*, Real> terms[] = {
       {"kinetic", e.kinetic},        {"internal", e.internal}, {"hourglass", e.hourglass},
       {"bulk-viscosity", e.viscous}, {"contact", e.contact},   {"external work", e.external_work}};

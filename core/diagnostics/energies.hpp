@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/fields/state.hpp"
+#include "core/scene/scene.hpp"
 
 namespace ejecta::diagnostics {
 
@@ -57,7 +58,7 @@ std::string stateHash(const State& s);
 /// Empty when the energies and every node's and particle's position and velocity are finite;
 /// otherwise what is not ("particle 12 of part 'sand' has a non-finite velocity", "the kinetic
 /// energy is inf"), the first entity found by index.
-std::string nonFinite(const State& s, const Energies& e, const std::vector<std::string>& parts);
+std::string nonFinite(const State& s, const Energies& e, const std::vector<scene::Part>& parts);
 
 /// Elements eroded so far.
 Index erodedCount(const HexState& h);

@@ -36,9 +36,8 @@ inline PhasePlan planPhases(const scene::Scene& s) {
 /// "hex, sph, contact" (or "none").
 inline std::string systemList(unsigned bits) {
   std::string out;
-  const char* names[] = {"hex", "sph", "contact"};
-  for (int k = 0; k < 3; ++k)
-    if (bits & (1u << k)) out += (out.empty() ? "" : ", ") + std::string(names[k]);
+  for (const scene::SystemName& k : scene::kSystemNames)
+    if (bits & k.bit) out += (out.empty() ? "" : ", ") + std::string(k.name);
   return out.empty() ? "none" : out;
 }
 

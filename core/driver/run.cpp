@@ -136,7 +136,7 @@ class RunLoop {
     std::string failure;
     try {
       cycle(t_loop);
-      checkFinite();  // the state the run ends on, sampled or not
+      checkFinite(solver_->energies());  // the state the run ends on, sampled or not
     } catch (const NumericalFailure& f) {
       failure = f.what();
       result.exit_code = 3;
@@ -186,11 +186,11 @@ class RunLoop {
            checkpoints_.wallSinceLast() >= s_.output.checkpoint_wall))
         writeCheckpoint();
       if (history_times_.due(solver_->time())) {
-        writeHistory();
+        checkFinite(writeHistory().energies);  // the row's energies: not summed twice
         history_times_.advancePast(solver_->time());
-        checkFinite();
       } else if ((c & 255) == 0) {
-        checkFinite();  // between samples too: a run with a collapsed step may never reach one
+        // Between samples too: a run with a collapsed step may never reach one.
+        checkFinite(solver_->energies());
       }
       if (fields_ && field_times_->due(solver_->time())) {
         writeFields();
@@ -214,20 +214,21 @@ class RunLoop {
 
   /// A non-finite energy, position or velocity is a numerical failure, never a result: checked
   /// at every history sample, every 256 cycles and at the end.
-  void checkFinite() const {
-    std::vector<std::string> parts;
-    for (const auto& p : s_.parts) parts.push_back(p.name);
-    const std::string what = diagnostics::nonFinite(solver_->state(), solver_->energies(), parts);
+  void checkFinite(const Energies& e) const {
+    const std::string what = diagnostics::nonFinite(solver_->state(), e, s_.parts);
     if (what.empty()) return;
     throw NumericalFailure(what + " at t = " + fmt("%.6e", solver_->time()) + " s (cycle " +
                                std::to_string(solver_->cycle()) + ")",
                            -1, -1, solver_->time());
   }
 
-  void writeHistory() {
-    if (history_times_.writtenAt(solver_->cycle())) return;
+  /// Writes the current row unless this cycle's is written already; returns the latest row.
+  const io::HistoryRow& writeHistory() {
+    if (history_times_.writtenAt(solver_->cycle())) return last_row_;
     history_times_.written(solver_->cycle());
-    hist_.write(historyRow(*solver_));
+    last_row_ = historyRow(*solver_);
+    hist_.write(last_row_);
+    return last_row_;
   }
   void writeFields() {
     const auto t0 = Clock::now();
@@ -326,6 +327,7 @@ class RunLoop {
   CheckpointSeries checkpoints_;
   std::string stopped_;
   std::int64_t last_status_cycle_ = 0;
+  io::HistoryRow last_row_;
 };
 
 }  // namespace

@@ -220,15 +220,15 @@ class SolverImpl final : public Solver {
   /// step from their limits, then contact on that step.
   void computeForces(Real dt) {
     StepLimit hex, sph;
+    const bool sph_runs = running(scene::kSystemSph) && state_.particles.size() > 0;
     if (running(scene::kSystemHex)) hex = hex_.computeForces(state_, dt);
-    if (running(scene::kSystemSph) && state_.particles.size() > 0) {
+    if (sph_runs) {
       if (sph_.maintainNeighbors(state_, dt)) contact_.invalidate();
       sph = sph_.computeForces(state_, dt);
     }
     limit_ = control_.combine(hex, sph);
     RunClock& c = state_.clock;
-    const bool particles_limit = running(scene::kSystemSph) && state_.particles.size() > 0;
-    if (limit_.kind == LimitKind::None && !particles_limit) {
+    if (limit_.kind == LimitKind::None && !sph_runs) {
       // Nothing limits (every element eroded, or only ballistic motion): the last step.
       if (c.cycle == 0 && dt == 0.0)
         throw io::DeckError(scene_.deck_path +
@@ -294,8 +294,9 @@ class SolverImpl final : public Solver {
     state_.archive(ar);
     Index kind = static_cast<Index>(limit_.kind);
     ar.scalar("limit_kind", kind), ar.scalar("limit_index", limit_.index);
-    ar.scalar("limit_dt", limit_.dt), ar.scalar("contact_limit", contact_limit_);
+    ar.scalar("contact_limit", contact_limit_);
     limit_.kind = static_cast<LimitKind>(kind);
+    limit_.dt = state_.clock.dt_next;  // the step control's result is the next step
     hex_.archive(ar);
     if (state_.particles.size() > 0 && plan_.uses(scene::kSystemSph)) sph_.archive(ar);
     contact_.archive(ar);
@@ -309,25 +310,12 @@ class SolverImpl final : public Solver {
   Real contact_limit_ = 0;  ///< the contact step limit of the last pass
 };
 
-/// The first space of the list named `backend`, or the next.
-template <class Space, class... Rest>
-std::unique_ptr<Solver> makeFor(SpaceList<Space, Rest...>, const scene::Scene& s,
-                                std::string_view backend, int threads) {
-  if (Space::name == backend) {
-    if constexpr (requires { Space::setThreads(threads); })
-      if (threads > 0) Space::setThreads(threads);
-    return std::make_unique<SolverImpl<Space>>(s);
-  }
-  if constexpr (sizeof...(Rest) > 0)
-    return makeFor(SpaceList<Rest...>{}, s, backend, threads);
-  else
-    throw std::runtime_error("this build has no '" + std::string(backend) + "' backend");
-}
-
 }  // namespace
 
 std::unique_ptr<Solver> makeSolver(const scene::Scene& s, Backend backend, int threads) {
-  return makeFor(ExecutionSpaces{}, s, backendName(backend), threads);
+  return withSpace(backendName(backend), threads, [&](auto space) -> std::unique_ptr<Solver> {
+    return std::make_unique<SolverImpl<decltype(space)>>(s);
+  });
 }
 
 }  // namespace ejecta::driver

@@ -56,6 +56,7 @@ void NodeIntegrator<Exec>::setup(const scene::Scene& s, State& st) {
       if (code[n] & (update::kFixX << a)) v[3 * n + a] = 0.0;
       if (code[n] & (update::kPrescribeX << a)) v[3 * n + a] = prescribed_velocity_[3 * n + a];
     }
+  no_corners_.resize(nodes.size() + 1, 0);
   if (!s.loads.empty()) {
     load_.resize(3 * nodes.size());
     for (const scene::NodalLoad& l : s.loads)
@@ -70,7 +71,7 @@ Real NodeIntegrator<Exec>::integrate(State& st, const CornerForces& corners,
                                      Real dt_new) const {
   NodeState& nodes = st.nodes;
   update::NodeUpdate f;
-  f.s.corner_offset = corners.offset;
+  f.s.corner_offset = corners.offset.empty() ? no_corners_.cview() : corners.offset;
   f.s.corner = corners.corner;
   f.s.corner_force = corners.force;
   f.s.mass = nodes.mass().cview();

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -70,7 +71,7 @@ void permuteFields(S& s, const std::vector<Index>& order) {
 template <class S>
 void copyEntity(S& s, Index dst, Index src) {
   s.forEachField([&](const char* name, auto& arr, int stride) {
-    if (std::string(name) == "global_id") return;
+    if (std::string_view(name) == "global_id") return;
     for (int c = 0; c < stride; ++c) arr[stride * dst + c] = arr[stride * src + c];
   });
 }

@@ -7,21 +7,6 @@
 
 namespace ejecta::scene {
 
-namespace {
-
-struct SystemName {
-  const char* name;
-  unsigned bit;
-  const char* needs;  ///< what the scene must have for the system to exist
-};
-constexpr SystemName kSystems[] = {
-    {"hex", kSystemHex, "hexahedral elements"},
-    {"sph", kSystemSph, "SPH particles"},
-    {"contact", kSystemContact, "a [[contact]], [[tied]], [[target]] or [[cor_probe]]"},
-};
-
-}  // namespace
-
 void readPhases(io::DeckTable& root, Scene& s) {
   const unsigned have = sceneSystems(s);
   for (auto& t : root.tableArray("phase")) {
@@ -37,7 +22,7 @@ void readPhases(io::DeckTable& root, Scene& s) {
     if (!(p.start < s.run.end_time)) t.error("start", "must be earlier than the run's end_time");
     for (const std::string& name : t.stringArray("systems")) {
       const SystemName* sys = nullptr;
-      for (const SystemName& k : kSystems)
+      for (const SystemName& k : kSystemNames)
         if (name == k.name) sys = &k;
       if (!sys) t.error("systems", "unknown system '" + name + "' (hex, sph, contact)");
       if (!(have & sys->bit))

@@ -187,6 +187,18 @@ struct CorProbe {
 /// The systems a run can have, as bits of a set.
 enum SystemBits : unsigned { kSystemHex = 1, kSystemSph = 2, kSystemContact = 4 };
 
+/// Each system's deck name and what a scene must have for it to exist.
+struct SystemName {
+  unsigned bit;
+  const char* name;
+  const char* needs;
+};
+inline constexpr SystemName kSystemNames[] = {
+    {kSystemHex, "hex", "hexahedral elements"},
+    {kSystemSph, "sph", "SPH particles"},
+    {kSystemContact, "contact", "a [[contact]], [[tied]], [[target]] or [[cor_probe]]"},
+};
+
 /// A phase ([[phase]]): from `start` until the next phase's start, only `systems` run (a system
 /// that is off computes no forces: nodes and particles move ballistically under the others).
 struct PhaseDef {

@@ -22,7 +22,7 @@ enum BoundaryBits : std::uint8_t {
 };
 
 struct NodeUpdateViews {
-  View<const Index> corner_offset;  ///< CSR offsets, nnodes + 1; empty without elements
+  View<const Index> corner_offset;  ///< CSR offsets, nnodes + 1
   View<const Index> corner;         ///< corner ids e*8 + I, sorted by element per node
   View<const Real> corner_force;    ///< 24 per element
   View<const Real> mass;
@@ -52,8 +52,7 @@ struct NodeUpdate {
     if (!(m > 0.0)) return;
     const std::uint8_t code = s.boundary[n];
     Real fn[3] = {0.0, 0.0, 0.0};
-    const Index k_end = s.corner_offset.empty() ? 0 : s.corner_offset[n + 1];
-    for (Index k = s.corner_offset.empty() ? 0 : s.corner_offset[n]; k < k_end; ++k) {
+    for (Index k = s.corner_offset[n]; k < s.corner_offset[n + 1]; ++k) {
       const Real* fc = &s.corner_force[3 * s.corner[k]];
       fn[0] += fc[0];
       fn[1] += fc[1];

@@ -68,13 +68,10 @@ class FemHarnessImpl final : public FemHarness {
 }  // namespace
 
 std::unique_ptr<FemHarness> makeFemHarness(const scene::Scene& s) {
-#if defined(EJECTA_HAVE_OPENMP)
-  if (testBackend() == driver::Backend::OpenMP) {
-    if (testThreads() > 0) OpenMP::setThreads(testThreads());
-    return std::make_unique<FemHarnessImpl<OpenMP>>(s);
-  }
-#endif
-  return std::make_unique<FemHarnessImpl<Serial>>(s);
+  return withSpace(driver::backendName(testBackend()), testThreads(),
+                   [&](auto space) -> std::unique_ptr<FemHarness> {
+                     return std::make_unique<FemHarnessImpl<decltype(space)>>(s);
+                   });
 }
 
 void runToEnd(driver::Solver& solver) {

@@ -31,9 +31,8 @@ TEST(Phases, WithoutPhaseTablesOnePhaseRunsEverySystem) {
 }
 
 TEST(Phases, SystemsNoPhaseListsAreNeverSetUp) {
-  // Contact only on the FEM side: no SPH sums, so no neighbour grid is ever built, and the
-  // particles keep their initial velocity exactly until... there is no contact either: they
-  // pass through the plate.
+  // Only the hexahedra run: no SPH sums (no neighbour grid is ever built) and no contact (never
+  // set up), so the particles keep their initial velocity exactly and pass through the plate.
   const scene::Scene s =
       deckWith("contact_plate.toml", "[[phase]]\nname = \"fem\"\nsystems = [\"hex\"]\n");
   auto solver = test::makeTestSolver(s);
