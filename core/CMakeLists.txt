@@ -28,6 +28,7 @@ add_library(ejecta_core
   contact/contact_system.cpp
   driver/solver.cpp
   driver/run.cpp
+  driver/health.cpp
   app/cli.cpp)
 target_include_directories(ejecta_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(ejecta_core

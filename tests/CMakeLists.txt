@@ -72,6 +72,8 @@ ejecta_add_test(test_taylor_bar_fine SOURCES validation/test_taylor_bar_fine.cpp
 ejecta_add_test(test_kernel_lint SOURCES unit/test_kernel_lint.cpp LABELS unit)
 ejecta_add_test(test_inversion SOURCES stability/test_inversion.cpp LABELS stability)
 target_link_libraries(test_inversion PRIVATE nlohmann_json::nlohmann_json)
+ejecta_add_test(test_health SOURCES stability/test_health.cpp LABELS stability)
+target_link_libraries(test_health PRIVATE nlohmann_json::nlohmann_json)
 ejecta_add_test(test_cli SOURCES unit/test_cli.cpp LABELS unit)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 ejecta_add_test(test_state_hashes SOURCES verification/test_state_hashes.cpp LABELS verification)

@@ -91,10 +91,7 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
   const std::vector<Index> seg = outerFaces(s.mesh, def.surface);
   c.seg = Array<Index>("ejecta::contact::segments", static_cast<Index>(seg.size()));
   std::copy(seg.begin(), seg.end(), c.seg.begin());
-  c.master_nodes = seg;
-  std::sort(c.master_nodes.begin(), c.master_nodes.end());
-  c.master_nodes.erase(std::unique(c.master_nodes.begin(), c.master_nodes.end()),
-                       c.master_nodes.end());
+  setMasterNodes(c);
   // Slaves: FEM nodes of the node sets (union), particles of the parts.
   Real t_max = 0.0;
   if (!def.node_sets.empty()) {
@@ -124,6 +121,52 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
   c.skin = def.skin > 0.0 ? def.skin : std::max(2.0 * t_max, 0.25 * size);
   c.reach = t_max + c.skin;
   contacts_.push_back(std::move(c));
+}
+
+void ContactSystem::setMasterNodes(Contact& c) {
+  c.master_nodes.assign(c.seg.data(), c.seg.data() + c.seg.size());
+  std::sort(c.master_nodes.begin(), c.master_nodes.end());
+  c.master_nodes.erase(std::unique(c.master_nodes.begin(), c.master_nodes.end()),
+                       c.master_nodes.end());
+}
+
+void ContactSystem::elementsEroded(const HexState& hexes, const NodeState& nodes) {
+  using Key = std::array<Index, 4>;
+  auto keyOf = [](const Index* q) {
+    Key k{q[0], q[1], q[2], q[3]};
+    std::sort(k.begin(), k.end());
+    return k;
+  };
+  for (Contact& c : contacts_) {
+    if (c.target >= 0) continue;  // rigid surfaces do not erode
+    const std::vector<Index> now = outerFaces(hexes, nodes.position().data(), c.def.surface);
+    const Index n_old = c.seg.size() / 4, n_new = static_cast<Index>(now.size() / 4);
+    std::map<Key, Index> old_index;
+    for (Index g = 0; g < n_old; ++g) old_index.emplace(keyOf(&c.seg[4 * g]), g);
+    std::vector<Index> new_of_old(static_cast<std::size_t>(n_old), -1);
+    Array<Index> seg("ejecta::contact::segments", 4 * n_new);
+    for (Index g = 0; g < n_new; ++g) {
+      const auto it = old_index.find(keyOf(&now[4 * g]));
+      const Index* src = it != old_index.end() ? &c.seg[4 * it->second] : &now[4 * g];
+      if (it != old_index.end()) new_of_old[it->second] = g;
+      for (int k = 0; k < 4; ++k) seg[4 * g + k] = src[k];
+    }
+    const bool same = n_new == n_old && std::all_of(new_of_old.begin(), new_of_old.end(),
+                                                    [](Index g) { return g >= 0; });
+    if (same) continue;
+    c.seg = std::move(seg);
+    setMasterNodes(c);
+    for (int k = 0; k < c.n_sides; ++k) {
+      Side& sd = c.sides[k];
+      for (Index q = 0; q < sd.ids.size(); ++q) {
+        const Index g = sd.seg[q];
+        if (g < 0) continue;
+        sd.seg[q] = new_of_old[g];
+        if (sd.seg[q] < 0) sd.stiffness[q] = 0.0;  // its face eroded: a new touch-down
+      }
+    }
+    stale_ = true;
+  }
 }
 
 SlaveViews ContactSystem::slaveViews(const Side& sd, const NodeState& nodes,

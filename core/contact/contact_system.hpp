@@ -12,6 +12,7 @@
 #include "core/contact/rigid_target.hpp"
 #include "core/contact/tied_contact.hpp"
 #include "core/diagnostics/contact_report.hpp"
+#include "core/fields/hex_state.hpp"
 #include "core/fields/node_state.hpp"
 #include "core/fields/particle_state.hpp"
 #include "core/scene/scene.hpp"
@@ -45,6 +46,13 @@ class ContactSystem {
   void particlesChanged(const ParticleState& particles, const std::vector<Index>& order,
                         Index old_count);
 
+  /// Elements eroded (eroding contact): each deformable master surface is rebuilt from its
+  /// part's alive elements, so eroded faces leave it and the faces they exposed join it (a face
+  /// that stays keeps its node order); a slave whose segment left is released (new touch-down)
+  /// and a search follows. Slaves are kept: nodes of eroded elements keep their mass and still
+  /// strike the surfaces as point masses.
+  void elementsEroded(const HexState& hexes, const NodeState& nodes);
+
   /// Forces at the current state for a step of at most dt_est (the stiffness uses it):
   /// search upkeep, penalty pass, application into this system's force arrays (node forces,
   /// particle forces, target forces), which the integrators gather.
@@ -70,6 +78,8 @@ class ContactSystem {
     for (std::size_t i = 0; i < contacts_.size(); ++i) {
       Contact& c = contacts_[i];
       const std::string p = "contact/" + std::to_string(i) + "/";
+      ar(p + "segments", c.seg);  // erosion changes them
+      setMasterNodes(c);
       ar(p + "master_x_build", c.master_x_build);
       for (int a = 0; a < 3; ++a) {
         ar.scalar(p + "force" + char('x' + a), c.force[a]);
@@ -119,6 +129,8 @@ class ContactSystem {
   const std::vector<RigidTarget>& targets() const { return targets_; }
   std::vector<ContactReport> reports() const;
   const std::vector<CorProbeState>& probes() const { return probes_.list(); }
+  /// Master segments of contact i (4 node ids each).
+  View<const Index> segments(std::size_t i) const { return contacts_[i].seg.cview(); }
   /// Step-limiting slave of the last pass, as "particle N" / "node N" (empty when none).
   const std::string& limitingSlave() const { return limiting_; }
 
@@ -160,6 +172,8 @@ class ContactSystem {
   /// slave thickness.
   static Real fillParticleSide(Side& sd, const scene::ContactDef& def,
                                const ParticleState& particles);
+  /// The sorted, unique nodes of the contact's segments.
+  static void setMasterNodes(Contact& c);
   /// Per-slave records sized for the side's slaves, as before the first pass.
   static void sizeSlaveRecords(Side& sd);
   template <class Exec>

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <map>
 
+#include "kernels/fem/hex8_element_update.hpp"
+
 namespace ejecta::contact {
 
 namespace {
@@ -16,12 +18,10 @@ constexpr int kHexFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
 
 }  // namespace
 
-/// Outer faces of a part's hexahedra (faces no other element of the part shares), 4 node ids
-/// each, ordered so that the bilinear normal points out of the element.
-std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part) {
+std::vector<Index> outerFaces(const HexMeshView& mesh, Index part) {
   std::map<std::array<Index, 4>, std::pair<int, std::array<Index, 5>>> faces;
-  for (Index e = 0; e < mesh.elementCount(); ++e) {
-    if (mesh.part[e] != part) continue;
+  for (Index e = 0; e < mesh.elements; ++e) {
+    if (mesh.part[e] != part || (mesh.status && mesh.status[e] != fem::kAlive)) continue;
     for (const auto& f : kHexFaces) {
       std::array<Index, 4> key;
       for (int k = 0; k < 4; ++k) key[k] = mesh.conn[8 * e + f[k]];
@@ -32,11 +32,11 @@ std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part) {
     }
   }
   std::vector<Index> seg;
+  const Real* x = mesh.x;
   for (const auto& [key, cv] : faces) {
     if (cv.first != 1) continue;
     std::array<Index, 5> q = cv.second;
     // Outward: the face normal (diagonal cross product) points away from the centroid.
-    const Real* x = mesh.x.data();
     Real fc[3] = {0, 0, 0}, ec[3] = {0, 0, 0};
     for (int k = 0; k < 4; ++k)
       for (int a = 0; a < 3; ++a) fc[a] += 0.25 * x[3 * q[k] + a];
@@ -54,6 +54,18 @@ std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part) {
     for (int k = 0; k < 4; ++k) seg.push_back(q[k]);
   }
   return seg;
+}
+
+std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part) {
+  return outerFaces(
+      HexMeshView{mesh.conn.data(), mesh.part.data(), nullptr, mesh.elementCount(), mesh.x.data()},
+      part);
+}
+
+std::vector<Index> outerFaces(const HexState& hexes, const Real* x, Index part) {
+  return outerFaces(HexMeshView{hexes.connectivity().data(), hexes.part().data(),
+                                hexes.status().data(), hexes.size(), x},
+                    part);
 }
 
 /// Mean face size: the diagonal / sqrt 2 averaged over the faces (4 node ids each).

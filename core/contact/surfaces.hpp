@@ -2,15 +2,32 @@
 /// Contact surfaces from the mesh: the outer quad faces of a part, and their mean size.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
+#include "core/fields/hex_state.hpp"
 #include "core/scene/scene.hpp"
 
 namespace ejecta::contact {
 
+/// The hexahedra a surface is taken from: connectivity (8 per element), part per element,
+/// optional status (elements whose status is not alive are left out; null: all alive) and the
+/// node positions that orient the faces.
+struct HexMeshView {
+  const Index* conn = nullptr;
+  const Index* part = nullptr;
+  const std::uint8_t* status = nullptr;
+  Index elements = 0;
+  const Real* x = nullptr;
+};
+
 /// Outer faces of a part's hexahedra (faces no other element of the part shares), 4 node ids
-/// each, ordered so that the bilinear normal points out of the element.
+/// each, ordered so that the bilinear normal points out of the element; faces in the order of
+/// their sorted node ids (the same for any element order).
+std::vector<Index> outerFaces(const HexMeshView& mesh, Index part);
 std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part);
+/// The same over the alive elements of the state at the current node positions.
+std::vector<Index> outerFaces(const HexState& hexes, const Real* x, Index part);
 
 /// Mean face size: the diagonal / sqrt 2 averaged over the faces (4 node ids each).
 Real meanFaceSize(const scene::Mesh& mesh, const std::vector<Index>& seg);

@@ -10,6 +10,7 @@
 #include <optional>
 #include <sstream>
 
+#include "core/driver/health.hpp"
 #include "core/driver/stop_signals.hpp"
 #include "core/io/field_output.hpp"
 #include "core/io/histories.hpp"
@@ -113,8 +114,10 @@ class RunLoop {
         history_times_(
             s.output.history_interval > 0 ? s.output.history_interval : s.run.end_time / 1000.0,
             solver_->time()),
-        checkpoints_(opts.out_dir, resume_.has_value()) {
+        checkpoints_(opts.out_dir, resume_.has_value()),
+        health_(s) {
     for (const std::string& l : io::bannerLines(s, solver_->state(), facts())) log_.line(l);
+    if (!resume_) start_warnings_ = health_.atStart(*solver_);
     if (!resume_) writeHistory();  // a restart's rows continue the regular samples
     if (s.output.field_interval > 0.0) {
       fields_ = std::make_unique<io::FieldWriter>(opts.out_dir, s, resume_);
@@ -135,8 +138,11 @@ class RunLoop {
     const auto t_loop = Clock::now();
     std::string failure;
     try {
+      report(start_warnings_);
       cycle(t_loop);
-      checkFinite(solver_->energies());  // the state the run ends on, sampled or not
+      const io::HistoryRow& last = writeHistory();  // the state the run ends on
+      checkFinite(last.energies);
+      report(health_.atSample(*solver_, last));
     } catch (const NumericalFailure& f) {
       failure = f.what();
       result.exit_code = 3;
@@ -186,7 +192,9 @@ class RunLoop {
            checkpoints_.wallSinceLast() >= s_.output.checkpoint_wall))
         writeCheckpoint();
       if (history_times_.due(solver_->time())) {
-        checkFinite(writeHistory().energies);  // the row's energies: not summed twice
+        const io::HistoryRow& row = writeHistory();
+        checkFinite(row.energies);  // the row's energies: not summed twice
+        report(health_.atSample(*solver_, row));
         history_times_.advancePast(solver_->time());
       } else if ((c & 255) == 0) {
         // Between samples too: a run with a collapsed step may never reach one.
@@ -222,6 +230,17 @@ class RunLoop {
                            -1, -1, solver_->time());
   }
 
+  /// Logs warnings seen for the first time; one that [health] stop_on names stops the run.
+  void report(const std::vector<HealthWarning>& fresh) {
+    for (const HealthWarning& w : fresh) {
+      log_.line("WARNING [" + w.name + "] " + w.message);
+      if (health_.stops(w.name))
+        throw NumericalFailure(
+            "health check '" + w.name + "' stops the run ([health] stop_on): " + w.message,
+            w.entity, w.part, w.time);
+    }
+  }
+
   /// Writes the current row unless this cycle's is written already; returns the latest row.
   const io::HistoryRow& writeHistory() {
     if (history_times_.writtenAt(solver_->cycle())) return last_row_;
@@ -255,6 +274,7 @@ class RunLoop {
        << fmt("%.1f", 100 * frac) << "%)  dt " << fmt("%.3e", solver_->nextDt()) << " ("
        << solver_->limitingDescription() << ")  elapsed " << duration(elapsed) << "  ETA "
        << duration(eta) << "  |E ratio - 1| " << fmt("%.2e", std::fabs(e.ratio - 1));
+    if (!health_.warnings().empty()) os << "  warnings " << health_.warnings().size();
     return os.str();
   }
 
@@ -297,6 +317,10 @@ class RunLoop {
     o.energies = result.energies;
     o.parts = solver_->partSums();
     o.state_hash = result.state_hash;
+    o.warnings = health_.warnings();
+    if (!o.warnings.empty())
+      log_.line(std::to_string(o.warnings.size()) + " health warning(s): see the WARNING lines " +
+                "above and summary.json 'warnings'");
     if (fields_) {
       o.field_snapshots = fields_->count();
       o.field_seconds = field_seconds_;
@@ -325,6 +349,8 @@ class RunLoop {
   std::optional<io::OutputSchedule> field_times_;
   double field_seconds_ = 0.0;
   CheckpointSeries checkpoints_;
+  HealthMonitor health_;
+  std::vector<HealthWarning> start_warnings_;
   std::string stopped_;
   std::int64_t last_status_cycle_ = 0;
   io::HistoryRow last_row_;

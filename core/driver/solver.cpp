@@ -190,7 +190,7 @@ class SolverImpl final : public Solver {
   const sph::NeighborSearch& neighbors() const override { return sph_.neighbors(); }
 
  private:
-  static constexpr const char* kFormat = "ejecta-restart-2";
+  static constexpr const char* kFormat = "ejecta-restart-3";
 
   const Real* gravity() const { return scene_.run.gravity.data(); }
   bool running(unsigned bit) const { return (plan_.phases[phase_].systems & bit) != 0; }
@@ -221,7 +221,11 @@ class SolverImpl final : public Solver {
   void computeForces(Real dt) {
     StepLimit hex, sph;
     const bool sph_runs = running(scene::kSystemSph) && state_.particles.size() > 0;
-    if (running(scene::kSystemHex)) hex = hex_.computeForces(state_, dt);
+    if (running(scene::kSystemHex)) {
+      hex = hex_.computeForces(state_, dt);
+      if (hex_.erodedInPass() > 0 && running(scene::kSystemContact))
+        contact_.elementsEroded(state_.hexes, state_.nodes);
+    }
     if (sph_runs) {
       if (sph_.maintainNeighbors(state_, dt)) contact_.invalidate();
       sph = sph_.computeForces(state_, dt);

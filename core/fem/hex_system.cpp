@@ -20,11 +20,12 @@ struct HexPassReducer {
   using value_type = HexPassSums;
   value_type& result;
   explicit HexPassReducer(value_type& r) : result(r) {}
-  static value_type identity() { return {MinLoc<Real>::identity(), 0.0, 0.0}; }
+  static value_type identity() { return {MinLoc<Real>::identity(), 0.0, 0.0, 0}; }
   static void join(value_type& a, const value_type& b) {
     MinLoc<Real>::join(a.dt, b.dt);
     a.hourglass_work += b.hourglass_work;
     a.viscous_work += b.viscous_work;
+    a.eroded += b.eroded;
   }
 };
 
@@ -80,6 +81,7 @@ driver::StepLimit HexSystem<Exec>::computeForces(State& st, Real dt) {
   v.history = H.history().view();
   v.corner_force = corner_force_.view();
   ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
+  eroded_in_pass_ = 0;
   for (std::size_t g = 0; g < H.groups().size(); ++g) {
     const HexGroup& grp = H.groups()[g];
     HexStepParams p = params_[g];
@@ -107,6 +109,7 @@ driver::StepLimit HexSystem<Exec>::computeForces(State& st, Real dt) {
     MinLoc<Real>::join(best, r.dt);
     group_hourglass_[g] += r.hourglass_work;
     group_viscous_[g] += r.viscous_work;
+    eroded_in_pass_ += r.eroded;
   }
   if (best.loc >= 0 && best.val == kFailedElementDt) reportFailure(st, best.loc);
   if (best.loc < 0) return {};

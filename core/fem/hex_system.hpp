@@ -39,6 +39,8 @@ class HexSystem {
   }
   const std::vector<Real>& groupHourglassWork() const { return group_hourglass_; }
   const std::vector<Real>& groupViscousWork() const { return group_viscous_; }
+  /// Elements that eroded in the last pass (their faces leave contact surfaces).
+  Index erodedInPass() const { return eroded_in_pass_; }
 
   /// Restart archive: corner forces (read by the next node gather) and the work per group.
   template <class Ar>
@@ -55,6 +57,7 @@ class HexSystem {
   std::vector<scene::DeviceModel> models_;
   std::vector<HexStepParams> params_;
   std::vector<Real> group_hourglass_, group_viscous_;  ///< accumulated work per group (J)
+  Index eroded_in_pass_ = 0;
   Array<Real> corner_force_{"ejecta::fem::corner_force"};
   Array<Index> corner_offset_{"ejecta::fem::node_corner_offset"};
   Array<Index> corner_{"ejecta::fem::node_corner"};

@@ -3,6 +3,7 @@
 #include "core/fields/initial_state.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "core/io/deck.hpp"
@@ -13,6 +14,16 @@
 namespace ejecta {
 
 namespace {
+
+/// A mass must be a normal positive number: density x volume may overflow or underflow for
+/// values each in range (a 1e155 m particle, a 1e-320 kg/m^3 density).
+void checkMass(const scene::Scene& sc, const char* what, Index i, Index part, Real m) {
+  if (std::isnormal(m) && m > 0.0) return;
+  std::ostringstream os;
+  os << sc.deck_path << ":1:1: error: " << what << " " << i << " of part '" << sc.parts[part].name
+     << "' has mass " << m << " kg (density x volume is not a finite positive number)";
+  throw io::DeckError(os.str());
+}
 
 void initializeHexes(const scene::Scene& sc, State& s) {
   const scene::Mesh& mesh = sc.mesh;
@@ -71,6 +82,7 @@ void initializeParticles(const scene::Scene& sc, State& s) {
       S.velocity()[3 * i + a] = P.velocity[3 * i + a];
     }
     S.mass()[i] = mat.density() * P.volume[i];
+    checkMass(sc, "particle", i, P.part[i], S.mass()[i]);
     S.density()[i] = mat.density();
     S.volume()[i] = S.mass()[i] / mat.density();
     S.spacing()[i] = P.spacing[i];
@@ -111,6 +123,7 @@ void assignElementMasses(const scene::Scene& sc, State& s) {
       throw io::DeckError(os.str());
     }
     const Real rho = sc.materials[sc.parts[mesh.part[e]].material].density();
+    checkMass(sc, "element", e, mesh.part[e], rho * g.volume);
     s.hexes.volume()[e] = g.volume;
     s.hexes.initialVolume()[e] = g.volume;
     s.hexes.density()[e] = rho;

@@ -143,6 +143,16 @@ std::string DeckTable::choice(const std::string& key, const std::vector<std::str
 
 double DeckTable::toQuantity(const toml::node& n, const std::string& key,
                              units::Dimension d) const {
+  const double v = toScaled(n, key, d);
+  // A speed beyond light's is a typing error in any deck this code runs (and kinetic energies
+  // of such speeds overflow).
+  constexpr double kLight = 299792458.0;
+  if (d == units::dim::Velocity && std::fabs(v) > kLight)
+    error(key, "exceeds the speed of light (2.998e8 m/s)");
+  return v;
+}
+
+double DeckTable::toScaled(const toml::node& n, const std::string& key, units::Dimension d) const {
   if (n.is_integer()) {
     // Integers beyond 2^53 have no exact double (toml++ then gives none): refuse, never guess.
     const std::int64_t i = *n.value<std::int64_t>();
@@ -387,9 +397,21 @@ void Deck::applyOverride(const std::string& assignment) {
     if (!n->is_table()) throw DeckError(origin + ":1:1: error: '" + parts[i] + "' is not a table");
     t = n->as_table();
   }
-  if (const toml::node* old = t->get(parts.back())) origins_->erase(old);
+  // Every node of the value (an inline table's or array's members too) is the override's.
+  auto forEachNode = [](const toml::node& n, auto&& f) {
+    auto walk = [&f](const toml::node& m, auto&& self) -> void {
+      f(m);
+      if (const toml::table* tt = m.as_table())
+        for (const auto& [k, v] : *tt) self(v, self);
+      if (const toml::array* aa = m.as_array())
+        for (const toml::node& v : *aa) self(v, self);
+    };
+    walk(n, walk);
+  };
+  if (const toml::node* old = t->get(parts.back()))
+    forEachNode(*old, [&](const toml::node& m) { origins_->erase(&m); });
   t->insert_or_assign(parts.back(), *parsed.get("v"));
-  (*origins_)[t->get(parts.back())] = origin;
+  forEachNode(*t->get(parts.back()), [&](const toml::node& m) { (*origins_)[&m] = origin; });
   overrides_ += "\n# --set " + assignment;
 }
 

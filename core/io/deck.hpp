@@ -81,6 +81,8 @@ class DeckTable {
   const toml::node* node(const std::string& key);
   const toml::node& require(const std::string& key);
   double toQuantity(const toml::node& n, const std::string& key, units::Dimension d) const;
+  /// The number in SI units, range-checked (finite, not denormal).
+  double toScaled(const toml::node& n, const std::string& key, units::Dimension d) const;
   /// v, or an error at key when it overflowed or became denormal (shown: how the deck wrote it).
   double checkRange(double v, const std::string& key, const std::string& shown) const;
   std::string where(const std::string& key) const;

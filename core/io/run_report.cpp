@@ -141,19 +141,37 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
                                {"rebound_m_s", p.rebound},
                                {"cor", p.cor},
                                {"particles", p.particles}};
+  j["warnings"] = nlohmann::json::array();
+  for (const auto& w : o.warnings) {
+    nlohmann::json jw = {{"name", w.name},
+                         {"message", w.message},
+                         {"time_s", w.time},
+                         {"cycle", w.cycle},
+                         {"count", w.count}};
+    if (w.entity >= 0) jw["entity"] = w.entity;
+    if (w.part >= 0) jw["part"] = s.parts[w.part].name;
+    j["warnings"].push_back(jw);
+  }
   j["conversion_energy_J"] = 0.0;  // no conversion exists yet (issue 15)
   for (std::size_t p = 0; p < o.parts.size(); ++p)
     j["parts"][s.parts[p].name] = {{"mass_kg", o.parts[p].mass},
                                    {"kinetic_J", o.parts[p].kinetic},
                                    {"internal_J", o.parts[p].internal}};
+  // Nodes and particles (a particle-only deck has no node to bound it).
   std::array<Real, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  const auto& x = st.nodes.position();
-  for (Index n = 0; n < nn; ++n)
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], x[3 * n + a]);
-      hi[a] = std::max(hi[a], x[3 * n + a]);
-    }
-  j["final_bounding_box_m"] = {{"min", lo}, {"max", hi}};
+  auto bound = [&](const Array<Real>& x, Index n) {
+    for (Index i = 0; i < n; ++i)
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], x[3 * i + a]);
+        hi[a] = std::max(hi[a], x[3 * i + a]);
+      }
+  };
+  bound(st.nodes.position(), nn);
+  bound(st.particles.position(), st.particles.size());
+  if (nn + st.particles.size() > 0)
+    j["final_bounding_box_m"] = {{"min", lo}, {"max", hi}};
+  else
+    j["final_bounding_box_m"] = nullptr;
   if (o.field_snapshots > 0)
     j["fields"] = {{"snapshots", o.field_snapshots},
                    {"index", "fields.xdmf"},

@@ -10,6 +10,7 @@
 
 #include "core/diagnostics/contact_report.hpp"
 #include "core/diagnostics/energies.hpp"
+#include "core/diagnostics/health_warning.hpp"
 #include "core/fields/state.hpp"
 #include "core/scene/scene.hpp"
 #include "core/sph/neighbor_search.hpp"
@@ -52,6 +53,7 @@ struct RunOutcome {
   std::size_t field_snapshots = 0;
   double field_seconds = 0;
   std::uintmax_t field_last_bytes = 0;
+  std::vector<diagnostics::HealthWarning> warnings;
 };
 
 /// Start-up banner: version, deck, backend, counts per part, phases, SPH lists, initial step,

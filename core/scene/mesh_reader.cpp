@@ -25,6 +25,23 @@ namespace d = units::dim;
 /// than the machine has is refused before anything is allocated.
 constexpr double kBytesPerElement = 600, kBytesPerParticle = 500;
 
+/// Largest coordinate or length a generator accepts: cubes (volumes, masses) and sums of
+/// squared distances (contact, neighbour search) of lengths up to this stay finite.
+constexpr Real kMaxLength = 1e100;
+
+void checkLengths(io::DeckTable& t, const char* key, const std::vector<Real>& v) {
+  for (Real x : v)
+    if (!(std::fabs(x) <= kMaxLength))
+      t.error(key, "lies outside +-1e100 m (volumes and squared distances would overflow)");
+}
+
+/// A generated cell's volume must be a normal positive number (not inf, not denormal).
+void checkCellVolume(io::DeckTable& t, const char* key, Real volume) {
+  if (!std::isnormal(volume))
+    t.error(key, "gives cells of volume " + std::to_string(volume) +
+                     " m^3, outside the representable range");
+}
+
 /// Refuses (at `key` of t) a block of `count` more entities of `bytes_each` when, with the
 /// `already` entities before it, the scene needs more than the machine's physical memory.
 void checkFits(io::DeckTable& t, const std::string& key, double already, double count,
@@ -54,6 +71,7 @@ void appendGenerated(io::DeckTable& t, Mesh& mesh, Index part, bool allow_spacin
     BoxSpec b;
     const auto lo = t.quantityArray("min", d::Length, 3);
     const auto hi = t.quantityArray("max", d::Length, 3);
+    checkLengths(t, "min", lo), checkLengths(t, "max", hi);
     std::vector<std::int64_t> cells(3, 1);
     if (allow_spacing && t.has("spacing")) {
       if (t.has("cells")) t.error("cells", "give either cells or spacing, not both");
@@ -74,6 +92,9 @@ void appendGenerated(io::DeckTable& t, Mesh& mesh, Index part, bool allow_spacin
                                : "must give between 1 and 100000 cells per axis");
       b.cells[a] = static_cast<Index>(cells[a]);
     }
+    checkCellVolume(t, "max",
+                    (hi[0] - lo[0]) / double(cells[0]) * ((hi[1] - lo[1]) / double(cells[1])) *
+                        ((hi[2] - lo[2]) / double(cells[2])));
     checkFits(t, t.has("cells") ? "cells" : "spacing", already,
               double(cells[0]) * double(cells[1]) * double(cells[2]), bytes_per_cell, what);
     appendBox(mesh, b, part);
@@ -81,11 +102,14 @@ void appendGenerated(io::DeckTable& t, Mesh& mesh, Index part, bool allow_spacin
     CylinderSpec c;
     c.radius = t.quantity("radius", d::Length);
     if (!(c.radius > 0.0)) t.error("radius", "must be positive");
+    checkLengths(t, "radius", {c.radius});
     c.length = t.quantity("length", d::Length);
     if (!(c.length > 0.0)) t.error("length", "must be positive");
+    checkLengths(t, "length", {c.length});
     c.axis = t.has("axis") ? parseAxis(t, "axis") : 2;
     if (t.has("origin")) {
       const auto o = t.quantityArray("origin", d::Length, 3);
+      checkLengths(t, "origin", o);
       std::copy(o.begin(), o.end(), c.origin.begin());
     }
     auto cells = t.table("cells");
@@ -96,6 +120,9 @@ void appendGenerated(io::DeckTable& t, Mesh& mesh, Index part, bool allow_spacin
     cells.finish();
     c.radial = static_cast<Index>(radial);
     c.axial = static_cast<Index>(axial);
+    checkCellVolume(
+        t, "radius",
+        c.radius * c.radius * c.length / (double(radial) * double(radial) * double(axial)));
     // About radial^2 cells per layer (the generators' O-grid has more).
     checkFits(t, "cells", already, double(radial) * double(radial) * double(axial), bytes_per_cell,
               what);

@@ -26,6 +26,28 @@ struct RunConfig {
   std::array<Real, 3> gravity{0, 0, 0};
 };
 
+/// Run-health checks (core/driver/health.hpp), named in warnings and in [health] stop_on.
+inline constexpr const char* kHealthChecks[] = {"energy_ratio",
+                                                "hourglass_energy",
+                                                "negative_contact_energy",
+                                                "dropped_neighbor_pairs",
+                                                "initial_penetration",
+                                                "particles_in_solid",
+                                                "coincident_particles",
+                                                "particles_outside_periodic_box",
+                                                "negative_jacobian",
+                                                "step_collapse",
+                                                "detonation_lights_nothing"};
+
+/// [health]: thresholds of the run-health checks and the ones that stop the run.
+struct HealthConfig {
+  Real energy_ratio_band = 0.05;     ///< |E ratio - 1| beyond this
+  Real hourglass_ratio = 0.10;       ///< a part's hourglass energy beyond this x its internal
+  Real negative_contact = 0.01;      ///< contact energy below -this x the largest |total energy|
+  Real step_collapse = 0.01;         ///< the step below this x the initial step
+  std::vector<std::string> stop_on;  ///< check names (or "all") that stop the run (exit 3)
+};
+
 struct OutputConfig {
   Real history_interval = 0;           ///< 0: every 100 cycles
   Real field_interval = 0;             ///< XDMF/HDF5 snapshots every this long (0: none)
@@ -213,6 +235,7 @@ struct Scene {
   std::string deck_text;  ///< that text (restart files keep it, to say what a new deck changed)
   RunConfig run;
   OutputConfig output;
+  HealthConfig health;
   std::vector<Material> materials;
   std::vector<Part> parts;
   Mesh mesh;

@@ -70,6 +70,35 @@ void readRun(io::DeckTable& root, Scene& s) {
   run.finish();
 }
 
+void readHealth(io::DeckTable& root, Scene& s) {
+  auto h = root.optTable("health");
+  if (!h) return;
+  HealthConfig& c = s.health;
+  auto positive = [&](const char* key, Real fallback) {
+    const Real v = h->number(key, fallback);
+    if (!(v > 0.0)) h->error(key, "must be positive");
+    return v;
+  };
+  c.energy_ratio_band = positive("energy_ratio_band", c.energy_ratio_band);
+  c.hourglass_ratio = positive("hourglass_ratio", c.hourglass_ratio);
+  c.negative_contact = positive("negative_contact_energy", c.negative_contact);
+  c.step_collapse = positive("step_collapse", c.step_collapse);
+  if (c.step_collapse >= 1.0) h->error("step_collapse", "must lie in (0, 1)");
+  if (h->has("stop_on")) {
+    std::vector<std::string> known(std::begin(kHealthChecks), std::end(kHealthChecks));
+    known.push_back("all");
+    for (const std::string& name : h->stringArray("stop_on")) {
+      if (std::find(known.begin(), known.end(), name) == known.end()) {
+        const std::string near = io::closestMatch(name, known);
+        h->error("stop_on", "unknown check \"" + name + "\"" +
+                                (near.empty() ? "" : " (did you mean \"" + near + "\"?)"));
+      }
+      c.stop_on.push_back(name);
+    }
+  }
+  h->finish();
+}
+
 void readOutput(io::DeckTable& root, Scene& s) {
   auto out = root.optTable("output");
   if (!out) return;
@@ -407,6 +436,7 @@ Scene buildScene(io::Deck& deck) {
   io::DeckTable root = deck.root();
   readRun(root, s);
   readOutput(root, s);
+  readHealth(root, s);
   for (auto& t : root.tableArray("material")) {
     Material m = parseMaterial(t);
     checkUniqueName(t, s.materials, m.name);

@@ -78,6 +78,7 @@ struct HexPassSums {
   ValLoc<Real> dt;
   Real hourglass_work;
   Real viscous_work;
+  Index eroded;  ///< elements that eroded in this pass
 };
 
 /// Marker returned as the element time step when an element fails (inverted or non-finite).
@@ -152,7 +153,7 @@ struct HexUpdate {
     const Real vol = geo.volume;
     if (!(vol > 0.0)) {
       s.volume[e] = vol;
-      fail(e, sums.dt);
+      fail(e, sums);
       return;
     }
     const Real vol_mid = 0.5 * (s.volume[e] + vol);
@@ -229,7 +230,7 @@ struct HexUpdate {
 
     const Real dt_e = elementTimeStep(p.bulk, l, c, trD);
     if (!(dt_e > 0.0) || !std::isfinite(dt_e + s.energy[e] + math::trace(mp.sigma))) {
-      fail(e, sums.dt);
+      fail(e, sums);
       return;
     }
     if (dt_e < sums.dt.val) sums.dt = ValLoc<Real>{dt_e, e};
@@ -276,13 +277,14 @@ struct HexUpdate {
     return dE;
   }
 
-  EJ_HD void fail(Index e, ValLoc<Real>& dt_min) const {
+  EJ_HD void fail(Index e, HexPassSums& sums) const {
     for (int k = 0; k < 24; ++k) s.corner_force[24 * e + k] = 0.0;
     if (p.erode_on_failure) {
       s.status[e] = kEroded;
+      ++sums.eroded;
       return;
     }
-    if (dt_min.val > kFailedElementDt) dt_min = ValLoc<Real>{kFailedElementDt, e};
+    if (sums.dt.val > kFailedElementDt) sums.dt = ValLoc<Real>{kFailedElementDt, e};
   }
 };
 

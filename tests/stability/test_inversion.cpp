@@ -96,9 +96,9 @@ TEST(Inversion, StepBelowTheFloorIsANumericalFailure) {
 }
 
 // A non-finite state is a failure, never a result (it was reported as "completed" with energy
-// ratio nan): a 1 km SPH "grain" thrown at 1e150 m/s has an infinite kinetic energy from the
-// start (m v^2 overflows; v^2 does not), and a step (1e-148 s) that never reaches the first
-// history sample.
+// ratio nan): a 1e100 m SPH "grain" (1.6e303 kg) thrown at 2 km/s has an infinite kinetic
+// energy from the start (m v^2 overflows; m and v^2 do not). Speeds beyond light's are refused
+// by the reader, so the overflow comes from the mass here.
 TEST(Inversion, NonFiniteEnergyIsANumericalFailure) {
   const std::string deck = R"([run]
 end_time = "1 us"
@@ -116,9 +116,9 @@ material = "sand"
 part = "grain"
 generator = "box"
 min = [0, 0, 0]
-max = ["1 km", "1 km", "1 km"]
+max = ["1e100 m", "1e100 m", "1e100 m"]
 cells = [1, 1, 1]
-velocity = ["1e150 m/s", "0 m/s", "0 m/s"]
+velocity = ["2 km/s", "0 m/s", "0 m/s"]
 )";
   const CrushRun r = runCrush(deck, "nonfinite");
   EXPECT_EQ(r.code, 3) << r.err;
@@ -126,6 +126,81 @@ velocity = ["1e150 m/s", "0 m/s", "0 m/s"]
   ASSERT_FALSE(r.summary.is_null());
   EXPECT_EQ(r.summary["status"], "numerical_failure");
   EXPECT_LE(r.summary["cycles"].get<int>(), 256) << "caught within 256 cycles";
+}
+
+// Issue 14, item 1 (the minimal deck): a 4 mm Johnson-Cook steel cube at 2 km/s on a 1 mm plate,
+// both parts eroding, two-way node-to-surface contact. It used to segfault in the contact pass
+// after the first erosion (the eroded faces stayed master segments). Now the eroded faces leave
+// the surfaces (Contact.ErosionRebuildsTheMasterSurface checks the rebuild itself) and the run
+// ends cleanly. It does not yet give a physical perforation: the penalty contact gains energy
+// at this speed before any element erodes (issue 13), and the crushed plate element's step
+// trips the step floor near 9.2 us (exit 3, measured on this deck).
+TEST(Inversion, ErodingImpactOnAPlateEndsWithoutACrash) {
+  const std::string deck = R"deck([run]
+title = "eroding projectile on plate"
+end_time = "20 us"
+[output]
+history_interval = "0.5 us"
+[[material]]
+name = "jc"
+model = "johnson_cook"
+density = "7850 kg/m^3"
+youngs_modulus = "200 GPa"
+poisson_ratio = 0.3
+A = "350 MPa"
+B = "275 MPa"
+n = 0.36
+C = 0.022
+m = 1.0
+melt_temperature = "1800 K"
+specific_heat = "477 J/(kg K)"
+[[part]]
+name = "plate"
+material = "jc"
+erode_on_failure = true
+[[part]]
+name = "proj"
+material = "jc"
+erode_on_failure = true
+[[mesh]]
+generator = "box"
+part = "plate"
+min = ["-10 mm", "-10 mm", "-1 mm"]
+max = ["10 mm", "10 mm", "0 mm"]
+cells = [20, 20, 2]
+[[mesh]]
+generator = "box"
+part = "proj"
+min = ["-2 mm", "-2 mm", "0.1 mm"]
+max = ["2 mm", "2 mm", "4.1 mm"]
+cells = [4, 4, 4]
+[[initial_velocity]]
+part = "proj"
+velocity = ["0 m/s", "0 m/s", "-2000 m/s"]
+[[node_set]]
+name = "proj_nodes"
+part = "proj"
+all = true
+[[node_set]]
+name = "plate_nodes"
+part = "plate"
+all = true
+[[contact]]
+name = "p_on_plate"
+surface = "plate"
+node_sets = ["proj_nodes"]
+[[contact]]
+name = "plate_on_p"
+surface = "proj"
+node_sets = ["plate_nodes"]
+)deck";
+  const CrushRun r = runCrush(deck, "eroding_impact");
+  ASSERT_TRUE(r.code == 0 || r.code == 3) << r.code << ": " << r.err;
+  if (r.code == 3) {
+    EXPECT_NE(r.err.find("numerical failure"), std::string::npos) << r.err;
+  }
+  ASSERT_FALSE(r.summary.is_null());
+  EXPECT_GE(r.summary["counts"]["eroded_elements"].get<int>(), 1) << "erosion never happened";
 }
 
 }  // namespace

@@ -252,6 +252,24 @@ const std::vector<BadDeck> kCases = {
     {0, "[[tied]]\nname = \"t\"\nnode_set = \"bottom\"\nsurface = \"block\"", 1,
      "holds nodes of the surface part 'block' itself"},
     {0, "[[load]]\nnode_set = \"bottom\"\nforce = [\"1 N\", \"2 N\", \"3 Pa\"]", 36, "force"},
+    // Issue 14, item 3: particles at 1e155 m (their volume overflowed and the neighbour grid
+    // crashed in `check`, rc 139); any coordinate beyond 1e100 m is refused at its key.
+    {0,
+     "[[part]]\nname = \"grains\"\nmaterial = \"steel\"\n[[particles]]\npart = \"grains\"\n"
+     "generator = \"box\"\nmin = [\"1e155 m\", \"1e155 m\", \"1e155 m\"]\n"
+     "max = [\"2e155 m\", \"2e155 m\", \"2e155 m\"]\ncells = [1, 1, 1]",
+     40, "'min' lies outside +-1e100 m"},
+    {19, R"(min = ["0 m", "0 m", "-1e101 m"])", 19, "'min' lies outside +-1e100 m"},
+    // A cell volume that underflows (1e-110 m cells: 1e-330 m^3) or a mass that overflows.
+    {20, R"(max = ["1e-110 m", "1e-110 m", "1e-110 m"])", 20, "outside the representable range"},
+    {0,
+     "[[material]]\nname = \"dense\"\nmodel = \"elastic\"\ndensity = \"1e10 kg/m^3\"\n"
+     "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.3\n[[part]]\nname = \"huge\"\n"
+     "material = \"dense\"\n[[mesh]]\ngenerator = \"box\"\npart = \"huge\"\nmin = [0, 0, 1]\n"
+     "max = [\"1e100 m\", \"1e100 m\", \"1e100 m\"]\ncells = [1, 1, 1]",
+     1, "of part 'huge' has mass inf kg"},
+    // Issue 14, item 7: 1e308 m/s passed the range check; its kinetic energy is infinite.
+    {33, R"(velocity = ["0 m/s", "0 m/s", "1e308 m/s"])", 33, "exceeds the speed of light"},
 };
 
 class DeckErrors : public ::testing::Test {
@@ -310,6 +328,14 @@ TEST_F(DeckErrors, MissingFileAndBadOverrides) {
   EXPECT_NE(r.err.find("no [[mesh]] named or numbered '99999999999999999999999'"),
             std::string::npos)
       << r.err;
+  // Issue 14, item 9: an error inside an inline table given by --set names the option (it
+  // said deck:0:0).
+  r = runCli({"run", deck.string(), "--out", (dir_ / "o").string(), "--set",
+              "boundary.0.velocity={ w = \"1 m/s\" }"});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(r.err.rfind("--set boundary.0.velocity={ w = \"1 m/s\" }:1:1: error: ", 0), 0u)
+      << r.err;
+  EXPECT_NE(r.err.find("unknown key 'w'"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "o"));
   r = runCli({"run", deck.string(), "--threads", "0"});
   EXPECT_EQ(r.code, 2);

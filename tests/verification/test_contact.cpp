@@ -12,6 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "core/contact/contact_system.hpp"
+#include "core/fields/initial_state.hpp"
+#include "kernels/fem/hex8_element_update.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace ejecta {
@@ -370,6 +373,81 @@ TEST(Contact, CorSweepWritesRestitutionAgainstDamping) {
   EXPECT_GT(cor[0], cor[1]);
   EXPECT_GT(cor[1], cor[2]);
   fs::remove_all(out);
+}
+
+/// Eroding contact (issue 14, item 1): a 3 x 3 x 1 plate of 1 mm cells whose centre element
+/// erodes. Its top and bottom faces leave the master surface and the four faces it exposed
+/// join it, oriented out of their alive elements (into the hole), so a slave node inside the
+/// hole just behind one of them is pushed back into the hole.
+TEST(Contact, ErosionRebuildsTheMasterSurface) {
+  const scene::Scene s = test::sceneFromString(
+      "[run]\nend_time = 1e-6\n"
+      "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
+      "youngs_modulus = 2e11\npoisson_ratio = 0.3\n"
+      "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\nerode_on_failure = true\n"
+      "[[part]]\nname = \"bit\"\nmaterial = \"steel\"\n"
+      "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [-1.5e-3, -1.5e-3, -1e-3]\n"
+      "max = [1.5e-3, 1.5e-3, 0]\ncells = [3, 3, 1]\n"
+      "[[mesh]]\ngenerator = \"box\"\npart = \"bit\"\nmin = [-1e-4, -1e-4, 1e-3]\n"
+      "max = [1e-4, 1e-4, 1.2e-3]\ncells = [1, 1, 1]\n"
+      "[[node_set]]\nname = \"bit\"\npart = \"bit\"\nall = true\n"
+      "[[contact]]\nname = \"bit_on_plate\"\nsurface = \"plate\"\nnode_sets = [\"bit\"]\n");
+  State st;
+  const std::vector<Real> target_mass = initializeState(s, st);
+  contact::ContactSystem cs;
+  cs.setup(s, st.nodes, st.particles, target_mass);
+  ASSERT_EQ(cs.segments(0).size(), 4 * 30);  // 9 top + 9 bottom + 12 sides
+
+  HexState& H = st.hexes;
+  auto centroid = [&](Index e, int a) {
+    Real c = 0.0;
+    for (int k = 0; k < 8; ++k)
+      c += 0.125 * st.nodes.position()[3 * H.connectivity()[8 * e + k] + a];
+    return c;
+  };
+  Index centre = -1;
+  for (Index e = 0; e < H.size(); ++e)
+    if (H.part()[e] == 0 && std::fabs(centroid(e, 0)) < 1e-9 && std::fabs(centroid(e, 1)) < 1e-9)
+      centre = e;
+  ASSERT_GE(centre, 0);
+  H.status()[centre] = fem::kEroded;
+  cs.elementsEroded(H, st.nodes);
+  const auto seg = cs.segments(0);
+  ASSERT_EQ(seg.size(), 4 * 32);  // 8 + 8 + 12 + the 4 faces around the hole
+
+  // Every segment's normal points away from the part's alive material: for the hole's faces
+  // (centre on |x| or |y| = 0.5 mm, inside the hole's square) towards the hole's axis.
+  const Real* x = st.nodes.position().data();
+  int hole_faces = 0;
+  for (Index g = 0; g < seg.size() / 4; ++g) {
+    Real c[3] = {0, 0, 0}, d1[3], d2[3];
+    for (int k = 0; k < 4; ++k)
+      for (int a = 0; a < 3; ++a) c[a] += 0.25 * x[3 * seg[4 * g + k] + a];
+    for (int a = 0; a < 3; ++a) {
+      d1[a] = x[3 * seg[4 * g + 2] + a] - x[3 * seg[4 * g] + a];
+      d2[a] = x[3 * seg[4 * g + 3] + a] - x[3 * seg[4 * g + 1] + a];
+    }
+    const Real n[3] = {d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2],
+                       d1[0] * d2[1] - d1[1] * d2[0]};
+    const bool on_hole = std::fabs(c[0]) <= 0.5e-3 + 1e-12 && std::fabs(c[1]) <= 0.5e-3 + 1e-12;
+    if (on_hole) {
+      EXPECT_NE(std::fabs(c[2]), 0.0) << "the eroded element's top face is still a segment";
+      EXPECT_LT(std::fabs(c[2] + 0.5e-3), 1e-12) << "segment " << g;
+      EXPECT_LT(n[0] * c[0] + n[1] * c[1], 0.0) << "hole face " << g << " points into the metal";
+      ++hole_faces;
+    }
+  }
+  EXPECT_EQ(hole_faces, 4);
+
+  // A bit node 0.05 mm inside the metal behind the hole's face at x = -0.5 mm: pushed to +x.
+  const Index node = s.node_sets[0].nodes[0];
+  Real* xn = &st.nodes.position()[3 * node];
+  xn[0] = -0.55e-3, xn[1] = 0.1e-3, xn[2] = -0.5e-3;
+  cs.update<Serial>(st.nodes, st.particles, 1e-8);
+  const auto f = cs.nodeForces();
+  EXPECT_GT(f[3 * node], 0.0);
+  EXPECT_EQ(f[3 * node + 1], 0.0);
+  EXPECT_EQ(f[3 * node + 2], 0.0);
 }
 
 }  // namespace
