@@ -20,6 +20,7 @@ option(EJECTA_ENABLE_PERF "Build the Google Benchmark suites" ON)
 option(EJECTA_ENABLE_CUDA_GUARD "Compile kernels/ as CUDA device code with nvcc (compile only)" ON)
 option(EJECTA_WERROR "Treat warnings as errors" OFF)
 option(EJECTA_NATIVE "Tune for the build machine (-march=native)" OFF)
+option(EJECTA_FUZZ "Build the libFuzzer deck target (clang; preset fuzz)" OFF)
 
 add_feature_info(OpenMP EJECTA_ENABLE_OPENMP "OpenMP backend")
 add_feature_info(Tests EJECTA_ENABLE_TESTS "GoogleTest suites (ctest)")

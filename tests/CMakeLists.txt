@@ -83,3 +83,24 @@ endif()
 ejecta_add_test(test_births SOURCES verification/test_births.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_phases SOURCES verification/test_phases.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_output_schedule SOURCES unit/test_output_schedule.cpp LABELS unit)
+
+# Fuzzing (tests/fuzz/README.md). The corpus replay runs the fuzz target over the landed decks
+# and the regression corpus with the normal compiler (fast tier); the coverage-guided fuzzer
+# itself needs clang's libFuzzer (preset "fuzz", EJECTA_FUZZ=ON) and runs 60 s in the slow tier.
+add_executable(test_fuzz_replay fuzz/replay_main.cpp fuzz/fuzz_deck.cpp)
+target_link_libraries(test_fuzz_replay PRIVATE ejecta_core ejecta_warnings)
+add_test(NAME test_fuzz_replay
+         COMMAND test_fuzz_replay ${PROJECT_SOURCE_DIR}/inputs ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus)
+set_tests_properties(test_fuzz_replay PROPERTIES TIMEOUT 600 LABELS unit)
+if(EJECTA_FUZZ)
+  add_executable(fuzz_deck fuzz/fuzz_deck.cpp)
+  target_link_libraries(fuzz_deck PRIVATE ejecta_core)
+  target_link_options(fuzz_deck PRIVATE -fsanitize=fuzzer)
+  set(fuzz_work ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus)
+  file(MAKE_DIRECTORY ${fuzz_work})
+  add_test(NAME fuzz_deck_60s
+           COMMAND fuzz_deck -max_total_time=60 -timeout=20 -rss_limit_mb=4096
+                   -dict=${PROJECT_SOURCE_DIR}/tests/fuzz/deck.dict ${fuzz_work}
+                   ${PROJECT_SOURCE_DIR}/inputs/verification ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus)
+  set_tests_properties(fuzz_deck_60s PROPERTIES TIMEOUT 300 LABELS "slow;fuzz")
+endif()

@@ -44,9 +44,13 @@ void checkCellVolume(io::DeckTable& t, const char* key, Real volume) {
 
 /// Refuses (at `key` of t) a block of `count` more entities of `bytes_each` when, with the
 /// `already` entities before it, the scene needs more than the machine's physical memory.
+double g_memory_budget = 0.0;
+
 void checkFits(io::DeckTable& t, const std::string& key, double already, double count,
                double bytes_each, const char* what) {
-  const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGESIZE));
+  const double have = g_memory_budget > 0.0
+                          ? g_memory_budget
+                          : double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGESIZE));
   const double need = (already + count) * bytes_each;
   if (have > 0.0 && need > have) {
     char buf[256];
@@ -269,6 +273,10 @@ void appendBuriedCharge(io::DeckTable& t, Scene& s, Index part, const std::strin
 }
 
 }  // namespace
+
+void setMemoryBudget(double bytes) {
+  g_memory_budget = bytes;
+}
 
 void readMeshes(io::DeckTable& root, Scene& s) {
   for (auto& t : root.tableArray("mesh")) {
