@@ -72,6 +72,7 @@ void ContactSystem::sizeSlaveRecords(Side& sd) {
   sd.coord.resize(2 * sd.ids.size(), 0.0);
   sd.penetration.resize(sd.ids.size(), 0.0);
   sd.stiffness.resize(sd.ids.size(), 0.0);
+  sd.gap.resize(sd.ids.size(), kNoGap);
 }
 
 void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& def,
@@ -88,7 +89,12 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
       c.target = static_cast<int>(targets_.size()) - 1;
     }
   }
-  const std::vector<Index> seg = outerFaces(s.mesh, def.surface);
+  std::vector<Index> seg = outerFaces(s.mesh, def.surface);
+  if (def.surface_normal) seg = facesFacing(seg, s.mesh.x.data(), *def.surface_normal);
+  if (seg.empty())
+    throw io::DeckError(s.deck_path + ":1:1: error: contact '" + def.name + "': no face of part '" +
+                        s.parts[def.surface].name +
+                        "' faces along surface_normal (within 45 degrees)");
   c.seg = Array<Index>("ejecta::contact::segments", static_cast<Index>(seg.size()));
   std::copy(seg.begin(), seg.end(), c.seg.begin());
   setMasterNodes(c);
@@ -139,7 +145,9 @@ void ContactSystem::elementsEroded(const HexState& hexes, const NodeState& nodes
   };
   for (Contact& c : contacts_) {
     if (c.target >= 0) continue;  // rigid surfaces do not erode
-    const std::vector<Index> now = outerFaces(hexes, nodes.position().data(), c.def.surface);
+    std::vector<Index> now = outerFaces(hexes, nodes.position().data(), c.def.surface);
+    if (c.def.surface_normal)
+      now = facesFacing(now, nodes.position().data(), *c.def.surface_normal);
     const Index n_old = c.seg.size() / 4, n_new = static_cast<Index>(now.size() / 4);
     std::map<Key, Index> old_index;
     for (Index g = 0; g < n_old; ++g) old_index.emplace(keyOf(&c.seg[4 * g]), g);
@@ -162,7 +170,7 @@ void ContactSystem::elementsEroded(const HexState& hexes, const NodeState& nodes
         const Index g = sd.seg[q];
         if (g < 0) continue;
         sd.seg[q] = new_of_old[g];
-        if (sd.seg[q] < 0) sd.stiffness[q] = 0.0;  // its face eroded: a new touch-down
+        if (sd.seg[q] < 0) sd.stiffness[q] = 0.0, sd.gap[q] = kNoGap;  // its face eroded
       }
     }
     stale_ = true;
@@ -190,6 +198,7 @@ template <class Exec>
 void ContactSystem::search(Contact& c, const NodeState& nodes, const ParticleState& particles) {
   const Index nseg = c.seg.size() / 4;
   const auto& x = nodes.position();
+
   c.box.resize(6 * nseg);
   Real lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, cell = 0.0;
   for (Index g = 0; g < nseg; ++g) {
@@ -204,9 +213,12 @@ void ContactSystem::search(Contact& c, const NodeState& nodes, const ParticleSta
         b[a] = std::min(b[a], v);
         b[3 + a] = std::max(b[3 + a], v);
       }
+    // Inflated by the reach, and by half the segment's size: a slave is a candidate down to
+    // the depth at which it is dropped (kernels/contact/penalty.hpp).
+    const Real half = 0.5 * std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
     for (int a = 0; a < 3; ++a) {
-      b[a] -= c.reach;
-      b[3 + a] += c.reach;
+      b[a] -= c.reach + half;
+      b[3 + a] += c.reach + half;
       lo[a] = std::min(lo[a], b[a]);
       hi[a] = std::max(hi[a], b[3 + a]);
       cell = std::max(cell, b[3 + a] - b[a]);
@@ -333,6 +345,12 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
   limiting_.clear();
   Real dt_limit = std::numeric_limits<Real>::infinity();
   for (Contact& c : contacts_) {
+    for (int a = 0; a < 3; ++a) c.force[a] = 0.0;
+    c.active = 0;
+    if (c.seg.size() == 0) {  // every face eroded: nothing to touch
+      for (int k = 0; k < c.n_sides; ++k) c.sides[k].seg.fill(-1);
+      continue;
+    }
     if (stale_ || stale<Exec>(c, nodes, particles)) search<Exec>(c, nodes, particles);
     SurfaceView m;
     m.seg = c.seg.cview();
@@ -354,8 +372,6 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
     // integrated).
     if (target)
       for (int a = 0; a < 3; ++a) p.master_v[a] = target->V[a];
-    for (int a = 0; a < 3; ++a) c.force[a] = 0.0;
-    c.active = 0;
     for (int k = 0; k < c.n_sides; ++k) {
       Side& sd = c.sides[k];
       PenaltyForce f{m,
@@ -368,7 +384,8 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
                      sd.force.view(),
                      sd.coord.view(),
                      sd.penetration.view(),
-                     sd.stiffness.view()};
+                     sd.stiffness.view(),
+                     sd.gap.view()};
       ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
       parallel_reduce<Exec>("ejecta::contact::penalty", Range{0, sd.ids.size()}, f,
                             MinLoc<Real>(best));
@@ -382,7 +399,10 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
       // Application, serial in slave order: the same sums for any thread count.
       for (Index q = 0; q < sd.ids.size(); ++q) {
         const Index g = sd.seg[q];
-        if (g < 0) continue;
+        if (g < 0) {
+          if (sd.gap[q] == kPunchedThrough) ++c.punched, sd.gap[q] = kNoGap;
+          continue;
+        }
         ++c.active;
         c.max_penetration = std::max(c.max_penetration, sd.penetration[q]);
         const Real* fq = &sd.force[3 * q];
@@ -485,6 +505,7 @@ void ContactSystem::particlesChanged(const ParticleState& particles,
         fresh.seg[q] = sd.seg[old];
         fresh.penetration[q] = sd.penetration[old];
         fresh.stiffness[q] = sd.stiffness[old];
+        fresh.gap[q] = sd.gap[old];
         for (int a = 0; a < 3; ++a) fresh.force[3 * q + a] = sd.force[3 * old + a];
         for (int a = 0; a < 2; ++a) fresh.coord[2 * q + a] = sd.coord[2 * old + a];
       }
@@ -510,6 +531,7 @@ std::vector<ContactReport> ContactSystem::reports() const {
     r.active = c.active;
     r.max_penetration = c.max_penetration;
     r.builds = c.builds;
+    r.punched = c.punched;
     out.push_back(r);
   }
   return out;

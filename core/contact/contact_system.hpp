@@ -87,6 +87,7 @@ class ContactSystem {
       }
       ar.scalar(p + "active", c.active), ar.scalar(p + "builds", c.builds);
       ar.scalar(p + "max_penetration", c.max_penetration);
+      ar.scalar(p + "punched_through", c.punched);
       for (int k = 0; k < c.n_sides; ++k) {
         Side& sd = c.sides[k];
         const std::string q = p + "side" + std::to_string(k) + "/";
@@ -100,6 +101,7 @@ class ContactSystem {
         ar(q + "list", sd.list), ar(q + "x_build", sd.x_build), ar(q + "thickness", sd.thickness);
         ar(q + "seg", sd.seg), ar(q + "force", sd.force), ar(q + "coord", sd.coord);
         ar(q + "penetration", sd.penetration), ar(q + "stiffness", sd.stiffness);
+        ar(q + "gap", sd.gap);
       }
     }
     ties_.archive(ar);
@@ -147,6 +149,7 @@ class ContactSystem {
     Array<Real> coord{"ejecta::contact::slave_coord"};
     Array<Real> penetration{"ejecta::contact::slave_penetration"};
     Array<Real> stiffness{"ejecta::contact::slave_stiffness"};
+    Array<Real> gap{"ejecta::contact::slave_gap"};
     Array<Real> x_build{"ejecta::contact::slave_x_at_build"};
   };
   struct Contact {
@@ -163,6 +166,7 @@ class ContactSystem {
     int n_sides = 0;
     Real force[3] = {0, 0, 0}, impulse[3] = {0, 0, 0};
     Index active = 0, builds = 0;
+    std::int64_t punched = 0;  ///< slaves that punched through (over the run)
     Real max_penetration = 0;
   };
 

@@ -68,6 +68,25 @@ std::vector<Index> outerFaces(const HexState& hexes, const Real* x, Index part) 
                     part);
 }
 
+std::vector<Index> facesFacing(const std::vector<Index>& seg, const Real* x,
+                               const std::array<Real, 3>& n) {
+  std::vector<Index> kept;
+  for (std::size_t g = 0; g < seg.size() / 4; ++g) {
+    const Index* q = &seg[4 * g];
+    Real d1[3], d2[3];
+    for (int a = 0; a < 3; ++a) {
+      d1[a] = x[3 * q[2] + a] - x[3 * q[0] + a];
+      d2[a] = x[3 * q[3] + a] - x[3 * q[1] + a];
+    }
+    const Real f[3] = {d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2],
+                       d1[0] * d2[1] - d1[1] * d2[0]};
+    const Real len = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    if (len > 0.0 && (f[0] * n[0] + f[1] * n[1] + f[2] * n[2]) >= std::sqrt(0.5) * len)
+      kept.insert(kept.end(), q, q + 4);
+  }
+  return kept;
+}
+
 /// Mean face size: the diagonal / sqrt 2 averaged over the faces (4 node ids each).
 Real meanFaceSize(const scene::Mesh& mesh, const std::vector<Index>& seg) {
   const std::size_t n = seg.size() / 4;

@@ -2,6 +2,7 @@
 /// Contact surfaces from the mesh: the outer quad faces of a part, and their mean size.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -28,6 +29,11 @@ std::vector<Index> outerFaces(const HexMeshView& mesh, Index part);
 std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part);
 /// The same over the alive elements of the state at the current node positions.
 std::vector<Index> outerFaces(const HexState& hexes, const Real* x, Index part);
+
+/// Keeps the faces (4 node ids each) whose outward normal at positions x lies within 45 degrees
+/// of the unit vector n.
+std::vector<Index> facesFacing(const std::vector<Index>& seg, const Real* x,
+                               const std::array<Real, 3>& n);
 
 /// Mean face size: the diagonal / sqrt 2 averaged over the faces (4 node ids each).
 Real meanFaceSize(const scene::Mesh& mesh, const std::vector<Index>& seg);

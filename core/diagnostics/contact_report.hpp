@@ -16,6 +16,7 @@ struct ContactReport {
   Index active = 0;          ///< slaves in contact at the last pass
   Real max_penetration = 0;  ///< largest penetration over the run (m)
   Index builds = 0;          ///< candidate searches
+  std::int64_t punched = 0;  ///< slaves lost from contact deeper than the tracking depth (run)
 };
 
 }  // namespace ejecta::diagnostics

@@ -321,6 +321,16 @@ std::vector<HealthWarning> HealthMonitor::atSample(const Solver& solver,
               solver.limitingDescription() + at(t),
           t, cyc},
          fresh);
+  for (const auto& r : row.contacts)
+    if (r.punched > 0)
+      fire({"contact_punch_through",
+            "contact '" + r.name + "': " + std::to_string(r.punched) +
+                " slave(s) lost deeper than half a segment behind their face (the penalty is too "
+                "soft "
+                "for the load: raise stiffness_scale toward 1)" +
+                at(t),
+            t, cyc},
+           fresh);
   checkFoldedElements(solver, fresh);
   return fresh;
 }

@@ -132,6 +132,7 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
                              {"target_velocity_m_s", r.velocity},
                              {"target_displacement_m", r.displacement},
                              {"max_penetration_m", r.max_penetration},
+                             {"punched_through", r.punched},
                              {"searches", r.builds}};
   }
   for (const auto& c : s.contacts)

@@ -57,6 +57,12 @@ void readContactDefs(io::DeckTable& root, Scene& s) {
               "thickness; 0 turns the limit off)");
     c.skin = t.quantity("skin", d::Length, 0.0);
     if (!(c.skin >= 0.0)) t.error("skin", "must not be negative");
+    if (t.has("surface_normal")) {
+      const auto n = t.quantityArray("surface_normal", units::dim::None, 3);
+      const Real len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      if (!(len > 0.0)) t.error("surface_normal", "must be a non-zero vector");
+      c.surface_normal = std::array<Real, 3>{n[0] / len, n[1] / len, n[2] / len};
+    }
     if (t.has("impulse_reference")) {
       const auto band = t.quantityArray("impulse_reference", d::Force * d::Time, 2);
       if (!(band[0] >= 0.0 && band[1] >= band[0]))

@@ -167,6 +167,9 @@ struct ContactDef {
   Real mu_s = 0, mu_d = 0, decay = 0;  ///< Coulomb friction (decay in s/m)
   Real dt_factor = 0.5;                ///< beta of the contact step limit; 0: no limit
   Real skin = 0;                       ///< search skin (m); 0: automatic
+  /// Only faces whose initial outward normal lies within 45 degrees of this unit vector are
+  /// segments (the loaded face of a plate, not its sides); none: every outer face.
+  std::optional<std::array<Real, 3>> surface_normal;
   std::optional<std::array<Real, 2>> impulse_reference;  ///< N s band for plots (|impulse|)
 };
 

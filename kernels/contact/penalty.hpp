@@ -160,6 +160,12 @@ struct FillCandidates {
   }
 };
 
+/// PenaltyForce::gap of a slave with no segment in reach at the last pass.
+inline constexpr Real kNoGap = -1e300;
+/// PenaltyForce::gap of a slave that was in contact at the last pass and is now deeper behind
+/// that face than half a segment: it punched through (counted by the host).
+inline constexpr Real kPunchedThrough = -2e300;
+
 struct PenaltyParams {
   Real dt;           ///< the step the force will act over (stiffness k = s m* / dt^2)
   Real scale;        ///< s
@@ -186,13 +192,18 @@ struct PenaltyForce {
   View<Real> coord;  ///< 2 per slave: xi, eta
   View<Real> penetration;
   View<Real> stiffness;  ///< per slave: the held stiffness (0: not in contact)
+  /// Per slave: signed distance less thickness to its closest segment at the last pass
+  /// (kNoGap: none in reach; kPunchedThrough: lost from contact deeper than half a segment).
+  View<Real> gap;
 
   EJ_HD void operator()(Index k, ValLoc<Real>& dt_min) const {
+    const Index seg_old = seg[k];
     seg[k] = -1;
     force[3 * k] = force[3 * k + 1] = force[3 * k + 2] = 0.0;
     penetration[k] = 0.0;
     const Real k_held = stiffness[k];
     stiffness[k] = 0.0;
+    gap[k] = kNoGap;
     const Index id = s.ids[k];
     const Real* xs = &s.x[3 * id];
     const Real t = s.thickness[k];
@@ -212,7 +223,16 @@ struct PenaltyForce {
         best_seg = g;
       }
     }
-    if (best_seg < 0) return;
+    if (best_seg < 0) {
+      if (seg_old >= 0) {  // lost from contact: slid off an edge, or punched through?
+        Real X[4][3];
+        m.corners(seg_old, X);
+        const QuadPoint q = closestPoint(X, xs);
+        if (q.inside && q.s < -0.5 * q.size) gap[k] = kPunchedThrough;
+      }
+      return;
+    }
+    gap[k] = best.s - t;
     Real N[4];
     quadShape(best.xi, best.eta, N);
     Real vm[3] = {p.master_v[0], p.master_v[1], p.master_v[2]}, mm = 0.0;
@@ -232,6 +252,13 @@ struct PenaltyForce {
     // beta t.
     if (p.dt_factor > 0.0 && t > 0.0 && vn < 0.0) {
       const Real lim = p.dt_factor * t / (-vn * (1.0 + 1.0 / std::sqrt(p.scale)));
+      if (lim < dt_min.val) dt_min = ValLoc<Real>{lim, k};
+    }
+    // Whatever the thickness: an approaching slave moves at most a quarter of a segment per
+    // step, so from in front it cannot pass the depth at which it is dropped (half a segment)
+    // within one step.
+    if (vn < 0.0) {
+      const Real lim = 0.25 * best.size / -vn;
       if (lim < dt_min.val) dt_min = ValLoc<Real>{lim, k};
     }
     const Real pen = t - best.s;

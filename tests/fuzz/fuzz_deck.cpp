@@ -3,7 +3,8 @@
 /// 20 cycles -> the health checks. A rejected deck (io::DeckError, exit 2) and a numerical
 /// failure (exit 3) are answers; a crash, a hang, a sanitizer report or any other exception is
 /// a defect. Sizes are capped so that each input runs in milliseconds: 64 KiB of text, a
-/// 64 MiB memory budget for the generators, 20,000 elements plus particles.
+/// 64 MiB memory budget for the generators, 3,000 elements plus particles (20 cycles of 13,000
+/// SPH particles took 22 s under the sanitizers and coverage: a timeout, not a defect).
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -25,7 +26,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     io::Deck deck = io::Deck::fromString(text, "fuzz.toml");
     deck.applyOverride("run.max_cycles=20");
     const scene::Scene s = scene::buildScene(deck);
-    if (s.mesh.elementCount() + s.particles.size() > 20000) return 0;
+    if (s.mesh.elementCount() + s.particles.size() > 3000) return 0;
     auto solver = driver::makeSolver(s, driver::Backend::Serial, 1);
     driver::HealthMonitor health(s);
     health.atStart(*solver);

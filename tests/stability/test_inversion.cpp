@@ -132,9 +132,10 @@ velocity = ["2 km/s", "0 m/s", "0 m/s"]
 // both parts eroding, two-way node-to-surface contact. It used to segfault in the contact pass
 // after the first erosion (the eroded faces stayed master segments). Now the eroded faces leave
 // the surfaces (Contact.ErosionRebuildsTheMasterSurface checks the rebuild itself) and the run
-// ends cleanly. It does not yet give a physical perforation: the penalty contact gains energy
-// at this speed before any element erodes (issue 13), and the crushed plate element's step
-// trips the step floor near 9.2 us (exit 3, measured on this deck).
+// ends cleanly. It does not yet give a physical perforation: the two-element plate folds
+// (hourglass energy 54-90 % of the internal, negative corner Jacobians) long before its elements
+// invert and erode, and the run stops at the step floor near 2.6 us (exit 3, measured; the
+// health warnings name each of these). Perforation needs a strain-based erosion criterion.
 TEST(Inversion, ErodingImpactOnAPlateEndsWithoutACrash) {
   const std::string deck = R"deck([run]
 title = "eroding projectile on plate"

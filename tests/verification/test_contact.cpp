@@ -450,5 +450,121 @@ TEST(Contact, ErosionRebuildsTheMasterSurface) {
   EXPECT_EQ(f[3 * node + 2], 0.0);
 }
 
+/// Issue 13: contact under detonation pressure. A 10 mm Comp B slab, laterally confined (1-D),
+/// detonated at its far end against a 5 mm steel plate through node-to-surface contact on the
+/// plate's loaded face. The reference is the same column with the slab's face [[tied]] to the
+/// plate (the same penalty spring, but it never separates).
+/// Before: the slab's nodes passed through the plate unseen (a node on the plane of the
+/// column's side faces picked a side face, and a zero-thickness slave had no approach limit);
+/// the plate reached 0-6 m/s. With stiffness_scale 1 the contact holds the ~26 GPa load.
+/// With the default 0.1 it cannot (the penetration to balance 26 GPa is several cells), and the
+/// run says so: contact_punch_through.
+const char* kSlabDeck = R"deck([run]
+end_time = "6 us"
+time_step_scale = 0.67
+[output]
+history_interval = "0.1 us"
+[[material]]
+name = "compb"
+model = "high_explosive"
+preset = "Comp B"
+[[material]]
+name = "steel"
+model = "elastic_plastic"
+density = "7850 kg/m^3"
+youngs_modulus = "200 GPa"
+poisson_ratio = 0.3
+yield_stress = "350 MPa"
+[[part]]
+name = "charge"
+material = "compb"
+[[part]]
+name = "plate"
+material = "steel"
+[[mesh]]
+generator = "box"
+part = "charge"
+min = [0, 0, 0]
+max = ["0.5 mm", "0.5 mm", "10 mm"]
+cells = [1, 1, 20]
+[[mesh]]
+generator = "box"
+part = "plate"
+min = [0, 0, "10 mm"]
+max = ["0.5 mm", "0.5 mm", "15 mm"]
+cells = [1, 1, 10]
+[[node_set]]
+name = "all"
+all = true
+[[boundary]]
+node_set = "all"
+fix = ["x", "y"]
+[[node_set]]
+name = "charge_top"
+part = "charge"
+plane = { axis = "z", at = "10 mm" }
+[[detonation]]
+plane = { point = [0, 0, 0], normal = [0, 0, 1] }
+[[contact]]
+name = "charge_on_plate"
+surface = "plate"
+node_sets = ["charge_top"]
+surface_normal = [0, 0, -1]
+)deck";
+
+struct SlabResult {
+  Real plate_v, impulse, plate_momentum, max_penetration;
+  std::int64_t punched;
+};
+
+SlabResult runSlab(const std::string& extra_set) {
+  io::Deck deck = io::Deck::fromString(kSlabDeck, "slab.toml");
+  if (!extra_set.empty()) deck.applyOverride(extra_set);
+  const scene::Scene s = scene::buildScene(deck);
+  auto solver = test::makeTestSolver(s);
+  test::runToEnd(*solver);
+  const auto parts = solver->partSums();
+  SlabResult r{};
+  r.plate_momentum = parts[1].momentum[2];
+  r.plate_v = r.plate_momentum / parts[1].mass;
+  if (!solver->contact().reports().empty()) {
+    const auto rep = solver->contact().reports()[0];
+    r.impulse = rep.impulse[2];
+    r.max_penetration = rep.max_penetration;
+    r.punched = rep.punched;
+  }
+  return r;
+}
+
+TEST(Contact, HoldsDetonationPressureAtFullStiffness) {
+  std::string tied = kSlabDeck;
+  tied.replace(tied.find("[[contact]]"), std::string::npos,
+               "[[tied]]\nname = \"tie\"\nsurface = \"plate\"\nnode_set = \"charge_top\"\n");
+  io::Deck td = io::Deck::fromString(tied, "tied.toml");
+  const scene::Scene ts = scene::buildScene(td);
+  auto ref = test::makeTestSolver(ts);
+  test::runToEnd(*ref);
+  const auto rp = ref->partSums();
+  const Real v_tied = rp[1].momentum[2] / rp[1].mass;  // 770 m/s measured (momentum / mass)
+
+  const SlabResult r = runSlab("contact.charge_on_plate.stiffness_scale=1");
+  std::printf("Comp B slab on steel: contact %.1f m/s, tied %.1f m/s, max penetration %.3g m\n",
+              r.plate_v, v_tied, r.max_penetration);
+  // The plate takes only contact forces: its momentum is the contact impulse (round-off).
+  EXPECT_NEAR(r.plate_momentum, r.impulse, 1e-9 * std::fabs(r.impulse));
+  // Within 5 % of the tied column (measured 757 m/s, -1.7 %; the two differ in physics too:
+  // the tie holds the products to the plate, contact lets them separate).
+  EXPECT_NEAR(r.plate_v, v_tied, 0.05 * v_tied);
+  // The penetration stays a fraction of the 0.5 mm cell (measured 0.075 mm).
+  EXPECT_LT(r.max_penetration, 0.25 * 0.5e-3);
+  EXPECT_EQ(r.punched, 0);
+}
+
+TEST(Contact, DefaultStiffnessUnderDetonationReportsPunchThrough) {
+  const SlabResult r = runSlab("");
+  EXPECT_GT(r.punched, 0);
+  EXPECT_LT(std::fabs(r.plate_v), 100.0);  // measured 17 m/s: the load did not arrive
+}
+
 }  // namespace
 }  // namespace ejecta
