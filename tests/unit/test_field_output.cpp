@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <csignal>
 #include <cstdlib>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -161,10 +162,29 @@ TEST(FieldOutput, KilledRunLeavesAReadableSeries) {
   const std::string cmd = std::string(EJECTA_BINARY) + " run " + test::sourceDir() + kDeck +
                           " --out " + out.string() +
                           " --quiet --set run.end_time=\"10 ms\" --set "
-                          "output.field_interval=\"1 ns\" --set output.checkpoint_cycles=7";
+                          "output.field_interval=\"1 ns\" --set output.checkpoint_cycles=7 "
+                          "--set output.history_interval=\"1 ns\"";
   const int rc = runAndSignal(cmd, out / "restart_0001.h5", "KILL");
   ASSERT_NE(rc, 0) << "the run should have been killed";
   ASSERT_TRUE(fs::exists(out / "fields.xdmf"));
+  // Histories are flushed per row (issue 17): glstat.csv holds a row for every cycle up to the
+  // second checkpoint (cycle 14), each complete but perhaps the one being written, and the log
+  // holds the banner.
+  {
+    std::ifstream g(out / "glstat.csv");
+    std::string header, line;
+    ASSERT_TRUE(std::getline(g, header));
+    const auto commas = std::count(header.begin(), header.end(), ',');
+    std::vector<std::string> rows;
+    while (std::getline(g, line)) rows.push_back(line);
+    ASSERT_GE(rows.size(), 15u) << "rows for cycles 0..14 were not flushed";
+    for (std::size_t i = 0; i + 1 < rows.size(); ++i)
+      EXPECT_EQ(std::count(rows[i].begin(), rows[i].end(), ','), commas) << rows[i];
+    std::ifstream l(out / "log.txt");
+    std::stringstream ls;
+    ls << l.rdbuf();
+    EXPECT_NE(ls.str().find("initial dt"), std::string::npos) << ls.str().substr(0, 200);
+  }
   const Series s = checkSeries(out, 8);
   EXPECT_GE(s.times.size(), 2u);
   std::printf("killed run: %zu complete snapshots in the index\n", s.times.size());
