@@ -42,7 +42,7 @@ HistoryWriter::HistoryWriter(const std::filesystem::path& dir,
     openHistory(rcforc_, dir / "rcforc.csv",
                 "time,contact,force_x,force_y,force_z,impulse_x,impulse_y,impulse_z,velocity_x,"
                 "velocity_y,velocity_z,displacement_x,displacement_y,displacement_z,"
-                "active_slaves",
+                "active_slaves,mean_force_x,mean_force_y,mean_force_z",
                 resume_time);
   for (const auto& p : parts) part_names_.push_back(p.name);
   openHistory(glstat_, dir / "glstat.csv",
@@ -68,13 +68,27 @@ void HistoryWriter::write(const HistoryRow& r) {
             << ps.hourglass << ',' << ps.viscous << ',' << ps.momentum[0] << ',' << ps.momentum[1]
             << ',' << ps.momentum[2] << ',' << ps.mass << '\n';
   }
-  if (rcforc_.is_open())
-    for (const auto& c : r.contacts) {
+  if (rcforc_.is_open()) {
+    // The mean force since the last row: the impulse change over the interval (the
+    // instantaneous force of a stiff penalty contact jumps from sample to sample). The first
+    // row after the start or a restart has no interval: it repeats the instantaneous force.
+    const bool have_last = last_impulse_.size() == r.contacts.size() && r.time > last_time_;
+    last_impulse_.resize(r.contacts.size());
+    for (std::size_t k = 0; k < r.contacts.size(); ++k) {
+      const auto& c = r.contacts[k];
       rcforc_ << r.time << ',' << c.name;
       for (const Real* v : {c.force, c.impulse, c.velocity, c.displacement})
         for (int a = 0; a < 3; ++a) rcforc_ << ',' << v[a];
-      rcforc_ << ',' << c.active << '\n';
+      rcforc_ << ',' << c.active;
+      for (int a = 0; a < 3; ++a)
+        rcforc_ << ','
+                << (have_last ? (c.impulse[a] - last_impulse_[k][a]) / (r.time - last_time_)
+                              : c.force[a]);
+      rcforc_ << '\n';
+      for (int a = 0; a < 3; ++a) last_impulse_[k][a] = c.impulse[a];
     }
+  }
+  last_time_ = r.time;
   flush();
 }
 

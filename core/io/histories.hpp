@@ -3,6 +3,7 @@
 /// rcforc.csv (per contact: force on the surface, impulse, and the rigid target's motion).
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -38,6 +39,9 @@ class HistoryWriter {
  private:
   std::ofstream glstat_, matsum_, rcforc_;
   std::vector<std::string> part_names_;
+  /// Per contact: impulse and time at the last row (the mean force over the interval).
+  std::vector<std::array<Real, 3>> last_impulse_;
+  Real last_time_ = 0;
 };
 
 }  // namespace ejecta::io

@@ -4,6 +4,7 @@
 /// FEM-node slaves.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -564,6 +565,45 @@ TEST(Contact, DefaultStiffnessUnderDetonationReportsPunchThrough) {
   const SlabResult r = runSlab("");
   EXPECT_GT(r.punched, 0);
   EXPECT_LT(std::fabs(r.plate_v), 100.0);  // measured 17 m/s: the load did not arrive
+}
+
+/// rcforc.csv's mean force (issue 17): the impulse change over each history interval divided by
+/// it, so the rows integrate to the impulse exactly (the instantaneous penalty force jumps by
+/// orders of magnitude from row to row).
+TEST(Contact, RcforcMeanForceIntegratesToTheImpulse) {
+  namespace fs = std::filesystem;
+  const fs::path out = test::scratchPath("ejecta_rcforc_mean");
+  fs::remove_all(out);
+  const auto r =
+      test::runCli({"run", test::sourceDir() + "/inputs/verification/contact_plate.toml", "--out",
+                    out.string(), "--quiet", "--set", "run.end_time=\"15 us\""});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream csv(out / "rcforc.csv");
+  std::string line;
+  std::getline(csv, line);
+  ASSERT_NE(line.find(",mean_force_x,mean_force_y,mean_force_z"), std::string::npos) << line;
+  double t_prev = 0, sum = 0, first_impulse = 0, last_impulse = 0;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> v;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) v.push_back(f);
+    ASSERT_EQ(v.size(), 18u) << line;
+    if (v[1] != "sand_on_plate") continue;
+    const double t = std::stod(v[0]), iz = std::stod(v[7]), mz = std::stod(v[17]);
+    if (rows == 0) {
+      first_impulse = iz;
+    } else {
+      sum += mz * (t - t_prev);
+    }
+    last_impulse = iz;
+    t_prev = t;
+    ++rows;
+  }
+  ASSERT_GT(rows, 10);
+  EXPECT_NEAR(sum, last_impulse - first_impulse, 1e-9 * std::fabs(last_impulse));
+  EXPECT_LT(std::fabs(last_impulse), 10.0);  // a sane impulse (~1 N s)
+  fs::remove_all(out);
 }
 
 }  // namespace
