@@ -47,7 +47,16 @@ io::HistoryRow historyRow(const Solver& s) {
   r.energies = s.energies();
   r.parts = s.partSums();
   r.contacts = s.contact().reports();
+  r.node_sets = io::nodeSetMotions(s.scene(), s.nodes().position().data(),
+                                   s.nodes().velocity().data(), s.nodes().acceleration().data());
   return r;
+}
+
+std::vector<std::string> historySetNames(const scene::Scene& s) {
+  std::vector<std::string> names;
+  for (const scene::NodeSet& ns : s.node_sets)
+    if (ns.history) names.push_back(ns.name);
+  return names;
 }
 
 io::RunFacts runFacts(const Solver& s, Backend backend) {
@@ -110,7 +119,7 @@ class RunLoop {
         solver_(std::move(solver)),
         resume_(opts.restart.empty() ? std::nullopt : std::optional<double>(solver_->time())),
         log_(out, opts.out_dir / "log.txt", opts.quiet),
-        hist_(opts.out_dir, s.parts, !s.contacts.empty(), resume_),
+        hist_(opts.out_dir, s.parts, !s.contacts.empty(), resume_, historySetNames(s)),
         history_times_(
             s.output.history_interval > 0 ? s.output.history_interval : s.run.end_time / 1000.0,
             solver_->time()),

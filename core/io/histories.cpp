@@ -35,9 +35,35 @@ void openHistory(std::ofstream& f, const std::filesystem::path& path, const std:
 
 }  // namespace
 
+std::vector<NodeSetMotion> nodeSetMotions(const scene::Scene& s, const Real* x, const Real* v,
+                                          const Real* a) {
+  std::vector<NodeSetMotion> out;
+  for (const scene::NodeSet& ns : s.node_sets) {
+    if (!ns.history) continue;
+    NodeSetMotion m;
+    for (Index n : ns.nodes)
+      for (int d = 0; d < 3; ++d) {
+        m.displacement[d] += x[3 * n + d] - s.mesh.x[3 * n + d];
+        m.velocity[d] += v[3 * n + d];
+        m.acceleration[d] += a[3 * n + d];
+      }
+    const Real w = 1.0 / static_cast<Real>(ns.nodes.size());
+    for (int d = 0; d < 3; ++d) m.displacement[d] *= w, m.velocity[d] *= w, m.acceleration[d] *= w;
+    out.push_back(m);
+  }
+  return out;
+}
+
 HistoryWriter::HistoryWriter(const std::filesystem::path& dir,
                              const std::vector<scene::Part>& parts, bool contacts,
-                             std::optional<double> resume_time) {
+                             std::optional<double> resume_time,
+                             std::vector<std::string> node_set_names)
+    : node_set_names_(std::move(node_set_names)) {
+  if (!node_set_names_.empty())
+    openHistory(nodout_, dir / "nodout.csv",
+                "time,node_set,displacement_x,displacement_y,displacement_z,velocity_x,"
+                "velocity_y,velocity_z,acceleration_x,acceleration_y,acceleration_z",
+                resume_time);
   if (contacts)
     openHistory(rcforc_, dir / "rcforc.csv",
                 "time,contact,force_x,force_y,force_z,impulse_x,impulse_y,impulse_z,velocity_x,"
@@ -89,11 +115,19 @@ void HistoryWriter::write(const HistoryRow& r) {
     }
   }
   last_time_ = r.time;
+  for (std::size_t k = 0; k < r.node_sets.size() && nodout_.is_open(); ++k) {
+    const NodeSetMotion& m = r.node_sets[k];
+    nodout_ << r.time << ',' << node_set_names_[k];
+    for (const Real* q : {m.displacement, m.velocity, m.acceleration})
+      for (int d = 0; d < 3; ++d) nodout_ << ',' << q[d];
+    nodout_ << '\n';
+  }
   flush();
 }
 
 void HistoryWriter::flush() {
   if (rcforc_.is_open()) rcforc_.flush();
+  if (nodout_.is_open()) nodout_.flush();
   glstat_.flush();
   matsum_.flush();
 }

@@ -16,6 +16,12 @@
 
 namespace ejecta::io {
 
+/// Mean motion of a node set (nodout.csv): displacement from the initial mesh, velocity and
+/// acceleration (the last step's), unweighted over the set's nodes.
+struct NodeSetMotion {
+  Real displacement[3] = {0, 0, 0}, velocity[3] = {0, 0, 0}, acceleration[3] = {0, 0, 0};
+};
+
 /// One sample of the run for the history files.
 struct HistoryRow {
   Real time = 0, dt = 0;
@@ -25,20 +31,27 @@ struct HistoryRow {
   diagnostics::Energies energies;
   std::vector<diagnostics::PartSums> parts;
   std::vector<diagnostics::ContactReport> contacts;
+  std::vector<NodeSetMotion> node_sets;  ///< per node set with history = true, in deck order
 };
+
+/// Mean motion of every node set with history = true (deck order), at positions x, velocities
+/// v, accelerations a (3 per node).
+std::vector<NodeSetMotion> nodeSetMotions(const scene::Scene& s, const Real* x, const Real* v,
+                                          const Real* a);
 
 class HistoryWriter {
  public:
   /// resume_time: continue the files already in dir (a restart), keeping their rows up to it.
   HistoryWriter(const std::filesystem::path& dir, const std::vector<scene::Part>& parts,
-                bool contacts = false, std::optional<double> resume_time = std::nullopt);
+                bool contacts = false, std::optional<double> resume_time = std::nullopt,
+                std::vector<std::string> node_set_names = {});
   /// Appends the row to every file and flushes them (a reader can follow with tail -f).
   void write(const HistoryRow& row);
   void flush();
 
  private:
-  std::ofstream glstat_, matsum_, rcforc_;
-  std::vector<std::string> part_names_;
+  std::ofstream glstat_, matsum_, rcforc_, nodout_;
+  std::vector<std::string> part_names_, node_set_names_;
   /// Per contact: impulse and time at the last row (the mean force over the interval).
   std::vector<std::array<Real, 3>> last_impulse_;
   Real last_time_ = 0;

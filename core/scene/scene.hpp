@@ -115,6 +115,7 @@ struct Mesh {
 struct NodeSet {
   std::string name;
   std::vector<Index> nodes;  ///< sorted, unique
+  bool history = false;      ///< its mean motion is written to nodout.csv
 };
 
 /// Nodes of the elements of `part`, ascending.

@@ -312,6 +312,7 @@ void readNodeSets(io::DeckTable& root, Scene& s) {
     for (Index n = 0; n < nn; ++n)
       if ((in_part.empty() || in_part[n]) && inside(&s.mesh.x[3 * n])) ns.nodes.push_back(n);
     if (ns.nodes.empty()) t.errorHere("node set '" + ns.name + "' selects no nodes");
+    ns.history = t.boolean("history", false);
     t.finish();
     s.node_sets.push_back(std::move(ns));
   }

@@ -245,5 +245,48 @@ TEST(FieldOutput, PlotCommandWritesPngs) {
   fs::remove_all(out);
 }
 
+/// nodout.csv (issue 17): a node set with history = true gets its mean displacement, velocity
+/// and acceleration per history row. A free block in uniform translation has displacement v t
+/// (to round-off: x advances by dt v each step), velocity v and acceleration 0.
+TEST(Histories, NodoutFollowsAFreeTranslation) {
+  const fs::path dir = test::scratchPath("ejecta_nodout");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "block.toml")
+      << "[run]\nend_time = \"10 us\"\n[output]\nhistory_interval = \"1 us\"\n"
+         "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
+         "youngs_modulus = 2e11\npoisson_ratio = 0.3\n[[part]]\nname = \"block\"\n"
+         "material = \"steel\"\n[[mesh]]\ngenerator = \"box\"\npart = \"block\"\n"
+         "min = [0, 0, 0]\nmax = [0.01, 0.01, 0.01]\ncells = [2, 2, 2]\n"
+         "[[node_set]]\nname = \"top\"\nplane = { axis = \"z\", at = 0.01 }\nhistory = true\n"
+         "[[initial_velocity]]\npart = \"block\"\nvelocity = [10, 0, -5]\n";
+  const auto r = test::runCli(
+      {"run", (dir / "block.toml").string(), "--out", (dir / "out").string(), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream csv(dir / "out" / "nodout.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line,
+            "time,node_set,displacement_x,displacement_y,displacement_z,velocity_x,"
+            "velocity_y,velocity_z,acceleration_x,acceleration_y,acceleration_z");
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> v;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) v.push_back(f);
+    ASSERT_EQ(v.size(), 11u) << line;
+    EXPECT_EQ(v[1], "top");
+    const double t = std::stod(v[0]);
+    EXPECT_NEAR(std::stod(v[2]), 10.0 * t, 1e-12) << line;
+    EXPECT_NEAR(std::stod(v[4]), -5.0 * t, 1e-12) << line;
+    EXPECT_NEAR(std::stod(v[5]), 10.0, 1e-9) << line;
+    EXPECT_NEAR(std::stod(v[7]), -5.0, 1e-9) << line;
+    EXPECT_NEAR(std::stod(v[8]), 0.0, 1e-3) << line;  // m/s^2: no force acts (round-off)
+    ++rows;
+  }
+  EXPECT_GE(rows, 10);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace ejecta
