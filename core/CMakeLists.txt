@@ -18,6 +18,7 @@ add_library(ejecta_core
   fields/initial_state.cpp
   diagnostics/energies.cpp
   fem/hex_system.cpp
+  fem/conversion.cpp
   fem/node_integrator.cpp
   sph/neighbor_search.cpp
   sph/sph_system.cpp

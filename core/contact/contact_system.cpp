@@ -75,8 +75,49 @@ void ContactSystem::sizeSlaveRecords(Side& sd) {
   sd.gap.resize(sd.ids.size(), kNoGap);
 }
 
-void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& def,
+/// Converting parts whose nodes are among the contact's node-set slaves: their particles will
+/// be particle slaves of the contact (an element that converts hands its slave role on).
+std::vector<Index> convertingSlaveParts(const scene::Scene& s, const scene::ContactDef& def) {
+  std::vector<char> slave(static_cast<std::size_t>(s.mesh.nodeCount()), 0);
+  for (Index ns : def.node_sets)
+    for (Index n : s.node_sets[ns].nodes) slave[n] = 1;
+  std::vector<Index> parts;
+  for (Index e = 0; e < s.mesh.elementCount(); ++e) {
+    const Index p = s.mesh.part[e];
+    if (!s.parts[p].conversion.on || std::find(parts.begin(), parts.end(), p) != parts.end())
+      continue;
+    for (int k = 0; k < 8; ++k)
+      if (slave[s.mesh.conn[8 * e + k]]) {
+        parts.push_back(p);
+        break;
+      }
+  }
+  return parts;
+}
+
+void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& def_in,
                                const NodeState& nodes, const ParticleState& particles) {
+  scene::ContactDef def = def_in;
+  // The largest thickness particles of converting parts will have (their spacing is the
+  // element's undeformed volume over nq^3, cube-rooted).
+  Real t_born = 0.0;
+  for (Index p : convertingSlaveParts(s, def)) {
+    if (std::find(def.particle_parts.begin(), def.particle_parts.end(), p) ==
+        def.particle_parts.end())
+      def.particle_parts.push_back(p);
+    const Real q = static_cast<Real>(s.parts[p].conversion.nq);
+    for (Index e = 0; e < s.mesh.elementCount(); ++e) {
+      if (s.mesh.part[e] != p) continue;
+      Real lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+      for (int k = 0; k < 8; ++k)
+        for (int a = 0; a < 3; ++a) {
+          lo[a] = std::min(lo[a], s.mesh.x[3 * s.mesh.conn[8 * e + k] + a]);
+          hi[a] = std::max(hi[a], s.mesh.x[3 * s.mesh.conn[8 * e + k] + a]);
+        }
+      t_born = std::max(t_born, def.particle_thickness *
+                                    std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]}) / q);
+    }
+  }
   Contact c;
   c.def = def;
   if (s.materials[s.parts[def.surface].material].isRigid()) {
@@ -115,7 +156,8 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
     needNodeForces(node_force_, nodes.size());
   }
   if (!def.particle_parts.empty()) {
-    t_max = std::max(t_max, fillParticleSide(c.sides[c.n_sides++], def, particles));
+    t_max = std::max({t_max, t_born, fillParticleSide(c.sides[c.n_sides++], def, particles)});
+    particle_slaves_ = true;
     if (particle_force_.size() == 0)
       particle_force_ = Array<Real>("ejecta::contact::particle_force", 3 * particles.size());
   }
@@ -481,7 +523,7 @@ void ContactSystem::clearForces() {
 
 void ContactSystem::particlesChanged(const ParticleState& particles,
                                      const std::vector<Index>& order, Index old_count) {
-  if (particle_force_.size() > 0) {
+  if (particle_slaves_) {
     Array<Real> f("ejecta::contact::particle_force", 3 * particles.size());
     for (Index i = 0; i < particles.size(); ++i)
       if (order[i] < old_count)

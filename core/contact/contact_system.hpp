@@ -197,6 +197,7 @@ class ContactSystem {
   Array<Real> particle_force_{"ejecta::contact::particle_force"};
   Real energy_ = 0, power_old_ = 0;
   bool stale_ = true;
+  bool particle_slaves_ = false;  ///< some contact has a particle side (now or after births)
   std::string limiting_;
 };
 

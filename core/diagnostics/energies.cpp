@@ -65,7 +65,8 @@ Energies computeEnergies(const State& s, const EnergySources& src) {
   en.kinetic += src.target_kinetic;
   en.contact = src.contact;
   en.external_work = s.budget.external_work;
-  en.total = en.kinetic + en.internal + en.hourglass + en.viscous + en.contact;
+  en.conversion = s.budget.conversion;
+  en.total = en.kinetic + en.internal + en.hourglass + en.viscous + en.contact + en.conversion;
   const Real reference = s.budget.initial_total + s.budget.external_work;
   en.ratio = reference != 0.0 ? en.total / reference : 1.0;
   return en;
@@ -125,6 +126,9 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
         Sum<PartSums>(ps));
     out[static_cast<std::size_t>(grp.part)] += ps;
   }
+  if (src.part_conversion)
+    for (std::size_t p = 0; p < out.size() && p < src.part_conversion->size(); ++p)
+      out[p].conversion = (*src.part_conversion)[p];
   return out;
 }
 
@@ -174,6 +178,12 @@ std::string nonFinite(const State& s, const Energies& e, const std::vector<scene
 Index erodedCount(const HexState& h) {
   Index n = 0;
   for (Index e = 0; e < h.size(); ++e) n += h.status()[e] == fem::kEroded ? 1 : 0;
+  return n;
+}
+
+Index convertedCount(const HexState& h) {
+  Index n = 0;
+  for (Index e = 0; e < h.size(); ++e) n += h.status()[e] == fem::kConverted ? 1 : 0;
   return n;
 }
 

@@ -15,6 +15,7 @@ namespace ejecta::diagnostics {
 /// the contact springs hold and their dampers dissipated (minus the work of contact forces).
 struct Energies {
   Real kinetic = 0, internal = 0, hourglass = 0, viscous = 0, contact = 0, external_work = 0;
+  Real conversion = 0;  ///< kinetic energy removed by FEM -> SPH conversion
   Real total = 0;
   Real ratio = 1;
 };
@@ -22,7 +23,7 @@ struct Energies {
 /// Per-part sums: energies (J), momentum (kg m/s), mass (kg). Kinetic energy and momentum of a
 /// part use each element's m/8 share of its nodes.
 struct PartSums {
-  Real kinetic = 0, internal = 0, hourglass = 0, viscous = 0;
+  Real kinetic = 0, internal = 0, hourglass = 0, viscous = 0, conversion = 0;
   Real momentum[3] = {0, 0, 0};
   Real mass = 0;
   PartSums& operator+=(const PartSums& o) {
@@ -30,6 +31,7 @@ struct PartSums {
     internal += o.internal;
     hourglass += o.hourglass;
     viscous += o.viscous;
+    conversion += o.conversion;
     for (int i = 0; i < 3; ++i) momentum[i] += o.momentum[i];
     mass += o.mass;
     return *this;
@@ -42,6 +44,7 @@ struct PartSums {
 struct EnergySources {
   const std::vector<Real>* group_hourglass = nullptr;
   const std::vector<Real>* group_viscous = nullptr;
+  const std::vector<Real>* part_conversion = nullptr;  ///< conversion energy per part
   Real contact = 0, target_kinetic = 0;
 };
 
@@ -62,5 +65,7 @@ std::string nonFinite(const State& s, const Energies& e, const std::vector<scene
 
 /// Elements eroded so far.
 Index erodedCount(const HexState& h);
+/// Elements converted to particles so far.
+Index convertedCount(const HexState& h);
 
 }  // namespace ejecta::diagnostics

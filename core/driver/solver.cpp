@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "backends/parallel.hpp"
+#include "core/fem/conversion.hpp"
 #include "core/fem/hex_system.hpp"
 #include "core/fem/node_integrator.hpp"
 #include "core/fields/initial_state.hpp"
@@ -78,6 +79,7 @@ class SolverImpl final : public Solver {
     control_.dt_max = s.run.dt_max;
     periodic_ = sph::scenePeriodic(s);
     if (plan_.uses(scene::kSystemHex)) hex_.setup(s, state_);
+    conversion_.setup(s, state_);
     if (plan_.uses(scene::kSystemSph)) sph_.setup(s, state_);
     if (plan_.uses(scene::kSystemContact))
       contact_.setup(s, state_.nodes, state_.particles, target_mass);
@@ -184,6 +186,7 @@ class SolverImpl final : public Solver {
     state_.particles.rebuildGroups();
     phase_ = plan_.at(state_.clock.time);
     if (plan_.uses(scene::kSystemSph) && state_.particles.size() > 0) sph_.restore(state_);
+    if (conversion_.active()) conversion_.restore(state_);
   }
 
   int threads() const override { return Exec::concurrency(); }
@@ -199,6 +202,7 @@ class SolverImpl final : public Solver {
     diagnostics::EnergySources src;
     src.group_hourglass = &hex_.groupHourglassWork();
     src.group_viscous = &hex_.groupViscousWork();
+    src.part_conversion = &conversion_.energyByPart();
     src.contact = contact_.energy();
     src.target_kinetic = contact_.targetKinetic();
     return src;
@@ -223,6 +227,8 @@ class SolverImpl final : public Solver {
     const bool sph_runs = running(scene::kSystemSph) && state_.particles.size() > 0;
     if (running(scene::kSystemHex)) {
       hex = hex_.computeForces(state_, dt);
+      // After the element pass (the triggers see this state's strain), before the particles'.
+      if (conversion_.active() && dt > 0.0) convertElements();
       if (hex_.erodedInPass() > 0 && running(scene::kSystemContact))
         contact_.elementsEroded(state_.hexes, state_.nodes);
     }
@@ -246,6 +252,19 @@ class SolverImpl final : public Solver {
     c.dt_next = limit_.dt;
     if (running(scene::kSystemContact)) contactStep();
     checkStepFloor();
+  }
+
+  /// FEM -> SPH conversion at the new state, after the element pass: the due elements become
+  /// particles (births) with this state's stress and energy, retire, leave the contact
+  /// surfaces and stop loading their nodes.
+  void convertElements() {
+    const std::vector<Index> elems = conversion_.due(state_);
+    if (elems.empty()) return;
+    birthParticles(conversion_.particleCount(state_, elems),
+                   [&](ParticleState& P, Range born) { conversion_.fill(state_, elems, P, born); });
+    conversion_.retire(state_, elems);
+    hex_.clearElementForces(elems);
+    if (plan_.uses(scene::kSystemContact)) contact_.elementsEroded(state_.hexes, state_.nodes);
   }
 
   /// A step below min_time_step_ratio x the initial step is a numerical failure (the mesh or
@@ -302,12 +321,14 @@ class SolverImpl final : public Solver {
     limit_.kind = static_cast<LimitKind>(kind);
     limit_.dt = state_.clock.dt_next;  // the step control's result is the next step
     hex_.archive(ar);
+    if (conversion_.active()) conversion_.archive(ar);
     if (state_.particles.size() > 0 && plan_.uses(scene::kSystemSph)) sph_.archive(ar);
     contact_.archive(ar);
   }
 
   fem::NodeIntegrator<Exec> nodes_;
   fem::HexSystem<Exec> hex_;
+  fem::Conversion conversion_;
   sph::SphSystem<Exec> sph_;
   sph::Periodic periodic_{};
   StepControl control_;

@@ -33,6 +33,11 @@ class HexSystem {
   driver::StepLimit computeForces(State& st, Real dt);
   /// Zero corner forces (a phase without the system: the nodes move ballistically).
   void clearForces() { corner_force_.fill(0.0); }
+  /// Zero the corner forces of elements that stopped (converted): the pass skips them.
+  void clearElementForces(const std::vector<Index>& elems) {
+    for (Index e : elems)
+      for (int k = 0; k < 24; ++k) corner_force_[24 * e + k] = 0.0;
+  }
 
   CornerForces cornerForces() const {
     return {corner_offset_.cview(), corner_.cview(), corner_force_.cview()};

@@ -36,6 +36,7 @@ void initializeHexes(const scene::Scene& sc, State& s) {
         std::max(layout.history_stride, sc.materials[p.material].historyStride());
   }
   layout.track_strain = sc.output.element_strain;
+  for (const auto& p : sc.parts) layout.track_strain |= p.conversion.principal_strain > 0.0;
   HexState& H = s.hexes;
   H.resize(mesh.elementCount(), 0, layout);
   std::copy(mesh.conn.begin(), mesh.conn.end(), H.connectivity().begin());
@@ -63,14 +64,18 @@ void initializeHexes(const scene::Scene& sc, State& s) {
 void initializeParticles(const scene::Scene& sc, State& s) {
   const scene::Particles& P = sc.particles;
   const Index n = P.size();
-  if (n == 0) return;
+  // The layout covers the deck's particles and those conversion will create.
   ParticleLayout layout;
-  for (Index i = 0; i < n; ++i) {
-    const scene::Part& part = sc.parts[P.part[i]];
+  auto cover = [&](const scene::Part& part) {
     layout.history_stride =
         std::max(layout.history_stride, sc.materials[part.material].historyStride());
     layout.artificial_stress |= part.sph.artificial_stress > 0.0;
-  }
+  };
+  for (Index i = 0; i < n; ++i) cover(sc.parts[P.part[i]]);
+  bool converts = false;
+  for (const scene::Part& part : sc.parts)
+    if (part.conversion.on) cover(part), converts = true;
+  if (n == 0 && !converts) return;
   ParticleState& S = s.particles;
   S.resize(n, 0, layout);
   const std::vector<Real> spacing_max = sph::partSpacingMax(P.spacing, P.part, sc.parts.size());

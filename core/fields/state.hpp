@@ -24,6 +24,7 @@ struct RunClock {
 struct EnergyBudget {
   Real external_work = 0;  ///< work of gravity, loads, constraints and springs so far
   Real initial_total = 0;  ///< total energy at t = 0
+  Real conversion = 0;     ///< kinetic energy removed by FEM -> SPH conversion so far
 };
 
 struct State {
@@ -44,6 +45,7 @@ struct State {
     ar.scalar("dt_initial", clock.dt_initial);
     ar.scalar("external_work", budget.external_work);
     ar.scalar("initial_total", budget.initial_total);
+    ar.scalar("conversion_energy", budget.conversion);
     nodes.archive(ar);
     hexes.archive(ar);
     if (particles.size() > 0) particles.archive(ar);

@@ -74,11 +74,11 @@ HistoryWriter::HistoryWriter(const std::filesystem::path& dir,
   openHistory(glstat_, dir / "glstat.csv",
               "time,cycle,dt,kinetic_energy,internal_energy,hourglass_energy,contact_energy,"
               "bulk_viscosity_energy,external_work,total_energy,energy_ratio,limiting_element,"
-              "eroded_elements,particles",
+              "eroded_elements,particles,conversion_energy",
               resume_time);
   openHistory(matsum_, dir / "matsum.csv",
               "time,part,kinetic_energy,internal_energy,hourglass_energy,bulk_viscosity_energy,"
-              "momentum_x,momentum_y,momentum_z,mass",
+              "momentum_x,momentum_y,momentum_z,mass,conversion_energy",
               resume_time);
 }
 
@@ -87,12 +87,12 @@ void HistoryWriter::write(const HistoryRow& r) {
   glstat_ << r.time << ',' << r.cycle << ',' << r.dt << ',' << e.kinetic << ',' << e.internal << ','
           << e.hourglass << ',' << e.contact << ',' << e.viscous << ',' << e.external_work << ','
           << e.total << ',' << e.ratio << ',' << r.limiting_element << ',' << r.eroded << ','
-          << r.particles << '\n';
+          << r.particles << ',' << e.conversion << '\n';
   for (std::size_t p = 0; p < r.parts.size(); ++p) {
     const auto& ps = r.parts[p];
     matsum_ << r.time << ',' << part_names_[p] << ',' << ps.kinetic << ',' << ps.internal << ','
             << ps.hourglass << ',' << ps.viscous << ',' << ps.momentum[0] << ',' << ps.momentum[1]
-            << ',' << ps.momentum[2] << ',' << ps.mass << '\n';
+            << ',' << ps.momentum[2] << ',' << ps.mass << ',' << ps.conversion << '\n';
   }
   if (rcforc_.is_open()) {
     // The mean force since the last row: the impulse change over the interval (the

@@ -117,7 +117,11 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
                        {"dropped_by_budget", n.overflow},
                        {"list_builds", n.builds}};
   }
-  j["counts"] = {{"nodes", nn}, {"elements", ne}, {"particles", np}, {"eroded_elements", f.eroded}};
+  j["counts"] = {{"nodes", nn},
+                 {"elements", ne},
+                 {"particles", np},
+                 {"eroded_elements", f.eroded},
+                 {"converted_elements", diagnostics::convertedCount(st.hexes)}};
   const diagnostics::Energies& e = o.energies;
   j["energies_J"] = {{"kinetic", e.kinetic},     {"internal", e.internal},
                      {"hourglass", e.hourglass}, {"bulk_viscosity", e.viscous},
@@ -153,11 +157,12 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
     if (w.part >= 0) jw["part"] = s.parts[w.part].name;
     j["warnings"].push_back(jw);
   }
-  j["conversion_energy_J"] = 0.0;  // no conversion exists yet (issue 15)
+  j["conversion_energy_J"] = o.energies.conversion;
   for (std::size_t p = 0; p < o.parts.size(); ++p)
     j["parts"][s.parts[p].name] = {{"mass_kg", o.parts[p].mass},
                                    {"kinetic_J", o.parts[p].kinetic},
-                                   {"internal_J", o.parts[p].internal}};
+                                   {"internal_J", o.parts[p].internal},
+                                   {"conversion_J", o.parts[p].conversion}};
   // Nodes and particles (a particle-only deck has no node to bound it).
   std::array<Real, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
   auto bound = [&](const Array<Real>& x, Index n) {

@@ -69,6 +69,15 @@ struct SphSettings {
   Real artificial_stress = 0.0;  ///< Monaghan epsilon; 0: off
 };
 
+/// A part's `conversion = { ... }` (FEM -> SPH, DESIGN.md 5.4): an alive element turns into
+/// nq^3 particles when any trigger fires.
+struct ConversionSettings {
+  bool on = false;
+  int nq = 1;                 ///< particles per element edge: 1, 2 or 3
+  Real failure_time = 0;      ///< t at or past this converts (0: no time trigger)
+  Real principal_strain = 0;  ///< largest principal strain at or past this (0: none)
+};
+
 struct Part {
   std::string name;
   Index material = 0;
@@ -76,6 +85,7 @@ struct Part {
   Real hourglass_coef = 0.1;
   bool erode_on_failure = false;
   SphSettings sph;
+  ConversionSettings conversion;
 };
 
 /// Global SPH controls ([sph]).
@@ -262,7 +272,9 @@ struct Scene {
 inline unsigned sceneSystems(const Scene& s) {
   unsigned bits = 0;
   if (s.mesh.elementCount() > 0) bits |= kSystemHex;
-  if (s.particles.size() > 0) bits |= kSystemSph;
+  bool converts = false;
+  for (const Part& p : s.parts) converts |= p.conversion.on;
+  if (s.particles.size() > 0 || (converts && s.mesh.elementCount() > 0)) bits |= kSystemSph;
   if (!s.contacts.empty() || !s.ties.empty() || !s.targets.empty() || !s.cor_probes.empty())
     bits |= kSystemContact;
   return bits;

@@ -190,6 +190,23 @@ void readParts(io::DeckTable& root, Scene& s) {
     }
     p.erode_on_failure = t.boolean("erode_on_failure", false);
     if (auto sph = t.optTable("sph")) p.sph = readSphSettings(*sph);
+    if (auto cv = t.optTable("conversion")) {
+      ConversionSettings& c = p.conversion;
+      c.on = true;
+      const auto nq = cv->integer("nq", 1);
+      if (nq < 1 || nq > 3) cv->error("nq", "must be 1, 2 or 3 (1, 8 or 27 particles per element)");
+      c.nq = static_cast<int>(nq);
+      c.failure_time = cv->quantity("failure_time", d::Time, 0.0);
+      if (c.failure_time < 0.0) cv->error("failure_time", "must not be negative");
+      c.principal_strain = cv->number("principal_strain", 0.0);
+      if (c.principal_strain < 0.0) cv->error("principal_strain", "must not be negative");
+      if (!(c.failure_time > 0.0) && !(c.principal_strain > 0.0))
+        cv->errorHere("a conversion needs a trigger: failure_time and/or principal_strain");
+      if (s.materials[p.material].isRigid())
+        cv->errorHere("a rigid part cannot convert to particles");
+      if (p.erode_on_failure) cv->errorHere("a converting part cannot also erode_on_failure");
+      cv->finish();
+    }
     t.finish();
     s.parts.push_back(p);
   }

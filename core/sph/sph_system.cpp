@@ -2,6 +2,7 @@
 /// SphSystem<Exec>: per-part set-up, neighbour upkeep and the SPH force pass.
 #include "core/sph/sph_system.hpp"
 
+#include <cmath>
 #include <limits>
 #include <sstream>
 
@@ -36,12 +37,26 @@ void SphSystem<Exec>::setup(const scene::Scene& s, const State& st) {
     part_params_[kPartStride * p + 3] = sp.kernel;
     part_memory_.push_back(sp.memory);
   }
-  // One kernel for every particle part (the usual case) spares the pair loops the lookup.
-  uniform_kernel_ = s.parts[P.groups().front().part].sph.kernel;
-  for (const ParticleGroup& g : P.groups())
-    if (s.parts[g.part].sph.kernel != uniform_kernel_) uniform_kernel_ = -1;
+  // One kernel for every particle part (the usual case) spares the pair loops the lookup. The
+  // parts that hold particles now or will by conversion count.
+  std::vector<Index> parts;
+  for (const ParticleGroup& g : P.groups()) parts.push_back(g.part);
+  for (Index p = 0; p < static_cast<Index>(s.parts.size()); ++p)
+    if (s.parts[p].conversion.on) parts.push_back(p);
+  uniform_kernel_ = parts.empty() ? 0 : s.parts[parts.front()].sph.kernel;
+  for (Index p : parts)
+    if (s.parts[p].sph.kernel != uniform_kernel_) uniform_kernel_ = -1;
+  // The skin from the smallest h now or of any particle conversion can make (from the
+  // element's undeformed volume): fixed for the run, so a restart rebuilds the same lists.
   Real h_min = std::numeric_limits<Real>::max();
   for (Index i = 0; i < P.size(); ++i) h_min = std::min(h_min, P.smoothingLength()[i]);
+  const HexState& H = st.hexes;
+  for (Index e = 0; e < H.size(); ++e) {
+    const scene::Part& part = s.parts[H.part()[e]];
+    if (!part.conversion.on) continue;
+    const Real n = static_cast<Real>(part.conversion.nq);
+    h_min = std::min(h_min, part.sph.cslh * std::cbrt(H.initialVolume()[e] / (n * n * n)));
+  }
   skin_ = s.sph.skin * h_min;
   periodic_ = scenePeriodic(s);
   buildNeighbors(st);

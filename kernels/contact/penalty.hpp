@@ -205,6 +205,8 @@ struct PenaltyForce {
     stiffness[k] = 0.0;
     gap[k] = kNoGap;
     const Index id = s.ids[k];
+    // A massless slave (a node whose elements all converted to particles) carries nothing.
+    if (!(s.mass[id] > 0.0)) return;
     const Real* xs = &s.x[3 * id];
     const Real t = s.thickness[k];
     // Closest segment by |signed distance| among those the slave projects into (ties: lower

@@ -78,4 +78,30 @@ EJ_INLINE bool isFinite(const Sym& a) {
   return std::isfinite(sum);
 }
 
+/// Eigenvalues of a symmetric tensor, largest first, in closed form (trigonometric solution
+/// of the characteristic cubic for the deviator; exact for a diagonal tensor).
+EJ_INLINE void eigenvalues(const Sym& a, Real out[3]) {
+  const Real m = trace(a) / 3.0;
+  const Real off = a.c[3] * a.c[3] + a.c[4] * a.c[4] + a.c[5] * a.c[5];
+  const Real dx = a.c[0] - m, dy = a.c[1] - m, dz = a.c[2] - m;
+  const Real p2 = (dx * dx + dy * dy + dz * dz + 2.0 * off) / 6.0;
+  if (!(p2 > 0.0)) {
+    out[0] = out[1] = out[2] = m;
+    return;
+  }
+  const Real p = std::sqrt(p2);
+  // det((a - m I) / p) / 2 = cos(3 phi), clamped against round-off.
+  const Real bx = dx / p, by = dy / p, bz = dz / p;
+  const Real bxy = a.c[3] / p, byz = a.c[4] / p, bzx = a.c[5] / p;
+  const Real det =
+      bx * (by * bz - byz * byz) - bxy * (bxy * bz - byz * bzx) + bzx * (bxy * byz - by * bzx);
+  Real r = 0.5 * det;
+  r = r < -1.0 ? -1.0 : (r > 1.0 ? 1.0 : r);
+  const Real phi = std::acos(r) / 3.0;
+  constexpr Real kTwoPiThirds = 2.0943951023931957;
+  out[0] = m + 2.0 * p * std::cos(phi);
+  out[2] = m + 2.0 * p * std::cos(phi + kTwoPiThirds);
+  out[1] = 3.0 * m - out[0] - out[2];
+}
+
 }  // namespace ejecta::math

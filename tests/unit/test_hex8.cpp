@@ -10,6 +10,7 @@
 
 #include "kernels/fem/hex8_geometry.hpp"
 #include "kernels/fem/hex8_hourglass.hpp"
+#include "kernels/math/sym_tensor.hpp"
 
 namespace ejecta::fem {
 namespace {
@@ -206,7 +207,7 @@ TEST(Hex8, FastHourglassForcesEqualTheExplicitShapeVectorForm) {
     p.hourglass_form = run == 0 ? HourglassForm::None : HourglassForm::Viscous;
     p.hourglass_coef = 0.1;
     HexUpdate<materials::ElasticModel> f{el.views(), p, model};
-    HexPassSums sums{{1e300, -1}, 0.0, 0.0};
+    HexPassSums sums{{1e300, -1}, 0.0, 0.0, 0};
     f(0, sums);
     std::copy(el.corner, el.corner + 24, forces[run]);
   }
@@ -291,7 +292,7 @@ TEST(Hex8, BatchedUpdateIsBitwiseTheScalarUpdate) {
   p.hourglass_coef = 0.05;
   const materials::ElasticModel model{1e9, 5e8};
   HexUpdate<materials::ElasticModel> fa{a.views(), p, model}, fbk{b.views(), p, model};
-  HexPassSums sa{{1e300, -1}, 0.0, 0.0}, sb{{1e300, -1}, 0.0, 0.0};
+  HexPassSums sa{{1e300, -1}, 0.0, 0.0, 0}, sb{{1e300, -1}, 0.0, 0.0, 0};
   for (Index e = 0; e < kElems; ++e) fa(e, sa);
   HexUpdateBatch<materials::ElasticModel, kElems> batch{fbk, 0};
   batch(0, sb);
@@ -301,6 +302,34 @@ TEST(Hex8, BatchedUpdateIsBitwiseTheScalarUpdate) {
   EXPECT_EQ(std::memcmp(a.hg, b.hg, sizeof a.hg), 0);
   EXPECT_EQ(sa.dt.loc, sb.dt.loc);
   EXPECT_EQ(sa.dt.val, sb.dt.val);
+}
+
+/// The closed-form eigenvalues (conversion's principal-strain trigger) against Eigen's
+/// SelfAdjointEigenSolver on random symmetric tensors, a diagonal one and a repeated root.
+TEST(SymTensor, EigenvaluesMatchEigen) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto check = [](const math::Sym& a) {
+    Eigen::Matrix3d m;
+    m << a.c[0], a.c[3], a.c[5], a.c[3], a.c[1], a.c[4], a.c[5], a.c[4], a.c[2];
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(m);
+    Real l[3];
+    math::eigenvalues(a, l);
+    const double scale = std::max(1.0, m.norm());
+    // Eigen sorts ascending; ours is largest first.
+    EXPECT_NEAR(l[0], es.eigenvalues()[2], 1e-12 * scale);
+    EXPECT_NEAR(l[1], es.eigenvalues()[1], 1e-12 * scale);
+    EXPECT_NEAR(l[2], es.eigenvalues()[0], 1e-12 * scale);
+  };
+  for (int k = 0; k < 1000; ++k) {
+    math::Sym a;
+    for (double& c : a.c) c = u(rng);
+    check(a);
+  }
+  check(math::Sym{{0.3, -0.2, 0.1, 0, 0, 0}});
+  check(math::Sym{{2, 2, 5, 0, 0, 0}});  // repeated root
+  check(math::Sym{{1, 1, 1, 0, 0, 0}});  // isotropic
+  check(math::Sym{{1e-3, 0, 0, 2e-3, 0, 0}});
 }
 
 }  // namespace

@@ -52,6 +52,10 @@ TEST(Determinism, ContactIsBitwiseIdenticalAcrossThreads) {
 }
 
 // Soil (2048 elements) and a detonating C-4 cube (512): the EOS, burn and strength kernels.
+TEST(Determinism, ConversionIsBitwiseIdenticalAcrossThreads) {
+  expectSameEverywhere("charge_conversion.toml", "10 us");  // converts at 4 us
+}
+
 TEST(Determinism, BlastMaterialsAreBitwiseIdenticalAcrossThreads) {
   expectSameEverywhere("blast_materials.toml", "3 us");
 }

@@ -57,6 +57,13 @@ TEST(Restart, SphWithResortingContinuesBitForBit) {
   expectRestartIsExact("sph_impact.toml", {"sph.reorder_interval=1"}, 40);
 }
 
+// Conversion at 4 us (cycle 20): a restart from before it (the continued run converts) and
+// from after it (the file holds the births).
+TEST(Restart, ConversionContinuesBitForBit) {
+  expectRestartIsExact("charge_conversion.toml", {}, 12);
+  expectRestartIsExact("charge_conversion.toml", {}, 24);
+}
+
 TEST(Restart, ContactContinuesBitForBit) {
   expectRestartIsExact("contact_plate.toml", {}, 60);
 }

@@ -43,6 +43,7 @@ const std::vector<Case>& cases() {
       {"blast_materials.toml", {}, 120},
       {"sph_impact.toml", {"sph.reorder_interval=1"}, 80},
       {"contact_plate.toml", {}, 120},
+      {"charge_conversion.toml", {}, 0},
   };
   return c;
 }

@@ -1,0 +1,62 @@
+/// \file
+/// FEM -> SPH conversion (DESIGN.md 5.4; issue 15, first part): per part, an alive element
+/// whose trigger fires (a failure time, a largest principal strain) turns into nq^3 free
+/// particles at its sub-cell centres. The particles take the element's mass (split evenly), its
+/// density, specific internal energy, stress, plastic strain and material history, and the
+/// velocity interpolated from its nodes; the element retires (status converted, mass zero) and
+/// its nodes lose their m/8 shares. Linear momentum is conserved to round-off (the sub-cell
+/// centres average every shape function to 1/8); the kinetic energy the interpolation removes
+/// is booked as conversion energy, per part and in the energy balance. Not yet: bonded (ghost)
+/// particles in transition zones, a minimum-time-step trigger, h = "auto".
+#pragma once
+
+#include <vector>
+
+#include "core/fields/state.hpp"
+#include "core/scene/scene.hpp"
+
+namespace ejecta::fem {
+
+class Conversion {
+ public:
+  void setup(const scene::Scene& s, const State& st);
+  /// After a restart: the per-node count of unconverted elements from the element status.
+  void restore(const State& st) { countElements(st); }
+  /// Some part converts.
+  bool active() const { return active_; }
+
+  /// Alive elements of converting parts whose trigger fires at the state's time, in index order.
+  std::vector<Index> due(const State& st) const;
+  /// Particles the elements become.
+  Index particleCount(const State& st, const std::vector<Index>& elems) const;
+  /// Fills the particles of elems, in element order, over `born` of P (sub-cells x fastest).
+  /// Records the particles' kinetic energy per part for retire().
+  void fill(const State& st, const std::vector<Index>& elems, ParticleState& P, Range born);
+  /// Retires the elements (after fill): status converted, mass zero, their nodes' shares
+  /// removed (a node left with no unconverted element has mass exactly zero and stops);
+  /// books the kinetic energy of the shares less that of the particles. The caller zeroes the
+  /// elements' corner forces.
+  void retire(State& st, const std::vector<Index>& elems);
+
+  /// Conversion energy per part (J): kinetic energy removed by conversion so far.
+  const std::vector<Real>& energyByPart() const { return energy_; }
+  std::int64_t convertedElements() const { return converted_; }
+
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar.vector("conversion/energy", energy_);
+    ar.scalar("conversion/elements", converted_);
+  }
+
+ private:
+  void countElements(const State& st);
+
+  const scene::Scene* scene_ = nullptr;
+  bool active_ = false;
+  std::vector<Index> node_elements_;  ///< per node: elements not converted
+  std::vector<Real> energy_;          ///< per part
+  std::vector<Real> particle_ke_;     ///< per part, of the last fill
+  std::int64_t converted_ = 0;
+};
+
+}  // namespace ejecta::fem

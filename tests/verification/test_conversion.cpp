@@ -1,0 +1,213 @@
+/// \file
+/// FEM -> SPH conversion (issue 15, first part): conservation across the conversion of a
+/// translating, spinning block (mass and linear momentum to round-off, the conversion energy
+/// equal to the kinetic energy change, the energy balance continuous), the sub-cell placement
+/// and volume split for nq = 1, 2, 3, and the triggers firing at the stated time and strain and
+/// not before. On every backend.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "core/fem/conversion.hpp"
+#include "core/fields/initial_state.hpp"
+#include "kernels/fem/hex8_element_update.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace ejecta {
+namespace {
+
+/// A 2 x 2 x 2 elastic steel block of 1 mm cells moving at v0 and spinning about z, converting
+/// at `conversion`.
+std::string blockDeck(const std::string& conversion, const std::string& extra = "") {
+  std::ostringstream d;
+  d << "[run]\nend_time = \"3 us\"\n"
+    << "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = \"7850 kg/m^3\"\n"
+    << "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.3\n"
+    << "[[part]]\nname = \"block\"\nmaterial = \"steel\"\nconversion = " << conversion << "\n"
+    << "[[mesh]]\ngenerator = \"box\"\npart = \"block\"\nmin = [0, 0, 0]\n"
+    << "max = [\"2 mm\", \"2 mm\", \"2 mm\"]\ncells = [2, 2, 2]\n"
+    << "[[initial_velocity]]\npart = \"block\"\nvelocity = [\"30 m/s\", \"-10 m/s\", \"5 m/s\"]\n"
+    << "angular_velocity = [0, 0, 20000]\ncenter = [\"1 mm\", \"1 mm\", \"1 mm\"]\n"
+    << extra;
+  return d.str();
+}
+
+struct Totals {
+  Real mass = 0, p[3] = {0, 0, 0}, L[3] = {0, 0, 0}, ke = 0;
+};
+
+Totals totals(const driver::Solver& s) {
+  Totals t;
+  auto add = [&](const Array<Real>& m, const Array<Real>& x, const Array<Real>& v, Index n) {
+    for (Index i = 0; i < n; ++i) {
+      const Real* xi = &x[3 * i];
+      const Real* vi = &v[3 * i];
+      t.mass += m[i];
+      for (int a = 0; a < 3; ++a) t.p[a] += m[i] * vi[a];
+      t.L[0] += m[i] * (xi[1] * vi[2] - xi[2] * vi[1]);
+      t.L[1] += m[i] * (xi[2] * vi[0] - xi[0] * vi[2]);
+      t.L[2] += m[i] * (xi[0] * vi[1] - xi[1] * vi[0]);
+      t.ke += 0.5 * m[i] * (vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
+    }
+  };
+  add(s.nodes().mass(), s.nodes().position(), s.nodes().velocity(), s.nodes().size());
+  add(s.particles().mass(), s.particles().position(), s.particles().velocity(),
+      s.particles().size());
+  return t;
+}
+
+Index converted(const driver::Solver& s) {
+  Index n = 0;
+  for (Index e = 0; e < s.hexes().size(); ++e) n += s.hexes().status()[e] == fem::kConverted;
+  return n;
+}
+
+TEST(Conversion, ConservesMassAndMomentumAndBooksTheKineticEnergy) {
+  for (int nq : {1, 2, 3}) {
+    const scene::Scene s = test::sceneFromString(
+        blockDeck("{ nq = " + std::to_string(nq) + ", failure_time = \"1 us\" }"));
+    auto solver = test::makeTestSolver(s);
+    ASSERT_EQ(solver->particles().size(), 0);
+    Totals before;
+    Real ratio_before = 0, volume_before = 0;
+    while (converted(*solver) == 0) {
+      ASSERT_LT(solver->time(), 1e-6) << "nothing converted at the failure time";
+      before = totals(*solver);
+      ratio_before = solver->energies().ratio;
+      volume_before = 0;
+      for (Index e = 0; e < solver->hexes().size(); ++e)
+        volume_before += solver->hexes().volume()[e];
+      solver->step();
+    }
+    // Converted at the first step at or past 1 us, all 8 elements at once.
+    EXPECT_GE(solver->time(), 1e-6);
+    EXPECT_EQ(converted(*solver), 8);
+    const ParticleState& P = solver->particles();
+    ASSERT_EQ(P.size(), 8 * nq * nq * nq);
+    // Across the step that converted: mass exactly, momentum to round-off (no external force
+    // acts; the conversion itself is checked alone below).
+    const Totals after = totals(*solver);
+    const Real p_scale = std::fabs(before.p[0]) + std::fabs(before.p[1]) + std::fabs(before.p[2]);
+    EXPECT_NEAR(after.mass, before.mass, 1e-12 * before.mass) << "nq " << nq;
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(after.p[a], before.p[a], 1e-12 * p_scale) << a;
+    // Every node has lost its mass (every element converted).
+    for (Index n = 0; n < solver->nodes().size(); ++n) EXPECT_EQ(solver->nodes().mass()[n], 0.0);
+    // The volume is split exactly among the particles (at the conversion's state).
+    Real volume_after = 0;
+    for (Index i = 0; i < P.size(); ++i) volume_after += P.mass()[i] / P.density()[i];
+    EXPECT_NEAR(volume_after, volume_before, 1e-3 * volume_before);  // one elastic step apart
+    // The energy balance stays closed: the kinetic energy conversion removes (10-14 % of the
+    // total here) is booked, so the ratio moves only by the step's own integration error
+    // (1.3e-6 measured for this spinning block); unbooked, it would fall by 0.1.
+    const auto e = solver->energies();
+    EXPECT_GT(e.conversion, 0.0) << "interpolation removes kinetic energy (Jensen)";
+    EXPECT_NEAR(e.ratio, ratio_before, 1e-5) << "conversion energy " << e.conversion;
+    std::printf("nq %d: conversion energy %.4e J of KE %.4e J; angular momentum z %.6e -> %.6e\n",
+                nq, e.conversion, before.ke, before.L[2], after.L[2]);
+  }
+}
+
+// The conversion itself, on a state with arbitrary nodal velocities and no step around it:
+// linear momentum carries over to round-off, and the conversion energy is exactly the kinetic
+// energy it removed (nodal shares less particles).
+TEST(Conversion, ConversionEnergyIsExactlyTheKineticEnergyRemoved) {
+  const scene::Scene s = test::sceneFromString(blockDeck("{ nq = 2, failure_time = \"1 us\" }"));
+  State st;
+  initializeState(s, st);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-50.0, 50.0);
+  for (Index k = 0; k < 3 * st.nodes.size(); ++k) st.nodes.velocity()[k] = u(rng);
+  st.clock.time = 1e-6;
+  fem::Conversion conv;
+  conv.setup(s, st);
+  const std::vector<Index> elems = conv.due(st);
+  ASSERT_EQ(elems.size(), 8u);
+  auto sums = [&](Real p[3]) {
+    Real ke = 0;
+    p[0] = p[1] = p[2] = 0;
+    auto add = [&](const Array<Real>& m, const Array<Real>& v, Index n) {
+      for (Index i = 0; i < n; ++i) {
+        for (int a = 0; a < 3; ++a) p[a] += m[i] * v[3 * i + a];
+        ke += 0.5 * m[i] *
+              (v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2]);
+      }
+    };
+    add(st.nodes.mass(), st.nodes.velocity(), st.nodes.size());
+    add(st.particles.mass(), st.particles.velocity(), st.particles.size());
+    return ke;
+  };
+  Real p0[3], p1[3];
+  const Real ke0 = sums(p0);
+  const Range born = st.particles.append(conv.particleCount(st, elems));
+  conv.fill(st, elems, st.particles, born);
+  conv.retire(st, elems);
+  const Real ke1 = sums(p1);
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(p1[a], p0[a], 1e-13 * (std::fabs(p0[a]) + 1e-6)) << a;
+  EXPECT_GT(ke0 - ke1, 0.0);
+  EXPECT_NEAR(st.budget.conversion, ke0 - ke1, 1e-13 * ke0);
+  EXPECT_NEAR(conv.energyByPart()[0], ke0 - ke1, 1e-13 * ke0);
+  std::printf("conversion of random nodal velocities: %.6e J of %.6e J kinetic\n", ke0 - ke1, ke0);
+  // nq = 2 places the particles at the sub-cell centres: +-0.5 mm about each element centre.
+  std::set<long> xs;
+  for (Index i = 0; i < st.particles.size(); ++i)
+    xs.insert(std::lround(st.particles.position()[3 * i] * 1e5));  // 0.01 mm units
+  EXPECT_EQ(xs, (std::set<long>{25, 75, 125, 175}));
+}
+
+// A bar stretched at 100 m/s over 1 mm converts when its largest principal strain (the
+// integrated rate of deformation, ln L/L0 along the bar to second order in the step) reaches
+// 0.1: at the first state with L >= e^0.1 L0, not before.
+TEST(Conversion, PrincipalStrainTriggerFiresAtTheStrainAndNotBefore) {
+  const std::string deck =
+      "[run]\nend_time = \"2 us\"\n"
+      "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = \"7850 kg/m^3\"\n"
+      "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.0\n"
+      "[[part]]\nname = \"bar\"\nmaterial = \"steel\"\n"
+      "conversion = { principal_strain = 0.1 }\n"
+      "[[mesh]]\ngenerator = \"box\"\npart = \"bar\"\nmin = [0, 0, 0]\n"
+      "max = [\"1 mm\", \"1 mm\", \"1 mm\"]\ncells = [1, 1, 1]\n"
+      "[[node_set]]\nname = \"base\"\nplane = { axis = \"z\", at = 0 }\n"
+      "[[node_set]]\nname = \"top\"\nplane = { axis = \"z\", at = \"1 mm\" }\n"
+      "[[node_set]]\nname = \"all\"\nall = true\n"
+      "[[boundary]]\nnode_set = \"all\"\nfix = [\"x\", \"y\"]\n"
+      "[[boundary]]\nnode_set = \"base\"\nfix = [\"z\"]\n"
+      "[[boundary]]\nnode_set = \"top\"\nvelocity = { z = \"100 m/s\" }\n";
+  const scene::Scene s = test::sceneFromString(deck);
+  auto solver = test::makeTestSolver(s);
+  const Index top = s.node_sets[1].nodes[0];
+  Real length_before = 1e-3, length = 1e-3;
+  while (converted(*solver) == 0) {
+    ASSERT_LT(solver->time(), 2e-6) << "never converted";
+    length_before = solver->nodes().position()[3 * top + 2];
+    solver->step();
+    length = solver->nodes().position()[3 * top + 2];
+  }
+  const Real strain = std::log(length / 1e-3), strain_before = std::log(length_before / 1e-3);
+  std::printf("converted at t = %.4e s: ln(L/L0) = %.5f (previous state %.5f)\n", solver->time(),
+              strain, strain_before);
+  EXPECT_LT(strain_before, 0.1);
+  EXPECT_GE(strain, 0.1 - 1e-3);  // the integrated D is ln(L/L0) to second order in the step
+  EXPECT_EQ(solver->particles().size(), 1);
+}
+
+TEST(Conversion, DeckErrors) {
+  for (const auto& [conv, what] : std::vector<std::pair<std::string, std::string>>{
+           {"{ nq = 4, failure_time = 1e-6 }", "must be 1, 2 or 3"},
+           {"{ nq = 1 }", "needs a trigger"},
+           {"{ failure_time = -1e-6 }", "must not be negative"}}) {
+    try {
+      test::sceneFromString(blockDeck(conv));
+      ADD_FAILURE() << conv << " was accepted";
+    } catch (const io::DeckError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ejecta
