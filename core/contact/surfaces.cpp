@@ -11,12 +11,7 @@
 
 namespace ejecta::contact {
 
-namespace {
-/// Faces of a hexahedron by local corner (any orientation; made outward below).
-constexpr int kHexFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
-                                 {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-
-}  // namespace
+namespace {}  // namespace
 
 std::vector<Index> outerFaces(const HexMeshView& mesh, Index part) {
   std::map<std::array<Index, 4>, std::pair<int, std::array<Index, 5>>> faces;
@@ -42,13 +37,8 @@ std::vector<Index> outerFaces(const HexMeshView& mesh, Index part) {
       for (int a = 0; a < 3; ++a) fc[a] += 0.25 * x[3 * q[k] + a];
     for (int k = 0; k < 8; ++k)
       for (int a = 0; a < 3; ++a) ec[a] += 0.125 * x[3 * mesh.conn[8 * q[4] + k] + a];
-    Real d1[3], d2[3];
-    for (int a = 0; a < 3; ++a) {
-      d1[a] = x[3 * q[2] + a] - x[3 * q[0] + a];
-      d2[a] = x[3 * q[3] + a] - x[3 * q[1] + a];
-    }
-    const Real n[3] = {d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2],
-                       d1[0] * d2[1] - d1[1] * d2[0]};
+    Real n[3];
+    quadNormal(&x[3 * q[0]], &x[3 * q[1]], &x[3 * q[2]], &x[3 * q[3]], n);
     const Real out = n[0] * (fc[0] - ec[0]) + n[1] * (fc[1] - ec[1]) + n[2] * (fc[2] - ec[2]);
     if (out < 0.0) std::swap(q[1], q[3]);
     for (int k = 0; k < 4; ++k) seg.push_back(q[k]);
@@ -73,13 +63,8 @@ std::vector<Index> facesFacing(const std::vector<Index>& seg, const Real* x,
   std::vector<Index> kept;
   for (std::size_t g = 0; g < seg.size() / 4; ++g) {
     const Index* q = &seg[4 * g];
-    Real d1[3], d2[3];
-    for (int a = 0; a < 3; ++a) {
-      d1[a] = x[3 * q[2] + a] - x[3 * q[0] + a];
-      d2[a] = x[3 * q[3] + a] - x[3 * q[1] + a];
-    }
-    const Real f[3] = {d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2],
-                       d1[0] * d2[1] - d1[1] * d2[0]};
+    Real f[3];
+    quadNormal(&x[3 * q[0]], &x[3 * q[1]], &x[3 * q[2]], &x[3 * q[3]], f);
     const Real len = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
     if (len > 0.0 && (f[0] * n[0] + f[1] * n[1] + f[2] * n[2]) >= std::sqrt(0.5) * len)
       kept.insert(kept.end(), q, q + 4);

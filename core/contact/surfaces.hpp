@@ -22,6 +22,20 @@ struct HexMeshView {
   const Real* x = nullptr;
 };
 
+/// Faces of a hexahedron by local corner (any orientation: users orient them).
+inline constexpr int kHexFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                        {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+
+/// The area-weighted normal (twice the area) of the quad a b c d: the cross product of its
+/// diagonals (c - a) x (d - b).
+inline void quadNormal(const Real* a, const Real* b, const Real* c, const Real* d, Real n[3]) {
+  const Real d1[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const Real d2[3] = {d[0] - b[0], d[1] - b[1], d[2] - b[2]};
+  n[0] = d1[1] * d2[2] - d1[2] * d2[1];
+  n[1] = d1[2] * d2[0] - d1[0] * d2[2];
+  n[2] = d1[0] * d2[1] - d1[1] * d2[0];
+}
+
 /// Outer faces of a part's hexahedra (faces no other element of the part shares), 4 node ids
 /// each, ordered so that the bilinear normal points out of the element; faces in the order of
 /// their sorted node ids (the same for any element order).

@@ -8,6 +8,7 @@
 #include <limits>
 #include <unordered_map>
 
+#include "core/contact/surfaces.hpp"
 #include "core/io/log.hpp"
 #include "kernels/fem/hex8_element_update.hpp"
 
@@ -26,26 +27,17 @@ std::string at(Real t) {
 constexpr int kCornerEdges[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
                                     {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
 
-/// Faces of a hexahedron by local corner (orientation fixed by the test below).
-constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
-                              {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-
 /// p inside the hexahedron with corners X (3 x 8): behind each face's plane (face centre,
 /// diagonal normal, oriented away from the element's centre).
 bool insideHex(const Real X[8][3], const Real* p) {
   Real c[3] = {0, 0, 0};
   for (int k = 0; k < 8; ++k)
     for (int a = 0; a < 3; ++a) c[a] += 0.125 * X[k][a];
-  for (const auto& f : kFaces) {
-    Real fc[3] = {0, 0, 0}, d1[3], d2[3];
+  for (const auto& f : contact::kHexFaces) {
+    Real fc[3] = {0, 0, 0}, n[3];
     for (int k = 0; k < 4; ++k)
       for (int a = 0; a < 3; ++a) fc[a] += 0.25 * X[f[k]][a];
-    for (int a = 0; a < 3; ++a) {
-      d1[a] = X[f[2]][a] - X[f[0]][a];
-      d2[a] = X[f[3]][a] - X[f[1]][a];
-    }
-    Real n[3] = {d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2],
-                 d1[0] * d2[1] - d1[1] * d2[0]};
+    contact::quadNormal(X[f[0]], X[f[1]], X[f[2]], X[f[3]], n);
     const Real out = n[0] * (fc[0] - c[0]) + n[1] * (fc[1] - c[1]) + n[2] * (fc[2] - c[2]);
     const Real side = n[0] * (p[0] - fc[0]) + n[1] * (p[1] - fc[1]) + n[2] * (p[2] - fc[2]);
     if (out * side >= 0.0) return false;
