@@ -43,6 +43,7 @@ io::HistoryRow historyRow(const Solver& s) {
   r.cycle = s.cycle();
   r.limiting_element = s.limitingElement();
   r.eroded = s.erodedCount();
+  r.converted = diagnostics::convertedCount(s.hexes());
   r.particles = s.particles().size();
   r.energies = s.energies();
   r.parts = s.partSums();

@@ -74,7 +74,7 @@ HistoryWriter::HistoryWriter(const std::filesystem::path& dir,
   openHistory(glstat_, dir / "glstat.csv",
               "time,cycle,dt,kinetic_energy,internal_energy,hourglass_energy,contact_energy,"
               "bulk_viscosity_energy,external_work,total_energy,energy_ratio,limiting_element,"
-              "eroded_elements,particles,conversion_energy",
+              "eroded_elements,particles,conversion_energy,converted_elements",
               resume_time);
   openHistory(matsum_, dir / "matsum.csv",
               "time,part,kinetic_energy,internal_energy,hourglass_energy,bulk_viscosity_energy,"
@@ -87,7 +87,7 @@ void HistoryWriter::write(const HistoryRow& r) {
   glstat_ << r.time << ',' << r.cycle << ',' << r.dt << ',' << e.kinetic << ',' << e.internal << ','
           << e.hourglass << ',' << e.contact << ',' << e.viscous << ',' << e.external_work << ','
           << e.total << ',' << e.ratio << ',' << r.limiting_element << ',' << r.eroded << ','
-          << r.particles << ',' << e.conversion << '\n';
+          << r.particles << ',' << e.conversion << ',' << r.converted << '\n';
   for (std::size_t p = 0; p < r.parts.size(); ++p) {
     const auto& ps = r.parts[p];
     matsum_ << r.time << ',' << part_names_[p] << ',' << ps.kinetic << ',' << ps.internal << ','

@@ -28,6 +28,7 @@ struct HistoryRow {
   std::int64_t cycle = 0;
   Index limiting_element = -1;  ///< -1 when no element limits the step
   Index eroded = 0, particles = 0;
+  Index converted = 0;  ///< elements converted to particles so far
   diagnostics::Energies energies;
   std::vector<diagnostics::PartSums> parts;
   std::vector<diagnostics::ContactReport> contacts;

@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <random>
 #include <set>
 #include <sstream>
@@ -207,6 +209,30 @@ TEST(Conversion, DeckErrors) {
       EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
     }
   }
+}
+
+// The histories and summary report the conversion: glstat's conversion_energy and
+// converted_elements, summary.json's conversion_energy_J and counts.
+TEST(Conversion, HistoriesAndSummaryReportIt) {
+  namespace fs = std::filesystem;
+  const fs::path out = test::scratchPath("ejecta_conversion_outputs");
+  fs::remove_all(out);
+  const auto r =
+      test::runCli({"run", test::sourceDir() + "/inputs/verification/charge_conversion.toml",
+                    "--out", out.string(), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream g(out / "glstat.csv");
+  std::string header, line, last;
+  std::getline(g, header);
+  ASSERT_NE(header.find(",conversion_energy,converted_elements"), std::string::npos) << header;
+  while (std::getline(g, line)) last = line;
+  EXPECT_EQ(last.substr(last.rfind(',') + 1), "108");  // 6 x 6 x 3 elements
+  std::ifstream js(out / "summary.json");
+  std::stringstream ss;
+  ss << js.rdbuf();
+  EXPECT_NE(ss.str().find("\"converted_elements\": 108"), std::string::npos);
+  EXPECT_EQ(ss.str().find("\"conversion_energy_J\": 0.0"), std::string::npos);
+  fs::remove_all(out);
 }
 
 }  // namespace
