@@ -229,6 +229,7 @@ class SolverImpl final : public Solver {
       hex = hex_.computeForces(state_, dt);
       // After the element pass (the triggers see this state's strain), before the particles'.
       if (conversion_.active() && dt > 0.0) convertElements();
+      if (conversion_.erodes() && dt > 0.0) erodeElements();
       if (hex_.erodedInPass() > 0 && running(scene::kSystemContact))
         contact_.elementsEroded(state_.hexes, state_.nodes);
     }
@@ -263,6 +264,17 @@ class SolverImpl final : public Solver {
     birthParticles(conversion_.particleCount(state_, elems),
                    [&](ParticleState& P, Range born) { conversion_.fill(state_, elems, P, born); });
     conversion_.retire(state_, elems);
+    hex_.clearElementForces(elems);
+    if (plan_.uses(scene::kSystemContact)) contact_.elementsEroded(state_.hexes, state_.nodes);
+  }
+
+  /// Erosion by a limit ([[part]] erosion): the elements stop loading their nodes (which keep
+  /// their mass) and leave the contact surfaces, as an inverted element of an
+  /// erode_on_failure part does.
+  void erodeElements() {
+    const std::vector<Index> elems = conversion_.dueForErosion(state_);
+    if (elems.empty()) return;
+    for (Index e : elems) state_.hexes.status()[e] = fem::kEroded;
     hex_.clearElementForces(elems);
     if (plan_.uses(scene::kSystemContact)) contact_.elementsEroded(state_.hexes, state_.nodes);
   }

@@ -15,7 +15,7 @@ void Conversion::setup(const scene::Scene& s, const State& st) {
   scene_ = &s;
   energy_.assign(s.parts.size(), 0.0);
   particle_ke_.assign(s.parts.size(), 0.0);
-  for (const scene::Part& p : s.parts) active_ |= p.conversion.on;
+  for (const scene::Part& p : s.parts) active_ |= p.conversion.on, erodes_ |= p.erosion.on;
   if (active_) countElements(st);
 }
 
@@ -27,28 +27,52 @@ void Conversion::countElements(const State& st) {
       for (int I = 0; I < 8; ++I) ++node_elements_[H.connectivity()[8 * e + I]];
 }
 
-std::vector<Index> Conversion::due(const State& st) const {
+namespace {
+
+/// Largest principal value of element e's integrated strain.
+Real largestPrincipalStrain(const HexState& H, Index e) {
+  math::Sym eps;
+  for (int k = 0; k < 6; ++k) eps.c[k] = H.strain()[6 * e + k];
+  Real lambda[3];
+  math::eigenvalues(eps, lambda);
+  return lambda[0];
+}
+
+/// Alive elements of the parts `wants` selects for which `fires` holds, in index order.
+template <class Wants, class Fires>
+std::vector<Index> aliveWhere(const HexState& H, Wants wants, Fires fires) {
   std::vector<Index> out;
-  const HexState& H = st.hexes;
-  const Real t = st.clock.time;
   for (const HexGroup& g : H.groups()) {
-    const scene::ConversionSettings& c = scene_->parts[g.part].conversion;
-    if (!c.on) continue;
-    const bool by_time = c.failure_time > 0.0 && t >= c.failure_time;
-    for (Index e = g.range.begin; e < g.range.end; ++e) {
-      if (H.status()[e] != kAlive) continue;
-      bool fire = by_time;
-      if (!fire && c.principal_strain > 0.0) {
-        math::Sym eps;
-        for (int k = 0; k < 6; ++k) eps.c[k] = H.strain()[6 * e + k];
-        Real lambda[3];
-        math::eigenvalues(eps, lambda);
-        fire = lambda[0] >= c.principal_strain;
-      }
-      if (fire) out.push_back(e);
-    }
+    if (!wants(g.part)) continue;
+    for (Index e = g.range.begin; e < g.range.end; ++e)
+      if (H.status()[e] == kAlive && fires(g.part, e)) out.push_back(e);
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<Index> Conversion::due(const State& st) const {
+  const HexState& H = st.hexes;
+  const Real t = st.clock.time;
+  return aliveWhere(
+      H, [&](Index p) { return scene_->parts[p].conversion.on; },
+      [&](Index p, Index e) {
+        const scene::ConversionSettings& c = scene_->parts[p].conversion;
+        return (c.failure_time > 0.0 && t >= c.failure_time) ||
+               (c.principal_strain > 0.0 && largestPrincipalStrain(H, e) >= c.principal_strain);
+      });
+}
+
+std::vector<Index> Conversion::dueForErosion(const State& st) const {
+  const HexState& H = st.hexes;
+  return aliveWhere(
+      H, [&](Index p) { return scene_->parts[p].erosion.on; },
+      [&](Index p, Index e) {
+        const scene::ErosionSettings& c = scene_->parts[p].erosion;
+        return (c.plastic_strain > 0.0 && H.plasticStrain()[e] >= c.plastic_strain) ||
+               (c.principal_strain > 0.0 && largestPrincipalStrain(H, e) >= c.principal_strain);
+      });
 }
 
 Index Conversion::particleCount(const State& st, const std::vector<Index>& elems) const {

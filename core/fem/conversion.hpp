@@ -27,6 +27,10 @@ class Conversion {
 
   /// Alive elements of converting parts whose trigger fires at the state's time, in index order.
   std::vector<Index> due(const State& st) const;
+  /// Alive elements of eroding parts past a limit ([[part]] erosion), in index order.
+  std::vector<Index> dueForErosion(const State& st) const;
+  /// Some part erodes by a limit.
+  bool erodes() const { return erodes_; }
   /// Particles the elements become.
   Index particleCount(const State& st, const std::vector<Index>& elems) const;
   /// Fills the particles of elems, in element order, over `born` of P (sub-cells x fastest).
@@ -52,7 +56,7 @@ class Conversion {
   void countElements(const State& st);
 
   const scene::Scene* scene_ = nullptr;
-  bool active_ = false;
+  bool active_ = false, erodes_ = false;
   std::vector<Index> node_elements_;  ///< per node: elements not converted
   std::vector<Real> energy_;          ///< per part
   std::vector<Real> particle_ke_;     ///< per part, of the last fill

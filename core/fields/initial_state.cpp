@@ -36,7 +36,8 @@ void initializeHexes(const scene::Scene& sc, State& s) {
         std::max(layout.history_stride, sc.materials[p.material].historyStride());
   }
   layout.track_strain = sc.output.element_strain;
-  for (const auto& p : sc.parts) layout.track_strain |= p.conversion.principal_strain > 0.0;
+  for (const auto& p : sc.parts)
+    layout.track_strain |= p.conversion.principal_strain > 0.0 || p.erosion.principal_strain > 0.0;
   HexState& H = s.hexes;
   H.resize(mesh.elementCount(), 0, layout);
   std::copy(mesh.conn.begin(), mesh.conn.end(), H.connectivity().begin());

@@ -78,6 +78,14 @@ struct ConversionSettings {
   Real principal_strain = 0;  ///< largest principal strain at or past this (0: none)
 };
 
+/// A part's `erosion = { ... }` (LS-DYNA's *MAT_ADD_EROSION): an alive element erodes (stops
+/// loading its nodes, which keep its mass, and leaves contact surfaces) when any limit is hit.
+struct ErosionSettings {
+  bool on = false;
+  Real plastic_strain = 0;    ///< effective plastic strain at or past this (0: none)
+  Real principal_strain = 0;  ///< largest principal strain at or past this (0: none)
+};
+
 struct Part {
   std::string name;
   Index material = 0;
@@ -86,6 +94,7 @@ struct Part {
   bool erode_on_failure = false;
   SphSettings sph;
   ConversionSettings conversion;
+  ErosionSettings erosion;
 };
 
 /// Global SPH controls ([sph]).

@@ -207,6 +207,18 @@ void readParts(io::DeckTable& root, Scene& s) {
       if (p.erode_on_failure) cv->errorHere("a converting part cannot also erode_on_failure");
       cv->finish();
     }
+    if (auto er = t.optTable("erosion")) {
+      ErosionSettings& e = p.erosion;
+      e.on = true;
+      e.plastic_strain = er->number("plastic_strain", 0.0);
+      if (e.plastic_strain < 0.0) er->error("plastic_strain", "must not be negative");
+      e.principal_strain = er->number("principal_strain", 0.0);
+      if (e.principal_strain < 0.0) er->error("principal_strain", "must not be negative");
+      if (!(e.plastic_strain > 0.0) && !(e.principal_strain > 0.0))
+        er->errorHere("erosion needs a limit: plastic_strain and/or principal_strain");
+      if (p.conversion.on) er->errorHere("a part cannot both convert and erode");
+      er->finish();
+    }
     t.finish();
     s.parts.push_back(p);
   }

@@ -4,6 +4,7 @@
 /// erodes and the run finishes. No NaN reaches the outputs either way.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -128,16 +129,7 @@ velocity = ["2 km/s", "0 m/s", "0 m/s"]
   EXPECT_LE(r.summary["cycles"].get<int>(), 256) << "caught within 256 cycles";
 }
 
-// Issue 14, item 1 (the minimal deck): a 4 mm Johnson-Cook steel cube at 2 km/s on a 1 mm plate,
-// both parts eroding, two-way node-to-surface contact. It used to segfault in the contact pass
-// after the first erosion (the eroded faces stayed master segments). Now the eroded faces leave
-// the surfaces (Contact.ErosionRebuildsTheMasterSurface checks the rebuild itself) and the run
-// ends cleanly. It does not yet give a physical perforation: the two-element plate folds
-// (hourglass energy 54-90 % of the internal, negative corner Jacobians) long before its elements
-// invert and erode, and the run stops at the step floor near 2.6 us (exit 3, measured; the
-// health warnings name each of these). Perforation needs a strain-based erosion criterion.
-TEST(Inversion, ErodingImpactOnAPlateEndsWithoutACrash) {
-  const std::string deck = R"deck([run]
+const char* kErodingImpactDeck = R"deck([run]
 title = "eroding projectile on plate"
 end_time = "20 us"
 [output]
@@ -195,6 +187,17 @@ name = "plate_on_p"
 surface = "proj"
 node_sets = ["plate_nodes"]
 )deck";
+
+// Issue 14, item 1 (the minimal deck): a 4 mm Johnson-Cook steel cube at 2 km/s on a 1 mm plate,
+// both parts eroding, two-way node-to-surface contact. It used to segfault in the contact pass
+// after the first erosion (the eroded faces stayed master segments). Now the eroded faces leave
+// the surfaces (Contact.ErosionRebuildsTheMasterSurface checks the rebuild itself) and the run
+// ends cleanly. It does not yet give a physical perforation: the two-element plate folds
+// (hourglass energy 54-90 % of the internal, negative corner Jacobians) long before its elements
+// invert and erode, and the run stops at the step floor near 2.6 us (exit 3, measured; the
+// health warnings name each of these). Perforation needs a strain-based erosion criterion.
+TEST(Inversion, ErodingImpactOnAPlateEndsWithoutACrash) {
+  const std::string deck = kErodingImpactDeck;
   const CrushRun r = runCrush(deck, "eroding_impact");
   ASSERT_TRUE(r.code == 0 || r.code == 3) << r.code << ": " << r.err;
   if (r.code == 3) {
@@ -202,6 +205,37 @@ node_sets = ["plate_nodes"]
   }
   ASSERT_FALSE(r.summary.is_null());
   EXPECT_GE(r.summary["counts"]["eroded_elements"].get<int>(), 1) << "erosion never happened";
+}
+
+// The same impact with *MAT_ADD_EROSION-like limits (plastic strain 0.3 in both parts) and the
+// contact at full stiffness: elements erode before they fold, the projectile perforates and
+// the run ends at its end time with the energy balance held. Measured: 168 elements eroded,
+// energy ratio 1.0007, the projectile keeps 66 % of its kinetic energy (about 1630 m/s).
+// No experiment backs the residual speed (the bounds only say it perforated and lost energy).
+TEST(Inversion, ErodingImpactWithAStrainLimitPerforates) {
+  std::string deck = kErodingImpactDeck;
+  for (const char* part : {"name = \"plate\"\nmaterial = \"jc\"\nerode_on_failure = true",
+                           "name = \"proj\"\nmaterial = \"jc\"\nerode_on_failure = true"}) {
+    const std::size_t at = deck.find(part);
+    ASSERT_NE(at, std::string::npos);
+    std::string name(part);
+    name = name.substr(0, name.find("erode_on_failure"));
+    deck.replace(at, std::strlen(part), name + "erosion = { plastic_strain = 0.3 }");
+  }
+  for (const char* c : {"name = \"p_on_plate\"", "name = \"plate_on_p\""}) {
+    const std::size_t at = deck.find(c);
+    ASSERT_NE(at, std::string::npos);
+    deck.insert(at + std::strlen(c), "\nstiffness_scale = 1");
+  }
+  const CrushRun r = runCrush(deck, "eroding_limit");
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_FALSE(r.summary.is_null());
+  EXPECT_GT(r.summary["counts"]["eroded_elements"].get<int>(), 0);
+  EXPECT_NEAR(r.summary["energies_J"]["energy_ratio"].get<double>(), 1.0, 0.01);
+  const double ke0 = 0.5 * 7850 * 64e-9 * 2000.0 * 2000.0;  // 4 mm cube at 2 km/s: 1004.8 J
+  const double ke = r.summary["parts"]["proj"]["kinetic_J"].get<double>();
+  EXPECT_GT(ke, 0.3 * ke0) << "the projectile should perforate";
+  EXPECT_LT(ke, 0.95 * ke0) << "perforating costs energy";
 }
 
 }  // namespace
