@@ -255,12 +255,13 @@ void ContactSystem::search(Contact& c, const NodeState& nodes, const ParticleSta
         b[a] = std::min(b[a], v);
         b[3 + a] = std::max(b[3 + a], v);
       }
-    // Inflated by the reach, and by half the segment's size: a slave is a candidate down to
-    // the depth at which it is dropped (kernels/contact/penalty.hpp).
-    const Real half = 0.5 * std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
+    // Inflated by the reach, and at least by half the segment's size: a slave stays a
+    // candidate down to the depth at which it is dropped (kernels/contact/penalty.hpp).
+    const Real pad =
+        std::max(c.reach, 0.5 * std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]}));
     for (int a = 0; a < 3; ++a) {
-      b[a] -= c.reach + half;
-      b[3 + a] += c.reach + half;
+      b[a] -= pad;
+      b[3 + a] += pad;
       lo[a] = std::min(lo[a], b[a]);
       hi[a] = std::max(hi[a], b[3 + a]);
       cell = std::max(cell, b[3 + a] - b[a]);
