@@ -72,52 +72,12 @@ void ContactSystem::sizeSlaveRecords(Side& sd) {
   sd.coord.resize(2 * sd.ids.size(), 0.0);
   sd.penetration.resize(sd.ids.size(), 0.0);
   sd.stiffness.resize(sd.ids.size(), 0.0);
-  sd.gap.resize(sd.ids.size(), kNoGap);
-}
-
-/// Converting parts whose nodes are among the contact's node-set slaves: their particles will
-/// be particle slaves of the contact (an element that converts hands its slave role on).
-std::vector<Index> convertingSlaveParts(const scene::Scene& s, const scene::ContactDef& def) {
-  std::vector<char> slave(static_cast<std::size_t>(s.mesh.nodeCount()), 0);
-  for (Index ns : def.node_sets)
-    for (Index n : s.node_sets[ns].nodes) slave[n] = 1;
-  std::vector<Index> parts;
-  for (Index e = 0; e < s.mesh.elementCount(); ++e) {
-    const Index p = s.mesh.part[e];
-    if (!s.parts[p].conversion.on || std::find(parts.begin(), parts.end(), p) != parts.end())
-      continue;
-    for (int k = 0; k < 8; ++k)
-      if (slave[s.mesh.conn[8 * e + k]]) {
-        parts.push_back(p);
-        break;
-      }
-  }
-  return parts;
 }
 
 void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& def_in,
                                const NodeState& nodes, const ParticleState& particles) {
   scene::ContactDef def = def_in;
-  // The largest thickness particles of converting parts will have (their spacing is the
-  // element's undeformed volume over nq^3, cube-rooted).
-  Real t_born = 0.0;
-  for (Index p : convertingSlaveParts(s, def)) {
-    if (std::find(def.particle_parts.begin(), def.particle_parts.end(), p) ==
-        def.particle_parts.end())
-      def.particle_parts.push_back(p);
-    const Real q = static_cast<Real>(s.parts[p].conversion.nq);
-    for (Index e = 0; e < s.mesh.elementCount(); ++e) {
-      if (s.mesh.part[e] != p) continue;
-      Real lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-      for (int k = 0; k < 8; ++k)
-        for (int a = 0; a < 3; ++a) {
-          lo[a] = std::min(lo[a], s.mesh.x[3 * s.mesh.conn[8 * e + k] + a]);
-          hi[a] = std::max(hi[a], s.mesh.x[3 * s.mesh.conn[8 * e + k] + a]);
-        }
-      t_born = std::max(t_born, def.particle_thickness *
-                                    std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]}) / q);
-    }
-  }
+  const Real t_born = adoptConvertingParts(s, def);
   Contact c;
   c.def = def;
   if (s.materials[s.parts[def.surface].material].isRigid()) {
@@ -171,54 +131,6 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
   contacts_.push_back(std::move(c));
 }
 
-void ContactSystem::setMasterNodes(Contact& c) {
-  c.master_nodes.assign(c.seg.data(), c.seg.data() + c.seg.size());
-  std::sort(c.master_nodes.begin(), c.master_nodes.end());
-  c.master_nodes.erase(std::unique(c.master_nodes.begin(), c.master_nodes.end()),
-                       c.master_nodes.end());
-}
-
-void ContactSystem::elementsEroded(const HexState& hexes, const NodeState& nodes) {
-  using Key = std::array<Index, 4>;
-  auto keyOf = [](const Index* q) {
-    Key k{q[0], q[1], q[2], q[3]};
-    std::sort(k.begin(), k.end());
-    return k;
-  };
-  for (Contact& c : contacts_) {
-    if (c.target >= 0) continue;  // rigid surfaces do not erode
-    std::vector<Index> now = outerFaces(hexes, nodes.position().data(), c.def.surface);
-    if (c.def.surface_normal)
-      now = facesFacing(now, nodes.position().data(), *c.def.surface_normal);
-    const Index n_old = c.seg.size() / 4, n_new = static_cast<Index>(now.size() / 4);
-    std::map<Key, Index> old_index;
-    for (Index g = 0; g < n_old; ++g) old_index.emplace(keyOf(&c.seg[4 * g]), g);
-    std::vector<Index> new_of_old(static_cast<std::size_t>(n_old), -1);
-    Array<Index> seg("ejecta::contact::segments", 4 * n_new);
-    for (Index g = 0; g < n_new; ++g) {
-      const auto it = old_index.find(keyOf(&now[4 * g]));
-      const Index* src = it != old_index.end() ? &c.seg[4 * it->second] : &now[4 * g];
-      if (it != old_index.end()) new_of_old[it->second] = g;
-      for (int k = 0; k < 4; ++k) seg[4 * g + k] = src[k];
-    }
-    const bool same = n_new == n_old && std::all_of(new_of_old.begin(), new_of_old.end(),
-                                                    [](Index g) { return g >= 0; });
-    if (same) continue;
-    c.seg = std::move(seg);
-    setMasterNodes(c);
-    for (int k = 0; k < c.n_sides; ++k) {
-      Side& sd = c.sides[k];
-      for (Index q = 0; q < sd.ids.size(); ++q) {
-        const Index g = sd.seg[q];
-        if (g < 0) continue;
-        sd.seg[q] = new_of_old[g];
-        if (sd.seg[q] < 0) sd.stiffness[q] = 0.0, sd.gap[q] = kNoGap;  // its face eroded
-      }
-    }
-    stale_ = true;
-  }
-}
-
 SlaveViews ContactSystem::slaveViews(const Side& sd, const NodeState& nodes,
                                      const ParticleState& particles) const {
   SlaveViews v;
@@ -257,8 +169,7 @@ void ContactSystem::search(Contact& c, const NodeState& nodes, const ParticleSta
       }
     // Inflated by the reach, and at least by half the segment's size: a slave stays a
     // candidate down to the depth at which it is dropped (kernels/contact/penalty.hpp).
-    const Real pad =
-        std::max(c.reach, 0.5 * std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]}));
+    const Real pad = std::max(c.reach, 0.5 * std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]}));
     for (int a = 0; a < 3; ++a) {
       b[a] -= pad;
       b[3 + a] += pad;
@@ -427,8 +338,7 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
                      sd.force.view(),
                      sd.coord.view(),
                      sd.penetration.view(),
-                     sd.stiffness.view(),
-                     sd.gap.view()};
+                     sd.stiffness.view()};
       ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
       parallel_reduce<Exec>("ejecta::contact::penalty", Range{0, sd.ids.size()}, f,
                             MinLoc<Real>(best));
@@ -443,7 +353,7 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
       for (Index q = 0; q < sd.ids.size(); ++q) {
         const Index g = sd.seg[q];
         if (g < 0) {
-          if (sd.gap[q] == kPunchedThrough) ++c.punched, sd.gap[q] = kNoGap;
+          if (g == kPunchedThrough) ++c.punched;
           continue;
         }
         ++c.active;
@@ -520,42 +430,6 @@ void ContactSystem::clearForces() {
     for (int a = 0; a < 3; ++a) c.force[a] = 0.0;
     c.active = 0;
   }
-}
-
-void ContactSystem::particlesChanged(const ParticleState& particles,
-                                     const std::vector<Index>& order, Index old_count) {
-  if (particle_slaves_) {
-    Array<Real> f("ejecta::contact::particle_force", 3 * particles.size());
-    for (Index i = 0; i < particles.size(); ++i)
-      if (order[i] < old_count)
-        for (int a = 0; a < 3; ++a) f[3 * i + a] = particle_force_[3 * order[i] + a];
-    particle_force_ = std::move(f);
-  }
-  for (Contact& c : contacts_)
-    for (int k = 0; k < c.n_sides; ++k) {
-      Side& sd = c.sides[k];
-      if (!sd.particles) continue;
-      std::vector<Index> slot_of_old(static_cast<std::size_t>(old_count), -1);
-      for (Index q = 0; q < sd.ids.size(); ++q) slot_of_old[sd.ids[q]] = q;
-      Side fresh;
-      fillParticleSide(fresh, c.def, particles);
-      sizeSlaveRecords(fresh);
-      const Index n = fresh.ids.size();
-      for (Index q = 0; q < n; ++q) {
-        const Index i = fresh.ids[q];
-        const Index old = order[i] < old_count ? slot_of_old[order[i]] : -1;
-        if (old < 0) continue;  // newborn, or not a slave before
-        fresh.seg[q] = sd.seg[old];
-        fresh.penetration[q] = sd.penetration[old];
-        fresh.stiffness[q] = sd.stiffness[old];
-        fresh.gap[q] = sd.gap[old];
-        for (int a = 0; a < 3; ++a) fresh.force[3 * q + a] = sd.force[3 * old + a];
-        for (int a = 0; a < 2; ++a) fresh.coord[2 * q + a] = sd.coord[2 * old + a];
-      }
-      sd = std::move(fresh);
-    }
-  stale_ = true;  // new candidate lists (and x_build) at the next pass
-  probes_.invalidate();
 }
 
 std::vector<ContactReport> ContactSystem::reports() const {

@@ -101,7 +101,6 @@ class ContactSystem {
         ar(q + "list", sd.list), ar(q + "x_build", sd.x_build), ar(q + "thickness", sd.thickness);
         ar(q + "seg", sd.seg), ar(q + "force", sd.force), ar(q + "coord", sd.coord);
         ar(q + "penetration", sd.penetration), ar(q + "stiffness", sd.stiffness);
-        ar(q + "gap", sd.gap);
       }
     }
     ties_.archive(ar);
@@ -149,7 +148,6 @@ class ContactSystem {
     Array<Real> coord{"ejecta::contact::slave_coord"};
     Array<Real> penetration{"ejecta::contact::slave_penetration"};
     Array<Real> stiffness{"ejecta::contact::slave_stiffness"};
-    Array<Real> gap{"ejecta::contact::slave_gap"};
     Array<Real> x_build{"ejecta::contact::slave_x_at_build"};
   };
   struct Contact {
@@ -176,6 +174,10 @@ class ContactSystem {
   /// slave thickness.
   static Real fillParticleSide(Side& sd, const scene::ContactDef& def,
                                const ParticleState& particles);
+  /// Adds to def the converting parts whose nodes are among its node-set slaves (their
+  /// particles become particle slaves); returns the largest thickness those particles will
+  /// have (spacing: the element's extent over nq).
+  static Real adoptConvertingParts(const scene::Scene& s, scene::ContactDef& def);
   /// The sorted, unique nodes of the contact's segments.
   static void setMasterNodes(Contact& c);
   /// Per-slave records sized for the side's slaves, as before the first pass.

@@ -160,11 +160,9 @@ struct FillCandidates {
   }
 };
 
-/// PenaltyForce::gap of a slave with no segment in reach at the last pass.
-inline constexpr Real kNoGap = -1e300;
-/// PenaltyForce::gap of a slave that was in contact at the last pass and is now deeper behind
+/// PenaltyForce::seg of a slave that was in contact at the last pass and is now deeper behind
 /// that face than half a segment: it punched through (counted by the host).
-inline constexpr Real kPunchedThrough = -2e300;
+inline constexpr Index kPunchedThrough = -2;
 
 struct PenaltyParams {
   Real dt;           ///< the step the force will act over (stiffness k = s m* / dt^2)
@@ -192,9 +190,6 @@ struct PenaltyForce {
   View<Real> coord;  ///< 2 per slave: xi, eta
   View<Real> penetration;
   View<Real> stiffness;  ///< per slave: the held stiffness (0: not in contact)
-  /// Per slave: signed distance less thickness to its closest segment at the last pass
-  /// (kNoGap: none in reach; kPunchedThrough: lost from contact deeper than half a segment).
-  View<Real> gap;
 
   EJ_HD void operator()(Index k, ValLoc<Real>& dt_min) const {
     const Index seg_old = seg[k];
@@ -203,7 +198,6 @@ struct PenaltyForce {
     penetration[k] = 0.0;
     const Real k_held = stiffness[k];
     stiffness[k] = 0.0;
-    gap[k] = kNoGap;
     const Index id = s.ids[k];
     // A massless slave (a node whose elements all converted to particles) carries nothing.
     if (!(s.mass[id] > 0.0)) return;
@@ -230,11 +224,10 @@ struct PenaltyForce {
         Real X[4][3];
         m.corners(seg_old, X);
         const QuadPoint q = closestPoint(X, xs);
-        if (q.inside && q.s < -0.5 * q.size) gap[k] = kPunchedThrough;
+        if (q.inside && q.s < -0.5 * q.size) seg[k] = kPunchedThrough;
       }
       return;
     }
-    gap[k] = best.s - t;
     Real N[4];
     quadShape(best.xi, best.eta, N);
     Real vm[3] = {p.master_v[0], p.master_v[1], p.master_v[2]}, mm = 0.0;
