@@ -87,8 +87,8 @@ void BM_NeighborBuild(benchmark::State& state) {
   std::vector<Index> memory(s.parts.size(), 250);
   const sph::Periodic none{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
   for (auto _ : state)
-    search.build<DefaultExecutionSpace>(P.position(), P.smoothingLength(), P.part(), memory,
-                                        0.4 * 1.2e-3, none);
+    search.build<DefaultExecutionSpace>(P.position(), P.smoothingLength(), P.part(), P.status(),
+                                        memory, 0.4 * 1.2e-3, none);
   state.counters["ns_per_particle"] =
       benchmark::Counter(double(state.iterations()) * double(P.size()) * 1e-9,
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);

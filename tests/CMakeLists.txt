@@ -82,6 +82,7 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT EJECTA_NATIVE AND NOT CMAKE_CXX_F
 endif()
 ejecta_add_test(test_births SOURCES verification/test_births.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_conversion SOURCES verification/test_conversion.cpp BACKENDS LABELS verification)
+ejecta_add_test(test_bonded SOURCES verification/test_bonded.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_phases SOURCES verification/test_phases.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_output_schedule SOURCES unit/test_output_schedule.cpp LABELS unit)
 

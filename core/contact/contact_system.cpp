@@ -54,7 +54,8 @@ Real ContactSystem::fillParticleSide(Side& sd, const scene::ContactDef& def,
   for (const ParticleGroup& g : particles.groups())
     if (std::find(def.particle_parts.begin(), def.particle_parts.end(), g.part) !=
         def.particle_parts.end())
-      for (Index i = g.range.begin; i < g.range.end; ++i) ids.push_back(i);
+      for (Index i = g.range.begin; i < g.range.end; ++i)
+        if (particles.status()[i] != kParticleBonded) ids.push_back(i);  // bonded: their nodes
   sd.ids.resize(static_cast<Index>(ids.size()));
   std::copy(ids.begin(), ids.end(), sd.ids.begin());
   sd.thickness.resize(sd.ids.size());

@@ -55,10 +55,23 @@ Energies computeEnergies(const State& s, const EnergySources& src) {
       en.viscous += (*src.group_viscous)[g];
     }
   if (P.size() > 0) {
-    const Real ke = kineticEnergy<Exec>("ejecta::diagnostics::particle_kinetic_energy", P.all(),
-                                        P.mass().cview(), P.velocity().cview());
-    const Real ie = internalEnergy<Exec>("ejecta::diagnostics::particle_internal_energy", P.all(),
-                                         P.mass().cview(), P.energy().cview());
+    // Bonded particles are their parents' elements seen by SPH: counted there.
+    const auto pm = P.mass().cview(), pv = P.velocity().cview(), pe = P.energy().cview();
+    const auto status = P.status().cview();
+    Real ke = 0.0, ie = 0.0;
+    parallel_reduce<Exec>(
+        "ejecta::diagnostics::particle_kinetic_energy", P.all(),
+        [=](Index i, Real& sum) {
+          const Real m = status[i] == kParticleBonded ? 0.0 : pm[i];
+          sum += 0.5 * m *
+                 (pv[3 * i] * pv[3 * i] + pv[3 * i + 1] * pv[3 * i + 1] +
+                  pv[3 * i + 2] * pv[3 * i + 2]);
+        },
+        Sum<Real>(ke));
+    parallel_reduce<Exec>(
+        "ejecta::diagnostics::particle_internal_energy", P.all(),
+        [=](Index i, Real& sum) { sum += (status[i] == kParticleBonded ? 0.0 : pm[i]) * pe[i]; },
+        Sum<Real>(ie));
     en.kinetic += ke;
     en.internal += ie;
   }
@@ -110,11 +123,13 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
   const auto pm = P.mass().cview();
   const auto pv = P.velocity().cview();
   const auto pe = P.energy().cview();
+  const auto status = P.status().cview();
   for (const ParticleGroup& grp : P.groups()) {
     PartSums ps;
     parallel_reduce<Exec>(
         "ejecta::diagnostics::particle_part_sums", grp.range,
         [=](Index i, PartSums& acc) {
+          if (status[i] == kParticleBonded) return;  // counted in its parent element
           const Real vx = pv[3 * i], vy = pv[3 * i + 1], vz = pv[3 * i + 2];
           acc.kinetic += 0.5 * pm[i] * (vx * vx + vy * vy + vz * vz);
           acc.momentum[0] += pm[i] * vx;

@@ -147,6 +147,7 @@ std::vector<HealthWarning> HealthMonitor::atStart(const Solver& solver) {
       if (H.status()[e] == fem::kAlive) grid[cellKey(&box[6 * e], size)].push_back(e);
     Index inside = 0, first = -1, host = -1;
     for (Index i = 0; i < P.size() && size > 0.0; ++i) {
+      if (P.status()[i] == kParticleBonded) continue;  // inside their parent by design
       const Real* p = &P.position()[3 * i];
       bool found = false;
       for (int di = -1; di <= 0 && !found; ++di)
@@ -185,10 +186,12 @@ std::vector<HealthWarning> HealthMonitor::atStart(const Solver& solver) {
     Real h = 0.0;
     for (Index i = 0; i < P.size(); ++i) h = std::max(h, P.spacing()[i]);
     std::unordered_map<std::int64_t, std::vector<Index>> grid;
-    for (Index i = 0; i < P.size(); ++i) grid[cellKey(&P.position()[3 * i], h)].push_back(i);
+    for (Index i = 0; i < P.size(); ++i)
+      if (P.status()[i] != kParticleBonded) grid[cellKey(&P.position()[3 * i], h)].push_back(i);
     std::int64_t close = 0;
     Index first = -1;
     for (Index i = 0; i < P.size(); ++i) {
+      if (P.status()[i] == kParticleBonded) continue;
       const Real* xi = &P.position()[3 * i];
       for (int di = -1; di <= 1; ++di)
         for (int dj = -1; dj <= 1; ++dj)

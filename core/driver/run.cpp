@@ -288,12 +288,17 @@ class RunLoop {
     return os.str();
   }
 
-  /// ", N ns per particle-cycle" for runs with particles.
-  std::string particleCost(double loop_s, std::int64_t cycles) const {
-    const Index np = solver_->particles().size();
-    if (np == 0 || cycles == 0) return "";
-    return ", " + fmt("%.1f", 1e9 * loop_s / (double(cycles) * double(np))) +
-           " ns per particle-cycle";
+  /// "N ns per element-cycle", "N ns per particle-cycle", or for a run with both the loop
+  /// time over elements + particles ("per entity-cycle"): one figure, never a 0 for the kind a
+  /// run lacks.
+  std::string cycleCost(double loop_s, std::int64_t cycles) const {
+    const Index ne = solver_->hexes().size(), np = solver_->particles().size();
+    const char* per = np == 0   ? " ns per element-cycle"
+                      : ne == 0 ? " ns per particle-cycle"
+                                : " ns per entity-cycle (elements + particles)";
+    const double n = double(ne) + double(np);
+    if (cycles == 0 || n == 0.0) return "0 cycles";
+    return fmt("%.1f", 1e9 * loop_s / (double(cycles) * n)) + per;
   }
 
   void finish(RunResult& result, const std::string& failure, double loop_s, std::ostream& err) {
@@ -308,10 +313,10 @@ class RunLoop {
       err << "ejecta: numerical failure: " << failure << '\n';
       log_.line("NUMERICAL FAILURE: " + failure);
     }
-    log_.line("done: " + std::to_string(result.cycles) + " cycles, t = " +
-              fmt("%.6e", solver_->time()) + " s, wall " + duration(result.wall_seconds) +
-              " (loop " + duration(loop_s) + "), " + fmt("%.1f", result.ns_per_element_cycle) +
-              " ns per element-cycle" + particleCost(loop_s, result.cycles) + ", energy ratio " +
+    log_.line("done: " + std::to_string(result.cycles) +
+              " cycles, t = " + fmt("%.6e", solver_->time()) + " s, wall " +
+              duration(result.wall_seconds) + " (loop " + duration(loop_s) + "), " +
+              cycleCost(loop_s, result.cycles) + ", energy ratio " +
               fmt("%.6f", result.energies.ratio) + ", state_hash " + result.state_hash);
     io::RunOutcome o;
     o.status =

@@ -80,7 +80,10 @@ class SolverImpl final : public Solver {
     periodic_ = sph::scenePeriodic(s);
     if (plan_.uses(scene::kSystemHex)) hex_.setup(s, state_);
     conversion_.setup(s, state_);
-    if (plan_.uses(scene::kSystemSph)) sph_.setup(s, state_);
+    if (plan_.uses(scene::kSystemSph)) {
+      conversion_.addBonded(state_);
+      sph_.setup(s, state_);
+    }
     if (plan_.uses(scene::kSystemContact))
       contact_.setup(s, state_.nodes, state_.particles, target_mass);
     computeForces(0.0);  // forces and stable step of the initial state
@@ -100,7 +103,9 @@ class SolverImpl final : public Solver {
     Real& work = state_.budget.external_work;
     if (contact)
       work += contact_.beginStep<Exec>(state_.nodes, state_.particles, dt_avg, dt, gravity());
-    work += nodes_.integrate(state_, hex_.cornerForces(), contact_.nodeForces(), dt_avg, dt);
+    work += nodes_.integrate(state_, hex_.cornerForces(), contact_.nodeForces(),
+                             sph_.couplingForce(), dt_avg, dt);
+    sph_.heatParents(state_, dt_avg);
     work += sph::integrateParticles<Exec>(state_, contact_.particleForces(), periodic_, gravity(),
                                           dt_avg, dt);
     if (contact) contact_.endStep<Exec>(state_.nodes, state_.particles, dt_avg);
@@ -193,7 +198,7 @@ class SolverImpl final : public Solver {
   const sph::NeighborSearch& neighbors() const override { return sph_.neighbors(); }
 
  private:
-  static constexpr const char* kFormat = "ejecta-restart-3";
+  static constexpr const char* kFormat = "ejecta-restart-4";
 
   const Real* gravity() const { return scene_.run.gravity.data(); }
   bool running(unsigned bit) const { return (plan_.phases[phase_].systems & bit) != 0; }
@@ -224,15 +229,17 @@ class SolverImpl final : public Solver {
   /// step from their limits, then contact on that step.
   void computeForces(Real dt) {
     StepLimit hex, sph;
-    const bool sph_runs = running(scene::kSystemSph) && state_.particles.size() > 0;
     if (running(scene::kSystemHex)) {
       hex = hex_.computeForces(state_, dt);
+      sph_.ride(state_);  // bonded particles onto this state, before conversion reads them
       // After the element pass (the triggers see this state's strain), before the particles'.
       if (conversion_.active() && dt > 0.0) convertElements();
       if (conversion_.erodes() && dt > 0.0) erodeElements();
       if (hex_.erodedInPass() > 0 && running(scene::kSystemContact))
         contact_.elementsEroded(state_.hexes, state_.nodes);
     }
+    // (after conversion: particles born in this pass take part in it)
+    const bool sph_runs = running(scene::kSystemSph) && state_.particles.size() > 0;
     if (sph_runs) {
       if (sph_.maintainNeighbors(state_, dt)) contact_.invalidate();
       sph = sph_.computeForces(state_, dt);
@@ -261,8 +268,20 @@ class SolverImpl final : public Solver {
   void convertElements() {
     const std::vector<Index> elems = conversion_.due(state_);
     if (elems.empty()) return;
-    birthParticles(conversion_.particleCount(state_, elems),
-                   [&](ParticleState& P, Range born) { conversion_.fill(state_, elems, P, born); });
+    // Bonded particles of adaptable elements are freed in place; uncoupled elements make new
+    // particles (births, which also tell the systems of the freed ones).
+    const Index released = conversion_.release(state_, elems);
+    const Index born = conversion_.particleCount(state_, elems);
+    if (born > 0) {
+      birthParticles(born,
+                     [&](ParticleState& P, Range r) { conversion_.fill(state_, elems, P, r); });
+    } else if (released > 0) {
+      ParticleState& P = state_.particles;
+      sph_.populationChanged(state_);
+      std::vector<Index> identity(static_cast<std::size_t>(P.size()));
+      for (Index i = 0; i < P.size(); ++i) identity[i] = i;
+      if (plan_.uses(scene::kSystemContact)) contact_.particlesChanged(P, identity, P.size());
+    }
     conversion_.retire(state_, elems);
     hex_.clearElementForces(elems);
     if (plan_.uses(scene::kSystemContact)) contact_.elementsEroded(state_.hexes, state_.nodes);

@@ -16,7 +16,96 @@ void Conversion::setup(const scene::Scene& s, const State& st) {
   energy_.assign(s.parts.size(), 0.0);
   particle_ke_.assign(s.parts.size(), 0.0);
   for (const scene::Part& p : s.parts) active_ |= p.conversion.on, erodes_ |= p.erosion.on;
+  role_.resize(static_cast<std::size_t>(st.hexes.size()));
+  for (Index e = 0; e < st.hexes.size(); ++e) role_[e] = scene::elementRole(s, e);
   if (active_) countElements(st);
+}
+
+namespace {
+
+bool isBonded(scene::ElementRole r) {
+  return r == scene::ElementRole::Adaptable || r == scene::ElementRole::Transition;
+}
+
+/// Particle i as sub-cell (a, b, c) of q^3 of element e at the state's configuration: the
+/// position and velocity by the shape functions at the sub-cell centre, the element's mass
+/// share, density, energy, stress, plastic strain and material history; h0 = CSLH x the
+/// undeformed particle spacing (LS-DYNA's rule). A free particle just born (no parent).
+/// Returns its kinetic energy.
+Real fromParent(const scene::Scene& sc, const State& st, Index e, int a, int b, int c,
+                ParticleState& P, Index i) {
+  const HexState& H = st.hexes;
+  const auto& x = st.nodes.position();
+  const auto& v = st.nodes.velocity();
+  const scene::Part& pt = sc.parts[H.part()[e]];
+  const int q = pt.conversion.nq;
+  const Real share = 1.0 / static_cast<Real>(q * q * q);
+  const Real m = H.mass()[e] * share;
+  const Real spacing = std::cbrt(H.initialVolume()[e] * share);
+  const int mat_history = sc.materials[pt.material].historyStride();
+  const int hs = P.historyStride();
+  // Sub-cell centre in the parent's natural coordinates.
+  const Real xi[3] = {-1.0 + (2.0 * a + 1.0) / q, -1.0 + (2.0 * b + 1.0) / q,
+                      -1.0 + (2.0 * c + 1.0) / q};
+  Real N[8];
+  hex8ShapeFunctions(xi[0], xi[1], xi[2], N);
+  for (int d = 0; d < 3; ++d) {
+    Real xd = 0.0, vd = 0.0;
+    for (int I = 0; I < 8; ++I) {
+      const Index n = H.connectivity()[8 * e + I];
+      xd += N[I] * x[3 * n + d];
+      vd += N[I] * v[3 * n + d];
+    }
+    P.position()[3 * i + d] = xd;
+    P.velocity()[3 * i + d] = vd;
+    P.acceleration()[3 * i + d] = 0.0;
+    P.naturalCoordinates()[3 * i + d] = xi[d];
+  }
+  const Real* u = &P.velocity()[3 * i];
+  P.mass()[i] = m;
+  P.density()[i] = H.density()[e];
+  P.volume()[i] = m / H.density()[e];
+  P.spacing()[i] = spacing;
+  P.initialSmoothingLength()[i] = pt.sph.cslh * spacing;
+  P.smoothingLength()[i] = P.initialSmoothingLength()[i];
+  P.energy()[i] = H.energy()[e];
+  P.heating()[i] = 0.0;
+  for (int k = 0; k < 6; ++k) P.stress()[6 * i + k] = H.stress()[6 * e + k];
+  P.plasticStrain()[i] = H.plasticStrain()[e];
+  P.part()[i] = H.part()[e];
+  P.status()[i] = kParticleBorn;
+  P.fixedAxes()[i] = 0;
+  P.parent()[i] = -1;
+  for (int k = 0; k < hs; ++k)
+    P.history()[hs * i + k] = k < mat_history ? H.history()[H.historyStride() * e + k] : 0.0;
+  return 0.5 * m * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+}
+
+}  // namespace
+
+void Conversion::addBonded(State& st) const {
+  const HexState& H = st.hexes;
+  Index count = 0;
+  for (Index e = 0; e < H.size(); ++e)
+    if (isBonded(role_[e])) {
+      const int q = scene_->parts[H.part()[e]].conversion.nq;
+      count += q * q * q;
+    }
+  if (count == 0) return;
+  ParticleState& P = st.particles;
+  Index i = P.append(count).begin;
+  for (Index e = 0; e < H.size(); ++e) {
+    if (!isBonded(role_[e])) continue;
+    const int q = scene_->parts[H.part()[e]].conversion.nq;
+    for (int c = 0; c < q; ++c)
+      for (int b = 0; b < q; ++b)
+        for (int a = 0; a < q; ++a, ++i) {
+          fromParent(*scene_, st, e, a, b, c, P, i);
+          P.status()[i] = kParticleBonded;
+          P.parent()[i] = e;
+        }
+  }
+  P.sortByPart();
 }
 
 void Conversion::countElements(const State& st) {
@@ -58,9 +147,12 @@ std::vector<Index> Conversion::due(const State& st) const {
   return aliveWhere(
       H, [&](Index p) { return scene_->parts[p].conversion.on; },
       [&](Index p, Index e) {
+        const scene::ElementRole r = role_[e];
+        if (r != scene::ElementRole::Uncoupled && r != scene::ElementRole::Adaptable) return false;
         const scene::ConversionSettings& c = scene_->parts[p].conversion;
         return (c.failure_time > 0.0 && t >= c.failure_time) ||
-               (c.principal_strain > 0.0 && largestPrincipalStrain(H, e) >= c.principal_strain);
+               (c.principal_strain > 0.0 && largestPrincipalStrain(H, e) >= c.principal_strain) ||
+               (c.min_time_step > 0.0 && H.stableStep()[e] < c.min_time_step);
       });
 }
 
@@ -71,13 +163,15 @@ std::vector<Index> Conversion::dueForErosion(const State& st) const {
       [&](Index p, Index e) {
         const scene::ErosionSettings& c = scene_->parts[p].erosion;
         return (c.plastic_strain > 0.0 && H.plasticStrain()[e] >= c.plastic_strain) ||
-               (c.principal_strain > 0.0 && largestPrincipalStrain(H, e) >= c.principal_strain);
+               (c.principal_strain > 0.0 && largestPrincipalStrain(H, e) >= c.principal_strain) ||
+               (c.min_time_step > 0.0 && H.stableStep()[e] < c.min_time_step);
       });
 }
 
 Index Conversion::particleCount(const State& st, const std::vector<Index>& elems) const {
   Index n = 0;
   for (Index e : elems) {
+    if (role_[e] != scene::ElementRole::Uncoupled) continue;
     const int q = scene_->parts[st.hexes.part()[e]].conversion.nq;
     n += q * q * q;
   }
@@ -87,60 +181,42 @@ Index Conversion::particleCount(const State& st, const std::vector<Index>& elems
 void Conversion::fill(const State& st, const std::vector<Index>& elems, ParticleState& P,
                       Range born) {
   const HexState& H = st.hexes;
-  const auto& x = st.nodes.position();
-  const auto& v = st.nodes.velocity();
-  std::fill(particle_ke_.begin(), particle_ke_.end(), 0.0);
-  const int hs = P.historyStride();
   Index i = born.begin;
   for (Index e : elems) {
-    const Index part = H.part()[e];
-    const scene::Part& pt = scene_->parts[part];
-    const int q = pt.conversion.nq;
-    const Real share = 1.0 / static_cast<Real>(q * q * q);
-    const Real m = H.mass()[e] * share;
-    const Real spacing = std::cbrt(H.initialVolume()[e] * share);
-    const int mat_history = scene_->materials[pt.material].historyStride();
+    if (role_[e] != scene::ElementRole::Uncoupled) continue;
+    const int q = scene_->parts[H.part()[e]].conversion.nq;
     for (int c = 0; c < q; ++c)
       for (int b = 0; b < q; ++b)
-        for (int a = 0; a < q; ++a, ++i) {
-          // Sub-cell centre in the parent's natural coordinates.
-          const Real xi = -1.0 + (2.0 * a + 1.0) / q, eta = -1.0 + (2.0 * b + 1.0) / q,
-                     zeta = -1.0 + (2.0 * c + 1.0) / q;
-          Real N[8];
-          hex8ShapeFunctions(xi, eta, zeta, N);
-          for (int d = 0; d < 3; ++d) {
-            Real xd = 0.0, vd = 0.0;
-            for (int I = 0; I < 8; ++I) {
-              const Index n = H.connectivity()[8 * e + I];
-              xd += N[I] * x[3 * n + d];
-              vd += N[I] * v[3 * n + d];
-            }
-            P.position()[3 * i + d] = xd;
-            P.velocity()[3 * i + d] = vd;
-            P.acceleration()[3 * i + d] = 0.0;
-          }
-          const Real* vp = &P.velocity()[3 * i];
-          particle_ke_[part] += 0.5 * m * (vp[0] * vp[0] + vp[1] * vp[1] + vp[2] * vp[2]);
-          P.mass()[i] = m;
-          P.density()[i] = H.density()[e];
-          P.volume()[i] = m / H.density()[e];
-          P.spacing()[i] = spacing;
-          // LS-DYNA's rule: CSLH x the undeformed particle spacing.
-          P.initialSmoothingLength()[i] = pt.sph.cslh * spacing;
-          P.smoothingLength()[i] = P.initialSmoothingLength()[i];
-          P.energy()[i] = H.energy()[e];
-          P.heating()[i] = 0.0;
-          for (int k = 0; k < 6; ++k) P.stress()[6 * i + k] = H.stress()[6 * e + k];
-          P.plasticStrain()[i] = H.plasticStrain()[e];
-          P.part()[i] = part;
-          P.status()[i] = 0;
-          P.fixedAxes()[i] = 0;
-          P.parent()[i] = -1;  // a free particle (bonded ones keep their parent)
-          for (int k = 0; k < hs; ++k)
-            P.history()[hs * i + k] =
-                k < mat_history ? H.history()[H.historyStride() * e + k] : 0.0;
-        }
+        for (int a = 0; a < q; ++a, ++i)
+          particle_ke_[H.part()[e]] += fromParent(*scene_, st, e, a, b, c, P, i);
   }
+}
+
+Index Conversion::release(State& st, const std::vector<Index>& elems) {
+  ParticleState& P = st.particles;
+  const HexState& H = st.hexes;
+  std::vector<char> converting(static_cast<std::size_t>(H.size()), 0);
+  bool any = false;
+  for (Index e : elems)
+    if (role_[e] == scene::ElementRole::Adaptable) converting[e] = 1, any = true;
+  if (!any) return 0;
+  const int hs = P.historyStride();
+  Index n = 0;
+  for (Index i = 0; i < P.size(); ++i) {
+    const Index e = P.parent()[i];
+    if (P.status()[i] != kParticleBonded || !converting[e]) continue;
+    const Real* u = &P.velocity()[3 * i];
+    particle_ke_[H.part()[e]] += 0.5 * P.mass()[i] * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    const int mat_history = scene_->materials[scene_->parts[H.part()[e]].material].historyStride();
+    for (int k = 0; k < hs; ++k)
+      P.history()[hs * i + k] = k < mat_history ? H.history()[H.historyStride() * e + k] : 0.0;
+    P.status()[i] = kParticleBorn;
+    P.parent()[i] = -1;
+    P.acceleration()[3 * i] = P.acceleration()[3 * i + 1] = P.acceleration()[3 * i + 2] = 0.0;
+    P.heating()[i] = 0.0;
+    ++n;
+  }
+  return n;
 }
 
 void Conversion::retire(State& st, const std::vector<Index>& elems) {
@@ -150,6 +226,7 @@ void Conversion::retire(State& st, const std::vector<Index>& elems) {
   std::vector<Real> share_ke(energy_.size(), 0.0);
   for (Index e : elems) {
     const Real share = H.mass()[e] / 8.0;
+    // (particle_ke_ holds the new and released particles' kinetic energy of this event)
     for (int I = 0; I < 8; ++I) {
       const Index n = H.connectivity()[8 * e + I];
       const Real* vn = &v[3 * n];
@@ -166,6 +243,7 @@ void Conversion::retire(State& st, const std::vector<Index>& elems) {
     energy_[p] += de;
     st.budget.conversion += de;
   }
+  std::fill(particle_ke_.begin(), particle_ke_.end(), 0.0);
   converted_ += static_cast<Index>(elems.size());
 }
 

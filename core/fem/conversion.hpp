@@ -6,8 +6,10 @@
 /// velocity interpolated from its nodes; the element retires (status converted, mass zero) and
 /// its nodes lose their m/8 shares. Linear momentum is conserved to round-off (the sub-cell
 /// centres average every shape function to 1/8); the kinetic energy the interpolation removes
-/// is booked as conversion energy, per part and in the energy balance. Not yet: bonded (ghost)
-/// particles in transition zones, a minimum-time-step trigger, h = "auto".
+/// is booked as conversion energy, per part and in the energy balance. Elements of adaptable and
+/// transition zones (scene::ElementRole) carry bonded particles from t = 0 (kernels/sph/
+/// bonded.hpp); an adaptable element converts by releasing them, a transition element never
+/// converts. Not yet: a minimum-time-step trigger, h = "auto".
 #pragma once
 
 #include <vector>
@@ -20,6 +22,9 @@ namespace ejecta::fem {
 class Conversion {
  public:
   void setup(const scene::Scene& s, const State& st);
+  /// At t = 0: the bonded particles of adaptable and transition elements (nq^3 each, at the
+  /// sub-cell centres, status bonded, parent the element), particles sorted by part again.
+  void addBonded(State& st) const;
   /// After a restart: the per-node count of unconverted elements from the element status.
   void restore(const State& st) { countElements(st); }
   /// Some part converts.
@@ -31,11 +36,16 @@ class Conversion {
   std::vector<Index> dueForErosion(const State& st) const;
   /// Some part erodes by a limit.
   bool erodes() const { return erodes_; }
-  /// Particles the elements become.
+  /// New particles the elements become (those without bonded particles).
   Index particleCount(const State& st, const std::vector<Index>& elems) const;
-  /// Fills the particles of elems, in element order, over `born` of P (sub-cells x fastest).
-  /// Records the particles' kinetic energy per part for retire().
+  /// Fills the new particles of elems (those without bonded particles), in element order, over
+  /// `born` of P (sub-cells x fastest). Adds the particles' kinetic energy per part for
+  /// retire().
   void fill(const State& st, const std::vector<Index>& elems, ParticleState& P, Range born);
+  /// Frees the bonded particles of elems (placed on this state by SphSystem::ride): status
+  /// born (then active), no parent, the parent's material history. Adds their kinetic energy per
+  /// part for retire(). Returns how many.
+  Index release(State& st, const std::vector<Index>& elems);
   /// Retires the elements (after fill): status converted, mass zero, their nodes' shares
   /// removed (a node left with no unconverted element has mass exactly zero and stops);
   /// books the kinetic energy of the shares less that of the particles. The caller zeroes the
@@ -57,9 +67,10 @@ class Conversion {
 
   const scene::Scene* scene_ = nullptr;
   bool active_ = false, erodes_ = false;
-  std::vector<Index> node_elements_;  ///< per node: elements not converted
-  std::vector<Real> energy_;          ///< per part
-  std::vector<Real> particle_ke_;     ///< per part, of the last fill
+  std::vector<scene::ElementRole> role_;  ///< per element
+  std::vector<Index> node_elements_;      ///< per node: elements not converted
+  std::vector<Real> energy_;              ///< per part
+  std::vector<Real> particle_ke_;         ///< per part, of the last fill
   std::int64_t converted_ = 0;
 };
 

@@ -78,6 +78,8 @@ driver::StepLimit HexSystem<Exec>::computeForces(State& st, Real dt) {
   v.volume = H.volume().view();
   v.hourglass = H.hourglass().view();
   v.bulk_viscosity = H.bulkViscosity().view();
+  v.sound_speed = H.soundSpeed().view();
+  v.stable_step = H.stableStep().view();
   v.history = H.history().view();
   v.corner_force = corner_force_.view();
   ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};

@@ -67,7 +67,8 @@ void NodeIntegrator<Exec>::setup(const scene::Scene& s, State& st) {
 
 template <class Exec>
 Real NodeIntegrator<Exec>::integrate(State& st, const CornerForces& corners,
-                                     View<const Real> contact_force, Real dt_avg,
+                                     View<const Real> contact_force,
+                                     View<const Real> coupling_force, Real dt_avg,
                                      Real dt_new) const {
   NodeState& nodes = st.nodes;
   update::NodeUpdate f;
@@ -78,6 +79,7 @@ Real NodeIntegrator<Exec>::integrate(State& st, const CornerForces& corners,
   f.s.boundary = nodes.boundary().cview();
   f.s.prescribed_velocity = prescribed_velocity_.cview();
   f.s.contact_force = contact_force;
+  f.s.coupling_force = coupling_force;
   f.s.load = load_.cview();
   f.s.x = nodes.position().view();
   f.s.v = nodes.velocity().view();

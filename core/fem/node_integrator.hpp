@@ -17,10 +17,11 @@ class NodeIntegrator {
   /// Initial velocities (translation + rotation), boundary codes and their values, rigid-fixed
   /// parts held, constraints applied to the initial velocity; point loads summed per node.
   void setup(const scene::Scene& s, State& st);
-  /// v^{n+1/2}, x^{n+1} from the corner forces and contact_force (3 per node, or empty);
-  /// returns the work of the external forces over the step.
+  /// v^{n+1/2}, x^{n+1} from the corner forces, contact_force and coupling_force (the bonded
+  /// particles' reactions; each 3 per node, or empty); returns the work of the external forces
+  /// over the step.
   Real integrate(State& st, const CornerForces& corners, View<const Real> contact_force,
-                 Real dt_avg, Real dt_new) const;
+                 View<const Real> coupling_force, Real dt_avg, Real dt_new) const;
 
  private:
   Real gravity_[3] = {0, 0, 0};

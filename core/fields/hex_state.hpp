@@ -23,6 +23,8 @@ struct HexLayout {
   int history_stride = 0;        ///< history values per element (the widest material's)
   bool hourglass_state = false;  ///< some part has hourglass control (12 forces per element)
   bool track_strain = false;     ///< output asks for the strain tensor
+  bool sound_speed = false;      ///< bonded particles read their parent's sound speed
+  bool stable_step = false;      ///< a minimum-step conversion or erosion trigger reads it
 };
 
 /// Element fields. Tensors are entity-major (6 components of element e at 6e..6e+5).
@@ -68,6 +70,8 @@ class HexState : public fields::FieldSet<HexState> {
   EJECTA_FIELD(mass, mass_, Real)
   EJECTA_FIELD(hourglass, hourglass_, Real)
   EJECTA_FIELD(bulkViscosity, bulk_viscosity_, Real)
+  EJECTA_FIELD(soundSpeed, sound_speed_, Real)
+  EJECTA_FIELD(stableStep, stable_step_, Real)
   EJECTA_FIELD(history, history_, Real)
   EJECTA_FIELD(globalId, global_id_, GlobalId)
 
@@ -86,7 +90,10 @@ class HexState : public fields::FieldSet<HexState> {
     f("plastic_strain", s.plastic_strain_, 1), f("energy", s.energy_, 1);
     f("density", s.density_, 1), f("volume", s.volume_, 1), f("initial_volume", s.volume0_, 1);
     f("mass", s.mass_, 1), f("hourglass", s.hourglass_, l.hourglass_state ? 12 : 0);
-    f("bulk_viscosity", s.bulk_viscosity_, 1), f("history", s.history_, l.history_stride);
+    f("bulk_viscosity", s.bulk_viscosity_, 1),
+        f("sound_speed", s.sound_speed_, l.sound_speed ? 1 : 0);
+    f("stable_step", s.stable_step_, l.stable_step ? 1 : 0);
+    f("history", s.history_, l.history_stride);
     f("global_id", s.global_id_, 1);
   }
 
@@ -101,6 +108,7 @@ class HexState : public fields::FieldSet<HexState> {
   Array<Real> volume_{"ejecta::hex::volume"}, volume0_{"ejecta::hex::initial_volume"};
   Array<Real> mass_{"ejecta::hex::mass"}, hourglass_{"ejecta::hex::hourglass_force"};
   Array<Real> bulk_viscosity_{"ejecta::hex::bulk_viscosity"}, history_{"ejecta::hex::history"};
+  Array<Real> sound_speed_{"ejecta::hex::sound_speed"}, stable_step_{"ejecta::hex::stable_step"};
   Array<GlobalId> global_id_{"ejecta::hex::global_id"};
 };
 

@@ -38,6 +38,9 @@ void initializeHexes(const scene::Scene& sc, State& s) {
   layout.track_strain = sc.output.element_strain;
   for (const auto& p : sc.parts)
     layout.track_strain |= p.conversion.principal_strain > 0.0 || p.erosion.principal_strain > 0.0;
+  layout.sound_speed = scene::hasBondedZones(sc);
+  for (const auto& p : sc.parts)
+    layout.stable_step |= p.conversion.min_time_step > 0.0 || p.erosion.min_time_step > 0.0;
   HexState& H = s.hexes;
   H.resize(mesh.elementCount(), 0, layout);
   std::copy(mesh.conn.begin(), mesh.conn.end(), H.connectivity().begin());

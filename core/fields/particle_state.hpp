@@ -16,7 +16,14 @@
 namespace ejecta {
 
 /// Particle status codes.
-enum ParticleStatus : std::uint8_t { kParticleActive = 0, kParticleBonded = 1, kParticleDead = 2 };
+/// kParticleBorn: made or released by this pass's conversion, with its parent's state at this
+/// time (the SPH material pass takes no step for it, then it is active).
+enum ParticleStatus : std::uint8_t {
+  kParticleActive = 0,
+  kParticleBonded = 1,
+  kParticleDead = 2,
+  kParticleBorn = 3
+};
 
 struct ParticleGroup {
   Range range;

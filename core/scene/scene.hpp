@@ -71,11 +71,21 @@ struct SphSettings {
 
 /// A part's `conversion = { ... }` (FEM -> SPH, DESIGN.md 5.4): an alive element turns into
 /// nq^3 particles when any trigger fires.
+/// How a converting part's elements couple to its particles (`conversion.zone`).
+enum class ZoneRule : std::uint8_t {
+  Mesh,       ///< per element from the mesh generator's tags (Uncoupled without tags)
+  Uncoupled,  ///< converts into new free particles, no bonded ones (LS-DYNA ICPL = 0)
+  Adaptable,  ///< bonded particles from t = 0, released when the element converts
+  Transition  ///< bonded particles from t = 0; never converts
+};
+
 struct ConversionSettings {
   bool on = false;
+  ZoneRule zone = ZoneRule::Mesh;
   int nq = 1;                 ///< particles per element edge: 1, 2 or 3
   Real failure_time = 0;      ///< t at or past this converts (0: no time trigger)
   Real principal_strain = 0;  ///< largest principal strain at or past this (0: none)
+  Real min_time_step = 0;     ///< the element's critical step below this (s; 0: none)
 };
 
 /// A part's `erosion = { ... }` (LS-DYNA's *MAT_ADD_EROSION): an alive element erodes (stops
@@ -84,6 +94,7 @@ struct ErosionSettings {
   bool on = false;
   Real plastic_strain = 0;    ///< effective plastic strain at or past this (0: none)
   Real principal_strain = 0;  ///< largest principal strain at or past this (0: none)
+  Real min_time_step = 0;     ///< the element's critical step below this (s; 0: none)
 };
 
 struct Part {
@@ -275,6 +286,43 @@ struct Scene {
   std::vector<CorProbe> cor_probes;
   std::vector<PhaseDef> phases;  ///< empty: one phase with every system the scene has
 };
+
+/// What an element does in the hybrid method: stays a plain element (Fem), converts into new
+/// particles (Uncoupled), carries bonded particles and releases them when it converts
+/// (Adaptable), or carries bonded particles and never converts (Transition).
+enum class ElementRole : std::uint8_t { Fem, Uncoupled, Adaptable, Transition };
+
+/// Element e's role from its part's conversion settings and the mesh's zone tags: a part
+/// without `conversion` is plain FEM; with the rule Mesh, a tagged mesh's plain elements stay
+/// FEM (the far soil), its adaptable and transition elements take those roles.
+inline ElementRole elementRole(const Scene& s, Index e) {
+  const ConversionSettings& c = s.parts[static_cast<std::size_t>(s.mesh.part[e])].conversion;
+  if (!c.on) return ElementRole::Fem;
+  switch (c.zone) {
+    case ZoneRule::Uncoupled:
+      return ElementRole::Uncoupled;
+    case ZoneRule::Adaptable:
+      return ElementRole::Adaptable;
+    case ZoneRule::Transition:
+      return ElementRole::Transition;
+    case ZoneRule::Mesh:
+      break;
+  }
+  if (s.mesh.zone.empty()) return ElementRole::Uncoupled;
+  const std::uint8_t z = s.mesh.zone[static_cast<std::size_t>(e)];
+  return z == kZoneAdaptable    ? ElementRole::Adaptable
+         : z == kZoneTransition ? ElementRole::Transition
+                                : ElementRole::Fem;
+}
+
+/// Some element carries bonded particles.
+inline bool hasBondedZones(const Scene& s) {
+  for (Index e = 0; e < s.mesh.elementCount(); ++e) {
+    const ElementRole r = elementRole(s, e);
+    if (r == ElementRole::Adaptable || r == ElementRole::Transition) return true;
+  }
+  return false;
+}
 
 /// The systems the scene's content needs: elements (hex), particles (sph), contacts, ties,
 /// targets or COR probes (contact).

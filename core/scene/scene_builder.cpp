@@ -196,12 +196,24 @@ void readParts(io::DeckTable& root, Scene& s) {
       const auto nq = cv->integer("nq", 1);
       if (nq < 1 || nq > 3) cv->error("nq", "must be 1, 2 or 3 (1, 8 or 27 particles per element)");
       c.nq = static_cast<int>(nq);
+      const std::string zone =
+          cv->choice("zone", {"mesh", "uncoupled", "adaptable", "transition"}, "mesh");
+      c.zone = zone == "uncoupled"    ? ZoneRule::Uncoupled
+               : zone == "adaptable"  ? ZoneRule::Adaptable
+               : zone == "transition" ? ZoneRule::Transition
+                                      : ZoneRule::Mesh;
       c.failure_time = cv->quantity("failure_time", d::Time, 0.0);
       if (c.failure_time < 0.0) cv->error("failure_time", "must not be negative");
       c.principal_strain = cv->number("principal_strain", 0.0);
       if (c.principal_strain < 0.0) cv->error("principal_strain", "must not be negative");
-      if (!(c.failure_time > 0.0) && !(c.principal_strain > 0.0))
-        cv->errorHere("a conversion needs a trigger: failure_time and/or principal_strain");
+      c.min_time_step = cv->quantity("min_time_step", d::Time, 0.0);
+      if (c.min_time_step < 0.0) cv->error("min_time_step", "must not be negative");
+      // Transition elements never convert: their table sets only the bonded particles.
+      if (c.zone != ZoneRule::Transition && !(c.failure_time > 0.0) &&
+          !(c.principal_strain > 0.0) && !(c.min_time_step > 0.0))
+        cv->errorHere(
+            "a conversion needs a trigger: failure_time, principal_strain and/or "
+            "min_time_step (or zone = \"transition\", which never converts)");
       if (s.materials[p.material].isRigid())
         cv->errorHere("a rigid part cannot convert to particles");
       if (p.erode_on_failure) cv->errorHere("a converting part cannot also erode_on_failure");
@@ -214,8 +226,11 @@ void readParts(io::DeckTable& root, Scene& s) {
       if (e.plastic_strain < 0.0) er->error("plastic_strain", "must not be negative");
       e.principal_strain = er->number("principal_strain", 0.0);
       if (e.principal_strain < 0.0) er->error("principal_strain", "must not be negative");
-      if (!(e.plastic_strain > 0.0) && !(e.principal_strain > 0.0))
-        er->errorHere("erosion needs a limit: plastic_strain and/or principal_strain");
+      e.min_time_step = er->quantity("min_time_step", d::Time, 0.0);
+      if (e.min_time_step < 0.0) er->error("min_time_step", "must not be negative");
+      if (!(e.plastic_strain > 0.0) && !(e.principal_strain > 0.0) && !(e.min_time_step > 0.0))
+        er->errorHere(
+            "erosion needs a limit: plastic_strain, principal_strain and/or min_time_step");
       if (p.conversion.on) er->errorHere("a part cannot both convert and erode");
       er->finish();
     }

@@ -15,26 +15,31 @@ namespace {
 /// Level of h: floor(log2(h / h_min)), at most kMaxLevels - 1.
 int levelOf(Real h, Real h_min) {
   const int l = static_cast<int>(std::floor(std::log2(h / h_min)));
-  return std::clamp(l, 0, kMaxLevels - 1);
+  return std::clamp(l, 0, kHLevels - 1);
 }
 
 }  // namespace
 
 template <class Exec>
 void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Array<Index>& part,
-                           const std::vector<Index>& part_memory, Real skin,
-                           const Periodic& periodic) {
+                           const Array<std::uint8_t>& status, const std::vector<Index>& part_memory,
+                           Real skin, const Periodic& periodic) {
   const Index n = h.size();
   skin_ = skin;
   Real h_min = 1e300;
   for (Index i = 0; i < n; ++i) h_min = std::min(h_min, h[i]);
-  // Particles per level, in index order.
+  // Particles per level (free levels first, then bonded), in index order.
   std::vector<std::vector<Index>> members(kMaxLevels);
-  for (Index i = 0; i < n; ++i) members[levelOf(h[i], h_min)].push_back(i);
+  const bool has_status = status.size() == n;
+  for (Index i = 0; i < n; ++i) {
+    const bool bonded = has_status && status[i] == kBondedStatus;
+    members[levelOf(h[i], h_min) + (bonded ? kHLevels : 0)].push_back(i);
+  }
   n_levels_ = 0;
   for (int l = 0; l < kMaxLevels; ++l) {
     if (members[l].empty()) continue;
     Level& L = levels_[n_levels_++];
+    L.view.bonded = l >= kHLevels ? 1 : 0;
     Real lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, hmax = 0.0;
     for (Index i : members[l]) {
       hmax = std::max(hmax, h[i]);
@@ -96,6 +101,7 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
   NeighborQuery q;
   q.x = x.cview();
   q.h = h.cview();
+  if (has_status) q.status = status.cview();
   q.levels = n_levels_;
   q.skin = skin;
   q.periodic = periodic;
@@ -177,10 +183,10 @@ std::vector<Index> NeighborSearch::cellOrder(const Array<Real>& x, const Array<R
   return order;
 }
 
-#define EJECTA_NEIGHBOR_INSTANTIATE(Exec)                                                         \
-  template void NeighborSearch::build<Exec>(const Array<Real>&, const Array<Real>&,               \
-                                            const Array<Index>&, const std::vector<Index>&, Real, \
-                                            const Periodic&);                                     \
+#define EJECTA_NEIGHBOR_INSTANTIATE(Exec)                                                      \
+  template void NeighborSearch::build<Exec>(const Array<Real>&, const Array<Real>&,            \
+                                            const Array<Index>&, const Array<std::uint8_t>&,   \
+                                            const std::vector<Index>&, Real, const Periodic&); \
   template bool NeighborSearch::stale<Exec>(const Array<Real>&, const Array<Real>&) const;
 EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_NEIGHBOR_INSTANTIATE)
 

@@ -23,10 +23,12 @@ struct NeighborStats {
 class NeighborSearch {
  public:
   /// Builds the grids and lists for positions x (3 per particle) and smoothing lengths h, with
-  /// skin `skin` (m) and the neighbour budget part_memory[part[i]].
+  /// skin `skin` (m) and the neighbour budget part_memory[part[i]]. `status` (one per particle,
+  /// or empty) marks bonded particles, which list free neighbours only.
   template <class Exec>
   void build(const Array<Real>& x, const Array<Real>& h, const Array<Index>& part,
-             const std::vector<Index>& part_memory, Real skin, const Periodic& periodic);
+             const Array<std::uint8_t>& status, const std::vector<Index>& part_memory, Real skin,
+             const Periodic& periodic);
 
   /// True when some pair may have come within reach since the last build:
   /// 2 max|x - x_build| + 2 max(h - h_build) >= skin.
@@ -42,13 +44,13 @@ class NeighborSearch {
   }
   /// Rebuilds the lists of the archived build (after archive() read x_build, h_build, builds).
   template <class Exec>
-  void restore(const Array<Index>& part, const std::vector<Index>& part_memory, Real skin,
-               const Periodic& periodic) {
+  void restore(const Array<Index>& part, const Array<std::uint8_t>& status,
+               const std::vector<Index>& part_memory, Real skin, const Periodic& periodic) {
     Array<Real> x("ejecta::sph::x_restore"), h("ejecta::sph::h_restore");
     deep_copy(x, x_build_);
     deep_copy(h, h_build_);
     const std::int64_t builds = stats_.builds;
-    build<Exec>(x, h, part, part_memory, skin, periodic);
+    build<Exec>(x, h, part, status, part_memory, skin, periodic);
     stats_.builds = builds;
   }
 

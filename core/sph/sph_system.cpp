@@ -9,6 +9,7 @@
 #include "backends/parallel.hpp"
 #include "core/diagnostics/numerical_failure.hpp"
 #include "core/io/deck.hpp"
+#include "kernels/sph/bonded.hpp"
 
 namespace ejecta::sph {
 
@@ -59,7 +60,110 @@ void SphSystem<Exec>::setup(const scene::Scene& s, const State& st) {
   }
   skin_ = s.sph.skin * h_min;
   periodic_ = scenePeriodic(s);
+  bond_bounds_.resize(kBondStride * static_cast<Index>(s.parts.size()));
+  for (Index p = 0; p < static_cast<Index>(s.parts.size()); ++p) {
+    bond_bounds_[kBondStride * p] = s.parts[p].sph.hmin;
+    bond_bounds_[kBondStride * p + 1] = s.parts[p].sph.hmax;
+  }
+  indexBonded(st);
   buildNeighbors(st);
+}
+
+template <class Exec>
+void SphSystem<Exec>::indexBonded(const State& st) {
+  const ParticleState& P = st.particles;
+  const HexState& H = st.hexes;
+  bonded_count_ = 0;
+  for (Index i = 0; i < P.size(); ++i) bonded_count_ += P.status()[i] == kParticleBonded ? 1 : 0;
+  free_count_ = P.size() - bonded_count_;
+  if (bonded_count_ == 0 && coupling_force_.size() == 0) return;
+  // Node -> (particle, corner) and element -> particle, both in particle order.
+  const Index nn = st.nodes.size(), ne = H.size();
+  node_bond_offset_.resize(nn + 1);
+  elem_bond_offset_.resize(ne + 1);
+  node_bond_offset_.fill(0);
+  elem_bond_offset_.fill(0);
+  for (Index i = 0; i < P.size(); ++i) {
+    if (P.status()[i] != kParticleBonded) continue;
+    const Index e = P.parent()[i];
+    ++elem_bond_offset_[e + 1];
+    for (int I = 0; I < 8; ++I) ++node_bond_offset_[H.connectivity()[8 * e + I] + 1];
+  }
+  for (Index n = 0; n < nn; ++n) node_bond_offset_[n + 1] += node_bond_offset_[n];
+  for (Index e = 0; e < ne; ++e) elem_bond_offset_[e + 1] += elem_bond_offset_[e];
+  node_bond_.resize(node_bond_offset_[nn]);
+  elem_bond_.resize(elem_bond_offset_[ne]);
+  std::vector<Index> nfill(node_bond_offset_.data(), node_bond_offset_.data() + nn);
+  std::vector<Index> efill(elem_bond_offset_.data(), elem_bond_offset_.data() + ne);
+  for (Index i = 0; i < P.size(); ++i) {
+    if (P.status()[i] != kParticleBonded) continue;
+    const Index e = P.parent()[i];
+    elem_bond_[efill[e]++] = i;
+    for (int I = 0; I < 8; ++I) node_bond_[nfill[H.connectivity()[8 * e + I]]++] = 8 * i + I;
+  }
+  coupling_force_.resize(3 * nn);
+  parent_power_.resize(ne);
+}
+
+template <class Exec>
+void SphSystem<Exec>::ride(State& st) {
+  if (bonded_count_ == 0) return;
+  ParticleState& P = st.particles;
+  const HexState& H = st.hexes;
+  BondedRide r;
+  r.status = P.status().cview();
+  r.parent = P.parent().cview();
+  r.part = P.part().cview();
+  r.xi = P.naturalCoordinates().cview();
+  r.mass = P.mass().cview();
+  r.h0 = P.initialSmoothingLength().cview();
+  r.x = P.position().view();
+  r.v = P.velocity().view();
+  r.density = P.density().view();
+  r.volume = P.volume().view();
+  r.energy = P.energy().view();
+  r.stress = P.stress().view();
+  r.plastic_strain = P.plasticStrain().view();
+  r.sound_speed = P.soundSpeed().view();
+  r.h = P.smoothingLength().view();
+  r.conn = H.connectivity().cview();
+  r.node_x = st.nodes.position().cview();
+  r.node_v = st.nodes.velocity().cview();
+  r.e_density = H.density().cview();
+  r.e_energy = H.energy().cview();
+  r.e_stress = H.stress().cview();
+  r.e_plastic = H.plasticStrain().cview();
+  r.e_sound = H.soundSpeed().cview();
+  r.e_volume = H.volume().cview();
+  r.e_volume0 = H.initialVolume().cview();
+  r.bounds = bond_bounds_.cview();
+  parallel_for<Exec>("ejecta::sph::bonded_ride", P.all(), r);
+}
+
+template <class Exec>
+void SphSystem<Exec>::bondedReactions(const State& st) {
+  if (bonded_count_ == 0) return;
+  const ParticleState& P = st.particles;
+  parallel_for<Exec>(
+      "ejecta::sph::bonded_reaction", st.nodes.all(),
+      BondedReaction{node_bond_offset_.cview(), node_bond_.cview(), P.naturalCoordinates().cview(),
+                     P.mass().cview(), P.acceleration().cview(), coupling_force_.view()});
+  parallel_for<Exec>(
+      "ejecta::sph::bonded_heating", Range{0, st.hexes.size()},
+      BondedHeating{elem_bond_offset_.cview(), elem_bond_.cview(), P.mass().cview(),
+                    P.density().cview(), P.stress().cview(), P.velocityGradient().cview(),
+                    P.heating().cview(), parent_power_.view()});
+}
+
+template <class Exec>
+void SphSystem<Exec>::heatParents(State& st, Real dt_avg) const {
+  if (bonded_count_ == 0) return;
+  const auto power = parent_power_.cview();
+  const auto mass = st.hexes.mass().cview();
+  auto energy = st.hexes.energy().view();
+  parallel_for<Exec>("ejecta::sph::heat_parents", Range{0, st.hexes.size()}, [=](Index e) {
+    if (power[e] != 0.0 && mass[e] > 0.0) energy[e] += dt_avg * power[e] / mass[e];
+  });
 }
 
 template <class Exec>
@@ -80,13 +184,16 @@ void SphSystem<Exec>::buildNeighbors(const State& st) {
       throw NumericalFailure(os.str() + " at t = " + std::to_string(st.clock.time) + " s", -1, -1,
                              st.clock.time);
     }
-  neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), part_memory_, skin_,
-                         periodic_);
+  neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), part_memory_,
+                         skin_, periodic_);
 }
 
 template <class Exec>
 bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
   ParticleState& P = st.particles;
+  // Bonded particles alone need no lists (no pair is formed): they are built when a free
+  // particle appears (populationChanged).
+  if (free_count_ == 0) return false;
   if (!(dt > 0.0 && neighbors_.stale<Exec>(P.position(), P.smoothingLength()))) return false;
   bool permuted = false;
   const Index every = scene_->sph.reorder;
@@ -94,6 +201,7 @@ bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
     // Particles in cell order within each part (groups keep their ranges).
     P.permute(neighbors_.cellOrder(P.position(), P.smoothingLength(), P.part()));
     permuted = true;
+    indexBonded(st);
   }
   buildNeighbors(st);
   return permuted;
@@ -122,6 +230,7 @@ SphViews SphSystem<Exec>::views(State& st) {
   v.spacing = P.spacing().cview();
   v.part = P.part().cview();
   v.fixed = P.fixedAxes().cview();
+  v.status = P.status().cview();
   v.offset = neighbors_.offsets();
   v.count = neighbors_.counts();
   v.list = neighbors_.list();
@@ -134,6 +243,11 @@ SphViews SphSystem<Exec>::views(State& st) {
 template <class Exec>
 driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   ParticleState& P = st.particles;
+  if (free_count_ == 0) {
+    // Bonded particles alone: no pair, no force.
+    clearForces(st);
+    return {};
+  }
   SphViews v = views(st);
   parallel_for<Exec>("ejecta::sph::velocity_gradient", P.all(), SphGradient{v, dt});
   for (const ParticleGroup& grp : P.groups()) {
@@ -159,18 +273,31 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
   parallel_reduce<Exec>("ejecta::sph::force", P.all(), SphForce{v, fp}, MinLoc<Real>(best));
   if (best.loc >= 0 && best.val < 0.0) reportFailure(st, best.loc);
+  bondedReactions(st);
+  if (born_) {
+    for (Index i = 0; i < P.size(); ++i)
+      if (P.status()[i] == kParticleBorn) P.status()[i] = kParticleActive;
+    born_ = false;
+  }
   if (best.loc < 0) return {};
   return {best.val, driver::LimitKind::Particle, best.loc};
 }
 
 template <class Exec>
 void SphSystem<Exec>::populationChanged(const State& st) {
+  born_ = true;
+  indexBonded(st);
   buildNeighbors(st);
 }
 
 template <class Exec>
 void SphSystem<Exec>::restore(const State& st) {
-  neighbors_.restore<Exec>(st.particles.part(), part_memory_, skin_, periodic_);
+  indexBonded(st);
+  neighbors_.restore<Exec>(st.particles.part(), st.particles.status(), part_memory_, skin_,
+                           periodic_);
+  // The reactions of the interrupted run's last force pass, from its archived accelerations,
+  // gradients and heating.
+  if (free_count_ > 0) bondedReactions(st);
 }
 
 template <class Exec>
@@ -198,6 +325,7 @@ Real integrateParticles(State& st, View<const Real> contact_force, const Periodi
   f.heating = P.heating().cview();
   f.mass = P.mass().cview();
   f.fixed = P.fixedAxes().cview();
+  f.status = P.status().cview();
   f.dt_avg = dt_avg;
   f.dt = dt_new;
   for (int i = 0; i < 3; ++i) f.gravity[i] = gravity[i];

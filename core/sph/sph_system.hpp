@@ -31,11 +31,26 @@ class SphSystem {
   /// Throws NumericalFailure for a particle with a non-finite state.
   driver::StepLimit computeForces(State& st, Real dt);
   /// Zero SPH accelerations and heating (a phase without SPH sums: particles fly ballistically
-  /// and keep their internal energy).
-  void clearForces(State& st) const {
+  /// and keep their internal energy), and the bonded particles' reactions.
+  void clearForces(State& st) {
     st.particles.acceleration().fill(0.0);
     st.particles.heating().fill(0.0);
+    coupling_force_.fill(0.0);
+    parent_power_.fill(0.0);
   }
+
+  /// Bonded particles (kernels/sph/bonded.hpp) onto their parents at the state's configuration:
+  /// before anything reads them (conversion releases them with this state, the list upkeep
+  /// tests their motion).
+  void ride(State& st);
+  /// Some particle is bonded.
+  bool bonded() const { return bonded_count_ > 0; }
+  Index bondedCount() const { return bonded_count_; }
+  /// The bonded particles' SPH forces on the nodes (3 per node; empty without bonded
+  /// particles), from the last force pass.
+  View<const Real> couplingForce() const { return coupling_force_.cview(); }
+  /// The parents' share of the pair work over the velocity step dt_avg: e += dt_avg P / m.
+  void heatParents(State& st, Real dt_avg) const;
   /// The population changed (births, restart): per-part data stays, the lists are rebuilt.
   void populationChanged(const State& st);
   /// After a restart read the archived build: the same lists as the interrupted run's.
@@ -49,6 +64,11 @@ class SphSystem {
 
  private:
   void buildNeighbors(const State& st);
+  /// The node and element CSRs of the bonded particles (after any change of the population or
+  /// order), and the free and bonded counts.
+  void indexBonded(const State& st);
+  /// Reactions on the nodes and power to the parents from the bonded particles' SPH sums.
+  void bondedReactions(const State& st);
   SphViews views(State& st);
   [[noreturn]] void reportFailure(const State& st, Index i) const;
 
@@ -57,6 +77,15 @@ class SphSystem {
   Array<Real> part_params_{"ejecta::sph::part_params"};
   int uniform_kernel_ = -1;  ///< the particle parts' common kernel, -1 when they differ
   std::vector<Index> part_memory_;
+  Array<Real> bond_bounds_{"ejecta::sph::bond_bounds"};  ///< kBondStride per part
+  Index bonded_count_ = 0, free_count_ = 0;
+  bool born_ = false;  ///< some particle is kParticleBorn (until the next force pass ends)
+  Array<Index> node_bond_offset_{"ejecta::sph::node_bond_offset"};
+  Array<Index> node_bond_{"ejecta::sph::node_bond_entry"};  ///< 8 j + I
+  Array<Index> elem_bond_offset_{"ejecta::sph::element_bond_offset"};
+  Array<Index> elem_bond_{"ejecta::sph::element_bond_particle"};
+  Array<Real> coupling_force_{"ejecta::sph::coupling_force"};  ///< 3 per node
+  Array<Real> parent_power_{"ejecta::sph::parent_power"};      ///< W per element
   Real skin_ = 0;
   Periodic periodic_{};
   NeighborSearch neighbors_;

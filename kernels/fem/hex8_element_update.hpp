@@ -35,6 +35,8 @@ struct HexUpdateViews {
   View<Real> volume;
   View<Real> hourglass;       ///< 12 per element: generalised hourglass forces Q of the last pass
   View<Real> bulk_viscosity;  ///< q of the last pass (Pa)
+  View<Real> sound_speed;     ///< c of the last pass (m/s); empty unless bonded particles read it
+  View<Real> stable_step;     ///< the element's critical step of the last pass (s), or empty
   View<Real> history;         ///< history_stride per element
   View<Real> corner_force;    ///< 24 per element: (corner I, axis i) at e*24 + I*3 + i
 };
@@ -227,8 +229,10 @@ struct HexUpdate {
     s.volume[e] = vol;
     sums.hourglass_work += dE_hg;
     s.bulk_viscosity[e] = q;
+    if (!s.sound_speed.empty()) s.sound_speed[e] = c;
 
     const Real dt_e = elementTimeStep(p.bulk, l, c, trD);
+    if (!s.stable_step.empty()) s.stable_step[e] = dt_e;
     if (!(dt_e > 0.0) || !std::isfinite(dt_e + s.energy[e] + math::trace(mp.sigma))) {
       fail(e, sums);
       return;

@@ -12,7 +12,15 @@
 
 namespace ejecta::sph {
 
-inline constexpr int kMaxLevels = 8;
+/// Smoothing-length levels; the grids are twice as many: free and bonded particles of a level
+/// are binned apart, so a bonded particle's query never visits a bonded cell.
+inline constexpr int kHLevels = 8;
+inline constexpr int kMaxLevels = 2 * kHLevels;
+
+/// ParticleStatus kParticleBonded (core/fields/particle_state.hpp): rides on a parent element.
+inline constexpr std::uint8_t kBondedStatus = 1;
+/// ParticleStatus kParticleBorn: made by this pass's conversion (no material step yet).
+inline constexpr std::uint8_t kBornStatus = 3;
 
 /// Periodic axes: positions live in [lo, lo + len) and pair separations take the nearest image.
 struct Periodic {
@@ -31,15 +39,20 @@ struct GridLevel {
   Real cell[3];  ///< cubic, except along periodic axes (len / dims)
   Index dims[3];
   Real hmax;
+  int bonded;               ///< 1: the level's particles are bonded
   View<const Index> start;  ///< cells + 1 offsets into items
   View<const Index> items;  ///< particle indices, cell by cell, increasing within a cell
 };
 
 /// Pairs (i, j) with |x_i - x_j| < h_i + h_j + skin (the support of h_ij = (h_i + h_j)/2 is
-/// 2 h_ij, plus the Verlet skin), visited level by level, cell by cell: a fixed order.
+/// 2 h_ij, plus the Verlet skin), visited level by level, cell by cell: a fixed order. Pairs of
+/// two bonded particles are never formed (their parents' elements interact through the mesh):
+/// a bonded particle lists free neighbours only, and one with no free particle near costs its
+/// cell-range test alone.
 struct NeighborQuery {
   View<const Real> x;
   View<const Real> h;
+  View<const std::uint8_t> status;  ///< empty: no bonded particles
   GridLevel level[kMaxLevels];
   int levels;
   Real skin;
@@ -48,8 +61,10 @@ struct NeighborQuery {
   template <class Visit>
   EJ_INLINE void forEach(Index i, Visit& visit) const {
     const Real xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2], hi = h[i];
+    const bool bonded_i = !status.empty() && status[i] == kBondedStatus;
     for (int l = 0; l < levels; ++l) {
       const GridLevel& g = level[l];
+      if (bonded_i && g.bonded) continue;
       const Real R = hi + g.hmax + skin;
       Index lo[3], up[3];
       const Real p[3] = {xi, yi, zi};

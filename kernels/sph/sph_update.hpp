@@ -30,7 +30,8 @@ struct SphViews {
   View<Real> a, history;
   View<const Real> h0, spacing;
   View<const Index> part;
-  View<const std::uint8_t> fixed;  ///< held axes (bit per axis)
+  View<const std::uint8_t> fixed;   ///< held axes (bit per axis)
+  View<const std::uint8_t> status;  ///< kParticleBonded: rides on its parent element
   View<const Index> offset, count, list;
   View<const Real> part_params;
   Periodic periodic;
@@ -242,6 +243,11 @@ struct SphMaterial {
   SphStepParams p;
   Model model;
   EJ_HD void operator()(Index i) const {
+    if (s.status[i] == kBondedStatus)
+      return;  // bonded: the parent's state (kernels/sph/bonded.hpp)
+    // A particle born in this pass has its parent's state at this time: the step just taken is
+    // in it already, so it takes none here (stress and density as they are, c from the model).
+    const Real dt = s.status[i] == kBornStatus ? 0.0 : p.dt;
     const Real* L = &s.grad_v[9 * i];
     materials::StrainIncrement inc;
     inc.D = math::Sym{
@@ -249,10 +255,10 @@ struct SphMaterial {
     inc.W = math::Skew{{0.5 * (L[1] - L[3]), 0.5 * (L[5] - L[7]), 0.5 * (L[6] - L[2])}};
     const Real trD = math::trace(inc.D);
     const Real rho_old = s.density[i];
-    const Real rho = rho_old * std::exp(-trD * p.dt);
-    inc.dt = p.dt;
+    const Real rho = rho_old * std::exp(-trD * dt);
+    inc.dt = dt;
     inc.rho = rho;
-    inc.vdt = p.dt / std::sqrt(rho_old * rho);
+    inc.vdt = dt / std::sqrt(rho_old * rho);
     inc.time = p.time;
     inc.length = s.h[i];
     materials::MaterialPoint mp =
@@ -269,7 +275,7 @@ struct SphMaterial {
     s.sound_speed[i] = c;
     const std::uint8_t held = s.fixed[i];
     const int free_axes = 3 - (held & 1u) - ((held >> 1) & 1u) - ((held >> 2) & 1u);
-    Real h = free_axes > 0 ? s.h[i] * std::exp(trD * p.dt / free_axes) : s.h[i];
+    Real h = free_axes > 0 ? s.h[i] * std::exp(trD * dt / free_axes) : s.h[i];
     const Real lo = p.hmin * s.h0[i], hi = p.hmax * s.h0[i];
     s.h[i] = h < lo ? lo : (h > hi ? hi : h);
     if (p.art_eps > 0.0) {
@@ -388,8 +394,13 @@ struct SphForce {
     Real acc[3], heat;
     Run r{s, i, p.art_stress != 0, acc, heat};
     dispatchPairLoop(s, r);
-    for (int a = 0; a < 3; ++a) s.a[3 * i + a] = acc[a] + p.gravity[a];
     s.heating[i] = heat;
+    if (s.status[i] == kBondedStatus) {
+      // Bonded: the SPH force alone goes to the parent's nodes, whose step limits the run's.
+      for (int a = 0; a < 3; ++a) s.a[3 * i + a] = acc[a];
+      return;
+    }
+    for (int a = 0; a < 3; ++a) s.a[3 * i + a] = acc[a] + p.gravity[a];
     const Real* vi = &s.v[3 * i];
     const Real speed = std::sqrt(vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
     const Real dt = p.cfl * s.h[i] / (s.sound_speed[i] + speed);
@@ -409,11 +420,13 @@ struct SphForce {
 struct SphIntegrate {
   View<Real> x, v, energy;
   View<const Real> a, contact_force, heating, mass;
-  View<const std::uint8_t> fixed;  ///< bit k: velocity component k held at 0
+  View<const std::uint8_t> fixed;   ///< bit k: velocity component k held at 0
+  View<const std::uint8_t> status;  ///< bonded particles move with their parent, not here
   Real dt_avg, dt;
   Real gravity[3];
   Periodic periodic;
   EJ_HD void operator()(Index i, Real& work) const {
+    if (status[i] == kBondedStatus) return;
     Real gv = 0.0;
     Real a_i[3] = {a[3 * i], a[3 * i + 1], a[3 * i + 2]};
     if (!contact_force.empty()) {

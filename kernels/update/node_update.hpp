@@ -29,6 +29,7 @@ struct NodeUpdateViews {
   View<const std::uint8_t> boundary;
   View<const Real> prescribed_velocity;  ///< 3 per node where a prescribed bit is set
   View<const Real> contact_force;        ///< 3 per node; empty without node contact
+  View<const Real> coupling_force;       ///< 3 per node: bonded particles' SPH forces, or empty
   View<const Real> load;                 ///< 3 per node: applied point loads; empty without
   View<Real> x, v, a;
 };
@@ -60,6 +61,8 @@ struct NodeUpdate {
     }
     if (!s.contact_force.empty())
       for (int i = 0; i < 3; ++i) fn[i] += s.contact_force[3 * n + i];
+    if (!s.coupling_force.empty())
+      for (int i = 0; i < 3; ++i) fn[i] += s.coupling_force[3 * n + i];
     for (int i = 0; i < 3; ++i) {
       const Real f = fn[i];
       const Real f_load = s.load.empty() ? 0.0 : s.load[3 * n + i];

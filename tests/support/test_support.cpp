@@ -51,7 +51,7 @@ class FemHarnessImpl final : public FemHarness {
   }
   void updateElements(Real dt) override { hex_.computeForces(state_, dt); }
   void integrateNodes(Real dt_avg, Real dt_new) override {
-    nodes_.integrate(state_, hex_.cornerForces(), {}, dt_avg, dt_new);
+    nodes_.integrate(state_, hex_.cornerForces(), {}, {}, dt_avg, dt_new);
   }
   driver::Energies energies() const override {
     diagnostics::EnergySources src;

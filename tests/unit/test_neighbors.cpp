@@ -96,7 +96,7 @@ TEST(Neighbors, ListsEqualBruteForceAndSurviveMovesWithinTheSkin) {
     for (Index i = 0; i < c.h.size(); ++i) hmin = std::min(hmin, c.h[i]);
     const Real skin = 0.4 * hmin;
     NeighborSearch s;
-    s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {100000}, skin, none);
+    s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {100000}, skin, none);
     EXPECT_EQ(listed(s), bruteForce(c, skin, none)) << "kind " << kind;
     if (kind == 2) {
       EXPECT_GE(s.stats().levels, 2);
@@ -112,7 +112,7 @@ TEST(Neighbors, ListsEqualBruteForceAndSurviveMovesWithinTheSkin) {
     // Beyond the skin: stale, and a rebuild is exact again.
     for (Index i = 0; i < c.h.size(); ++i) c.x[3 * i] += (i % 2 ? 1.0 : -1.0) * skin;
     EXPECT_TRUE(s.stale<DefaultExecutionSpace>(c.x, c.h));
-    s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {100000}, skin, none);
+    s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {100000}, skin, none);
     EXPECT_EQ(listed(s), bruteForce(c, skin, none)) << "kind " << kind << " after rebuild";
   }
 }
@@ -122,7 +122,7 @@ TEST(Neighbors, BudgetKeepsTheClosestAndCountsTheRest) {
   Cloud c = makeCloud(0, 1);
   const Index budget = 20;
   NeighborSearch s;
-  s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {budget}, 0.0, none);
+  s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {budget}, 0.0, none);
   std::int64_t dropped = 0;
   for (Index i = 0; i < c.h.size(); ++i) {
     std::vector<std::pair<Real, Index>> all;
@@ -148,7 +148,7 @@ TEST(Neighbors, PeriodicImagesAreFound) {
   Cloud c = makeCloud(0, 2);  // 12 x 12 x 12 at 0.1: the box [0, 1.2)^3
   const Periodic per{{1, 1, 0}, {0, 0, 0}, {1.2, 1.2, 0}};
   NeighborSearch s;
-  s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {100000}, 0.02, per);
+  s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {100000}, 0.02, per);
   EXPECT_EQ(listed(s), bruteForce(c, 0.02, per));
 }
 

@@ -197,6 +197,54 @@ TEST(Conversion, PrincipalStrainTriggerFiresAtTheStrainAndNotBefore) {
   EXPECT_EQ(solver->particles().size(), 1);
 }
 
+// A cube crushed at 100 m/s against a fixed base converts when its critical step (l / c with the
+// bulk-viscosity correction, before the step scale) falls below 1.5e-7 s (from 1.81e-7 s at
+// the start): at the first state below it, not before.
+TEST(Conversion, MinimumStepTriggerFiresAtTheStepAndNotBefore) {
+  const std::string deck =
+      "[run]\nend_time = \"5 us\"\n"
+      "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = \"7850 kg/m^3\"\n"
+      "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.0\n"
+      "[[part]]\nname = \"cube\"\nmaterial = \"steel\"\n"
+      "conversion = { min_time_step = \"1.5e-7 s\" }\n"
+      "[[mesh]]\ngenerator = \"box\"\npart = \"cube\"\nmin = [0, 0, 0]\n"
+      "max = [\"1 mm\", \"1 mm\", \"1 mm\"]\ncells = [1, 1, 1]\n"
+      "[[node_set]]\nname = \"base\"\nplane = { axis = \"z\", at = 0 }\n"
+      "[[node_set]]\nname = \"top\"\nplane = { axis = \"z\", at = \"1 mm\" }\n"
+      "[[node_set]]\nname = \"all\"\nall = true\n"
+      "[[boundary]]\nnode_set = \"all\"\nfix = [\"x\", \"y\"]\n"
+      "[[boundary]]\nnode_set = \"base\"\nfix = [\"z\"]\n"
+      "[[boundary]]\nnode_set = \"top\"\nvelocity = { z = \"-100 m/s\" }\n";
+  const scene::Scene s = test::sceneFromString(deck);
+  auto solver = test::makeTestSolver(s);
+  const Real dt0 = solver->hexes().stableStep()[0];
+  // l / c = 1.98e-7 s less the bulk-viscosity term of the -1e5 /s compression rate.
+  EXPECT_GT(dt0, 1.5e-7);
+  EXPECT_LT(dt0, 1e-3 / std::sqrt(200e9 / 7850.0));
+  Real before = dt0;
+  while (converted(*solver) == 0) {
+    ASSERT_LT(solver->time(), 5e-6) << "never converted";
+    before = solver->hexes().stableStep()[0];
+    solver->step();
+  }
+  const Real at = solver->hexes().stableStep()[0];
+  std::printf("converted at t = %.4e s: critical step %.4e s (previous state %.4e s)\n",
+              solver->time(), at, before);
+  EXPECT_GE(before, 1.5e-7);
+  EXPECT_LT(at, 1.5e-7);
+  EXPECT_EQ(solver->particles().size(), 1);
+  // The same limit as erosion: the element erodes at the same state instead.
+  std::string eroding = deck;
+  eroding.replace(eroding.find("conversion = "), std::string("conversion = ").size(), "erosion = ");
+  auto other = test::makeTestSolver(test::sceneFromString(eroding));
+  while (other->hexes().status()[0] == fem::kAlive) {
+    ASSERT_LT(other->time(), 5e-6) << "never eroded";
+    other->step();
+  }
+  EXPECT_EQ(other->hexes().status()[0], fem::kEroded);
+  EXPECT_EQ(other->time(), solver->time());
+}
+
 TEST(Conversion, DeckErrors) {
   for (const auto& [conv, what] : std::vector<std::pair<std::string, std::string>>{
            {"{ nq = 4, failure_time = 1e-6 }", "must be 1, 2 or 3"},

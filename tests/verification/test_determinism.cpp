@@ -56,6 +56,12 @@ TEST(Determinism, ConversionIsBitwiseIdenticalAcrossThreads) {
   expectSameEverywhere("charge_conversion.toml", "10 us");  // converts at 4 us
 }
 
+// Bonded particles on a plate whose elements convert by strain from about 1 us on: releases,
+// reactions gathered to the nodes, the parents' heating.
+TEST(Determinism, BondedParticlesAreBitwiseIdenticalAcrossThreads) {
+  expectSameEverywhere("bonded_impact.toml", "4 us");
+}
+
 TEST(Determinism, BlastMaterialsAreBitwiseIdenticalAcrossThreads) {
   expectSameEverywhere("blast_materials.toml", "3 us");
 }

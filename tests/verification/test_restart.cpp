@@ -64,6 +64,13 @@ TEST(Restart, ConversionContinuesBitForBit) {
   expectRestartIsExact("charge_conversion.toml", {}, 24);
 }
 
+// Bonded particles released by strain from about cycle 35 on: restarts among the releases,
+// one with the particles re-sorted at every list build.
+TEST(Restart, BondedParticlesContinueBitForBit) {
+  expectRestartIsExact("bonded_impact.toml", {}, 50);
+  expectRestartIsExact("bonded_impact.toml", {"sph.reorder_interval=1"}, 70);
+}
+
 TEST(Restart, ContactContinuesBitForBit) {
   expectRestartIsExact("contact_plate.toml", {}, 60);
 }

@@ -44,6 +44,7 @@ const std::vector<Case>& cases() {
       {"sph_impact.toml", {"sph.reorder_interval=1"}, 80},
       {"contact_plate.toml", {}, 120},
       {"charge_conversion.toml", {}, 0},
+      {"bonded_impact.toml", {}, 0},
   };
   return c;
 }

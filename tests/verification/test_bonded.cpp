@@ -1,0 +1,228 @@
+/// \file
+/// Bonded (ghost) particles of the hybrid method (issue 15): free particles driven at a
+/// transition zone are stopped by its bonded particles without passing into the mesh, and the
+/// reaction reaches the parent nodes (linear momentum of nodes and free particles conserved to
+/// round-off in an isolated system); without the zone the same particles pass into the mesh.
+/// Bonded particles sit exactly on their parent's shape-function interpolation. An adaptable
+/// element converts by releasing its bonded particles with mass and momentum conserved to
+/// round-off. On every backend.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+
+#include "kernels/fem/hex8_geometry.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace ejecta {
+namespace {
+
+constexpr const char* kSteel =
+    "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = \"7850 kg/m^3\"\n"
+    "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.3\n";
+
+/// A 4 x 4 x 2 mm steel wall of 1 mm elements (top face at z = 0) and a 2 x 2 x 1 mm block of
+/// steel particles (0.5 mm spacing) on it, moving down at 100 m/s. `wall_conversion` is the
+/// wall's conversion table (empty: plain FEM). Nothing else acts: an isolated system.
+std::string wallDeck(const std::string& wall_conversion) {
+  std::ostringstream d;
+  // CFL 0.05: the SPH energy error through the impact is a time-integration error (issue 13;
+  // it falls with the step for all-SPH and hybrid alike), small enough here to test the balance.
+  d << "[run]\nend_time = \"6 us\"\n[sph]\ncfl = 0.05\n"
+    << kSteel << "[[part]]\nname = \"wall\"\nmaterial = \"steel\"\n";
+  if (!wall_conversion.empty()) d << "conversion = " << wall_conversion << "\n";
+  d << "[[part]]\nname = \"block\"\nmaterial = \"steel\"\n"
+    << "[[mesh]]\ngenerator = \"box\"\npart = \"wall\"\nmin = [\"-2 mm\", \"-2 mm\", \"-2 mm\"]\n"
+    << "max = [\"2 mm\", \"2 mm\", \"0 mm\"]\ncells = [4, 4, 2]\n"
+    << "[[particles]]\npart = \"block\"\ngenerator = \"box\"\n"
+    << "min = [\"-1 mm\", \"-1 mm\", \"0 mm\"]\nmax = [\"1 mm\", \"1 mm\", \"1 mm\"]\n"
+    << "spacing = \"0.5 mm\"\nvelocity = [0, 0, \"-100 m/s\"]\n";
+  return d.str();
+}
+
+/// Linear momentum of the nodes and the free particles (bonded ones are their parents').
+void momentum(const driver::Solver& s, Real p[3]) {
+  p[0] = p[1] = p[2] = 0.0;
+  const NodeState& N = s.nodes();
+  for (Index n = 0; n < N.size(); ++n)
+    for (int a = 0; a < 3; ++a) p[a] += N.mass()[n] * N.velocity()[3 * n + a];
+  const ParticleState& P = s.particles();
+  for (Index i = 0; i < P.size(); ++i)
+    if (P.status()[i] != kParticleBonded)
+      for (int a = 0; a < 3; ++a) p[a] += P.mass()[i] * P.velocity()[3 * i + a];
+}
+
+/// Lowest z of the block's free particles and of the wall's top nodes.
+struct Heights {
+  Real particle = 1e300, top = 1e300;
+};
+Heights heights(const driver::Solver& s) {
+  Heights h;
+  const ParticleState& P = s.particles();
+  for (Index i = 0; i < P.size(); ++i)
+    if (P.status()[i] != kParticleBonded)
+      h.particle = std::min(h.particle, P.position()[3 * i + 2]);
+  const NodeState& N = s.nodes();
+  for (Index n = 0; n < N.size(); ++n)
+    if (std::fabs(s.scene().mesh.x[3 * n + 2]) < 1e-9)
+      h.top = std::min(h.top, N.position()[3 * n + 2]);
+  return h;
+}
+
+TEST(Bonded, TransitionZoneStopsFreeParticlesAndTheReactionReachesTheNodes) {
+  const scene::Scene s = test::sceneFromString(wallDeck("{ nq = 2, zone = \"transition\" }"));
+  auto solver = test::makeTestSolver(s);
+  const ParticleState& P = solver->particles();
+  Index bonded = 0;
+  for (Index i = 0; i < P.size(); ++i) bonded += P.status()[i] == kParticleBonded;
+  ASSERT_EQ(bonded, 32 * 8);  // 32 elements x nq^3
+  ASSERT_EQ(P.size() - bonded, 4 * 4 * 2);
+  Real p0[3];
+  momentum(*solver, p0);
+  const Real scale = std::fabs(p0[2]);
+  Real worst = 0.0, lowest_gap = 1e300;
+  while (solver->time() < s.run.end_time) {
+    solver->step();
+    Real p[3];
+    momentum(*solver, p);
+    for (int a = 0; a < 3; ++a) worst = std::max(worst, std::fabs(p[a] - p0[a]));
+    const Heights h = heights(*solver);
+    lowest_gap = std::min(lowest_gap, h.particle - h.top);
+  }
+  // Action and reaction: every SPH force on a bonded particle reaches its parent's nodes, so the
+  // total momentum changes by round-off only (a lost reaction would change it by the block's
+  // whole momentum change, which is about half of p0 here).
+  EXPECT_LT(worst, 1e-12 * scale) << "momentum drift " << worst << " of " << scale;
+  // The block was stopped above the wall: no free particle went below the wall's top face (0.6
+  // mm of free travel in 6 us; a quarter spacing is the most the kernel's soft repulsion may
+  // let a particle centre dip; measured: it stays 0.24 mm above at CFL 0.3).
+  EXPECT_GT(lowest_gap, -0.125e-3) << "a free particle passed into the mesh";
+  // The reaction moved the wall: most of the block's momentum went into the nodes.
+  Real wall_p = 0.0;
+  for (Index n = 0; n < solver->nodes().size(); ++n)
+    wall_p += solver->nodes().mass()[n] * solver->nodes().velocity()[3 * n + 2];
+  EXPECT_LT(wall_p, 0.3 * p0[2]) << "wall momentum " << wall_p << " of " << p0[2];
+  // The pair work is booked on both sides (the bonded share in the parents' internal energy),
+  // so what is left is the SPH impact's time-integration error, first order in the step
+  // (issue 13). Measured on this impact, energy ratio - 1 at SPH CFL 0.3 / 0.1 / 0.05 / 0.03:
+  // hybrid +5.5 / +1.8 / +0.88 / +0.53 %, the same impact all-SPH (the wall as particles)
+  // +3.9 / +1.2 / +0.56 / +0.33 %. A lost bonded share would leave ~20 % of the block's energy
+  // unbooked whatever the step.
+  const Real ratio = solver->energies().ratio;
+  EXPECT_NEAR(ratio, 1.0, 0.015);
+  std::printf(
+      "momentum drift %.3e of %.3e; lowest gap %.4e m; wall momentum %.4e of %.4e; "
+      "energy ratio %.6f\n",
+      worst, scale, lowest_gap, wall_p, p0[2], ratio);
+}
+
+// The control that makes the test above meaningful: with no bonded particles the free particles
+// do not see the mesh and fly into it.
+TEST(Bonded, WithoutTheZoneTheParticlesPassIntoTheMesh) {
+  const scene::Scene s = test::sceneFromString(wallDeck(""));
+  auto solver = test::makeTestSolver(s);
+  while (solver->time() < s.run.end_time) solver->step();
+  const Heights h = heights(*solver);
+  // 0.6 mm of free travel from 0.25 mm above (measured: 0.35 mm below the top face).
+  EXPECT_LT(h.particle - h.top, -0.25e-3);
+}
+
+// Bonded particles are where their parent's shape functions put them, with its density.
+TEST(Bonded, BondedParticlesRideTheirParent) {
+  const scene::Scene s = test::sceneFromString(wallDeck("{ nq = 3, zone = \"transition\" }"));
+  auto solver = test::makeTestSolver(s);
+  for (int k = 0; k < 60; ++k) solver->step();
+  const ParticleState& P = solver->particles();
+  const HexState& H = solver->hexes();
+  const auto& x = solver->nodes().position();
+  Real worst = 0.0;
+  Index checked = 0;
+  for (Index i = 0; i < P.size(); ++i) {
+    if (P.status()[i] != kParticleBonded) continue;
+    const Index e = P.parent()[i];
+    Real N[8];
+    const Real* xi = &P.naturalCoordinates()[3 * i];
+    fem::hex8ShapeFunctions(xi[0], xi[1], xi[2], N);
+    for (int a = 0; a < 3; ++a) {
+      Real xa = 0.0;
+      for (int I = 0; I < 8; ++I) xa += N[I] * x[3 * H.connectivity()[8 * e + I] + a];
+      worst = std::max(worst, std::fabs(xa - P.position()[3 * i + a]));
+    }
+    EXPECT_EQ(P.density()[i], H.density()[e]);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 32 * 27);
+  EXPECT_LT(worst, 1e-15);  // the same sums in the same order, at the same nodal positions
+}
+
+/// A 2 x 2 x 2 steel block of 1 mm cells moving and spinning, adaptable with nq.
+std::string blockDeck(int nq) {
+  std::ostringstream d;
+  d << "[run]\nend_time = \"3 us\"\n"
+    << kSteel << "[[part]]\nname = \"block\"\nmaterial = \"steel\"\n"
+    << "conversion = { nq = " << nq << ", failure_time = \"1 us\", zone = \"adaptable\" }\n"
+    << "[[mesh]]\ngenerator = \"box\"\npart = \"block\"\nmin = [0, 0, 0]\n"
+    << "max = [\"2 mm\", \"2 mm\", \"2 mm\"]\ncells = [2, 2, 2]\n"
+    << "[[initial_velocity]]\npart = \"block\"\nvelocity = [\"30 m/s\", \"-10 m/s\", \"5 m/s\"]\n"
+    << "angular_velocity = [0, 0, 20000]\ncenter = [\"1 mm\", \"1 mm\", \"1 mm\"]\n";
+  return d.str();
+}
+
+TEST(Bonded, AdaptableElementsConvertByReleasingTheirParticles) {
+  for (int nq : {1, 2, 3}) {
+    const scene::Scene s = test::sceneFromString(blockDeck(nq));
+    auto solver = test::makeTestSolver(s);
+    const ParticleState& P = solver->particles();
+    const Index n = 8 * nq * nq * nq;
+    ASSERT_EQ(P.size(), n);
+    auto bondedCount = [&] {
+      Index b = 0;
+      for (Index i = 0; i < P.size(); ++i) b += P.status()[i] == kParticleBonded;
+      return b;
+    };
+    EXPECT_EQ(bondedCount(), n);
+    Real p_before[3] = {0, 0, 0}, mass_before = 0, ratio_before = 0;
+    while (bondedCount() == n) {
+      ASSERT_LT(solver->time(), 1.1e-6) << "nothing released at the failure time";
+      momentum(*solver, p_before);
+      mass_before = 0.0;
+      for (Index k = 0; k < solver->nodes().size(); ++k) mass_before += solver->nodes().mass()[k];
+      ratio_before = solver->energies().ratio;
+      solver->step();
+    }
+    EXPECT_GE(solver->time(), 1e-6);
+    EXPECT_EQ(bondedCount(), 0) << "every element converts at once";
+    EXPECT_EQ(P.size(), n) << "released in place: no births";
+    Real p[3], mass = 0.0;
+    momentum(*solver, p);
+    for (Index i = 0; i < P.size(); ++i) mass += P.mass()[i];
+    for (Index k = 0; k < solver->nodes().size(); ++k) mass += solver->nodes().mass()[k];
+    const Real scale = std::fabs(p_before[0]) + std::fabs(p_before[1]) + std::fabs(p_before[2]);
+    EXPECT_NEAR(mass, mass_before, 1e-12 * mass_before) << "nq " << nq;
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(p[a], p_before[a], 1e-12 * scale) << a;
+    const auto e = solver->energies();
+    EXPECT_GT(e.conversion, 0.0);
+    // As for births (test_conversion.cpp): the booked conversion energy keeps the balance.
+    EXPECT_NEAR(e.ratio, ratio_before, 1e-5) << "nq " << nq;
+    std::printf("nq %d: released %d particles, conversion energy %.4e J, ratio %.8f -> %.8f\n", nq,
+                static_cast<int>(n), e.conversion, ratio_before, e.ratio);
+  }
+}
+
+TEST(Bonded, DeckErrors) {
+  try {
+    test::sceneFromString(wallDeck("{ nq = 2, zone = \"ghost\" }"));
+    ADD_FAILURE() << "an unknown zone was accepted";
+  } catch (const io::DeckError& e) {
+    EXPECT_NE(std::string(e.what()).find("zone"), std::string::npos) << e.what();
+  }
+  // A transition zone needs no trigger (it never converts); an adaptable one does.
+  EXPECT_NO_THROW(test::sceneFromString(wallDeck("{ zone = \"transition\" }")));
+  EXPECT_THROW(test::sceneFromString(wallDeck("{ zone = \"adaptable\" }")), io::DeckError);
+}
+
+}  // namespace
+}  // namespace ejecta
