@@ -13,3 +13,6 @@ set_target_properties(bench_contact PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_
 add_executable(bench_output bench_output.cpp)
 target_link_libraries(bench_output PRIVATE ejecta_core benchmark::benchmark ejecta_warnings)
 set_target_properties(bench_output PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_executable(bench_hybrid bench_hybrid.cpp)
+target_link_libraries(bench_hybrid PRIVATE ejecta_core benchmark::benchmark ejecta_warnings)
+set_target_properties(bench_hybrid PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -86,6 +86,10 @@ class SolverImpl final : public Solver {
     }
     if (plan_.uses(scene::kSystemContact))
       contact_.setup(s, state_.nodes, state_.particles, target_mass);
+    if (s.run.method == scene::Method::Sph && conversion_.active()) {
+      // All-SPH from the same mesh: every element that can convert does so now.
+      convert(conversion_.convertible(state_));
+    }
     computeForces(0.0);  // forces and stable step of the initial state
     state_.clock.dt_initial = state_.clock.dt_next;
     state_.budget.initial_total = energies().total;
@@ -231,7 +235,7 @@ class SolverImpl final : public Solver {
     StepLimit hex, sph;
     if (running(scene::kSystemHex)) {
       hex = hex_.computeForces(state_, dt);
-      sph_.ride(state_);  // bonded particles onto this state, before conversion reads them
+      sph_.ride(state_);  // bonded particles of awake parents onto this state
       // After the element pass (the triggers see this state's strain), before the particles'.
       if (conversion_.active() && dt > 0.0) convertElements();
       if (conversion_.erodes() && dt > 0.0) erodeElements();
@@ -265,8 +269,8 @@ class SolverImpl final : public Solver {
   /// FEM -> SPH conversion at the new state, after the element pass: the due elements become
   /// particles (births) with this state's stress and energy, retire, leave the contact
   /// surfaces and stop loading their nodes.
-  void convertElements() {
-    const std::vector<Index> elems = conversion_.due(state_);
+  void convertElements() { convert(conversion_.due(state_)); }
+  void convert(const std::vector<Index>& elems) {
     if (elems.empty()) return;
     // Bonded particles of adaptable elements are freed in place; uncoupled elements make new
     // particles (births, which also tell the systems of the freed ones).

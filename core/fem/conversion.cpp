@@ -66,7 +66,9 @@ Real fromParent(const scene::Scene& sc, const State& st, Index e, int a, int b, 
   P.density()[i] = H.density()[e];
   P.volume()[i] = m / H.density()[e];
   P.spacing()[i] = spacing;
-  P.initialSmoothingLength()[i] = pt.sph.cslh * spacing;
+  const Real h_spacing =
+      pt.conversion.h_from_current_volume ? std::cbrt(H.volume()[e] * share) : spacing;
+  P.initialSmoothingLength()[i] = pt.sph.cslh * h_spacing;
   P.smoothingLength()[i] = P.initialSmoothingLength()[i];
   P.energy()[i] = H.energy()[e];
   P.heating()[i] = 0.0;
@@ -156,6 +158,15 @@ std::vector<Index> Conversion::due(const State& st) const {
       });
 }
 
+std::vector<Index> Conversion::convertible(const State& st) const {
+  return aliveWhere(
+      st.hexes, [&](Index p) { return scene_->parts[p].conversion.on; },
+      [&](Index, Index e) {
+        return role_[e] == scene::ElementRole::Uncoupled ||
+               role_[e] == scene::ElementRole::Adaptable;
+      });
+}
+
 std::vector<Index> Conversion::dueForErosion(const State& st) const {
   const HexState& H = st.hexes;
   return aliveWhere(
@@ -201,10 +212,37 @@ Index Conversion::release(State& st, const std::vector<Index>& elems) {
     if (role_[e] == scene::ElementRole::Adaptable) converting[e] = 1, any = true;
   if (!any) return 0;
   const int hs = P.historyStride();
+  const auto& xn = st.nodes.position();
+  const auto& vn = st.nodes.velocity();
   Index n = 0;
   for (Index i = 0; i < P.size(); ++i) {
     const Index e = P.parent()[i];
     if (P.status()[i] != kParticleBonded || !converting[e]) continue;
+    // On the parent at this state (a bonded particle of a parent far from free particles is
+    // not ridden each cycle): as SphSystem::ride places it.
+    Real N[8];
+    const Real* xi = &P.naturalCoordinates()[3 * i];
+    hex8ShapeFunctions(xi[0], xi[1], xi[2], N);
+    for (int a = 0; a < 3; ++a) {
+      Real p = 0.0, u = 0.0;
+      for (int I = 0; I < 8; ++I) {
+        const Index node = H.connectivity()[8 * e + I];
+        p += N[I] * xn[3 * node + a];
+        u += N[I] * vn[3 * node + a];
+      }
+      P.position()[3 * i + a] = p, P.velocity()[3 * i + a] = u;
+    }
+    P.density()[i] = H.density()[e];
+    P.volume()[i] = P.mass()[i] / H.density()[e];
+    P.energy()[i] = H.energy()[e];
+    for (int k = 0; k < 6; ++k) P.stress()[6 * i + k] = H.stress()[6 * e + k];
+    P.plasticStrain()[i] = H.plasticStrain()[e];
+    // h0 was CSLH x the undeformed spacing (the bonded particle's); `h = "current"` takes the
+    // spacing of the parent's current volume instead.
+    const scene::Part& pt = scene_->parts[H.part()[e]];
+    if (pt.conversion.h_from_current_volume)
+      P.initialSmoothingLength()[i] *= std::cbrt(H.volume()[e] / H.initialVolume()[e]);
+    P.smoothingLength()[i] = P.initialSmoothingLength()[i];
     const Real* u = &P.velocity()[3 * i];
     particle_ke_[H.part()[e]] += 0.5 * P.mass()[i] * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
     const int mat_history = scene_->materials[scene_->parts[H.part()[e]].material].historyStride();

@@ -32,6 +32,9 @@ class Conversion {
 
   /// Alive elements of converting parts whose trigger fires at the state's time, in index order.
   std::vector<Index> due(const State& st) const;
+  /// Alive elements that can convert (uncoupled and adaptable roles), in index order: the
+  /// all-SPH method converts them at t = 0.
+  std::vector<Index> convertible(const State& st) const;
   /// Alive elements of eroding parts past a limit ([[part]] erosion), in index order.
   std::vector<Index> dueForErosion(const State& st) const;
   /// Some part erodes by a limit.
@@ -42,8 +45,8 @@ class Conversion {
   /// `born` of P (sub-cells x fastest). Adds the particles' kinetic energy per part for
   /// retire().
   void fill(const State& st, const std::vector<Index>& elems, ParticleState& P, Range born);
-  /// Frees the bonded particles of elems (placed on this state by SphSystem::ride): status
-  /// born (then active), no parent, the parent's material history. Adds their kinetic energy per
+  /// Frees the bonded particles of elems, placed on the parent at this state: status born
+  /// (then active), no parent, the parent's material history. Adds their kinetic energy per
   /// part for retire(). Returns how many.
   Index release(State& st, const std::vector<Index>& elems);
   /// Retires the elements (after fill): status converted, mass zero, their nodes' shares

@@ -14,6 +14,7 @@
 #include "core/io/log.hpp"
 #include "core/scene/mesh_quality.hpp"
 #include "ejecta_version.hpp"
+#include "kernels/fem/hex8_element_update.hpp"
 
 namespace ejecta::io {
 
@@ -43,15 +44,31 @@ std::vector<std::string> bannerLines(const scene::Scene& s, const State& st, con
                 " thread(s) x 1 rank");
   out.push_back("  mesh:     " + std::to_string(nn) + " nodes, " + std::to_string(ne) +
                 " hexahedra, " + std::to_string(np) + " SPH particles");
-  std::vector<Index> count(s.parts.size(), 0), pcount(s.parts.size(), 0);
-  for (Index e = 0; e < ne; ++e) ++count[st.hexes.part()[e]];
-  for (Index i = 0; i < np; ++i) ++pcount[st.particles.part()[i]];
-  for (std::size_t p = 0; p < s.parts.size(); ++p)
-    out.push_back("    part '" + s.parts[p].name + "': " +
-                  (pcount[p] > 0 ? std::to_string(pcount[p]) + " particles"
-                                 : std::to_string(count[p]) + " elements") +
-                  ", material '" + s.materials[s.parts[p].material].name + "' (" +
-                  s.materials[s.parts[p].material].modelName() + ")");
+  std::vector<Index> count(s.parts.size(), 0), pcount(s.parts.size(), 0), bonded(s.parts.size(), 0);
+  for (Index e = 0; e < ne; ++e) count[st.hexes.part()[e]] += st.hexes.status()[e] == fem::kAlive;
+  for (Index i = 0; i < np; ++i) {
+    ++pcount[st.particles.part()[i]];
+    bonded[st.particles.part()[i]] += st.particles.status()[i] == kParticleBonded;
+  }
+  bool converts = false;
+  for (std::size_t p = 0; p < s.parts.size(); ++p) {
+    std::string what;
+    if (count[p] > 0 || pcount[p] == 0) what = std::to_string(count[p]) + " elements";
+    if (pcount[p] > 0)
+      what += (what.empty() ? "" : ", ") + std::to_string(pcount[p]) + " particles" +
+              (bonded[p] > 0 ? " (" + std::to_string(bonded[p]) + " bonded)" : "");
+    converts |= s.parts[p].conversion.on;
+    out.push_back("    part '" + s.parts[p].name + "': " + what + ", material '" +
+                  s.materials[s.parts[p].material].name + "' (" +
+                  s.materials[s.parts[p].material].modelName() + ")" +
+                  (s.parts[p].conversion.on ? ", converts" : ""));
+  }
+  const char* method = s.run.method == scene::Method::Fem   ? "fem (no conversion)"
+                       : s.run.method == scene::Method::Sph ? "sph (convertible elements are "
+                                                              "particles from t = 0)"
+                                                            : "hybrid";
+  if (converts || s.run.method != scene::Method::Hybrid)
+    out.push_back(std::string("  method:   ") + method);
   for (const std::string& ph : f.phases) out.push_back("  phase    " + ph);
   if (f.neighbors && np > 0) {
     const auto& n = *f.neighbors;
@@ -84,6 +101,16 @@ std::vector<std::string> bannerLines(const scene::Scene& s, const State& st, con
   return out;
 }
 
+namespace {
+
+Index bondedCount(const ParticleState& P) {
+  Index n = 0;
+  for (Index i = 0; i < P.size(); ++i) n += P.status()[i] == kParticleBonded;
+  return n;
+}
+
+}  // namespace
+
 void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, const RunFacts& f,
                   const RunOutcome& o) {
   const Index ne = st.hexes.size(), nn = st.nodes.size(), np = st.particles.size();
@@ -98,6 +125,9 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
   j["deck"] = s.deck_path;
   j["deck_hash"] = s.deck_hash;
   j["title"] = s.run.title;
+  j["method"] = s.run.method == scene::Method::Fem   ? "fem"
+                : s.run.method == scene::Method::Sph ? "sph"
+                                                     : "hybrid";
   j["backend"] = f.backend;
   j["threads"] = f.threads;
   j["ranks"] = 1;
@@ -120,6 +150,7 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
   j["counts"] = {{"nodes", nn},
                  {"elements", ne},
                  {"particles", np},
+                 {"bonded_particles", bondedCount(st.particles)},
                  {"eroded_elements", f.eroded},
                  {"converted_elements", diagnostics::convertedCount(st.hexes)}};
   const diagnostics::Energies& e = o.energies;

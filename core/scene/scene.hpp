@@ -14,8 +14,14 @@
 
 namespace ejecta::scene {
 
+/// How the deck's conversion settings are used ([run] method): as written (hybrid), not at all
+/// (fem: every part stays elements), or at t = 0 (sph: every element that could convert is
+/// particles from the start, built from the same mesh). One deck, three methods to compare.
+enum class Method : std::uint8_t { Hybrid, Fem, Sph };
+
 struct RunConfig {
   std::string title;
+  Method method = Method::Hybrid;
   Real end_time = 0;
   Real tssf = 0.9;              ///< time-step scale factor
   Real dt_max = 0;              ///< 0: no cap
@@ -86,6 +92,9 @@ struct ConversionSettings {
   Real failure_time = 0;      ///< t at or past this converts (0: no time trigger)
   Real principal_strain = 0;  ///< largest principal strain at or past this (0: none)
   Real min_time_step = 0;     ///< the element's critical step below this (s; 0: none)
+  /// h0 of the new particles: CSLH x the undeformed particle spacing (LS-DYNA's rule), or
+  /// CSLH x the spacing of the parent's current volume (`h = "current"`).
+  bool h_from_current_volume = false;
 };
 
 /// A part's `erosion = { ... }` (LS-DYNA's *MAT_ADD_EROSION): an alive element erodes (stops

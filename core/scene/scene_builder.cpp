@@ -46,6 +46,8 @@ void readRun(io::DeckTable& root, Scene& s) {
   s.run.title = run.optString("title").value_or("");
   s.run.end_time = run.quantity("end_time", d::Time);
   if (!(s.run.end_time > 0.0)) run.error("end_time", "must be positive");
+  const std::string method = run.choice("method", {"hybrid", "fem", "sph"}, "hybrid");
+  s.run.method = method == "fem" ? Method::Fem : method == "sph" ? Method::Sph : Method::Hybrid;
   s.run.tssf = run.number("time_step_scale", 0.9);
   if (!(s.run.tssf > 0.0 && s.run.tssf <= 1.0))
     run.error("time_step_scale", "must lie in (0, 1] for a stable central-difference step");
@@ -206,6 +208,13 @@ void readParts(io::DeckTable& root, Scene& s) {
       if (c.failure_time < 0.0) cv->error("failure_time", "must not be negative");
       c.principal_strain = cv->number("principal_strain", 0.0);
       if (c.principal_strain < 0.0) cv->error("principal_strain", "must not be negative");
+      const std::string h = cv->choice("h", {"undeformed", "current", "auto"}, "undeformed");
+      if (h == "auto")
+        cv->error("h",
+                  "\"auto\" (an anisotropic h from the deformation gradient) is not implemented "
+                  "yet; \"current\" is its isotropic form (CSLH x the spacing of the parent's "
+                  "current volume)");
+      c.h_from_current_volume = h == "current";
       c.min_time_step = cv->quantity("min_time_step", d::Time, 0.0);
       if (c.min_time_step < 0.0) cv->error("min_time_step", "must not be negative");
       // Transition elements never convert: their table sets only the bonded particles.
@@ -489,6 +498,8 @@ Scene buildScene(io::Deck& deck) {
   }
   if (s.materials.empty()) root.errorHere("the deck defines no [[material]]");
   readParts(root, s);
+  if (s.run.method == Method::Fem)
+    for (Part& p : s.parts) p.conversion.on = false;  // all-FEM: no particle from any element
   readMeshes(root, s);
   readParticles(root, s);
   readSphConfig(root, s);

@@ -140,7 +140,7 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
 }
 
 template <class Exec>
-bool NeighborSearch::stale(const Array<Real>& x, const Array<Real>& h) const {
+Real NeighborSearch::motion(const Array<Real>& x, const Array<Real>& h) const {
   const auto xb = x_build_.cview(), hb = h_build_.cview(), xv = x.cview(), hv = h.cview();
   Real worst = 0.0;
   parallel_reduce<Exec>(
@@ -156,7 +156,7 @@ bool NeighborSearch::stale(const Array<Real>& x, const Array<Real>& h) const {
         if (s > m) m = s;
       },
       Max<Real>(worst));
-  return 2.0 * worst >= skin_;
+  return worst;
 }
 
 std::vector<Index> NeighborSearch::cellOrder(const Array<Real>& x, const Array<Real>& h,
@@ -187,7 +187,7 @@ std::vector<Index> NeighborSearch::cellOrder(const Array<Real>& x, const Array<R
   template void NeighborSearch::build<Exec>(const Array<Real>&, const Array<Real>&,            \
                                             const Array<Index>&, const Array<std::uint8_t>&,   \
                                             const std::vector<Index>&, Real, const Periodic&); \
-  template bool NeighborSearch::stale<Exec>(const Array<Real>&, const Array<Real>&) const;
+  template Real NeighborSearch::motion<Exec>(const Array<Real>&, const Array<Real>&) const;
 EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_NEIGHBOR_INSTANTIATE)
 
 }  // namespace ejecta::sph

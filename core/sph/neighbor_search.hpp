@@ -33,7 +33,12 @@ class NeighborSearch {
   /// True when some pair may have come within reach since the last build:
   /// 2 max|x - x_build| + 2 max(h - h_build) >= skin.
   template <class Exec>
-  bool stale(const Array<Real>& x, const Array<Real>& h) const;
+  bool stale(const Array<Real>& x, const Array<Real>& h) const {
+    return 2.0 * motion<Exec>(x, h) >= skin_;
+  }
+  /// max |x - x_build| + max(h - h_build, 0) over the particles.
+  template <class Exec>
+  Real motion(const Array<Real>& x, const Array<Real>& h) const;
 
   /// Restart archive: the positions and h of the last build and the build count; restore()
   /// rebuilds the same lists from them.

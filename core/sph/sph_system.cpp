@@ -2,6 +2,7 @@
 /// SphSystem<Exec>: per-part set-up, neighbour upkeep and the SPH force pass.
 #include "core/sph/sph_system.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -24,7 +25,7 @@ Periodic scenePeriodic(const scene::Scene& s) {
 }
 
 template <class Exec>
-void SphSystem<Exec>::setup(const scene::Scene& s, const State& st) {
+void SphSystem<Exec>::setup(const scene::Scene& s, State& st) {
   scene_ = &s;
   const ParticleState& P = st.particles;
   for (const scene::Part& part : s.parts)
@@ -66,6 +67,7 @@ void SphSystem<Exec>::setup(const scene::Scene& s, const State& st) {
     bond_bounds_[kBondStride * p + 1] = s.parts[p].sph.hmax;
   }
   indexBonded(st);
+  has_bonding_ = bonded_count_ > 0;
   buildNeighbors(st);
 }
 
@@ -77,42 +79,48 @@ void SphSystem<Exec>::indexBonded(const State& st) {
   for (Index i = 0; i < P.size(); ++i) bonded_count_ += P.status()[i] == kParticleBonded ? 1 : 0;
   free_count_ = P.size() - bonded_count_;
   if (bonded_count_ == 0 && coupling_force_.size() == 0) return;
-  // Node -> (particle, corner) and element -> particle, both in particle order.
+  // Element -> particle, in particle order (the node CSR of the reactions is built per list
+  // build, over the bonded particles with a free neighbour: indexPasses).
   const Index nn = st.nodes.size(), ne = H.size();
   node_bond_offset_.resize(nn + 1);
   elem_bond_offset_.resize(ne + 1);
-  node_bond_offset_.fill(0);
   elem_bond_offset_.fill(0);
-  for (Index i = 0; i < P.size(); ++i) {
-    if (P.status()[i] != kParticleBonded) continue;
-    const Index e = P.parent()[i];
-    ++elem_bond_offset_[e + 1];
-    for (int I = 0; I < 8; ++I) ++node_bond_offset_[H.connectivity()[8 * e + I] + 1];
-  }
-  for (Index n = 0; n < nn; ++n) node_bond_offset_[n + 1] += node_bond_offset_[n];
+  for (Index i = 0; i < P.size(); ++i)
+    if (P.status()[i] == kParticleBonded) ++elem_bond_offset_[P.parent()[i] + 1];
   for (Index e = 0; e < ne; ++e) elem_bond_offset_[e + 1] += elem_bond_offset_[e];
-  node_bond_.resize(node_bond_offset_[nn]);
   elem_bond_.resize(elem_bond_offset_[ne]);
-  std::vector<Index> nfill(node_bond_offset_.data(), node_bond_offset_.data() + nn);
   std::vector<Index> efill(elem_bond_offset_.data(), elem_bond_offset_.data() + ne);
-  for (Index i = 0; i < P.size(); ++i) {
-    if (P.status()[i] != kParticleBonded) continue;
-    const Index e = P.parent()[i];
-    elem_bond_[efill[e]++] = i;
-    for (int I = 0; I < 8; ++I) node_bond_[nfill[H.connectivity()[8 * e + I]]++] = 8 * i + I;
-  }
+  for (Index i = 0; i < P.size(); ++i)
+    if (P.status()[i] == kParticleBonded) elem_bond_[efill[P.parent()[i]]++] = i;
   coupling_force_.resize(3 * nn);
   parent_power_.resize(ne);
+  parent_power_.fill(0.0);
+  std::vector<Index> elems, nodes;
+  for (Index e = 0; e < ne; ++e)
+    if (elem_bond_offset_[e + 1] > elem_bond_offset_[e]) {
+      elems.push_back(e);
+      for (int I = 0; I < 8; ++I) nodes.push_back(H.connectivity()[8 * e + I]);
+    }
+  std::sort(nodes.begin(), nodes.end());
+  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+  bond_elems_.resize(static_cast<Index>(elems.size()));
+  std::copy(elems.begin(), elems.end(), bond_elems_.begin());
+  bond_nodes_.resize(static_cast<Index>(nodes.size()));
+  std::copy(nodes.begin(), nodes.end(), bond_nodes_.begin());
+  awake_.resize(ne);
 }
 
 template <class Exec>
-void SphSystem<Exec>::ride(State& st) {
-  if (bonded_count_ == 0) return;
+void SphSystem<Exec>::ride(State& st, bool all) {
+  if (bonded_count_ == 0 || (!all && free_count_ == 0)) return;
   ParticleState& P = st.particles;
   const HexState& H = st.hexes;
   BondedRide r;
-  r.status = P.status().cview();
-  r.parent = P.parent().cview();
+  r.elems = bond_elems_.cview();
+  r.awake = awake_.cview();
+  r.all = all ? 1 : 0;
+  r.offset = elem_bond_offset_.cview();
+  r.particle = elem_bond_.cview();
   r.part = P.part().cview();
   r.xi = P.naturalCoordinates().cview();
   r.mass = P.mass().cview();
@@ -137,7 +145,98 @@ void SphSystem<Exec>::ride(State& st) {
   r.e_volume = H.volume().cview();
   r.e_volume0 = H.initialVolume().cview();
   r.bounds = bond_bounds_.cview();
-  parallel_for<Exec>("ejecta::sph::bonded_ride", P.all(), r);
+  parallel_for<Exec>("ejecta::sph::bonded_ride", Range{0, bond_elems_.size()}, r);
+}
+
+template <class Exec>
+void SphSystem<Exec>::markAwake(State& st, bool record_build) {
+  if (bonded_count_ == 0) return;
+  const ParticleState& P = st.particles;
+  const HexState& H = st.hexes;
+  const auto count = neighbors_.counts();
+  awake_.fill(0);
+  for (Index k = 0; k < bond_elems_.size(); ++k) {
+    const Index e = bond_elems_[k];
+    for (Index q = elem_bond_offset_[e]; q < elem_bond_offset_[e + 1]; ++q)
+      if (count[elem_bond_[q]] > 0) awake_[e] = 1;
+  }
+  // The SPH pair passes run over the free particles and the bonded ones with a free
+  // neighbour, in index order; the reactions gather from the latter alone (the others have no
+  // SPH force: their acceleration and heating are zeroed here, once per build).
+  indexPasses(st);
+  if (!record_build) return;  // (a restart reads them from the file)
+  const auto& xn = st.nodes.position();
+  bond_node_x_build_.resize(3 * bond_nodes_.size());
+  for (Index k = 0; k < bond_nodes_.size(); ++k)
+    for (int a = 0; a < 3; ++a) bond_node_x_build_[3 * k + a] = xn[3 * bond_nodes_[k] + a];
+  // h = h0 (V / V0)^(1/3) within [hmin, hmax] h0: the volume at which it would have grown by a
+  // quarter skin since this build (never, at hmax).
+  volume_limit_.resize(bond_elems_.size());
+  for (Index k = 0; k < bond_elems_.size(); ++k) {
+    const Index e = bond_elems_[k];
+    const Index i = elem_bond_[elem_bond_offset_[e]];
+    const Real h0 = P.initialSmoothingLength()[i];
+    const Real r = (P.smoothingLength()[i] + 0.25 * skin_) / h0;
+    const Real hmax = bond_bounds_[kBondStride * P.part()[i] + 1];
+    volume_limit_[k] =
+        r >= hmax ? std::numeric_limits<Real>::max() : H.initialVolume()[e] * r * r * r;
+  }
+}
+
+template <class Exec>
+void SphSystem<Exec>::indexPasses(State& st) {
+  ParticleState& P = st.particles;
+  const HexState& H = st.hexes;
+  const auto count = neighbors_.counts();
+  std::vector<Index> ids;
+  ids.reserve(static_cast<std::size_t>(free_count_));
+  const Index nn = st.nodes.size();
+  node_bond_offset_.fill(0);
+  for (Index i = 0; i < P.size(); ++i) {
+    if (P.status()[i] != kParticleBonded) {
+      ids.push_back(i);
+      continue;
+    }
+    if (count[i] == 0) {
+      for (int a = 0; a < 3; ++a) P.acceleration()[3 * i + a] = 0.0;
+      for (int c = 0; c < 9; ++c) P.velocityGradient()[9 * i + c] = 0.0;
+      P.heating()[i] = 0.0;
+      continue;
+    }
+    ids.push_back(i);
+    const Index e = P.parent()[i];
+    for (int I = 0; I < 8; ++I) ++node_bond_offset_[H.connectivity()[8 * e + I] + 1];
+  }
+  for (Index n = 0; n < nn; ++n) node_bond_offset_[n + 1] += node_bond_offset_[n];
+  node_bond_.resize(node_bond_offset_[nn]);
+  std::vector<Index> nfill(node_bond_offset_.data(), node_bond_offset_.data() + nn);
+  for (Index i = 0; i < P.size(); ++i) {
+    if (P.status()[i] != kParticleBonded || count[i] == 0) continue;
+    const Index e = P.parent()[i];
+    for (int I = 0; I < 8; ++I) node_bond_[nfill[H.connectivity()[8 * e + I]]++] = 8 * i + I;
+  }
+  pass_ids_.resize(static_cast<Index>(ids.size()));
+  std::copy(ids.begin(), ids.end(), pass_ids_.begin());
+}
+
+template <class Exec>
+bool SphSystem<Exec>::bondedStale(const State& st, Real free_motion) const {
+  if (bonded_count_ == 0) return false;
+  const auto vol = st.hexes.volume().cview();
+  const auto elems = bond_elems_.cview();
+  const auto limit = volume_limit_.cview();
+  Index grown = 0;
+  parallel_reduce<Exec>(
+      "ejecta::sph::bonded_growth", Range{0, bond_elems_.size()},
+      [=](Index k, Index& n) { n += vol[elems[k]] > limit[k] ? 1 : 0; }, Sum<Index>(grown));
+  if (grown > 0) return true;
+  Real moved = 0.0;
+  parallel_reduce<Exec>(
+      "ejecta::sph::bonded_motion", Range{0, bond_nodes_.size()},
+      BondedMotion{bond_nodes_.cview(), st.nodes.position().cview(), bond_node_x_build_.cview()},
+      Max<Real>(moved));
+  // A free-bonded pair closed by at most free_motion + moved + skin / 4 (h growth).
+  return free_motion + moved + 0.25 * skin_ >= skin_;
 }
 
 template <class Exec>
@@ -149,10 +248,10 @@ void SphSystem<Exec>::bondedReactions(const State& st) {
       BondedReaction{node_bond_offset_.cview(), node_bond_.cview(), P.naturalCoordinates().cview(),
                      P.mass().cview(), P.acceleration().cview(), coupling_force_.view()});
   parallel_for<Exec>(
-      "ejecta::sph::bonded_heating", Range{0, st.hexes.size()},
-      BondedHeating{elem_bond_offset_.cview(), elem_bond_.cview(), P.mass().cview(),
-                    P.density().cview(), P.stress().cview(), P.velocityGradient().cview(),
-                    P.heating().cview(), parent_power_.view()});
+      "ejecta::sph::bonded_heating", Range{0, bond_elems_.size()},
+      BondedHeating{bond_elems_.cview(), awake_.cview(), elem_bond_offset_.cview(),
+                    elem_bond_.cview(), P.mass().cview(), P.density().cview(), P.stress().cview(),
+                    P.velocityGradient().cview(), P.heating().cview(), parent_power_.view()});
 }
 
 template <class Exec>
@@ -167,7 +266,8 @@ void SphSystem<Exec>::heatParents(State& st, Real dt_avg) const {
 }
 
 template <class Exec>
-void SphSystem<Exec>::buildNeighbors(const State& st) {
+void SphSystem<Exec>::buildNeighbors(State& st) {
+  ride(st, true);  // every bonded particle in its place for the grids
   const ParticleState& P = st.particles;
   // A periodic axis must be longer than twice the largest interaction radius, or a particle
   // would meet two images of one neighbour (only the nearest is summed).
@@ -186,6 +286,7 @@ void SphSystem<Exec>::buildNeighbors(const State& st) {
     }
   neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), part_memory_,
                          skin_, periodic_);
+  markAwake(st, true);
 }
 
 template <class Exec>
@@ -193,8 +294,9 @@ bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
   ParticleState& P = st.particles;
   // Bonded particles alone need no lists (no pair is formed): they are built when a free
   // particle appears (populationChanged).
-  if (free_count_ == 0) return false;
-  if (!(dt > 0.0 && neighbors_.stale<Exec>(P.position(), P.smoothingLength()))) return false;
+  if (free_count_ == 0 || !(dt > 0.0)) return false;
+  const Real moved = neighbors_.motion<Exec>(P.position(), P.smoothingLength());
+  if (!(2.0 * moved >= neighbors_.skin()) && !bondedStale(st, moved)) return false;
   bool permuted = false;
   const Index every = scene_->sph.reorder;
   if (every > 0 && (neighbors_.stats().builds % every) == 0) {
@@ -249,7 +351,13 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
     return {};
   }
   SphViews v = views(st);
-  parallel_for<Exec>("ejecta::sph::velocity_gradient", P.all(), SphGradient{v, dt});
+  const bool all = bonded_count_ == 0;  // else over pass_ids_ (OverParticles)
+  const Range over = all ? P.all() : Range{0, pass_ids_.size()};
+  if (all)
+    parallel_for<Exec>("ejecta::sph::velocity_gradient", over, SphGradient{v, dt});
+  else
+    parallel_for<Exec>("ejecta::sph::velocity_gradient", over,
+                       OverParticles<SphGradient>{SphGradient{v, dt}, pass_ids_.cview()});
   for (const ParticleGroup& grp : P.groups()) {
     const scene::Part& part = scene_->parts[grp.part];
     SphStepParams p{dt,
@@ -271,7 +379,12 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   fp.cfl = scene_->sph.cfl;
   fp.art_stress = P.artificialStress().size() > 0 ? 1 : 0;
   ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
-  parallel_reduce<Exec>("ejecta::sph::force", P.all(), SphForce{v, fp}, MinLoc<Real>(best));
+  if (all)
+    parallel_reduce<Exec>("ejecta::sph::force", over, SphForce{v, fp}, MinLoc<Real>(best));
+  else
+    parallel_reduce<Exec>("ejecta::sph::force", over,
+                          OverParticles<SphForce>{SphForce{v, fp}, pass_ids_.cview()},
+                          MinLoc<Real>(best));
   if (best.loc >= 0 && best.val < 0.0) reportFailure(st, best.loc);
   bondedReactions(st);
   if (born_) {
@@ -284,17 +397,18 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
 }
 
 template <class Exec>
-void SphSystem<Exec>::populationChanged(const State& st) {
+void SphSystem<Exec>::populationChanged(State& st) {
   born_ = true;
   indexBonded(st);
   buildNeighbors(st);
 }
 
 template <class Exec>
-void SphSystem<Exec>::restore(const State& st) {
+void SphSystem<Exec>::restore(State& st) {
   indexBonded(st);
   neighbors_.restore<Exec>(st.particles.part(), st.particles.status(), part_memory_, skin_,
                            periodic_);
+  markAwake(st, false);
   // The reactions of the interrupted run's last force pass, from its archived accelerations,
   // gradients and heating.
   if (free_count_ > 0) bondedReactions(st);

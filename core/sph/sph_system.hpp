@@ -22,7 +22,7 @@ template <class Exec>
 class SphSystem {
  public:
   /// Per-part constants and models, the skin, the first neighbour lists.
-  void setup(const scene::Scene& s, const State& st);
+  void setup(const scene::Scene& s, State& st);
   /// Rebuilds the lists when particles moved past the skin, re-sorting the particles by cell
   /// every `reorder_interval` builds; true when the particles were permuted.
   bool maintainNeighbors(State& st, Real dt);
@@ -39,10 +39,12 @@ class SphSystem {
     parent_power_.fill(0.0);
   }
 
-  /// Bonded particles (kernels/sph/bonded.hpp) onto their parents at the state's configuration:
-  /// before anything reads them (conversion releases them with this state, the list upkeep
-  /// tests their motion).
-  void ride(State& st);
+  /// Bonded particles (kernels/sph/bonded.hpp) onto their parents at the state's
+  /// configuration, before the list upkeep and the force pass read them. Only those of awake
+  /// parents (a bonded particle of theirs had a free neighbour at the last list build); none
+  /// while there is no free particle. The others keep their place of the last build, and the
+  /// list upkeep bounds their motion by their parents' nodes' (bondedMotion).
+  void ride(State& st) { ride(st, false); }
   /// Some particle is bonded.
   bool bonded() const { return bonded_count_ > 0; }
   Index bondedCount() const { return bonded_count_; }
@@ -51,19 +53,33 @@ class SphSystem {
   View<const Real> couplingForce() const { return coupling_force_.cview(); }
   /// The parents' share of the pair work over the velocity step dt_avg: e += dt_avg P / m.
   void heatParents(State& st, Real dt_avg) const;
-  /// The population changed (births, restart): per-part data stays, the lists are rebuilt.
-  void populationChanged(const State& st);
+  /// The population changed (births, releases): per-part data stays, the lists are rebuilt.
+  void populationChanged(State& st);
   /// After a restart read the archived build: the same lists as the interrupted run's.
-  void restore(const State& st);
+  void restore(State& st);
 
   const NeighborSearch& neighbors() const { return neighbors_; }
   template <class Ar>
   void archive(Ar& ar) {
     neighbors_.archive(ar);
+    if (has_bonding_) {
+      ar("bonding/node_x_build", bond_node_x_build_);
+      ar("bonding/volume_limit", volume_limit_);
+    }
   }
 
  private:
-  void buildNeighbors(const State& st);
+  void buildNeighbors(State& st);
+  void ride(State& st, bool all);
+  /// After a list build: which parents are awake, their nodes' positions and the volumes at
+  /// which their bonded particles' h would have grown by a quarter skin.
+  void markAwake(State& st, bool record_build);
+  /// The pair passes' particle list and the reactions' node CSR over the bonded particles with
+  /// a free neighbour (after a build).
+  void indexPasses(State& st);
+  /// True when a bonded particle may have come within reach of a free one since the build,
+  /// given the free particles' own motion `free_motion`.
+  bool bondedStale(const State& st, Real free_motion) const;
   /// The node and element CSRs of the bonded particles (after any change of the population or
   /// order), and the free and bonded counts.
   void indexBonded(const State& st);
@@ -79,13 +95,20 @@ class SphSystem {
   std::vector<Index> part_memory_;
   Array<Real> bond_bounds_{"ejecta::sph::bond_bounds"};  ///< kBondStride per part
   Index bonded_count_ = 0, free_count_ = 0;
-  bool born_ = false;  ///< some particle is kParticleBorn (until the next force pass ends)
+  bool has_bonding_ = false;  ///< the scene starts with bonded particles
+  bool born_ = false;         ///< some particle is kParticleBorn (until the next force pass ends)
   Array<Index> node_bond_offset_{"ejecta::sph::node_bond_offset"};
   Array<Index> node_bond_{"ejecta::sph::node_bond_entry"};  ///< 8 j + I
   Array<Index> elem_bond_offset_{"ejecta::sph::element_bond_offset"};
   Array<Index> elem_bond_{"ejecta::sph::element_bond_particle"};
-  Array<Real> coupling_force_{"ejecta::sph::coupling_force"};  ///< 3 per node
-  Array<Real> parent_power_{"ejecta::sph::parent_power"};      ///< W per element
+  Array<Index> pass_ids_{"ejecta::sph::pass_particles"};     ///< free + bonded with a neighbour
+  Array<Index> bond_elems_{"ejecta::sph::bonded_elements"};  ///< elements with bonded particles
+  Array<Index> bond_nodes_{"ejecta::sph::bonded_nodes"};     ///< their nodes, ascending
+  Array<std::uint8_t> awake_{"ejecta::sph::awake_parent"};   ///< per element
+  Array<Real> bond_node_x_build_{"ejecta::sph::bonded_node_x_build"};  ///< 3 per bond node
+  Array<Real> volume_limit_{"ejecta::sph::bonded_volume_limit"};       ///< per bonded element
+  Array<Real> coupling_force_{"ejecta::sph::coupling_force"};          ///< 3 per node
+  Array<Real> parent_power_{"ejecta::sph::parent_power"};              ///< W per element
   Real skin_ = 0;
   Periodic periodic_{};
   NeighborSearch neighbors_;

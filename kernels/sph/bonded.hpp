@@ -23,44 +23,74 @@ namespace ejecta::sph {
 /// Per-part h bounds read by the ride: [hmin, hmax] as multiples of h0.
 inline constexpr int kBondStride = 2;
 
-/// Places bonded particle i on its parent at the state's configuration: x, v by the shape
-/// functions at xi (positions x^{n+1}, velocities v^{n+1/2}, as for free particles), density,
-/// volume m / rho, specific energy, stress, plastic strain and sound speed from the parent,
-/// h = h0 (V / V0)^(1/3) within the part's bounds. Free particles are left alone.
+/// Places the bonded particles of one parent element on it at the state's configuration: x, v by
+/// the shape functions at their xi (positions x^{n+1}, velocities v^{n+1/2}, as for free
+/// particles), density, volume m / rho, specific energy, stress, plastic strain and sound speed
+/// from the parent, h = h0 (V / V0)^(1/3) within the part's bounds. Runs over the elements that
+/// carry bonded particles (`elems`); with `all` = 0 only over those awake (some bonded particle
+/// of theirs had a free neighbour at the last list build: the others are read by nobody).
 struct BondedRide {
-  View<const std::uint8_t> status;
-  View<const Index> parent, part;
+  View<const Index> elems;         ///< elements with bonded particles
+  View<const std::uint8_t> awake;  ///< per element
+  int all;
+  View<const Index> offset, particle;  ///< element -> its bonded particles
+  View<const Index> part;
   View<const Real> xi, mass, h0;
   View<Real> x, v, density, volume, energy, stress, plastic_strain, sound_speed, h;
   View<const Index> conn;
   View<const Real> node_x, node_v;
   View<const Real> e_density, e_energy, e_stress, e_plastic, e_sound, e_volume, e_volume0;
   View<const Real> bounds;  ///< kBondStride per part
-  EJ_HD void operator()(Index i) const {
-    if (status[i] != kBondedStatus) return;
-    const Index e = parent[i];
-    Real N[8];
-    fem::hex8ShapeFunctions(xi[3 * i], xi[3 * i + 1], xi[3 * i + 2], N);
-    Real p[3] = {0, 0, 0}, u[3] = {0, 0, 0};
+  EJ_HD void operator()(Index k) const {
+    const Index e = elems[k];
+    if (!all && !awake[e]) return;
+    Real X[3][8], U[3][8];
     for (int I = 0; I < 8; ++I) {
       const Index n = conn[8 * e + I];
-      for (int a = 0; a < 3; ++a) {
-        p[a] += N[I] * node_x[3 * n + a];
-        u[a] += N[I] * node_v[3 * n + a];
-      }
+      for (int a = 0; a < 3; ++a) X[a][I] = node_x[3 * n + a], U[a][I] = node_v[3 * n + a];
     }
-    for (int a = 0; a < 3; ++a) x[3 * i + a] = p[a], v[3 * i + a] = u[a];
-    const Real rho = e_density[e];
-    density[i] = rho;
-    volume[i] = mass[i] / rho;
-    energy[i] = e_energy[e];
-    for (int k = 0; k < 6; ++k) stress[6 * i + k] = e_stress[6 * e + k];
-    plastic_strain[i] = e_plastic[e];
-    sound_speed[i] = e_sound[e];
-    const Real* b = &bounds[kBondStride * part[i]];
+    const Real rho = e_density[e], en = e_energy[e], ep = e_plastic[e], c = e_sound[e];
     const Real hr = std::cbrt(e_volume[e] / e_volume0[e]);
-    const Real r = hr < b[0] ? b[0] : (hr > b[1] ? b[1] : hr);
-    h[i] = r * h0[i];
+    for (Index q = offset[e]; q < offset[e + 1]; ++q) {
+      const Index i = particle[q];
+      Real N[8];
+      fem::hex8ShapeFunctions(xi[3 * i], xi[3 * i + 1], xi[3 * i + 2], N);
+      for (int a = 0; a < 3; ++a) {
+        Real p = 0.0, u = 0.0;
+        for (int I = 0; I < 8; ++I) p += N[I] * X[a][I], u += N[I] * U[a][I];
+        x[3 * i + a] = p, v[3 * i + a] = u;
+      }
+      density[i] = rho;
+      volume[i] = mass[i] / rho;
+      energy[i] = en;
+      for (int m = 0; m < 6; ++m) stress[6 * i + m] = e_stress[6 * e + m];
+      plastic_strain[i] = ep;
+      sound_speed[i] = c;
+      const Real* b = &bounds[kBondStride * part[i]];
+      const Real r = hr < b[0] ? b[0] : (hr > b[1] ? b[1] : hr);
+      h[i] = r * h0[i];
+    }
+  }
+};
+
+/// How far a bonded particle may have moved or grown since the last list build, without riding
+/// it: a bonded particle is a convex combination of its parent's nodes, so it moved no more
+/// than the farthest of them; its h grows with the parent's volume, which is tested against
+/// the volume at which h would have grown by a quarter skin. Reduces max |x_n - x_n^build| over
+/// the nodes of bonded elements (`nodes`), or a huge value when some parent passed its volume
+/// limit.
+struct BondedMotion {
+  View<const Index> nodes;
+  View<const Real> x, x_build;  ///< 3 per node (x_build: 3 per entry of `nodes`)
+  EJ_HD void operator()(Index k, Real& worst) const {
+    const Index n = nodes[k];
+    Real d2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const Real d = x[3 * n + a] - x_build[3 * k + a];
+      d2 += d * d;
+    }
+    const Real d = std::sqrt(d2);
+    if (d > worst) worst = d;
   }
 };
 
@@ -87,19 +117,26 @@ struct BondedReaction {
   }
 };
 
-/// The energy rate the SPH sums give the bonded particles of each element, gathered per element
-/// through an element -> particle CSR: m_j (sigma_j : L_j / rho_j + heating_j), with L_j the
-/// velocity gradient over j's list (free neighbours only). Over the step the parent's specific
-/// energy grows by dt_avg times this over its mass.
+/// The energy rate the SPH sums give the bonded particles of each element with bonded
+/// particles, gathered per element through an element -> particle CSR: m_j (sigma_j : L_j / rho_j +
+/// heating_j), with L_j the velocity gradient over j's list (free neighbours only). Over the step
+/// the parent's specific energy grows by dt_avg times this over its mass.
 struct BondedHeating {
-  View<const Index> offset;  ///< elements + 1
+  View<const Index> elems;         ///< elements with bonded particles
+  View<const std::uint8_t> awake;  ///< per element: asleep ones get 0
+  View<const Index> offset;        ///< elements + 1
   View<const Index> particle;
   View<const Real> mass, density, stress, grad_v, heating;
   View<Real> power;  ///< W per element
-  EJ_HD void operator()(Index e) const {
+  EJ_HD void operator()(Index k) const {
+    const Index e = elems[k];
     Real sum = 0.0;
-    for (Index k = offset[e]; k < offset[e + 1]; ++k) {
-      const Index j = particle[k];
+    if (!awake[e]) {
+      power[e] = 0.0;
+      return;
+    }
+    for (Index q = offset[e]; q < offset[e + 1]; ++q) {
+      const Index j = particle[q];
       const Real* s = &stress[6 * j];
       const Real* L = &grad_v[9 * j];
       // sigma : L with sigma symmetric (xx, yy, zz, xy, yz, zx).

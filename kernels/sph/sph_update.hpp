@@ -412,6 +412,19 @@ struct SphForce {
   }
 };
 
+/// A pass over a list of particles (the free ones and the bonded ones with a free neighbour):
+/// f(ids[k]) for k in the range, so bonded particles with nothing near cost nothing.
+template <class F>
+struct OverParticles {
+  F f;
+  View<const Index> ids;
+  EJ_HD void operator()(Index k) const { f(ids[k]); }
+  template <class Acc>
+  EJ_HD void operator()(Index k, Acc& acc) const {
+    f(ids[k], acc);
+  }
+};
+
 /// Central difference for particles: v^{n+1/2} = v^{n-1/2} + dt_avg a^n, x^{n+1} = x^n +
 /// dt v^{n+1/2}; the viscous / artificial-stress heating of the last force pass enters e over
 /// dt_avg. Reduces the work of gravity over the step (the only external force on particles).

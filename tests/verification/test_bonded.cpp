@@ -14,6 +14,9 @@
 #include <sstream>
 #include <string>
 
+#include "core/io/deck.hpp"
+#include "core/scene/scene_builder.hpp"
+#include "kernels/fem/hex8_element_update.hpp"
 #include "kernels/fem/hex8_geometry.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -130,7 +133,10 @@ TEST(Bonded, WithoutTheZoneTheParticlesPassIntoTheMesh) {
   EXPECT_LT(h.particle - h.top, -0.25e-3);
 }
 
-// Bonded particles are where their parent's shape functions put them, with its density.
+// Bonded particles that have a free neighbour are where their parent's shape functions put
+// them, with its density; the others (their parents asleep, D-38) are not moved each cycle, but
+// the list upkeep keeps them within reach of where they are: less than the skin from their
+// place, so no pair can be missed.
 TEST(Bonded, BondedParticlesRideTheirParent) {
   const scene::Scene s = test::sceneFromString(wallDeck("{ nq = 3, zone = \"transition\" }"));
   auto solver = test::makeTestSolver(s);
@@ -138,24 +144,39 @@ TEST(Bonded, BondedParticlesRideTheirParent) {
   const ParticleState& P = solver->particles();
   const HexState& H = solver->hexes();
   const auto& x = solver->nodes().position();
-  Real worst = 0.0;
-  Index checked = 0;
+  const auto count = solver->neighbors().counts();
+  const Real skin = solver->neighbors().skin();
+  Real worst = 0.0, worst_asleep = 0.0;
+  Index near = 0, asleep = 0;
   for (Index i = 0; i < P.size(); ++i) {
     if (P.status()[i] != kParticleBonded) continue;
     const Index e = P.parent()[i];
     Real N[8];
     const Real* xi = &P.naturalCoordinates()[3 * i];
     fem::hex8ShapeFunctions(xi[0], xi[1], xi[2], N);
+    Real d2 = 0.0;
     for (int a = 0; a < 3; ++a) {
       Real xa = 0.0;
       for (int I = 0; I < 8; ++I) xa += N[I] * x[3 * H.connectivity()[8 * e + I] + a];
-      worst = std::max(worst, std::fabs(xa - P.position()[3 * i + a]));
+      d2 += (xa - P.position()[3 * i + a]) * (xa - P.position()[3 * i + a]);
     }
-    EXPECT_EQ(P.density()[i], H.density()[e]);
-    ++checked;
+    if (count[i] > 0) {
+      worst = std::max(worst, std::sqrt(d2));
+      EXPECT_EQ(P.density()[i], H.density()[e]);
+      ++near;
+    } else {
+      worst_asleep = std::max(worst_asleep, std::sqrt(d2));
+      ++asleep;
+    }
   }
-  EXPECT_EQ(checked, 32 * 27);
+  EXPECT_GT(near, 0);
+  EXPECT_EQ(near + asleep, 32 * 27);
   EXPECT_LT(worst, 1e-15);  // the same sums in the same order, at the same nodal positions
+  EXPECT_LT(worst_asleep, skin);
+  std::printf(
+      "%d bonded particles with free neighbours (exact to %.1e m), %d asleep (within "
+      "%.3e m of their parent point, skin %.3e m)\n",
+      static_cast<int>(near), worst, static_cast<int>(asleep), worst_asleep, skin);
 }
 
 /// A 2 x 2 x 2 steel block of 1 mm cells moving and spinning, adaptable with nq.
@@ -209,6 +230,43 @@ TEST(Bonded, AdaptableElementsConvertByReleasingTheirParticles) {
     EXPECT_NEAR(e.ratio, ratio_before, 1e-5) << "nq " << nq;
     std::printf("nq %d: released %d particles, conversion energy %.4e J, ratio %.8f -> %.8f\n", nq,
                 static_cast<int>(n), e.conversion, ratio_before, e.ratio);
+  }
+}
+
+// One deck, three methods ([run] method): the plate of bonded_impact.toml stays elements (fem),
+// is bonded particles converting by strain (hybrid), or is particles from t = 0 (sph). Each is
+// an isolated system: momentum conserved to round-off through 60 cycles.
+TEST(Bonded, MethodSwitchRunsOneDeckAsAllFemHybridOrAllSph) {
+  struct Expect {
+    const char* method;
+    Index particles, bonded, converted;
+  };
+  for (const Expect& x : {Expect{"fem", 256, 0, 0}, Expect{"hybrid", 256 + 1024, 1024, 0},
+                          Expect{"sph", 256 + 1024, 0, 128}}) {
+    io::Deck deck =
+        io::Deck::fromFile(test::sourceDir() + "/inputs/verification/bonded_impact.toml");
+    deck.applyOverride(std::string("run.method=\"") + x.method + "\"");
+    const scene::Scene s = scene::buildScene(deck);
+    auto solver = test::makeTestSolver(s);
+    const ParticleState& P = solver->particles();
+    Index bonded = 0, converted = 0;
+    for (Index i = 0; i < P.size(); ++i) bonded += P.status()[i] == kParticleBonded;
+    for (Index e = 0; e < solver->hexes().size(); ++e)
+      converted += solver->hexes().status()[e] == fem::kConverted;
+    EXPECT_EQ(P.size(), x.particles) << x.method;
+    EXPECT_EQ(bonded, x.bonded) << x.method;
+    EXPECT_EQ(converted, x.converted) << x.method;
+    Real p0[3], p1[3];
+    momentum(*solver, p0);
+    for (int k = 0; k < 60; ++k) solver->step();
+    momentum(*solver, p1);
+    for (int a = 0; a < 3; ++a)
+      EXPECT_NEAR(p1[a], p0[a], 1e-12 * std::fabs(p0[2])) << x.method << " axis " << a;
+    std::printf(
+        "%s: %d particles (%d bonded), %d converted at t = 0; energy ratio after 60 "
+        "cycles %.6f\n",
+        x.method, static_cast<int>(P.size()), static_cast<int>(bonded), static_cast<int>(converted),
+        solver->energies().ratio);
   }
 }
 

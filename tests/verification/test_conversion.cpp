@@ -161,6 +161,40 @@ TEST(Conversion, ConversionEnergyIsExactlyTheKineticEnergyRemoved) {
   EXPECT_EQ(xs, (std::set<long>{25, 75, 125, 175}));
 }
 
+// h of the new particles: CSLH x the undeformed particle spacing (LS-DYNA's rule, the default)
+// or, with h = "current", CSLH x the spacing of the parent's current volume: for a parent at
+// 8x its volume, twice as long. For births (uncoupled) and releases (adaptable) alike.
+TEST(Conversion, SmoothingLengthRules) {
+  for (const char* zone : {"uncoupled", "adaptable"})
+    for (const char* rule : {"undeformed", "current"}) {
+      const scene::Scene s = test::sceneFromString(
+          blockDeck(std::string("{ nq = 2, failure_time = \"1 us\", zone = \"") + zone +
+                    "\", h = \"" + rule + "\" }"));
+      State st;
+      initializeState(s, st);
+      fem::Conversion conv;
+      conv.setup(s, st);
+      conv.addBonded(st);  // 64 for the adaptable part, none for the uncoupled one
+      for (Index e = 0; e < st.hexes.size(); ++e) st.hexes.volume()[e] *= 8.0;
+      std::vector<Index> all;
+      for (Index e = 0; e < st.hexes.size(); ++e) all.push_back(e);
+      if (std::string(zone) == "uncoupled") {
+        ASSERT_EQ(st.particles.size(), 0);
+        const Range born = st.particles.append(conv.particleCount(st, all));
+        conv.fill(st, all, st.particles, born);
+      } else {
+        EXPECT_EQ(conv.release(st, all), 64);
+      }
+      ASSERT_EQ(st.particles.size(), 64);
+      const Real undeformed = 1.2 * 0.5e-3;  // CSLH x (1 mm^3 / 8)^(1/3)
+      const Real expect = std::string(rule) == "current" ? 2.0 * undeformed : undeformed;
+      for (Index i = 0; i < st.particles.size(); ++i) {
+        EXPECT_NEAR(st.particles.initialSmoothingLength()[i], expect, 1e-15) << zone << rule;
+        EXPECT_NEAR(st.particles.smoothingLength()[i], expect, 1e-15) << zone << rule;
+      }
+    }
+}
+
 // A bar stretched at 100 m/s over 1 mm converts when its largest principal strain (the
 // integrated rate of deformation, ln L/L0 along the bar to second order in the step) reaches
 // 0.1: at the first state with L >= e^0.1 L0, not before.
@@ -236,7 +270,8 @@ TEST(Conversion, MinimumStepTriggerFiresAtTheStepAndNotBefore) {
   // The same limit as erosion: the element erodes at the same state instead.
   std::string eroding = deck;
   eroding.replace(eroding.find("conversion = "), std::string("conversion = ").size(), "erosion = ");
-  auto other = test::makeTestSolver(test::sceneFromString(eroding));
+  const scene::Scene s_eroding = test::sceneFromString(eroding);  // outlives its solver
+  auto other = test::makeTestSolver(s_eroding);
   while (other->hexes().status()[0] == fem::kAlive) {
     ASSERT_LT(other->time(), 5e-6) << "never eroded";
     other->step();
@@ -249,6 +284,7 @@ TEST(Conversion, DeckErrors) {
   for (const auto& [conv, what] : std::vector<std::pair<std::string, std::string>>{
            {"{ nq = 4, failure_time = 1e-6 }", "must be 1, 2 or 3"},
            {"{ nq = 1 }", "needs a trigger"},
+           {"{ failure_time = 1e-6, h = \"auto\" }", "not implemented yet"},
            {"{ failure_time = -1e-6 }", "must not be negative"},
            {"{ failure_time = 1e-6 }\nerosion = { plastic_strain = 0.1 }",
             "cannot both convert and erode"}}) {
