@@ -16,8 +16,7 @@ void Conversion::setup(const scene::Scene& s, const State& st) {
   energy_.assign(s.parts.size(), 0.0);
   particle_ke_.assign(s.parts.size(), 0.0);
   for (const scene::Part& p : s.parts) active_ |= p.conversion.on, erodes_ |= p.erosion.on;
-  role_.resize(static_cast<std::size_t>(st.hexes.size()));
-  for (Index e = 0; e < st.hexes.size(); ++e) role_[e] = scene::elementRole(s, e);
+  role_ = scene::elementRoles(s);
   if (active_) countElements(st);
 }
 
@@ -25,6 +24,26 @@ namespace {
 
 bool isBonded(scene::ElementRole r) {
   return r == scene::ElementRole::Adaptable || r == scene::ElementRole::Transition;
+}
+
+/// Places particle i at natural coordinates xi of element e: position and velocity by the
+/// shape functions (x^{n+1}, v^{n+1/2} of the nodes).
+void placeOnParent(const State& st, Index e, const Real xi[3], ParticleState& P, Index i) {
+  const auto& x = st.nodes.position();
+  const auto& v = st.nodes.velocity();
+  const auto& conn = st.hexes.connectivity();
+  Real N[8];
+  hex8ShapeFunctions(xi[0], xi[1], xi[2], N);
+  for (int d = 0; d < 3; ++d) {
+    Real xd = 0.0, vd = 0.0;
+    for (int I = 0; I < 8; ++I) {
+      const Index n = conn[8 * e + I];
+      xd += N[I] * x[3 * n + d];
+      vd += N[I] * v[3 * n + d];
+    }
+    P.position()[3 * i + d] = xd;
+    P.velocity()[3 * i + d] = vd;
+  }
 }
 
 /// Particle i as sub-cell (a, b, c) of q^3 of element e at the state's configuration: the
@@ -35,8 +54,6 @@ bool isBonded(scene::ElementRole r) {
 Real fromParent(const scene::Scene& sc, const State& st, Index e, int a, int b, int c,
                 ParticleState& P, Index i) {
   const HexState& H = st.hexes;
-  const auto& x = st.nodes.position();
-  const auto& v = st.nodes.velocity();
   const scene::Part& pt = sc.parts[H.part()[e]];
   const int q = pt.conversion.nq;
   const Real share = 1.0 / static_cast<Real>(q * q * q);
@@ -47,17 +64,8 @@ Real fromParent(const scene::Scene& sc, const State& st, Index e, int a, int b, 
   // Sub-cell centre in the parent's natural coordinates.
   const Real xi[3] = {-1.0 + (2.0 * a + 1.0) / q, -1.0 + (2.0 * b + 1.0) / q,
                       -1.0 + (2.0 * c + 1.0) / q};
-  Real N[8];
-  hex8ShapeFunctions(xi[0], xi[1], xi[2], N);
+  placeOnParent(st, e, xi, P, i);
   for (int d = 0; d < 3; ++d) {
-    Real xd = 0.0, vd = 0.0;
-    for (int I = 0; I < 8; ++I) {
-      const Index n = H.connectivity()[8 * e + I];
-      xd += N[I] * x[3 * n + d];
-      vd += N[I] * v[3 * n + d];
-    }
-    P.position()[3 * i + d] = xd;
-    P.velocity()[3 * i + d] = vd;
     P.acceleration()[3 * i + d] = 0.0;
     P.naturalCoordinates()[3 * i + d] = xi[d];
   }
@@ -212,26 +220,15 @@ Index Conversion::release(State& st, const std::vector<Index>& elems) {
     if (role_[e] == scene::ElementRole::Adaptable) converting[e] = 1, any = true;
   if (!any) return 0;
   const int hs = P.historyStride();
-  const auto& xn = st.nodes.position();
-  const auto& vn = st.nodes.velocity();
   Index n = 0;
   for (Index i = 0; i < P.size(); ++i) {
     const Index e = P.parent()[i];
     if (P.status()[i] != kParticleBonded || !converting[e]) continue;
     // On the parent at this state (a bonded particle of a parent far from free particles is
     // not ridden each cycle): as SphSystem::ride places it.
-    Real N[8];
-    const Real* xi = &P.naturalCoordinates()[3 * i];
-    hex8ShapeFunctions(xi[0], xi[1], xi[2], N);
-    for (int a = 0; a < 3; ++a) {
-      Real p = 0.0, u = 0.0;
-      for (int I = 0; I < 8; ++I) {
-        const Index node = H.connectivity()[8 * e + I];
-        p += N[I] * xn[3 * node + a];
-        u += N[I] * vn[3 * node + a];
-      }
-      P.position()[3 * i + a] = p, P.velocity()[3 * i + a] = u;
-    }
+    const Real xi[3] = {P.naturalCoordinates()[3 * i], P.naturalCoordinates()[3 * i + 1],
+                        P.naturalCoordinates()[3 * i + 2]};
+    placeOnParent(st, e, xi, P, i);
     P.density()[i] = H.density()[e];
     P.volume()[i] = P.mass()[i] / H.density()[e];
     P.energy()[i] = H.energy()[e];

@@ -301,35 +301,52 @@ struct Scene {
 /// (Adaptable), or carries bonded particles and never converts (Transition).
 enum class ElementRole : std::uint8_t { Fem, Uncoupled, Adaptable, Transition };
 
-/// Element e's role from its part's conversion settings and the mesh's zone tags: a part
-/// without `conversion` is plain FEM; with the rule Mesh, a tagged mesh's plain elements stay
-/// FEM (the far soil), its adaptable and transition elements take those roles.
-inline ElementRole elementRole(const Scene& s, Index e) {
-  const ConversionSettings& c = s.parts[static_cast<std::size_t>(s.mesh.part[e])].conversion;
-  if (!c.on) return ElementRole::Fem;
-  switch (c.zone) {
-    case ZoneRule::Uncoupled:
-      return ElementRole::Uncoupled;
-    case ZoneRule::Adaptable:
-      return ElementRole::Adaptable;
-    case ZoneRule::Transition:
-      return ElementRole::Transition;
-    case ZoneRule::Mesh:
-      break;
+/// Every element's role from its part's conversion settings and the mesh's zone tags: a part
+/// without `conversion` is plain FEM; with the rule Mesh, a part the generator tagged takes its
+/// tags (adaptable, transition; its plain elements stay FEM: the far soil), and a part with no
+/// tagged element (the charge of a tagged bed) converts uncoupled.
+inline std::vector<ElementRole> elementRoles(const Scene& s) {
+  const Index n = s.mesh.elementCount();
+  std::vector<char> tagged(s.parts.size(), 0);
+  if (!s.mesh.zone.empty())
+    for (Index e = 0; e < n; ++e)
+      if (s.mesh.zone[static_cast<std::size_t>(e)] != kZonePlain)
+        tagged[static_cast<std::size_t>(s.mesh.part[e])] = 1;
+  std::vector<ElementRole> roles(static_cast<std::size_t>(n), ElementRole::Fem);
+  for (Index e = 0; e < n; ++e) {
+    const std::size_t p = static_cast<std::size_t>(s.mesh.part[e]);
+    const ConversionSettings& c = s.parts[p].conversion;
+    ElementRole& r = roles[static_cast<std::size_t>(e)];
+    if (!c.on) continue;
+    switch (c.zone) {
+      case ZoneRule::Uncoupled:
+        r = ElementRole::Uncoupled;
+        continue;
+      case ZoneRule::Adaptable:
+        r = ElementRole::Adaptable;
+        continue;
+      case ZoneRule::Transition:
+        r = ElementRole::Transition;
+        continue;
+      case ZoneRule::Mesh:
+        break;
+    }
+    if (!tagged[p]) {
+      r = ElementRole::Uncoupled;
+      continue;
+    }
+    const std::uint8_t z = s.mesh.zone[static_cast<std::size_t>(e)];
+    r = z == kZoneAdaptable    ? ElementRole::Adaptable
+        : z == kZoneTransition ? ElementRole::Transition
+                               : ElementRole::Fem;
   }
-  if (s.mesh.zone.empty()) return ElementRole::Uncoupled;
-  const std::uint8_t z = s.mesh.zone[static_cast<std::size_t>(e)];
-  return z == kZoneAdaptable    ? ElementRole::Adaptable
-         : z == kZoneTransition ? ElementRole::Transition
-                                : ElementRole::Fem;
+  return roles;
 }
 
 /// Some element carries bonded particles.
 inline bool hasBondedZones(const Scene& s) {
-  for (Index e = 0; e < s.mesh.elementCount(); ++e) {
-    const ElementRole r = elementRole(s, e);
+  for (ElementRole r : elementRoles(s))
     if (r == ElementRole::Adaptable || r == ElementRole::Transition) return true;
-  }
   return false;
 }
 

@@ -51,8 +51,16 @@ struct SoilModel {
     }
     mp.e += 0.5 * math::ddot(math::add(s_old, s), inc.D) * inc.vdt;
     mp.sigma = stressFrom(s, p);
-    const Real c_b = eosSoundSpeed(k, 1.0, V, inc.rho, rho0, mp.e, p, c_floor);
-    const Real c2 = c_b * c_b + 4.0 * g / (3.0 * inc.rho);
+    // Grains that have lost contact (at the tension cutoff, below the reference density) carry
+    // no stress; their wave speed is that of re-contact, at the reference state. Evaluated at
+    // the current density it grows as 1/rho without bound: soil ejecta expanding in a void
+    // (SPH particles at 1/4000 of their density) drove the step to zero.
+    const bool separated = p <= p_min && inc.rho < rho0;
+    const Real rho_c = separated ? rho0 : inc.rho;
+    const Real c_b = separated ? eosSoundSpeed(eos.coefficients(1.0, mp.history), 1.0, 1.0, rho0,
+                                               rho0, mp.e, p, c_floor)
+                               : eosSoundSpeed(k, 1.0, V, inc.rho, rho0, mp.e, p, c_floor);
+    const Real c2 = c_b * c_b + 4.0 * g / (3.0 * rho_c);
     return std::sqrt(c2);
   }
 };

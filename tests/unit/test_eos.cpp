@@ -195,6 +195,25 @@ TEST(Soil, LoadUnloadReloadFollowsCurveModulusAndRejoins) {
   EXPECT_NEAR(hist[0], 0.25, 1e-15);
 }
 
+// Soil expanded far below its reference density (grains apart, at the tension cutoff): the
+// sound speed stays that of the reference state instead of growing as 1/rho. Regression: SPH
+// soil ejecta at 1/4000 of their density had c = 7e5 m/s and stopped a land mine run at the step
+// floor.
+TEST(Soil, SeparatedGrainsKeepTheReferenceSoundSpeed) {
+  const SoilModel s = testSoil();
+  Real hist[1] = {0.0};
+  MaterialPoint mp{math::Sym{{0, 0, 0, 0, 0, 0}}, 0, hist, 0};
+  Real x = 0.0;
+  const Real c_ref = driveTo(s, mp, x, 0.0);
+  // sqrt((K + 4 G / 3) / rho0) with K = 200 MPa, nu = 0.25 (G = 0.6 K).
+  EXPECT_NEAR(c_ref, std::sqrt((200e6 + 0.8 * 200e6) / 1700.0), 1e-6 * c_ref);
+  for (Real xt : {-0.5, -3.0, -8.3}) {  // 1.6x, 20x, 4000x the reference volume
+    const Real c = driveTo(s, mp, x, xt);
+    EXPECT_NEAR(pressureOf(mp.sigma), 0.0, 1e-9);
+    EXPECT_NEAR(c, c_ref, 1e-9 * c_ref) << xt;
+  }
+}
+
 // Triaxial-style path: compress to a confining pressure, then shear at constant volume. The
 // deviatoric stress grows elastically and then stays on sigma_y(p), for pressures on the friction
 // branch and on the plateau.

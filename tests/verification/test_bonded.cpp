@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -268,6 +269,27 @@ TEST(Bonded, MethodSwitchRunsOneDeckAsAllFemHybridOrAllSph) {
         x.method, static_cast<int>(P.size()), static_cast<int>(bonded), static_cast<int>(converted),
         solver->energies().ratio);
   }
+}
+
+// Roles from a tagged buried-charge mesh (zone rule "mesh"): the soil takes the generator's
+// tags (adaptable near the charge, one transition layer, plain FEM beyond); the charge, which
+// the generator does not tag, converts uncoupled. Regression: the charge was taken as plain
+// FEM (never converting) because its elements carry no tag.
+TEST(Bonded, RolesFromATaggedBuriedChargeMesh) {
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
+  const scene::Scene s = scene::buildScene(deck);
+  const std::vector<scene::ElementRole> roles = scene::elementRoles(s);
+  std::map<std::pair<Index, scene::ElementRole>, Index> count;
+  for (Index e = 0; e < s.mesh.elementCount(); ++e) ++count[{s.mesh.part[e], roles[e]}];
+  const Index soil = 0, charge = 1, plate = 2;
+  ASSERT_EQ(s.parts[soil].name, "soil");
+  ASSERT_EQ(s.parts[charge].name, "charge");
+  EXPECT_GT((count[{soil, scene::ElementRole::Adaptable}]), 0);
+  EXPECT_GT((count[{soil, scene::ElementRole::Transition}]), 0);
+  EXPECT_GT((count[{soil, scene::ElementRole::Fem}]), 0);
+  EXPECT_EQ((count[{soil, scene::ElementRole::Uncoupled}]), 0);
+  EXPECT_EQ((count[{charge, scene::ElementRole::Uncoupled}]), 216);
+  EXPECT_EQ((count[{plate, scene::ElementRole::Fem}]), 16 * 16 * 2);
 }
 
 TEST(Bonded, DeckErrors) {

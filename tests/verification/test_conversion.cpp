@@ -195,24 +195,31 @@ TEST(Conversion, SmoothingLengthRules) {
     }
 }
 
+/// A 1 mm steel cube (nu = 0, one element) held laterally, on a fixed base, its top moved at
+/// `top_velocity` along z; `table` is the part's conversion or erosion line.
+std::string cubeDeck(const std::string& end_time, const std::string& table,
+                     const std::string& top_velocity) {
+  return "[run]\nend_time = \"" + end_time + "\"\n" +
+         "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = \"7850 kg/m^3\"\n"
+         "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.0\n"
+         "[[part]]\nname = \"bar\"\nmaterial = \"steel\"\n" +
+         table +
+         "\n[[mesh]]\ngenerator = \"box\"\npart = \"bar\"\nmin = [0, 0, 0]\n"
+         "max = [\"1 mm\", \"1 mm\", \"1 mm\"]\ncells = [1, 1, 1]\n"
+         "[[node_set]]\nname = \"base\"\nplane = { axis = \"z\", at = 0 }\n"
+         "[[node_set]]\nname = \"top\"\nplane = { axis = \"z\", at = \"1 mm\" }\n"
+         "[[node_set]]\nname = \"all\"\nall = true\n"
+         "[[boundary]]\nnode_set = \"all\"\nfix = [\"x\", \"y\"]\n"
+         "[[boundary]]\nnode_set = \"base\"\nfix = [\"z\"]\n"
+         "[[boundary]]\nnode_set = \"top\"\nvelocity = { z = \"" +
+         top_velocity + "\" }\n";
+}
+
 // A bar stretched at 100 m/s over 1 mm converts when its largest principal strain (the
 // integrated rate of deformation, ln L/L0 along the bar to second order in the step) reaches
 // 0.1: at the first state with L >= e^0.1 L0, not before.
 TEST(Conversion, PrincipalStrainTriggerFiresAtTheStrainAndNotBefore) {
-  const std::string deck =
-      "[run]\nend_time = \"2 us\"\n"
-      "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = \"7850 kg/m^3\"\n"
-      "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.0\n"
-      "[[part]]\nname = \"bar\"\nmaterial = \"steel\"\n"
-      "conversion = { principal_strain = 0.1 }\n"
-      "[[mesh]]\ngenerator = \"box\"\npart = \"bar\"\nmin = [0, 0, 0]\n"
-      "max = [\"1 mm\", \"1 mm\", \"1 mm\"]\ncells = [1, 1, 1]\n"
-      "[[node_set]]\nname = \"base\"\nplane = { axis = \"z\", at = 0 }\n"
-      "[[node_set]]\nname = \"top\"\nplane = { axis = \"z\", at = \"1 mm\" }\n"
-      "[[node_set]]\nname = \"all\"\nall = true\n"
-      "[[boundary]]\nnode_set = \"all\"\nfix = [\"x\", \"y\"]\n"
-      "[[boundary]]\nnode_set = \"base\"\nfix = [\"z\"]\n"
-      "[[boundary]]\nnode_set = \"top\"\nvelocity = { z = \"100 m/s\" }\n";
+  const std::string deck = cubeDeck("2 us", "conversion = { principal_strain = 0.1 }", "100 m/s");
   const scene::Scene s = test::sceneFromString(deck);
   auto solver = test::makeTestSolver(s);
   const Index top = s.node_sets[1].nodes[0];
@@ -236,19 +243,7 @@ TEST(Conversion, PrincipalStrainTriggerFiresAtTheStrainAndNotBefore) {
 // the start): at the first state below it, not before.
 TEST(Conversion, MinimumStepTriggerFiresAtTheStepAndNotBefore) {
   const std::string deck =
-      "[run]\nend_time = \"5 us\"\n"
-      "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = \"7850 kg/m^3\"\n"
-      "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.0\n"
-      "[[part]]\nname = \"cube\"\nmaterial = \"steel\"\n"
-      "conversion = { min_time_step = \"1.5e-7 s\" }\n"
-      "[[mesh]]\ngenerator = \"box\"\npart = \"cube\"\nmin = [0, 0, 0]\n"
-      "max = [\"1 mm\", \"1 mm\", \"1 mm\"]\ncells = [1, 1, 1]\n"
-      "[[node_set]]\nname = \"base\"\nplane = { axis = \"z\", at = 0 }\n"
-      "[[node_set]]\nname = \"top\"\nplane = { axis = \"z\", at = \"1 mm\" }\n"
-      "[[node_set]]\nname = \"all\"\nall = true\n"
-      "[[boundary]]\nnode_set = \"all\"\nfix = [\"x\", \"y\"]\n"
-      "[[boundary]]\nnode_set = \"base\"\nfix = [\"z\"]\n"
-      "[[boundary]]\nnode_set = \"top\"\nvelocity = { z = \"-100 m/s\" }\n";
+      cubeDeck("5 us", "conversion = { min_time_step = \"1.5e-7 s\" }", "-100 m/s");
   const scene::Scene s = test::sceneFromString(deck);
   auto solver = test::makeTestSolver(s);
   const Real dt0 = solver->hexes().stableStep()[0];
