@@ -117,11 +117,21 @@ void FieldWriter::write(const State& state) {
       if (wants("velocity")) h.write("/sph/velocity", P.velocity().data(), {np, 3}, f32);
       if (wants("density")) h.write("/sph/density", P.density().data(), {np}, f32);
       if (wants("h")) h.write("/sph/h", P.smoothingLength().data(), {np}, f32);
-      if (wants("pressure")) {
+      if (wants("pressure") || wants("von_mises")) {
         std::vector<double> p(np), vm(np);
         for (std::uint64_t i = 0; i < np; ++i)
           pressureAndMises(P.stress().data() + 6 * i, p[i], vm[i]);
-        h.write("/sph/pressure", p.data(), {np}, f32);
+        if (wants("pressure")) h.write("/sph/pressure", p.data(), {np}, f32);
+        if (wants("von_mises")) h.write("/sph/von_mises", vm.data(), {np}, f32);
+      }
+      if (wants("plastic_strain"))
+        h.write("/sph/plastic_strain", P.plasticStrain().data(), {np}, f32);
+      if (wants("energy")) h.write("/sph/energy", P.energy().data(), {np}, f32);
+      if (wants("id")) {
+        // Persistent: particles are re-sorted during a run; the id follows one between steps.
+        std::vector<std::int64_t> gid(np);
+        for (Index i = 0; i < P.size(); ++i) gid[i] = static_cast<std::int64_t>(P.globalId()[i]);
+        h.write("/sph/id", gid.data(), {np});
       }
       if (wants("part")) {
         std::vector<std::int32_t> part(P.part().data(), P.part().data() + np);
@@ -154,9 +164,11 @@ void FieldWriter::writeIndex() const {
                                         {"displacement", true, false, false},
                                         {"zone", false, true, true}};
   const std::vector<Field> sph = {
-      {"velocity", true, false, false}, {"density", false, false, false},
-      {"h", false, false, false},       {"pressure", false, false, false},
-      {"part", false, false, true},     {"status", false, false, true}};
+      {"velocity", true, false, false},   {"density", false, false, false},
+      {"h", false, false, false},         {"pressure", false, false, false},
+      {"von_mises", false, false, false}, {"plastic_strain", false, false, false},
+      {"energy", false, false, false},    {"part", false, false, true},
+      {"status", false, false, true},     {"id", false, false, true}};
   std::ostringstream o;
   o.precision(17);
   o << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
@@ -203,7 +215,7 @@ void FieldWriter::writeIndex() const {
           << (f.vector ? "Vector" : "Scalar") << "\" Center=\"Node\">";
         if (f.integer)
           item(o, st.file, "/sph/" + f.name, np, f.name == "status" ? "UChar" : "Int",
-               f.name == "status" ? 1 : 4);
+               f.name == "status" ? 1 : (f.name == "id" ? 8 : 4));
         else
           item(o, st.file, "/sph/" + f.name, f.vector ? np + " 3" : np, "Float", f32 ? 4 : 8);
         o << "</Attribute>\n";

@@ -126,8 +126,8 @@ void readOutput(io::DeckTable& root, Scene& s) {
   s.output.element_strain = out->boolean("element_strain", false);
   if (out->has("fields")) {
     static const std::vector<std::string> known = {
-        "pressure", "von_mises", "plastic_strain", "density", "part",
-        "status",   "velocity",  "displacement",   "h",       "zone"};
+        "pressure",     "von_mises", "plastic_strain", "density", "part", "status", "velocity",
+        "displacement", "h",         "zone",           "energy",  "id"};
     for (const std::string& f : out->stringArray("fields")) {
       if (std::find(known.begin(), known.end(), f) == known.end()) {
         const std::string near = io::closestMatch(f, known);

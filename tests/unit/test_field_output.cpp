@@ -60,7 +60,8 @@ bool balancedXml(const std::string& x, std::string& why) {
 
 struct Series {
   std::vector<double> times;
-  std::vector<std::uint64_t> particles;  ///< per step (0 when no sph grid)
+  std::vector<std::uint64_t> particles;        ///< per step (0 when no sph grid)
+  std::vector<std::vector<std::int64_t>> ids;  ///< per step: the particles' persistent ids
   int items = 0;
 };
 
@@ -109,6 +110,7 @@ Series checkSeries(const fs::path& dir, int expect_precision) {
       s.particles.push_back(ids.size());
       EXPECT_EQ(h.attributeDouble("time"), s.times[s.particles.size() - 1]);
     }
+    if (path == "/sph/id") s.ids.push_back(h.readInt64(path));
   }
   for (std::size_t k = 1; k < s.times.size(); ++k) EXPECT_GT(s.times[k], s.times[k - 1]);
   return s;
@@ -128,6 +130,16 @@ TEST(FieldOutput, SeriesReadsBackThroughTheHdf5Api) {
   EXPECT_NEAR(s.times.back(), 30e-6, 1e-12);
   ASSERT_EQ(s.particles.size(), 7u);
   for (auto n : s.particles) EXPECT_EQ(n, 2048u);  // 16 x 16 x 8 sand particles
+  // Persistent ids: the same set in every step (the particles are re-sorted in between, so the
+  // order may change), each id once.
+  ASSERT_EQ(s.ids.size(), 7u);
+  std::vector<std::int64_t> first = s.ids.front();
+  std::sort(first.begin(), first.end());
+  EXPECT_EQ(std::adjacent_find(first.begin(), first.end()), first.end()) << "an id twice";
+  for (std::vector<std::int64_t> ids : s.ids) {
+    std::sort(ids.begin(), ids.end());
+    EXPECT_EQ(ids, first);
+  }
   EXPECT_GT(s.items, 7 * 10);
   // Fields select and float32 shrinks the files.
   const fs::path out32 = test::scratchPath("ejecta_fields_test32");
