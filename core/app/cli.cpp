@@ -2,7 +2,9 @@
 /// Command-line front end (CLI11): parses, validates the deck completely, then runs.
 #include "core/app/cli.hpp"
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -110,6 +112,39 @@ bool runPlotScript(const std::filesystem::path& dir, const char* name, const cha
       "/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1 && /usr/bin/python3 '" +
       path.string() + "' " + args + " > /dev/null 2>&1";
   return std::system(cmd.c_str()) == 0;
+}
+
+/// What `check` adds after its first line: particles (bonded), state memory, what limits the
+/// initial step, and a cost estimate: cycles >= end time / initial step (the step usually falls
+/// as the run deforms), times the wall time of a few cycles timed here (serial, one thread).
+void reportCost(driver::Solver& solver, const scene::Scene& s, Real dt0, std::ostream& out) {
+  const ParticleState& P = solver.particles();
+  Index bonded = 0;
+  for (Index i = 0; i < P.size(); ++i) bonded += P.status()[i] == kParticleBonded;
+  char buf[160];
+  out << "  particles: " << P.size() << " (" << bonded << " bonded)\n";
+  std::snprintf(buf, sizeof buf, "  state: %.1f MiB\n", double(solver.state().bytes()) / 1048576.0);
+  out << buf << "  initial dt limited by " << solver.limitingDescription() << "\n";
+  if (!(dt0 > 0.0)) return;
+  const double cycles = std::ceil(s.run.end_time / dt0);
+  solver.step();  // the first step sets up lists; time the next ones
+  double wall = 0.0;
+  int timed = 0;
+  while (timed < 5 && wall < 2.0 && solver.time() < s.run.end_time) {
+    const auto t0 = std::chrono::steady_clock::now();
+    solver.step();
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++timed;
+  }
+  std::snprintf(buf, sizeof buf, "  estimated cycles: >= %.0f (end time / initial dt)\n", cycles);
+  out << buf;
+  if (timed == 0) return;
+  const double per = wall / timed, total = per * cycles;
+  std::snprintf(buf, sizeof buf,
+                "  estimated wall time: >= %.3g s (%.3g ms per cycle over %d timed cycles, "
+                "serial; more as the step falls)\n",
+                total, 1e3 * per, timed);
+  out << buf;
 }
 
 /// Runs the deck once per damping value of one contact and writes COR vs VDC (CSV, and a PNG
@@ -242,9 +277,10 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
     if (*check) {
       const scene::Scene s = loadScene(check_path, check_overrides);
       auto solver = driver::makeSolver(s, driver::Backend::Serial, 1);
+      const Real dt0 = solver->nextDt();
       out << check_path << ": ok: " << s.mesh.nodeCount() << " nodes, " << s.mesh.elementCount()
-          << " hexahedra, " << s.parts.size() << " part(s), initial dt " << solver->nextDt()
-          << " s\n";
+          << " hexahedra, " << s.parts.size() << " part(s), initial dt " << dt0 << " s\n";
+      reportCost(*solver, s, dt0, out);
       return 0;
     }
     if (*plot) {

@@ -87,6 +87,9 @@ TEST_F(CliContract, VersionAndCheck) {
   r = runCli({"check", deck_});
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("ok: 72 nodes, 24 hexahedra, 2 part(s)"), std::string::npos) << r.out;
+  for (const char* line : {"particles: 0 (0 bonded)", "state: ", "initial dt limited by element",
+                           "estimated cycles: >= ", "estimated wall time: >= "})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
