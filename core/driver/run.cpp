@@ -197,10 +197,8 @@ class RunLoop {
         stopped_ = "STOP file";
         break;
       }
-      if ((s_.output.checkpoint_cycles > 0 && c % s_.output.checkpoint_cycles == 0) ||
-          (s_.output.checkpoint_wall > 0.0 &&
-           checkpoints_.wallSinceLast() >= s_.output.checkpoint_wall))
-        writeCheckpoint();
+      // The history row before the checkpoint: a checkpoint on disk means the rows up to its
+      // cycle are too (a killed run's histories reach at least its last checkpoint).
       if (history_times_.due(solver_->time())) {
         const io::HistoryRow& row = writeHistory();
         checkFinite(row.energies);  // the row's energies: not summed twice
@@ -210,6 +208,10 @@ class RunLoop {
         // Between samples too: a run with a collapsed step may never reach one.
         checkFinite(solver_->energies());
       }
+      if ((s_.output.checkpoint_cycles > 0 && c % s_.output.checkpoint_cycles == 0) ||
+          (s_.output.checkpoint_wall > 0.0 &&
+           checkpoints_.wallSinceLast() >= s_.output.checkpoint_wall))
+        writeCheckpoint();
       if (fields_ && field_times_->due(solver_->time())) {
         writeFields();
         field_times_->advancePast(solver_->time());

@@ -2,10 +2,50 @@
 /// NodeIntegrator<Exec>: constraints and initial velocities at set-up, the nodal step.
 #include "core/fem/node_integrator.hpp"
 
+#include <cmath>
+#include <vector>
+
 #include "backends/parallel.hpp"
+#include "core/contact/surfaces.hpp"
 #include "kernels/update/node_update.hpp"
 
 namespace ejecta::fem {
+
+template <class Exec>
+void NodeIntegrator<Exec>::setupDampers(const scene::Scene& s, const NodeState& nodes) {
+  std::vector<char> in(static_cast<std::size_t>(nodes.size()), 0);
+  bool any = false;
+  for (const auto& b : s.boundaries)
+    if (b.non_reflecting) {
+      any = true;
+      for (Index n : s.node_sets[b.node_set].nodes) in[n] = 1;
+    }
+  if (!any) return;
+  damper_.resize(6 * nodes.size());
+  const Real* x = s.mesh.x.data();
+  // Each outer face with every node in a set: a quarter of rho A (c_s I + (c_p - c_s) n n^T) to
+  // each of its nodes, from the undeformed geometry (the boundary is meant to stay put).
+  for (Index part = 0; part < static_cast<Index>(s.parts.size()); ++part) {
+    const scene::Material& mat = s.materials[s.parts[part].material];
+    const Real rho = mat.density(), cp = mat.referenceSoundSpeed(), cs = mat.referenceShearSpeed();
+    const std::vector<Index> faces = contact::outerFaces(s.mesh, part);
+    for (std::size_t f = 0; f + 3 < faces.size(); f += 4) {
+      const Index* q = &faces[f];
+      if (!(in[q[0]] && in[q[1]] && in[q[2]] && in[q[3]])) continue;
+      Real nv[3];
+      contact::quadNormal(&x[3 * q[0]], &x[3 * q[1]], &x[3 * q[2]], &x[3 * q[3]], nv);
+      const Real area2 = std::sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);  // 2 A
+      if (!(area2 > 0.0)) continue;
+      for (Real& c : nv) c /= area2;
+      const Real w = 0.25 * rho * 0.5 * area2;  // rho A / 4
+      const Real C[6] = {w * (cs + (cp - cs) * nv[0] * nv[0]), w * (cs + (cp - cs) * nv[1] * nv[1]),
+                         w * (cs + (cp - cs) * nv[2] * nv[2]), w * (cp - cs) * nv[0] * nv[1],
+                         w * (cp - cs) * nv[1] * nv[2],        w * (cp - cs) * nv[2] * nv[0]};
+      for (int k = 0; k < 4; ++k)
+        for (int c = 0; c < 6; ++c) damper_[6 * q[k] + c] += C[c];
+    }
+  }
+}
 
 template <class Exec>
 void NodeIntegrator<Exec>::setup(const scene::Scene& s, State& st) {
@@ -56,6 +96,7 @@ void NodeIntegrator<Exec>::setup(const scene::Scene& s, State& st) {
       if (code[n] & (update::kFixX << a)) v[3 * n + a] = 0.0;
       if (code[n] & (update::kPrescribeX << a)) v[3 * n + a] = prescribed_velocity_[3 * n + a];
     }
+  setupDampers(s, nodes);
   no_corners_.resize(nodes.size() + 1, 0);
   if (!s.loads.empty()) {
     load_.resize(3 * nodes.size());
@@ -81,6 +122,7 @@ Real NodeIntegrator<Exec>::integrate(State& st, const CornerForces& corners,
   f.s.contact_force = contact_force;
   f.s.coupling_force = coupling_force;
   f.s.load = load_.cview();
+  f.s.damper = damper_.cview();
   f.s.x = nodes.position().view();
   f.s.v = nodes.velocity().view();
   f.s.a = nodes.acceleration().view();

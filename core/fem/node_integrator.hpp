@@ -1,7 +1,8 @@
 /// \file
 /// Central-difference step of the nodes: the one gather of every nodal force source (corner
 /// forces of the hexahedron system, contact node forces, point loads, gravity), constraints
-/// (fixed, prescribed velocity) and v, x. Owns the constraint values and the point loads.
+/// (fixed, prescribed velocity), non-reflecting dashpots and v, x. Owns the constraint values,
+/// the point loads and the dashpots.
 #pragma once
 
 #include "backends/array.hpp"
@@ -24,12 +25,15 @@ class NodeIntegrator {
                  View<const Real> coupling_force, Real dt_avg, Real dt_new) const;
 
  private:
+  void setupDampers(const scene::Scene& s, const NodeState& nodes);
+
   Real gravity_[3] = {0, 0, 0};
   /// An empty node->corner CSR (all offsets 0) for when no hexahedron system runs: the gather
   /// then adds nothing, with no test per node.
   Array<Index> no_corners_{"ejecta::nodes::no_corner_offsets"};
   Array<Real> prescribed_velocity_{"ejecta::nodes::prescribed_velocity"};
   Array<Real> load_{"ejecta::nodes::point_load"};
+  Array<Real> damper_{"ejecta::nodes::non_reflecting_dashpot"};  ///< 6 per node, or empty
 };
 
 }  // namespace ejecta::fem

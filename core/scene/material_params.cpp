@@ -7,6 +7,7 @@
 #include <iterator>
 #include <limits>
 #include <optional>
+#include <type_traits>
 
 #include "core/scene/three_spring_soil.hpp"
 
@@ -162,6 +163,23 @@ Real Material::referenceSoundSpeed() const {
           return std::sqrt((e.bulkModulus() + 4.0 * e.shearModulus() / 3.0) / e.density);
         } else if constexpr (requires { m.referenceSoundSpeed(); }) {
           return m.referenceSoundSpeed();
+        } else {
+          return 0.0;
+        }
+      },
+      model);
+}
+
+Real Material::referenceShearSpeed() const {
+  return std::visit(
+      [](const auto& m) -> Real {
+        using M = std::decay_t<decltype(m)>;
+        if constexpr (requires { m.elastic; }) {
+          return std::sqrt(m.elastic.shearModulus() / m.elastic.density);
+        } else if constexpr (std::is_same_v<M, SoilParams>) {
+          if (m.nu < 0.0) return std::sqrt(m.G / m.density);
+          // G = 3 K (1 - 2 nu) / (2 (1 + nu)): c_s / c_p = sqrt((1 - 2 nu) / (2 (1 - nu))).
+          return m.referenceSoundSpeed() * std::sqrt((1.0 - 2.0 * m.nu) / (2.0 * (1.0 - m.nu)));
         } else {
           return 0.0;
         }

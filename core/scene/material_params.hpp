@@ -103,6 +103,9 @@ struct Material {
   Real density() const;
   /// Longitudinal sound speed at the reference density (m/s); 0 for rigid.
   Real referenceSoundSpeed() const;
+  /// Shear wave speed at the reference density (m/s): sqrt(G / rho); 0 for fluids, explosives
+  /// and rigid parts.
+  Real referenceShearSpeed() const;
   int historyStride() const;
   /// Specific internal energy at t = 0 (J/kg): E0 / rho0 for EOS materials, 0 otherwise.
   Real initialSpecificEnergy() const;

@@ -173,6 +173,9 @@ struct Boundary {
   Index node_set = 0;
   std::array<bool, 3> fix{false, false, false};
   std::array<std::optional<Real>, 3> velocity{};  ///< prescribed velocity per axis
+  /// Viscous non-reflecting boundary on the outer faces whose nodes are all in the set: traction
+  /// -rho (c_p v_n n + c_s v_t) of the face's material (Lysmer and Kuhlemeyer 1969).
+  bool non_reflecting = false;
 };
 
 struct InitialVelocity {

@@ -398,7 +398,9 @@ void readBoundaries(io::DeckTable& root, Scene& s) {
       }
       v->finish();
     }
-    if (!any) t.errorHere("a boundary needs 'fix' and/or 'velocity'");
+    b.non_reflecting = t.boolean("non_reflecting", false);
+    any |= b.non_reflecting;
+    if (!any) t.errorHere("a boundary needs 'fix', 'velocity' and/or 'non_reflecting'");
     t.finish();
     s.boundaries.push_back(b);
   }

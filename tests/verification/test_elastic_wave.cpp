@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "tests/support/test_support.hpp"
 
@@ -81,6 +83,82 @@ TEST(ElasticWave, ConfinedBarFrontSpeedIsThePWaveSpeed) {
   RecordProperty("measured_speed", std::to_string(speed));
   RecordProperty("theory_speed", std::to_string(c));
   EXPECT_NEAR(speed / c, 1.0, 0.01) << "front " << speed << " m/s, theory " << c << " m/s";
+}
+
+/// A slab of the confined bar kicked to 1 m/s (z in [0.4, 0.6] m) sends a P pulse each way;
+/// with `ends` the two end faces are Lysmer non-reflecting boundaries (or, empty, free).
+std::string pulseDeck(const std::string& ends) {
+  return std::string(R"([run]
+end_time = "200 us"
+[[material]]
+name = "steel"
+model = "elastic"
+density = "7850 kg/m^3"
+youngs_modulus = "200 GPa"
+poisson_ratio = 0.3
+[[part]]
+name = "bar"
+material = "steel"
+[[mesh]]
+generator = "box"
+part = "bar"
+min = [0, 0, 0]
+max = ["5 mm", "5 mm", "1 m"]
+cells = [1, 1, 200]
+[[node_set]]
+name = "everything"
+all = true
+[[node_set]]
+name = "slab"
+box = { min = ["-1 mm", "-1 mm", "0.4 m"], max = ["6 mm", "6 mm", "0.6 m"] }
+[[node_set]]
+name = "ends"
+box = { min = ["-1 mm", "-1 mm", "-1 mm"], max = ["6 mm", "6 mm", "1 mm"] }
+[[node_set]]
+name = "top"
+box = { min = ["-1 mm", "-1 mm", "999 mm"], max = ["6 mm", "6 mm", "1001 mm"] }
+[[boundary]]
+node_set = "everything"
+fix = ["x", "y"]
+[[initial_velocity]]
+node_set = "slab"
+velocity = [0, 0, "1 m/s"]
+)") + ends;
+}
+
+/// Energy stored in the bar (kinetic + internal) when both pulses have had time to leave it
+/// (the rear of the downward pulse reaches z = 0 after 0.6 m / c = 102 us; 200 us leaves room
+/// for the dispersed tail), over the kick's energy; and the energy ratio (the dashpots' work is
+/// external work, so the balance stays closed).
+struct Left {
+  Real stored, ratio;
+};
+Left energyLeft(const std::string& ends) {
+  const scene::Scene s = test::sceneFromString(pulseDeck(ends));
+  auto solver = test::makeTestSolver(s);
+  const auto e0 = solver->energies();
+  const Real initial = e0.kinetic + e0.internal;
+  test::runToEnd(*solver);
+  const auto e = solver->energies();
+  std::printf("  kinetic %.3e, internal %.3e, bulk viscosity %.3e, external work %.3e of %.3e J\n",
+              e.kinetic, e.internal, e.viscous, e.external_work, initial);
+  return {(e.kinetic + e.internal) / initial, e.ratio};
+}
+
+// Lysmer-Kuhlemeyer dashpots (rho c_p on the normal velocity) on both ends of the confined bar
+// absorb the plane P pulses: what is left stored is the reflected part. Issue 16 asks for < 5 %;
+// measured 3.2e-8 (the step-shaped pulse loses 4.1 % of its energy to bulk viscosity on the way,
+// dissipated, not reflected). Free ends keep it (93 %, the rest in bulk viscosity): the control.
+TEST(ElasticWave, NonReflectingEndsAbsorbAPlanePWave) {
+  const Left absorbed = energyLeft(
+      "[[boundary]]\nnode_set = \"ends\"\nnon_reflecting = true\n"
+      "[[boundary]]\nnode_set = \"top\"\nnon_reflecting = true\n");
+  const Left free_ends = energyLeft("");
+  std::printf("stored energy left after the pulses: %.3e with non-reflecting ends, %.3f free\n",
+              absorbed.stored, free_ends.stored);
+  EXPECT_LT(absorbed.stored, 0.05);
+  EXPECT_NEAR(absorbed.ratio, 1.0, 1e-3);  // the energy left through the boundary is booked
+  EXPECT_GT(free_ends.stored, 0.85);
 }
 
 }  // namespace
