@@ -127,7 +127,7 @@ const std::vector<BadDeck> kCases = {
     {14, "material = \"steel\"\nhourglass = { form = \"stiff\" }", 15,
      "did you mean \"stiffness\"?"},
     {10, "poisson_ratio = 0.3\nyield_stress = \"1 MPa\"", 11, "unknown key 'yield_stress'"},
-    {0, "[[boundary]]\nnode_set = \"bottom\"", 34, "needs 'fix' and/or 'velocity'"},
+    {0, "[[boundary]]\nnode_set = \"bottom\"", 34, "needs 'fix', 'velocity' and/or 'non_reflecting'"},
     // Scenes larger than the machine (std::bad_alloc escaped before: rc 134).
     {21, "cells = [1291, 1291, 1291]", 21,
      "'cells' asks for 2.15e+09 hexahedra, which need at least 1.2e+03 GiB"},
