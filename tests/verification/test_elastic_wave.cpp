@@ -12,9 +12,8 @@
 namespace ejecta {
 namespace {
 
-const char* kDeck = R"([run]
-end_time = "130 us"
-[[material]]
+/// A 1 m steel bar of 5 mm cells, held laterally (uniaxial strain), after a [run] table.
+const std::string kBar = R"([[material]]
 name = "steel"
 model = "elastic"
 density = "7850 kg/m^3"
@@ -32,12 +31,14 @@ cells = [1, 1, 200]
 [[node_set]]
 name = "everything"
 all = true
-[[node_set]]
-name = "driven_end"
-plane = { axis = "z", at = "0 m" }
 [[boundary]]
 node_set = "everything"
 fix = ["x", "y"]
+)";
+
+const std::string kDeck = "[run]\nend_time = \"130 us\"\n" + kBar + R"([[node_set]]
+name = "driven_end"
+plane = { axis = "z", at = "0 m" }
 [[boundary]]
 node_set = "driven_end"
 velocity = { z = "1 m/s" }
@@ -88,27 +89,7 @@ TEST(ElasticWave, ConfinedBarFrontSpeedIsThePWaveSpeed) {
 /// A slab of the confined bar kicked to 1 m/s (z in [0.4, 0.6] m) sends a P pulse each way;
 /// with `ends` the two end faces are Lysmer non-reflecting boundaries (or, empty, free).
 std::string pulseDeck(const std::string& ends) {
-  return std::string(R"([run]
-end_time = "200 us"
-[[material]]
-name = "steel"
-model = "elastic"
-density = "7850 kg/m^3"
-youngs_modulus = "200 GPa"
-poisson_ratio = 0.3
-[[part]]
-name = "bar"
-material = "steel"
-[[mesh]]
-generator = "box"
-part = "bar"
-min = [0, 0, 0]
-max = ["5 mm", "5 mm", "1 m"]
-cells = [1, 1, 200]
-[[node_set]]
-name = "everything"
-all = true
-[[node_set]]
+  return "[run]\nend_time = \"200 us\"\n" + kBar + R"([[node_set]]
 name = "slab"
 box = { min = ["-1 mm", "-1 mm", "0.4 m"], max = ["6 mm", "6 mm", "0.6 m"] }
 [[node_set]]
@@ -117,13 +98,10 @@ box = { min = ["-1 mm", "-1 mm", "-1 mm"], max = ["6 mm", "6 mm", "1 mm"] }
 [[node_set]]
 name = "top"
 box = { min = ["-1 mm", "-1 mm", "999 mm"], max = ["6 mm", "6 mm", "1001 mm"] }
-[[boundary]]
-node_set = "everything"
-fix = ["x", "y"]
 [[initial_velocity]]
 node_set = "slab"
 velocity = [0, 0, "1 m/s"]
-)") + ends;
+)" + ends;
 }
 
 /// Energy stored in the bar (kinetic + internal) when both pulses have had time to leave it
