@@ -250,8 +250,9 @@ class SolverImpl final : public Solver {
     }
     limit_ = control_.combine(hex, sph);
     RunClock& c = state_.clock;
-    if (limit_.kind == LimitKind::None && !sph_runs) {
-      // Nothing limits (every element eroded, or only ballistic motion): the last step.
+    if (limit_.kind == LimitKind::None && (!sph_runs || c.cycle > 0)) {
+      // Nothing limits (every element eroded, only ballistic motion, every particle dead): the
+      // last step.
       if (c.cycle == 0 && dt == 0.0)
         throw io::DeckError(scene_.deck_path +
                             ":1:1: error: the scene has no deformable element to integrate");

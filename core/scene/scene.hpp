@@ -124,6 +124,11 @@ struct SphConfig {
   Index reorder = 20;  ///< reorder particles by cell every this many list builds (0: never)
   std::array<bool, 3> periodic{false, false, false};
   std::array<Real, 3> periodic_lo{0, 0, 0}, periodic_len{0, 0, 0};
+  /// Dead particles ([sph] dead, the method's phase 3 per particle): a free particle becomes a
+  /// point mass that only gravity and contact move, from the first list build at which it is
+  /// above `dead_above` along z or has no neighbour (`dead_isolated`). Never revived.
+  std::optional<Real> dead_above;
+  bool dead_isolated = false;
 };
 
 /// SPH particles generated from the deck, in SI units, sorted by part.

@@ -273,6 +273,13 @@ void readSphConfig(io::DeckTable& root, Scene& s) {
     }
     per->finish();
   }
+  if (auto dead = t->optTable("dead")) {
+    c.dead_above = dead->optQuantity("above", d::Length);
+    c.dead_isolated = dead->boolean("isolated", false);
+    if (!c.dead_above && !c.dead_isolated)
+      dead->errorHere("dead needs 'above' (a height along z) and/or 'isolated = true'");
+    dead->finish();
+  }
   t->finish();
 }
 

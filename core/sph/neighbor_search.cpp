@@ -32,6 +32,7 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
   std::vector<std::vector<Index>> members(kMaxLevels);
   const bool has_status = status.size() == n;
   for (Index i = 0; i < n; ++i) {
+    if (has_status && status[i] == kDeadStatus) continue;  // out of the sums
     const bool bonded = has_status && status[i] == kBondedStatus;
     members[levelOf(h[i], h_min) + (bonded ? kHLevels : 0)].push_back(i);
   }
@@ -140,12 +141,16 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
 }
 
 template <class Exec>
-Real NeighborSearch::motion(const Array<Real>& x, const Array<Real>& h) const {
+Real NeighborSearch::motion(const Array<Real>& x, const Array<Real>& h,
+                            const Array<std::uint8_t>& status) const {
   const auto xb = x_build_.cview(), hb = h_build_.cview(), xv = x.cview(), hv = h.cview();
+  const auto st = status.cview();
+  const bool has_status = status.size() == h.size();
   Real worst = 0.0;
   parallel_reduce<Exec>(
       "ejecta::sph::neighbor_staleness", Range{0, h.size()},
       [=](Index i, Real& m) {
+        if (has_status && st[i] == kDeadStatus) return;
         Real d2 = 0.0;
         for (int a = 0; a < 3; ++a) {
           const Real d = xv[3 * i + a] - xb[3 * i + a];
@@ -187,7 +192,8 @@ std::vector<Index> NeighborSearch::cellOrder(const Array<Real>& x, const Array<R
   template void NeighborSearch::build<Exec>(const Array<Real>&, const Array<Real>&,            \
                                             const Array<Index>&, const Array<std::uint8_t>&,   \
                                             const std::vector<Index>&, Real, const Periodic&); \
-  template Real NeighborSearch::motion<Exec>(const Array<Real>&, const Array<Real>&) const;
+  template Real NeighborSearch::motion<Exec>(const Array<Real>&, const Array<Real>&,           \
+                                             const Array<std::uint8_t>&) const;
 EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_NEIGHBOR_INSTANTIATE)
 
 }  // namespace ejecta::sph

@@ -34,11 +34,12 @@ class NeighborSearch {
   /// 2 max|x - x_build| + 2 max(h - h_build) >= skin.
   template <class Exec>
   bool stale(const Array<Real>& x, const Array<Real>& h) const {
-    return 2.0 * motion<Exec>(x, h) >= skin_;
+    return 2.0 * motion<Exec>(x, h, Array<std::uint8_t>{}) >= skin_;
   }
-  /// max |x - x_build| + max(h - h_build, 0) over the particles.
+  /// max |x - x_build| + max(h - h_build, 0) over the particles (dead ones, out of the grids,
+  /// left out when `status` is given).
   template <class Exec>
-  Real motion(const Array<Real>& x, const Array<Real>& h) const;
+  Real motion(const Array<Real>& x, const Array<Real>& h, const Array<std::uint8_t>& status) const;
 
   /// Restart archive: the positions and h of the last build and the build count; restore()
   /// rebuilds the same lists from them.
@@ -63,6 +64,8 @@ class NeighborSearch {
   View<const Index> counts() const { return count_.cview(); }
   View<const Index> list() const { return list_.cview(); }
   const NeighborStats& stats() const { return stats_; }
+  /// A rebuild that repeats the last one (dead particles taken out) does not count as a build.
+  void uncountBuild() { --stats_.builds; }
   Real skin() const { return skin_; }
 
   /// Particle order by a fine cell grid (z, y, x), stable and within each run of equal part:

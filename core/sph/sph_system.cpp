@@ -76,7 +76,11 @@ void SphSystem<Exec>::indexBonded(const State& st) {
   const ParticleState& P = st.particles;
   const HexState& H = st.hexes;
   bonded_count_ = 0;
-  for (Index i = 0; i < P.size(); ++i) bonded_count_ += P.status()[i] == kParticleBonded ? 1 : 0;
+  dead_count_ = 0;
+  for (Index i = 0; i < P.size(); ++i) {
+    bonded_count_ += P.status()[i] == kParticleBonded ? 1 : 0;
+    dead_count_ += P.status()[i] == kParticleDead ? 1 : 0;
+  }
   free_count_ = P.size() - bonded_count_;
   if (bonded_count_ == 0 && coupling_force_.size() == 0) return;
   // Element -> particle, in particle order (the node CSR of the reactions is built per list
@@ -160,10 +164,7 @@ void SphSystem<Exec>::markAwake(State& st, bool record_build) {
     for (Index q = elem_bond_offset_[e]; q < elem_bond_offset_[e + 1]; ++q)
       if (count[elem_bond_[q]] > 0) awake_[e] = 1;
   }
-  // The SPH pair passes run over the free particles and the bonded ones with a free
-  // neighbour, in index order; the reactions gather from the latter alone (the others have no
-  // SPH force: their acceleration and heating are zeroed here, once per build).
-  indexPasses(st);
+  // (the pair passes' list: indexPasses, after every build)
   if (!record_build) return;  // (a restart reads them from the file)
   const auto& xn = st.nodes.position();
   bond_node_x_build_.resize(3 * bond_nodes_.size());
@@ -185,14 +186,21 @@ void SphSystem<Exec>::markAwake(State& st, bool record_build) {
 
 template <class Exec>
 void SphSystem<Exec>::indexPasses(State& st) {
+  // The SPH pair passes run over the free particles and the bonded ones with a free
+  // neighbour, in index order (dead ones in neither); the reactions gather from those bonded
+  // ones alone (the others have no SPH force: their acceleration and heating are zeroed here,
+  // once per build).
+  if (bonded_count_ == 0 && dead_count_ == 0) return;  // every particle, in P.all() order
   ParticleState& P = st.particles;
   const HexState& H = st.hexes;
   const auto count = neighbors_.counts();
   std::vector<Index> ids;
   ids.reserve(static_cast<std::size_t>(free_count_));
-  const Index nn = st.nodes.size();
+  const Index nn = bonded_count_ > 0 ? st.nodes.size() : 0;
+  node_bond_offset_.resize(nn + 1);
   node_bond_offset_.fill(0);
   for (Index i = 0; i < P.size(); ++i) {
+    if (P.status()[i] == kParticleDead) continue;  // out of the sums
     if (P.status()[i] != kParticleBonded) {
       ids.push_back(i);
       continue;
@@ -286,7 +294,35 @@ void SphSystem<Exec>::buildNeighbors(State& st) {
     }
   neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), part_memory_,
                          skin_, periodic_);
+  if (markDead(st)) {
+    // Out of the grids before anyone sums over them (one build on the upkeep's count).
+    neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), part_memory_,
+                           skin_, periodic_);
+    neighbors_.uncountBuild();
+  }
   markAwake(st, true);
+  indexPasses(st);
+}
+
+template <class Exec>
+bool SphSystem<Exec>::markDead(State& st) {
+  const scene::SphConfig& c = scene_->sph;
+  if (!c.dead_above && !c.dead_isolated) return false;
+  ParticleState& P = st.particles;
+  const auto count = neighbors_.counts();
+  Index fresh = 0;
+  for (Index i = 0; i < P.size(); ++i) {
+    if (P.status()[i] != kParticleActive) continue;
+    const bool above = c.dead_above && P.position()[3 * i + 2] > *c.dead_above;
+    if (above || (c.dead_isolated && count[i] == 0)) {
+      P.status()[i] = kParticleDead;
+      for (int a = 0; a < 3; ++a) P.acceleration()[3 * i + a] = 0.0;
+      P.heating()[i] = 0.0;
+      ++fresh;
+    }
+  }
+  dead_count_ += fresh;
+  return fresh > 0;
 }
 
 template <class Exec>
@@ -295,7 +331,7 @@ bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
   // Bonded particles alone need no lists (no pair is formed): they are built when a free
   // particle appears (populationChanged).
   if (free_count_ == 0 || !(dt > 0.0)) return false;
-  const Real moved = neighbors_.motion<Exec>(P.position(), P.smoothingLength());
+  const Real moved = neighbors_.motion<Exec>(P.position(), P.smoothingLength(), P.status());
   if (!(2.0 * moved >= neighbors_.skin()) && !bondedStale(st, moved)) return false;
   bool permuted = false;
   const Index every = scene_->sph.reorder;
@@ -351,7 +387,7 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
     return {};
   }
   SphViews v = views(st);
-  const bool all = bonded_count_ == 0;  // else over pass_ids_ (OverParticles)
+  const bool all = bonded_count_ == 0 && dead_count_ == 0;  // else over pass_ids_
   const Range over = all ? P.all() : Range{0, pass_ids_.size()};
   if (all)
     parallel_for<Exec>("ejecta::sph::velocity_gradient", over, SphGradient{v, dt});
@@ -409,6 +445,7 @@ void SphSystem<Exec>::restore(State& st) {
   neighbors_.restore<Exec>(st.particles.part(), st.particles.status(), part_memory_, skin_,
                            periodic_);
   markAwake(st, false);
+  indexPasses(st);
   // The reactions of the interrupted run's last force pass, from its archived accelerations,
   // gradients and heating.
   if (free_count_ > 0) bondedReactions(st);

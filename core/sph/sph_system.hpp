@@ -70,6 +70,9 @@ class SphSystem {
 
  private:
   void buildNeighbors(State& st);
+  /// [sph] dead: free particles above the height or with no neighbour at this build become
+  /// dead (out of the grids and sums). True when some did.
+  bool markDead(State& st);
   void ride(State& st, bool all);
   /// After a list build: which parents are awake, their nodes' positions and the volumes at
   /// which their bonded particles' h would have grown by a quarter skin.
@@ -94,7 +97,7 @@ class SphSystem {
   int uniform_kernel_ = -1;  ///< the particle parts' common kernel, -1 when they differ
   std::vector<Index> part_memory_;
   Array<Real> bond_bounds_{"ejecta::sph::bond_bounds"};  ///< kBondStride per part
-  Index bonded_count_ = 0, free_count_ = 0;
+  Index bonded_count_ = 0, free_count_ = 0, dead_count_ = 0;
   bool has_bonding_ = false;  ///< the scene starts with bonded particles
   bool born_ = false;         ///< some particle is kParticleBorn (until the next force pass ends)
   Array<Index> node_bond_offset_{"ejecta::sph::node_bond_offset"};

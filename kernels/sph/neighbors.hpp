@@ -21,6 +21,8 @@ inline constexpr int kMaxLevels = 2 * kHLevels;
 inline constexpr std::uint8_t kBondedStatus = 1;
 /// ParticleStatus kParticleBorn: made by this pass's conversion (no material step yet).
 inline constexpr std::uint8_t kBornStatus = 3;
+/// ParticleStatus kParticleDead: a point mass out of the SPH sums (neither binned nor listed).
+inline constexpr std::uint8_t kDeadStatus = 2;
 
 /// Periodic axes: positions live in [lo, lo + len) and pair separations take the nearest image.
 struct Periodic {
@@ -62,6 +64,7 @@ struct NeighborQuery {
   EJ_INLINE void forEach(Index i, Visit& visit) const {
     const Real xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2], hi = h[i];
     const bool bonded_i = !status.empty() && status[i] == kBondedStatus;
+    if (!status.empty() && status[i] == kDeadStatus) return;
     for (int l = 0; l < levels; ++l) {
       const GridLevel& g = level[l];
       if (bonded_i && g.bonded) continue;

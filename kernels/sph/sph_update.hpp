@@ -243,8 +243,8 @@ struct SphMaterial {
   SphStepParams p;
   Model model;
   EJ_HD void operator()(Index i) const {
-    if (s.status[i] == kBondedStatus)
-      return;  // bonded: the parent's state (kernels/sph/bonded.hpp)
+    // Bonded: the parent's state (kernels/sph/bonded.hpp); dead: out of the sums, state frozen.
+    if (s.status[i] == kBondedStatus || s.status[i] == kDeadStatus) return;
     // A particle born in this pass has its parent's state at this time: the step just taken is
     // in it already, so it takes none here (stress and density as they are, c from the model).
     const Real dt = s.status[i] == kBornStatus ? 0.0 : p.dt;
@@ -442,6 +442,8 @@ struct SphIntegrate {
     if (status[i] == kBondedStatus) return;
     Real gv = 0.0;
     Real a_i[3] = {a[3 * i], a[3 * i + 1], a[3 * i + 2]};
+    if (status[i] == kDeadStatus)  // no SPH force pass: gravity is all that acts (and contact)
+      for (int k = 0; k < 3; ++k) a_i[k] = gravity[k];
     if (!contact_force.empty()) {
       const Real inv_m = 1.0 / mass[i];
       for (int k = 0; k < 3; ++k) a_i[k] += contact_force[3 * i + k] * inv_m;

@@ -4,8 +4,11 @@
 /// stops a system leaves no force of it behind (particles fly ballistically once SPH stops).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "tests/support/test_support.hpp"
 
@@ -72,6 +75,65 @@ TEST(Phases, ParticlesFlyBallisticallyOnceSphStops) {
   EXPECT_EQ(e1.kinetic, e0.kinetic);
   EXPECT_EQ(e1.internal, e0.internal);
   EXPECT_EQ(solver->neighbors().stats().builds, builds);
+}
+
+// Phase 3 per particle ([sph] dead): particles of a block rising at 100 m/s under g = -1000 m/s^2
+// die once above 8 mm (at the first list build past it), then move as point masses: their
+// velocity changes by g t alone, their internal energy is frozen, and the SPH sums leave them
+// (no list, no step limit). Before, they were a cohering block.
+TEST(Phases, DeadParticlesAboveTheHeightFlyAsPointMasses) {
+  const std::string deck =
+      "[run]\nend_time = \"200 us\"\ngravity = [0, 0, \"-1000 m/s^2\"]\n"
+      "[[material]]\nname = \"al\"\nmodel = \"elastic_plastic\"\ndensity = \"2700 kg/m^3\"\n"
+      "youngs_modulus = \"70 GPa\"\npoisson_ratio = 0.33\nyield_stress = \"200 MPa\"\n"
+      "[[part]]\nname = \"block\"\nmaterial = \"al\"\n"
+      "[[particles]]\npart = \"block\"\ngenerator = \"box\"\nmin = [0, 0, 0]\n"
+      "max = [\"4 mm\", \"4 mm\", \"4 mm\"]\nspacing = \"1 mm\"\n"
+      "velocity = [0, 0, \"100 m/s\"]\n"
+      "[sph]\ndead = { above = \"8 mm\" }\n";
+  const scene::Scene s = test::sceneFromString(deck);
+  auto solver = test::makeTestSolver(s);
+  const ParticleState& P = solver->particles();
+  auto deadCount = [&] {
+    Index n = 0;
+    for (Index i = 0; i < P.size(); ++i) n += P.status()[i] == kParticleDead;
+    return n;
+  };
+  EXPECT_EQ(deadCount(), 0);
+  while (deadCount() < P.size()) {
+    ASSERT_LT(solver->time(), 150e-6) << "not all dead";
+    solver->step();
+    for (Index i = 0; i < P.size(); ++i) {
+      if (P.status()[i] == kParticleDead) {
+        EXPECT_GT(P.position()[3 * i + 2], 8e-3 - 1e-3);
+      }
+    }
+  }
+  // From here: ballistic. Each particle's v_z changes by g times the time between the two
+  // velocity samples (the leapfrog velocity lives at half steps: the sum of the dt_avg).
+  std::vector<Real> vz0(static_cast<std::size_t>(P.size())), e0(vz0.size());
+  std::vector<GlobalId> id0(vz0.size());
+  for (Index i = 0; i < P.size(); ++i)
+    vz0[i] = P.velocity()[3 * i + 2], e0[i] = P.energy()[i], id0[i] = P.globalId()[i];
+  Real t_half = 0.0;  // elapsed time between the velocity samples
+  Real dt_prev = solver->state().clock.dt_prev;
+  for (int k = 0; k < 50; ++k) {
+    const Real dt = solver->nextDt();
+    t_half += 0.5 * (dt_prev + dt);
+    dt_prev = dt;
+    solver->step();
+  }
+  Real worst = 0.0;
+  for (Index i = 0; i < P.size(); ++i) {
+    ASSERT_EQ(P.globalId()[i], id0[i]) << "dead particles are never re-sorted by lists";
+    worst = std::max(worst, std::fabs(P.velocity()[3 * i + 2] - (vz0[i] - 1000.0 * t_half)));
+    EXPECT_EQ(P.energy()[i], e0[i]);
+  }
+  EXPECT_LT(worst, 1e-9);  // m/s, on ~100 m/s
+  EXPECT_EQ(solver->neighbors().stats().pairs, 0);
+  // With every particle dead nothing limits the step: it stays the last one (not infinite).
+  EXPECT_GT(solver->nextDt(), 0.0);
+  EXPECT_LT(solver->nextDt(), 1e-6);
 }
 
 }  // namespace
