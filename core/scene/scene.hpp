@@ -67,12 +67,13 @@ struct OutputConfig {
 
 /// SPH settings of a part (LS-DYNA *SECTION_SPH / *CONTROL_SPH analogues).
 struct SphSettings {
-  Real cslh = 1.2;               ///< h0 = cslh x initial particle spacing
-  Real hmin = 0.2, hmax = 2.0;   ///< h bounds as multiples of h0
-  Index memory = 250;            ///< neighbour budget per particle
-  int kernel = 0;                ///< sph::KernelKind
-  Real alpha = 1.0, beta = 2.0;  ///< Monaghan viscosity: linear and quadratic coefficients
-  Real artificial_stress = 0.0;  ///< Monaghan epsilon; 0: off
+  Real cslh = 1.2;                   ///< h0 = cslh x initial particle spacing
+  Real hmin = 0.2, hmax = 2.0;       ///< h bounds as multiples of h0
+  Index memory = 250;                ///< neighbour budget per particle
+  int kernel = 0;                    ///< sph::KernelKind
+  Real alpha = 1.0, beta = 2.0;      ///< Monaghan viscosity: linear and quadratic coefficients
+  Real artificial_stress = 0.0;      ///< Monaghan epsilon; 0: off
+  bool gradient_correction = false;  ///< kernel-gradient-corrected velocity gradient
 };
 
 /// A part's `conversion = { ... }` (FEM -> SPH, DESIGN.md 5.4): an alive element turns into

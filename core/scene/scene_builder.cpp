@@ -160,6 +160,7 @@ SphSettings readSphSettings(io::DeckTable& t) {
   p.memory = static_cast<Index>(memory);
   p.kernel =
       t.choice("kernel", {"cubic_spline", "wendland_c2"}, "cubic_spline") == "cubic_spline" ? 0 : 1;
+  p.gradient_correction = t.boolean("gradient_correction", false);
   if (auto v = t.optTable("viscosity")) {
     p.alpha = v->number("linear", p.alpha);
     p.beta = v->number("quadratic", p.beta);

@@ -37,6 +37,7 @@ void SphSystem<Exec>::setup(const scene::Scene& s, State& st) {
     part_params_[kPartStride * p + 1] = sp.beta;
     part_params_[kPartStride * p + 2] = sp.artificial_stress;
     part_params_[kPartStride * p + 3] = sp.kernel;
+    part_params_[kPartStride * p + 4] = sp.gradient_correction ? 1.0 : 0.0;
     part_memory_.push_back(sp.memory);
   }
   // One kernel for every particle part (the usual case) spares the pair loops the lookup. The

@@ -19,8 +19,9 @@
 
 namespace ejecta::sph {
 
-/// Per-part constants read by the pair loops: [alpha, beta, epsilon, kernel] per part.
-inline constexpr int kPartStride = 4;
+/// Per-part constants read by the pair loops: [alpha, beta, epsilon, kernel, gradient
+/// correction (1: on)] per part.
+inline constexpr int kPartStride = 5;
 
 /// Views shared by the passes.
 struct SphViews {
@@ -111,14 +112,15 @@ EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index j, Real back, bool
 
 /// Velocity gradient of particle i over its list, the pair geometry at mid-step (back = dt/2:
 /// x_ij^{n+1} - dt/2 v_ij^{n+1/2}). No jump inside the loop: pairs outside the support add zero.
-template <PairKernels PK, bool kPeriodic>
+template <PairKernels PK, bool kPeriodic, bool kCorrect>
 EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9]) {
   const PairData P(s);
   const Index* __restrict list = s.list.data() + s.offset[i];
   const Index n = s.count[i];
   const bool wend_i = PK == PairKernels::Mixed && P.wendland(i);
   Real L0 = 0, L1 = 0, L2 = 0, L3 = 0, L4 = 0, L5 = 0, L6 = 0, L7 = 0, L8 = 0;
-  EJ_SIMD_SUM(L0, L1, L2, L3, L4, L5, L6, L7, L8)
+  Real M0 = 0, M1 = 0, M2 = 0, M3 = 0, M4 = 0, M5 = 0;  // kCorrect: M = sum f d (x) d
+  EJ_SIMD_SUM(L0, L1, L2, L3, L4, L5, L6, L7, L8, M0, M1, M2, M3, M4, M5)
   for (Index k = 0; k < n; ++k) {
     const Index j = list[k];
     const PairTerm t = pairTerm<PK, kPeriodic, true>(P, i, j, back, wend_i);
@@ -128,8 +130,40 @@ EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9]) {
     L0 += fu * dx, L1 += fu * dy, L2 += fu * dz;
     L3 += fv * dx, L4 += fv * dy, L5 += fv * dz;
     L6 += fw * dx, L7 += fw * dy, L8 += fw * dz;
+    if constexpr (kCorrect) {
+      M0 += f * dx * dx, M1 += f * dy * dy, M2 += f * dz * dz;
+      M3 += f * dx * dy, M4 += f * dy * dz, M5 += f * dz * dx;
+    }
   }
   L[0] = L0, L[1] = L1, L[2] = L2, L[3] = L3, L[4] = L4, L[5] = L5, L[6] = L6, L[7] = L7, L[8] = L8;
+  if constexpr (kCorrect) {
+    // Kernel-gradient correction (Randles & Libersky 1996; Bonet & Lok 1999): for v linear in x
+    // the sum gives L_true M, with M = I only for a full, even neighbourhood; L M^-1 is exact at
+    // free surfaces, interfaces and uneven spacing. Where M is far from I (det < 0.05: a free
+    // face, half the support, has about 0.13; a corner, an octant, about 2e-3) the plain sum is
+    // kept: below that the inverse amplifies noise (a land mine run lost 13 % of its energy
+    // with 1e-3, 2.6 % with 0.05).
+    const Real a = M0, b = M3, c = M5, d = M1, e = M4, g = M2;
+    const Real A = d * g - e * e, B = c * e - b * g, C = b * e - c * d;
+    const Real det = a * A + b * B + c * C;
+    if (det > 0.05) {
+      const Real r = 1.0 / det;
+      const Real Mi[9] = {A * r,
+                          B * r,
+                          C * r,
+                          B * r,
+                          (a * g - c * c) * r,
+                          (b * c - a * e) * r,
+                          C * r,
+                          (b * c - a * e) * r,
+                          (a * d - b * b) * r};
+      const Real Lr[9] = {L0, L1, L2, L3, L4, L5, L6, L7, L8};
+      for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 3; ++col)
+          L[3 * row + col] =
+              Lr[3 * row] * Mi[col] + Lr[3 * row + 1] * Mi[3 + col] + Lr[3 * row + 2] * Mi[6 + col];
+    }
+  }
 }
 
 /// Calls f.template run<PK, kPeriodic>() for the views' kernel choice and periodicity.
@@ -164,7 +198,10 @@ struct SphGradient {
     Real* L;
     template <PairKernels PK, bool kPeriodic>
     EJ_INLINE void run() {
-      gradientSum<PK, kPeriodic>(s, i, back, L);
+      if (s.part_params[kPartStride * s.part[i] + 4] != 0.0)
+        gradientSum<PK, kPeriodic, true>(s, i, back, L);
+      else
+        gradientSum<PK, kPeriodic, false>(s, i, back, L);
     }
   };
   EJ_HD void operator()(Index i) const {

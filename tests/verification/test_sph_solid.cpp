@@ -5,6 +5,7 @@
 /// stress.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include <string>
 #include <utility>
 
+#include "core/fields/field_registry.hpp"
 #include "tests/support/front.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -116,6 +118,95 @@ TEST(SphSolid, IsolatedImpactConservesMomentumAndEnergy) {
     EXPECT_NEAR(e.ratio, 1.0, 0.01) << label;
     EXPECT_EQ(solver->neighbors().stats().overflow, 0) << label;
   }
+}
+
+/// Velocity gradient of a 6^3 lattice (1 mm) given v = G x, one step after its birth, at the
+/// centre of a free face and at an interior particle: the error against the exact mid-step gradient
+/// G (I + dt/2 G)^-1, over |G|. `correct` sets the part's gradient_correction.
+std::pair<Real, Real> linearFieldGradientError(bool correct) {
+  std::ostringstream d;
+  d << "[run]\nend_time = \"1 ms\"\n"
+    << "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = \"7850 kg/m^3\"\n"
+    << "youngs_modulus = \"200 GPa\"\npoisson_ratio = 0.3\n"
+    << "[[part]]\nname = \"lattice\"\nmaterial = \"steel\"\nsph = { gradient_correction = "
+    << (correct ? "true" : "false")
+    << " }\n"
+    // One seed particle far away, copied into the lattice by births.
+    << "[[particles]]\npart = \"lattice\"\ngenerator = \"box\"\nmin = [1, 1, 1]\n"
+    << "max = [1.001, 1.001, 1.001]\nspacing = \"1 mm\"\n";
+  const scene::Scene s = test::sceneFromString(d.str());
+  auto solver = test::makeTestSolver(s);
+  const Real G[3][3] = {{1000, 200, 0}, {0, -500, 300}, {100, 0, 800}};  // 1/s
+  const int n = 6;
+  solver->birthParticles(n * n * n, [&](ParticleState& Q, Range born) {
+    for (Index k = 0; k < born.size(); ++k) {
+      const Index i = born.begin + k;
+      fields::copyEntity(Q, i, 0);
+      const Real x[3] = {1e-3 * (k % n), 1e-3 * ((k / n) % n), 1e-3 * (k / (n * n))};
+      for (int a = 0; a < 3; ++a) {
+        Q.position()[3 * i + a] = x[a];
+        Q.velocity()[3 * i + a] = G[a][0] * x[0] + G[a][1] * x[1] + G[a][2] * x[2];
+      }
+    }
+  });
+  solver->step();
+  const Real h = 0.5 * solver->state().clock.dt_prev;
+  // L = G (I + h G)^-1, by Cramer's rule on B = I + h G.
+  Real B[3][3];
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) B[a][b] = (a == b ? 1.0 : 0.0) + h * G[a][b];
+  const Real det = B[0][0] * (B[1][1] * B[2][2] - B[1][2] * B[2][1]) -
+                   B[0][1] * (B[1][0] * B[2][2] - B[1][2] * B[2][0]) +
+                   B[0][2] * (B[1][0] * B[2][1] - B[1][1] * B[2][0]);
+  Real Bi[3][3];
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      const int r0 = (b + 1) % 3, r1 = (b + 2) % 3, c0 = (a + 1) % 3, c1 = (a + 2) % 3;
+      Bi[a][b] = (B[r0][c0] * B[r1][c1] - B[r0][c1] * B[r1][c0]) / det;
+    }
+  Real L[3][3], norm = 0.0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      L[a][b] = G[a][0] * Bi[0][b] + G[a][1] * Bi[1][b] + G[a][2] * Bi[2][b];
+      norm = std::max(norm, std::fabs(G[a][b]));
+    }
+  const ParticleState& P = solver->particles();
+  auto errorAt = [&](const Real x[3]) {
+    for (Index i = 0; i < P.size(); ++i) {
+      const Real* p = &P.position()[3 * i];
+      if (std::fabs(p[0] - x[0]) + std::fabs(p[1] - x[1]) + std::fabs(p[2] - x[2]) > 1e-4) continue;
+      Real e = 0.0;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b)
+          e = std::max(e, std::fabs(P.velocityGradient()[9 * i + 3 * a + b] - L[a][b]));
+      return e / norm;
+    }
+    return Real(-1);
+  };
+  const Real face[3] = {0, 2e-3, 3e-3}, interior[3] = {2e-3, 3e-3, 2e-3};
+  return {errorAt(face), errorAt(interior)};
+}
+
+// The kernel-gradient correction ([[part]] sph.gradient_correction) makes the velocity
+// gradient of a linear field exact at a free face, where the plain SPH sum is far off (half
+// the support is missing); inside the lattice the plain sum is 2 % off (the 1.2-spacing kernel's
+// own error), the corrected one exact. (At a corner, an octant of the support, M is kept
+// uncorrected: see the kernel.) The correction feeds
+// the continuity and stress updates; the momentum equation keeps its pair-symmetric form, so
+// the scheme's energy balance is no longer exact (D-42).
+TEST(SphSolid, GradientCorrectionIsExactForALinearFieldAtAFreeFace) {
+  const auto [plain_corner, plain_inside] = linearFieldGradientError(false);
+  const auto [corr_corner, corr_inside] = linearFieldGradientError(true);
+  std::printf(
+      "velocity gradient error / |G|: plain %.3e (face) %.3e (inside); corrected "
+      "%.3e (face) %.3e (inside)\n",
+      plain_corner, plain_inside, corr_corner, corr_inside);
+  ASSERT_GE(plain_corner, 0.0);
+  ASSERT_GE(corr_corner, 0.0);
+  EXPECT_GT(plain_corner, 0.1);
+  EXPECT_GT(plain_inside, 1e-3);
+  EXPECT_LT(corr_corner, 1e-9);  // a linear field: exact but for round-off
+  EXPECT_LT(corr_inside, 1e-9);
 }
 
 }  // namespace
