@@ -292,6 +292,31 @@ TEST(Bonded, RolesFromATaggedBuriedChargeMesh) {
   EXPECT_EQ((count[{plate, scene::ElementRole::Fem}]), 16 * 16 * 2);
 }
 
+// The first hybrid land mine deck runs past where it used to stop (21 us: SPH soil next to the
+// expanded charge collapsed; 94 us with the charge at CSLH 8) and loads the plate. A robustness
+// guard, not a validation: there is no reference impulse for this bed (measured to 100 us: 3.55
+// N s, energy ratio 0.974).
+TEST(Bonded, LandMineDeckRunsPastTheSoilCollapse) {
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
+  deck.applyOverride("run.end_time=\"45 us\"");
+  const scene::Scene s = scene::buildScene(deck);
+  auto solver = test::makeTestSolver(s);
+  ASSERT_NO_THROW(test::runToEnd(*solver));
+  EXPECT_GE(solver->time(), 45e-6 * (1 - 1e-12));
+  Real pz = 0.0;  // the free plate's momentum: the impulse it has taken
+  const HexState& H = solver->hexes();
+  std::vector<char> plate(static_cast<std::size_t>(solver->nodes().size()), 0);
+  for (Index e = 0; e < H.size(); ++e)
+    if (s.parts[H.part()[e]].name == "plate")
+      for (int I = 0; I < 8; ++I) plate[H.connectivity()[8 * e + I]] = 1;
+  for (Index n = 0; n < solver->nodes().size(); ++n)
+    if (plate[n]) pz += solver->nodes().mass()[n] * solver->nodes().velocity()[3 * n + 2];
+  std::printf("land mine at 45 us: plate momentum %.4f N s, energy ratio %.4f\n", pz,
+              solver->energies().ratio);
+  EXPECT_GT(pz, 0.5);  // 2.58 N s measured at 45 us
+  EXPECT_NEAR(solver->energies().ratio, 1.0, 0.05);
+}
+
 TEST(Bonded, DeckErrors) {
   try {
     test::sceneFromString(wallDeck("{ nq = 2, zone = \"ghost\" }"));
