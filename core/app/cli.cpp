@@ -119,10 +119,8 @@ bool runPlotScript(const std::filesystem::path& dir, const char* name, const cha
 /// as the run deforms), times the wall time of a few cycles timed here (serial, one thread).
 void reportCost(driver::Solver& solver, const scene::Scene& s, Real dt0, std::ostream& out) {
   const ParticleState& P = solver.particles();
-  Index bonded = 0;
-  for (Index i = 0; i < P.size(); ++i) bonded += P.status()[i] == kParticleBonded;
   char buf[160];
-  out << "  particles: " << P.size() << " (" << bonded << " bonded)\n";
+  out << "  particles: " << P.size() << " (" << P.countWithStatus(kParticleBonded) << " bonded)\n";
   std::snprintf(buf, sizeof buf, "  state: %.1f MiB\n", double(solver.state().bytes()) / 1048576.0);
   out << buf << "  initial dt limited by " << solver.limitingDescription() << "\n";
   if (!(dt0 > 0.0)) return;

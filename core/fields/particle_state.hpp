@@ -78,6 +78,12 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   void rebuildGroups() { groups_ = fields::groupsByPart<ParticleGroup>(part_, size()); }
 
   Index size() const { return n_owned_ + n_ghost_; }
+  /// Particles with status `st` (ParticleStatus).
+  Index countWithStatus(std::uint8_t st) const {
+    Index n = 0;
+    for (Index i = 0; i < size(); ++i) n += status_[i] == st ? 1 : 0;
+    return n;
+  }
   Index ownedCount() const { return n_owned_; }
   Index ghostCount() const { return n_ghost_; }
   Range owned() const { return Range{0, n_owned_}; }

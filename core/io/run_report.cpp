@@ -101,16 +101,6 @@ std::vector<std::string> bannerLines(const scene::Scene& s, const State& st, con
   return out;
 }
 
-namespace {
-
-Index bondedCount(const ParticleState& P) {
-  Index n = 0;
-  for (Index i = 0; i < P.size(); ++i) n += P.status()[i] == kParticleBonded;
-  return n;
-}
-
-}  // namespace
-
 void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, const RunFacts& f,
                   const RunOutcome& o) {
   const Index ne = st.hexes.size(), nn = st.nodes.size(), np = st.particles.size();
@@ -150,7 +140,7 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
   j["counts"] = {{"nodes", nn},
                  {"elements", ne},
                  {"particles", np},
-                 {"bonded_particles", bondedCount(st.particles)},
+                 {"bonded_particles", st.particles.countWithStatus(kParticleBonded)},
                  {"eroded_elements", f.eroded},
                  {"converted_elements", diagnostics::convertedCount(st.hexes)}};
   const diagnostics::Energies& e = o.energies;

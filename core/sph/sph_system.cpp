@@ -76,12 +76,8 @@ template <class Exec>
 void SphSystem<Exec>::indexBonded(const State& st) {
   const ParticleState& P = st.particles;
   const HexState& H = st.hexes;
-  bonded_count_ = 0;
-  dead_count_ = 0;
-  for (Index i = 0; i < P.size(); ++i) {
-    bonded_count_ += P.status()[i] == kParticleBonded ? 1 : 0;
-    dead_count_ += P.status()[i] == kParticleDead ? 1 : 0;
-  }
+  bonded_count_ = P.countWithStatus(kParticleBonded);
+  dead_count_ = P.countWithStatus(kParticleDead);
   free_count_ = P.size() - bonded_count_;
   if (bonded_count_ == 0 && coupling_force_.size() == 0) return;
   // Element -> particle, in particle order (the node CSR of the reactions is built per list

@@ -45,9 +45,6 @@ class SphSystem {
   /// while there is no free particle. The others keep their place of the last build, and the
   /// list upkeep bounds their motion by their parents' nodes' (bondedMotion).
   void ride(State& st) { ride(st, false); }
-  /// Some particle is bonded.
-  bool bonded() const { return bonded_count_ > 0; }
-  Index bondedCount() const { return bonded_count_; }
   /// The bonded particles' SPH forces on the nodes (3 per node; empty without bonded
   /// particles), from the last force pass.
   View<const Real> couplingForce() const { return coupling_force_.cview(); }
