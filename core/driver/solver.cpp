@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
@@ -283,9 +284,11 @@ class SolverImpl final : public Solver {
     } else if (released > 0) {
       ParticleState& P = state_.particles;
       sph_.populationChanged(state_);
-      std::vector<Index> identity(static_cast<std::size_t>(P.size()));
-      for (Index i = 0; i < P.size(); ++i) identity[i] = i;
-      if (plan_.uses(scene::kSystemContact)) contact_.particlesChanged(P, identity, P.size());
+      if (plan_.uses(scene::kSystemContact)) {
+        std::vector<Index> identity(static_cast<std::size_t>(P.size()));
+        std::iota(identity.begin(), identity.end(), Index(0));
+        contact_.particlesChanged(P, identity, P.size());  // released ones become slaves
+      }
     }
     conversion_.retire(state_, elems);
     hex_.clearElementForces(elems);
