@@ -16,6 +16,7 @@ add_library(ejecta_core
   scene/phase_reader.cpp
   scene/contact_reader.cpp
   scene/mesh_reader.cpp
+  scene/symmetry.cpp
   fields/initial_state.cpp
   diagnostics/energies.cpp
   fem/hex_system.cpp

@@ -85,6 +85,7 @@ ejecta_add_test(test_births SOURCES verification/test_births.cpp BACKENDS LABELS
 ejecta_add_test(test_conversion SOURCES verification/test_conversion.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_bonded SOURCES verification/test_bonded.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_phases SOURCES verification/test_phases.cpp BACKENDS LABELS verification)
+ejecta_add_test(test_symmetry SOURCES verification/test_symmetry.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_output_schedule SOURCES unit/test_output_schedule.cpp LABELS unit)
 
 # Fuzzing (tests/fuzz/README.md). The corpus replay runs the fuzz target over the landed decks

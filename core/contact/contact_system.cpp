@@ -13,6 +13,7 @@
 #include "backends/parallel.hpp"
 #include "core/contact/surfaces.hpp"
 #include "core/io/deck.hpp"
+#include "core/scene/symmetry.hpp"
 
 namespace ejecta::contact {
 
@@ -39,8 +40,10 @@ void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
     t.spring_c = g.spring_c;
     t.nodes = scene::partNodes(s.mesh, g.part);
     t.mass = target_mass[k];  // the body's mass: core/fields/initial_state.cpp
+    for (const scene::SymmetryPlane& p : s.symmetry) t.held[p.axis] = true;
     targets_.push_back(std::move(t));
   }
+  planes_ = s.symmetry;
   for (const scene::ContactDef& def : s.contacts) addContact(s, def, nodes, particles);
   ties_.setup(s);
   if (ties_.size() > 0) needNodeForces(node_force_, nodes.size());
@@ -91,7 +94,8 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
       c.target = static_cast<int>(targets_.size()) - 1;
     }
   }
-  std::vector<Index> seg = outerFaces(s.mesh, def.surface);
+  std::vector<Index> seg =
+      scene::facesOffSymmetryPlanes(s.symmetry, outerFaces(s.mesh, def.surface), s.mesh.x.data());
   if (def.surface_normal) seg = facesFacing(seg, s.mesh.x.data(), *def.surface_normal);
   if (seg.empty())
     throw io::DeckError(s.deck_path + ":1:1: error: contact '" + def.name + "': no face of part '" +

@@ -194,6 +194,7 @@ class ContactSystem {
   std::vector<Contact> contacts_;
   TiedContact ties_;
   std::vector<RigidTarget> targets_;
+  std::vector<scene::SymmetryPlane> planes_;  ///< faces on them are not surface
   CorProbes probes_;
   Array<Real> node_force_{"ejecta::contact::node_force"};
   Array<Real> particle_force_{"ejecta::contact::particle_force"};

@@ -15,7 +15,7 @@ Real advanceTargets(std::vector<RigidTarget>& targets, NodeState& nodes, Real dt
     for (int a = 0; a < 3; ++a) Fext[a] = t.mass * gravity[a];
     if (t.axis >= 0) Fext[t.axis] -= t.spring_k * t.D[t.axis] + t.spring_c * t.V[t.axis];
     for (int a = 0; a < 3; ++a) {
-      if (t.axis >= 0 && a != t.axis) continue;
+      if ((t.axis >= 0 && a != t.axis) || t.held[a]) continue;
       const Real v_old = t.V[a];
       t.V[a] += dt_avg * (Fext[a] + t.F[a]) / t.mass;
       work += Fext[a] * 0.5 * (v_old + t.V[a]) * dt_avg;

@@ -15,6 +15,7 @@ struct RigidTarget {
   bool free = false;
   int axis = -1;
   Real mass = 0, spring_k = 0, spring_c = 0;
+  bool held[3] = {false, false, false};  ///< normal to a symmetry plane: no motion
   Real V[3] = {0, 0, 0}, D[3] = {0, 0, 0}, F[3] = {0, 0, 0};
   std::vector<Index> nodes;
 };

@@ -7,6 +7,7 @@
 
 #include "core/contact/contact_system.hpp"
 #include "core/contact/surfaces.hpp"
+#include "core/scene/symmetry.hpp"
 
 namespace ejecta::contact {
 
@@ -72,7 +73,9 @@ void ContactSystem::elementsEroded(const HexState& hexes, const NodeState& nodes
   };
   for (Contact& c : contacts_) {
     if (c.target >= 0) continue;  // rigid surfaces do not erode
-    std::vector<Index> now = outerFaces(hexes, nodes.position().data(), c.def.surface);
+    std::vector<Index> now = scene::facesOffSymmetryPlanes(
+        planes_, outerFaces(hexes, nodes.position().data(), c.def.surface),
+        nodes.position().data());
     if (c.def.surface_normal)
       now = facesFacing(now, nodes.position().data(), *c.def.surface_normal);
     const Index n_old = c.seg.size() / 4, n_new = static_cast<Index>(now.size() / 4);

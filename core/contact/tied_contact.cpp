@@ -7,6 +7,7 @@
 
 #include "core/contact/surfaces.hpp"
 #include "core/io/deck.hpp"
+#include "core/scene/symmetry.hpp"
 #include "kernels/contact/penalty.hpp"
 
 namespace ejecta::contact {
@@ -14,7 +15,8 @@ namespace ejecta::contact {
 void TiedContact::setup(const scene::Scene& s) {
   const scene::Mesh& mesh = s.mesh;
   for (const scene::TiedDef& def : s.ties) {
-    const std::vector<Index> seg = outerFaces(mesh, def.surface);
+    const std::vector<Index> seg =
+        scene::facesOffSymmetryPlanes(s.symmetry, outerFaces(mesh, def.surface), mesh.x.data());
     const Index nseg = static_cast<Index>(seg.size() / 4);
     const Real size = meanFaceSize(mesh, seg);
     const Real tol = def.tolerance > 0.0 ? def.tolerance : 0.05 * size;

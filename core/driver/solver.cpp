@@ -79,6 +79,7 @@ class SolverImpl final : public Solver {
     control_.tssf = s.run.tssf;
     control_.dt_max = s.run.dt_max;
     periodic_ = sph::scenePeriodic(s);
+    mirror_ = sph::sceneMirror(s);
     if (plan_.uses(scene::kSystemHex)) hex_.setup(s, state_);
     conversion_.setup(s, state_);
     if (plan_.uses(scene::kSystemSph)) {
@@ -111,8 +112,8 @@ class SolverImpl final : public Solver {
     work += nodes_.integrate(state_, hex_.cornerForces(), contact_.nodeForces(),
                              sph_.couplingForce(), dt_avg, dt);
     sph_.heatParents(state_, dt_avg);
-    work += sph::integrateParticles<Exec>(state_, contact_.particleForces(), periodic_, gravity(),
-                                          dt_avg, dt);
+    work += sph::integrateParticles<Exec>(state_, contact_.particleForces(), periodic_, mirror_,
+                                          gravity(), dt_avg, dt);
     if (contact) contact_.endStep<Exec>(state_.nodes, state_.particles, dt_avg);
     c.time += dt;
     enterPhase(plan_.at(c.time));
@@ -370,6 +371,7 @@ class SolverImpl final : public Solver {
   fem::Conversion conversion_;
   sph::SphSystem<Exec> sph_;
   sph::Periodic periodic_{};
+  sph::Mirror mirror_{};
   StepControl control_;
   Real contact_limit_ = 0;  ///< the contact step limit of the last pass
 };

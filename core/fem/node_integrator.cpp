@@ -7,6 +7,7 @@
 
 #include "backends/parallel.hpp"
 #include "core/contact/surfaces.hpp"
+#include "core/scene/symmetry.hpp"
 #include "kernels/update/node_update.hpp"
 
 namespace ejecta::fem {
@@ -28,7 +29,8 @@ void NodeIntegrator<Exec>::setupDampers(const scene::Scene& s, const NodeState& 
   for (Index part = 0; part < static_cast<Index>(s.parts.size()); ++part) {
     const scene::Material& mat = s.materials[s.parts[part].material];
     const Real rho = mat.density(), cp = mat.referenceSoundSpeed(), cs = mat.referenceShearSpeed();
-    const std::vector<Index> faces = contact::outerFaces(s.mesh, part);
+    const std::vector<Index> faces =
+        scene::facesOffSymmetryPlanes(s.symmetry, contact::outerFaces(s.mesh, part), x);
     for (std::size_t f = 0; f + 3 < faces.size(); f += 4) {
       const Index* q = &faces[f];
       if (!(in[q[0]] && in[q[1]] && in[q[2]] && in[q[3]])) continue;
@@ -85,6 +87,10 @@ void NodeIntegrator<Exec>::setup(const scene::Scene& s, State& st) {
           prescribed_velocity_[3 * n + a] = *b.velocity[a];
         }
       }
+  // Nodes on a symmetry plane (put exactly on it by the clipping) hold their normal motion.
+  for (const scene::SymmetryPlane& p : s.symmetry)
+    for (Index n = 0; n < nodes.size(); ++n)
+      if (x[3 * n + p.axis] == p.at) code[n] |= std::uint8_t(update::kFixX << p.axis);
   // Rigid-fixed parts hold their nodes in place.
   for (Index e = 0; e < mesh.elementCount(); ++e)
     if (s.materials[s.parts[mesh.part[e]].material].isRigid())

@@ -70,6 +70,15 @@ std::vector<std::string> bannerLines(const scene::Scene& s, const State& st, con
   if (converts || s.run.method != scene::Method::Hybrid)
     out.push_back(std::string("  method:   ") + method);
   for (const std::string& ph : f.phases) out.push_back("  phase    " + ph);
+  if (!s.symmetry.empty()) {
+    std::string planes;
+    for (const scene::SymmetryPlane& p : s.symmetry)
+      planes += std::string(planes.empty() ? "" : ", ") + char('x' + p.axis) + " = " +
+                fmt("%.4g", p.at) + " m";
+    out.push_back("  symmetry: " + planes + " (the model is 1/" +
+                  std::to_string(1 << s.symmetry.size()) +
+                  " of the full one: impulses, masses and energies below are the model's)");
+  }
   if (f.neighbors && np > 0) {
     const auto& n = *f.neighbors;
     out.push_back("  SPH:      " + std::to_string(n.levels) + " smoothing-length level(s), " +
@@ -121,6 +130,15 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
   j["backend"] = f.backend;
   j["threads"] = f.threads;
   j["ranks"] = 1;
+  if (!s.symmetry.empty()) {
+    nlohmann::json planes = nlohmann::json::array();
+    for (const scene::SymmetryPlane& p : s.symmetry)
+      planes.push_back({{"axis", std::string(1, char('x' + p.axis))},
+                        {"at_m", p.at},
+                        {"keep", p.side > 0 ? "+" : "-"}});
+    // Every extensive figure here is the model's; the full model's is this many times it.
+    j["symmetry"] = {{"planes", planes}, {"full_model_factor", 1 << s.symmetry.size()}};
+  }
   j["wall_time_s"] = o.wall_seconds;
   j["loop_time_s"] = o.loop_seconds;
   j["cycles"] = o.cycles;

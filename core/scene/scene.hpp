@@ -175,6 +175,16 @@ inline std::vector<Index> partNodes(const Mesh& mesh, Index part) {
   return nodes;
 }
 
+/// A symmetry plane ([[symmetry]]): the model is the part of the full one on `side` (+1: x_a
+/// >= at) of x_a = at. FEM nodes on the plane hold their normal velocity at 0, SPH particles
+/// see mirror images of their neighbours (kernels/sph/neighbors.hpp Mirror), faces on the
+/// plane are not outer faces, a free rigid target holds its normal motion.
+struct SymmetryPlane {
+  int axis = 0;
+  Real at = 0;
+  Real side = 1;
+};
+
 struct Boundary {
   Index node_set = 0;
   std::array<bool, 3> fix{false, false, false};
@@ -293,6 +303,7 @@ struct Scene {
   Mesh mesh;
   std::vector<NodeSet> node_sets;
   std::vector<Boundary> boundaries;
+  std::vector<SymmetryPlane> symmetry;  ///< at most one per axis
   std::vector<InitialVelocity> initial_velocities;
   std::vector<Detonation> detonations;
   Particles particles;

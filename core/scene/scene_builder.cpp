@@ -18,6 +18,7 @@
 #include "core/scene/mesh_reader.hpp"
 #include "core/scene/part_reader.hpp"
 #include "core/scene/phase_reader.hpp"
+#include "core/scene/symmetry.hpp"
 #include "kernels/fem/hex8_geometry.hpp"
 
 namespace ejecta::scene {
@@ -411,6 +412,7 @@ Scene buildScene(io::Deck& deck) {
   readMeshes(root, s);
   readParticles(root, s);
   readSphConfig(root, s);
+  readSymmetry(root, s);
   checkPartsAreUsed(root, s);
   sortElementsByPart(s.mesh);
   readNodeSets(root, s);

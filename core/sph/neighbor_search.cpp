@@ -23,7 +23,7 @@ int levelOf(Real h, Real h_min) {
 template <class Exec>
 void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Array<Index>& part,
                            const Array<std::uint8_t>& status, const std::vector<Index>& part_memory,
-                           Real skin, const Periodic& periodic) {
+                           Real skin, const Periodic& periodic, const Mirror& mirror) {
   const Index n = h.size();
   skin_ = skin;
   Real h_min = 1e300;
@@ -106,6 +106,7 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
   q.levels = n_levels_;
   q.skin = skin;
   q.periodic = periodic;
+  q.mirror = mirror;
   for (int l = 0; l < n_levels_; ++l) q.level[l] = levels_[l].view;
 
   // Reused across rebuilds: every entry is written below.
@@ -189,9 +190,9 @@ std::vector<Index> NeighborSearch::cellOrder(const Array<Real>& x, const Array<R
 }
 
 #define EJECTA_NEIGHBOR_INSTANTIATE(Exec)                                                      \
-  template void NeighborSearch::build<Exec>(const Array<Real>&, const Array<Real>&,            \
-                                            const Array<Index>&, const Array<std::uint8_t>&,   \
-                                            const std::vector<Index>&, Real, const Periodic&); \
+  template void NeighborSearch::build<Exec>(                                                   \
+      const Array<Real>&, const Array<Real>&, const Array<Index>&, const Array<std::uint8_t>&, \
+      const std::vector<Index>&, Real, const Periodic&, const Mirror&);                        \
   template Real NeighborSearch::motion<Exec>(const Array<Real>&, const Array<Real>&,           \
                                              const Array<std::uint8_t>&) const;
 EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_NEIGHBOR_INSTANTIATE)

@@ -24,11 +24,12 @@ class NeighborSearch {
  public:
   /// Builds the grids and lists for positions x (3 per particle) and smoothing lengths h, with
   /// skin `skin` (m) and the neighbour budget part_memory[part[i]]. `status` (one per particle,
-  /// or empty) marks bonded particles, which list free neighbours only.
+  /// or empty) marks bonded particles, which list free neighbours only. With a symmetry plane
+  /// in `mirror`, entries are 8 j + m (kernels/sph/neighbors.hpp Mirror).
   template <class Exec>
   void build(const Array<Real>& x, const Array<Real>& h, const Array<Index>& part,
              const Array<std::uint8_t>& status, const std::vector<Index>& part_memory, Real skin,
-             const Periodic& periodic);
+             const Periodic& periodic, const Mirror& mirror = Mirror{});
 
   /// True when some pair may have come within reach since the last build:
   /// 2 max|x - x_build| + 2 max(h - h_build) >= skin.
@@ -51,12 +52,13 @@ class NeighborSearch {
   /// Rebuilds the lists of the archived build (after archive() read x_build, h_build, builds).
   template <class Exec>
   void restore(const Array<Index>& part, const Array<std::uint8_t>& status,
-               const std::vector<Index>& part_memory, Real skin, const Periodic& periodic) {
+               const std::vector<Index>& part_memory, Real skin, const Periodic& periodic,
+               const Mirror& mirror) {
     Array<Real> x("ejecta::sph::x_restore"), h("ejecta::sph::h_restore");
     deep_copy(x, x_build_);
     deep_copy(h, h_build_);
     const std::int64_t builds = stats_.builds;
-    build<Exec>(x, h, part, status, part_memory, skin, periodic);
+    build<Exec>(x, h, part, status, part_memory, skin, periodic, mirror);
     stats_.builds = builds;
   }
 

@@ -24,6 +24,16 @@ Periodic scenePeriodic(const scene::Scene& s) {
   return p;
 }
 
+Mirror sceneMirror(const scene::Scene& s) {
+  Mirror m{};
+  for (const scene::SymmetryPlane& p : s.symmetry) {
+    m.on[p.axis] = 1;
+    m.at[p.axis] = p.at;
+    m.side[p.axis] = p.side;
+  }
+  return m;
+}
+
 template <class Exec>
 void SphSystem<Exec>::setup(const scene::Scene& s, State& st) {
   scene_ = &s;
@@ -62,6 +72,7 @@ void SphSystem<Exec>::setup(const scene::Scene& s, State& st) {
   }
   skin_ = s.sph.skin * h_min;
   periodic_ = scenePeriodic(s);
+  mirror_ = sceneMirror(s);
   bond_bounds_.resize(kBondStride * static_cast<Index>(s.parts.size()));
   for (Index p = 0; p < static_cast<Index>(s.parts.size()); ++p) {
     bond_bounds_[kBondStride * p] = s.parts[p].sph.hmin;
@@ -290,7 +301,7 @@ void SphSystem<Exec>::buildNeighbors(State& st) {
                              st.clock.time);
     }
   neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), part_memory_,
-                         skin_, periodic_);
+                         skin_, periodic_, mirror_);
   if (markDead(st)) {
     // Out of the grids before anyone sums over them (one build on the upkeep's count).
     neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), part_memory_,
@@ -372,6 +383,7 @@ SphViews SphSystem<Exec>::views(State& st) {
   v.part_params = part_params_.cview();
   v.kernel = uniform_kernel_;
   v.periodic = periodic_;
+  v.mirror = mirror_;
   return v;
 }
 
@@ -440,7 +452,7 @@ template <class Exec>
 void SphSystem<Exec>::restore(State& st) {
   indexBonded(st);
   neighbors_.restore<Exec>(st.particles.part(), st.particles.status(), part_memory_, skin_,
-                           periodic_);
+                           periodic_, mirror_);
   markAwake(st, false);
   indexPasses(st);
   // The reactions of the interrupted run's last force pass, from its archived accelerations,
@@ -461,7 +473,7 @@ void SphSystem<Exec>::reportFailure(const State& st, Index i) const {
 
 template <class Exec>
 Real integrateParticles(State& st, View<const Real> contact_force, const Periodic& periodic,
-                        const Real gravity[3], Real dt_avg, Real dt_new) {
+                        const Mirror& mirror, const Real gravity[3], Real dt_avg, Real dt_new) {
   ParticleState& P = st.particles;
   if (P.size() == 0) return 0.0;
   SphIntegrate f;
@@ -478,6 +490,7 @@ Real integrateParticles(State& st, View<const Real> contact_force, const Periodi
   f.dt = dt_new;
   for (int i = 0; i < 3; ++i) f.gravity[i] = gravity[i];
   f.periodic = periodic;
+  f.mirror = mirror;
   Real work = 0.0;
   parallel_reduce<Exec>("ejecta::sph::integrate", P.all(), f, Sum<Real>(work));
   return work;
@@ -485,8 +498,8 @@ Real integrateParticles(State& st, View<const Real> contact_force, const Periodi
 
 #define EJECTA_SPH_SYSTEM_INSTANTIATE(Exec)                                                        \
   template class SphSystem<Exec>;                                                                  \
-  template Real integrateParticles<Exec>(State&, View<const Real>, const Periodic&, const Real[3], \
-                                         Real, Real);
+  template Real integrateParticles<Exec>(State&, View<const Real>, const Periodic&, const Mirror&, \
+                                         const Real[3], Real, Real);
 EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_SPH_SYSTEM_INSTANTIATE)
 
 }  // namespace ejecta::sph

@@ -17,6 +17,8 @@ namespace ejecta::sph {
 
 /// Periodic axes of the scene's [sph] table.
 Periodic scenePeriodic(const scene::Scene& s);
+/// The scene's symmetry planes ([[symmetry]]) as the pair loops' mirrors.
+Mirror sceneMirror(const scene::Scene& s);
 
 template <class Exec>
 class SphSystem {
@@ -111,12 +113,13 @@ class SphSystem {
   Array<Real> parent_power_{"ejecta::sph::parent_power"};              ///< W per element
   Real skin_ = 0;
   Periodic periodic_{};
+  Mirror mirror_{};
   NeighborSearch neighbors_;
 };
 
 /// The particles' central-difference step (see kernels/sph/sph_update.hpp SphIntegrate).
 template <class Exec>
 Real integrateParticles(State& st, View<const Real> contact_force, const Periodic& periodic,
-                        const Real gravity[3], Real dt_avg, Real dt_new);
+                        const Mirror& mirror, const Real gravity[3], Real dt_avg, Real dt_new);
 
 }  // namespace ejecta::sph

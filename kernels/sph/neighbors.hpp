@@ -34,6 +34,26 @@ struct Periodic {
   }
 };
 
+/// Symmetry planes, at most one per axis: the material lies on the `side` (+1 or -1) of
+/// x_a = at_a, and each plane reflects every particle into a mirror image (position and normal
+/// velocity reflected, the stress's shear components across the plane negated). With any plane
+/// on, a neighbour-list entry is 8 j + m: neighbour j seen through the planes of the bits of m
+/// (0: j itself), so a pair with an image is an ordinary listed pair and a particle may list
+/// its own image. Images are never stored; nothing is written to them.
+struct Mirror {
+  int on[3];
+  Real at[3];
+  Real side[3];
+  EJ_INLINE bool any() const { return on[0] | on[1] | on[2]; }
+  /// Bits of the planes a position lies within distance R of.
+  EJ_INLINE int near(const Real p[3], Real R) const {
+    int m = 0;
+    for (int a = 0; a < 3; ++a)
+      if (on[a] && std::fabs(p[a] - at[a]) < R) m |= 1 << a;
+    return m;
+  }
+};
+
 /// One level: the particles whose h lies in [h_min 2^l, h_min 2^(l+1)), binned in cubic cells of
 /// size (2 hmax + skin) / 2, so a same-level query spans two cells either side.
 struct GridLevel {
@@ -59,18 +79,43 @@ struct NeighborQuery {
   int levels;
   Real skin;
   Periodic periodic;
+  Mirror mirror;
 
+  /// visit(entry, r2) for each neighbour within reach, entry = j (no symmetry plane) or 8 j + m
+  /// (Mirror): the real neighbours first, then those seen through each set of planes i is near.
   template <class Visit>
   EJ_INLINE void forEach(Index i, Visit& visit) const {
-    const Real xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2], hi = h[i];
-    const bool bonded_i = !status.empty() && status[i] == kBondedStatus;
     if (!status.empty() && status[i] == kDeadStatus) return;
+    const Real pi[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
+    if (!mirror.any()) {
+      forEachFrom(i, pi, 0, visit);
+      return;
+    }
+    Real hmax = 0.0;
+    for (int l = 0; l < levels; ++l) hmax = level[l].hmax > hmax ? level[l].hmax : hmax;
+    const int near = mirror.near(pi, h[i] + hmax + skin);
+    for (int m = 0; m < 8; ++m) {
+      if ((m & near) != m) continue;
+      // Neighbours of i's reflection through the planes of m are i's neighbours' images.
+      Real p[3] = {pi[0], pi[1], pi[2]};
+      for (int a = 0; a < 3; ++a)
+        if ((m >> a) & 1) p[a] = 2.0 * mirror.at[a] - p[a];
+      forEachFrom(i, p, m, visit);
+    }
+  }
+
+  /// The particles within reach of point p (i's position or its reflection through the planes
+  /// of m), as entries of m.
+  template <class Visit>
+  EJ_INLINE void forEachFrom(Index i, const Real p[3], int m, Visit& visit) const {
+    const Real xi = p[0], yi = p[1], zi = p[2], hi = h[i];
+    const bool bonded_i = !status.empty() && status[i] == kBondedStatus;
+    const bool encode = mirror.any();
     for (int l = 0; l < levels; ++l) {
       const GridLevel& g = level[l];
       if (bonded_i && g.bonded) continue;
       const Real R = hi + g.hmax + skin;
       Index lo[3], up[3];
-      const Real p[3] = {xi, yi, zi};
       bool empty = false;
       for (int a = 0; a < 3; ++a) {
         Real fl = std::floor((p[a] - R - g.origin[a]) / g.cell[a]);
@@ -100,12 +145,12 @@ struct NeighborQuery {
             const Index c = (wrap(cz, 2) * g.dims[1] + wrap(cy, 1)) * g.dims[0] + wrap(cx, 0);
             for (Index k = g.start[c]; k < g.start[c + 1]; ++k) {
               const Index j = g.items[k];
-              if (j == i) continue;
+              if (j == i && m == 0) continue;
               Real d[3] = {xi - x[3 * j], yi - x[3 * j + 1], zi - x[3 * j + 2]};
               periodic.nearestImage(d);
               const Real r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
               const Real rc = hi + h[j] + skin;
-              if (r2 < rc * rc) visit(j, r2);
+              if (r2 < rc * rc) visit(encode ? 8 * j + m : j, r2);
             }
           }
     }

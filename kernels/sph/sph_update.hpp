@@ -36,6 +36,7 @@ struct SphViews {
   View<const Index> offset, count, list;
   View<const Real> part_params;
   Periodic periodic;
+  Mirror mirror;    ///< with a plane on, list entries are 8 j + m (kernels/sph/neighbors.hpp)
   int kernel = -1;  ///< the kernel every part uses, or -1 when the parts differ
 };
 
@@ -70,6 +71,7 @@ struct PairData {
   const Index* __restrict part;
   const Real* __restrict part_params;
   Periodic periodic;
+  Mirror mirror;
   explicit EJ_INLINE PairData(const SphViews& s)
       : x(s.x.data()),
         v(s.v.data()),
@@ -77,7 +79,8 @@ struct PairData {
         volume(s.volume.data()),
         part(s.part.data()),
         part_params(s.part_params.data()),
-        periodic(s.periodic) {}
+        periodic(s.periodic),
+        mirror(s.mirror) {}
   EJ_INLINE bool wendland(Index i) const {
     return part_params[kPartStride * part[i] + 3] == Real(KernelKind::WendlandC2);
   }
@@ -86,16 +89,43 @@ struct PairData {
 /// One listed pair (i, j): separation d = x_i - x_j (nearest image; with kMidStep moved back
 /// by back v_ij), v_ij, r^2, h_i + h_j, W and g = (dW/dr)/r at h_ij = (h_i + h_j)/2; g = 0
 /// outside the support (listed through the Verlet skin only) or for coincident particles.
-/// Shared by the gradient and force loops.
+/// With kMirror the entry is 8 j + m and j's image through the planes of m is the neighbour:
+/// its position and velocity reflected, and sh[k] the sign of its tensors' shear component
+/// xy, yz, zx (k = 0, 1, 2; -1 where one of the two axes is reflected). Shared by the gradient
+/// and force loops.
 struct PairTerm {
   Real d[3], dv[3], r2, hsum, w, g;
+  Index j;
+  Real sh[3];
 };
-template <PairKernels PK, bool kPeriodic, bool kMidStep>
-EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index j, Real back, bool wend_i) {
+template <bool kMirror>
+EJ_INLINE void pairImage(const PairData& P, Index entry, PairTerm& t, Real xj[3], Real vj[3]) {
+  if constexpr (kMirror) {
+    t.j = entry >> 3;
+    const int m = static_cast<int>(entry & 7);
+    Real f[3];
+    for (int a = 0; a < 3; ++a) {
+      const bool r = (m >> a) & 1;
+      f[a] = r ? -1.0 : 1.0;
+      xj[a] = r ? 2.0 * P.mirror.at[a] - P.x[3 * t.j + a] : P.x[3 * t.j + a];
+      vj[a] = f[a] * P.v[3 * t.j + a];
+    }
+    t.sh[0] = f[0] * f[1], t.sh[1] = f[1] * f[2], t.sh[2] = f[2] * f[0];
+  } else {
+    t.j = entry;
+    for (int a = 0; a < 3; ++a) xj[a] = P.x[3 * t.j + a], vj[a] = P.v[3 * t.j + a];
+    t.sh[0] = t.sh[1] = t.sh[2] = 1.0;
+  }
+}
+template <PairKernels PK, bool kPeriodic, bool kMirror, bool kMidStep>
+EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, bool wend_i) {
   PairTerm t;
+  Real xj[3], vj[3];
+  pairImage<kMirror>(P, entry, t, xj, vj);
+  const Index j = t.j;
   for (int a = 0; a < 3; ++a) {
-    t.dv[a] = P.v[3 * i + a] - P.v[3 * j + a];
-    t.d[a] = P.x[3 * i + a] - P.x[3 * j + a];
+    t.dv[a] = P.v[3 * i + a] - vj[a];
+    t.d[a] = P.x[3 * i + a] - xj[a];
   }
   if constexpr (kPeriodic) P.periodic.nearestImage(t.d);
   if constexpr (kMidStep)
@@ -112,7 +142,7 @@ EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index j, Real back, bool
 
 /// Velocity gradient of particle i over its list, the pair geometry at mid-step (back = dt/2:
 /// x_ij^{n+1} - dt/2 v_ij^{n+1/2}). No jump inside the loop: pairs outside the support add zero.
-template <PairKernels PK, bool kPeriodic, bool kCorrect>
+template <PairKernels PK, bool kPeriodic, bool kMirror, bool kCorrect>
 EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9]) {
   const PairData P(s);
   const Index* __restrict list = s.list.data() + s.offset[i];
@@ -122,9 +152,8 @@ EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9]) {
   Real M0 = 0, M1 = 0, M2 = 0, M3 = 0, M4 = 0, M5 = 0;  // kCorrect: M = sum f d (x) d
   EJ_SIMD_SUM(L0, L1, L2, L3, L4, L5, L6, L7, L8, M0, M1, M2, M3, M4, M5)
   for (Index k = 0; k < n; ++k) {
-    const Index j = list[k];
-    const PairTerm t = pairTerm<PK, kPeriodic, true>(P, i, j, back, wend_i);
-    const Real f = -P.volume[j] * t.g;  // -(m_j / rho_j) grad W = f d
+    const PairTerm t = pairTerm<PK, kPeriodic, kMirror, true>(P, i, list[k], back, wend_i);
+    const Real f = -P.volume[t.j] * t.g;  // -(m_j / rho_j) grad W = f d
     const Real fu = f * t.dv[0], fv = f * t.dv[1], fw = f * t.dv[2];
     const Real dx = t.d[0], dy = t.d[1], dz = t.d[2];
     L0 += fu * dx, L1 += fu * dy, L2 += fu * dz;
@@ -166,15 +195,24 @@ EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9]) {
   }
 }
 
-/// Calls f.template run<PK, kPeriodic>() for the views' kernel choice and periodicity.
+/// Calls f.template run<PK, kPeriodic, kMirror>() for the views' kernel choice, periodicity
+/// and symmetry planes.
 template <class F>
 EJ_INLINE void dispatchPairLoop(const SphViews& s, F& f) {
   const bool periodic = s.periodic.on[0] || s.periodic.on[1] || s.periodic.on[2];
+  const bool mirror = s.mirror.any();
   auto go = [&](auto pk) {
-    if (periodic)
-      f.template run<decltype(pk)::value, true>();
-    else
-      f.template run<decltype(pk)::value, false>();
+    constexpr PairKernels K = decltype(pk)::value;
+    if (mirror) {
+      if (periodic)
+        f.template run<K, true, true>();
+      else
+        f.template run<K, false, true>();
+    } else if (periodic) {
+      f.template run<K, true, false>();
+    } else {
+      f.template run<K, false, false>();
+    }
   };
   if (s.kernel == static_cast<int>(KernelKind::CubicSpline))
     go(std::integral_constant<PairKernels, PairKernels::Cubic>{});
@@ -196,12 +234,12 @@ struct SphGradient {
     Index i;
     Real back;
     Real* L;
-    template <PairKernels PK, bool kPeriodic>
+    template <PairKernels PK, bool kPeriodic, bool kMirror>
     EJ_INLINE void run() {
       if (s.part_params[kPartStride * s.part[i] + 4] != 0.0)
-        gradientSum<PK, kPeriodic, true>(s, i, back, L);
+        gradientSum<PK, kPeriodic, kMirror, true>(s, i, back, L);
       else
-        gradientSum<PK, kPeriodic, false>(s, i, back, L);
+        gradientSum<PK, kPeriodic, kMirror, false>(s, i, back, L);
     }
   };
   EJ_HD void operator()(Index i) const {
@@ -334,7 +372,7 @@ struct SphMaterial {
 /// mu_ij = h_ij v_ij . x_ij / (r^2 + 0.01 h_ij^2), coefficients averaged over the pair's parts;
 /// f = W(r, h_ij) / W(dp_ij, h_ij) with dp the initial spacing (Monaghan 2000). Sums of
 /// particle i over its list, with no jump inside the loop (see gradientSum).
-template <PairKernels PK, bool kPeriodic, bool kArtStress>
+template <PairKernels PK, bool kPeriodic, bool kMirror, bool kArtStress>
 EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating) {
   const PairData P(s);
   const Real* __restrict rho = s.density.data();
@@ -354,8 +392,8 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating) 
   Real ax = 0, ay = 0, az = 0, heat = 0;
   EJ_SIMD_SUM(ax, ay, az, heat)
   for (Index k = 0; k < n; ++k) {
-    const Index j = list[k];
-    const PairTerm t = pairTerm<PK, kPeriodic, false>(P, i, j, 0.0, wend_i);
+    const PairTerm t = pairTerm<PK, kPeriodic, kMirror, false>(P, i, list[k], 0.0, wend_i);
+    const Index j = t.j;
     const Real* d = t.d;
     const Real du = t.dv[0], dv = t.dv[1], dw = t.dv[2];
     const Real r2 = t.r2, hsum = t.hsum, hij = 0.5 * hsum;
@@ -364,8 +402,14 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating) 
     // V_j = m_j / rho_j kept by the material pass.
     const Real cs = P.volume[j] * inv_rho_i, mj = mass[j];
     Real T0 = (s0 + sig[6 * j]) * cs, T1 = (s1 + sig[6 * j + 1]) * cs;
-    Real T2 = (s2 + sig[6 * j + 2]) * cs, T3 = (s3 + sig[6 * j + 3]) * cs;
-    Real T4 = (s4 + sig[6 * j + 4]) * cs, T5 = (s5 + sig[6 * j + 5]) * cs;
+    Real T2 = (s2 + sig[6 * j + 2]) * cs, T3, T4, T5;
+    if constexpr (kMirror) {  // an image's shear across a plane changes sign
+      T3 = (s3 + t.sh[0] * sig[6 * j + 3]) * cs, T4 = (s4 + t.sh[1] * sig[6 * j + 4]) * cs;
+      T5 = (s5 + t.sh[2] * sig[6 * j + 5]) * cs;
+    } else {
+      T3 = (s3 + sig[6 * j + 3]) * cs, T4 = (s4 + sig[6 * j + 4]) * cs;
+      T5 = (s5 + sig[6 * j + 5]) * cs;
+    }
     // Monaghan viscosity, evaluated for every pair and kept for approaching ones: mu = hv / A
     // with hv = h_ij v_ij . x_ij, A = r^2 + 0.01 h_ij^2, over one division.
     const Real vr = du * d[0] + dv * d[1] + dw * d[2];
@@ -384,9 +428,9 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating) 
       const Real R0 = f4 * mj * (art[6 * i] + art[6 * j]);
       const Real R1 = f4 * mj * (art[6 * i + 1] + art[6 * j + 1]);
       const Real R2 = f4 * mj * (art[6 * i + 2] + art[6 * j + 2]);
-      const Real R3 = f4 * mj * (art[6 * i + 3] + art[6 * j + 3]);
-      const Real R4 = f4 * mj * (art[6 * i + 4] + art[6 * j + 4]);
-      const Real R5 = f4 * mj * (art[6 * i + 5] + art[6 * j + 5]);
+      const Real R3 = f4 * mj * (art[6 * i + 3] + t.sh[0] * art[6 * j + 3]);
+      const Real R4 = f4 * mj * (art[6 * i + 4] + t.sh[1] * art[6 * j + 4]);
+      const Real R5 = f4 * mj * (art[6 * i + 5] + t.sh[2] * art[6 * j + 5]);
       Rg = du * (R0 * gx + R3 * gy + R5 * gz) + dv * (R3 * gx + R1 * gy + R4 * gz) +
            dw * (R5 * gx + R4 * gy + R2 * gz);
       T0 += R0, T1 += R1, T2 += R2, T3 += R3, T4 += R4, T5 += R5;
@@ -419,12 +463,12 @@ struct SphForce {
     bool art;
     Real* acc;
     Real& heat;
-    template <PairKernels PK, bool kPeriodic>
+    template <PairKernels PK, bool kPeriodic, bool kMirror>
     EJ_INLINE void run() {
       if (art)
-        forceSum<PK, kPeriodic, true>(s, i, acc, heat);
+        forceSum<PK, kPeriodic, kMirror, true>(s, i, acc, heat);
       else
-        forceSum<PK, kPeriodic, false>(s, i, acc, heat);
+        forceSum<PK, kPeriodic, kMirror, false>(s, i, acc, heat);
     }
   };
   EJ_HD void operator()(Index i, ValLoc<Real>& dt_min) const {
@@ -475,6 +519,7 @@ struct SphIntegrate {
   Real dt_avg, dt;
   Real gravity[3];
   Periodic periodic;
+  Mirror mirror;  ///< a particle that crosses a symmetry plane is reflected back (a wall)
   EJ_HD void operator()(Index i, Real& work) const {
     if (status[i] == kBondedStatus) return;
     Real gv = 0.0;
@@ -492,6 +537,11 @@ struct SphIntegrate {
       Real xk = x[3 * i + k] + dt * v[3 * i + k];
       if (periodic.on[k])
         xk -= periodic.len[k] * std::floor((xk - periodic.lo[k]) / periodic.len[k]);
+      if (mirror.on[k] && mirror.side[k] * (xk - mirror.at[k]) < 0.0) {
+        // Specular: its image crossed the other way; the kinetic energy is unchanged.
+        xk = 2.0 * mirror.at[k] - xk;
+        v[3 * i + k] = -v[3 * i + k];
+      }
       x[3 * i + k] = xk;
     }
     energy[i] += dt_avg * heating[i];

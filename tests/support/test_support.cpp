@@ -78,6 +78,20 @@ void runToEnd(driver::Solver& solver) {
   while (!solver.done()) solver.step();
 }
 
+Real partMomentum(const driver::Solver& solver, const scene::Scene& s, const std::string& part,
+                  int axis) {
+  const HexState& H = solver.hexes();
+  const NodeState& N = solver.nodes();
+  std::vector<char> in(static_cast<std::size_t>(N.size()), 0);
+  for (Index e = 0; e < H.size(); ++e)
+    if (s.parts[H.part()[e]].name == part)
+      for (int I = 0; I < 8; ++I) in[H.connectivity()[8 * e + I]] = 1;
+  Real p = 0.0;
+  for (Index n = 0; n < N.size(); ++n)
+    if (in[n]) p += N.mass()[n] * N.velocity()[3 * n + axis];
+  return p;
+}
+
 CliResult runCli(const std::vector<std::string>& args) {
   std::vector<const char*> argv{"ejecta"};
   for (const auto& a : args) argv.push_back(a.c_str());

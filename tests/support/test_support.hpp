@@ -46,6 +46,11 @@ std::unique_ptr<FemHarness> makeFemHarness(const scene::Scene& s);
 /// Steps until the scene's end time (or max_cycles).
 void runToEnd(driver::Solver& solver);
 
+/// Momentum along `axis` of the nodes of the elements of the named part (a free plate's: the
+/// impulse it has taken).
+Real partMomentum(const driver::Solver& solver, const scene::Scene& s, const std::string& part,
+                  int axis);
+
 /// Repository root (EJECTA_SOURCE_DIR, set by CTest).
 std::string sourceDir();
 

@@ -127,7 +127,8 @@ const std::vector<BadDeck> kCases = {
     {14, "material = \"steel\"\nhourglass = { form = \"stiff\" }", 15,
      "did you mean \"stiffness\"?"},
     {10, "poisson_ratio = 0.3\nyield_stress = \"1 MPa\"", 11, "unknown key 'yield_stress'"},
-    {0, "[[boundary]]\nnode_set = \"bottom\"", 34, "needs 'fix', 'velocity' and/or 'non_reflecting'"},
+    {0, "[[boundary]]\nnode_set = \"bottom\"", 34,
+     "needs 'fix', 'velocity' and/or 'non_reflecting'"},
     // Scenes larger than the machine (std::bad_alloc escaped before: rc 134).
     {21, "cells = [1291, 1291, 1291]", 21,
      "'cells' asks for 2.15e+09 hexahedra, which need at least 1.2e+03 GiB"},
@@ -178,6 +179,11 @@ const std::vector<BadDeck> kCases = {
     {14, "material = \"steel\"\nsph = { kernel = \"quintic\" }", 15,
      "'kernel' has unknown value \"quintic\""},
     {0, "[sph]\ncfl = 1.5", 35, "'cfl' must lie in (0, 1]"},
+    {0, "[[symmetry]]\naxis = \"x\"\nat = \"2 mm\"", 34, "needs a node plane there"},
+    {0, "[[symmetry]]\naxis = \"w\"", 35, "axis"},
+    {0, "[[symmetry]]\naxis = \"z\"\n[[symmetry]]\naxis = \"z\"", 37, "one per axis"},
+    {0, "[sph]\nperiodic = { z = [\"0 mm\", \"10 mm\"] }\n[[symmetry]]\naxis = \"z\"", 37,
+     "is periodic"},
     {0,
      "[[particles]]\npart = \"block\"\ngenerator = \"box\"\nmin = [0, 0, 0]\n"
      "max = [\"1 mm\", \"1 mm\", \"1 mm\"]\nspacing = \"-1 mm\"",

@@ -288,8 +288,9 @@ TEST(Bonded, RolesFromATaggedBuriedChargeMesh) {
   EXPECT_GT((count[{soil, scene::ElementRole::Transition}]), 0);
   EXPECT_GT((count[{soil, scene::ElementRole::Fem}]), 0);
   EXPECT_EQ((count[{soil, scene::ElementRole::Uncoupled}]), 0);
-  EXPECT_EQ((count[{charge, scene::ElementRole::Uncoupled}]), 216);
-  EXPECT_EQ((count[{plate, scene::ElementRole::Fem}]), 16 * 16 * 2);
+  // (a quarter model: a quarter of the charge's 216 elements and of the plate's)
+  EXPECT_EQ((count[{charge, scene::ElementRole::Uncoupled}]), 216 / 4);
+  EXPECT_EQ((count[{plate, scene::ElementRole::Fem}]), 8 * 8 * 2);
 }
 
 // The first hybrid land mine deck runs past where it used to stop (21 us: SPH soil next to the
@@ -303,14 +304,8 @@ TEST(Bonded, LandMineDeckRunsPastTheSoilCollapse) {
   auto solver = test::makeTestSolver(s);
   ASSERT_NO_THROW(test::runToEnd(*solver));
   EXPECT_GE(solver->time(), 45e-6 * (1 - 1e-12));
-  Real pz = 0.0;  // the free plate's momentum: the impulse it has taken
-  const HexState& H = solver->hexes();
-  std::vector<char> plate(static_cast<std::size_t>(solver->nodes().size()), 0);
-  for (Index e = 0; e < H.size(); ++e)
-    if (s.parts[H.part()[e]].name == "plate")
-      for (int I = 0; I < 8; ++I) plate[H.connectivity()[8 * e + I]] = 1;
-  for (Index n = 0; n < solver->nodes().size(); ++n)
-    if (plate[n]) pz += solver->nodes().mass()[n] * solver->nodes().velocity()[3 * n + 2];
+  // The free plate's momentum (the impulse it has taken), for the full plate (a quarter model).
+  const Real pz = 4.0 * test::partMomentum(*solver, s, "plate", 2);
   std::printf("land mine at 45 us: plate momentum %.4f N s, energy ratio %.4f\n", pz,
               solver->energies().ratio);
   EXPECT_GT(pz, 0.5);  // 2.58 N s measured at 45 us

@@ -62,6 +62,12 @@ TEST(Determinism, BondedParticlesAreBitwiseIdenticalAcrossThreads) {
   expectSameEverywhere("bonded_impact.toml", "4 us");
 }
 
+// The quarter land mine: symmetry planes (mirror entries in the lists), bonded particles, the
+// charge converting at 10.5 us, contact on the plate.
+TEST(Determinism, SymmetryPlanesAreBitwiseIdenticalAcrossThreads) {
+  expectSameEverywhere("../landmine/small_flat_plate.toml", "14 us");
+}
+
 TEST(Determinism, BlastMaterialsAreBitwiseIdenticalAcrossThreads) {
   expectSameEverywhere("blast_materials.toml", "3 us");
 }
