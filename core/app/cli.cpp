@@ -78,17 +78,24 @@ rc = os.path.join(d, "rcforc.csv")
 if os.path.exists(rc):
     summary = json.load(open(os.path.join(d, "summary.json")))
     rows = list(csv.DictReader(open(rc)))
+    # A symmetric model: the full model's impulse, the factor times the components along the
+    # planes (none across them).
+    sym = summary.get("symmetry", {})
+    factor = sym.get("full_model_factor", 1)
+    across = [p["axis"] for p in sym.get("planes", [])]
     plt.figure(figsize=(6, 4))
     for name in dict.fromkeys(r["contact"] for r in rows):
         mine = [r for r in rows if r["contact"] == name]
-        imp = [sum(float(r["impulse_" + a]) ** 2 for a in "xyz") ** 0.5 for r in mine]
+        imp = [factor * sum(float(r["impulse_" + a]) ** 2 for a in "xyz" if a not in across) ** 0.5
+               for r in mine]
         line, = plt.plot([scale * float(r["time"]) for r in mine], imp, label=name)
         band = summary.get("contacts", {}).get(name, {}).get("impulse_reference_Ns")
         if band:
             plt.axhspan(band[0], band[1], color=line.get_color(), alpha=0.15,
                         label=name + " reference")
     plt.xlabel("time (" + unit + ")"); plt.ylabel("|impulse| (N s)"); plt.grid(alpha=0.3); plt.legend()
-    plt.title("impulse per contact"); plt.tight_layout()
+    plt.title("impulse per contact" + (" (full model: %d x the symmetric model's)" % factor
+                                       if factor > 1 else "")); plt.tight_layout()
     plt.savefig(os.path.join(d, "impulse.png"), dpi=120)
     print("impulse.png")
 rows = list(csv.DictReader(open(os.path.join(d, "glstat.csv"))))

@@ -344,6 +344,21 @@ class RunLoop {
       o.field_last_bytes = fields_->lastBytes();
     }
     const io::RunFacts f = facts();
+    // What a contact delivered, and for a symmetric model what the full model's would be.
+    // (the full model's: the factor times it along the planes, none across them)
+    const Real factor = Real(1 << s_.symmetry.size());
+    auto vec = [](const Real* v) {
+      return "(" + fmt("%.4g", v[0]) + ", " + fmt("%.4g", v[1]) + ", " + fmt("%.4g", v[2]) + ")";
+    };
+    for (const auto& r : f.contacts) {
+      std::string line = "contact '" + r.name + "': impulse " + vec(r.impulse) + " N s";
+      if (factor > 1.0) {
+        Real full[3] = {factor * r.impulse[0], factor * r.impulse[1], factor * r.impulse[2]};
+        for (const scene::SymmetryPlane& p : s_.symmetry) full[p.axis] = 0.0;
+        line += ", the full model's " + vec(full) + " N s";
+      }
+      log_.line(line);
+    }
     for (const auto& p : f.probes)
       log_.line("COR probe '" + p.name + "': inbound " + fmt("%.4g", p.inbound) + " m/s, rebound " +
                 fmt("%.4g", p.rebound) + " m/s, COR " + fmt("%.4f", p.cor));

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -134,6 +135,39 @@ TEST(Phases, DeadParticlesAboveTheHeightFlyAsPointMasses) {
   // With every particle dead nothing limits the step: it stays the last one (not infinite).
   EXPECT_GT(solver->nextDt(), 0.0);
   EXPECT_LT(solver->nextDt(), 1e-6);
+}
+
+// Phase 3 from a time, on the land mine deck (a quarter model, damping 20 %): the plate's
+// impulse at 100 us against the run whose particles stay SPH to the end. The impulse is still
+// rising at 100 us (about 3 % per 20 us: late soil), and a ballistic phase takes the SPH pressure
+// out of the soil layer piled against the plate, so starting it during that late loading costs
+// some of it. Measured: phase 3 from 50 / 70 / 90 us gives -1.8 / -6.8 / -3.5 % (not monotonic:
+// which clusters of particles are in contact when the pressure goes). The bound, 8 %, is the
+// size of that late loading; a phase 3 that broke contact or momentum would move it by far more.
+// (Per particle, `dead = { above = "25 mm" }`, 5 mm under the plate, gives +20 %: dead particles
+// strike as single grains instead of a cushioned layer; docs/user/landmine.md.)
+TEST(Phases, LandMineImpulseWithPhaseThreeLateIsBounded) {
+  std::ifstream in(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  auto impulseWith = [&](const std::string& extra) {
+    io::Deck deck = io::Deck::fromString(text.str() + "\n" + extra, "small_flat_plate.toml");
+    const scene::Scene s = scene::buildScene(deck);
+    auto solver = test::makeTestSolver(s);
+    test::runToEnd(*solver);
+    EXPECT_NEAR(solver->energies().ratio, 1.0, 0.05);
+    return 4.0 * test::partMomentum(*solver, s, "plate", 2);  // the full plate's
+  };
+  const Real all_sph = impulseWith("");
+  for (const char* start : {"50 us", "70 us", "90 us"}) {
+    const Real late = impulseWith(
+        std::string("[[phase]]\nname = \"hybrid\"\nsystems = [\"hex\", \"sph\", \"contact\"]\n"
+                    "[[phase]]\nname = \"dead\"\nsystems = [\"hex\", \"contact\"]\nstart = \"") +
+        start + "\"\n");
+    std::printf("phase 3 from %s: %.4f N s against %.4f N s (%+.2f %%)\n", start, late, all_sph,
+                100.0 * (late / all_sph - 1.0));
+    EXPECT_NEAR(late, all_sph, 0.08 * all_sph) << start;
+  }
 }
 
 }  // namespace

@@ -221,9 +221,9 @@ std::string withoutSymmetry(const std::string& deck) {
 }
 
 // The acceptance case: the quarter model of a small land mine bed gives the full
-// model's impulse within 1 % (measured: +0.10 % at 100 us, 3.55 N s) at about a quarter of the
-// cost (4.1 s against 14.6 s to 100 us on 2 cores). Run here to 45 us (the fast tier's budget),
-// past the charge's conversion and into the soil's.
+// model's impulse within 1 % (measured: -0.019 % at 100 us, 3.300 N s) at about a quarter of the
+// cost (4.5 s against 14.6 s to 100 us on 2 cores). Run here to 45 us (the fast tier's budget),
+// past the charge's conversion and into the soil's (measured -0.31 %, 2.124 N s).
 TEST(Symmetry, LandMineQuarterModelGivesTheFullImpulse) {
   std::ifstream in(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
   std::stringstream text;
