@@ -65,6 +65,7 @@ ejecta_add_test(test_determinism SOURCES verification/test_determinism.cpp LABEL
 ejecta_add_test(test_shock_columns SOURCES validation/test_shock_columns.cpp LABELS validation)
 ejecta_add_test(test_detonation SOURCES validation/test_detonation.cpp LABELS validation)
 ejecta_add_test(test_conversion_energy SOURCES validation/test_conversion_energy.cpp LABELS validation)
+ejecta_add_test(test_landmine_findings SOURCES validation/test_landmine_findings.cpp LABELS validation)
 ejecta_add_test(test_rubber_rings SOURCES validation/test_rubber_rings.cpp LABELS "validation;slow"
                 TIMEOUT 3600)
 ejecta_add_test(test_taylor_bar SOURCES validation/test_taylor_bar.cpp LABELS validation)

@@ -204,7 +204,7 @@ class SolverImpl final : public Solver {
   const sph::NeighborSearch& neighbors() const override { return sph_.neighbors(); }
 
  private:
-  static constexpr const char* kFormat = "ejecta-restart-4";
+  static constexpr const char* kFormat = "ejecta-restart-5";  // 5: corrected-gradient fields
 
   const Real* gravity() const { return scene_.run.gravity.data(); }
   bool running(unsigned bit) const { return (plan_.phases[phase_].systems & bit) != 0; }

@@ -74,6 +74,7 @@ void initializeParticles(const scene::Scene& sc, State& s) {
     layout.history_stride =
         std::max(layout.history_stride, sc.materials[part.material].historyStride());
     layout.artificial_stress |= part.sph.artificial_stress > 0.0;
+    layout.gradient_correction |= part.sph.gradient_correction;
   };
   for (Index i = 0; i < n; ++i) cover(sc.parts[P.part[i]]);
   bool converts = false;

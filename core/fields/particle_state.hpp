@@ -32,8 +32,9 @@ struct ParticleGroup {
 
 /// What a scene's particles carry beyond the always-present fields.
 struct ParticleLayout {
-  int history_stride = 0;          ///< history values per particle (the widest material's)
-  bool artificial_stress = false;  ///< some part uses Monaghan's artificial stress
+  int history_stride = 0;            ///< history values per particle (the widest material's)
+  bool artificial_stress = false;    ///< some part uses Monaghan's artificial stress
+  bool gradient_correction = false;  ///< some part uses the corrected kernel gradient
 };
 
 /// Vectors and tensors are entity-major (3 or 6 or 9 components of particle i contiguous).
@@ -116,6 +117,10 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   EJECTA_FIELD(velocityGradient, grad_v_, Real)
   EJECTA_FIELD(soundSpeed, sound_speed_, Real)
   EJECTA_FIELD(artificialStress, art_stress_, Real)
+  /// With gradient correction: M^-1 (6, symmetric; I where uncorrected) of the last gradient
+  /// pass, and sigma M^-1 (9, row-major), what the force pass pairs.
+  EJECTA_FIELD(gradientCorrection, correction_, Real)
+  EJECTA_FIELD(correctedStress, corrected_stress_, Real)
   EJECTA_FIELD(part, part_, Index)
   EJECTA_FIELD(status, status_, std::uint8_t)
   EJECTA_FIELD(fixedAxes, fixed_, std::uint8_t)
@@ -146,6 +151,8 @@ class ParticleState : public fields::FieldSet<ParticleState> {
     f("plastic_strain", s.plastic_strain_, 1), f("grad_v", s.grad_v_, 9);
     f("sound_speed", s.sound_speed_, 1),
         f("art_stress", s.art_stress_, l.artificial_stress ? 6 : 0);
+    f("correction", s.correction_, l.gradient_correction ? 6 : 0);
+    f("corrected_stress", s.corrected_stress_, l.gradient_correction ? 9 : 0);
     f("part", s.part_, 1), f("status", s.status_, 1), f("fixed", s.fixed_, 1);
     f("parent", s.parent_, 1), f("xi", s.xi_, 3), f("history", s.history_, l.history_stride);
     f("global_id", s.global_id_, 1);
@@ -165,6 +172,8 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   Array<Real> plastic_strain_{"ejecta::sph::plastic_strain"};
   Array<Real> grad_v_{"ejecta::sph::velocity_gradient"}, sound_speed_{"ejecta::sph::sound_speed"};
   Array<Real> art_stress_{"ejecta::sph::artificial_stress"};
+  Array<Real> correction_{"ejecta::sph::gradient_correction"};
+  Array<Real> corrected_stress_{"ejecta::sph::corrected_stress"};
   Array<Index> part_{"ejecta::sph::part"};
   Array<std::uint8_t> status_{"ejecta::sph::status"}, fixed_{"ejecta::sph::fixed_axes"};
   Array<Index> parent_{"ejecta::sph::parent_element"};

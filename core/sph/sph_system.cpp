@@ -370,6 +370,8 @@ SphViews SphSystem<Exec>::views(State& st) {
   v.grad_v = P.velocityGradient().view();
   v.sound_speed = P.soundSpeed().view();
   v.art_stress = P.artificialStress().view();
+  v.correction = P.gradientCorrection().view();
+  v.corrected_stress = P.correctedStress().view();
   v.a = P.acceleration().view();
   v.history = P.history().view();
   v.h0 = P.initialSmoothingLength().cview();
@@ -418,6 +420,15 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
             parallel_for<Exec>("ejecta::sph::material", grp.range, SphMaterial<M>{v, p, model});
         },
         models_[grp.part]);
+  }
+  if (!v.corrected_stress.empty()) {
+    // sigma M^-1 of every particle the force pass reads, from this pass's stress.
+    if (all)
+      parallel_for<Exec>("ejecta::sph::corrected_stress", over, SphCorrectedStress{v});
+    else
+      parallel_for<Exec>(
+          "ejecta::sph::corrected_stress", over,
+          OverParticles<SphCorrectedStress>{SphCorrectedStress{v}, pass_ids_.cview()});
   }
   SphForceParams fp;
   for (int i = 0; i < 3; ++i) fp.gravity[i] = scene_->run.gravity[i];

@@ -28,6 +28,8 @@ struct SphViews {
   View<const Real> x, v, mass;
   View<Real> density, volume, h, stress, energy, heating, plastic_strain, grad_v, sound_speed,
       art_stress;
+  /// With any part's gradient correction (else empty): M^-1 per particle (6) and sigma M^-1 (9).
+  View<Real> correction, corrected_stress;
   View<Real> a, history;
   View<const Real> h0, spacing;
   View<const Index> part;
@@ -143,7 +145,7 @@ EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, 
 /// Velocity gradient of particle i over its list, the pair geometry at mid-step (back = dt/2:
 /// x_ij^{n+1} - dt/2 v_ij^{n+1/2}). No jump inside the loop: pairs outside the support add zero.
 template <PairKernels PK, bool kPeriodic, bool kMirror, bool kCorrect>
-EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9]) {
+EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9], Real Minv[6]) {
   const PairData P(s);
   const Index* __restrict list = s.list.data() + s.offset[i];
   const Index n = s.count[i];
@@ -165,6 +167,8 @@ EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9]) {
     }
   }
   L[0] = L0, L[1] = L1, L[2] = L2, L[3] = L3, L[4] = L4, L[5] = L5, L[6] = L6, L[7] = L7, L[8] = L8;
+  Minv[0] = Minv[1] = Minv[2] = 1.0;  // (xx, yy, zz, xy, yz, zx): I where not corrected
+  Minv[3] = Minv[4] = Minv[5] = 0.0;
   if constexpr (kCorrect) {
     // Kernel-gradient correction (Randles & Libersky 1996; Bonet & Lok 1999): for v linear in x
     // the sum gives L_true M, with M = I only for a full, even neighbourhood; L M^-1 is exact at
@@ -186,6 +190,8 @@ EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9]) {
                           C * r,
                           (b * c - a * e) * r,
                           (a * d - b * b) * r};
+      Minv[0] = Mi[0], Minv[1] = Mi[4], Minv[2] = Mi[8];
+      Minv[3] = Mi[1], Minv[4] = Mi[5], Minv[5] = Mi[2];
       const Real Lr[9] = {L0, L1, L2, L3, L4, L5, L6, L7, L8};
       for (int row = 0; row < 3; ++row)
         for (int col = 0; col < 3; ++col)
@@ -234,19 +240,40 @@ struct SphGradient {
     Index i;
     Real back;
     Real* L;
+    Real* Minv;
     template <PairKernels PK, bool kPeriodic, bool kMirror>
     EJ_INLINE void run() {
       if (s.part_params[kPartStride * s.part[i] + 4] != 0.0)
-        gradientSum<PK, kPeriodic, kMirror, true>(s, i, back, L);
+        gradientSum<PK, kPeriodic, kMirror, true>(s, i, back, L, Minv);
       else
-        gradientSum<PK, kPeriodic, kMirror, false>(s, i, back, L);
+        gradientSum<PK, kPeriodic, kMirror, false>(s, i, back, L, Minv);
     }
   };
   EJ_HD void operator()(Index i) const {
-    Real L[9];
-    Run r{s, i, 0.5 * dt, L};
+    Real L[9], Minv[6];
+    Run r{s, i, 0.5 * dt, L, Minv};
     dispatchPairLoop(s, r);
     for (int c = 0; c < 9; ++c) s.grad_v[9 * i + c] = L[c];
+    if (!s.correction.empty())
+      for (int c = 0; c < 6; ++c) s.correction[6 * i + c] = Minv[c];
+  }
+};
+
+/// sigma M^-1 of a particle (row-major 3x3), the stress the corrected force pass pairs: with it
+/// the momentum equation is the transpose of the corrected velocity gradient, so the pair work
+/// equals the stress work sigma : L M^-1 and total energy is conserved (docs/theory/sph.md).
+/// Run after the material pass (the new stress) over the particles of the pair passes.
+struct SphCorrectedStress {
+  SphViews s;
+  EJ_HD void operator()(Index i) const {
+    const Real* q = &s.stress[6 * i];
+    const Real* m = &s.correction[6 * i];
+    const Real S[3][3] = {{q[0], q[3], q[5]}, {q[3], q[1], q[4]}, {q[5], q[4], q[2]}};
+    const Real M[3][3] = {{m[0], m[3], m[5]}, {m[3], m[1], m[4]}, {m[5], m[4], m[2]}};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+        s.corrected_stress[9 * i + 3 * a + b] =
+            S[a][0] * M[0][b] + S[a][1] * M[1][b] + S[a][2] * M[2][b];
   }
 };
 
@@ -372,7 +399,7 @@ struct SphMaterial {
 /// mu_ij = h_ij v_ij . x_ij / (r^2 + 0.01 h_ij^2), coefficients averaged over the pair's parts;
 /// f = W(r, h_ij) / W(dp_ij, h_ij) with dp the initial spacing (Monaghan 2000). Sums of
 /// particle i over its list, with no jump inside the loop (see gradientSum).
-template <PairKernels PK, bool kPeriodic, bool kMirror, bool kArtStress>
+template <PairKernels PK, bool kPeriodic, bool kMirror, bool kArtStress, bool kCorrected>
 EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating) {
   const PairData P(s);
   const Real* __restrict rho = s.density.data();
@@ -386,6 +413,10 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating) 
   const Real rho_i = rho[i], inv_rho_i = 1.0 / rho_i, c_i = c[i];
   const Real s0 = sig[6 * i], s1 = sig[6 * i + 1], s2 = sig[6 * i + 2];
   const Real s3 = sig[6 * i + 3], s4 = sig[6 * i + 4], s5 = sig[6 * i + 5];
+  const Real* __restrict bs = s.corrected_stress.data();  // kCorrected: sigma M^-1, 9 each
+  Real Bi[9];
+  if constexpr (kCorrected)
+    for (int k = 0; k < 9; ++k) Bi[k] = bs[9 * i + k];
   const Real* pp_i = &P.part_params[kPartStride * P.part[i]];
   const Real alpha_i = pp_i[0], beta_i = pp_i[1];
   const bool wend_i = PK == PairKernels::Mixed && P.wendland(i);
@@ -419,7 +450,8 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating) 
     const Real Pi_all =
         (-alpha * 0.5 * (c_i + c[j]) * hv * A + beta * hv * hv) / (A * A * 0.5 * (rho_i + rho[j]));
     const Real Pi = vr < 0.0 ? Pi_all : 0.0;
-    Real Rg = 0.0;  // v_ij . f^4 (R_i + R_j) grad W
+    Real Rg = 0.0;                   // v_ij . f^4 (R_i + R_j) grad W
+    Real E[6] = {0, 0, 0, 0, 0, 0};  // kCorrected: the artificial stress term alone
     if constexpr (kArtStress) {
       const Real dp = 0.5 * (spacing[i] + spacing[j]);
       Real unused;
@@ -434,12 +466,33 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating) 
       Rg = du * (R0 * gx + R3 * gy + R5 * gz) + dv * (R3 * gx + R1 * gy + R4 * gz) +
            dw * (R5 * gx + R4 * gy + R2 * gz);
       T0 += R0, T1 += R1, T2 += R2, T3 += R3, T4 += R4, T5 += R5;
+      E[0] = R0, E[1] = R1, E[2] = R2, E[3] = R3, E[4] = R4, E[5] = R5;
     }
     const Real mPi = mj * Pi;
-    T0 -= mPi, T1 -= mPi, T2 -= mPi;
-    ax += T0 * gx + T3 * gy + T5 * gz;
-    ay += T3 * gx + T1 * gy + T4 * gz;
-    az += T5 * gx + T4 * gy + T2 * gz;
+    if constexpr (kCorrected) {
+      // (sigma_i M_i^-1 + sigma_j M_j^-1) grad_i W in place of (sigma_i + sigma_j) grad_i W;
+      // the viscosity and the artificial stress keep the plain form (their own work is booked
+      // with it in the heating). An image's tensor changes sign where one index is reflected.
+      const Real* Bj = &bs[9 * j];
+      const Real f01 = t.sh[0], f12 = t.sh[1], f20 = t.sh[2];
+      const Real B00 = (Bi[0] + Bj[0]) * cs + E[0] - mPi;
+      const Real B01 = (Bi[1] + f01 * Bj[1]) * cs + E[3];
+      const Real B02 = (Bi[2] + f20 * Bj[2]) * cs + E[5];
+      const Real B10 = (Bi[3] + f01 * Bj[3]) * cs + E[3];
+      const Real B11 = (Bi[4] + Bj[4]) * cs + E[1] - mPi;
+      const Real B12 = (Bi[5] + f12 * Bj[5]) * cs + E[4];
+      const Real B20 = (Bi[6] + f20 * Bj[6]) * cs + E[5];
+      const Real B21 = (Bi[7] + f12 * Bj[7]) * cs + E[4];
+      const Real B22 = (Bi[8] + Bj[8]) * cs + E[2] - mPi;
+      ax += B00 * gx + B01 * gy + B02 * gz;
+      ay += B10 * gx + B11 * gy + B12 * gz;
+      az += B20 * gx + B21 * gy + B22 * gz;
+    } else {
+      T0 -= mPi, T1 -= mPi, T2 -= mPi;
+      ax += T0 * gx + T3 * gy + T5 * gz;
+      ay += T3 * gx + T1 * gy + T4 * gz;
+      az += T5 * gx + T4 * gy + T2 * gz;
+    }
     heat += 0.5 * (mPi * (du * gx + dv * gy + dw * gz) - Rg);
   }
   acc[0] = ax, acc[1] = ay, acc[2] = az;
@@ -460,20 +513,26 @@ struct SphForce {
   struct Run {
     const SphViews& s;
     Index i;
-    bool art;
+    bool art, corrected;
     Real* acc;
     Real& heat;
     template <PairKernels PK, bool kPeriodic, bool kMirror>
     EJ_INLINE void run() {
-      if (art)
-        forceSum<PK, kPeriodic, kMirror, true>(s, i, acc, heat);
-      else
-        forceSum<PK, kPeriodic, kMirror, false>(s, i, acc, heat);
+      if (corrected) {
+        if (art)
+          forceSum<PK, kPeriodic, kMirror, true, true>(s, i, acc, heat);
+        else
+          forceSum<PK, kPeriodic, kMirror, false, true>(s, i, acc, heat);
+      } else if (art) {
+        forceSum<PK, kPeriodic, kMirror, true, false>(s, i, acc, heat);
+      } else {
+        forceSum<PK, kPeriodic, kMirror, false, false>(s, i, acc, heat);
+      }
     }
   };
   EJ_HD void operator()(Index i, ValLoc<Real>& dt_min) const {
     Real acc[3], heat;
-    Run r{s, i, p.art_stress != 0, acc, heat};
+    Run r{s, i, p.art_stress != 0, !s.corrected_stress.empty(), acc, heat};
     dispatchPairLoop(s, r);
     s.heating[i] = heat;
     if (s.status[i] == kBondedStatus) {

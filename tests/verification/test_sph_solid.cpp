@@ -90,13 +90,18 @@ std::string impactDeck(const std::string& left, const std::string& right) {
 
 TEST(SphSolid, IsolatedImpactConservesMomentumAndEnergy) {
   // The default pair loop; parts with different kernels (a per-pair kernel select, which must
-  // be symmetric for the pair forces to cancel); and artificial stress on both (its own kernel
-  // ratio and heating term).
+  // be symmetric for the pair forces to cancel); artificial stress on both (its own kernel
+  // ratio and heating term); the corrected gradient.
   const std::pair<const char*, std::string> cases[] = {
       {"cubic spline", impactDeck("", "")},
       {"cubic | Wendland", impactDeck("", "kernel = \"wendland_c2\"")},
       {"artificial stress, cubic | Wendland",
        impactDeck("artificial_stress = 0.3", "artificial_stress = 0.3, kernel = \"wendland_c2\"")},
+      // The corrected gradient with its energy-consistent pairing (sigma M^-1 in the force
+      // pass). Regression: with the plain pairing it gained 9.1 % here (the pair work did not
+      // match sigma : L M^-1); now 0.36 %, as the plain scheme's 0.39 %.
+      {"gradient correction",
+       impactDeck("gradient_correction = true", "gradient_correction = true")},
   };
   for (const auto& [label, text] : cases) {
     io::Deck deck = io::Deck::fromString(text, "sph_impact.toml");

@@ -221,9 +221,9 @@ std::string withoutSymmetry(const std::string& deck) {
 }
 
 // The acceptance case: the quarter model of a small land mine bed gives the full
-// model's impulse within 1 % (measured: -0.019 % at 100 us, 3.300 N s) at about a quarter of the
-// cost (4.5 s against 14.6 s to 100 us on 2 cores). Run here to 45 us (the fast tier's budget),
-// past the charge's conversion and into the soil's (measured -0.31 %, 2.124 N s).
+// model's impulse within 1 % (measured: -0.18 % at 100 us, 3.961 N s) at about a quarter of the
+// cost (4.4 s against 17.7 s to 100 us on 2 cores). Run here to 45 us (the fast tier's budget),
+// past the charge's conversion and into the soil's (measured +0.17 %, 2.775 N s).
 TEST(Symmetry, LandMineQuarterModelGivesTheFullImpulse) {
   std::ifstream in(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
   std::stringstream text;
@@ -241,7 +241,7 @@ TEST(Symmetry, LandMineQuarterModelGivesTheFullImpulse) {
     test::runToEnd(*solver);
     impulse[k] = test::partMomentum(*solver, s, "plate", 2) * (k == 0 ? 1.0 : 4.0);
     entities[k] = solver->hexes().size() + solver->particles().size();
-    EXPECT_NEAR(solver->energies().ratio, 1.0, 0.05);
+    EXPECT_NEAR(solver->energies().ratio, 1.0, 0.01);  // 0.9999 measured
   }
   std::printf("land mine to 45 us: full %.5f N s, quarter x 4 %.5f N s (%+.3f %%)\n", impulse[0],
               impulse[1], 100.0 * (impulse[1] / impulse[0] - 1.0));
