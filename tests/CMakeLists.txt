@@ -57,6 +57,7 @@ ejecta_add_test(test_objectivity SOURCES verification/test_objectivity.cpp BACKE
 ejecta_add_test(test_elastic_wave SOURCES verification/test_elastic_wave.cpp BACKENDS
                 LABELS verification)
 ejecta_add_test(test_energy SOURCES verification/test_energy.cpp BACKENDS LABELS verification)
+ejecta_add_test(test_noh SOURCES verification/test_noh.cpp LABELS verification)
 ejecta_add_test(test_sod SOURCES verification/test_sod.cpp LABELS verification)
 ejecta_add_test(test_sph_solid SOURCES verification/test_sph_solid.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_contact SOURCES verification/test_contact.cpp BACKENDS LABELS verification)
@@ -66,6 +67,7 @@ ejecta_add_test(test_shock_columns SOURCES validation/test_shock_columns.cpp LAB
 ejecta_add_test(test_detonation SOURCES validation/test_detonation.cpp LABELS validation)
 ejecta_add_test(test_conversion_energy SOURCES validation/test_conversion_energy.cpp LABELS validation)
 ejecta_add_test(test_landmine_findings SOURCES validation/test_landmine_findings.cpp LABELS validation)
+ejecta_add_test(test_landmine_phases SOURCES validation/test_landmine_phases.cpp LABELS validation)
 ejecta_add_test(test_rubber_rings SOURCES validation/test_rubber_rings.cpp LABELS "validation;slow"
                 TIMEOUT 3600)
 ejecta_add_test(test_taylor_bar SOURCES validation/test_taylor_bar.cpp LABELS validation)

@@ -75,6 +75,7 @@ void initializeParticles(const scene::Scene& sc, State& s) {
         std::max(layout.history_stride, sc.materials[part.material].historyStride());
     layout.artificial_stress |= part.sph.artificial_stress > 0.0;
     layout.gradient_correction |= part.sph.gradient_correction;
+    layout.summation_density |= part.sph.summation_density;
   };
   for (Index i = 0; i < n; ++i) cover(sc.parts[P.part[i]]);
   bool converts = false;

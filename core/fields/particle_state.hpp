@@ -35,6 +35,7 @@ struct ParticleLayout {
   int history_stride = 0;            ///< history values per particle (the widest material's)
   bool artificial_stress = false;    ///< some part uses Monaghan's artificial stress
   bool gradient_correction = false;  ///< some part uses the corrected kernel gradient
+  bool summation_density = false;    ///< some part takes its density by summation
 };
 
 /// Vectors and tensors are entity-major (3 or 6 or 9 components of particle i contiguous).
@@ -121,6 +122,8 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   /// pass, and sigma M^-1 (9, row-major), what the force pass pairs.
   EJECTA_FIELD(gradientCorrection, correction_, Real)
   EJECTA_FIELD(correctedStress, corrected_stress_, Real)
+  /// With summation density: sum_j m_j W_ij at the end of the step, from the gradient pass.
+  EJECTA_FIELD(summedDensity, summed_density_, Real)
   EJECTA_FIELD(part, part_, Index)
   EJECTA_FIELD(status, status_, std::uint8_t)
   EJECTA_FIELD(fixedAxes, fixed_, std::uint8_t)
@@ -153,6 +156,7 @@ class ParticleState : public fields::FieldSet<ParticleState> {
         f("art_stress", s.art_stress_, l.artificial_stress ? 6 : 0);
     f("correction", s.correction_, l.gradient_correction ? 6 : 0);
     f("corrected_stress", s.corrected_stress_, l.gradient_correction ? 9 : 0);
+    f("summed_density", s.summed_density_, l.summation_density ? 1 : 0);
     f("part", s.part_, 1), f("status", s.status_, 1), f("fixed", s.fixed_, 1);
     f("parent", s.parent_, 1), f("xi", s.xi_, 3), f("history", s.history_, l.history_stride);
     f("global_id", s.global_id_, 1);
@@ -174,6 +178,7 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   Array<Real> art_stress_{"ejecta::sph::artificial_stress"};
   Array<Real> correction_{"ejecta::sph::gradient_correction"};
   Array<Real> corrected_stress_{"ejecta::sph::corrected_stress"};
+  Array<Real> summed_density_{"ejecta::sph::summed_density"};
   Array<Index> part_{"ejecta::sph::part"};
   Array<std::uint8_t> status_{"ejecta::sph::status"}, fixed_{"ejecta::sph::fixed_axes"};
   Array<Index> parent_{"ejecta::sph::parent_element"};

@@ -354,18 +354,7 @@ void readParticles(io::DeckTable& root, Scene& s) {
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](Index a, Index b) { return P.part[a] < P.part[b]; });
-  Particles sorted;
-  for (Index k : order) {
-    for (int i = 0; i < 3; ++i) {
-      sorted.x.push_back(P.x[3 * k + i]);
-      sorted.velocity.push_back(P.velocity[3 * k + i]);
-    }
-    sorted.volume.push_back(P.volume[k]);
-    sorted.spacing.push_back(P.spacing[k]);
-    sorted.part.push_back(P.part[k]);
-    sorted.fixed.push_back(P.fixed[k]);
-  }
-  P = std::move(sorted);
+  P = P.subset(order);
 }
 
 }  // namespace ejecta::scene

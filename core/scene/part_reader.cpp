@@ -25,6 +25,8 @@ SphSettings readSphSettings(io::DeckTable& t) {
   p.kernel =
       t.choice("kernel", {"cubic_spline", "wendland_c2"}, "cubic_spline") == "cubic_spline" ? 0 : 1;
   p.gradient_correction = t.boolean("gradient_correction", false);
+  p.summation_density =
+      t.choice("density", {"continuity", "summation"}, std::string("continuity")) == "summation";
   if (auto v = t.optTable("viscosity")) {
     p.alpha = v->number("linear", p.alpha);
     p.beta = v->number("quadratic", p.beta);

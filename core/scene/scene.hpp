@@ -74,6 +74,9 @@ struct SphSettings {
   Real alpha = 1.0, beta = 2.0;      ///< Monaghan viscosity: linear and quadratic coefficients
   Real artificial_stress = 0.0;      ///< Monaghan epsilon; 0: off
   bool gradient_correction = false;  ///< kernel-gradient-corrected velocity gradient
+  /// Density by summation (rho = sum m_j W_ij, from the particle positions) in place of the
+  /// continuity equation: for gases through strong shocks (issue 13); wrong at free surfaces.
+  bool summation_density = false;
 };
 
 /// A part's `conversion = { ... }` (FEM -> SPH, DESIGN.md 5.4): an alive element turns into
@@ -141,6 +144,21 @@ struct Particles {
   std::vector<Real> velocity;       ///< 3 per particle (initial velocity)
   std::vector<std::uint8_t> fixed;  ///< bit a set: velocity component a held at 0
   Index size() const { return static_cast<Index>(part.size()); }
+  /// The particles listed in `ids`, in that order.
+  Particles subset(const std::vector<Index>& ids) const {
+    Particles out;
+    for (Index k : ids) {
+      for (int c = 0; c < 3; ++c) {
+        out.x.push_back(x[3 * k + c]);
+        out.velocity.push_back(velocity[3 * k + c]);
+      }
+      out.volume.push_back(volume[k]);
+      out.spacing.push_back(spacing[k]);
+      out.part.push_back(part[k]);
+      out.fixed.push_back(fixed[k]);
+    }
+    return out;
+  }
 };
 
 inline constexpr std::uint8_t kZonePlain = 0, kZoneTransition = 1, kZoneAdaptable = 2;

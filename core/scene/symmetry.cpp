@@ -62,24 +62,16 @@ void clipMesh(io::DeckTable& t, const SymmetryPlane& p, Real tol, Mesh& m, const
 /// Removes the particles on the far side of plane p; a particle within `tol` of it is an error
 /// (it would meet its own image at zero distance).
 void clipParticles(io::DeckTable& t, const SymmetryPlane& p, Real tol, Particles& P) {
-  Particles out;
+  std::vector<Index> kept;
   for (Index i = 0; i < P.size(); ++i) {
     const Real dn = p.side * (P.x[3 * i + p.axis] - p.at);
     if (std::fabs(dn) <= tol)
       t.errorHere("a particle of the [[particles]] lies on the plane " +
                   std::string(1, char('x' + p.axis)) + " = " + std::to_string(p.at) +
                   " m: shift the lattice by half a spacing");
-    if (dn < 0.0) continue;
-    for (int c = 0; c < 3; ++c) {
-      out.x.push_back(P.x[3 * i + c]);
-      out.velocity.push_back(P.velocity[3 * i + c]);
-    }
-    out.volume.push_back(P.volume[i]);
-    out.spacing.push_back(P.spacing[i]);
-    out.part.push_back(P.part[i]);
-    out.fixed.push_back(P.fixed[i]);
+    if (dn > 0.0) kept.push_back(i);
   }
-  P = std::move(out);
+  P = P.subset(kept);
 }
 
 }  // namespace

@@ -48,6 +48,7 @@ void SphSystem<Exec>::setup(const scene::Scene& s, State& st) {
     part_params_[kPartStride * p + 2] = sp.artificial_stress;
     part_params_[kPartStride * p + 3] = sp.kernel;
     part_params_[kPartStride * p + 4] = sp.gradient_correction ? 1.0 : 0.0;
+    part_params_[kPartStride * p + 5] = sp.summation_density ? 1.0 : 0.0;
     part_memory_.push_back(sp.memory);
   }
   // One kernel for every particle part (the usual case) spares the pair loops the lookup. The
@@ -372,6 +373,7 @@ SphViews SphSystem<Exec>::views(State& st) {
   v.art_stress = P.artificialStress().view();
   v.correction = P.gradientCorrection().view();
   v.corrected_stress = P.correctedStress().view();
+  v.summed_density = P.summedDensity().view();
   v.a = P.acceleration().view();
   v.history = P.history().view();
   v.h0 = P.initialSmoothingLength().cview();
@@ -412,6 +414,7 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
                     part.sph.hmin,
                     part.sph.hmax,
                     part.sph.artificial_stress,
+                    part.sph.summation_density,
                     P.historyStride()};
     std::visit(
         [&](const auto& model) {

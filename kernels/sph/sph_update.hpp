@@ -20,8 +20,8 @@
 namespace ejecta::sph {
 
 /// Per-part constants read by the pair loops: [alpha, beta, epsilon, kernel, gradient
-/// correction (1: on)] per part.
-inline constexpr int kPartStride = 5;
+/// correction (1: on), summation density (1: on)] per part.
+inline constexpr int kPartStride = 6;
 
 /// Views shared by the passes.
 struct SphViews {
@@ -30,6 +30,7 @@ struct SphViews {
       art_stress;
   /// With any part's gradient correction (else empty): M^-1 per particle (6) and sigma M^-1 (9).
   View<Real> correction, corrected_stress;
+  View<Real> summed_density;  ///< with any part's summation density (else empty)
   View<Real> a, history;
   View<const Real> h0, spacing;
   View<const Index> part;
@@ -144,7 +145,7 @@ EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, 
 
 /// Velocity gradient of particle i over its list, the pair geometry at mid-step (back = dt/2:
 /// x_ij^{n+1} - dt/2 v_ij^{n+1/2}). No jump inside the loop: pairs outside the support add zero.
-template <PairKernels PK, bool kPeriodic, bool kMirror, bool kCorrect>
+template <PairKernels PK, bool kPeriodic, bool kMirror, bool kCorrect, bool kSum>
 EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9], Real Minv[6]) {
   const PairData P(s);
   const Index* __restrict list = s.list.data() + s.offset[i];
@@ -152,12 +153,21 @@ EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9], Rea
   const bool wend_i = PK == PairKernels::Mixed && P.wendland(i);
   Real L0 = 0, L1 = 0, L2 = 0, L3 = 0, L4 = 0, L5 = 0, L6 = 0, L7 = 0, L8 = 0;
   Real M0 = 0, M1 = 0, M2 = 0, M3 = 0, M4 = 0, M5 = 0;  // kCorrect: M = sum f d (x) d
-  EJ_SIMD_SUM(L0, L1, L2, L3, L4, L5, L6, L7, L8, M0, M1, M2, M3, M4, M5)
+  Real rho_sum = 0;                                     // kSum: sum m_j W_ij at x^{n+1}
+  EJ_SIMD_SUM(L0, L1, L2, L3, L4, L5, L6, L7, L8, M0, M1, M2, M3, M4, M5, rho_sum)
   for (Index k = 0; k < n; ++k) {
     const PairTerm t = pairTerm<PK, kPeriodic, kMirror, true>(P, i, list[k], back, wend_i);
     const Real f = -P.volume[t.j] * t.g;  // -(m_j / rho_j) grad W = f d
     const Real fu = f * t.dv[0], fv = f * t.dv[1], fw = f * t.dv[2];
     const Real dx = t.d[0], dy = t.d[1], dz = t.d[2];
+    if constexpr (kSum) {
+      // At the end-of-step separation d + back v_ij (the gradient's is at mid-step).
+      const Real ex = dx + back * t.dv[0], ey = dy + back * t.dv[1], ez = dz + back * t.dv[2];
+      const Real r = std::sqrt(ex * ex + ey * ey + ez * ez);
+      Real unused;
+      rho_sum += s.mass[t.j] * pairKernel<PK>(r, 2.0 / t.hsum, 1.0 / (r > 0.0 ? r : 1.0),
+                                              wend_i & P.wendland(t.j), unused);
+    }
     L0 += fu * dx, L1 += fu * dy, L2 += fu * dz;
     L3 += fv * dx, L4 += fv * dy, L5 += fv * dz;
     L6 += fw * dx, L7 += fw * dy, L8 += fw * dz;
@@ -167,6 +177,11 @@ EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9], Rea
     }
   }
   L[0] = L0, L[1] = L1, L[2] = L2, L[3] = L3, L[4] = L4, L[5] = L5, L[6] = L6, L[7] = L7, L[8] = L8;
+  if constexpr (kSum) {
+    Real unused;  // the particle's own term, W(0, h_i)
+    const Real w0 = pairKernel<PK>(0.0, 1.0 / P.h[i], 0.0, wend_i, unused);
+    s.summed_density[i] = rho_sum + s.mass[i] * w0;
+  }
   Minv[0] = Minv[1] = Minv[2] = 1.0;  // (xx, yy, zz, xy, yz, zx): I where not corrected
   Minv[3] = Minv[4] = Minv[5] = 0.0;
   if constexpr (kCorrect) {
@@ -243,10 +258,18 @@ struct SphGradient {
     Real* Minv;
     template <PairKernels PK, bool kPeriodic, bool kMirror>
     EJ_INLINE void run() {
-      if (s.part_params[kPartStride * s.part[i] + 4] != 0.0)
-        gradientSum<PK, kPeriodic, kMirror, true>(s, i, back, L, Minv);
-      else
-        gradientSum<PK, kPeriodic, kMirror, false>(s, i, back, L, Minv);
+      const Real* pp = &s.part_params[kPartStride * s.part[i]];
+      const bool correct = pp[4] != 0.0, sum = pp[5] != 0.0;
+      if (sum) {
+        if (correct)
+          gradientSum<PK, kPeriodic, kMirror, true, true>(s, i, back, L, Minv);
+        else
+          gradientSum<PK, kPeriodic, kMirror, false, true>(s, i, back, L, Minv);
+      } else if (correct) {
+        gradientSum<PK, kPeriodic, kMirror, true, false>(s, i, back, L, Minv);
+      } else {
+        gradientSum<PK, kPeriodic, kMirror, false, false>(s, i, back, L, Minv);
+      }
     }
   };
   EJ_HD void operator()(Index i) const {
@@ -331,6 +354,7 @@ struct SphStepParams {
   Real time;        ///< t^{n+1}
   Real hmin, hmax;  ///< bounds on h / h0 of the group
   Real art_eps;     ///< artificial stress epsilon of the group (0: off)
+  bool summation;   ///< the group's density by summation
   int history_stride;
 };
 
@@ -357,7 +381,9 @@ struct SphMaterial {
     inc.W = math::Skew{{0.5 * (L[1] - L[3]), 0.5 * (L[5] - L[7]), 0.5 * (L[6] - L[2])}};
     const Real trD = math::trace(inc.D);
     const Real rho_old = s.density[i];
-    const Real rho = rho_old * std::exp(-trD * dt);
+    // Continuity, or (summation density) the sum of the gradient pass at x^{n+1}.
+    const bool summed = !s.summed_density.empty() && p.summation && dt > 0.0;
+    const Real rho = summed ? s.summed_density[i] : rho_old * std::exp(-trD * dt);
     inc.dt = dt;
     inc.rho = rho;
     inc.vdt = dt / std::sqrt(rho_old * rho);

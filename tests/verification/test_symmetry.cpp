@@ -24,11 +24,8 @@ namespace {
 /// with the same 30 m/s shear velocity along y (so the shear stress sigma_xy, whose image
 /// changes sign, carries load across the plane). One part; no reordering (the twins keep their
 /// indices).
-const char* kSphFull = R"(
-[run]
-end_time = "12 us"
-[sph]
-reorder_interval = 0
+/// The material of both models.
+const char* kAluminium = R"(
 [[material]]
 name = "aluminium"
 model = "elastic_plastic"
@@ -36,6 +33,14 @@ density = "2700 kg/m^3"
 youngs_modulus = "70 GPa"
 poisson_ratio = 0.33
 yield_stress = "200 MPa"
+)";
+
+const std::string kSphFull = std::string(R"(
+[run]
+end_time = "12 us"
+[sph]
+reorder_interval = 0
+)") + kAluminium + R"(
 [[part]]
 name = "blocks"
 material = "aluminium"
@@ -57,6 +62,19 @@ velocity = ["-100 m/s", "30 m/s", "0 m/s"]
 
 const char* kPlaneX = "\n[[symmetry]]\naxis = \"x\"\n";
 
+/// Twin of each half-model entity (positions `half`, 3 per entity): the full-model one at the
+/// same initial position, or -1.
+std::vector<Index> twins(const Array<Real>& full, const Array<Real>& half) {
+  std::vector<Index> twin(static_cast<std::size_t>(half.size() / 3), -1);
+  for (Index i = 0; i < half.size() / 3; ++i)
+    for (Index k = 0; k < full.size() / 3; ++k) {
+      Real d = 0.0;
+      for (int c = 0; c < 3; ++c) d += std::fabs(full[3 * k + c] - half[3 * i + c]);
+      if (d < 1e-12) twin[static_cast<std::size_t>(i)] = k;
+    }
+  return twin;
+}
+
 struct Twins {
   Real max_dx = 0, max_dv = 0;  ///< largest position and velocity difference
   Real motion = 0;              ///< largest displacement of the half model
@@ -72,14 +90,7 @@ Twins compareParticles(const std::string& full_deck, const std::string& half_dec
   auto b = test::makeTestSolver(half);
   const ParticleState& A = a->particles();
   const ParticleState& B = b->particles();
-  // Twin of each half-model particle: the full-model particle at the same initial position.
-  std::vector<Index> twin(static_cast<std::size_t>(B.size()), -1);
-  for (Index i = 0; i < B.size(); ++i)
-    for (Index k = 0; k < A.size(); ++k) {
-      Real d = 0.0;
-      for (int c = 0; c < 3; ++c) d += std::fabs(A.position()[3 * k + c] - B.position()[3 * i + c]);
-      if (d < 1e-12) twin[static_cast<std::size_t>(i)] = k;
-    }
+  const std::vector<Index> twin = twins(A.position(), B.position());
   const std::vector<Real> x0(B.position().begin(), B.position().end());
   test::runToEnd(*a);
   test::runToEnd(*b);
@@ -127,16 +138,7 @@ TEST(Symmetry, AParticleOnThePlaneIsADeckError) {
 /// other at 100 m/s with a common 30 m/s along y; the nodes on x = 0 start with the mean (0, 30,
 /// 0) m/s, as the half model's held nodes do. The half model (`half`) has no left half to set.
 std::string femDeck(bool half) {
-  std::string d = R"(
-[run]
-end_time = "12 us"
-[[material]]
-name = "aluminium"
-model = "elastic_plastic"
-density = "2700 kg/m^3"
-youngs_modulus = "70 GPa"
-poisson_ratio = 0.33
-yield_stress = "200 MPa"
+  std::string d = std::string("[run]\nend_time = \"12 us\"\n") + kAluminium + R"(
 [[part]]
 name = "block"
 material = "aluminium"
@@ -178,13 +180,7 @@ TEST(Symmetry, FemHalfModelFollowsTheFullModel) {
   auto b = test::makeTestSolver(b_scene);
   const NodeState& A = a->nodes();
   const NodeState& B = b->nodes();
-  std::vector<Index> twin(static_cast<std::size_t>(B.size()), -1);
-  for (Index i = 0; i < B.size(); ++i)
-    for (Index k = 0; k < A.size(); ++k) {
-      Real d = 0.0;
-      for (int c = 0; c < 3; ++c) d += std::fabs(A.position()[3 * k + c] - B.position()[3 * i + c]);
-      if (d < 1e-12) twin[static_cast<std::size_t>(i)] = k;
-    }
+  const std::vector<Index> twin = twins(A.position(), B.position());
   test::runToEnd(*a);
   test::runToEnd(*b);
   Real dx = 0.0, dv = 0.0;
