@@ -218,8 +218,8 @@ std::string withoutSymmetry(const std::string& deck) {
 
 // The acceptance case: the quarter model of a small land mine bed gives the full
 // model's impulse within 1 % (measured: -0.18 % at 100 us, 3.961 N s) at about a quarter of the
-// cost (4.4 s against 17.7 s to 100 us on 2 cores). Run here to 45 us (the fast tier's budget),
-// past the charge's conversion and into the soil's (measured +0.17 %, 2.775 N s).
+// cost (5.1 s against 17.9 s to 100 us on 2 cores, perf/RESULTS.md). Run here to 45 us (the fast
+// tier's budget), past the charge's conversion and into the soil's (measured +0.17 %, 2.775 N s).
 TEST(Symmetry, LandMineQuarterModelGivesTheFullImpulse) {
   std::ifstream in(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
   std::stringstream text;
