@@ -348,7 +348,9 @@ class RunLoop {
     // (the full model's: the factor times it along the planes, none across them)
     const Real factor = Real(1 << s_.symmetry.size());
     auto vec = [](const Real* v) {
-      return "(" + fmt("%.4g", v[0]) + ", " + fmt("%.4g", v[1]) + ", " + fmt("%.4g", v[2]) + ")";
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", v[0], v[1], v[2]);
+      return std::string(buf);
     };
     for (const auto& r : f.contacts) {
       std::string line = "contact '" + r.name + "': impulse " + vec(r.impulse) + " N s";
