@@ -24,6 +24,7 @@ add_library(ejecta_core
   fem/node_integrator.cpp
   sph/neighbor_search.cpp
   sph/sph_system.cpp
+  sph/sph_bonded.cpp
   contact/surfaces.cpp
   contact/tied_contact.cpp
   contact/rigid_target.cpp

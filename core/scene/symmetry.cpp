@@ -74,6 +74,18 @@ void clipParticles(io::DeckTable& t, const SymmetryPlane& p, Real tol, Particles
   P = P.subset(kept);
 }
 
+/// True when the four nodes of a face lie on one symmetry plane (exactly: their normal
+/// coordinate is the plane's and is held there).
+bool faceOnSymmetryPlane(const std::vector<SymmetryPlane>& planes, const Real* x,
+                         const Index* face) {
+  for (const SymmetryPlane& p : planes) {
+    bool on = true;
+    for (int k = 0; k < 4; ++k) on &= x[3 * face[k] + p.axis] == p.at;
+    if (on) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 void readSymmetry(io::DeckTable& root, Scene& s) {
@@ -104,16 +116,6 @@ void readSymmetry(io::DeckTable& root, Scene& s) {
     clipParticles(t, p, tol, s.particles);
     s.symmetry.push_back(p);
   }
-}
-
-bool faceOnSymmetryPlane(const std::vector<SymmetryPlane>& planes, const Real* x,
-                         const Index* face) {
-  for (const SymmetryPlane& p : planes) {
-    bool on = true;
-    for (int k = 0; k < 4; ++k) on &= x[3 * face[k] + p.axis] == p.at;
-    if (on) return true;
-  }
-  return false;
 }
 
 std::vector<Index> facesOffSymmetryPlanes(const std::vector<SymmetryPlane>& planes,

@@ -15,11 +15,6 @@ namespace ejecta::scene {
 /// across a plane, a particle on one, or a plane on a periodic axis is a deck error.
 void readSymmetry(io::DeckTable& root, Scene& s);
 
-/// True when the four nodes of a face lie on one symmetry plane (exactly: their normal
-/// coordinate is the plane's and is held there).
-bool faceOnSymmetryPlane(const std::vector<SymmetryPlane>& planes, const Real* x,
-                         const Index* face);
-
 /// The faces (4 node ids each) of `seg` that do not lie on a symmetry plane.
 std::vector<Index> facesOffSymmetryPlanes(const std::vector<SymmetryPlane>& planes,
                                           const std::vector<Index>& seg, const Real* x);

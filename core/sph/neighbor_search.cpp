@@ -107,7 +107,10 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
   q.skin = skin;
   q.periodic = periodic;
   q.mirror = mirror;
-  for (int l = 0; l < n_levels_; ++l) q.level[l] = levels_[l].view;
+  for (int l = 0; l < n_levels_; ++l) {
+    q.level[l] = levels_[l].view;
+    q.hmax = std::max(q.hmax, levels_[l].view.hmax);
+  }
 
   // Reused across rebuilds: every entry is written below.
   count_.resize(n);

@@ -80,6 +80,7 @@ struct NeighborQuery {
   Real skin;
   Periodic periodic;
   Mirror mirror;
+  Real hmax = 0;  ///< the largest h over the levels (the reach of a mirror test)
 
   /// visit(entry, r2) for each neighbour within reach, entry = j (no symmetry plane) or 8 j + m
   /// (Mirror): the real neighbours first, then those seen through each set of planes i is near.
@@ -91,8 +92,6 @@ struct NeighborQuery {
       forEachFrom(i, pi, 0, visit);
       return;
     }
-    Real hmax = 0.0;
-    for (int l = 0; l < levels; ++l) hmax = level[l].hmax > hmax ? level[l].hmax : hmax;
     const int near = mirror.near(pi, h[i] + hmax + skin);
     for (int m = 0; m < 8; ++m) {
       if ((m & near) != m) continue;

@@ -22,11 +22,10 @@ namespace {
 /// budget is 1000.
 constexpr int kLateral = 7;
 
-/// The three SPH forms compared: continuity density (plain or corrected gradient) and
-/// summation density.
-enum class Form { Continuity, Corrected, Summation };
+/// The density forms compared.
+enum class Form { Continuity, Summation };
 const char* formName(Form f) {
-  return f == Form::Continuity ? "continuity" : (f == Form::Corrected ? "corrected" : "summation");
+  return f == Form::Continuity ? "continuity" : "summation";
 }
 
 std::string nohDeck(int n, Form form, Real end_time) {
@@ -43,7 +42,6 @@ std::string nohDeck(int n, Form form, Real end_time) {
     // HMIN 1 (as the Sod test): the lateral spacing never shrinks, so h must not follow the 1-D
     // compression (4x) of particles held to motion along x below it.
     << "[[part]]\nname = \"gas\"\nmaterial = \"gas\"\nsph = { hmin = 1.0, memory = 1000"
-    << (form == Form::Corrected ? ", gradient_correction = true" : "")
     << (form == Form::Summation ? ", density = \"summation\"" : "") << " }\n"
     << "[[particles]]\npart = \"gas\"\ngenerator = \"box\"\nmin = [0, 0, 0]\nmax = [1.0, " << w
     << ", " << w << "]\ncells = [" << n << ", " << kLateral << ", " << kLateral
