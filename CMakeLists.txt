@@ -21,6 +21,8 @@ option(EJECTA_ENABLE_CUDA_GUARD "Compile kernels/ as CUDA device code with nvcc 
 option(EJECTA_WERROR "Treat warnings as errors" OFF)
 option(EJECTA_NATIVE "Tune for the build machine (-march=native)" OFF)
 option(EJECTA_FUZZ "Build the libFuzzer deck target (clang; preset fuzz)" OFF)
+option(EJECTA_CHECK_MEMORY_SPACES
+       "Device arrays in a space host code may not index (the memory-space discipline check)" OFF)
 
 add_feature_info(OpenMP EJECTA_ENABLE_OPENMP "OpenMP backend")
 add_feature_info(Tests EJECTA_ENABLE_TESTS "GoogleTest suites (ctest)")

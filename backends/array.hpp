@@ -1,5 +1,6 @@
 /// \file
-/// Owning, labelled arrays in a backend's memory space (host memory for Serial and OpenMP).
+/// Owning, labelled arrays in a memory space, and the host mirrors through which host code
+/// reads and edits arrays that live in device memory (backends/memory_space.hpp).
 #pragma once
 
 #include <algorithm>
@@ -7,23 +8,31 @@
 #include <cstring>
 #include <memory>
 #include <new>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <utility>
 
+#include "backends/memory_space.hpp"
 #include "backends/types.hpp"
 #include "backends/view.hpp"
 
 namespace ejecta {
 
-/// Owning array of trivially copyable T, 64-byte aligned, with a label for diagnostics and
-/// memory reports. Resizing never happens inside a kernel: the host sizes arrays at set-up and
-/// when the population changes (births, restart), with reserve() for amortised growth.
-template <class T>
+/// Owning array of trivially copyable T in memory space Space, 64-byte aligned, with a label
+/// for diagnostics and memory reports. The default space is the device's (the state and
+/// everything kernels read); host-only scratch says Array<T, HostSpace>. Host code indexes an
+/// array only when its space is host accessible; otherwise it goes through hostRead/hostEdit.
+/// Resizing never happens inside a kernel: the host sizes arrays at set-up and when the
+/// population changes (births, restart), with reserve() for amortised growth.
+template <class T, class Space = DeviceSpace>
 class Array {
   static_assert(std::is_trivially_copyable_v<T>, "Array holds trivially copyable types only");
 
  public:
+  using value_type = T;
+  using memory_space = Space;
+
   Array() = default;
   explicit Array(std::string label, Index n = 0, T value = T{}) : label_(std::move(label)) {
     resize(n, value);
@@ -36,7 +45,7 @@ class Array {
     swap(tmp);
     return *this;
   }
-  ~Array() { std::free(data_); }
+  ~Array() { Space::release(data_); }
 
   /// Resize, keeping the first min(old, new) entries and filling new ones with value.
   void resize(Index n, T value = T{}) {
@@ -48,10 +57,10 @@ class Array {
   void reserve(Index n) {
     if (n <= capacity_) return;
     const std::size_t bytes = ((static_cast<std::size_t>(n) * sizeof(T) + 63) / 64) * 64;
-    T* fresh = static_cast<T*>(std::aligned_alloc(64, bytes));
+    T* fresh = static_cast<T*>(Space::allocate(bytes));
     if (!fresh) throw std::bad_alloc();
-    if (size_ > 0) std::memcpy(fresh, data_, static_cast<std::size_t>(size_) * sizeof(T));
-    std::free(data_);
+    copyBytes<Space, Space>(fresh, data_, static_cast<std::size_t>(size_) * sizeof(T));
+    Space::release(data_);
     data_ = fresh;
     capacity_ = n;
   }
@@ -65,18 +74,24 @@ class Array {
   void setLabel(std::string l) { label_ = std::move(l); }
   std::size_t bytes() const { return static_cast<std::size_t>(capacity_) * sizeof(T); }
 
-  T* data() { return data_; }
-  const T* data() const { return data_; }
-  T& operator[](Index i) { return data_[i]; }
-  const T& operator[](Index i) const { return data_[i]; }
-  T* begin() { return data_; }
-  T* end() { return data_ + size_; }
-  const T* begin() const { return data_; }
-  const T* end() const { return data_ + size_; }
+  // Element access from host code: only where the space is host accessible.
+  T* data() requires HostAccessible<Space> { return data_; }
+  const T* data() const requires HostAccessible<Space> { return data_; }
+  T& operator[](Index i) requires HostAccessible<Space> { return data_[i]; }
+  const T& operator[](Index i) const requires HostAccessible<Space> { return data_[i]; }
+  T* begin() requires HostAccessible<Space> { return data_; }
+  T* end() requires HostAccessible<Space> { return data_ + size_; }
+  const T* begin() const requires HostAccessible<Space> { return data_; }
+  const T* end() const requires HostAccessible<Space> { return data_ + size_; }
 
+  /// Kernel views: in the array's space, for parallel_for bodies.
   View<T> view() { return View<T>{data_, size_}; }
   View<const T> view() const { return View<const T>{data_, size_}; }
   View<const T> cview() const { return View<const T>{data_, size_}; }
+
+  /// The storage itself, for the space-aware copies below (never to index on the host).
+  T* rawData() { return data_; }
+  const T* rawData() const { return data_; }
 
  private:
   void swap(Array& o) noexcept {
@@ -92,11 +107,88 @@ class Array {
   Index capacity_ = 0;
 };
 
-/// Copy between arrays of equal size (host backends share one memory space).
+/// Host-only array: scratch, set-up tables and I/O buffers that no kernel reads.
 template <class T>
-void deep_copy(Array<T>& dst, const Array<T>& src) {
+using HostArray = Array<T, HostSpace>;
+
+/// Copy of src into dst (resized to src's size), across spaces.
+template <class T, class SD, class SS>
+void deep_copy(Array<T, SD>& dst, const Array<T, SS>& src) {
   dst.resize(src.size());
-  if (src.size() > 0) std::memcpy(dst.data(), src.data(), src.size() * sizeof(T));
+  copyBytes<SD, SS>(dst.rawData(), src.rawData(), static_cast<std::size_t>(src.size()) * sizeof(T));
+}
+
+/// dst takes src's size and contents (host values into an array of any space).
+template <class T, class S>
+void assignFromHost(Array<T, S>& dst, std::span<const T> src) {
+  dst.resize(static_cast<Index>(src.size()));
+  copyBytes<S, HostSpace>(dst.rawData(), src.data(), src.size() * sizeof(T));
+}
+
+/// A host-accessible window onto an array: the array's own memory where its space is host
+/// accessible, otherwise a host copy made when the mirror is made. A mirror made by hostEdit
+/// copies its contents back into the array when it goes out of scope (or at sync()).
+template <class T, class Space, bool kWriteBack>
+class HostMirror {
+  using Source = std::conditional_t<kWriteBack, Array<std::remove_const_t<T>, Space>,
+                                    const Array<std::remove_const_t<T>, Space>>;
+
+ public:
+  explicit HostMirror(Source& src) : src_(&src) {
+    if constexpr (HostAccessible<Space>) {
+      data_ = src.rawData();
+    } else {
+      deep_copy(copy_, src);
+      data_ = copy_.rawData();
+    }
+    size_ = src.size();
+  }
+  HostMirror(const HostMirror&) = delete;
+  HostMirror& operator=(const HostMirror&) = delete;
+  ~HostMirror() {
+    if constexpr (kWriteBack) sync();
+  }
+
+  /// Copies the host contents back into the array now (a no-op where they are the array).
+  void sync() requires kWriteBack {
+    if constexpr (!HostAccessible<Space>) deep_copy(*src_, copy_);
+  }
+
+  Index size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  T* data() const { return data_; }
+  T& operator[](Index i) const { return data_[i]; }
+  T* begin() const { return data_; }
+  T* end() const { return data_ + size_; }
+  std::span<T> span() const { return {data_, static_cast<std::size_t>(size_)}; }
+  operator std::span<T>() const { return span(); }  // NOLINT(google-explicit-constructor)
+  operator std::span<const T>() const               // NOLINT(google-explicit-constructor)
+      requires(!std::is_const_v<T>) {
+    return {data_, static_cast<std::size_t>(size_)};
+  }
+
+ private:
+  Source* src_;
+  HostArray<std::remove_const_t<T>> copy_;
+  T* data_ = nullptr;
+  Index size_ = 0;
+};
+
+/// The mirror types, for members and parameters.
+template <class T, class S = DeviceSpace>
+using ReadMirror = HostMirror<const T, S, false>;
+template <class T, class S = DeviceSpace>
+using EditMirror = HostMirror<T, S, true>;
+
+/// Read-only host window onto a (device) array.
+template <class T, class S>
+HostMirror<const T, S, false> hostRead(const Array<T, S>& a) {
+  return HostMirror<const T, S, false>(a);
+}
+/// Read-write host window onto a (device) array; the edits reach the array when it closes.
+template <class T, class S>
+HostMirror<T, S, true> hostEdit(Array<T, S>& a) {
+  return HostMirror<T, S, true>(a);
 }
 
 }  // namespace ejecta

@@ -18,4 +18,24 @@ EJ_INLINE void atomic_add(T* dest, T value) {
 #endif
 }
 
+/// *dest += value, returning the old value (a slot taken by a counting fill).
+template <class T>
+EJ_INLINE T atomic_fetch_add(T* dest, T value) {
+#if EJ_DEVICE_COMPILE && defined(__CUDA_ARCH__)
+  return atomicAdd(dest, value);
+#elif defined(_OPENMP)
+  T old;
+#pragma omp atomic capture
+  {
+    old = *dest;
+    *dest += value;
+  }
+  return old;
+#else
+  const T old = *dest;
+  *dest += value;
+  return old;
+#endif
+}
+
 }  // namespace ejecta

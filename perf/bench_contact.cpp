@@ -1,7 +1,8 @@
 /// \file
-/// Contact cost per slave per cycle: a layer of n x n particles resting 0.8 thickness deep on a
-/// rigid plate of (n/4)^2 segments (every slave in contact: the worst case), the force pass
-/// alone (lists current) and the search plus force pass (lists invalidated every call).
+/// Contact cost per slave per cycle: a layer of n x n particles resting 0.2 thickness deep on a
+/// plate of (n/4)^2 segments (every slave in contact: the worst case), the force pass alone
+/// (lists current) and the search plus force pass (lists invalidated every call). The plate is
+/// rigid, or deformable (steel): then every slave's force is also gathered onto the face nodes.
 #include <benchmark/benchmark.h>
 
 #include <sstream>
@@ -15,12 +16,15 @@ namespace {
 
 using namespace ejecta;
 
-std::string layerDeck(int n) {
+std::string layerDeck(int n, bool deformable) {
   const double s = 1e-3, L = n * s;
   std::ostringstream d;
   d.precision(17);
   d << "[run]\nend_time = 1\n"
-    << "[[material]]\nname = \"steel\"\nmodel = \"rigid\"\ndensity = 7850\n"
+    << "[[material]]\nname = \"steel\"\n"
+    << (deformable ? "model = \"elastic\"\nyoungs_modulus = 2e11\npoisson_ratio = 0.3\n"
+                   : "model = \"rigid\"\n")
+    << "density = 7850\n"
     << "[[material]]\nname = \"sand\"\nmodel = \"elastic\"\ndensity = 1600\n"
     << "youngs_modulus = 1e8\npoisson_ratio = 0.3\n"
     << "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\n"
@@ -37,9 +41,9 @@ std::string layerDeck(int n) {
 }
 
 template <class Exec>
-void run(benchmark::State& state, bool search) {
+void run(benchmark::State& state, bool search, bool deformable = false) {
   const int n = static_cast<int>(state.range(0));
-  io::Deck deck = io::Deck::fromString(layerDeck(n), "bench.toml");
+  io::Deck deck = io::Deck::fromString(layerDeck(n, deformable), "bench.toml");
   const scene::Scene s = scene::buildScene(deck);
   auto solver = driver::makeSolver(
       s, std::is_same_v<Exec, Serial> ? driver::Backend::Serial : driver::Backend::OpenMP,
@@ -58,7 +62,8 @@ void run(benchmark::State& state, bool search) {
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["slaves"] = slaves;
   state.counters["in_contact"] = double(c.reports()[0].active);
-  state.SetLabel(std::string(search ? "search + force" : "force") + ", " +
+  state.SetLabel(std::string(search ? "search + force" : "force") +
+                 (deformable ? " (deformable plate)" : "") + ", " +
                  (std::is_same_v<Exec, Serial> ? "serial" : "openmp x") +
                  (std::is_same_v<Exec, Serial> ? "" : std::to_string(state.range(1))));
 }
@@ -69,6 +74,12 @@ void BM_ContactForce(benchmark::State& state) {
   else
     run<DefaultExecutionSpace>(state, false);
 }
+void BM_ContactForceDeformable(benchmark::State& state) {
+  if (state.range(1) == 0)
+    run<Serial>(state, false, true);
+  else
+    run<DefaultExecutionSpace>(state, false, true);
+}
 void BM_ContactSearchAndForce(benchmark::State& state) {
   if (state.range(1) == 0)
     run<Serial>(state, true);
@@ -77,6 +88,12 @@ void BM_ContactSearchAndForce(benchmark::State& state) {
 }
 
 BENCHMARK(BM_ContactForce)
+    ->ArgsProduct({{100, 316, 1000}, {1, 2}})
+    ->ArgNames({"n", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(0.5);
+BENCHMARK(BM_ContactForceDeformable)
     ->ArgsProduct({{100, 316, 1000}, {1, 2}})
     ->ArgNames({"n", "threads"})
     ->Unit(benchmark::kMillisecond)

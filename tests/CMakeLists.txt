@@ -38,6 +38,7 @@ function(ejecta_add_test name)
 endfunction()
 
 ejecta_add_test(test_backends SOURCES unit/test_backends.cpp BACKENDS LABELS unit)
+ejecta_add_test(test_contact_gather SOURCES unit/test_contact_gather.cpp BACKENDS LABELS unit)
 ejecta_add_test(test_field_output SOURCES unit/test_field_output.cpp LABELS unit)
 ejecta_add_test(test_buried_charge_mesh SOURCES unit/test_buried_charge_mesh.cpp LABELS unit)
 ejecta_add_test(test_paraview SOURCES validation/test_paraview.cpp LABELS slow)

@@ -204,127 +204,132 @@ int corSweep(const std::string& deck_path, const std::vector<std::string>& overr
            "python3-matplotlib); the CSV is complete\n";
   return 0;
 }
-}  // namespace
-
-int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostream& err,
-               bool terminal) {
-  CLI::App cli{"Ejecta: explicit all-Lagrangian hybrid FEM-SPH for buried-charge loading",
-               "ejecta"};
-  cli.require_subcommand(0, 1);
-  bool version = false;
-  cli.add_flag("--version", version, "print the version and exit");
-
-  std::string deck_path, out_dir, backend_name(DefaultExecutionSpace::name);
+/// `ejecta run`'s options.
+struct RunArgs {
+  std::string deck, out_dir, backend{DefaultExecutionSpace::name}, restart;
   std::vector<std::string> overrides;
   int threads = 0;
-  bool quiet = false;
-  CLI::App* run = cli.add_subcommand("run", "run a deck");
-  run->add_option("deck", deck_path, "TOML deck")->required();
-  run->add_option("--out", out_dir, "output folder (default: out/<deck name>)");
-  run->add_option("--threads", threads, "OpenMP threads (default: all)")
-      ->check(CLI::Range(1, 4096));
-  run->add_option("--backend", backend_name, "serial or openmp")
-      ->check(CLI::IsMember({"serial", "openmp"}));
-  run->add_option("--set", overrides, "override a deck value: key.path=value (repeatable)");
-  run->add_flag("--quiet", quiet, "no progress lines");
-  std::string restart_path;
-  run->add_option("--restart", restart_path, "continue from a restart file (restart_NNNN.h5)");
-  bool restart_changed_deck = false;
-  run->add_flag("--restart-changed-deck", restart_changed_deck,
-                "accept a restart file written by a different deck (deliberate changes)");
+  bool quiet = false, restart_changed_deck = false;
 
-  std::string check_path;
-  std::vector<std::string> check_overrides;
-  CLI::App* check = cli.add_subcommand("check", "validate a deck without running it");
-  check->add_option("deck", check_path, "TOML deck")->required();
-  check->add_option("--set", check_overrides, "override a deck value: key.path=value");
-
-  std::string sweep_path, sweep_contact, sweep_probe, sweep_out;
-  std::vector<double> sweep_damping;
-  std::vector<std::string> sweep_overrides;
-  CLI::App* sweep = cli.add_subcommand(
-      "cor-sweep", "run a deck over contact damping values and write COR vs VDC (CSV, PNG)");
-  sweep->add_option("deck", sweep_path, "TOML deck with a [[cor_probe]]")->required();
-  sweep->add_option("--contact", sweep_contact, "the [[contact]] whose damping varies")->required();
-  sweep->add_option("--damping", sweep_damping, "VDC values (% of critical), comma-separated")
-      ->required()
-      ->delimiter(',')
-      ->check(CLI::Range(0.0, 100.0));
-  sweep->add_option("--probe", sweep_probe, "the [[cor_probe]] to read (default: the first)");
-  sweep->add_option("--out", sweep_out, "output folder (default: out/<deck name>_cor)");
-  sweep->add_option("--set", sweep_overrides, "override a deck value: key.path=value");
-
-  std::string plot_dir;
-  CLI::App* plot = cli.add_subcommand(
-      "plot", "write PNG plots of a run's output folder (energies, impulse, particle count)");
-  plot->add_option("outdir", plot_dir, "output folder of a run")->required();
-
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    out << cli.help();
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    err << "ejecta: error: " << e.what() << "\n"
-        << "run 'ejecta --help' for usage\n";
-    return kBadInput;
+  CLI::App* define(CLI::App& cli) {
+    CLI::App* run = cli.add_subcommand("run", "run a deck");
+    run->add_option("deck", deck, "TOML deck")->required();
+    run->add_option("--out", out_dir, "output folder (default: out/<deck name>)");
+    run->add_option("--threads", threads, "OpenMP threads (default: all)")
+        ->check(CLI::Range(1, 4096));
+    run->add_option("--backend", backend, "serial or openmp")
+        ->check(CLI::IsMember({"serial", "openmp"}));
+    run->add_option("--set", overrides, "override a deck value: key.path=value (repeatable)");
+    run->add_flag("--quiet", quiet, "no progress lines");
+    run->add_option("--restart", restart, "continue from a restart file (restart_NNNN.h5)");
+    run->add_flag("--restart-changed-deck", restart_changed_deck,
+                  "accept a restart file written by a different deck (deliberate changes)");
+    return run;
   }
-  if (version) {
-    out << "ejecta " << build::kVersion << " (commit " << build::kCommit << ", "
-        << build::kBuildType << ")\n";
-    return 0;
-  }
-  if (!*run && !*check && !*sweep && !*plot) {
-    out << cli.help();
-    return kBadInput;
-  }
-  try {
-    if (*check) {
-      const scene::Scene s = loadScene(check_path, check_overrides);
-      auto solver = driver::makeSolver(s, driver::Backend::Serial, 1);
-      const Real dt0 = solver->nextDt();
-      out << check_path << ": ok: " << s.mesh.nodeCount() << " nodes, " << s.mesh.elementCount()
-          << " hexahedra, " << s.parts.size() << " part(s), initial dt " << dt0 << " s\n";
-      reportCost(*solver, s, dt0, out);
-      return 0;
-    }
-    if (*plot) {
-      const std::filesystem::path dir(plot_dir);
-      if (!std::filesystem::exists(dir / "glstat.csv")) {
-        err << "ejecta: error: " << plot_dir
-            << " holds no glstat.csv (not a run's output folder)\n";
-        return kBadInput;
-      }
-      if (!runPlotScript(dir, "plot_run.py", kRunPlots, "'" + dir.string() + "'")) {
-        err << "ejecta: error: plotting needs /usr/bin/python3 with matplotlib (apt-get install "
-               "python3-matplotlib)\n";
-        return 1;
-      }
-      out << "wrote the plots into " << dir.string() << " (energies.png"
-          << (std::filesystem::exists(dir / "impulse.png") ? ", impulse.png" : "")
-          << (std::filesystem::exists(dir / "particles.png") ? ", particles.png" : "") << ")\n";
-      return 0;
-    }
-    if (*sweep) {
-      const std::filesystem::path dir =
-          sweep_out.empty() ? std::filesystem::path("out") /
-                                  (std::filesystem::path(sweep_path).stem().string() + "_cor")
-                            : std::filesystem::path(sweep_out);
-      return corSweep(sweep_path, sweep_overrides, sweep_contact, sweep_probe, sweep_damping, dir,
-                      out, err);
-    }
-    const scene::Scene s = loadScene(deck_path, overrides);
+
+  int execute(std::ostream& out, std::ostream& err, bool terminal) const {
+    const scene::Scene s = loadScene(deck, overrides);
     driver::RunOptions opts;
     opts.out_dir = out_dir.empty()
-                       ? std::filesystem::path("out") / std::filesystem::path(deck_path).stem()
+                       ? std::filesystem::path("out") / std::filesystem::path(deck).stem()
                        : std::filesystem::path(out_dir);
-    opts.backend = backend_name == "serial" ? driver::Backend::Serial : driver::Backend::OpenMP;
+    opts.backend = backend == "serial" ? driver::Backend::Serial : driver::Backend::OpenMP;
     opts.threads = threads;
     opts.terminal = terminal;
     opts.quiet = quiet;
-    opts.restart = restart_path;
+    opts.restart = restart;
     opts.restart_changed_deck = restart_changed_deck;
     return driver::runScene(s, opts, out, err).exit_code;
+  }
+};
+
+/// `ejecta check`'s options.
+struct CheckArgs {
+  std::string deck;
+  std::vector<std::string> overrides;
+
+  CLI::App* define(CLI::App& cli) {
+    CLI::App* check = cli.add_subcommand("check", "validate a deck without running it");
+    check->add_option("deck", deck, "TOML deck")->required();
+    check->add_option("--set", overrides, "override a deck value: key.path=value");
+    return check;
+  }
+
+  int execute(std::ostream& out) const {
+    const scene::Scene s = loadScene(deck, overrides);
+    auto solver = driver::makeSolver(s, driver::Backend::Serial, 1);
+    const Real dt0 = solver->nextDt();
+    out << deck << ": ok: " << s.mesh.nodeCount() << " nodes, " << s.mesh.elementCount()
+        << " hexahedra, " << s.parts.size() << " part(s), initial dt " << dt0 << " s\n";
+    reportCost(*solver, s, dt0, out);
+    return 0;
+  }
+};
+
+/// `ejecta cor-sweep`'s options.
+struct SweepArgs {
+  std::string deck, contact, probe, out_dir;
+  std::vector<double> damping;
+  std::vector<std::string> overrides;
+
+  CLI::App* define(CLI::App& cli) {
+    CLI::App* sweep = cli.add_subcommand(
+        "cor-sweep", "run a deck over contact damping values and write COR vs VDC (CSV, PNG)");
+    sweep->add_option("deck", deck, "TOML deck with a [[cor_probe]]")->required();
+    sweep->add_option("--contact", contact, "the [[contact]] whose damping varies")->required();
+    sweep->add_option("--damping", damping, "VDC values (% of critical), comma-separated")
+        ->required()
+        ->delimiter(',')
+        ->check(CLI::Range(0.0, 100.0));
+    sweep->add_option("--probe", probe, "the [[cor_probe]] to read (default: the first)");
+    sweep->add_option("--out", out_dir, "output folder (default: out/<deck name>_cor)");
+    sweep->add_option("--set", overrides, "override a deck value: key.path=value");
+    return sweep;
+  }
+
+  int execute(std::ostream& out, std::ostream& err) const {
+    const std::filesystem::path dir =
+        out_dir.empty()
+            ? std::filesystem::path("out") / (std::filesystem::path(deck).stem().string() + "_cor")
+            : std::filesystem::path(out_dir);
+    return corSweep(deck, overrides, contact, probe, damping, dir, out, err);
+  }
+};
+
+/// `ejecta plot`'s options.
+struct PlotArgs {
+  std::string dir;
+
+  CLI::App* define(CLI::App& cli) {
+    CLI::App* plot = cli.add_subcommand(
+        "plot", "write PNG plots of a run's output folder (energies, impulse, particle count)");
+    plot->add_option("outdir", dir, "output folder of a run")->required();
+    return plot;
+  }
+
+  int execute(std::ostream& out, std::ostream& err) const {
+    const std::filesystem::path d(dir);
+    if (!std::filesystem::exists(d / "glstat.csv")) {
+      err << "ejecta: error: " << dir << " holds no glstat.csv (not a run's output folder)\n";
+      return kBadInput;
+    }
+    if (!runPlotScript(d, "plot_run.py", kRunPlots, "'" + d.string() + "'")) {
+      err << "ejecta: error: plotting needs /usr/bin/python3 with matplotlib (apt-get install "
+             "python3-matplotlib)\n";
+      return 1;
+    }
+    out << "wrote the plots into " << d.string() << " (energies.png"
+        << (std::filesystem::exists(d / "impulse.png") ? ", impulse.png" : "")
+        << (std::filesystem::exists(d / "particles.png") ? ", particles.png" : "") << ")\n";
+    return 0;
+  }
+};
+
+/// f(), with every failure a command can end in turned into its message and exit code.
+template <class F>
+int reportingFailures(std::ostream& err, F&& f) {
+  try {
+    return f();
   } catch (const io::DeckError& e) {
     err << e.what() << '\n';
     return kBadInput;
@@ -342,6 +347,48 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
     err << "ejecta: internal error: " << e.what() << " (please report it with the deck)\n";
     return 1;
   }
+}
+
+}  // namespace
+
+int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostream& err,
+               bool terminal) {
+  CLI::App cli{"Ejecta: explicit all-Lagrangian hybrid FEM-SPH for buried-charge loading",
+               "ejecta"};
+  cli.require_subcommand(0, 1);
+  bool version = false;
+  cli.add_flag("--version", version, "print the version and exit");
+  RunArgs run_args;
+  CheckArgs check_args;
+  SweepArgs sweep_args;
+  PlotArgs plot_args;
+  const CLI::App* run = run_args.define(cli);
+  const CLI::App* check = check_args.define(cli);
+  const CLI::App* sweep = sweep_args.define(cli);
+  const CLI::App* plot = plot_args.define(cli);
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    out << cli.help();
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    err << "ejecta: error: " << e.what() << "\n"
+        << "run 'ejecta --help' for usage\n";
+    return kBadInput;
+  }
+  if (version) {
+    out << "ejecta " << build::kVersion << " (commit " << build::kCommit << ", "
+        << build::kBuildType << ")\n";
+    return 0;
+  }
+  return reportingFailures(err, [&]() {
+    if (*check) return check_args.execute(out);
+    if (*plot) return plot_args.execute(out, err);
+    if (*sweep) return sweep_args.execute(out, err);
+    if (*run) return run_args.execute(out, err, terminal);
+    out << cli.help();
+    return kBadInput;
+  });
 }
 
 }  // namespace ejecta::app

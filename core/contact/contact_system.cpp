@@ -14,6 +14,7 @@
 #include "core/contact/surfaces.hpp"
 #include "core/io/deck.hpp"
 #include "core/scene/symmetry.hpp"
+#include "kernels/contact/force_gather.hpp"
 
 namespace ejecta::contact {
 
@@ -54,18 +55,20 @@ Real ContactSystem::fillParticleSide(Side& sd, const scene::ContactDef& def,
                                      const ParticleState& particles) {
   sd.particles = true;
   std::vector<Index> ids;
+  const auto status = hostRead(particles.status());
   for (const ParticleGroup& g : particles.groups())
     if (std::find(def.particle_parts.begin(), def.particle_parts.end(), g.part) !=
         def.particle_parts.end())
       for (Index i = g.range.begin; i < g.range.end; ++i)
-        if (particles.status()[i] != kParticleBonded) ids.push_back(i);  // bonded: their nodes
-  sd.ids.resize(static_cast<Index>(ids.size()));
-  std::copy(ids.begin(), ids.end(), sd.ids.begin());
+        if (status[i] != kParticleBonded) ids.push_back(i);  // bonded: their nodes
+  assignFromHost<Index>(sd.ids, ids);
   sd.thickness.resize(sd.ids.size());
+  const auto spacing = hostRead(particles.spacing());
+  auto thickness = hostEdit(sd.thickness);
   Real t_max = 0.0;
   for (Index k = 0; k < sd.ids.size(); ++k) {
-    sd.thickness[k] = def.particle_thickness * particles.spacing()[sd.ids[k]];
-    t_max = std::max(t_max, sd.thickness[k]);
+    thickness[k] = def.particle_thickness * spacing[ids[k]];
+    t_max = std::max(t_max, thickness[k]);
   }
   return t_max;
 }
@@ -101,8 +104,7 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
     throw io::DeckError(s.deck_path + ":1:1: error: contact '" + def.name + "': no face of part '" +
                         s.parts[def.surface].name +
                         "' faces along surface_normal (within 45 degrees)");
-  c.seg = Array<Index>("ejecta::contact::segments", static_cast<Index>(seg.size()));
-  std::copy(seg.begin(), seg.end(), c.seg.begin());
+  assignFromHost<Index>(c.seg, seg);
   setMasterNodes(c);
   // Slaves: FEM nodes of the node sets (union), particles of the parts.
   Real t_max = 0.0;
@@ -113,8 +115,7 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
     std::sort(ids.begin(), ids.end());
     ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
     Side& sd = c.sides[c.n_sides++];
-    sd.ids.resize(static_cast<Index>(ids.size()));
-    std::copy(ids.begin(), ids.end(), sd.ids.begin());
+    assignFromHost<Index>(sd.ids, ids);
     sd.thickness =
         Array<Real>("ejecta::contact::slave_thickness", sd.ids.size(), def.node_thickness);
     t_max = std::max(t_max, def.node_thickness);
@@ -153,28 +154,33 @@ SlaveViews ContactSystem::slaveViews(const Side& sd, const NodeState& nodes,
   return v;
 }
 
-template <class Exec>
-void ContactSystem::search(Contact& c, const NodeState& nodes, const ParticleState& particles) {
-  const Index nseg = c.seg.size() / 4;
-  const auto& x = nodes.position();
+namespace {
 
-  c.box.resize(6 * nseg);
-  Real lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, cell = 0.0;
+/// Box of every segment, inflated by the reach and at least by half the segment's size (a
+/// slave stays a candidate down to the depth at which it is dropped,
+/// kernels/contact/penalty.hpp); lo, hi: the boxes' bounds; returns the largest box extent.
+Real segmentBoxes(const Array<Index>& seg_array, const Array<Real>& x_array, Real reach,
+                  Array<Real>& box_array, Real lo[3], Real hi[3]) {
+  const Index nseg = seg_array.size() / 4;
+  const auto seg = hostRead(seg_array);
+  const auto x = hostRead(x_array);
+  box_array.resize(6 * nseg);
+  auto box = hostEdit(box_array);
+  Real cell = 0.0;
+  for (int a = 0; a < 3; ++a) lo[a] = 1e300, hi[a] = -1e300;
   for (Index g = 0; g < nseg; ++g) {
-    Real* b = &c.box[6 * g];
+    Real* b = &box[6 * g];
     for (int a = 0; a < 3; ++a) {
       b[a] = 1e300;
       b[3 + a] = -1e300;
     }
     for (int k = 0; k < 4; ++k)
       for (int a = 0; a < 3; ++a) {
-        const Real v = x[3 * c.seg[4 * g + k] + a];
+        const Real v = x[3 * seg[4 * g + k] + a];
         b[a] = std::min(b[a], v);
         b[3 + a] = std::max(b[3 + a], v);
       }
-    // Inflated by the reach, and at least by half the segment's size: a slave stays a
-    // candidate down to the depth at which it is dropped (kernels/contact/penalty.hpp).
-    const Real pad = std::max(c.reach, 0.5 * std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]}));
+    const Real pad = std::max(reach, 0.5 * std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]}));
     for (int a = 0; a < 3; ++a) {
       b[a] -= pad;
       b[3 + a] += pad;
@@ -183,8 +189,15 @@ void ContactSystem::search(Contact& c, const NodeState& nodes, const ParticleSta
       cell = std::max(cell, b[3 + a] - b[a]);
     }
   }
+  return cell;
+}
+
+}  // namespace
+
+void ContactSystem::binSegments(Contact& c, const Real lo[3], const Real hi[3], Real cell) {
   // Cells as large as the largest inflated box: a segment touches at most 8. Enlarged while
   // the grid would hold more than 4 cells per segment.
+  const Index nseg = c.seg.size() / 4;
   auto cellsFor = [&](Real h) {
     double n = 1.0;
     for (int a = 0; a < 3; ++a) n *= std::floor((hi[a] - lo[a]) / h) + 1.0;
@@ -199,64 +212,81 @@ void ContactSystem::search(Contact& c, const NodeState& nodes, const ParticleSta
     G.dims[a] = static_cast<Index>(std::floor((hi[a] - lo[a]) / cell)) + 1;
     ncell *= G.dims[a];
   }
-  auto cellRange = [&](const Real* b, Index r0[3], Index r1[3]) {
+  const auto box = hostRead(c.box);
+  // f(cell) for every cell segment g's box touches.
+  auto forCells = [&](Index g, auto&& f) {
+    Index r0[3], r1[3];
+    const Real* b = &box[6 * g];
     for (int a = 0; a < 3; ++a) {
       r0[a] = std::clamp(static_cast<Index>(std::floor((b[a] - lo[a]) / cell)), Index(0),
                          G.dims[a] - 1);
       r1[a] = std::clamp(static_cast<Index>(std::floor((b[3 + a] - lo[a]) / cell)), Index(0),
                          G.dims[a] - 1);
     }
+    for (Index k = r0[2]; k <= r1[2]; ++k)
+      for (Index j = r0[1]; j <= r1[1]; ++j)
+        for (Index i = r0[0]; i <= r1[0]; ++i) f((k * G.dims[1] + j) * G.dims[0] + i);
   };
-  c.grid_start = Array<Index>("ejecta::contact::grid_start", ncell + 1, 0);
-  Index r0[3], r1[3];
-  for (Index g = 0; g < nseg; ++g) {
-    cellRange(&c.box[6 * g], r0, r1);
-    for (Index k = r0[2]; k <= r1[2]; ++k)
-      for (Index j = r0[1]; j <= r1[1]; ++j)
-        for (Index i = r0[0]; i <= r1[0]; ++i)
-          ++c.grid_start[(k * G.dims[1] + j) * G.dims[0] + i + 1];
-  }
-  for (Index q = 0; q < ncell; ++q) c.grid_start[q + 1] += c.grid_start[q];
-  c.grid_items = Array<Index>("ejecta::contact::grid", c.grid_start[ncell]);
-  std::vector<Index> fill(c.grid_start.data(), c.grid_start.data() + ncell);
-  for (Index g = 0; g < nseg; ++g) {
-    cellRange(&c.box[6 * g], r0, r1);
-    for (Index k = r0[2]; k <= r1[2]; ++k)
-      for (Index j = r0[1]; j <= r1[1]; ++j)
-        for (Index i = r0[0]; i <= r1[0]; ++i)
-          c.grid_items[fill[(k * G.dims[1] + j) * G.dims[0] + i]++] = g;
-  }
+  std::vector<Index> start(static_cast<std::size_t>(ncell) + 1, 0);
+  for (Index g = 0; g < nseg; ++g) forCells(g, [&](Index q) { ++start[q + 1]; });
+  for (Index q = 0; q < ncell; ++q) start[q + 1] += start[q];
+  std::vector<Index> items(static_cast<std::size_t>(start[ncell]));
+  std::vector<Index> fill(start.begin(), start.begin() + ncell);
+  for (Index g = 0; g < nseg; ++g) forCells(g, [&](Index q) { items[fill[q]++] = g; });
+  assignFromHost<Index>(c.grid_start, start);
+  assignFromHost<Index>(c.grid_items, items);
   G.start = c.grid_start.cview();
   G.items = c.grid_items.cview();
+}
+
+template <class Exec>
+void ContactSystem::findCandidates(const Contact& c, Side& sd, const NodeState& nodes,
+                                   const ParticleState& particles) {
+  const Index n = sd.ids.size();
   SurfaceView m;
   m.seg = c.seg.cview();
   m.x = nodes.position().cview();
   m.box = c.box.cview();
-  for (int k = 0; k < c.n_sides; ++k) {
-    Side& sd = c.sides[k];
-    if (sd.particles)  // particles may have been permuted within their groups
-      for (Index q = 0; q < sd.ids.size(); ++q)
-        sd.thickness[q] = c.def.particle_thickness * particles.spacing()[sd.ids[q]];
-    const Index n = sd.ids.size();
-    CandidateQuery cq{G, m, slaveViews(sd, nodes, particles)};
-    sd.count.resize(n);
-    sd.offset.resize(n + 1);
-    parallel_for<Exec>("ejecta::contact::count_candidates", Range{0, n},
-                       CountCandidates{cq, sd.count.view()});
-    sd.offset[0] = 0;
-    for (Index q = 0; q < n; ++q) sd.offset[q + 1] = sd.offset[q] + sd.count[q];
-    if (sd.list.size() < sd.offset[n]) sd.list.resize(sd.offset[n]);
-    parallel_for<Exec>("ejecta::contact::fill_candidates", Range{0, n},
-                       FillCandidates{cq, sd.offset.cview(), sd.list.view()});
-    const auto& xs = sd.particles ? particles.position() : nodes.position();
-    sd.x_build.resize(3 * n);
-    for (Index q = 0; q < n; ++q)
-      for (int a = 0; a < 3; ++a) sd.x_build[3 * q + a] = xs[3 * sd.ids[q] + a];
-  }
-  c.master_x_build.resize(3 * static_cast<Index>(c.master_nodes.size()));
-  for (Index q = 0; q < static_cast<Index>(c.master_nodes.size()); ++q)
-    for (int a = 0; a < 3; ++a) c.master_x_build[3 * q + a] = x[3 * c.master_nodes[q] + a];
+  CandidateQuery cq{c.grid, m, slaveViews(sd, nodes, particles)};
+  sd.count.resize(n);
+  sd.offset.resize(n + 1);
+  parallel_for<Exec>("ejecta::contact::count_candidates", Range{0, n},
+                     CountCandidates{cq, sd.count.view()});
+  const auto count = sd.count.cview();
+  const auto offset = sd.offset.view();
+  const Index total = parallel_scan<Exec, Index>("ejecta::contact::candidate_offsets", Range{0, n},
+                                                 [=](Index q, Index& acc, bool final) {
+                                                   if (final) offset[q] = acc;
+                                                   acc += count[q];
+                                                 });
+  hostEdit(sd.offset)[n] = total;
+  if (sd.list.size() < total) sd.list.resize(total);
+  parallel_for<Exec>("ejecta::contact::fill_candidates", Range{0, n},
+                     FillCandidates{cq, sd.offset.cview(), sd.list.view()});
+  sd.x_build.resize(3 * n);
+  recordPositions<Exec>(sd.particles ? particles.position() : nodes.position(), sd.ids, sd.x_build);
+}
+
+template <class Exec>
+void ContactSystem::search(Contact& c, const NodeState& nodes, const ParticleState& particles) {
+  Real lo[3], hi[3];
+  const Real cell = segmentBoxes(c.seg, nodes.position(), c.reach, c.box, lo, hi);
+  binSegments(c, lo, hi, cell);
+  for (int k = 0; k < c.n_sides; ++k) findCandidates<Exec>(c, c.sides[k], nodes, particles);
+  c.master_x_build.resize(3 * c.master_nodes.size());
+  recordPositions<Exec>(nodes.position(), c.master_nodes, c.master_x_build);
   ++c.builds;
+}
+
+template <class Exec>
+void ContactSystem::recordPositions(const Array<Real>& x_array, const Array<Index>& ids_array,
+                                    Array<Real>& x_build) {
+  const auto x = x_array.cview();
+  const auto ids = ids_array.cview();
+  const auto xb = x_build.view();
+  parallel_for<Exec>("ejecta::contact::positions_at_build", Range{0, ids.size()}, [=](Index q) {
+    for (int a = 0; a < 3; ++a) xb[3 * q + a] = x[3 * ids[q] + a];
+  });
 }
 
 template <class Exec>
@@ -278,16 +308,7 @@ bool ContactSystem::stale(const Contact& c, const NodeState& nodes,
         Max<Real>(worst));
     return std::sqrt(worst);
   };
-  Real master = 0.0;
-  for (Index q = 0; q < static_cast<Index>(c.master_nodes.size()); ++q) {
-    Real d2 = 0.0;
-    for (int a = 0; a < 3; ++a) {
-      const Real d = nodes.position()[3 * c.master_nodes[q] + a] - c.master_x_build[3 * q + a];
-      d2 += d * d;
-    }
-    master = std::max(master, d2);
-  }
-  master = std::sqrt(master);
+  const Real master = maxMove(c.master_x_build, nodes.position().cview(), c.master_nodes.cview());
   for (int k = 0; k < c.n_sides; ++k) {
     const Side& sd = c.sides[k];
     const auto x = sd.particles ? particles.position().cview() : nodes.position().cview();
@@ -311,6 +332,7 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
       continue;
     }
     if (stale_ || stale<Exec>(c, nodes, particles)) search<Exec>(c, nodes, particles);
+    if (!c.gather_indexed) indexGather(c, nodes.size());
     SurfaceView m;
     m.seg = c.seg.cview();
     m.x = nodes.position().cview();
@@ -349,42 +371,69 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
                             MinLoc<Real>(best));
       if (best.loc >= 0 && best.val < dt_limit) {
         dt_limit = best.val;
+        const Index slave = hostRead(sd.ids)[best.loc];
         limiting_ = std::string(sd.particles ? "particle " : "node ") +
-                    std::to_string(sd.particles ? particles.globalId()[sd.ids[best.loc]]
-                                                : sd.ids[best.loc]) +
+                    std::to_string(sd.particles ? hostRead(particles.globalId())[slave] : slave) +
                     " in contact '" + c.def.name + "'";
       }
-      // Application, serial in slave order: the same sums for any thread count.
-      for (Index q = 0; q < sd.ids.size(); ++q) {
-        const Index g = sd.seg[q];
-        if (g < 0) {
-          if (g == kPunchedThrough) ++c.punched;
-          continue;
-        }
-        ++c.active;
-        c.max_penetration = std::max(c.max_penetration, sd.penetration[q]);
-        const Real* fq = &sd.force[3 * q];
-        const Index id = sd.ids[q];
-        if (sd.particles) {
-          for (int a = 0; a < 3; ++a) particle_force_[3 * id + a] += fq[a];
-        } else {
-          for (int a = 0; a < 3; ++a) node_force_[3 * id + a] += fq[a];
-        }
-        for (int a = 0; a < 3; ++a) c.force[a] -= fq[a];
-        if (target) {
-          for (int a = 0; a < 3; ++a) target->F[a] -= fq[a];
-        } else {
-          Real N[4];
-          quadShape(sd.coord[2 * q], sd.coord[2 * q + 1], N);
-          for (int v = 0; v < 4; ++v)
-            for (int a = 0; a < 3; ++a) node_force_[3 * c.seg[4 * g + v] + a] -= N[v] * fq[a];
-        }
-      }
+      applyForces<Exec>(c, sd, target);
     }
   }
   ties_.addForces(nodes, dt_est, node_force_, dt_limit, limiting_);
   stale_ = false;
   return dt_limit;
+}
+
+template <class Exec>
+void ContactSystem::applyForces(Contact& c, Side& sd, RigidTarget* target) {
+  const Index n = sd.ids.size();
+  PassTotals t;
+  parallel_reduce<Exec>("ejecta::contact::pass_totals", Range{0, n},
+                        SumPassTotals{sd.seg.cview(), sd.force.cview(), sd.penetration.cview()},
+                        PassTotalsReducer{t});
+  c.active += t.active;
+  c.punched += t.punched;
+  c.max_penetration = std::max(c.max_penetration, t.max_penetration);
+  for (int a = 0; a < 3; ++a) c.force[a] -= t.force[a];
+  if (target)
+    for (int a = 0; a < 3; ++a) target->F[a] -= t.force[a];
+  const bool gather = !target && c.master_nodes.size() > 0;
+  parallel_for<Exec>(
+      "ejecta::contact::slave_forces", Range{0, n},
+      ApplySlaveForces{sd.ids.cview(), sd.seg.cview(),
+                       gather && !sd.particles ? sd.on_master.cview() : View<const std::uint8_t>{},
+                       sd.force.cview(),
+                       sd.particles ? particle_force_.view() : node_force_.view()});
+  if (!gather) return;
+  // Slaves by segment: count, scan, fill, sort each bucket.
+  const Index nseg = c.seg.size() / 4;
+  sd.bucket_offset.resize(nseg + 1);
+  sd.bucket_cursor.resize(nseg);
+  sd.bucket_cursor.fill(0);
+  parallel_for<Exec>("ejecta::contact::count_by_segment", Range{0, n},
+                     CountSlavesBySegment{sd.seg.cview(), sd.bucket_cursor.view()});
+  const auto count = sd.bucket_cursor.cview();
+  const auto offset = sd.bucket_offset.view();
+  const auto cursor = sd.bucket_cursor.view();
+  const Index total = parallel_scan<Exec, Index>("ejecta::contact::bucket_offsets", Range{0, nseg},
+                                                 [=](Index g, Index& acc, bool final) {
+                                                   const Index k = count[g];
+                                                   if (final) offset[g] = acc, cursor[g] = acc;
+                                                   acc += k;
+                                                 });
+  hostEdit(sd.bucket_offset)[nseg] = total;
+  if (sd.bucket.size() < total) sd.bucket.resize(total);
+  parallel_for<Exec>(
+      "ejecta::contact::fill_by_segment", Range{0, n},
+      FillSlavesBySegment{sd.seg.cview(), sd.bucket_cursor.view(), sd.bucket.view()});
+  parallel_for<Exec>("ejecta::contact::sort_buckets", Range{0, nseg},
+                     SortBucket{sd.bucket_offset.cview(), sd.bucket.view()});
+  parallel_for<Exec>(
+      "ejecta::contact::gather_master_forces", Range{0, c.master_nodes.size()},
+      GatherMasterForces{c.master_nodes.cview(), c.face_offset.cview(), c.face.cview(),
+                         sd.bucket_offset.cview(), sd.bucket.cview(),
+                         sd.particles ? View<const Index>{} : sd.self_slot.cview(), sd.seg.cview(),
+                         sd.force.cview(), sd.coord.cview(), node_force_.view()});
 }
 
 template <class Exec>

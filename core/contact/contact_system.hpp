@@ -34,13 +34,11 @@ class ContactSystem {
   bool hasContacts() const { return !contacts_.empty() || ties_.size() > 0; }
   Index tiedNodes() const { return ties_.size(); }
 
-  /// Particles were permuted within their parts (re-sorting): particle candidate lists must be
-  /// rebuilt. (Per-slave records stay with the slave position, as before births existed.)
-  void invalidate() {
-    stale_ = true;
-    probes_.invalidate();
-  }
-  /// The particle population changed (births, then the stable sort by part): particle slave
+  /// The next pass searches anew (the search benchmark; the candidate lists stay valid
+  /// otherwise until a slave moves past the skin).
+  void invalidate() { stale_ = true; }
+  /// The particle population changed (births, then the stable sort by part) or the particles
+  /// were re-sorted by cell: particle slave
   /// lists are rebuilt from the parts, each surviving particle keeps its records (new particle
   /// i was old particle order[i]; order[i] >= old_count marks a newborn), and a search follows.
   void particlesChanged(const ParticleState& particles, const std::vector<Index>& order,
@@ -97,7 +95,7 @@ class ContactSystem {
         const Index n = sd.ids.size();
         sd.count.resize(n), sd.offset.resize(n + 1);
         ar(q + "count", sd.count), ar(q + "offset", sd.offset);
-        sd.list.resize(sd.offset[sd.ids.size()]);
+        sd.list.resize(hostRead(sd.offset)[n]);
         ar(q + "list", sd.list), ar(q + "x_build", sd.x_build), ar(q + "thickness", sd.thickness);
         ar(q + "seg", sd.seg), ar(q + "force", sd.force), ar(q + "coord", sd.coord);
         ar(q + "penetration", sd.penetration), ar(q + "stiffness", sd.stiffness);
@@ -149,12 +147,23 @@ class ContactSystem {
     Array<Real> penetration{"ejecta::contact::slave_penetration"};
     Array<Real> stiffness{"ejecta::contact::slave_stiffness"};
     Array<Real> x_build{"ejecta::contact::slave_x_at_build"};
+    // The force gather (kernels/contact/force_gather.hpp): slaves by segment, per pass; and
+    // for an FEM side, each master node's slave index and which slaves are master nodes.
+    Array<Index> bucket_offset{"ejecta::contact::bucket_offset"};
+    Array<Index> bucket_cursor{"ejecta::contact::bucket_cursor"};
+    Array<Index> bucket{"ejecta::contact::bucket"};
+    Array<Index> self_slot{"ejecta::contact::master_self_slot"};
+    Array<std::uint8_t> on_master{"ejecta::contact::slave_on_master"};
   };
   struct Contact {
     scene::ContactDef def;
     Array<Index> seg{"ejecta::contact::segments"};
     Array<Real> box{"ejecta::contact::segment_box"};
-    std::vector<Index> master_nodes;
+    Array<Index> master_nodes{"ejecta::contact::master_nodes"};
+    /// Per master node, its faces as 4 g + v (vertex v of segment g), in increasing g.
+    Array<Index> face_offset{"ejecta::contact::master_face_offset"};
+    Array<Index> face{"ejecta::contact::master_face"};
+    bool gather_indexed = false;  ///< the sides' self_slot / on_master match the segments
     Array<Real> master_x_build{"ejecta::contact::master_x_at_build"};
     Array<Index> grid_start{"ejecta::contact::grid_start"}, grid_items{"ejecta::contact::grid"};
     SegmentGrid grid{};
@@ -178,12 +187,31 @@ class ContactSystem {
   /// particles become particle slaves); returns the largest thickness those particles will
   /// have (spacing: the element's extent over nq).
   static Real adoptConvertingParts(const scene::Scene& s, scene::ContactDef& def);
-  /// The sorted, unique nodes of the contact's segments.
+  /// The sorted, unique nodes of the contact's segments and the faces of each.
   static void setMasterNodes(Contact& c);
+  /// The FEM sides' self_slot and on_master for the current segments.
+  static void indexGather(Contact& c, Index node_count);
+  /// The pass's slave forces onto slaves and master nodes (the gather) and into the contact's
+  /// totals and its rigid target's force.
+  template <class Exec>
+  void applyForces(Contact& c, Side& sd, RigidTarget* target);
   /// Per-slave records sized for the side's slaves, as before the first pass.
   static void sizeSlaveRecords(Side& sd);
+  /// Slave q of `to` takes the held records (segment, penetration, stiffness, force, natural
+  /// coordinates) of slave old_slot(id) of `from`, where that is >= 0.
+  template <class OldSlot>
+  static void carrySlaveRecords(const Side& from, Side& to, OldSlot old_slot);
   template <class Exec>
   void search(Contact& c, const NodeState& nodes, const ParticleState& particles);
+  /// The segment grid of the boxes (c.box) within [lo, hi], cells of about `cell`.
+  static void binSegments(Contact& c, const Real lo[3], const Real hi[3], Real cell);
+  /// The side's candidate segments per slave, and its slaves' positions at this build.
+  template <class Exec>
+  void findCandidates(const Contact& c, Side& sd, const NodeState& nodes,
+                      const ParticleState& particles);
+  /// x_build(q) = x(ids(q)), 3 per entry.
+  template <class Exec>
+  static void recordPositions(const Array<Real>& x, const Array<Index>& ids, Array<Real>& x_build);
   template <class Exec>
   bool stale(const Contact& c, const NodeState& nodes, const ParticleState& particles) const;
   SlaveViews slaveViews(const Side& s, const NodeState& nodes,

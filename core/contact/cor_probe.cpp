@@ -12,13 +12,12 @@ void CorProbes::setup(const scene::Scene& s, const ParticleState& particles) {
     CorProbeState st;
     st.name = p.name;
     for (int a = 0; a < 3; ++a) st.normal[a] = p.normal[a];
+    const auto x = hostRead(particles.position());
+    const auto id = hostRead(particles.globalId());
     for (Index i = 0; i < particles.size(); ++i) {
       bool in = true;
-      for (int a = 0; a < 3; ++a) {
-        const Real x = particles.position()[3 * i + a];
-        in &= x >= p.lo[a] && x <= p.hi[a];
-      }
-      if (in) st.ids.push_back(particles.globalId()[i]);
+      for (int a = 0; a < 3; ++a) in &= x[3 * i + a] >= p.lo[a] && x[3 * i + a] <= p.hi[a];
+      if (in) st.ids.push_back(id[i]);
     }
     probes_.push_back(std::move(st));
   }
@@ -28,17 +27,19 @@ void CorProbes::sample(const ParticleState& particles) {
   if (probes_.empty()) return;
   if (index_stale_) {  // particles were permuted: find the tagged ones again
     std::map<GlobalId, Index> where;
-    for (Index i = 0; i < particles.size(); ++i) where[particles.globalId()[i]] = i;
+    const auto gid = hostRead(particles.globalId());
+    for (Index i = 0; i < particles.size(); ++i) where[gid[i]] = i;
     for (CorProbeState& p : probes_) {
       p.index.clear();
       for (GlobalId id : p.ids) p.index.push_back(where.at(id));
     }
     index_stale_ = false;
   }
+  const auto v = hostRead(particles.velocity());
   for (CorProbeState& p : probes_) {
     Real vn = 0.0;
     for (Index i : p.index) {
-      for (int a = 0; a < 3; ++a) vn += particles.velocity()[3 * i + a] * p.normal[a];
+      for (int a = 0; a < 3; ++a) vn += v[3 * i + a] * p.normal[a];
     }
     vn /= static_cast<Real>(p.ids.size());
     // Inbound: the most negative mean normal velocity; rebound: the latest (damped contact

@@ -21,10 +21,12 @@ Real advanceTargets(std::vector<RigidTarget>& targets, NodeState& nodes, Real dt
       work += Fext[a] * 0.5 * (v_old + t.V[a]) * dt_avg;
       t.D[a] += dt * t.V[a];
     }
+    auto v = hostEdit(nodes.velocity());
+    auto x = hostEdit(nodes.position());
     for (Index n : t.nodes)
       for (int a = 0; a < 3; ++a) {
-        nodes.velocity()[3 * n + a] = t.V[a];
-        nodes.position()[3 * n + a] += dt * t.V[a];
+        v[3 * n + a] = t.V[a];
+        x[3 * n + a] += dt * t.V[a];
       }
   }
   return work;

@@ -4,10 +4,13 @@
 #include <algorithm>
 #include <array>
 #include <map>
+#include <stdexcept>
+#include <string>
 
 #include "core/contact/contact_system.hpp"
 #include "core/contact/surfaces.hpp"
 #include "core/scene/symmetry.hpp"
+#include "kernels/contact/force_gather.hpp"
 
 namespace ejecta::contact {
 
@@ -58,10 +61,50 @@ Real ContactSystem::adoptConvertingParts(const scene::Scene& s, scene::ContactDe
 }
 
 void ContactSystem::setMasterNodes(Contact& c) {
-  c.master_nodes.assign(c.seg.data(), c.seg.data() + c.seg.size());
-  std::sort(c.master_nodes.begin(), c.master_nodes.end());
-  c.master_nodes.erase(std::unique(c.master_nodes.begin(), c.master_nodes.end()),
-                       c.master_nodes.end());
+  const auto seg = hostRead(c.seg);
+  std::vector<Index> nodes(seg.begin(), seg.end());
+  std::sort(nodes.begin(), nodes.end());
+  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+  assignFromHost<Index>(c.master_nodes, nodes);
+  // Faces per master node (counting sort by node: increasing segment within a node).
+  auto slot = [&](Index n) {
+    return static_cast<Index>(std::lower_bound(nodes.begin(), nodes.end(), n) - nodes.begin());
+  };
+  std::vector<Index> offset(nodes.size() + 1, 0), face(seg.size());
+  for (Index k = 0; k < seg.size(); ++k) ++offset[slot(seg[k]) + 1];
+  for (std::size_t m = 0; m < nodes.size(); ++m) {
+    if (offset[m + 1] > kMaxNodeFaces)
+      throw std::runtime_error(
+          "contact '" + c.def.name + "': master node " + std::to_string(nodes[m]) + " lies on " +
+          std::to_string(offset[m + 1]) + " faces (at most " + std::to_string(kMaxNodeFaces) + ")");
+    offset[m + 1] += offset[m];
+  }
+  std::vector<Index> fill(offset.begin(), offset.end() - 1);
+  for (Index k = 0; k < seg.size(); ++k) face[fill[slot(seg[k])]++] = k;
+  assignFromHost<Index>(c.face_offset, offset);
+  assignFromHost<Index>(c.face, face);
+  c.gather_indexed = false;
+}
+
+void ContactSystem::indexGather(Contact& c, Index node_count) {
+  const auto master = hostRead(c.master_nodes);
+  for (int k = 0; k < c.n_sides; ++k) {
+    Side& sd = c.sides[k];
+    if (sd.particles) continue;  // particles are never master nodes
+    std::vector<Index> slave_of(static_cast<std::size_t>(node_count), -1);
+    const auto ids = hostRead(sd.ids);
+    for (Index q = 0; q < ids.size(); ++q) slave_of[ids[q]] = q;
+    sd.self_slot.resize(master.size());
+    sd.on_master.resize(ids.size());
+    auto self = hostEdit(sd.self_slot);
+    auto on = hostEdit(sd.on_master);
+    std::fill(on.begin(), on.end(), std::uint8_t(0));
+    for (Index m = 0; m < master.size(); ++m) {
+      self[m] = slave_of[master[m]];
+      if (self[m] >= 0) on[self[m]] = 1;
+    }
+  }
+  c.gather_indexed = true;
 }
 
 void ContactSystem::elementsEroded(const HexState& hexes, const NodeState& nodes) {
@@ -73,69 +116,92 @@ void ContactSystem::elementsEroded(const HexState& hexes, const NodeState& nodes
   };
   for (Contact& c : contacts_) {
     if (c.target >= 0) continue;  // rigid surfaces do not erode
+    const auto x = hostRead(nodes.position());
     std::vector<Index> now = scene::facesOffSymmetryPlanes(
-        planes_, outerFaces(hexes, nodes.position().data(), c.def.surface),
-        nodes.position().data());
-    if (c.def.surface_normal)
-      now = facesFacing(now, nodes.position().data(), *c.def.surface_normal);
+        planes_, outerFaces(hexes, x.data(), c.def.surface), x.data());
+    if (c.def.surface_normal) now = facesFacing(now, x.data(), *c.def.surface_normal);
     const Index n_old = c.seg.size() / 4, n_new = static_cast<Index>(now.size() / 4);
-    std::map<Key, Index> old_index;
-    for (Index g = 0; g < n_old; ++g) old_index.emplace(keyOf(&c.seg[4 * g]), g);
+    std::vector<Index> seg(now.size());
     std::vector<Index> new_of_old(static_cast<std::size_t>(n_old), -1);
-    Array<Index> seg("ejecta::contact::segments", 4 * n_new);
-    for (Index g = 0; g < n_new; ++g) {
-      const auto it = old_index.find(keyOf(&now[4 * g]));
-      const Index* src = it != old_index.end() ? &c.seg[4 * it->second] : &now[4 * g];
-      if (it != old_index.end()) new_of_old[it->second] = g;
-      for (int k = 0; k < 4; ++k) seg[4 * g + k] = src[k];
+    {
+      const auto old_seg = hostRead(c.seg);
+      std::map<Key, Index> old_index;
+      for (Index g = 0; g < n_old; ++g) old_index.emplace(keyOf(&old_seg[4 * g]), g);
+      for (Index g = 0; g < n_new; ++g) {
+        const auto it = old_index.find(keyOf(&now[4 * g]));
+        const Index* src = it != old_index.end() ? &old_seg[4 * it->second] : &now[4 * g];
+        if (it != old_index.end()) new_of_old[it->second] = g;
+        for (int k = 0; k < 4; ++k) seg[4 * g + k] = src[k];
+      }
     }
     const bool same = n_new == n_old && std::all_of(new_of_old.begin(), new_of_old.end(),
                                                     [](Index g) { return g >= 0; });
     if (same) continue;
-    c.seg = std::move(seg);
+    assignFromHost<Index>(c.seg, seg);
     setMasterNodes(c);
     for (int k = 0; k < c.n_sides; ++k) {
       Side& sd = c.sides[k];
+      auto slave_seg = hostEdit(sd.seg);
+      auto stiffness = hostEdit(sd.stiffness);
       for (Index q = 0; q < sd.ids.size(); ++q) {
-        const Index g = sd.seg[q];
+        const Index g = slave_seg[q];
         if (g < 0) continue;
-        sd.seg[q] = new_of_old[g];
-        if (sd.seg[q] < 0) sd.stiffness[q] = 0.0;  // its face eroded: a new touch-down
+        slave_seg[q] = new_of_old[g];
+        if (slave_seg[q] < 0) stiffness[q] = 0.0;  // its face eroded: a new touch-down
       }
     }
     stale_ = true;
   }
 }
 
+template <class OldSlot>
+void ContactSystem::carrySlaveRecords(const Side& from, Side& to, OldSlot old_slot) {
+  const auto ids = hostRead(to.ids);
+  const auto seg = hostRead(from.seg);
+  const auto pen = hostRead(from.penetration), stiff = hostRead(from.stiffness);
+  const auto force = hostRead(from.force), coord = hostRead(from.coord);
+  auto to_seg = hostEdit(to.seg);
+  auto to_pen = hostEdit(to.penetration), to_stiff = hostEdit(to.stiffness);
+  auto to_force = hostEdit(to.force), to_coord = hostEdit(to.coord);
+  for (Index q = 0; q < to.ids.size(); ++q) {
+    const Index old = old_slot(ids[q]);
+    if (old < 0) continue;  // newborn, or not a slave before
+    to_seg[q] = seg[old];
+    to_pen[q] = pen[old];
+    to_stiff[q] = stiff[old];
+    for (int a = 0; a < 3; ++a) to_force[3 * q + a] = force[3 * old + a];
+    for (int a = 0; a < 2; ++a) to_coord[2 * q + a] = coord[2 * old + a];
+  }
+}
+
 void ContactSystem::particlesChanged(const ParticleState& particles,
                                      const std::vector<Index>& order, Index old_count) {
   if (particle_slaves_) {
-    Array<Real> f("ejecta::contact::particle_force", 3 * particles.size());
-    for (Index i = 0; i < particles.size(); ++i)
-      if (order[i] < old_count)
-        for (int a = 0; a < 3; ++a) f[3 * i + a] = particle_force_[3 * order[i] + a];
-    particle_force_ = std::move(f);
+    Array<Real> fresh("ejecta::contact::particle_force", 3 * particles.size());
+    {
+      auto f = hostEdit(fresh);
+      const auto old = hostRead(particle_force_);
+      for (Index i = 0; i < particles.size(); ++i)
+        if (order[i] < old_count)
+          for (int a = 0; a < 3; ++a) f[3 * i + a] = old[3 * order[i] + a];
+    }
+    particle_force_ = std::move(fresh);
   }
   for (Contact& c : contacts_)
     for (int k = 0; k < c.n_sides; ++k) {
       Side& sd = c.sides[k];
       if (!sd.particles) continue;
       std::vector<Index> slot_of_old(static_cast<std::size_t>(old_count), -1);
-      for (Index q = 0; q < sd.ids.size(); ++q) slot_of_old[sd.ids[q]] = q;
+      {
+        const auto ids = hostRead(sd.ids);
+        for (Index q = 0; q < sd.ids.size(); ++q) slot_of_old[ids[q]] = q;
+      }
       Side fresh;
       fillParticleSide(fresh, c.def, particles);
       sizeSlaveRecords(fresh);
-      const Index n = fresh.ids.size();
-      for (Index q = 0; q < n; ++q) {
-        const Index i = fresh.ids[q];
-        const Index old = order[i] < old_count ? slot_of_old[order[i]] : -1;
-        if (old < 0) continue;  // newborn, or not a slave before
-        fresh.seg[q] = sd.seg[old];
-        fresh.penetration[q] = sd.penetration[old];
-        fresh.stiffness[q] = sd.stiffness[old];
-        for (int a = 0; a < 3; ++a) fresh.force[3 * q + a] = sd.force[3 * old + a];
-        for (int a = 0; a < 2; ++a) fresh.coord[2 * q + a] = sd.coord[2 * old + a];
-      }
+      carrySlaveRecords(sd, fresh, [&](Index i) {
+        return order[i] < old_count ? slot_of_old[order[i]] : Index(-1);
+      });
       sd = std::move(fresh);
     }
   stale_ = true;  // new candidate lists (and x_build) at the next pass

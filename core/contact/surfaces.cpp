@@ -53,9 +53,10 @@ std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part) {
 }
 
 std::vector<Index> outerFaces(const HexState& hexes, const Real* x, Index part) {
-  return outerFaces(HexMeshView{hexes.connectivity().data(), hexes.part().data(),
-                                hexes.status().data(), hexes.size(), x},
-                    part);
+  const auto conn = hostRead(hexes.connectivity());
+  const auto part_of = hostRead(hexes.part());
+  const auto status = hostRead(hexes.status());
+  return outerFaces(HexMeshView{conn.data(), part_of.data(), status.data(), hexes.size(), x}, part);
 }
 
 std::vector<Index> facesFacing(const std::vector<Index>& seg, const Real* x,

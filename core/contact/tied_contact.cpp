@@ -70,16 +70,19 @@ void TiedContact::addForces(const NodeState& nodes, Real dt_est, Array<Real>& no
   // Ties: a spring from each tied node to its surface point (plus the initial offset). The
   // force lies along the separation, so force and moment balance exactly between the node and
   // the segment's nodes (the point is sum N_a x_a).
-  const auto& x = nodes.position();
+  if (ties_.empty()) return;
+  const auto x = hostRead(nodes.position());
+  const auto mass = hostRead(nodes.mass());
+  auto force = hostEdit(node_force);
   for (Tie& t : ties_) {
-    const Real ms = nodes.mass()[t.slave];
+    const Real ms = mass[t.slave];
     Real mm = 0.0, d[3];
     for (int a = 0; a < 3; ++a) {
       Real xc = t.offset[a];
       for (int k = 0; k < 4; ++k) xc += t.N[k] * x[3 * t.master[k] + a];
       d[a] = xc - x[3 * t.slave + a];
     }
-    for (int k = 0; k < 4; ++k) mm += t.N[k] * nodes.mass()[t.master[k]];
+    for (int k = 0; k < 4; ++k) mm += t.N[k] * mass[t.master[k]];
     if (!(ms > 0.0 && mm > 0.0)) continue;
     const Real mstar = ms * mm / (ms + mm);
     if (t.stiffness == 0.0) t.stiffness = t.scale * mstar / (dt_est * dt_est);
@@ -90,8 +93,8 @@ void TiedContact::addForces(const NodeState& nodes, Real dt_est, Array<Real>& no
     }
     for (int a = 0; a < 3; ++a) {
       const Real f = t.stiffness * d[a];
-      node_force[3 * t.slave + a] += f;
-      for (int k = 0; k < 4; ++k) node_force[3 * t.master[k] + a] -= t.N[k] * f;
+      force[3 * t.slave + a] += f;
+      for (int k = 0; k < 4; ++k) force[3 * t.master[k] + a] -= t.N[k] * f;
     }
   }
 }

@@ -3,6 +3,7 @@
 /// count (backends/parallel.hpp).
 #include "core/diagnostics/energies.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -148,23 +149,23 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
 }
 
 std::string stateHash(const State& s) {
-  const auto& x = s.nodes.position();
-  const auto& v = s.nodes.velocity();
-  const auto& st = s.hexes.stress();
-  std::uint64_t h = scene::fnv1a(x.data(), x.size() * sizeof(Real));
-  h = scene::fnv1a(v.data(), v.size() * sizeof(Real), h);
-  h = scene::fnv1a(st.data(), st.size() * sizeof(Real), h);
+  auto hash = [](const Array<Real>& a, std::uint64_t h) {
+    return scene::fnv1a(hostRead(a).data(), a.size() * sizeof(Real), h);
+  };
+  std::uint64_t h = scene::fnv1a(nullptr, 0);
+  for (const Array<Real>* a : {&s.nodes.position(), &s.nodes.velocity(), &s.hexes.stress()})
+    h = hash(*a, h);
   const ParticleState& P = s.particles;
   if (P.size() > 0)
-    for (const Array<Real>* a : {&P.position(), &P.velocity(), &P.stress()})
-      h = scene::fnv1a(a->data(), a->size() * sizeof(Real), h);
+    for (const Array<Real>* a : {&P.position(), &P.velocity(), &P.stress()}) h = hash(*a, h);
   return scene::hex64(h);
 }
 
 namespace {
 
 /// First entity of n whose 3-vector in a is not finite (-1: none).
-Index firstNonFinite(const Array<Real>& a, Index n) {
+Index firstNonFinite(const Array<Real>& array, Index n) {
+  const auto a = hostRead(array);
   for (Index i = 0; i < n; ++i)
     if (!std::isfinite(a[3 * i] + a[3 * i + 1] + a[3 * i + 2])) return i;
   return -1;
@@ -177,11 +178,12 @@ std::string nonFinite(const State& s, const Energies& e, const std::vector<scene
   const ParticleState& P = s.particles;
   for (const auto& [what, a] : {std::pair{"position", &N.position()}, {"velocity", &N.velocity()}})
     if (const Index n = firstNonFinite(*a, N.size()); n >= 0)
-      return "node " + std::to_string(N.globalId()[n]) + " has a non-finite " + what;
+      return "node " + std::to_string(hostRead(N.globalId())[n]) + " has a non-finite " + what;
   for (const auto& [what, a] : {std::pair{"position", &P.position()}, {"velocity", &P.velocity()}})
     if (const Index i = firstNonFinite(*a, P.size()); i >= 0)
-      return "particle " + std::to_string(P.globalId()[i]) + " of part '" +
-             parts[static_cast<std::size_t>(P.part()[i])].name + "' has a non-finite " + what;
+      return "particle " + std::to_string(hostRead(P.globalId())[i]) + " of part '" +
+             parts[static_cast<std::size_t>(hostRead(P.part())[i])].name + "' has a non-finite " +
+             what;
   const std::pair<const char*, Real> terms[] = {
       {"kinetic", e.kinetic},        {"internal", e.internal}, {"hourglass", e.hourglass},
       {"bulk-viscosity", e.viscous}, {"contact", e.contact},   {"external work", e.external_work}};
@@ -190,16 +192,21 @@ std::string nonFinite(const State& s, const Energies& e, const std::vector<scene
   return "";
 }
 
+namespace {
+
+Index countStatus(const HexState& h, std::uint8_t st) {
+  const auto status = hostRead(h.status());
+  return static_cast<Index>(std::count(status.begin(), status.end(), st));
+}
+
+}  // namespace
+
 Index erodedCount(const HexState& h) {
-  Index n = 0;
-  for (Index e = 0; e < h.size(); ++e) n += h.status()[e] == fem::kEroded ? 1 : 0;
-  return n;
+  return countStatus(h, fem::kEroded);
 }
 
 Index convertedCount(const HexState& h) {
-  Index n = 0;
-  for (Index e = 0; e < h.size(); ++e) n += h.status()[e] == fem::kConverted ? 1 : 0;
-  return n;
+  return countStatus(h, fem::kConverted);
 }
 
 #define EJECTA_DIAGNOSTICS_INSTANTIATE(Exec)                                   \

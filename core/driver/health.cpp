@@ -58,12 +58,13 @@ std::int64_t cellKey(const Real* x, Real h, int di = 0, int dj = 0, int dk = 0) 
 }  // namespace
 
 Index countFoldedElements(const HexState& H, const NodeState& nodes, Index* first) {
-  const auto& conn = H.connectivity();
-  const auto& x = nodes.position();
+  const auto conn = hostRead(H.connectivity());
+  const auto x = hostRead(nodes.position());
+  const auto status = hostRead(H.status());
   Index folded = 0;
   if (first) *first = -1;
   for (Index e = 0; e < H.size(); ++e) {
-    if (H.status()[e] != fem::kAlive) continue;
+    if (status[e] != fem::kAlive) continue;
     for (int I = 0; I < 8; ++I) {
       const Real* x0 = &x[3 * conn[8 * e + I]];
       Real d[3][3];
@@ -102,141 +103,176 @@ void HealthMonitor::checkFoldedElements(const Solver& solver, std::vector<Health
   Index first = -1;
   const Index n = countFoldedElements(solver.hexes(), solver.nodes(), &first);
   if (n == 0) return;
-  const Index part = solver.hexes().part()[first];
+  const Index part = hostRead(solver.hexes().part())[first];
   fire({"negative_jacobian",
         std::to_string(n) + " element(s) have a negative corner Jacobian (a folded mesh), first " +
-            "element " + std::to_string(solver.hexes().globalId()[first]) + " of part '" +
+            "element " + std::to_string(hostRead(solver.hexes().globalId())[first]) + " of part '" +
             s_.parts[part].name + "'" + at(solver.time()),
         solver.time(), solver.cycle(), first, part},
        fresh);
 }
 
+/// Host windows onto what the start checks read of the particles.
+struct HealthMonitor::ParticleRows {
+  explicit ParticleRows(const ParticleState& P)
+      : n(P.size()),
+        x(hostRead(P.position())),
+        spacing(hostRead(P.spacing())),
+        part(hostRead(P.part())),
+        id(hostRead(P.globalId())),
+        status(hostRead(P.status())) {}
+  Index n;
+  ReadMirror<Real> x, spacing;
+  ReadMirror<Index> part;
+  ReadMirror<GlobalId> id;
+  ReadMirror<std::uint8_t> status;
+};
+
 std::vector<HealthWarning> HealthMonitor::atStart(const Solver& solver) {
   std::vector<HealthWarning> fresh;
-  const Real t = solver.time();
-  const std::int64_t cyc = solver.cycle();
   // Slaves that start inside a contact surface (their thickness overlapping it).
   for (const auto& c : solver.contact().reports())
     if (c.active > 0)
       fire({"initial_penetration",
             "contact '" + c.name + "': " + std::to_string(c.active) +
                 " slave(s) start in contact, deepest " + fmt("%.3e", c.max_penetration) + " m",
-            t, cyc},
+            solver.time(), solver.cycle()},
            fresh);
   checkFoldedElements(solver, fresh);
+  const ParticleRows P(solver.particles());
+  if (P.n > 0 && solver.hexes().size() > 0) checkParticlesInSolid(solver, P, fresh);
+  if (P.n > 1) checkCoincidentParticles(solver, P, fresh);
+  checkPeriodicBox(solver, P, fresh);
+  checkDetonation(solver, fresh);
+  return fresh;
+}
 
-  const ParticleState& P = solver.particles();
+void HealthMonitor::checkParticlesInSolid(const Solver& solver, const ParticleRows& P,
+                                          std::vector<HealthWarning>& fresh) {
+  // Particles inside an alive solid element: a bucket grid of element boxes.
   const HexState& H = solver.hexes();
-  const auto& xn = solver.nodes().position();
-  if (P.size() > 0 && H.size() > 0) {
-    // Particles inside an alive solid element: a bucket grid of element boxes.
-    Real size = 0.0;
-    std::vector<Real> box(6 * static_cast<std::size_t>(H.size()));
-    for (Index e = 0; e < H.size(); ++e) {
-      Real* b = &box[6 * e];
-      for (int a = 0; a < 3; ++a) b[a] = 1e300, b[3 + a] = -1e300;
-      for (int k = 0; k < 8; ++k)
-        for (int a = 0; a < 3; ++a) {
-          const Real v = xn[3 * H.connectivity()[8 * e + k] + a];
-          b[a] = std::min(b[a], v), b[3 + a] = std::max(b[3 + a], v);
+  const auto xn = hostRead(solver.nodes().position());
+  const auto conn = hostRead(H.connectivity());
+  const auto status = hostRead(H.status());
+  Real size = 0.0;
+  std::vector<Real> box(6 * static_cast<std::size_t>(H.size()));
+  for (Index e = 0; e < H.size(); ++e) {
+    Real* b = &box[6 * e];
+    for (int a = 0; a < 3; ++a) b[a] = 1e300, b[3 + a] = -1e300;
+    for (int k = 0; k < 8; ++k)
+      for (int a = 0; a < 3; ++a) {
+        const Real v = xn[3 * conn[8 * e + k] + a];
+        b[a] = std::min(b[a], v), b[3 + a] = std::max(b[3 + a], v);
+      }
+    for (int a = 0; a < 3; ++a) size = std::max(size, b[3 + a] - b[a]);
+  }
+  std::unordered_map<std::int64_t, std::vector<Index>> grid;
+  for (Index e = 0; e < H.size(); ++e)
+    if (status[e] == fem::kAlive) grid[cellKey(&box[6 * e], size)].push_back(e);
+  Index inside = 0, first = -1, host = -1;
+  for (Index i = 0; i < P.n && size > 0.0; ++i) {
+    if (P.status[i] == kParticleBonded) continue;  // inside their parent by design
+    const Real* p = &P.x[3 * i];
+    bool found = false;
+    for (int di = -1; di <= 0 && !found; ++di)
+      for (int dj = -1; dj <= 0 && !found; ++dj)
+        for (int dk = -1; dk <= 0 && !found; ++dk) {
+          const auto it = grid.find(cellKey(p, size, di, dj, dk));
+          if (it == grid.end()) continue;
+          for (Index e : it->second) {
+            const Real* b = &box[6 * e];
+            if (p[0] < b[0] || p[1] < b[1] || p[2] < b[2] || p[0] > b[3] || p[1] > b[4] ||
+                p[2] > b[5])
+              continue;
+            Real X[8][3];
+            for (int k = 0; k < 8; ++k)
+              for (int a = 0; a < 3; ++a) X[k][a] = xn[3 * conn[8 * e + k] + a];
+            if (insideHex(X, p)) {
+              if (inside == 0) first = i, host = e;
+              ++inside, found = true;
+              break;
+            }
+          }
         }
-      for (int a = 0; a < 3; ++a) size = std::max(size, b[3 + a] - b[a]);
-    }
-    std::unordered_map<std::int64_t, std::vector<Index>> grid;
-    for (Index e = 0; e < H.size(); ++e)
-      if (H.status()[e] == fem::kAlive) grid[cellKey(&box[6 * e], size)].push_back(e);
-    Index inside = 0, first = -1, host = -1;
-    for (Index i = 0; i < P.size() && size > 0.0; ++i) {
-      if (P.status()[i] == kParticleBonded) continue;  // inside their parent by design
-      const Real* p = &P.position()[3 * i];
-      bool found = false;
-      for (int di = -1; di <= 0 && !found; ++di)
-        for (int dj = -1; dj <= 0 && !found; ++dj)
-          for (int dk = -1; dk <= 0 && !found; ++dk) {
-            const auto it = grid.find(cellKey(p, size, di, dj, dk));
-            if (it == grid.end()) continue;
-            for (Index e : it->second) {
-              const Real* b = &box[6 * e];
-              if (p[0] < b[0] || p[1] < b[1] || p[2] < b[2] || p[0] > b[3] || p[1] > b[4] ||
-                  p[2] > b[5])
-                continue;
-              Real X[8][3];
-              for (int k = 0; k < 8; ++k)
-                for (int a = 0; a < 3; ++a) X[k][a] = xn[3 * H.connectivity()[8 * e + k] + a];
-              if (insideHex(X, p)) {
-                if (inside == 0) first = i, host = e;
-                ++inside, found = true;
-                break;
-              }
+  }
+  if (inside == 0) return;
+  const Index host_part = hostRead(H.part())[host];
+  fire({"particles_in_solid",
+        std::to_string(inside) + " particle(s) start inside solid elements, first particle " +
+            std::to_string(P.id[first]) + " of part '" + s_.parts[P.part[first]].name +
+            "' in element " + std::to_string(hostRead(H.globalId())[host]) + " of part '" +
+            s_.parts[host_part].name + "'",
+        solver.time(), solver.cycle(), first, P.part[first]},
+       fresh);
+}
+
+void HealthMonitor::checkCoincidentParticles(const Solver& solver, const ParticleRows& P,
+                                             std::vector<HealthWarning>& fresh) {
+  // Particles closer than half their spacing (two blocks generated over each other).
+  Real h = 0.0;
+  for (Index i = 0; i < P.n; ++i) h = std::max(h, P.spacing[i]);
+  std::unordered_map<std::int64_t, std::vector<Index>> grid;
+  for (Index i = 0; i < P.n; ++i)
+    if (P.status[i] != kParticleBonded) grid[cellKey(&P.x[3 * i], h)].push_back(i);
+  std::int64_t close = 0;
+  Index first = -1;
+  for (Index i = 0; i < P.n; ++i) {
+    if (P.status[i] == kParticleBonded) continue;
+    const Real* xi = &P.x[3 * i];
+    for (int di = -1; di <= 1; ++di)
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int dk = -1; dk <= 1; ++dk) {
+          const auto it = grid.find(cellKey(xi, h, di, dj, dk));
+          if (it == grid.end()) continue;
+          for (Index j : it->second) {
+            if (j <= i) continue;
+            const Real* xj = &P.x[3 * j];
+            const Real r2 = (xi[0] - xj[0]) * (xi[0] - xj[0]) + (xi[1] - xj[1]) * (xi[1] - xj[1]) +
+                            (xi[2] - xj[2]) * (xi[2] - xj[2]);
+            const Real lim = 0.5 * std::min(P.spacing[i], P.spacing[j]);
+            if (r2 < lim * lim) {
+              if (close == 0) first = i;
+              ++close;
             }
           }
-    }
-    if (inside > 0)
-      fire(
-          {"particles_in_solid",
-           std::to_string(inside) + " particle(s) start inside solid elements, first particle " +
-               std::to_string(P.globalId()[first]) + " of part '" + s_.parts[P.part()[first]].name +
-               "' in element " + std::to_string(H.globalId()[host]) + " of part '" +
-               s_.parts[H.part()[host]].name + "'",
-           t, cyc, first, P.part()[first]},
-          fresh);
+        }
   }
-  if (P.size() > 1) {
-    // Particles closer than half their spacing (two blocks generated over each other).
-    Real h = 0.0;
-    for (Index i = 0; i < P.size(); ++i) h = std::max(h, P.spacing()[i]);
-    std::unordered_map<std::int64_t, std::vector<Index>> grid;
-    for (Index i = 0; i < P.size(); ++i)
-      if (P.status()[i] != kParticleBonded) grid[cellKey(&P.position()[3 * i], h)].push_back(i);
-    std::int64_t close = 0;
-    Index first = -1;
-    for (Index i = 0; i < P.size(); ++i) {
-      if (P.status()[i] == kParticleBonded) continue;
-      const Real* xi = &P.position()[3 * i];
-      for (int di = -1; di <= 1; ++di)
-        for (int dj = -1; dj <= 1; ++dj)
-          for (int dk = -1; dk <= 1; ++dk) {
-            const auto it = grid.find(cellKey(xi, h, di, dj, dk));
-            if (it == grid.end()) continue;
-            for (Index j : it->second) {
-              if (j <= i) continue;
-              const Real* xj = &P.position()[3 * j];
-              const Real r2 = (xi[0] - xj[0]) * (xi[0] - xj[0]) +
-                              (xi[1] - xj[1]) * (xi[1] - xj[1]) + (xi[2] - xj[2]) * (xi[2] - xj[2]);
-              const Real lim = 0.5 * std::min(P.spacing()[i], P.spacing()[j]);
-              if (r2 < lim * lim) {
-                if (close == 0) first = i;
-                ++close;
-              }
-            }
-          }
-    }
-    if (close > 0)
-      fire({"coincident_particles",
-            std::to_string(close) + " particle pair(s) closer than half their spacing, first " +
-                "particle " + std::to_string(P.globalId()[first]) + " of part '" +
-                s_.parts[P.part()[first]].name + "' (overlapping particle blocks?)",
-            t, cyc, first, P.part()[first]},
-           fresh);
-  }
+  if (close > 0)
+    fire({"coincident_particles",
+          std::to_string(close) + " particle pair(s) closer than half their spacing, first " +
+              "particle " + std::to_string(P.id[first]) + " of part '" +
+              s_.parts[P.part[first]].name + "' (overlapping particle blocks?)",
+          solver.time(), solver.cycle(), first, P.part[first]},
+         fresh);
+}
+
+void HealthMonitor::checkPeriodicBox(const Solver& solver, const ParticleRows& P,
+                                     std::vector<HealthWarning>& fresh) {
   // Particles outside the periodic box (they are wrapped in, doubling up what is there).
-  for (Index i = 0; i < P.size(); ++i) {
+  for (Index i = 0; i < P.n; ++i) {
     bool out = false;
     for (int a = 0; a < 3; ++a) {
-      const Real v = P.position()[3 * i + a];
+      const Real v = P.x[3 * i + a];
       out |= s_.sph.periodic[a] &&
              (v < s_.sph.periodic_lo[a] || v > s_.sph.periodic_lo[a] + s_.sph.periodic_len[a]);
     }
     if (out) {
       fire({"particles_outside_periodic_box",
-            "particle " + std::to_string(P.globalId()[i]) + " of part '" +
-                s_.parts[P.part()[i]].name + "' starts outside the periodic box",
-            t, cyc, i, P.part()[i]},
+            "particle " + std::to_string(P.id[i]) + " of part '" + s_.parts[P.part[i]].name +
+                "' starts outside the periodic box",
+            solver.time(), solver.cycle(), i, P.part[i]},
            fresh);
-      break;
+      return;
     }
   }
+}
+
+void HealthMonitor::checkDetonation(const Solver& solver, std::vector<HealthWarning>& fresh) {
   // A charge that no detonation lights before the end time.
+  const HexState& H = solver.hexes();
+  const ParticleState& P = solver.particles();
+  const auto hpart = hostRead(H.part()), ppart = hostRead(P.part());
+  const auto hhist = hostRead(H.history()), phist = hostRead(P.history());
   for (std::size_t p = 0; p < s_.parts.size(); ++p) {
     if (!std::holds_alternative<scene::HighExplosiveParams>(
             s_.materials[s_.parts[p].material].model))
@@ -244,20 +280,19 @@ std::vector<HealthWarning> HealthMonitor::atStart(const Solver& solver) {
     Real first_light = std::numeric_limits<Real>::infinity();
     bool any = false;
     for (Index e = 0; e < H.size(); ++e)
-      if (H.part()[e] == static_cast<Index>(p))
-        first_light = std::min(first_light, H.history()[H.historyStride() * e]), any = true;
+      if (hpart[e] == static_cast<Index>(p))
+        first_light = std::min(first_light, hhist[H.historyStride() * e]), any = true;
     for (Index i = 0; i < P.size(); ++i)
-      if (P.part()[i] == static_cast<Index>(p))
-        first_light = std::min(first_light, P.history()[P.historyStride() * i]), any = true;
+      if (ppart[i] == static_cast<Index>(p))
+        first_light = std::min(first_light, phist[P.historyStride() * i]), any = true;
     if (any && !(first_light <= s_.run.end_time))
       fire({"detonation_lights_nothing",
             "no detonation reaches part '" + s_.parts[p].name + "' before the end time (first " +
                 "lighting at " + fmt("%.4e", first_light) + " s, end time " +
                 fmt("%.4e", s_.run.end_time) + " s)",
-            t, cyc, -1, static_cast<Index>(p)},
+            solver.time(), solver.cycle(), -1, static_cast<Index>(p)},
            fresh);
   }
-  return fresh;
 }
 
 std::vector<HealthWarning> HealthMonitor::atSample(const Solver& solver,

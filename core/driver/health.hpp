@@ -34,6 +34,14 @@ class HealthMonitor {
   /// Records a firing; a check is reported (returned) only the first time.
   void fire(HealthWarning w, std::vector<HealthWarning>& fresh);
   void checkFoldedElements(const Solver& solver, std::vector<HealthWarning>& fresh);
+  struct ParticleRows;
+  void checkParticlesInSolid(const Solver& solver, const ParticleRows& P,
+                             std::vector<HealthWarning>& fresh);
+  void checkCoincidentParticles(const Solver& solver, const ParticleRows& P,
+                                std::vector<HealthWarning>& fresh);
+  void checkPeriodicBox(const Solver& solver, const ParticleRows& P,
+                        std::vector<HealthWarning>& fresh);
+  void checkDetonation(const Solver& solver, std::vector<HealthWarning>& fresh);
 
   const scene::Scene& s_;
   std::vector<HealthWarning> warnings_;

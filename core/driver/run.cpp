@@ -48,8 +48,9 @@ io::HistoryRow historyRow(const Solver& s) {
   r.energies = s.energies();
   r.parts = s.partSums();
   r.contacts = s.contact().reports();
-  r.node_sets = io::nodeSetMotions(s.scene(), s.nodes().position().data(),
-                                   s.nodes().velocity().data(), s.nodes().acceleration().data());
+  r.node_sets = io::nodeSetMotions(s.scene(), hostRead(s.nodes().position()).data(),
+                                   hostRead(s.nodes().velocity()).data(),
+                                   hostRead(s.nodes().acceleration()).data());
   return r;
 }
 

@@ -32,11 +32,11 @@ std::string Solver::limitingDescription() const {
     case LimitKind::Contact:
       return contact_.limitingSlave();
     case LimitKind::Particle:
-      return "particle " + std::to_string(particles().globalId()[i]) + " of part '" +
-             scene_.parts[particles().part()[i]].name + "'";
+      return "particle " + std::to_string(hostRead(particles().globalId())[i]) + " of part '" +
+             scene_.parts[hostRead(particles().part())[i]].name + "'";
     case LimitKind::Element:
-      return "element " + std::to_string(hexes().globalId()[i]) + " of part '" +
-             scene_.parts[hexes().part()[i]].name + "'";
+      return "element " + std::to_string(hostRead(hexes().globalId())[i]) + " of part '" +
+             scene_.parts[hostRead(hexes().part())[i]].name + "'";
     case LimitKind::None:
       break;
   }
@@ -247,7 +247,9 @@ class SolverImpl final : public Solver {
     // (after conversion: particles born in this pass take part in it)
     const bool sph_runs = running(scene::kSystemSph) && state_.particles.size() > 0;
     if (sph_runs) {
-      if (sph_.maintainNeighbors(state_, dt)) contact_.invalidate();
+      // A re-sort: contact's slaves keep their held records (they follow the particles).
+      if (sph_.maintainNeighbors(state_, dt))
+        contact_.particlesChanged(state_.particles, sph_.lastOrder(), state_.particles.size());
       sph = sph_.computeForces(state_, dt);
     }
     limit_ = control_.combine(hex, sph);
@@ -302,7 +304,10 @@ class SolverImpl final : public Solver {
   void erodeElements() {
     const std::vector<Index> elems = conversion_.dueForErosion(state_);
     if (elems.empty()) return;
-    for (Index e : elems) state_.hexes.status()[e] = fem::kEroded;
+    {
+      auto status = hostEdit(state_.hexes.status());
+      for (Index e : elems) status[e] = fem::kEroded;
+    }
     hex_.clearElementForces(elems);
     if (plan_.uses(scene::kSystemContact)) contact_.elementsEroded(state_.hexes, state_.nodes);
   }
@@ -321,9 +326,10 @@ class SolverImpl final : public Solver {
     std::ostringstream os;
     os << buf << limitingDescription() << " at t = " << c.time << " s (cycle " << c.cycle << ")";
     const bool entity = limit_.kind == LimitKind::Element || limit_.kind == LimitKind::Particle;
-    const Index part = !entity                             ? -1
-                       : limit_.kind == LimitKind::Element ? state_.hexes.part()[limit_.index]
-                                                           : state_.particles.part()[limit_.index];
+    const Index part = !entity ? -1
+                       : limit_.kind == LimitKind::Element
+                           ? hostRead(state_.hexes.part())[limit_.index]
+                           : hostRead(state_.particles.part())[limit_.index];
     throw NumericalFailure(os.str(), entity ? limit_.index : -1, part, c.time);
   }
 

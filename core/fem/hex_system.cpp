@@ -52,13 +52,14 @@ void HexSystem<Exec>::setup(const scene::Scene& s, const State& st) {
   // Node -> corner CSR (count, scan, fill); corners of a node in increasing element order, so
   // the force gather sums in a fixed order for any thread count.
   const Index nn = st.nodes.size(), ne = H.size();
-  corner_offset_.resize(nn + 1, 0);
-  const auto& conn = H.connectivity();
-  for (Index c = 0; c < 8 * ne; ++c) ++corner_offset_[conn[c] + 1];
-  for (Index n = 0; n < nn; ++n) corner_offset_[n + 1] += corner_offset_[n];
-  corner_.resize(8 * ne);
-  std::vector<Index> fill(corner_offset_.begin(), corner_offset_.end() - 1);
-  for (Index c = 0; c < 8 * ne; ++c) corner_[fill[conn[c]]++] = c;
+  std::vector<Index> offset(static_cast<std::size_t>(nn) + 1, 0), corner(8 * ne);
+  const auto conn = hostRead(H.connectivity());
+  for (Index c = 0; c < 8 * ne; ++c) ++offset[conn[c] + 1];
+  for (Index n = 0; n < nn; ++n) offset[n + 1] += offset[n];
+  std::vector<Index> fill(offset.begin(), offset.end() - 1);
+  for (Index c = 0; c < 8 * ne; ++c) corner[fill[conn[c]]++] = c;
+  assignFromHost<Index>(corner_offset_, offset);
+  assignFromHost<Index>(corner_, corner);
 }
 
 template <class Exec>
@@ -121,12 +122,13 @@ driver::StepLimit HexSystem<Exec>::computeForces(State& st, Real dt) {
 template <class Exec>
 void HexSystem<Exec>::reportFailure(const State& st, Index e) const {
   const HexState& H = st.hexes;
-  const Index part = H.part()[e];
+  const Index part = hostRead(H.part())[e];
+  const Real volume = hostRead(H.volume())[e];
   std::ostringstream os;
   os.precision(6);
-  os << "element " << H.globalId()[e] << " of part '" << scene_->parts[part].name << "' ";
-  if (!(H.volume()[e] > 0.0))
-    os << "inverted (volume " << H.volume()[e] << " m^3)";
+  os << "element " << hostRead(H.globalId())[e] << " of part '" << scene_->parts[part].name << "' ";
+  if (!(volume > 0.0))
+    os << "inverted (volume " << volume << " m^3)";
   else
     os << "has a non-finite stress or energy";
   os << " at t = " << st.clock.time << " s (cycle " << st.clock.cycle << ")";

@@ -35,8 +35,9 @@ class HexSystem {
   void clearForces() { corner_force_.fill(0.0); }
   /// Zero the corner forces of elements that stopped (converted): the pass skips them.
   void clearElementForces(const std::vector<Index>& elems) {
+    auto f = hostEdit(corner_force_);
     for (Index e : elems)
-      for (int k = 0; k < 24; ++k) corner_force_[24 * e + k] = 0.0;
+      for (int k = 0; k < 24; ++k) f[24 * e + k] = 0.0;
   }
 
   CornerForces cornerForces() const {

@@ -23,6 +23,7 @@ void NodeIntegrator<Exec>::setupDampers(const scene::Scene& s, const NodeState& 
     }
   if (!any) return;
   damper_.resize(6 * nodes.size());
+  auto damper = hostEdit(damper_);
   const Real* x = s.mesh.x.data();
   // Each outer face with every node in a set: a quarter of rho A (c_s I + (c_p - c_s) n n^T) to
   // each of its nodes, from the undeformed geometry (the boundary is meant to stay put).
@@ -44,18 +45,66 @@ void NodeIntegrator<Exec>::setupDampers(const scene::Scene& s, const NodeState& 
                          w * (cs + (cp - cs) * nv[2] * nv[2]), w * (cp - cs) * nv[0] * nv[1],
                          w * (cp - cs) * nv[1] * nv[2],        w * (cp - cs) * nv[2] * nv[0]};
       for (int k = 0; k < 4; ++k)
-        for (int c = 0; c < 6; ++c) damper_[6 * q[k] + c] += C[c];
+        for (int c = 0; c < 6; ++c) damper[6 * q[k] + c] += C[c];
     }
   }
 }
 
 template <class Exec>
 void NodeIntegrator<Exec>::setup(const scene::Scene& s, State& st) {
-  const scene::Mesh& mesh = s.mesh;
   NodeState& nodes = st.nodes;
   for (int i = 0; i < 3; ++i) gravity_[i] = s.run.gravity[i];
-  auto& v = nodes.velocity();
-  auto& x = nodes.position();
+  applyInitialVelocities(s, nodes);
+  bool prescribed = false;
+  for (const auto& b : s.boundaries)
+    for (int a = 0; a < 3; ++a) prescribed |= b.velocity[a].has_value();
+  if (prescribed) prescribed_velocity_.resize(3 * nodes.size());
+  {
+    auto code = hostEdit(nodes.boundary());
+    auto v = hostEdit(nodes.velocity());
+    auto vp = hostEdit(prescribed_velocity_);
+    const auto x = hostRead(nodes.position());
+    for (const auto& b : s.boundaries)
+      for (Index n : s.node_sets[b.node_set].nodes)
+        for (int a = 0; a < 3; ++a) {
+          if (b.fix[a]) code[n] |= std::uint8_t(update::kFixX << a);
+          if (b.velocity[a]) {
+            code[n] |= std::uint8_t(update::kPrescribeX << a);
+            vp[3 * n + a] = *b.velocity[a];
+          }
+        }
+    // Nodes on a symmetry plane (put exactly on it by the clipping) hold their normal motion.
+    for (const scene::SymmetryPlane& p : s.symmetry)
+      for (Index n = 0; n < nodes.size(); ++n)
+        if (x[3 * n + p.axis] == p.at) code[n] |= std::uint8_t(update::kFixX << p.axis);
+    // Rigid-fixed parts hold their nodes in place.
+    const scene::Mesh& mesh = s.mesh;
+    for (Index e = 0; e < mesh.elementCount(); ++e)
+      if (s.materials[s.parts[mesh.part[e]].material].isRigid())
+        for (int I = 0; I < 8; ++I)
+          code[mesh.conn[8 * e + I]] |= update::kFixX | update::kFixY | update::kFixZ;
+    // Constraints act on the initial velocity too, so the initial energy is what is integrated.
+    for (Index n = 0; n < nodes.size(); ++n)
+      for (int a = 0; a < 3; ++a) {
+        if (code[n] & (update::kFixX << a)) v[3 * n + a] = 0.0;
+        if (code[n] & (update::kPrescribeX << a)) v[3 * n + a] = vp[3 * n + a];
+      }
+  }
+  setupDampers(s, nodes);
+  no_corners_.resize(nodes.size() + 1, 0);
+  if (!s.loads.empty()) {
+    load_.resize(3 * nodes.size());
+    auto load = hostEdit(load_);
+    for (const scene::NodalLoad& l : s.loads)
+      for (Index n : s.node_sets[l.node_set].nodes)
+        for (int a = 0; a < 3; ++a) load[3 * n + a] += l.force[a];
+  }
+}
+
+template <class Exec>
+void NodeIntegrator<Exec>::applyInitialVelocities(const scene::Scene& s, NodeState& nodes) {
+  auto v = hostEdit(nodes.velocity());
+  const auto x = hostRead(nodes.position());
   for (const auto& iv : s.initial_velocities) {
     auto apply = [&](Index n) {
       const Real r[3] = {x[3 * n] - iv.center[0], x[3 * n + 1] - iv.center[1],
@@ -68,47 +117,10 @@ void NodeIntegrator<Exec>::setup(const scene::Scene& s, State& st) {
     if (iv.node_set) {
       for (Index n : s.node_sets[*iv.node_set].nodes) apply(n);
     } else {
-      for (Index e = 0; e < mesh.elementCount(); ++e)
-        if (mesh.part[e] == *iv.part)
-          for (int I = 0; I < 8; ++I) apply(mesh.conn[8 * e + I]);
+      for (Index e = 0; e < s.mesh.elementCount(); ++e)
+        if (s.mesh.part[e] == *iv.part)
+          for (int I = 0; I < 8; ++I) apply(s.mesh.conn[8 * e + I]);
     }
-  }
-  auto& code = nodes.boundary();
-  bool prescribed = false;
-  for (const auto& b : s.boundaries)
-    for (int a = 0; a < 3; ++a) prescribed |= b.velocity[a].has_value();
-  if (prescribed) prescribed_velocity_.resize(3 * nodes.size());
-  for (const auto& b : s.boundaries)
-    for (Index n : s.node_sets[b.node_set].nodes)
-      for (int a = 0; a < 3; ++a) {
-        if (b.fix[a]) code[n] |= std::uint8_t(update::kFixX << a);
-        if (b.velocity[a]) {
-          code[n] |= std::uint8_t(update::kPrescribeX << a);
-          prescribed_velocity_[3 * n + a] = *b.velocity[a];
-        }
-      }
-  // Nodes on a symmetry plane (put exactly on it by the clipping) hold their normal motion.
-  for (const scene::SymmetryPlane& p : s.symmetry)
-    for (Index n = 0; n < nodes.size(); ++n)
-      if (x[3 * n + p.axis] == p.at) code[n] |= std::uint8_t(update::kFixX << p.axis);
-  // Rigid-fixed parts hold their nodes in place.
-  for (Index e = 0; e < mesh.elementCount(); ++e)
-    if (s.materials[s.parts[mesh.part[e]].material].isRigid())
-      for (int I = 0; I < 8; ++I)
-        code[mesh.conn[8 * e + I]] |= update::kFixX | update::kFixY | update::kFixZ;
-  // Constraints act on the initial velocity too, so the initial energy is what is integrated.
-  for (Index n = 0; n < nodes.size(); ++n)
-    for (int a = 0; a < 3; ++a) {
-      if (code[n] & (update::kFixX << a)) v[3 * n + a] = 0.0;
-      if (code[n] & (update::kPrescribeX << a)) v[3 * n + a] = prescribed_velocity_[3 * n + a];
-    }
-  setupDampers(s, nodes);
-  no_corners_.resize(nodes.size() + 1, 0);
-  if (!s.loads.empty()) {
-    load_.resize(3 * nodes.size());
-    for (const scene::NodalLoad& l : s.loads)
-      for (Index n : s.node_sets[l.node_set].nodes)
-        for (int a = 0; a < 3; ++a) load_[3 * n + a] += l.force[a];
   }
 }
 

@@ -25,6 +25,7 @@ class NodeIntegrator {
                  View<const Real> coupling_force, Real dt_avg, Real dt_new) const;
 
  private:
+  void applyInitialVelocities(const scene::Scene& s, NodeState& nodes);
   void setupDampers(const scene::Scene& s, const NodeState& nodes);
 
   Real gravity_[3] = {0, 0, 0};

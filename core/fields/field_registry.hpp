@@ -59,10 +59,11 @@ void permuteFields(S& s, const std::vector<Index>& order) {
   const Index n = static_cast<Index>(order.size());
   s.forEachField([&](const char*, auto& arr, int stride) {
     if (stride == 0 || arr.size() == 0) return;
-    using T = std::decay_t<decltype(arr[0])>;
-    const std::vector<T> copy(arr.data(), arr.data() + arr.size());
+    using T = typename std::decay_t<decltype(arr)>::value_type;
+    auto a = hostEdit(arr);
+    const std::vector<T> copy(a.begin(), a.end());
     for (Index k = 0; k < n; ++k)
-      for (int c = 0; c < stride; ++c) arr[stride * k + c] = copy[stride * order[k] + c];
+      for (int c = 0; c < stride; ++c) a[stride * k + c] = copy[stride * order[k] + c];
   });
 }
 
@@ -71,8 +72,9 @@ void permuteFields(S& s, const std::vector<Index>& order) {
 template <class S>
 void copyEntity(S& s, Index dst, Index src) {
   s.forEachField([&](const char* name, auto& arr, int stride) {
-    if (std::string_view(name) == "global_id") return;
-    for (int c = 0; c < stride; ++c) arr[stride * dst + c] = arr[stride * src + c];
+    if (std::string_view(name) == "global_id" || stride == 0) return;
+    auto a = hostEdit(arr);
+    for (int c = 0; c < stride; ++c) a[stride * dst + c] = a[stride * src + c];
   });
 }
 
@@ -90,7 +92,8 @@ std::size_t FieldSet<Derived>::bytes() const {
 }
 
 /// Stable order that makes runs of equal part contiguous (groups), by part then old index.
-inline std::vector<Index> orderByPart(const Array<Index>& part, Index n) {
+inline std::vector<Index> orderByPart(const Array<Index>& part_array, Index n) {
+  const auto part = hostRead(part_array);
   std::vector<Index> order(static_cast<std::size_t>(n));
   for (Index i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
   std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return part[a] < part[b]; });
@@ -99,7 +102,8 @@ inline std::vector<Index> orderByPart(const Array<Index>& part, Index n) {
 
 /// Groups as the runs of equal part in `part` (entities sorted by part).
 template <class Group>
-std::vector<Group> groupsByPart(const Array<Index>& part, Index n) {
+std::vector<Group> groupsByPart(const Array<Index>& part_array, Index n) {
+  const auto part = hostRead(part_array);
   std::vector<Group> g;
   for (Index e = 0; e < n; ++e) {
     if (e == 0 || part[e] != part[e - 1])

@@ -42,7 +42,8 @@ class HexState : public fields::FieldSet<HexState> {
     n_owned_ = n_owned;
     n_ghost_ = n_ghost;
     fields::resizeFields(*this, size(), false);
-    for (Index i = old; i < size(); ++i) global_id_[i] = i;
+    auto id = hostEdit(global_id_);
+    for (Index i = old; i < size(); ++i) id[i] = i;
   }
 
   Index size() const { return n_owned_ + n_ghost_; }

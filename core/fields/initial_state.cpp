@@ -28,7 +28,7 @@ void checkMass(const scene::Scene& sc, const char* what, Index i, Index part, Re
 void initializeHexes(const scene::Scene& sc, State& s) {
   const scene::Mesh& mesh = sc.mesh;
   s.nodes.resize(mesh.nodeCount());
-  std::copy(mesh.x.begin(), mesh.x.end(), s.nodes.position().begin());
+  std::copy(mesh.x.begin(), mesh.x.end(), hostEdit(s.nodes.position()).begin());
   HexLayout layout;
   for (const auto& p : sc.parts) {
     layout.hourglass_state |= p.hourglass_form != fem::HourglassForm::None;
@@ -43,24 +43,26 @@ void initializeHexes(const scene::Scene& sc, State& s) {
     layout.stable_step |= p.conversion.min_time_step > 0.0 || p.erosion.min_time_step > 0.0;
   HexState& H = s.hexes;
   H.resize(mesh.elementCount(), 0, layout);
-  std::copy(mesh.conn.begin(), mesh.conn.end(), H.connectivity().begin());
-  std::copy(mesh.part.begin(), mesh.part.end(), H.part().begin());
+  std::copy(mesh.conn.begin(), mesh.conn.end(), hostEdit(H.connectivity()).begin());
+  std::copy(mesh.part.begin(), mesh.part.end(), hostEdit(H.part()).begin());
   H.rebuildGroups();  // elements were sorted by part when the scene was built
   const int history = layout.history_stride;
+  auto hist = hostEdit(H.history());
+  auto energy = hostEdit(H.energy());
   for (const HexGroup& g : H.groups()) {
     const scene::Material& mat = sc.materials[sc.parts[g.part].material];
     // Johnson-Cook temperature starts at the room temperature.
     if (const auto* jc = std::get_if<scene::JohnsonCookParams>(&mat.model))
-      for (Index e = g.range.begin; e < g.range.end; ++e) H.history()[history * e] = jc->T_room;
+      for (Index e = g.range.begin; e < g.range.end; ++e) hist[history * e] = jc->T_room;
     const Real e0 = mat.initialSpecificEnergy();
-    for (Index e = g.range.begin; e < g.range.end; ++e) H.energy()[e] = e0;
+    for (Index e = g.range.begin; e < g.range.end; ++e) energy[e] = e0;
     // Explosive: lighting time at the initial centroid.
     if (const auto* he = std::get_if<scene::HighExplosiveParams>(&mat.model))
       for (Index e = g.range.begin; e < g.range.end; ++e) {
         Real c[3] = {0, 0, 0};
         for (int I = 0; I < 8; ++I)
           for (int i = 0; i < 3; ++i) c[i] += 0.125 * mesh.x[3 * mesh.conn[8 * e + I] + i];
-        H.history()[history * e] = scene::lightingTime(sc, c, g.part, he->D);
+        hist[history * e] = scene::lightingTime(sc, c, g.part, he->D);
       }
   }
 }
@@ -85,34 +87,44 @@ void initializeParticles(const scene::Scene& sc, State& s) {
   ParticleState& S = s.particles;
   S.resize(n, 0, layout);
   const std::vector<Real> spacing_max = sph::partSpacingMax(P.spacing, P.part, sc.parts.size());
-  for (Index i = 0; i < n; ++i) {
-    const scene::Part& part = sc.parts[P.part[i]];
-    const scene::Material& mat = sc.materials[part.material];
-    for (int a = 0; a < 3; ++a) {
-      S.position()[3 * i + a] = P.x[3 * i + a];
-      S.velocity()[3 * i + a] = P.velocity[3 * i + a];
+  {
+    auto x = hostEdit(S.position()), v = hostEdit(S.velocity()), mass = hostEdit(S.mass());
+    auto rho = hostEdit(S.density()), vol = hostEdit(S.volume()), dx = hostEdit(S.spacing());
+    auto h0 = hostEdit(S.initialSmoothingLength()), h = hostEdit(S.smoothingLength());
+    auto e = hostEdit(S.energy());
+    auto part_of = hostEdit(S.part());
+    auto fixed = hostEdit(S.fixedAxes());
+    for (Index i = 0; i < n; ++i) {
+      const scene::Part& part = sc.parts[P.part[i]];
+      const scene::Material& mat = sc.materials[part.material];
+      for (int a = 0; a < 3; ++a) {
+        x[3 * i + a] = P.x[3 * i + a];
+        v[3 * i + a] = P.velocity[3 * i + a];
+      }
+      mass[i] = mat.density() * P.volume[i];
+      checkMass(sc, "particle", i, P.part[i], mass[i]);
+      rho[i] = mat.density();
+      vol[i] = mass[i] / mat.density();
+      dx[i] = P.spacing[i];
+      h0[i] = sph::initialSmoothingLength(part.sph.cslh, spacing_max[P.part[i]]);
+      h[i] = h0[i];
+      e[i] = mat.initialSpecificEnergy();
+      part_of[i] = P.part[i];
+      fixed[i] = P.fixed[i];
     }
-    S.mass()[i] = mat.density() * P.volume[i];
-    checkMass(sc, "particle", i, P.part[i], S.mass()[i]);
-    S.density()[i] = mat.density();
-    S.volume()[i] = S.mass()[i] / mat.density();
-    S.spacing()[i] = P.spacing[i];
-    S.initialSmoothingLength()[i] =
-        sph::initialSmoothingLength(part.sph.cslh, spacing_max[P.part[i]]);
-    S.smoothingLength()[i] = S.initialSmoothingLength()[i];
-    S.energy()[i] = mat.initialSpecificEnergy();
-    S.part()[i] = P.part[i];
-    S.fixedAxes()[i] = P.fixed[i];
   }
   S.rebuildGroups();
   const int history = layout.history_stride;
+  if (history == 0) return;
+  const auto x = hostRead(S.position());
+  auto hist = hostEdit(S.history());
   for (const ParticleGroup& g : S.groups()) {
     const scene::Material& mat = sc.materials[sc.parts[g.part].material];
     for (Index i = g.range.begin; i < g.range.end; ++i) {
-      Real* h = history > 0 ? &S.history()[history * i] : nullptr;
+      Real* h = &hist[history * i];
       if (const auto* jc = std::get_if<scene::JohnsonCookParams>(&mat.model)) h[0] = jc->T_room;
       if (const auto* he = std::get_if<scene::HighExplosiveParams>(&mat.model))
-        h[0] = scene::lightingTime(sc, &S.position()[3 * i], g.part, he->D);
+        h[0] = scene::lightingTime(sc, &x[3 * i], g.part, he->D);
     }
   }
 }
@@ -120,6 +132,9 @@ void initializeParticles(const scene::Scene& sc, State& s) {
 /// Element volume, density and mass from the undeformed mesh; m_e / 8 to each of its nodes.
 void assignElementMasses(const scene::Scene& sc, State& s) {
   const scene::Mesh& mesh = sc.mesh;
+  auto vol = hostEdit(s.hexes.volume()), vol0 = hostEdit(s.hexes.initialVolume());
+  auto density = hostEdit(s.hexes.density()), mass = hostEdit(s.hexes.mass());
+  auto node_mass = hostEdit(s.nodes.mass());
   for (Index e = 0; e < mesh.elementCount(); ++e) {
     fem::Hex8Coords X;
     for (int I = 0; I < 8; ++I)
@@ -135,11 +150,11 @@ void assignElementMasses(const scene::Scene& sc, State& s) {
     }
     const Real rho = sc.materials[sc.parts[mesh.part[e]].material].density();
     checkMass(sc, "element", e, mesh.part[e], rho * g.volume);
-    s.hexes.volume()[e] = g.volume;
-    s.hexes.initialVolume()[e] = g.volume;
-    s.hexes.density()[e] = rho;
-    s.hexes.mass()[e] = rho * g.volume;
-    for (int I = 0; I < 8; ++I) s.nodes.mass()[mesh.conn[8 * e + I]] += rho * g.volume / 8.0;
+    vol[e] = g.volume;
+    vol0[e] = g.volume;
+    density[e] = rho;
+    mass[e] = rho * g.volume;
+    for (int I = 0; I < 8; ++I) node_mass[mesh.conn[8 * e + I]] += rho * g.volume / 8.0;
   }
 }
 
@@ -148,22 +163,25 @@ void assignElementMasses(const scene::Scene& sc, State& s) {
 /// are scaled to sum to the body's.
 std::vector<Real> assignTargetMasses(const scene::Scene& sc, State& s) {
   std::vector<Real> mass;
+  auto nm = hostEdit(s.nodes.mass());
+  auto hex_mass = hostEdit(s.hexes.mass());
+  const auto hex_part = hostRead(s.hexes.part());
   for (const scene::Target& t : sc.targets) {
     const std::vector<Index> nodes = scene::partNodes(sc.mesh, t.part);
     Real node_mass = 0.0;
-    for (Index n : nodes) node_mass += s.nodes.mass()[n];
+    for (Index n : nodes) node_mass += nm[n];
     mass.push_back(t.mass > 0.0 ? t.mass : node_mass);
     if (t.free)
-      for (Index n : nodes) s.nodes.mass()[n] = 0.0;
+      for (Index n : nodes) nm[n] = 0.0;
   }
   for (std::size_t k = 0; k < sc.targets.size(); ++k) {
     if (!sc.targets[k].free) continue;
     const Index part = sc.targets[k].part;
     Real part_mass = 0.0;
     for (Index e = 0; e < s.hexes.size(); ++e)
-      if (s.hexes.part()[e] == part) part_mass += s.hexes.mass()[e];
+      if (hex_part[e] == part) part_mass += hex_mass[e];
     for (Index e = 0; e < s.hexes.size(); ++e)
-      if (s.hexes.part()[e] == part) s.hexes.mass()[e] *= mass[k] / part_mass;
+      if (hex_part[e] == part) hex_mass[e] *= mass[k] / part_mass;
   }
   return mass;
 }

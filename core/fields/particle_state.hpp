@@ -82,8 +82,9 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   Index size() const { return n_owned_ + n_ghost_; }
   /// Particles with status `st` (ParticleStatus).
   Index countWithStatus(std::uint8_t st) const {
+    const auto status = hostRead(status_);
     Index n = 0;
-    for (Index i = 0; i < size(); ++i) n += status_[i] == st ? 1 : 0;
+    for (Index i = 0; i < size(); ++i) n += status[i] == st ? 1 : 0;
     return n;
   }
   Index ownedCount() const { return n_owned_; }
@@ -138,9 +139,11 @@ class ParticleState : public fields::FieldSet<ParticleState> {
     n_owned_ = n_owned;
     n_ghost_ = n_ghost;
     fields::resizeFields(*this, size(), amortised);
+    auto parent = hostEdit(parent_);
+    auto id = hostEdit(global_id_);
     for (Index i = old; i < size(); ++i) {
-      parent_[i] = -1;
-      global_id_[i] = next_id_++;
+      parent[i] = -1;
+      id[i] = next_id_++;
     }
   }
 

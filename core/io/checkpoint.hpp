@@ -19,9 +19,9 @@ namespace ejecta::io {
 class CheckpointWriter {
  public:
   explicit CheckpointWriter(H5File& h) : h_(h) {}
-  template <class T>
-  void operator()(const std::string& name, const Array<T>& a) {
-    h_.write("/" + name, a.data(), {static_cast<std::uint64_t>(a.size())});
+  template <class T, class S>
+  void operator()(const std::string& name, const Array<T, S>& a) {
+    h_.write("/" + name, hostRead(a).data(), {static_cast<std::uint64_t>(a.size())});
   }
   void vector(const std::string& name, const std::vector<Real>& v) {
     h_.write("/" + name, v.data(), {static_cast<std::uint64_t>(v.size())});
@@ -44,11 +44,11 @@ class CheckpointReader {
   explicit CheckpointReader(const H5File& h) : h_(h) {}
   /// Reads the array, sized from the file (the state takes the file's entity counts: births
   /// change them after set-up).
-  template <class T>
-  void operator()(const std::string& name, Array<T>& a) {
+  template <class T, class S>
+  void operator()(const std::string& name, Array<T, S>& a) {
     const auto v = read<T>("/" + name, -1);
     a.resize(static_cast<Index>(v.size()));
-    std::copy(v.begin(), v.end(), a.begin());
+    std::copy(v.begin(), v.end(), hostEdit(a).begin());
   }
   void vector(const std::string& name, std::vector<Real>& v) {
     const auto r = h_.readDouble("/" + name, static_cast<std::int64_t>(v.size()));

@@ -66,7 +66,6 @@ void FieldWriter::write(const State& state) {
   char name[32];
   std::snprintf(name, sizeof name, "fields_%04zu.h5", steps_.size());
   const fs::path final_path = dir_ / name, tmp = dir_ / (std::string(name) + ".tmp");
-  const bool f32 = scene_.output.field_float32;
   Step st;
   st.time = state.clock.time;
   st.file = name;
@@ -74,77 +73,94 @@ void FieldWriter::write(const State& state) {
     H5File h = H5File::create(tmp.string());
     h.attribute("time", static_cast<double>(state.clock.time));
     h.attribute("cycle", static_cast<std::int64_t>(state.clock.cycle));
-    const NodeState& N = state.nodes;
-    const HexState& H = state.hexes;
-    const std::uint64_t nn = static_cast<std::uint64_t>(N.size()),
-                        ne = static_cast<std::uint64_t>(H.size());
-    st.nodes = nn;
-    st.elements = ne;
-    if (ne > 0) {
-      h.write("/structure/coordinates", N.position().data(), {nn, 3});
-      std::vector<std::int64_t> conn(H.connectivity().data(), H.connectivity().data() + 8 * ne);
-      h.write("/structure/connectivity", conn.data(), {ne, 8});
-      std::vector<double> p(ne), vm(ne);
-      for (std::uint64_t e = 0; e < ne; ++e)
-        pressureAndMises(H.stress().data() + 6 * e, p[e], vm[e]);
-      if (wants("pressure")) h.write("/structure/cell/pressure", p.data(), {ne}, f32);
-      if (wants("von_mises")) h.write("/structure/cell/von_mises", vm.data(), {ne}, f32);
-      if (wants("plastic_strain"))
-        h.write("/structure/cell/plastic_strain", H.plasticStrain().data(), {ne}, f32);
-      if (wants("density")) h.write("/structure/cell/density", H.density().data(), {ne}, f32);
-      if (wants("part")) {
-        std::vector<std::int32_t> part(H.part().data(), H.part().data() + ne);
-        h.write("/structure/cell/part", part.data(), {ne});
-      }
-      if (wants("status")) h.write("/structure/cell/status", H.status().data(), {ne});
-      if (!scene_.mesh.zone.empty() && wants("zone"))
-        h.write("/structure/cell/zone", scene_.mesh.zone.data(), {ne});
-      if (wants("velocity")) h.write("/structure/node/velocity", N.velocity().data(), {nn, 3}, f32);
-      if (wants("displacement")) {
-        std::vector<double> u(3 * nn);
-        for (std::uint64_t i = 0; i < 3 * nn; ++i) u[i] = N.position().data()[i] - scene_.mesh.x[i];
-        h.write("/structure/node/displacement", u.data(), {nn, 3}, f32);
-      }
-    }
-    const ParticleState& P = state.particles;
-    const std::uint64_t np = static_cast<std::uint64_t>(P.size());
-    st.particles = np;
-    if (np > 0) {
-      h.write("/sph/coordinates", P.position().data(), {np, 3});
-      std::vector<std::int64_t> ids(np);
-      for (std::uint64_t i = 0; i < np; ++i) ids[i] = static_cast<std::int64_t>(i);
-      h.write("/sph/connectivity", ids.data(), {np});
-      if (wants("velocity")) h.write("/sph/velocity", P.velocity().data(), {np, 3}, f32);
-      if (wants("density")) h.write("/sph/density", P.density().data(), {np}, f32);
-      if (wants("h")) h.write("/sph/h", P.smoothingLength().data(), {np}, f32);
-      if (wants("pressure") || wants("von_mises")) {
-        std::vector<double> p(np), vm(np);
-        for (std::uint64_t i = 0; i < np; ++i)
-          pressureAndMises(P.stress().data() + 6 * i, p[i], vm[i]);
-        if (wants("pressure")) h.write("/sph/pressure", p.data(), {np}, f32);
-        if (wants("von_mises")) h.write("/sph/von_mises", vm.data(), {np}, f32);
-      }
-      if (wants("plastic_strain"))
-        h.write("/sph/plastic_strain", P.plasticStrain().data(), {np}, f32);
-      if (wants("energy")) h.write("/sph/energy", P.energy().data(), {np}, f32);
-      if (wants("id")) {
-        // Persistent: particles are re-sorted during a run; the id follows one between steps.
-        std::vector<std::int64_t> gid(np);
-        for (Index i = 0; i < P.size(); ++i) gid[i] = static_cast<std::int64_t>(P.globalId()[i]);
-        h.write("/sph/id", gid.data(), {np});
-      }
-      if (wants("part")) {
-        std::vector<std::int32_t> part(P.part().data(), P.part().data() + np);
-        h.write("/sph/part", part.data(), {np});
-      }
-      if (wants("status")) h.write("/sph/status", P.status().data(), {np});
-    }
+    writeStructure(h, state, st);
+    writeParticles(h, state, st);
     h.close();
   }
   fs::rename(tmp, final_path);
   last_bytes_ = fs::file_size(final_path);
   steps_.push_back(st);
   writeIndex();
+}
+
+void FieldWriter::writeStructure(H5File& h, const State& state, Step& st) const {
+  const bool f32 = scene_.output.field_float32;
+  const NodeState& N = state.nodes;
+  const HexState& H = state.hexes;
+  const std::uint64_t nn = static_cast<std::uint64_t>(N.size()),
+                      ne = static_cast<std::uint64_t>(H.size());
+  st.nodes = nn;
+  st.elements = ne;
+  if (ne > 0) {
+    h.write("/structure/coordinates", hostRead(N.position()).data(), {nn, 3});
+    const auto hconn = hostRead(H.connectivity());
+    std::vector<std::int64_t> conn(hconn.begin(), hconn.end());
+    h.write("/structure/connectivity", conn.data(), {ne, 8});
+    std::vector<double> p(ne), vm(ne);
+    const auto sigma = hostRead(H.stress());
+    for (std::uint64_t e = 0; e < ne; ++e) pressureAndMises(sigma.data() + 6 * e, p[e], vm[e]);
+    if (wants("pressure")) h.write("/structure/cell/pressure", p.data(), {ne}, f32);
+    if (wants("von_mises")) h.write("/structure/cell/von_mises", vm.data(), {ne}, f32);
+    if (wants("plastic_strain"))
+      h.write("/structure/cell/plastic_strain", hostRead(H.plasticStrain()).data(), {ne}, f32);
+    if (wants("density"))
+      h.write("/structure/cell/density", hostRead(H.density()).data(), {ne}, f32);
+    if (wants("part")) {
+      const auto hpart = hostRead(H.part());
+      std::vector<std::int32_t> part(hpart.begin(), hpart.end());
+      h.write("/structure/cell/part", part.data(), {ne});
+    }
+    if (wants("status")) h.write("/structure/cell/status", hostRead(H.status()).data(), {ne});
+    if (!scene_.mesh.zone.empty() && wants("zone"))
+      h.write("/structure/cell/zone", scene_.mesh.zone.data(), {ne});
+    if (wants("velocity"))
+      h.write("/structure/node/velocity", hostRead(N.velocity()).data(), {nn, 3}, f32);
+    if (wants("displacement")) {
+      std::vector<double> u(3 * nn);
+      const auto x = hostRead(N.position());
+      for (std::uint64_t i = 0; i < 3 * nn; ++i) u[i] = x[static_cast<Index>(i)] - scene_.mesh.x[i];
+      h.write("/structure/node/displacement", u.data(), {nn, 3}, f32);
+    }
+  }
+}
+
+void FieldWriter::writeParticles(H5File& h, const State& state, Step& st) const {
+  const bool f32 = scene_.output.field_float32;
+  const ParticleState& P = state.particles;
+  const std::uint64_t np = static_cast<std::uint64_t>(P.size());
+  st.particles = np;
+  if (np > 0) {
+    h.write("/sph/coordinates", hostRead(P.position()).data(), {np, 3});
+    std::vector<std::int64_t> ids(np);
+    for (std::uint64_t i = 0; i < np; ++i) ids[i] = static_cast<std::int64_t>(i);
+    h.write("/sph/connectivity", ids.data(), {np});
+    if (wants("velocity")) h.write("/sph/velocity", hostRead(P.velocity()).data(), {np, 3}, f32);
+    if (wants("density")) h.write("/sph/density", hostRead(P.density()).data(), {np}, f32);
+    if (wants("h")) h.write("/sph/h", hostRead(P.smoothingLength()).data(), {np}, f32);
+    if (wants("pressure") || wants("von_mises")) {
+      std::vector<double> p(np), vm(np);
+      const auto sigma = hostRead(P.stress());
+      for (std::uint64_t i = 0; i < np; ++i) pressureAndMises(sigma.data() + 6 * i, p[i], vm[i]);
+      if (wants("pressure")) h.write("/sph/pressure", p.data(), {np}, f32);
+      if (wants("von_mises")) h.write("/sph/von_mises", vm.data(), {np}, f32);
+    }
+    if (wants("plastic_strain"))
+      h.write("/sph/plastic_strain", hostRead(P.plasticStrain()).data(), {np}, f32);
+    if (wants("energy")) h.write("/sph/energy", hostRead(P.energy()).data(), {np}, f32);
+    if (wants("id")) {
+      // Persistent: particles are re-sorted during a run; the id follows one between steps.
+      std::vector<std::int64_t> gid(np);
+      const auto id = hostRead(P.globalId());
+      for (Index i = 0; i < P.size(); ++i) gid[i] = static_cast<std::int64_t>(id[i]);
+      h.write("/sph/id", gid.data(), {np});
+    }
+    if (wants("part")) {
+      const auto ppart = hostRead(P.part());
+      std::vector<std::int32_t> part(ppart.begin(), ppart.end());
+      h.write("/sph/part", part.data(), {np});
+    }
+    if (wants("status")) h.write("/sph/status", hostRead(P.status()).data(), {np});
+  }
 }
 
 void FieldWriter::writeIndex() const {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/fields/state.hpp"
+#include "core/io/h5.hpp"
 #include "core/scene/scene.hpp"
 
 namespace ejecta::io {
@@ -37,6 +38,9 @@ class FieldWriter {
   };
   bool wants(const std::string& field) const;
   void writeIndex() const;
+  /// The mesh's and the particles' datasets of one snapshot (counts into st).
+  void writeStructure(H5File& h, const State& state, Step& st) const;
+  void writeParticles(H5File& h, const State& state, Step& st) const;
 
   std::filesystem::path dir_;
   const scene::Scene& scene_;

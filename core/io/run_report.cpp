@@ -45,10 +45,18 @@ std::vector<std::string> bannerLines(const scene::Scene& s, const State& st, con
   out.push_back("  mesh:     " + std::to_string(nn) + " nodes, " + std::to_string(ne) +
                 " hexahedra, " + std::to_string(np) + " SPH particles");
   std::vector<Index> count(s.parts.size(), 0), pcount(s.parts.size(), 0), bonded(s.parts.size(), 0);
-  for (Index e = 0; e < ne; ++e) count[st.hexes.part()[e]] += st.hexes.status()[e] == fem::kAlive;
-  for (Index i = 0; i < np; ++i) {
-    ++pcount[st.particles.part()[i]];
-    bonded[st.particles.part()[i]] += st.particles.status()[i] == kParticleBonded;
+  {
+    const auto part = hostRead(st.hexes.part());
+    const auto status = hostRead(st.hexes.status());
+    for (Index e = 0; e < ne; ++e) count[part[e]] += status[e] == fem::kAlive;
+  }
+  {
+    const auto part = hostRead(st.particles.part());
+    const auto status = hostRead(st.particles.status());
+    for (Index i = 0; i < np; ++i) {
+      ++pcount[part[i]];
+      bonded[part[i]] += status[i] == kParticleBonded;
+    }
   }
   bool converts = false;
   for (std::size_t p = 0; p < s.parts.size(); ++p) {
@@ -204,7 +212,8 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
                                    {"conversion_J", o.parts[p].conversion}};
   // Nodes and particles (a particle-only deck has no node to bound it).
   std::array<Real, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  auto bound = [&](const Array<Real>& x, Index n) {
+  auto bound = [&](const Array<Real>& array, Index n) {
+    const auto x = hostRead(array);
     for (Index i = 0; i < n; ++i)
       for (int a = 0; a < 3; ++a) {
         lo[a] = std::min(lo[a], x[3 * i + a]);

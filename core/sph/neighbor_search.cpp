@@ -20,12 +20,13 @@ int levelOf(Real h, Real h_min) {
 
 }  // namespace
 
-template <class Exec>
-void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Array<Index>& part,
-                           const Array<std::uint8_t>& status, const std::vector<Index>& part_memory,
-                           Real skin, const Periodic& periodic, const Mirror& mirror) {
-  const Index n = h.size();
-  skin_ = skin;
+void NeighborSearch::binLevels(const Array<Real>& x_array, const Array<Real>& h_array,
+                               const Array<std::uint8_t>& status_array, Real skin,
+                               const Periodic& periodic) {
+  const Index n = h_array.size();
+  const auto x = hostRead(x_array);
+  const auto h = hostRead(h_array);
+  const auto status = hostRead(status_array);
   Real h_min = 1e300;
   for (Index i = 0; i < n; ++i) h_min = std::min(h_min, h[i]);
   // Particles per level (free levels first, then bonded), in index order.
@@ -80,8 +81,7 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
       ncell *= g.dims[a];
     }
     // Counting sort by cell (stable: increasing index within a cell).
-    L.start = Array<Index>("ejecta::sph::grid_start", ncell + 1, 0);
-    L.items = Array<Index>("ejecta::sph::grid_items", static_cast<Index>(members[l].size()));
+    std::vector<Index> start(static_cast<std::size_t>(ncell) + 1, 0), items(members[l].size());
     std::vector<Index> key(members[l].size());
     for (std::size_t k = 0; k < members[l].size(); ++k) {
       const Index i = members[l][k];
@@ -90,19 +90,49 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
         c[a] = std::clamp(static_cast<Index>(std::floor((x[3 * i + a] - g.origin[a]) / g.cell[a])),
                           Index(0), g.dims[a] - 1);
       key[k] = (c[2] * g.dims[1] + c[1]) * g.dims[0] + c[0];
-      ++L.start[key[k] + 1];
+      ++start[key[k] + 1];
     }
-    for (Index c = 0; c < ncell; ++c) L.start[c + 1] += L.start[c];
-    std::vector<Index> fill(L.start.data(), L.start.data() + ncell);
-    for (std::size_t k = 0; k < members[l].size(); ++k) L.items[fill[key[k]]++] = members[l][k];
+    for (Index c = 0; c < ncell; ++c) start[c + 1] += start[c];
+    std::vector<Index> fill(start.begin(), start.begin() + ncell);
+    for (std::size_t k = 0; k < members[l].size(); ++k) items[fill[key[k]]++] = members[l][k];
+    assignFromHost<Index>(L.start, start);
+    assignFromHost<Index>(L.items, items);
     g.start = L.start.cview();
     g.items = L.items.cview();
   }
+}
 
+namespace {
+
+/// The list's statistics in one pass: pairs, dropped pairs, largest count (integers: exact in
+/// any order).
+struct ListStats {
+  std::int64_t pairs = 0, overflow = 0;
+  Index max_count = 0;
+};
+struct ListStatsReducer {
+  using value_type = ListStats;
+  ListStats& result;
+  static ListStats identity() { return {}; }
+  static void join(ListStats& a, const ListStats& b) {
+    a.pairs += b.pairs, a.overflow += b.overflow;
+    a.max_count = b.max_count > a.max_count ? b.max_count : a.max_count;
+  }
+};
+
+}  // namespace
+
+template <class Exec>
+void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Array<Index>& part,
+                           const Array<std::uint8_t>& status, const std::vector<Index>& part_memory,
+                           Real skin, const Periodic& periodic, const Mirror& mirror) {
+  const Index n = h.size();
+  skin_ = skin;
+  binLevels(x, h, status, skin, periodic);
   NeighborQuery q;
   q.x = x.cview();
   q.h = h.cview();
-  if (has_status) q.status = status.cview();
+  if (status.size() == n) q.status = status.cview();
   q.levels = n_levels_;
   q.skin = skin;
   q.periodic = periodic;
@@ -116,30 +146,38 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
   count_.resize(n);
   offset_.resize(n + 1);
   overflow_.resize(n);
-  offset_[0] = 0;
   parallel_for<Exec>("ejecta::sph::count_neighbors", Range{0, n}, CountNeighbors{q, count_.view()});
-  for (Index i = 0; i < n; ++i) offset_[i + 1] = offset_[i] + count_[i];
-  const Index total = offset_[n];
+  const auto count = count_.cview();
+  const auto offset = offset_.view();
+  const Index total = parallel_scan<Exec, Index>("ejecta::sph::neighbor_offsets", Range{0, n},
+                                                 [=](Index i, Index& acc, bool final) {
+                                                   if (final) offset[i] = acc;
+                                                   acc += count[i];
+                                                 });
+  hostEdit(offset_)[n] = total;
   if (list_.size() < total) {
     list_ = Array<Index>("ejecta::sph::neighbor_list", total);
     dist2_ = Array<Real>("ejecta::sph::neighbor_dist2", total);
   }
-  memory_.resize(static_cast<Index>(part_memory.size()));
-  std::copy(part_memory.begin(), part_memory.end(), memory_.begin());
+  assignFromHost<Index>(memory_, part_memory);
   parallel_for<Exec>("ejecta::sph::fill_neighbors", Range{0, n},
                      FillNeighbors{q, offset_.cview(), part.cview(), memory_.cview(), list_.view(),
                                    dist2_.view(), count_.view(), overflow_.view()});
   deep_copy(x_build_, x);
   deep_copy(h_build_, h);
+  ListStats ls;
+  const auto overflow = overflow_.cview();
+  parallel_reduce<Exec>(
+      "ejecta::sph::neighbor_stats", Range{0, n},
+      [=](Index i, ListStats& a) {
+        a.pairs += count[i], a.overflow += overflow[i];
+        a.max_count = count[i] > a.max_count ? count[i] : a.max_count;
+      },
+      ListStatsReducer{ls});
   stats_.particles = n;
-  stats_.pairs = 0;
-  stats_.overflow = 0;
-  stats_.max_count = 0;
-  for (Index i = 0; i < n; ++i) {
-    stats_.pairs += count_[i];
-    stats_.overflow += overflow_[i];
-    stats_.max_count = std::max(stats_.max_count, count_[i]);
-  }
+  stats_.pairs = ls.pairs;
+  stats_.overflow = ls.overflow;
+  stats_.max_count = ls.max_count;
   stats_.levels = n_levels_;
   ++stats_.builds;
 }
@@ -168,9 +206,12 @@ Real NeighborSearch::motion(const Array<Real>& x, const Array<Real>& h,
   return worst;
 }
 
-std::vector<Index> NeighborSearch::cellOrder(const Array<Real>& x, const Array<Real>& h,
-                                             const Array<Index>& part) const {
-  const Index n = h.size();
+std::vector<Index> NeighborSearch::cellOrder(const Array<Real>& x_array, const Array<Real>& h_array,
+                                             const Array<Index>& part_array) const {
+  const Index n = h_array.size();
+  const auto x = hostRead(x_array);
+  const auto h = hostRead(h_array);
+  const auto part = hostRead(part_array);
   Real lo[3] = {1e300, 1e300, 1e300}, h_min = 1e300;
   for (Index i = 0; i < n; ++i) {
     h_min = std::min(h_min, h[i]);

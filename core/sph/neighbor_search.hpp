@@ -64,6 +64,8 @@ class NeighborSearch {
 
   View<const Index> offsets() const { return offset_.cview(); }
   View<const Index> counts() const { return count_.cview(); }
+  /// The counts as an array, for host windows (hostRead).
+  const Array<Index>& countArray() const { return count_; }
   View<const Index> list() const { return list_.cview(); }
   const NeighborStats& stats() const { return stats_; }
   /// A rebuild that repeats the last one (dead particles taken out) does not count as a build.
@@ -76,6 +78,10 @@ class NeighborSearch {
                                const Array<Index>& part) const;
 
  private:
+  /// The grids of the particle levels (by h, free and bonded apart), on the host.
+  void binLevels(const Array<Real>& x, const Array<Real>& h, const Array<std::uint8_t>& status,
+                 Real skin, const Periodic& periodic);
+
   struct Level {
     GridLevel view{};
     Array<Index> start{"ejecta::sph::grid_start"}, items{"ejecta::sph::grid_items"};

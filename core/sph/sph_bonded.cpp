@@ -24,30 +24,32 @@ void SphSystem<Exec>::indexBonded(const State& st) {
   // build, over the bonded particles with a free neighbour: indexPasses).
   const Index nn = st.nodes.size(), ne = H.size();
   node_bond_offset_.resize(nn + 1);
-  elem_bond_offset_.resize(ne + 1);
-  elem_bond_offset_.fill(0);
+  const auto status = hostRead(P.status());
+  const auto parent = hostRead(P.parent());
+  std::vector<Index> offset(static_cast<std::size_t>(ne) + 1, 0);
   for (Index i = 0; i < P.size(); ++i)
-    if (P.status()[i] == kParticleBonded) ++elem_bond_offset_[P.parent()[i] + 1];
-  for (Index e = 0; e < ne; ++e) elem_bond_offset_[e + 1] += elem_bond_offset_[e];
-  elem_bond_.resize(elem_bond_offset_[ne]);
-  std::vector<Index> efill(elem_bond_offset_.data(), elem_bond_offset_.data() + ne);
+    if (status[i] == kParticleBonded) ++offset[parent[i] + 1];
+  for (Index e = 0; e < ne; ++e) offset[e + 1] += offset[e];
+  std::vector<Index> bond(static_cast<std::size_t>(offset[ne]));
+  std::vector<Index> efill(offset.begin(), offset.begin() + ne);
   for (Index i = 0; i < P.size(); ++i)
-    if (P.status()[i] == kParticleBonded) elem_bond_[efill[P.parent()[i]]++] = i;
+    if (status[i] == kParticleBonded) bond[efill[parent[i]]++] = i;
+  assignFromHost<Index>(elem_bond_offset_, offset);
+  assignFromHost<Index>(elem_bond_, bond);
   coupling_force_.resize(3 * nn);
   parent_power_.resize(ne);
   parent_power_.fill(0.0);
   std::vector<Index> elems, nodes;
+  const auto conn = hostRead(H.connectivity());
   for (Index e = 0; e < ne; ++e)
-    if (elem_bond_offset_[e + 1] > elem_bond_offset_[e]) {
+    if (offset[e + 1] > offset[e]) {
       elems.push_back(e);
-      for (int I = 0; I < 8; ++I) nodes.push_back(H.connectivity()[8 * e + I]);
+      for (int I = 0; I < 8; ++I) nodes.push_back(conn[8 * e + I]);
     }
   std::sort(nodes.begin(), nodes.end());
   nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-  bond_elems_.resize(static_cast<Index>(elems.size()));
-  std::copy(elems.begin(), elems.end(), bond_elems_.begin());
-  bond_nodes_.resize(static_cast<Index>(nodes.size()));
-  std::copy(nodes.begin(), nodes.end(), bond_nodes_.begin());
+  assignFromHost<Index>(bond_elems_, elems);
+  assignFromHost<Index>(bond_nodes_, nodes);
   awake_.resize(ne);
 }
 
@@ -93,32 +95,42 @@ template <class Exec>
 void SphSystem<Exec>::markAwake(State& st, bool record_build) {
   if (bonded_count_ == 0) return;
   const ParticleState& P = st.particles;
-  const HexState& H = st.hexes;
   const auto count = neighbors_.counts();
+  const auto elems = bond_elems_.cview();
+  const auto offset = elem_bond_offset_.cview();
+  const auto bond = elem_bond_.cview();
+  const auto awake = awake_.view();
   awake_.fill(0);
-  for (Index k = 0; k < bond_elems_.size(); ++k) {
-    const Index e = bond_elems_[k];
-    for (Index q = elem_bond_offset_[e]; q < elem_bond_offset_[e + 1]; ++q)
-      if (count[elem_bond_[q]] > 0) awake_[e] = 1;
-  }
+  parallel_for<Exec>("ejecta::sph::bonded_awake", Range{0, elems.size()}, [=](Index k) {
+    const Index e = elems[k];
+    for (Index q = offset[e]; q < offset[e + 1]; ++q)
+      if (count[bond[q]] > 0) awake[e] = 1;
+  });
   // (the pair passes' list: indexPasses, after every build)
   if (!record_build) return;  // (a restart reads them from the file)
-  const auto& xn = st.nodes.position();
+  const auto xn = st.nodes.position().cview();
+  const auto nodes = bond_nodes_.cview();
   bond_node_x_build_.resize(3 * bond_nodes_.size());
-  for (Index k = 0; k < bond_nodes_.size(); ++k)
-    for (int a = 0; a < 3; ++a) bond_node_x_build_[3 * k + a] = xn[3 * bond_nodes_[k] + a];
+  const auto x_build = bond_node_x_build_.view();
+  parallel_for<Exec>("ejecta::sph::bonded_node_build", Range{0, nodes.size()}, [=](Index k) {
+    for (int a = 0; a < 3; ++a) x_build[3 * k + a] = xn[3 * nodes[k] + a];
+  });
   // h = h0 (V / V0)^(1/3) within [hmin, hmax] h0: the volume at which it would have grown by a
   // quarter skin since this build (never, at hmax).
   volume_limit_.resize(bond_elems_.size());
-  for (Index k = 0; k < bond_elems_.size(); ++k) {
-    const Index e = bond_elems_[k];
-    const Index i = elem_bond_[elem_bond_offset_[e]];
-    const Real h0 = P.initialSmoothingLength()[i];
-    const Real r = (P.smoothingLength()[i] + 0.25 * skin_) / h0;
-    const Real hmax = bond_bounds_[kBondStride * P.part()[i] + 1];
-    volume_limit_[k] =
-        r >= hmax ? std::numeric_limits<Real>::max() : H.initialVolume()[e] * r * r * r;
-  }
+  const auto limit = volume_limit_.view();
+  const auto h0 = P.initialSmoothingLength().cview(), h = P.smoothingLength().cview();
+  const auto part = P.part().cview();
+  const auto bounds = bond_bounds_.cview();
+  const auto v0 = st.hexes.initialVolume().cview();
+  const Real skin = skin_;
+  parallel_for<Exec>("ejecta::sph::bonded_volume_limit", Range{0, elems.size()}, [=](Index k) {
+    const Index e = elems[k];
+    const Index i = bond[offset[e]];
+    const Real r = (h[i] + 0.25 * skin) / h0[i];
+    const Real hmax = bounds[kBondStride * part[i] + 1];
+    limit[k] = r >= hmax ? std::numeric_limits<Real>::max() : v0[e] * r * r * r;
+  });
 }
 
 template <class Exec>

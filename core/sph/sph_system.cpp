@@ -41,15 +41,18 @@ void SphSystem<Exec>::setup(const scene::Scene& s, State& st) {
   for (const scene::Part& part : s.parts)
     models_.push_back(scene::deviceModel(s.materials[part.material]));
   part_params_.resize(kPartStride * static_cast<Index>(s.parts.size()));
-  for (Index p = 0; p < static_cast<Index>(s.parts.size()); ++p) {
-    const scene::SphSettings& sp = s.parts[p].sph;
-    part_params_[kPartStride * p + 0] = sp.alpha;
-    part_params_[kPartStride * p + 1] = sp.beta;
-    part_params_[kPartStride * p + 2] = sp.artificial_stress;
-    part_params_[kPartStride * p + 3] = sp.kernel;
-    part_params_[kPartStride * p + 4] = sp.gradient_correction ? 1.0 : 0.0;
-    part_params_[kPartStride * p + 5] = sp.summation_density ? 1.0 : 0.0;
-    part_memory_.push_back(sp.memory);
+  {
+    auto pp = hostEdit(part_params_);
+    for (Index p = 0; p < static_cast<Index>(s.parts.size()); ++p) {
+      const scene::SphSettings& sp = s.parts[p].sph;
+      pp[kPartStride * p + 0] = sp.alpha;
+      pp[kPartStride * p + 1] = sp.beta;
+      pp[kPartStride * p + 2] = sp.artificial_stress;
+      pp[kPartStride * p + 3] = sp.kernel;
+      pp[kPartStride * p + 4] = sp.gradient_correction ? 1.0 : 0.0;
+      pp[kPartStride * p + 5] = sp.summation_density ? 1.0 : 0.0;
+      part_memory_.push_back(sp.memory);
+    }
   }
   // One kernel for every particle part (the usual case) spares the pair loops the lookup. The
   // parts that hold particles now or will by conversion count.
@@ -63,21 +66,28 @@ void SphSystem<Exec>::setup(const scene::Scene& s, State& st) {
   // The skin from the smallest h now or of any particle conversion can make (from the
   // element's undeformed volume): fixed for the run, so a restart rebuilds the same lists.
   Real h_min = std::numeric_limits<Real>::max();
-  for (Index i = 0; i < P.size(); ++i) h_min = std::min(h_min, P.smoothingLength()[i]);
-  const HexState& H = st.hexes;
-  for (Index e = 0; e < H.size(); ++e) {
-    const scene::Part& part = s.parts[H.part()[e]];
-    if (!part.conversion.on) continue;
-    const Real n = static_cast<Real>(part.conversion.nq);
-    h_min = std::min(h_min, part.sph.cslh * std::cbrt(H.initialVolume()[e] / (n * n * n)));
+  {
+    const auto h = hostRead(P.smoothingLength());
+    for (Index i = 0; i < P.size(); ++i) h_min = std::min(h_min, h[i]);
+    const auto part_of = hostRead(st.hexes.part());
+    const auto v0 = hostRead(st.hexes.initialVolume());
+    for (Index e = 0; e < st.hexes.size(); ++e) {
+      const scene::Part& part = s.parts[part_of[e]];
+      if (!part.conversion.on) continue;
+      const Real n = static_cast<Real>(part.conversion.nq);
+      h_min = std::min(h_min, part.sph.cslh * std::cbrt(v0[e] / (n * n * n)));
+    }
   }
   skin_ = s.sph.skin * h_min;
   periodic_ = scenePeriodic(s);
   mirror_ = sceneMirror(s);
   bond_bounds_.resize(kBondStride * static_cast<Index>(s.parts.size()));
-  for (Index p = 0; p < static_cast<Index>(s.parts.size()); ++p) {
-    bond_bounds_[kBondStride * p] = s.parts[p].sph.hmin;
-    bond_bounds_[kBondStride * p + 1] = s.parts[p].sph.hmax;
+  {
+    auto bb = hostEdit(bond_bounds_);
+    for (Index p = 0; p < static_cast<Index>(s.parts.size()); ++p) {
+      bb[kBondStride * p] = s.parts[p].sph.hmin;
+      bb[kBondStride * p + 1] = s.parts[p].sph.hmax;
+    }
   }
   indexBonded(st);
   has_bonding_ = bonded_count_ > 0;
@@ -92,39 +102,50 @@ void SphSystem<Exec>::indexPasses(State& st) {
   // once per build).
   if (bonded_count_ == 0 && dead_count_ == 0) return;  // every particle, in P.all() order
   ParticleState& P = st.particles;
-  const HexState& H = st.hexes;
-  const auto count = neighbors_.counts();
+  const auto count = hostRead(neighbors_.countArray());
+  const auto status = hostRead(P.status());
+  const auto parent = hostRead(P.parent());
+  const auto conn = hostRead(st.hexes.connectivity());
   std::vector<Index> ids;
   ids.reserve(static_cast<std::size_t>(free_count_));
   const Index nn = bonded_count_ > 0 ? st.nodes.size() : 0;
   node_bond_offset_.resize(nn + 1);
-  node_bond_offset_.fill(0);
-  for (Index i = 0; i < P.size(); ++i) {
-    if (P.status()[i] == kParticleDead) continue;  // out of the sums
-    if (P.status()[i] != kParticleBonded) {
+  auto offset = hostEdit(node_bond_offset_);
+  std::fill(offset.begin(), offset.end(), 0);
+  {
+    auto a = hostEdit(P.acceleration());
+    auto grad = hostEdit(P.velocityGradient());
+    auto heating = hostEdit(P.heating());
+    for (Index i = 0; i < P.size(); ++i) {
+      if (status[i] == kParticleDead) continue;  // out of the sums
+      if (status[i] != kParticleBonded) {
+        ids.push_back(i);
+        continue;
+      }
+      if (count[i] == 0) {
+        for (int k = 0; k < 3; ++k) a[3 * i + k] = 0.0;
+        for (int c = 0; c < 9; ++c) grad[9 * i + c] = 0.0;
+        heating[i] = 0.0;
+        continue;
+      }
       ids.push_back(i);
-      continue;
+      const Index e = parent[i];
+      for (int I = 0; I < 8; ++I) ++offset[conn[8 * e + I] + 1];
     }
-    if (count[i] == 0) {
-      for (int a = 0; a < 3; ++a) P.acceleration()[3 * i + a] = 0.0;
-      for (int c = 0; c < 9; ++c) P.velocityGradient()[9 * i + c] = 0.0;
-      P.heating()[i] = 0.0;
-      continue;
-    }
-    ids.push_back(i);
-    const Index e = P.parent()[i];
-    for (int I = 0; I < 8; ++I) ++node_bond_offset_[H.connectivity()[8 * e + I] + 1];
   }
-  for (Index n = 0; n < nn; ++n) node_bond_offset_[n + 1] += node_bond_offset_[n];
-  node_bond_.resize(node_bond_offset_[nn]);
-  std::vector<Index> nfill(node_bond_offset_.data(), node_bond_offset_.data() + nn);
-  for (Index i = 0; i < P.size(); ++i) {
-    if (P.status()[i] != kParticleBonded || count[i] == 0) continue;
-    const Index e = P.parent()[i];
-    for (int I = 0; I < 8; ++I) node_bond_[nfill[H.connectivity()[8 * e + I]]++] = 8 * i + I;
+  for (Index n = 0; n < nn; ++n) offset[n + 1] += offset[n];
+  node_bond_.resize(offset[nn]);
+  std::vector<Index> nfill(offset.begin(), offset.begin() + nn);
+  {
+    auto bond = hostEdit(node_bond_);
+    for (Index i = 0; i < P.size(); ++i) {
+      if (status[i] != kParticleBonded || count[i] == 0) continue;
+      const Index e = parent[i];
+      for (int I = 0; I < 8; ++I) bond[nfill[conn[8 * e + I]]++] = 8 * i + I;
+    }
   }
   pass_ids_.resize(static_cast<Index>(ids.size()));
-  std::copy(ids.begin(), ids.end(), pass_ids_.begin());
+  std::copy(ids.begin(), ids.end(), hostEdit(pass_ids_).begin());
 }
 
 template <class Exec>
@@ -134,7 +155,13 @@ void SphSystem<Exec>::buildNeighbors(State& st) {
   // A periodic axis must be longer than twice the largest interaction radius, or a particle
   // would meet two images of one neighbour (only the nearest is summed).
   Real h_max = 0.0;
-  for (Index i = 0; i < P.size(); ++i) h_max = std::max(h_max, P.smoothingLength()[i]);
+  {
+    const auto h = P.smoothingLength().cview();
+    parallel_reduce<Exec>(
+        "ejecta::sph::largest_h", P.all(), [=](Index i, Real& m) { m = h[i] > m ? h[i] : m; },
+        Max<Real>(h_max));
+    h_max = std::max(h_max, 0.0);
+  }
   for (int a = 0; a < 3; ++a)
     if (periodic_.on[a] && 2.0 * (2.0 * h_max + skin_) > periodic_.len[a]) {
       std::ostringstream os;
@@ -163,15 +190,19 @@ bool SphSystem<Exec>::markDead(State& st) {
   const scene::SphConfig& c = scene_->sph;
   if (!c.dead_above && !c.dead_isolated) return false;
   ParticleState& P = st.particles;
-  const auto count = neighbors_.counts();
+  const auto count = hostRead(neighbors_.countArray());
+  const auto x = hostRead(P.position());
+  auto status = hostEdit(P.status());
+  auto a = hostEdit(P.acceleration());
+  auto heating = hostEdit(P.heating());
   Index fresh = 0;
   for (Index i = 0; i < P.size(); ++i) {
-    if (P.status()[i] != kParticleActive) continue;
-    const bool above = c.dead_above && P.position()[3 * i + 2] > *c.dead_above;
+    if (status[i] != kParticleActive) continue;
+    const bool above = c.dead_above && x[3 * i + 2] > *c.dead_above;
     if (above || (c.dead_isolated && count[i] == 0)) {
-      P.status()[i] = kParticleDead;
-      for (int a = 0; a < 3; ++a) P.acceleration()[3 * i + a] = 0.0;
-      P.heating()[i] = 0.0;
+      status[i] = kParticleDead;
+      for (int k = 0; k < 3; ++k) a[3 * i + k] = 0.0;
+      heating[i] = 0.0;
       ++fresh;
     }
   }
@@ -191,7 +222,8 @@ bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
   const Index every = scene_->sph.reorder;
   if (every > 0 && (neighbors_.stats().builds % every) == 0) {
     // Particles in cell order within each part (groups keep their ranges).
-    P.permute(neighbors_.cellOrder(P.position(), P.smoothingLength(), P.part()));
+    last_order_ = neighbors_.cellOrder(P.position(), P.smoothingLength(), P.part());
+    P.permute(last_order_);
     permuted = true;
     indexBonded(st);
   }
@@ -299,8 +331,10 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   if (best.loc >= 0 && best.val < 0.0) reportFailure(st, best.loc);
   bondedReactions(st);
   if (born_) {
-    for (Index i = 0; i < P.size(); ++i)
-      if (P.status()[i] == kParticleBorn) P.status()[i] = kParticleActive;
+    const auto status = P.status().view();
+    parallel_for<Exec>("ejecta::sph::born_to_active", P.all(), [=](Index i) {
+      if (status[i] == kParticleBorn) status[i] = kParticleActive;
+    });
     born_ = false;
   }
   if (best.loc < 0) return {};
@@ -331,10 +365,11 @@ void SphSystem<Exec>::reportFailure(const State& st, Index i) const {
   const ParticleState& P = st.particles;
   std::ostringstream os;
   os.precision(6);
-  os << "particle " << P.globalId()[i] << " of part '" << scene_->parts[P.part()[i]].name
+  const Index part = hostRead(P.part())[i];
+  os << "particle " << hostRead(P.globalId())[i] << " of part '" << scene_->parts[part].name
      << "' has a non-finite state at t = " << st.clock.time << " s (cycle " << st.clock.cycle
      << ")";
-  throw NumericalFailure(os.str(), i, P.part()[i], st.clock.time);
+  throw NumericalFailure(os.str(), i, part, st.clock.time);
 }
 
 template <class Exec>

@@ -26,8 +26,10 @@ class SphSystem {
   /// Per-part constants and models, the skin, the first neighbour lists.
   void setup(const scene::Scene& s, State& st);
   /// Rebuilds the lists when particles moved past the skin, re-sorting the particles by cell
-  /// every `reorder_interval` builds; true when the particles were permuted.
+  /// every `reorder_interval` builds; true when the particles were permuted (new particle i
+  /// is old particle lastOrder()[i]).
   bool maintainNeighbors(State& st, Real dt);
+  const std::vector<Index>& lastOrder() const { return last_order_; }
   /// Velocity gradient, material, forces (into the particles' acceleration) at the state's
   /// time for the step dt just taken. Returns the smallest CFL step (kind None without one).
   /// Throws NumericalFailure for a particle with a non-finite state.
@@ -95,6 +97,7 @@ class SphSystem {
   Array<Real> part_params_{"ejecta::sph::part_params"};
   int uniform_kernel_ = -1;  ///< the particle parts' common kernel, -1 when they differ
   std::vector<Index> part_memory_;
+  std::vector<Index> last_order_;                        ///< the last re-sort's permutation
   Array<Real> bond_bounds_{"ejecta::sph::bond_bounds"};  ///< kBondStride per part
   Index bonded_count_ = 0, free_count_ = 0, dead_count_ = 0;
   bool has_bonding_ = false;  ///< the scene starts with bonded particles

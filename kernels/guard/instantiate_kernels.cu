@@ -1,5 +1,6 @@
 // Portability guard: instantiates every kernel functor inside a __global__ function so that nvcc
 // generates (and checks) device code for it. Compile only; nothing here runs.
+#include "kernels/contact/force_gather.hpp"
 #include "kernels/contact/penalty.hpp"
 #include "kernels/fem/hex8_element_update.hpp"
 #include "kernels/materials/elastic.hpp"
@@ -77,5 +78,19 @@ template __global__ void minLocKernel(sph::SphForce, Index, ValLoc<Real>*);
 template __global__ void forKernel(contact::CountCandidates, Index);
 template __global__ void forKernel(contact::FillCandidates, Index);
 template __global__ void minLocKernel(contact::PenaltyForce, Index, ValLoc<Real>*);
+template __global__ void forKernel(contact::CountSlavesBySegment, Index);
+template __global__ void forKernel(contact::FillSlavesBySegment, Index);
+template __global__ void forKernel(contact::SortBucket, Index);
+template __global__ void forKernel(contact::ApplySlaveForces, Index);
+template __global__ void forKernel(contact::GatherMasterForces, Index);
+
+template <class F, class T>
+__global__ void accumulateKernel(F f, Index n, T* out) {
+  const Index i = static_cast<Index>(blockIdx.x * blockDim.x + threadIdx.x);
+  T acc{};
+  if (i < n) f(i, acc);
+  if (i == 0) *out = acc;
+}
+template __global__ void accumulateKernel(contact::SumPassTotals, Index, contact::PassTotals*);
 
 }  // namespace ejecta::guard

@@ -19,6 +19,19 @@ driver::Backend testBackend();
 /// Threads from OMP_NUM_THREADS (0 when unset: the OpenMP default).
 int testThreads();
 
+/// f(Space{}) for the test backend's execution space (its thread count set).
+template <class F>
+void onTestBackend(F&& f) {
+  if (testBackend() == driver::Backend::Serial) {
+    f(Serial{});
+  } else {
+#if defined(EJECTA_HAVE_OPENMP)
+    if (testThreads() > 0) OpenMP::setThreads(testThreads());
+    f(OpenMP{});
+#endif
+  }
+}
+
 /// Parses a deck given as text (name used in messages) into a validated scene.
 scene::Scene sceneFromString(const std::string& text, const std::string& name = "test.toml");
 

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "backends/array.hpp"
 #include "backends/atomic.hpp"
@@ -14,17 +15,7 @@
 namespace ejecta {
 namespace {
 
-template <class F>
-void onTestBackend(F&& f) {
-  if (test::testBackend() == driver::Backend::Serial) {
-    f(Serial{});
-  } else {
-#if defined(EJECTA_HAVE_OPENMP)
-    if (test::testThreads() > 0) OpenMP::setThreads(test::testThreads());
-    f(OpenMP{});
-#endif
-  }
-}
+using test::onTestBackend;
 
 TEST(Backends, ParallelForWritesEveryEntryOnce) {
   onTestBackend([](auto exec) {
@@ -161,6 +152,52 @@ TEST(Backends, DeepCopyAndFence) {
   for (Index i = 0; i < a.size(); ++i) EXPECT_EQ(b[i], a[i]);
   const View<const Real> v = b.view().asConst();
   EXPECT_EQ(v[999], 499.5);
+}
+
+// Arrays in a space host code may not index: no element access compiles, only mirrors.
+template <class A>
+concept HostIndexable = requires(A& a) {
+  a[0];
+};
+template <class A>
+concept HostPointer = requires(const A& a) {
+  a.data();
+};
+static_assert(!HostIndexable<Array<Real, CheckedDeviceSpace>>);
+static_assert(!HostPointer<Array<Real, CheckedDeviceSpace>>);
+static_assert(HostIndexable<Array<Real, HostSpace>> && HostPointer<Array<Real, HostSpace>>);
+
+TEST(Backends, MirrorsOfDeviceArraysAreCopiesThatReachTheArray) {
+  Array<Real, CheckedDeviceSpace> d("ejecta::test::device", 100, 1.0);
+  {
+    auto e = hostEdit(d);
+    for (Index i = 0; i < e.size(); ++i) e[i] = 2.0 * i;
+    // Not yet in the array: the mirror is a copy until it closes.
+    EXPECT_EQ(hostRead(d)[7], 1.0);
+  }
+  const auto r = hostRead(d);
+  for (Index i = 0; i < r.size(); ++i) ASSERT_EQ(r[i], 2.0 * i);
+  std::vector<Index> src{4, 5, 6};
+  Array<Index, CheckedDeviceSpace> di("ejecta::test::device_ids");
+  assignFromHost<Index>(di, src);
+  EXPECT_EQ(di.size(), 3);
+  EXPECT_EQ(hostRead(di)[2], 6);
+  // A kernel view works on it (host memory standing in for a device's).
+  Index sum = 0;
+  const auto v = di.cview();
+  parallel_reduce<Serial>(
+      "ejecta::test::device_sum", Range{0, 3}, [=](Index i, Index& s) { s += v[i]; },
+      Sum<Index>(sum));
+  EXPECT_EQ(sum, 15);
+}
+
+TEST(Backends, MirrorsOfHostArraysAreTheArrayItself) {
+  Array<Real, HostSpace> h("ejecta::test::host", 10, 3.0);
+  auto e = hostEdit(h);
+  EXPECT_EQ(e.data(), h.data());
+  e[3] = 4.0;
+  EXPECT_EQ(h[3], 4.0);  // no copy, so no wait
+  EXPECT_EQ(hostRead(h).data(), h.data());
 }
 
 TEST(Backends, ArrayIsLabelledAndAligned) {

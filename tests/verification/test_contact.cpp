@@ -608,3 +608,32 @@ TEST(Contact, RcforcMeanForceIntegratesToTheImpulse) {
 
 }  // namespace
 }  // namespace ejecta
+
+namespace ejecta {
+namespace {
+
+// Regression (issue 12's re-sort defect): when the particles were re-sorted by cell, contact
+// kept each slave's held records (held stiffness, segment) at the slave's array slot, so they
+// passed to whichever particle the sort put there. They follow the particles now. The quarter
+// land mine to 60 us (soil particles of many masses on the plate through many re-sorts) with
+// re-sorting every 7 builds against none: the plate's impulse may differ by round-off only
+// (the sums run in another order). Measured: 1.2e-13 relative after the fix, 2.1e-6 before
+// (0.8543247 N s without re-sorting, 0.8543265 with). The bound 1e-10 lies between.
+TEST(Contact, HeldRecordsFollowTheParticlesThroughAReSort) {
+  auto impulse = [](const std::string& reorder) {
+    io::Deck deck =
+        io::Deck::fromFile(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
+    deck.applyOverride("run.end_time=\"60 us\"");
+    deck.applyOverride("sph.reorder_interval=" + reorder);
+    const scene::Scene s = scene::buildScene(deck);
+    auto solver = test::makeTestSolver(s);
+    test::runToEnd(*solver);
+    return solver->contact().reports()[0].impulse[2];
+  };
+  const Real none = impulse("0"), every7 = impulse("7");
+  ASSERT_GT(std::fabs(none), 0.5);  // the soil has loaded the plate
+  EXPECT_LT(std::fabs(every7 - none), 1e-10 * std::fabs(none)) << none << " vs " << every7;
+}
+
+}  // namespace
+}  // namespace ejecta

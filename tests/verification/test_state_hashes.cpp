@@ -45,6 +45,11 @@ const std::vector<Case>& cases() {
       {"contact_plate.toml", {}, 120},
       {"charge_conversion.toml", {}, 0},
       {"bonded_impact.toml", {}, 0},
+      // Without re-sorting: these two were recorded by the build before the memory-space and
+      // contact-gather refactor (D-46, D-47), which must keep them; the re-sort fix of the
+      // same change moved the rows above that re-sort.
+      {"contact_plate.toml", {"sph.reorder_interval=0"}, 0},
+      {"charge_conversion.toml", {"sph.reorder_interval=0"}, 0},
   };
   return c;
 }

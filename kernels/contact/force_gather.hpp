@@ -1,0 +1,147 @@
+/// \file
+/// Contact force application as a gather (like the corner gather of the hexahedra): each
+/// slave's force f_q goes to the slave itself (+f_q) and, against a deformable master, to the
+/// four nodes of the segment it touches (-N_v f_q). Slaves are bucketed by segment per pass
+/// (counting fill, then each bucket sorted by slave index); every master node then adds its
+/// shares in slave order, its own slave force (when it is a slave of the side too) at its place
+/// in that order. That is the order a serial loop over the slaves adds them in, so the node
+/// forces are bit-identical to it for any thread count.
+#pragma once
+
+#include "backends/atomic.hpp"
+#include "backends/macros.hpp"
+#include "backends/types.hpp"
+#include "backends/view.hpp"
+#include "kernels/contact/penalty.hpp"
+
+namespace ejecta::contact {
+
+/// Faces one master node may lie on (a hexahedral surface has at most 8 at a node; the
+/// set-up refuses more).
+inline constexpr int kMaxNodeFaces = 32;
+
+/// count[g] = slaves touching segment g this pass.
+struct CountSlavesBySegment {
+  View<const Index> seg;  ///< per slave: the segment, or < 0
+  View<Index> count;
+  EJ_INLINE void operator()(Index q) const {
+    if (seg[q] >= 0) atomic_add(&count[seg[q]], Index(1));
+  }
+};
+
+/// Each touching slave into its segment's bucket (cursor: the buckets' starts on entry).
+struct FillSlavesBySegment {
+  View<const Index> seg;
+  View<Index> cursor;
+  View<Index> bucket;
+  EJ_INLINE void operator()(Index q) const {
+    if (seg[q] >= 0) bucket[atomic_fetch_add(&cursor[seg[q]], Index(1))] = q;
+  }
+};
+
+/// Bucket g sorted by slave index (insertion sort: a bucket holds a few slaves).
+struct SortBucket {
+  View<const Index> offset;
+  View<Index> bucket;
+  EJ_INLINE void operator()(Index g) const {
+    for (Index i = offset[g] + 1; i < offset[g + 1]; ++i) {
+      const Index q = bucket[i];
+      Index j = i;
+      for (; j > offset[g] && bucket[j - 1] > q; --j) bucket[j] = bucket[j - 1];
+      bucket[j] = q;
+    }
+  }
+};
+
+/// Slave q's force onto the slave (+f_q), for the slaves whose node gets no master share
+/// (the others are added by GatherMasterForces, in order).
+struct ApplySlaveForces {
+  View<const Index> ids, seg;
+  View<const std::uint8_t> on_master;  ///< per slave: its node is a master node (or empty)
+  View<const Real> force;
+  View<Real> dest;  ///< node or particle forces, 3 per entity
+  EJ_INLINE void operator()(Index q) const {
+    if (seg[q] < 0 || (!on_master.empty() && on_master[q])) return;
+    for (int a = 0; a < 3; ++a) dest[3 * ids[q] + a] += force[3 * q + a];
+  }
+};
+
+/// Master node m: -N_v f_q for every slave q on one of its faces (face entries 4 g + v, the
+/// node being vertex v of segment g), in increasing q, with +f_self at its place.
+struct GatherMasterForces {
+  View<const Index> master_nodes, face_offset, face;
+  View<const Index> bucket_offset, bucket;
+  View<const Index> self_slot;  ///< per master node: its slave index in the side, or -1
+  View<const Index> seg;
+  View<const Real> force, coord;
+  View<Real> node_force;
+  EJ_INLINE void operator()(Index m) const {
+    const Index n = master_nodes[m], f0 = face_offset[m];
+    const int nf = static_cast<int>(face_offset[m + 1] - f0);
+    Index cur[kMaxNodeFaces], end[kMaxNodeFaces];
+    for (int k = 0; k < nf; ++k) {
+      const Index g = face[f0 + k] / 4;
+      cur[k] = bucket_offset[g];
+      end[k] = bucket_offset[g + 1];
+    }
+    const Index self = self_slot.empty() ? Index(-1) : self_slot[m];
+    bool self_due = self >= 0 && seg[self] >= 0;
+    Real f[3] = {node_force[3 * n], node_force[3 * n + 1], node_force[3 * n + 2]};
+    for (;;) {
+      Index q = -1;
+      int kq = -1;
+      for (int k = 0; k < nf; ++k)
+        if (cur[k] < end[k] && (q < 0 || bucket[cur[k]] < q)) q = bucket[cur[k]], kq = k;
+      if (self_due && (q < 0 || self <= q)) {  // the slave's own force comes first at its q
+        for (int a = 0; a < 3; ++a) f[a] += force[3 * self + a];
+        self_due = false;
+        continue;
+      }
+      if (kq < 0) break;
+      Real N[4];
+      quadShape(coord[2 * q], coord[2 * q + 1], N);
+      const int v = static_cast<int>(face[f0 + kq] % 4);
+      for (int a = 0; a < 3; ++a) f[a] -= N[v] * force[3 * q + a];
+      ++cur[kq];
+    }
+    for (int a = 0; a < 3; ++a) node_force[3 * n + a] = f[a];
+  }
+};
+
+/// The pass's totals over the slaves: touching and punched-through counts, deepest
+/// penetration and the sum of the slave forces (what the master receives, negated).
+struct PassTotals {
+  Index active = 0;
+  Index punched = 0;
+  Real max_penetration = 0;
+  Real force[3] = {0, 0, 0};
+};
+
+struct PassTotalsReducer {
+  using value_type = PassTotals;
+  PassTotals& result;
+  static PassTotals identity() { return {}; }
+  static void join(PassTotals& a, const PassTotals& b) {
+    a.active += b.active, a.punched += b.punched;
+    a.max_penetration =
+        b.max_penetration > a.max_penetration ? b.max_penetration : a.max_penetration;
+    for (int k = 0; k < 3; ++k) a.force[k] += b.force[k];
+  }
+};
+
+struct SumPassTotals {
+  View<const Index> seg;
+  View<const Real> force, penetration;
+  EJ_INLINE void operator()(Index q, PassTotals& t) const {
+    const Index g = seg[q];
+    if (g < 0) {
+      t.punched += g == kPunchedThrough ? 1 : 0;
+      return;
+    }
+    ++t.active;
+    if (penetration[q] > t.max_penetration) t.max_penetration = penetration[q];
+    for (int a = 0; a < 3; ++a) t.force[a] += force[3 * q + a];
+  }
+};
+
+}  // namespace ejecta::contact
