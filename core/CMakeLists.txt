@@ -30,6 +30,7 @@ add_library(ejecta_core
   contact/rigid_target.cpp
   contact/cor_probe.cpp
   contact/contact_system.cpp
+  contact/contact_search.cpp
   contact/slave_changes.cpp
   driver/solver.cpp
   driver/run.cpp
