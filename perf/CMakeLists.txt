@@ -3,6 +3,12 @@
 add_executable(bench_hex_cycle bench_hex_cycle.cpp)
 target_link_libraries(bench_hex_cycle PRIVATE ejecta_core benchmark::benchmark ejecta_warnings)
 target_compile_definitions(bench_hex_cycle PRIVATE EJECTA_COMMIT_FOR_BENCH="${EJECTA_GIT_COMMIT}")
+# The perf tier's self-test (perf/RESULTS.md): a build whose hex cycle benchmark runs three
+# cycles per counted one must fail the tier.
+option(EJECTA_PERF_SELFTEST_SLOWDOWN "bench_hex_cycle counts three cycles as one (perf tier self-test)" OFF)
+if(EJECTA_PERF_SELFTEST_SLOWDOWN)
+  target_compile_definitions(bench_hex_cycle PRIVATE EJECTA_PERF_SELFTEST_SLOWDOWN=1)
+endif()
 set_target_properties(bench_hex_cycle PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_executable(bench_sph bench_sph.cpp)
 target_link_libraries(bench_sph PRIVATE ejecta_core benchmark::benchmark ejecta_warnings)
@@ -16,3 +22,6 @@ set_target_properties(bench_output PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_B
 add_executable(bench_hybrid bench_hybrid.cpp)
 target_link_libraries(bench_hybrid PRIVATE ejecta_core benchmark::benchmark ejecta_warnings)
 set_target_properties(bench_hybrid PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_executable(bench_machine bench_machine.cpp)
+target_link_libraries(bench_machine PRIVATE ejecta_backends benchmark::benchmark ejecta_warnings)
+set_target_properties(bench_machine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

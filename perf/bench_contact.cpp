@@ -5,6 +5,8 @@
 /// rigid, or deformable (steel): then every slave's force is also gathered onto the face nodes.
 #include <benchmark/benchmark.h>
 
+#include "perf/bench_common.hpp"
+
 #include <sstream>
 
 #include "core/contact/contact_system.hpp"
@@ -92,19 +94,19 @@ BENCHMARK(BM_ContactForce)
     ->ArgNames({"n", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
-    ->MinTime(0.5);
+    ->MinTime(ejecta::perf::minTime(0.5));
 BENCHMARK(BM_ContactForceDeformable)
     ->ArgsProduct({{100, 316, 1000}, {1, 2}})
     ->ArgNames({"n", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
-    ->MinTime(0.5);
+    ->MinTime(ejecta::perf::minTime(0.5));
 BENCHMARK(BM_ContactSearchAndForce)
     ->ArgsProduct({{100, 316, 1000}, {1, 2}})
     ->ArgNames({"n", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
-    ->MinTime(0.5);
+    ->MinTime(ejecta::perf::minTime(0.5));
 
 }  // namespace
 

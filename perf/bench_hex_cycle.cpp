@@ -4,6 +4,8 @@
 /// Figure of merit: ns per element-cycle; also state bytes per element.
 #include <benchmark/benchmark.h>
 
+#include "perf/bench_common.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <sstream>
@@ -64,7 +66,13 @@ void BM_HexCycle(benchmark::State& state) {
       driver::makeSolver(s, threads == 0 ? driver::Backend::Serial : driver::Backend::OpenMP,
                          threads == 0 ? 1 : threads);
   for (int k = 0; k < 50; ++k) solver->step();  // warm caches and get plasticity going
-  for (auto _ : state) solver->step();
+  for (auto _ : state) {
+    solver->step();
+#if defined(EJECTA_PERF_SELFTEST_SLOWDOWN)
+    solver->step();  // the perf tier's self-test: every counted cycle costs three
+    solver->step();
+#endif
+  }
   const double ne = double(solver->hexes().size());
   state.counters["ns_per_element_cycle"] =
       benchmark::Counter(double(state.iterations()) * ne * 1e-9,
@@ -82,7 +90,7 @@ BENCHMARK(BM_HexCycle)
     ->ArgNames({"n", "threads", "material"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
-    ->MinTime(1.0)
+    ->MinTime(ejecta::perf::minTime(1.0))
     ->ComputeStatistics("min",
                         [](const std::vector<double>& v) {
                           return *std::min_element(v.begin(), v.end());

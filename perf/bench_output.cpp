@@ -4,6 +4,8 @@
 /// fields). Snapshots go to a temporary folder that is removed afterwards.
 #include <benchmark/benchmark.h>
 
+#include "perf/bench_common.hpp"
+
 #include <filesystem>
 #include <sstream>
 
@@ -56,7 +58,7 @@ BENCHMARK(BM_FieldSnapshot)
     ->ArgNames({"particles", "float32"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
-    ->MinTime(2.0);
+    ->MinTime(ejecta::perf::minTime(2.0));
 
 }  // namespace
 

@@ -5,6 +5,8 @@
 /// against 1.2); and the neighbour-list build alone.
 #include <benchmark/benchmark.h>
 
+#include "perf/bench_common.hpp"
+
 #include <sstream>
 
 #include "core/driver/solver.hpp"
@@ -100,13 +102,13 @@ BENCHMARK(BM_SphCycle)
     ->ArgNames({"n", "threads", "variant"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
-    ->MinTime(1.0);
+    ->MinTime(ejecta::perf::minTime(1.0));
 BENCHMARK(BM_NeighborBuild)
     ->ArgsProduct({{32}, {kUniform60, kMixed}})
     ->ArgNames({"n", "variant"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
-    ->MinTime(1.0);
+    ->MinTime(ejecta::perf::minTime(1.0));
 
 }  // namespace
 
