@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages Ejecta's build needs, only those missing ('apt-get update'
 # once, and only when something is missing). Idempotent: a second run touches nothing.
-# Required packages must install; optional ones (MPI, FFTW, matplotlib) only warn.
+# Required packages must install (python3: the perf tier's report); optional ones (MPI, FFTW,
+# matplotlib) only warn.
 set -euo pipefail
 
 required=(
   cmake g++ make pkg-config
   libeigen3-dev libhdf5-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev python3
 )
 optional=(libopenmpi-dev openmpi-bin libfftw3-dev python3-matplotlib)
 
