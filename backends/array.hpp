@@ -160,12 +160,6 @@ class HostMirror {
   T& operator[](Index i) const { return data_[i]; }
   T* begin() const { return data_; }
   T* end() const { return data_ + size_; }
-  std::span<T> span() const { return {data_, static_cast<std::size_t>(size_)}; }
-  operator std::span<T>() const { return span(); }  // NOLINT(google-explicit-constructor)
-  operator std::span<const T>() const               // NOLINT(google-explicit-constructor)
-      requires(!std::is_const_v<T>) {
-    return {data_, static_cast<std::size_t>(size_)};
-  }
 
  private:
   Source* src_;

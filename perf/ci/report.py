@@ -10,7 +10,6 @@ import json
 import math
 import os
 import re
-import statistics
 import subprocess
 import sys
 
