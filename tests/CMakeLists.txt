@@ -39,6 +39,7 @@ endfunction()
 
 ejecta_add_test(test_backends SOURCES unit/test_backends.cpp BACKENDS LABELS unit)
 ejecta_add_test(test_contact_gather SOURCES unit/test_contact_gather.cpp BACKENDS LABELS unit)
+ejecta_add_test(test_contact_geometry SOURCES unit/test_contact_geometry.cpp LABELS unit)
 ejecta_add_test(test_field_output SOURCES unit/test_field_output.cpp LABELS unit)
 ejecta_add_test(test_buried_charge_mesh SOURCES unit/test_buried_charge_mesh.cpp LABELS unit)
 ejecta_add_test(test_paraview SOURCES validation/test_paraview.cpp LABELS slow)
@@ -73,6 +74,7 @@ ejecta_add_test(test_detonation SOURCES validation/test_detonation.cpp LABELS va
 ejecta_add_test(test_conversion_energy SOURCES validation/test_conversion_energy.cpp LABELS validation)
 ejecta_add_test(test_landmine_findings SOURCES validation/test_landmine_findings.cpp LABELS validation)
 ejecta_add_test(test_landmine_phases SOURCES validation/test_landmine_phases.cpp LABELS validation)
+ejecta_add_test(test_landmine_containment SOURCES validation/test_landmine_containment.cpp LABELS validation)
 ejecta_add_test(test_rubber_rings SOURCES validation/test_rubber_rings.cpp LABELS "validation;slow"
                 TIMEOUT 3600)
 ejecta_add_test(test_taylor_bar SOURCES validation/test_taylor_bar.cpp LABELS validation)

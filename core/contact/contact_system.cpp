@@ -45,6 +45,8 @@ void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
     targets_.push_back(std::move(t));
   }
   planes_ = s.symmetry;
+  for (const scene::ContactDef& def : s.contacts)
+    if (def.faces == scene::ContactFaces::Plain && plain_.empty()) plain_ = plainElements(s);
   for (const scene::ContactDef& def : s.contacts) addContact(s, def, nodes, particles);
   ties_.setup(s);
   if (ties_.size() > 0) needNodeForces(node_force_, nodes.size());
@@ -97,8 +99,8 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
       c.target = static_cast<int>(targets_.size()) - 1;
     }
   }
-  std::vector<Index> seg =
-      scene::facesOffSymmetryPlanes(s.symmetry, outerFaces(s.mesh, def.surface), s.mesh.x.data());
+  std::vector<Index> seg = scene::facesOffSymmetryPlanes(
+      s.symmetry, outerFaces(s.mesh, def.surface, body(def)), s.mesh.x.data());
   if (def.surface_normal) seg = facesFacing(seg, s.mesh.x.data(), *def.surface_normal);
   if (seg.empty())
     throw io::DeckError(s.deck_path + ":1:1: error: contact '" + def.name + "': no face of part '" +
@@ -297,10 +299,36 @@ Real ContactSystem::power(const NodeState& nodes, const ParticleState& particles
 }
 
 template <class Exec>
+Real ContactSystem::contactPower(const Contact& c, const NodeState& nodes,
+                                 const ParticleState& particles) const {
+  Real p = 0.0;
+  for (int k = 0; k < c.n_sides; ++k) {
+    const Side& sd = c.sides[k];
+    SidePower f{sd.ids.cview(),
+                sd.seg.cview(),
+                c.seg.cview(),
+                sd.force.cview(),
+                sd.coord.cview(),
+                sd.particles ? particles.velocity().cview() : nodes.velocity().cview(),
+                nodes.velocity().cview(),
+                {0, 0, 0},
+                c.target >= 0 ? 1 : 0};
+    if (c.target >= 0)
+      for (int a = 0; a < 3; ++a) f.rigid_v[a] = targets_[c.target].V[a];
+    Real ps = 0.0;
+    parallel_reduce<Exec>("ejecta::contact::side_power", Range{0, sd.ids.size()}, f, Sum<Real>(ps));
+    p += ps;
+  }
+  return p;
+}
+
+template <class Exec>
 Real ContactSystem::beginStep(NodeState& nodes, const ParticleState& particles, Real dt_avg,
                               Real dt, const Real gravity[3]) {
-  for (Contact& c : contacts_)
+  for (Contact& c : contacts_) {
     for (int a = 0; a < 3; ++a) c.impulse[a] += c.force[a] * dt_avg;
+    c.power_old = contactPower<Exec>(c, nodes, particles);
+  }
   power_old_ = power<Exec>(nodes, particles);
   return advanceTargets(targets_, nodes, dt_avg, dt, gravity);
 }
@@ -311,6 +339,8 @@ void ContactSystem::endStep(const NodeState& nodes, const ParticleState& particl
   // The contact forces of the pass did work F . (v^{n-1/2} + v^{n+1/2}) / 2 dt_avg on every
   // entity they act on; what the entities gained the contact springs and dampers lost.
   energy_ -= 0.5 * (power_old_ + power<Exec>(nodes, particles)) * dt_avg;
+  for (Contact& c : contacts_)
+    c.energy -= 0.5 * (c.power_old + contactPower<Exec>(c, nodes, particles)) * dt_avg;
 }
 
 void ContactSystem::clearForces() {
@@ -340,6 +370,7 @@ std::vector<ContactReport> ContactSystem::reports() const {
     r.max_penetration = c.max_penetration;
     r.builds = c.builds;
     r.punched = c.punched;
+    r.energy = c.energy;
     out.push_back(r);
   }
   return out;

@@ -86,6 +86,7 @@ class ContactSystem {
       ar.scalar(p + "active", c.active), ar.scalar(p + "builds", c.builds);
       ar.scalar(p + "max_penetration", c.max_penetration);
       ar.scalar(p + "punched_through", c.punched);
+      ar.scalar(p + "energy", c.energy), ar.scalar(p + "power_old", c.power_old);
       for (int k = 0; k < c.n_sides; ++k) {
         Side& sd = c.sides[k];
         const std::string q = p + "side" + std::to_string(k) + "/";
@@ -175,17 +176,22 @@ class ContactSystem {
     Index active = 0, builds = 0;
     std::int64_t punched = 0;  ///< slaves that punched through (over the run)
     Real max_penetration = 0;
+    Real energy = 0, power_old = 0;  ///< this contact's share of the contact energy
   };
 
   void addContact(const scene::Scene& s, const scene::ContactDef& def, const NodeState& nodes,
                   const ParticleState& particles);
+  /// The elements whose outer faces make the contact's surface (null: all of its part's).
+  const std::uint8_t* body(const scene::ContactDef& def) const {
+    return def.faces == scene::ContactFaces::Plain ? plain_.data() : nullptr;
+  }
   /// Every particle of the contact's parts as a slave, in index order; returns the largest
   /// slave thickness.
   static Real fillParticleSide(Side& sd, const scene::ContactDef& def,
                                const ParticleState& particles);
   /// Adds to def the converting parts whose nodes are among its node-set slaves (their
-  /// particles become particle slaves); returns the largest thickness those particles will
-  /// have (spacing: the element's extent over nq).
+  /// particles become particle slaves); returns the largest thickness the particles of its
+  /// converting particle parts will have (spacing: the element's extent over nq).
   static Real adoptConvertingParts(const scene::Scene& s, scene::ContactDef& def);
   /// The sorted, unique nodes of the contact's segments and the faces of each.
   static void setMasterNodes(Contact& c);
@@ -218,11 +224,17 @@ class ContactSystem {
                         const ParticleState& particles) const;
   template <class Exec>
   Real power(const NodeState& nodes, const ParticleState& particles) const;
+  /// Contact c's share of power(): its pass forces times the slaves' velocities relative to
+  /// the master.
+  template <class Exec>
+  Real contactPower(const Contact& c, const NodeState& nodes, const ParticleState& particles) const;
 
   std::vector<Contact> contacts_;
   TiedContact ties_;
   std::vector<RigidTarget> targets_;
   std::vector<scene::SymmetryPlane> planes_;  ///< faces on them are not surface
+  /// Per element, 1 for a plain element (set up only when a contact's faces are "plain").
+  std::vector<std::uint8_t> plain_;
   CorProbes probes_;
   Array<Real> node_force_{"ejecta::contact::node_force"};
   Array<Real> particle_force_{"ejecta::contact::particle_force"};

@@ -39,11 +39,13 @@ std::vector<Index> convertingSlaveParts(const scene::Scene& s, const scene::Cont
 }  // namespace
 
 Real ContactSystem::adoptConvertingParts(const scene::Scene& s, scene::ContactDef& def) {
-  Real t_born = 0.0;
-  for (Index p : convertingSlaveParts(s, def)) {
+  for (Index p : convertingSlaveParts(s, def))
     if (std::find(def.particle_parts.begin(), def.particle_parts.end(), p) ==
         def.particle_parts.end())
       def.particle_parts.push_back(p);
+  Real t_born = 0.0;
+  for (Index p : def.particle_parts) {
+    if (!s.parts[p].conversion.on) continue;
     const Real q = static_cast<Real>(s.parts[p].conversion.nq);
     for (Index e = 0; e < s.mesh.elementCount(); ++e) {
       if (s.mesh.part[e] != p) continue;
@@ -118,7 +120,7 @@ void ContactSystem::elementsEroded(const HexState& hexes, const NodeState& nodes
     if (c.target >= 0) continue;  // rigid surfaces do not erode
     const auto x = hostRead(nodes.position());
     std::vector<Index> now = scene::facesOffSymmetryPlanes(
-        planes_, outerFaces(hexes, x.data(), c.def.surface), x.data());
+        planes_, outerFaces(hexes, x.data(), c.def.surface, body(c.def)), x.data());
     if (c.def.surface_normal) now = facesFacing(now, x.data(), *c.def.surface_normal);
     const Index n_old = c.seg.size() / 4, n_new = static_cast<Index>(now.size() / 4);
     std::vector<Index> seg(now.size());

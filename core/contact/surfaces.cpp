@@ -16,7 +16,9 @@ namespace {}  // namespace
 std::vector<Index> outerFaces(const HexMeshView& mesh, Index part) {
   std::map<std::array<Index, 4>, std::pair<int, std::array<Index, 5>>> faces;
   for (Index e = 0; e < mesh.elements; ++e) {
-    if (mesh.part[e] != part || (mesh.status && mesh.status[e] != fem::kAlive)) continue;
+    if (mesh.part[e] != part || (mesh.status && mesh.status[e] != fem::kAlive) ||
+        (mesh.body && !mesh.body[e]))
+      continue;
     for (const auto& f : kHexFaces) {
       std::array<Index, 4> key;
       for (int k = 0; k < 4; ++k) key[k] = mesh.conn[8 * e + f[k]];
@@ -46,17 +48,27 @@ std::vector<Index> outerFaces(const HexMeshView& mesh, Index part) {
   return seg;
 }
 
-std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part) {
-  return outerFaces(
-      HexMeshView{mesh.conn.data(), mesh.part.data(), nullptr, mesh.elementCount(), mesh.x.data()},
-      part);
+std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part, const std::uint8_t* body) {
+  return outerFaces(HexMeshView{mesh.conn.data(), mesh.part.data(), nullptr, body,
+                                mesh.elementCount(), mesh.x.data()},
+                    part);
 }
 
-std::vector<Index> outerFaces(const HexState& hexes, const Real* x, Index part) {
+std::vector<Index> outerFaces(const HexState& hexes, const Real* x, Index part,
+                              const std::uint8_t* body) {
   const auto conn = hostRead(hexes.connectivity());
   const auto part_of = hostRead(hexes.part());
   const auto status = hostRead(hexes.status());
-  return outerFaces(HexMeshView{conn.data(), part_of.data(), status.data(), hexes.size(), x}, part);
+  return outerFaces(HexMeshView{conn.data(), part_of.data(), status.data(), body, hexes.size(), x},
+                    part);
+}
+
+std::vector<std::uint8_t> plainElements(const scene::Scene& s) {
+  const std::vector<scene::ElementRole> roles = scene::elementRoles(s);
+  std::vector<std::uint8_t> plain(roles.size());
+  for (std::size_t e = 0; e < roles.size(); ++e)
+    plain[e] = roles[e] == scene::ElementRole::Fem ? 1 : 0;
+  return plain;
 }
 
 std::vector<Index> facesFacing(const std::vector<Index>& seg, const Real* x,

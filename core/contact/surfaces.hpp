@@ -18,6 +18,8 @@ struct HexMeshView {
   const Index* conn = nullptr;
   const Index* part = nullptr;
   const std::uint8_t* status = nullptr;
+  /// Optional per-element flag: only elements with a non-zero flag form the body (null: all).
+  const std::uint8_t* body = nullptr;
   Index elements = 0;
   const Real* x = nullptr;
 };
@@ -40,9 +42,15 @@ inline void quadNormal(const Real* a, const Real* b, const Real* c, const Real* 
 /// each, ordered so that the bilinear normal points out of the element; faces in the order of
 /// their sorted node ids (the same for any element order).
 std::vector<Index> outerFaces(const HexMeshView& mesh, Index part);
-std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part);
+std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part,
+                              const std::uint8_t* body = nullptr);
 /// The same over the alive elements of the state at the current node positions.
-std::vector<Index> outerFaces(const HexState& hexes, const Real* x, Index part);
+std::vector<Index> outerFaces(const HexState& hexes, const Real* x, Index part,
+                              const std::uint8_t* body = nullptr);
+
+/// Per element, 1 where it is a plain element (ElementRole::Fem: no bonded particles, never
+/// converts): the body of a ContactFaces::Plain surface.
+std::vector<std::uint8_t> plainElements(const scene::Scene& s);
 
 /// Keeps the faces (4 node ids each) whose outward normal at positions x lies within 45 degrees
 /// of the unit vector n.

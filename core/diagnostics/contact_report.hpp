@@ -17,6 +17,9 @@ struct ContactReport {
   Real max_penetration = 0;  ///< largest penetration over the run (m)
   Index builds = 0;          ///< candidate searches
   std::int64_t punched = 0;  ///< slaves lost from contact deeper than the tracking depth (run)
+  /// Work the contact's springs and dampers took from the model (J; LS-DYNA's sleout): its
+  /// share of the contact energy. Negative: the contact gave more than it stored.
+  Real energy = 0;
 };
 
 }  // namespace ejecta::diagnostics

@@ -329,11 +329,19 @@ std::vector<HealthWarning> HealthMonitor::atSample(const Solver& solver,
               " %)" + at(t),
           t, cyc, -1, worst},
          fresh);
-  if (e.contact < -c.negative_contact * largest_total_)
+  // Per contact first (one contact making energy can hide behind another's stored energy),
+  // then the total (tied contact's springs are in it).
+  const Real floor = -c.negative_contact * largest_total_;
+  std::string who = "contact energy ";
+  Real worst_contact = e.contact;
+  for (const auto& r : solver.contact().reports())
+    if (r.energy < floor && r.energy < worst_contact)
+      worst_contact = r.energy, who = "contact '" + r.name + "': its energy ";
+  if (worst_contact < floor)
     fire({"negative_contact_energy",
-          "contact energy " + fmt("%.4g", e.contact) + " J is below -" +
-              fmt("%.3g", c.negative_contact) + " x the largest total energy (" +
-              fmt("%.4g", largest_total_) + " J): contact is creating energy" + at(t),
+          who + fmt("%.4g", worst_contact) + " J is below -" + fmt("%.3g", c.negative_contact) +
+              " x the largest total energy (" + fmt("%.4g", largest_total_) +
+              " J): contact is creating energy" + at(t),
           t, cyc},
          fresh);
   if (solver.phases().uses(scene::kSystemSph) && solver.particles().size() > 0 &&

@@ -360,7 +360,7 @@ class RunLoop {
         for (const scene::SymmetryPlane& p : s_.symmetry) full[p.axis] = 0.0;
         line += ", the full model's " + vec(full) + " N s";
       }
-      log_.line(line);
+      log_.line(line + "; energy " + fmt("%.4g", r.energy) + " J");
     }
     for (const auto& p : f.probes)
       log_.line("COR probe '" + p.name + "': inbound " + fmt("%.4g", p.inbound) + " m/s, rebound " +

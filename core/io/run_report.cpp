@@ -184,6 +184,7 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
                              {"target_displacement_m", r.displacement},
                              {"max_penetration_m", r.max_penetration},
                              {"punched_through", r.punched},
+                             {"energy_J", r.energy},
                              {"searches", r.builds}};
   }
   for (const auto& c : s.contacts)

@@ -32,10 +32,23 @@ void readContactDefs(io::DeckTable& root, Scene& s) {
     if (!has_elements[c.surface])
       t.error("surface", "part '" + s.parts[c.surface].name +
                              "' has no elements: a contact surface is made of solid faces");
+    if (t.choice("faces", {"outer", "plain"}, "outer") == "plain") {
+      c.faces = ContactFaces::Plain;
+      bool any = false;
+      const std::vector<ElementRole> roles = elementRoles(s);
+      for (Index e = 0; e < s.mesh.elementCount() && !any; ++e)
+        any = s.mesh.part[e] == c.surface && roles[static_cast<std::size_t>(e)] == ElementRole::Fem;
+      if (!any)
+        t.error("faces", "part '" + s.parts[c.surface].name +
+                             "' has no plain element (every one carries bonded particles or "
+                             "converts): \"plain\" takes the surface of those that do not");
+    }
     c.particle_parts = namesToIndices(t, "particles", s.parts, "part");
     for (Index p : c.particle_parts)
-      if (!has_particles[p])
-        t.error("particles", "part '" + s.parts[p].name + "' has no particles");
+      // (an all-FEM run of a converting deck keeps its particle slaves: none ever come)
+      if (!has_particles[p] && !s.parts[p].conversion.on && s.run.method != Method::Fem)
+        t.error("particles",
+                "part '" + s.parts[p].name + "' has no particles and does not convert to any");
     c.node_sets = namesToIndices(t, "node_sets", s.node_sets, "node set");
     if (c.particle_parts.empty() && c.node_sets.empty())
       t.errorHere("contact '" + c.name + "' has no slaves: give 'particles' and/or 'node_sets'");

@@ -244,9 +244,20 @@ struct Detonation {
 
 /// Penalty contact ([[contact]]): FEM nodes and SPH particles against the outer faces of one
 /// solid part (the master surface).
+/// Which faces of the surface part are master segments.
+enum class ContactFaces : std::uint8_t {
+  Outer,  ///< every outer face of the part's elements
+  /// The outer faces of the part's plain elements (those without bonded particles that never
+  /// convert), facing out of them: the surface free particles of a converting bed may not cross
+  /// into the mesh that only contact makes them feel (its interface with the bonded zones, and
+  /// its free surface).
+  Plain
+};
+
 struct ContactDef {
   std::string name;
-  Index surface = 0;                   ///< master part
+  Index surface = 0;  ///< master part
+  ContactFaces faces = ContactFaces::Outer;
   std::vector<Index> particle_parts;   ///< slave SPH parts
   std::vector<Index> node_sets;        ///< slave FEM node sets
   Real damping = 0;                    ///< VDC: % of critical damping on the normal motion

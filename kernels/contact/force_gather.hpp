@@ -144,4 +144,29 @@ struct SumPassTotals {
   }
 };
 
+/// The power of one side's pass forces: each touching slave's force f_q times its velocity
+/// relative to the master at its contact point, v_q - sum_v N_v v_v (the reaction -N_v f_q on
+/// the master's nodes included), or v_q - V against a rigid body. Summed over a contact's
+/// sides it is that contact's share of the contact power.
+struct SidePower {
+  View<const Index> ids, slave_seg, seg;  ///< slave ids, their segments, the segments' nodes
+  View<const Real> force, coord;          ///< per slave: force (3), natural coordinates (2)
+  View<const Real> v_slave, v_node;       ///< slave and master node velocities (3 per entity)
+  Real rigid_v[3];
+  int rigid;  ///< 1: the master is a rigid body moving at rigid_v
+  EJ_INLINE void operator()(Index q, Real& p) const {
+    const Index g = slave_seg[q];
+    if (g < 0) return;
+    Real v[3];
+    for (int a = 0; a < 3; ++a) v[a] = v_slave[3 * ids[q] + a] - (rigid ? rigid_v[a] : 0.0);
+    if (!rigid) {
+      Real N[4];
+      quadShape(coord[2 * q], coord[2 * q + 1], N);
+      for (int k = 0; k < 4; ++k)
+        for (int a = 0; a < 3; ++a) v[a] -= N[k] * v_node[3 * seg[4 * g + k] + a];
+    }
+    p += force[3 * q] * v[0] + force[3 * q + 1] * v[1] + force[3 * q + 2] * v[2];
+  }
+};
+
 }  // namespace ejecta::contact

@@ -42,8 +42,9 @@ EJ_INLINE QuadPoint closestPoint(const Real X[4][3], const Real p[3]) {
   QuadPoint q;
   Real xi = 0.0, eta = 0.0;
   Real tx[3], ty[3];
-  // Gauss-Newton on |x(xi, eta) - p|^2; exact in one step for a parallelogram.
-  for (int it = 0; it < 4; ++it) {
+  // Gauss-Newton on |x(xi, eta) - p|^2; exact in one step for a parallelogram, a few steps
+  // for a warped face (the loop stops once converged).
+  for (int it = 0; it < 8; ++it) {
     Real N[4], x[3];
     quadShape(xi, eta, N);
     for (int a = 0; a < 3; ++a) {
@@ -81,6 +82,16 @@ EJ_INLINE QuadPoint closestPoint(const Real X[4][3], const Real p[3]) {
   for (int a = 0; a < 3; ++a) q.n[a] = n[a] / len;
   q.size = 2.0 * std::sqrt(len);
   q.s = (p[0] - q.c[0]) * q.n[0] + (p[1] - q.c[1]) * q.n[1] + (p[2] - q.c[2]) * q.n[2];
+  // At the closest point the offset p - c lies along the normal. Where it does not (the
+  // iteration did not converge on a badly warped face, whose natural coordinates can still
+  // land in range for a point far beside it), the point does not project onto the face: s
+  // would be a distance along a normal the point is nowhere near.
+  Real t2 = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const Real d = p[a] - q.c[a] - q.s * q.n[a];
+    t2 += d * d;
+  }
+  if (t2 > 0.0025 * q.size * q.size) q.inside = false;
   return q;
 }
 
@@ -214,6 +225,12 @@ struct PenaltyForce {
       const QuadPoint q = closestPoint(X, xs);
       // Deeper than half a segment behind the surface, the slave belongs to another face.
       if (!q.inside || q.s < -0.5 * q.size) continue;
+      // A slave not in contact at the last pass touches down with a penetration of at most a
+      // quarter of the segment: the step limits below let an approaching slave move no more
+      // than that in one step. One found deeper came round a convex edge of the surface (it
+      // lay beside the face, below its plane, and slid under it); taking that face would load
+      // a spring it never compressed, which gives energy from nowhere.
+      if (k_held <= 0.0 && t - q.s > 0.25 * q.size) continue;
       if (best_seg < 0 || std::fabs(q.s) < std::fabs(best.s)) {
         best = q;
         best_seg = g;

@@ -263,6 +263,11 @@ const std::vector<BadDeck> kCases = {
      38, "'damping' must lie in [0, 100]"},
     {0, "[[contact]]\nname = \"c\"\nsurface = \"block\"", 34, "has no slaves"},
     {0,
+     "[[contact]]\nname = \"c\"\nsurface = \"block\"\nnode_sets = [\"bottom\"]\nfaces = \"plane\"",
+     38, "did you mean \"plain\""},
+    {0, "[[contact]]\nname = \"c\"\nsurface = \"block\"\nparticles = [\"block\"]", 37,
+     "part 'block' has no particles and does not convert to any"},
+    {0,
      "[[part]]\nname = \"grains\"\nmaterial = \"steel\"\n[[particles]]\npart = \"grains\"\n"
      "generator = \"box\"\nmin = [0, 0, 0.02]\nmax = [0.001, 0.001, 0.021]\ncells = [1, 1, 1]\n"
      "[[contact]]\nname = \"c\"\nsurface = \"grains\"\nparticles = [\"grains\"]",
