@@ -134,6 +134,10 @@ struct SphConfig {
   /// above `dead_above` along z or has no neighbour (`dead_isolated`). Never revived.
   std::optional<Real> dead_above;
   bool dead_isolated = false;
+  /// ... or whose density has fallen below its material's reference density / this (0: off):
+  /// gas that expanded into the vacuum beyond a finite bed, whose few neighbours' continuity
+  /// densities otherwise run away together.
+  Real dead_expansion = 0;
 };
 
 /// SPH particles generated from the deck, in SI units, sorted by part.

@@ -178,8 +178,12 @@ void readSphConfig(io::DeckTable& root, Scene& s) {
   if (auto dead = t->optTable("dead")) {
     c.dead_above = dead->optQuantity("above", d::Length);
     c.dead_isolated = dead->boolean("isolated", false);
-    if (!c.dead_above && !c.dead_isolated)
-      dead->errorHere("dead needs 'above' (a height along z) and/or 'isolated = true'");
+    c.dead_expansion = dead->number("expansion", 0.0);
+    if (!(c.dead_expansion == 0.0 || c.dead_expansion > 1.0))
+      dead->error("expansion", "must exceed 1 (the reference density over the density)");
+    if (!c.dead_above && !c.dead_isolated && c.dead_expansion == 0.0)
+      dead->errorHere(
+          "dead needs 'above' (a height along z), 'isolated = true' and/or 'expansion'");
     dead->finish();
   }
   t->finish();

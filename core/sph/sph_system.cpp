@@ -190,10 +190,16 @@ void SphSystem<Exec>::buildNeighbors(State& st) {
 template <class Exec>
 bool SphSystem<Exec>::markDead(State& st) {
   const scene::SphConfig& c = scene_->sph;
-  if (!c.dead_above && !c.dead_isolated) return false;
+  if (!c.dead_above && !c.dead_isolated && c.dead_expansion == 0.0) return false;
   ParticleState& P = st.particles;
   const auto count = hostRead(neighbors_.countArray());
   const auto x = hostRead(P.position());
+  const auto rho = hostRead(P.density());
+  const auto part = hostRead(P.part());
+  std::vector<Real> rho_dead(scene_->parts.size(), 0.0);  // per part: dead below this density
+  if (c.dead_expansion > 0.0)
+    for (std::size_t p = 0; p < rho_dead.size(); ++p)
+      rho_dead[p] = scene_->materials[scene_->parts[p].material].density() / c.dead_expansion;
   auto status = hostEdit(P.status());
   auto a = hostEdit(P.acceleration());
   auto heating = hostEdit(P.heating());
@@ -201,7 +207,8 @@ bool SphSystem<Exec>::markDead(State& st) {
   for (Index i = 0; i < P.size(); ++i) {
     if (status[i] != kParticleActive) continue;
     const bool above = c.dead_above && x[3 * i + 2] > *c.dead_above;
-    if (above || (c.dead_isolated && count[i] == 0)) {
+    const bool expanded = rho[i] < rho_dead[static_cast<std::size_t>(part[i])];
+    if (above || expanded || (c.dead_isolated && count[i] == 0)) {
       status[i] = kParticleDead;
       for (int k = 0; k < 3; ++k) a[3 * i + k] = 0.0;
       heating[i] = 0.0;

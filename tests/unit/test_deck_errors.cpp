@@ -273,6 +273,7 @@ const std::vector<BadDeck> kCases = {
      "[[contact]]\nname = \"c\"\nsurface = \"grains\"\nparticles = [\"grains\"]",
      45, "has no elements: a contact surface is made of solid faces"},
     {0, "[[target]]\npart = \"block\"", 35, "is not rigid"},
+    {0, "[sph]\ndead = { expansion = 0.5 }", 35, "'expansion' must exceed 1"},
     {0, "[[tied]]\nname = \"t\"\nnode_set = \"bottom\"\nsurface = \"block\"", 1,
      "holds nodes of the surface part 'block' itself"},
     {0, "[[load]]\nnode_set = \"bottom\"\nforce = [\"1 N\", \"2 N\", \"3 Pa\"]", 36, "force"},
