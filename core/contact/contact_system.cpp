@@ -46,7 +46,7 @@ void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
   }
   planes_ = s.symmetry;
   for (const scene::ContactDef& def : s.contacts)
-    if (def.faces == scene::ContactFaces::Plain && plain_.empty()) plain_ = plainElements(s);
+    if (def.faces == scene::ContactFaces::Plain && plain_.empty()) plain_ = scene::plainElements(s);
   for (const scene::ContactDef& def : s.contacts) addContact(s, def, nodes, particles);
   ties_.setup(s);
   if (ties_.size() > 0) needNodeForces(node_force_, nodes.size());

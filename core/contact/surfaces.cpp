@@ -63,14 +63,6 @@ std::vector<Index> outerFaces(const HexState& hexes, const Real* x, Index part,
                     part);
 }
 
-std::vector<std::uint8_t> plainElements(const scene::Scene& s) {
-  const std::vector<scene::ElementRole> roles = scene::elementRoles(s);
-  std::vector<std::uint8_t> plain(roles.size());
-  for (std::size_t e = 0; e < roles.size(); ++e)
-    plain[e] = roles[e] == scene::ElementRole::Fem ? 1 : 0;
-  return plain;
-}
-
 std::vector<Index> facesFacing(const std::vector<Index>& seg, const Real* x,
                                const std::array<Real, 3>& n) {
   std::vector<Index> kept;

@@ -48,10 +48,6 @@ std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part,
 std::vector<Index> outerFaces(const HexState& hexes, const Real* x, Index part,
                               const std::uint8_t* body = nullptr);
 
-/// Per element, 1 where it is a plain element (ElementRole::Fem: no bonded particles, never
-/// converts): the body of a ContactFaces::Plain surface.
-std::vector<std::uint8_t> plainElements(const scene::Scene& s);
-
 /// Keeps the faces (4 node ids each) whose outward normal at positions x lies within 45 degrees
 /// of the unit vector n.
 std::vector<Index> facesFacing(const std::vector<Index>& seg, const Real* x,

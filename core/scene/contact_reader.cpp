@@ -35,9 +35,9 @@ void readContactDefs(io::DeckTable& root, Scene& s) {
     if (t.choice("faces", {"outer", "plain"}, "outer") == "plain") {
       c.faces = ContactFaces::Plain;
       bool any = false;
-      const std::vector<ElementRole> roles = elementRoles(s);
+      const std::vector<std::uint8_t> plain = plainElements(s);
       for (Index e = 0; e < s.mesh.elementCount() && !any; ++e)
-        any = s.mesh.part[e] == c.surface && roles[static_cast<std::size_t>(e)] == ElementRole::Fem;
+        any = s.mesh.part[e] == c.surface && plain[static_cast<std::size_t>(e)];
       if (!any)
         t.error("faces", "part '" + s.parts[c.surface].name +
                              "' has no plain element (every one carries bonded particles or "

@@ -246,8 +246,6 @@ struct Detonation {
   Real time = 0;
 };
 
-/// Penalty contact ([[contact]]): FEM nodes and SPH particles against the outer faces of one
-/// solid part (the master surface).
 /// Which faces of the surface part are master segments.
 enum class ContactFaces : std::uint8_t {
   Outer,  ///< every outer face of the part's elements
@@ -258,6 +256,8 @@ enum class ContactFaces : std::uint8_t {
   Plain
 };
 
+/// Penalty contact ([[contact]]): FEM nodes and SPH particles against the outer faces of one
+/// solid part (the master surface).
 struct ContactDef {
   std::string name;
   Index surface = 0;  ///< master part
@@ -407,6 +407,15 @@ inline std::vector<ElementRole> elementRoles(const Scene& s) {
                                : ElementRole::Fem;
   }
   return roles;
+}
+
+/// Per element, 1 where it is a plain element (ElementRole::Fem: no bonded particles, never
+/// converts): the body of a ContactFaces::Plain surface.
+inline std::vector<std::uint8_t> plainElements(const Scene& s) {
+  const std::vector<ElementRole> roles = elementRoles(s);
+  std::vector<std::uint8_t> plain(roles.size());
+  for (std::size_t e = 0; e < roles.size(); ++e) plain[e] = roles[e] == ElementRole::Fem ? 1 : 0;
+  return plain;
 }
 
 /// Some element carries bonded particles.

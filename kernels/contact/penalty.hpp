@@ -86,12 +86,14 @@ EJ_INLINE QuadPoint closestPoint(const Real X[4][3], const Real p[3]) {
   // iteration did not converge on a badly warped face, whose natural coordinates can still
   // land in range for a point far beside it), the point does not project onto the face: s
   // would be a distance along a normal the point is nowhere near.
-  Real t2 = 0.0;
-  for (int a = 0; a < 3; ++a) {
-    const Real d = p[a] - q.c[a] - q.s * q.n[a];
-    t2 += d * d;
+  if (q.inside) {
+    Real t2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const Real d = p[a] - q.c[a] - q.s * q.n[a];
+      t2 += d * d;
+    }
+    if (t2 > 0.0025 * q.size * q.size) q.inside = false;
   }
-  if (t2 > 0.0025 * q.size * q.size) q.inside = false;
   return q;
 }
 
