@@ -6,33 +6,41 @@ target_compile_definitions(ejecta_test_support PRIVATE EJECTA_SOURCE_DIR_DEFAULT
 target_link_libraries(ejecta_test_support PUBLIC ejecta_core GTest::gtest GTest::gtest_main
                       PRIVATE ejecta_warnings)
 
-# ejecta_add_test(NAME SOURCES ... [BACKENDS] [LABELS ...] [TIMEOUT s])
+# ejecta_add_test(NAME SOURCES ... [BACKENDS] [THREADS n] [LABELS ...] [TIMEOUT s])
 # BACKENDS: the test binary runs three times, on Serial and on OpenMP with 1 and 2 threads
-# (EJECTA_TEST_BACKEND / OMP_NUM_THREADS), written once.
+# (EJECTA_TEST_BACKEND / OMP_NUM_THREADS), written once. Without BACKENDS the test runs on one
+# OpenMP thread unless THREADS says more (test_determinism picks its own counts: THREADS 2).
+# Each test reserves as many of ctest's job slots (PROCESSORS) as it runs threads: `ctest -j2`
+# with two 2-thread OpenMP tests side by side on 2 cores made every barrier wait for a
+# descheduled thread, and the land mine tests ran 7x (here) to 30x (CI) slower than alone.
 function(ejecta_add_test name)
-  cmake_parse_arguments(T "BACKENDS" "TIMEOUT" "SOURCES;LABELS" ${ARGN})
+  cmake_parse_arguments(T "BACKENDS" "TIMEOUT;THREADS" "SOURCES;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ejecta_test_support ejecta_warnings)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 600)
   endif()
+  if(NOT T_THREADS)
+    set(T_THREADS 1)
+  endif()
   if(T_BACKENDS)
     set(variants "serial:1" "openmp:1" "openmp:2")
   else()
-    set(variants "default:0")
+    set(variants "default:${T_THREADS}")
   endif()
   foreach(v IN LISTS variants)
     string(REPLACE ":" ";" parts ${v})
     list(GET parts 0 backend)
     list(GET parts 1 nthreads)
     set(test_name ${name})
-    set(env "")
+    set(env "OMP_NUM_THREADS=${nthreads}")
     if(T_BACKENDS)
       set(test_name ${name}.${backend}x${nthreads})
-      set(env "EJECTA_TEST_BACKEND=${backend};OMP_NUM_THREADS=${nthreads}")
+      list(APPEND env "EJECTA_TEST_BACKEND=${backend}")
     endif()
     add_test(NAME ${test_name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
     set_tests_properties(${test_name} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}"
+                         PROCESSORS ${nthreads}
                          ENVIRONMENT "${env};EJECTA_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endforeach()
 endfunction()
@@ -59,16 +67,20 @@ ejecta_add_test(test_objectivity SOURCES verification/test_objectivity.cpp BACKE
 ejecta_add_test(test_elastic_wave SOURCES verification/test_elastic_wave.cpp BACKENDS
                 LABELS verification)
 ejecta_add_test(test_energy SOURCES verification/test_energy.cpp BACKENDS LABELS verification)
-ejecta_add_test(test_noh SOURCES verification/test_noh.cpp LABELS verification)
+ejecta_add_test(test_noh SOURCES verification/test_noh.cpp THREADS 2 LABELS verification)
 ejecta_add_test(test_sedov SOURCES verification/test_sedov.cpp LABELS verification)
 # The same source, its finer-mesh case only (slow tier).
 ejecta_add_test(test_sedov_slow SOURCES verification/test_sedov.cpp LABELS "verification;slow")
 target_compile_definitions(test_sedov_slow PRIVATE EJECTA_SEDOV_SLOW)
-ejecta_add_test(test_sod SOURCES verification/test_sod.cpp LABELS verification)
+ejecta_add_test(test_sod SOURCES verification/test_sod.cpp THREADS 2 LABELS verification)
+# The same source at dx = 1/100 and 1/200 (slow tier).
+ejecta_add_test(test_sod_slow SOURCES verification/test_sod.cpp THREADS 2 LABELS "verification;slow")
+target_compile_definitions(test_sod_slow PRIVATE EJECTA_SOD_SLOW)
 ejecta_add_test(test_sph_solid SOURCES verification/test_sph_solid.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_contact SOURCES verification/test_contact.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_restart SOURCES verification/test_restart.cpp BACKENDS LABELS verification)
-ejecta_add_test(test_determinism SOURCES verification/test_determinism.cpp LABELS verification)
+ejecta_add_test(test_determinism SOURCES verification/test_determinism.cpp THREADS 2
+                LABELS verification)
 ejecta_add_test(test_shock_columns SOURCES validation/test_shock_columns.cpp LABELS validation)
 ejecta_add_test(test_detonation SOURCES validation/test_detonation.cpp LABELS validation)
 ejecta_add_test(test_conversion_energy SOURCES validation/test_conversion_energy.cpp LABELS validation)

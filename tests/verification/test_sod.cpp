@@ -168,16 +168,24 @@ TEST(Sod, ShockTubeConvergesToTheExactSolution) {
     runSod(std::atoi(res));
     return;
   }
-  const SodResult coarse = runSod(100);
-  const SodResult fine = runSod(200);
-  for (const auto& [name, r] : {std::pair{"dx = 1/100", coarse}, std::pair{"dx = 1/200", fine}})
+  // Fast tier: dx = 1/50 and 1/100; the slow tier (test_sod_slow) repeats the checks at 1/100
+  // and 1/200.
+#if defined(EJECTA_SOD_SLOW)
+  const int n_coarse = 100;
+#else
+  const int n_coarse = 50;
+#endif
+  const SodResult coarse = runSod(n_coarse);
+  const SodResult fine = runSod(2 * n_coarse);
+  for (const auto& [n, r] : {std::pair{n_coarse, coarse}, std::pair{2 * n_coarse, fine}})
     std::printf(
-        "Sod %s: L1 rho %.4f u %.4f p %.4f (fan rho %.4f; 0.01 bins: %.4f %.4f %.4f); shock "
+        "Sod dx = 1/%d: L1 rho %.4f u %.4f p %.4f (fan rho %.4f; 0.01 bins: %.4f %.4f %.4f); shock "
         "%.4f (0.8504), contact %.4f (0.6855)\n",
-        name, r.l1_rho, r.l1_u, r.l1_p, r.l1_fan_rho, r.bin_rho, r.bin_u, r.bin_p, r.shock,
+        n, r.l1_rho, r.l1_u, r.l1_p, r.l1_fan_rho, r.bin_rho, r.bin_u, r.bin_p, r.shock,
         r.contact);
   // Halving the spacing must cut every L1 error by at least 20 % (observed order >= 0.32).
-  // Measured 0.66, 0.59, 0.67 for density, velocity, pressure (order 0.6-0.8): a scheme with
+  // Measured 0.63, 0.55, 0.59 (1/50 -> 1/100) and 0.68, 0.57, 0.68 (1/100 -> 1/200) for
+  // density, velocity, pressure (order 0.6-0.8): a scheme with
   // first-order errors at its discontinuities converges there at order 1/2 to 1 in L1, and the
   // contact's start-up layer (a fixed number of particles) at order 1.
   EXPECT_LT(fine.l1_rho, 0.8 * coarse.l1_rho);
