@@ -181,8 +181,7 @@ TEST(Sod, ShockTubeConvergesToTheExactSolution) {
     std::printf(
         "Sod dx = 1/%d: L1 rho %.4f u %.4f p %.4f (fan rho %.4f; 0.01 bins: %.4f %.4f %.4f); shock "
         "%.4f (0.8504), contact %.4f (0.6855)\n",
-        n, r.l1_rho, r.l1_u, r.l1_p, r.l1_fan_rho, r.bin_rho, r.bin_u, r.bin_p, r.shock,
-        r.contact);
+        n, r.l1_rho, r.l1_u, r.l1_p, r.l1_fan_rho, r.bin_rho, r.bin_u, r.bin_p, r.shock, r.contact);
   // Halving the spacing must cut every L1 error by at least 20 % (observed order >= 0.32).
   // Measured 0.63, 0.55, 0.59 (1/50 -> 1/100) and 0.68, 0.57, 0.68 (1/100 -> 1/200) for
   // density, velocity, pressure (order 0.6-0.8): a scheme with
