@@ -161,10 +161,10 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
   if (node_force_.size() > 0) node_force_.fill(0.0);
   if (particle_force_.size() > 0) particle_force_.fill(0.0);
   for (RigidTarget& t : targets_) t.F[0] = t.F[1] = t.F[2] = 0.0;
-  limiting_.clear();
+  limiting_ = {};
   Real dt_limit = std::numeric_limits<Real>::infinity();
   for (Contact& c : contacts_) {
-    for (int a = 0; a < 3; ++a) c.force[a] = 0.0;
+    for (int a = 0; a < 3; ++a) c.force[a] = c.moment[a] = 0.0;
     c.active = 0;
     if (c.seg.size() == 0) {  // every face eroded: nothing to touch
       for (int k = 0; k < c.n_sides; ++k) c.sides[k].seg.fill(-1);
@@ -211,11 +211,10 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
       if (best.loc >= 0 && best.val < dt_limit) {
         dt_limit = best.val;
         const Index slave = hostRead(sd.ids)[best.loc];
-        limiting_ = std::string(sd.particles ? "particle " : "node ") +
-                    std::to_string(sd.particles ? hostRead(particles.globalId())[slave] : slave) +
-                    " in contact '" + c.def.name + "'";
+        limiting_ = {c.def.name, sd.particles,
+                     sd.particles ? hostRead(particles.globalId())[slave] : slave};
       }
-      applyForces<Exec>(c, sd, target);
+      applyForces<Exec>(c, sd, target, nodes.position().cview());
     }
   }
   ties_.addForces(nodes, dt_est, node_force_, dt_limit, limiting_);
@@ -224,16 +223,24 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
 }
 
 template <class Exec>
-void ContactSystem::applyForces(Contact& c, Side& sd, RigidTarget* target) {
+void ContactSystem::applyForces(Contact& c, Side& sd, RigidTarget* target,
+                                View<const Real> x_node) {
   const Index n = sd.ids.size();
   PassTotals t;
-  parallel_reduce<Exec>("ejecta::contact::pass_totals", Range{0, n},
-                        SumPassTotals{sd.seg.cview(), sd.force.cview(), sd.penetration.cview()},
-                        PassTotalsReducer{t});
+  parallel_reduce<Exec>(
+      "ejecta::contact::pass_totals", Range{0, n},
+      SumPassTotals{sd.seg.cview(),
+                    c.seg.cview(),
+                    sd.force.cview(),
+                    sd.penetration.cview(),
+                    sd.coord.cview(),
+                    x_node,
+                    {c.def.moment_point[0], c.def.moment_point[1], c.def.moment_point[2]}},
+      PassTotalsReducer{t});
   c.active += t.active;
   c.punched += t.punched;
   c.max_penetration = std::max(c.max_penetration, t.max_penetration);
-  for (int a = 0; a < 3; ++a) c.force[a] -= t.force[a];
+  for (int a = 0; a < 3; ++a) c.force[a] -= t.force[a], c.moment[a] -= t.moment[a];
   if (target)
     for (int a = 0; a < 3; ++a) target->F[a] -= t.force[a];
   const bool gather = !target && c.master_nodes.size() > 0;
@@ -348,7 +355,7 @@ void ContactSystem::clearForces() {
   if (particle_force_.size() > 0) particle_force_.fill(0.0);
   for (RigidTarget& t : targets_) t.F[0] = t.F[1] = t.F[2] = 0.0;
   for (Contact& c : contacts_) {
-    for (int a = 0; a < 3; ++a) c.force[a] = 0.0;
+    for (int a = 0; a < 3; ++a) c.force[a] = c.moment[a] = 0.0;
     c.active = 0;
   }
 }
@@ -361,6 +368,7 @@ std::vector<ContactReport> ContactSystem::reports() const {
     for (int a = 0; a < 3; ++a) {
       r.force[a] = c.force[a];
       r.impulse[a] = c.impulse[a];
+      r.moment[a] = c.moment[a];
       if (c.target >= 0) {
         r.velocity[a] = targets_[c.target].V[a];
         r.displacement[a] = targets_[c.target].D[a];

@@ -131,8 +131,8 @@ class ContactSystem {
   const std::vector<CorProbeState>& probes() const { return probes_.list(); }
   /// Master segments of contact i (4 node ids each).
   View<const Index> segments(std::size_t i) const { return contacts_[i].seg.cview(); }
-  /// Step-limiting slave of the last pass, as "particle N" / "node N" (empty when none).
-  const std::string& limitingSlave() const { return limiting_; }
+  /// Step-limiting slave of the last pass (id -1 when none).
+  const LimitingSlave& limitingSlave() const { return limiting_; }
 
  private:
   struct Side {
@@ -173,6 +173,7 @@ class ContactSystem {
     Side sides[2];
     int n_sides = 0;
     Real force[3] = {0, 0, 0}, impulse[3] = {0, 0, 0};
+    Real moment[3] = {0, 0, 0};  ///< of force, about def.moment_point
     Index active = 0, builds = 0;
     std::int64_t punched = 0;  ///< slaves that punched through (over the run)
     Real max_penetration = 0;
@@ -200,7 +201,7 @@ class ContactSystem {
   /// The pass's slave forces onto slaves and master nodes (the gather) and into the contact's
   /// totals and its rigid target's force.
   template <class Exec>
-  void applyForces(Contact& c, Side& sd, RigidTarget* target);
+  void applyForces(Contact& c, Side& sd, RigidTarget* target, View<const Real> x_node);
   /// Per-slave records sized for the side's slaves, as before the first pass.
   static void sizeSlaveRecords(Side& sd);
   /// Slave q of `to` takes the held records (segment, penetration, stiffness, force, natural
@@ -241,7 +242,7 @@ class ContactSystem {
   Real energy_ = 0, power_old_ = 0;
   bool stale_ = true;
   bool particle_slaves_ = false;  ///< some contact has a particle side (now or after births)
-  std::string limiting_;
+  LimitingSlave limiting_;
 };
 
 }  // namespace ejecta::contact

@@ -65,8 +65,15 @@ void TiedContact::setup(const scene::Scene& s) {
   }
 }
 
+std::string LimitingSlave::describe() const {
+  if (id < 0) return "";
+  if (contact.empty()) return "node " + std::to_string(id) + " of a tied contact";
+  return std::string(particle ? "particle " : "node ") + std::to_string(id) + " in contact '" +
+         contact + "'";
+}
+
 void TiedContact::addForces(const NodeState& nodes, Real dt_est, Array<Real>& node_force,
-                            Real& dt_limit, std::string& limiting) {
+                            Real& dt_limit, LimitingSlave& limiting) {
   // Ties: a spring from each tied node to its surface point (plus the initial offset). The
   // force lies along the separation, so force and moment balance exactly between the node and
   // the segment's nodes (the point is sum N_a x_a).
@@ -89,7 +96,7 @@ void TiedContact::addForces(const NodeState& nodes, Real dt_est, Array<Real>& no
     const Real lim = std::sqrt(t.scale * mstar / t.stiffness);
     if (lim < dt_limit) {
       dt_limit = lim;
-      limiting = "node " + std::to_string(t.slave) + " of a tied contact";
+      limiting = {"", false, t.slave};
     }
     for (int a = 0; a < 3; ++a) {
       const Real f = t.stiffness * d[a];

@@ -12,6 +12,16 @@
 
 namespace ejecta::contact {
 
+/// The slave that limits the contact step: which contact ("" when none), node or particle,
+/// and its id (node index, or the particle's persistent id).
+struct LimitingSlave {
+  std::string contact;
+  bool particle = false;
+  std::int64_t id = -1;
+  /// "particle N in contact 'c'", "node N of a tied contact"; empty when none.
+  std::string describe() const;
+};
+
 class TiedContact {
  public:
   /// Projects every tied node onto its surface; throws io::DeckError for a node on no face
@@ -22,7 +32,7 @@ class TiedContact {
   /// (naming the limiting node in `limiting`). The stiffness is set on the first pass from
   /// dt_est, then held.
   void addForces(const NodeState& nodes, Real dt_est, Array<Real>& node_force, Real& dt_limit,
-                 std::string& limiting);
+                 LimitingSlave& limiting);
 
   template <class Ar>
   void archive(Ar& ar) {

@@ -12,6 +12,8 @@ struct ContactReport {
   std::string name;
   Real force[3] = {0, 0, 0};    ///< on the master surface at the last force pass (N)
   Real impulse[3] = {0, 0, 0};  ///< integral of that force over time (N s)
+  /// Moment of the master's force about the contact's moment_point at the last pass (N m).
+  Real moment[3] = {0, 0, 0};
   Real velocity[3] = {0, 0, 0}, displacement[3] = {0, 0, 0};  ///< the master's rigid body
   Index active = 0;          ///< slaves in contact at the last pass
   Real max_penetration = 0;  ///< largest penetration over the run (m)

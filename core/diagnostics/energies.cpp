@@ -94,6 +94,7 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
   const auto vel = s.nodes.velocity().cview();
   const auto me = H.mass().cview();
   const auto e = H.energy().cview();
+  const auto hstatus = H.status().cview();
   for (std::size_t g = 0; g < H.groups().size(); ++g) {
     const HexGroup& grp = H.groups()[g];
     PartSums ps;
@@ -101,16 +102,22 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
         "ejecta::diagnostics::part_sums", grp.range,
         [=](Index i, PartSums& acc) {
           const Real share = me[i] / 8.0;
+          Real ke = 0.0;
           for (int k = 0; k < 8; ++k) {
             const Index n = conn[8 * i + k];
             const Real vx = vel[3 * n], vy = vel[3 * n + 1], vz = vel[3 * n + 2];
-            acc.kinetic += 0.5 * share * (vx * vx + vy * vy + vz * vz);
+            ke += 0.5 * share * (vx * vx + vy * vy + vz * vz);
             acc.momentum[0] += share * vx;
             acc.momentum[1] += share * vy;
             acc.momentum[2] += share * vz;
           }
+          acc.kinetic += ke;
           acc.internal += me[i] * e[i];
           acc.mass += me[i];
+          if (hstatus[i] == fem::kEroded) {
+            acc.eroded_kinetic += ke;
+            acc.eroded_internal += me[i] * e[i];
+          }
         },
         Sum<PartSums>(ps));
     // The group's work terms after the reduction, which writes its whole result.
@@ -142,9 +149,12 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
         Sum<PartSums>(ps));
     out[static_cast<std::size_t>(grp.part)] += ps;
   }
-  if (src.part_conversion)
-    for (std::size_t p = 0; p < out.size() && p < src.part_conversion->size(); ++p)
-      out[p].conversion = (*src.part_conversion)[p];
+  for (const auto& [from, to] :
+       {std::pair{src.part_conversion, &PartSums::conversion},
+        std::pair{src.part_converted_kinetic, &PartSums::converted_kinetic},
+        std::pair{src.part_converted_internal, &PartSums::converted_internal}})
+    if (from)
+      for (std::size_t p = 0; p < out.size() && p < from->size(); ++p) out[p].*to = (*from)[p];
   return out;
 }
 

@@ -22,8 +22,14 @@ struct Energies {
 
 /// Per-part sums: energies (J), momentum (kg m/s), mass (kg). Kinetic energy and momentum of a
 /// part use each element's m/8 share of its nodes.
+/// Eroded: the share of kinetic and internal energy the part's eroded elements hold (they keep
+/// their mass; included in kinetic and internal). Converted: what conversion handed from the
+/// part's elements to its particles so far (the particles' kinetic energy at birth, the
+/// elements' internal energy).
 struct PartSums {
   Real kinetic = 0, internal = 0, hourglass = 0, viscous = 0, conversion = 0;
+  Real eroded_kinetic = 0, eroded_internal = 0;
+  Real converted_kinetic = 0, converted_internal = 0;
   Real momentum[3] = {0, 0, 0};
   Real mass = 0;
   PartSums& operator+=(const PartSums& o) {
@@ -32,6 +38,10 @@ struct PartSums {
     hourglass += o.hourglass;
     viscous += o.viscous;
     conversion += o.conversion;
+    eroded_kinetic += o.eroded_kinetic;
+    eroded_internal += o.eroded_internal;
+    converted_kinetic += o.converted_kinetic;
+    converted_internal += o.converted_internal;
     for (int i = 0; i < 3; ++i) momentum[i] += o.momentum[i];
     mass += o.mass;
     return *this;
@@ -45,6 +55,9 @@ struct EnergySources {
   const std::vector<Real>* group_hourglass = nullptr;
   const std::vector<Real>* group_viscous = nullptr;
   const std::vector<Real>* part_conversion = nullptr;  ///< conversion energy per part
+  /// Kinetic and internal energy conversion handed to particles so far, per part.
+  const std::vector<Real>* part_converted_kinetic = nullptr;
+  const std::vector<Real>* part_converted_internal = nullptr;
   Real contact = 0, target_kinetic = 0;
 };
 

@@ -41,7 +41,8 @@ io::HistoryRow historyRow(const Solver& s) {
   r.time = s.time();
   r.dt = s.nextDt();
   r.cycle = s.cycle();
-  r.limiting_element = s.limitingElement();
+  const Solver::LimitingEntity lim = s.limitingEntity();
+  r.limiting_kind = lim.kind, r.limiting_name = lim.name, r.limiting_id = lim.id;
   r.eroded = s.erodedCount();
   r.converted = diagnostics::convertedCount(s.hexes());
   r.particles = s.particles().size();

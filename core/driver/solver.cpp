@@ -30,7 +30,7 @@ std::string Solver::limitingDescription() const {
   const Index i = limit_.index;
   switch (limit_.kind) {
     case LimitKind::Contact:
-      return contact_.limitingSlave();
+      return contact_.limitingSlave().describe();
     case LimitKind::Particle:
       return "particle " + std::to_string(hostRead(particles().globalId())[i]) + " of part '" +
              scene_.parts[hostRead(particles().part())[i]].name + "'";
@@ -41,6 +41,26 @@ std::string Solver::limitingDescription() const {
       break;
   }
   return "nothing";
+}
+
+Solver::LimitingEntity Solver::limitingEntity() const {
+  const Index i = limit_.index;
+  switch (limit_.kind) {
+    case LimitKind::Contact: {
+      const contact::LimitingSlave& l = contact_.limitingSlave();
+      if (l.id < 0) break;
+      return {l.contact.empty() ? "tied" : "contact", l.contact, l.id};
+    }
+    case LimitKind::Particle:
+      return {"particle", scene_.parts[hostRead(particles().part())[i]].name,
+              hostRead(particles().globalId())[i]};
+    case LimitKind::Element:
+      return {"element", scene_.parts[hostRead(hexes().part())[i]].name,
+              hostRead(hexes().globalId())[i]};
+    case LimitKind::None:
+      break;
+  }
+  return {};
 }
 
 namespace {
@@ -204,7 +224,8 @@ class SolverImpl final : public Solver {
   const sph::NeighborSearch& neighbors() const override { return sph_.neighbors(); }
 
  private:
-  static constexpr const char* kFormat = "ejecta-restart-5";  // 5: corrected-gradient fields
+  static constexpr const char* kFormat =
+      "ejecta-restart-6";  // 5: corrected-gradient fields; 6: conversion handed energies
 
   const Real* gravity() const { return scene_.run.gravity.data(); }
   bool running(unsigned bit) const { return (plan_.phases[phase_].systems & bit) != 0; }
@@ -214,6 +235,8 @@ class SolverImpl final : public Solver {
     src.group_hourglass = &hex_.groupHourglassWork();
     src.group_viscous = &hex_.groupViscousWork();
     src.part_conversion = &conversion_.energyByPart();
+    src.part_converted_kinetic = &conversion_.handedKineticByPart();
+    src.part_converted_internal = &conversion_.handedInternalByPart();
     src.contact = contact_.energy();
     src.target_kinetic = contact_.targetKinetic();
     return src;

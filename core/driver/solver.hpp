@@ -66,8 +66,14 @@ class Solver {
   /// Step the next cycle will take (s) and what limits it.
   Real nextDt() const { return state_.clock.dt_next; }
   const StepLimit& limit() const { return limit_; }
-  /// Element limiting the next step (-1 when something else does).
-  Index limitingElement() const { return limit_.kind == LimitKind::Element ? limit_.index : -1; }
+  /// What limits the next step, for glstat: kind "element", "particle", "contact", "tied" or
+  /// "none"; name the part's (element, particle) or the contact's; id the element's or
+  /// particle's persistent id, or the contact slave's (node index or particle id).
+  struct LimitingEntity {
+    std::string kind = "none", name;
+    std::int64_t id = -1;
+  };
+  LimitingEntity limitingEntity() const;
   /// "element N of part 'P'", "particle N of part 'P'", "particle N in contact 'C'", "nothing".
   std::string limitingDescription() const;
   Index erodedCount() const { return diagnostics::erodedCount(state_.hexes); }

@@ -14,6 +14,8 @@ namespace ejecta::fem {
 void Conversion::setup(const scene::Scene& s, const State& st) {
   scene_ = &s;
   energy_.assign(s.parts.size(), 0.0);
+  handed_kinetic_.assign(s.parts.size(), 0.0);
+  handed_internal_.assign(s.parts.size(), 0.0);
   particle_ke_.assign(s.parts.size(), 0.0);
   for (const scene::Part& p : s.parts) active_ |= p.conversion.on, erodes_ |= p.erosion.on;
   role_ = scene::elementRoles(s);
@@ -324,6 +326,7 @@ void Conversion::retire(State& st, const std::vector<Index>& elems) {
   const auto conn = hostRead(H.connectivity());
   const auto part = hostRead(H.part());
   auto mass = hostEdit(H.mass());
+  const auto energy = hostRead(H.energy());
   auto status = hostEdit(H.status());
   auto sigma = hostEdit(H.stress());
   std::vector<Real> share_ke(energy_.size(), 0.0);
@@ -338,12 +341,14 @@ void Conversion::retire(State& st, const std::vector<Index>& elems) {
       nm[n] = --node_elements_[n] == 0 ? 0.0 : nm[n] - share;
     }
     status[e] = kConverted;
+    handed_internal_[part[e]] += mass[e] * energy[e];
     mass[e] = 0.0;
     for (int k = 0; k < 6; ++k) sigma[6 * e + k] = 0.0;
   }
   for (std::size_t p = 0; p < energy_.size(); ++p) {
     const Real de = share_ke[p] - particle_ke_[p];
     energy_[p] += de;
+    handed_kinetic_[p] += particle_ke_[p];
     st.budget.conversion += de;
   }
   std::fill(particle_ke_.begin(), particle_ke_.end(), 0.0);

@@ -57,11 +57,17 @@ class Conversion {
 
   /// Conversion energy per part (J): kinetic energy removed by conversion so far.
   const std::vector<Real>& energyByPart() const { return energy_; }
+  /// Kinetic energy the new particles carried at birth, and internal energy the elements
+  /// handed to them, per part (J, so far).
+  const std::vector<Real>& handedKineticByPart() const { return handed_kinetic_; }
+  const std::vector<Real>& handedInternalByPart() const { return handed_internal_; }
   std::int64_t convertedElements() const { return converted_; }
 
   template <class Ar>
   void archive(Ar& ar) {
     ar.vector("conversion/energy", energy_);
+    ar.vector("conversion/handed_kinetic", handed_kinetic_);
+    ar.vector("conversion/handed_internal", handed_internal_);
     ar.scalar("conversion/elements", converted_);
   }
 
@@ -70,10 +76,11 @@ class Conversion {
 
   const scene::Scene* scene_ = nullptr;
   bool active_ = false, erodes_ = false;
-  std::vector<scene::ElementRole> role_;  ///< per element
-  std::vector<Index> node_elements_;      ///< per node: elements not converted
-  std::vector<Real> energy_;              ///< per part
-  std::vector<Real> particle_ke_;         ///< per part, of the last fill
+  std::vector<scene::ElementRole> role_;                ///< per element
+  std::vector<Index> node_elements_;                    ///< per node: elements not converted
+  std::vector<Real> energy_;                            ///< per part
+  std::vector<Real> handed_kinetic_, handed_internal_;  ///< per part
+  std::vector<Real> particle_ke_;                       ///< per part, of the last fill
   std::int64_t converted_ = 0;
 };
 

@@ -2,9 +2,12 @@
 /// CSV history writers. Numbers are written with 17 significant digits (round-trip exact).
 #include "core/io/histories.hpp"
 
+#include <cmath>
 #include <cstdlib>
+#include <initializer_list>
 #include <iomanip>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ejecta::io {
@@ -54,45 +57,122 @@ std::vector<NodeSetMotion> nodeSetMotions(const scene::Scene& s, const Real* x, 
   return out;
 }
 
+namespace {
+
+/// "name [unit]" for each column (a unitless one keeps its bare name).
+std::string header(std::initializer_list<std::pair<const char*, const char*>> columns) {
+  std::string h;
+  for (const auto& [name, unit] : columns) {
+    if (!h.empty()) h += ',';
+    h += name;
+    if (*unit) h += std::string(" [") + unit + "]";
+  }
+  return h;
+}
+
+/// "x_x [u],x_y [u],x_z [u]" pieces of a header.
+std::string vec3(const char* name, const char* unit) {
+  std::string h;
+  for (const char* axis : {"_x", "_y", "_z"}) {
+    if (!h.empty()) h += ',';
+    h += std::string(name) + axis + " [" + unit + "]";
+  }
+  return h;
+}
+
+/// The mean velocity of a mass with this momentum (zero for no mass).
+std::array<Real, 3> meanVelocity(const Real momentum[3], Real mass) {
+  if (!(mass > 0.0)) return {0, 0, 0};
+  return {momentum[0] / mass, momentum[1] / mass, momentum[2] / mass};
+}
+
+}  // namespace
+
+std::string historyHeader(const std::string& file) {
+  if (file == "glstat")
+    return header({{"time", "s"},
+                   {"cycle", ""},
+                   {"dt", "s"},
+                   {"kinetic_energy", "J"},
+                   {"internal_energy", "J"},
+                   {"hourglass_energy", "J"},
+                   {"contact_energy", "J"},
+                   {"bulk_viscosity_energy", "J"},
+                   {"external_work", "J"},
+                   {"total_energy", "J"},
+                   {"energy_ratio", ""},
+                   {"limiting_kind", ""},
+                   {"limiting_name", ""},
+                   {"limiting_id", ""},
+                   {"eroded_elements", ""},
+                   {"particles", ""},
+                   {"conversion_energy", "J"},
+                   {"converted_elements", ""},
+                   {"eroded_kinetic_energy", "J"},
+                   {"eroded_internal_energy", "J"},
+                   {"converted_kinetic_energy", "J"},
+                   {"converted_internal_energy", "J"}}) +
+           "," + vec3("velocity", "m/s") + ",mass [kg]";
+  if (file == "matsum")
+    return header({{"time", "s"},
+                   {"part", ""},
+                   {"kinetic_energy", "J"},
+                   {"internal_energy", "J"},
+                   {"hourglass_energy", "J"},
+                   {"bulk_viscosity_energy", "J"}}) +
+           "," + vec3("momentum", "kg m/s") + "," +
+           header({{"mass", "kg"},
+                   {"conversion_energy", "J"},
+                   {"eroded_kinetic_energy", "J"},
+                   {"eroded_internal_energy", "J"},
+                   {"converted_kinetic_energy", "J"},
+                   {"converted_internal_energy", "J"}}) +
+           "," + vec3("velocity", "m/s");
+  if (file == "rcforc")
+    return "time [s],contact," + vec3("force", "N") + "," + vec3("impulse", "N s") + "," +
+           vec3("velocity", "m/s") + "," + vec3("displacement", "m") + ",active_slaves," +
+           vec3("mean_force", "N") + ",resultant_force [N]," + vec3("moment", "N m") +
+           ",energy [J]";
+  if (file == "nodout")
+    return "time [s],node_set," + vec3("displacement", "m") + "," + vec3("velocity", "m/s") + "," +
+           vec3("acceleration", "m/s^2");
+  return "";
+}
+
 HistoryWriter::HistoryWriter(const std::filesystem::path& dir,
                              const std::vector<scene::Part>& parts, bool contacts,
                              std::optional<double> resume_time,
                              std::vector<std::string> node_set_names)
     : node_set_names_(std::move(node_set_names)) {
   if (!node_set_names_.empty())
-    openHistory(nodout_, dir / "nodout.csv",
-                "time,node_set,displacement_x,displacement_y,displacement_z,velocity_x,"
-                "velocity_y,velocity_z,acceleration_x,acceleration_y,acceleration_z",
-                resume_time);
-  if (contacts)
-    openHistory(rcforc_, dir / "rcforc.csv",
-                "time,contact,force_x,force_y,force_z,impulse_x,impulse_y,impulse_z,velocity_x,"
-                "velocity_y,velocity_z,displacement_x,displacement_y,displacement_z,"
-                "active_slaves,mean_force_x,mean_force_y,mean_force_z",
-                resume_time);
+    openHistory(nodout_, dir / "nodout.csv", historyHeader("nodout"), resume_time);
+  if (contacts) openHistory(rcforc_, dir / "rcforc.csv", historyHeader("rcforc"), resume_time);
   for (const auto& p : parts) part_names_.push_back(p.name);
-  openHistory(glstat_, dir / "glstat.csv",
-              "time,cycle,dt,kinetic_energy,internal_energy,hourglass_energy,contact_energy,"
-              "bulk_viscosity_energy,external_work,total_energy,energy_ratio,limiting_element,"
-              "eroded_elements,particles,conversion_energy,converted_elements",
-              resume_time);
-  openHistory(matsum_, dir / "matsum.csv",
-              "time,part,kinetic_energy,internal_energy,hourglass_energy,bulk_viscosity_energy,"
-              "momentum_x,momentum_y,momentum_z,mass,conversion_energy",
-              resume_time);
+  openHistory(glstat_, dir / "glstat.csv", historyHeader("glstat"), resume_time);
+  openHistory(matsum_, dir / "matsum.csv", historyHeader("matsum"), resume_time);
 }
 
 void HistoryWriter::write(const HistoryRow& r) {
   const diagnostics::Energies& e = r.energies;
+  diagnostics::PartSums all;
+  for (const auto& ps : r.parts) all += ps;
   glstat_ << r.time << ',' << r.cycle << ',' << r.dt << ',' << e.kinetic << ',' << e.internal << ','
           << e.hourglass << ',' << e.contact << ',' << e.viscous << ',' << e.external_work << ','
-          << e.total << ',' << e.ratio << ',' << r.limiting_element << ',' << r.eroded << ','
-          << r.particles << ',' << e.conversion << ',' << r.converted << '\n';
+          << e.total << ',' << e.ratio << ',' << r.limiting_kind << ',' << r.limiting_name << ','
+          << r.limiting_id << ',' << r.eroded << ',' << r.particles << ',' << e.conversion << ','
+          << r.converted << ',' << all.eroded_kinetic << ',' << all.eroded_internal << ','
+          << all.converted_kinetic << ',' << all.converted_internal;
+  for (Real v : meanVelocity(all.momentum, all.mass)) glstat_ << ',' << v;
+  glstat_ << ',' << all.mass << '\n';
   for (std::size_t p = 0; p < r.parts.size(); ++p) {
     const auto& ps = r.parts[p];
     matsum_ << r.time << ',' << part_names_[p] << ',' << ps.kinetic << ',' << ps.internal << ','
             << ps.hourglass << ',' << ps.viscous << ',' << ps.momentum[0] << ',' << ps.momentum[1]
-            << ',' << ps.momentum[2] << ',' << ps.mass << ',' << ps.conversion << '\n';
+            << ',' << ps.momentum[2] << ',' << ps.mass << ',' << ps.conversion << ','
+            << ps.eroded_kinetic << ',' << ps.eroded_internal << ',' << ps.converted_kinetic << ','
+            << ps.converted_internal;
+    for (Real v : meanVelocity(ps.momentum, ps.mass)) matsum_ << ',' << v;
+    matsum_ << '\n';
   }
   if (rcforc_.is_open()) {
     // The mean force since the last row: the impulse change over the interval (the
@@ -110,7 +190,11 @@ void HistoryWriter::write(const HistoryRow& r) {
         rcforc_ << ','
                 << (have_last ? (c.impulse[a] - last_impulse_[k][a]) / (r.time - last_time_)
                               : c.force[a]);
-      rcforc_ << '\n';
+      rcforc_ << ','
+              << std::sqrt(c.force[0] * c.force[0] + c.force[1] * c.force[1] +
+                           c.force[2] * c.force[2]);
+      for (int a = 0; a < 3; ++a) rcforc_ << ',' << c.moment[a];
+      rcforc_ << ',' << c.energy << '\n';
       for (int a = 0; a < 3; ++a) last_impulse_[k][a] = c.impulse[a];
     }
   }

@@ -26,7 +26,10 @@ struct NodeSetMotion {
 struct HistoryRow {
   Real time = 0, dt = 0;
   std::int64_t cycle = 0;
-  Index limiting_element = -1;  ///< -1 when no element limits the step
+  /// What limits the next step: "element", "particle", "contact", "tied" or "none"; the part's
+  /// or contact's name; the entity's id (-1 for none).
+  std::string limiting_kind = "none", limiting_name;
+  std::int64_t limiting_id = -1;
   Index eroded = 0, particles = 0;
   Index converted = 0;  ///< elements converted to particles so far
   diagnostics::Energies energies;
@@ -39,6 +42,10 @@ struct HistoryRow {
 /// v, accelerations a (3 per node).
 std::vector<NodeSetMotion> nodeSetMotions(const scene::Scene& s, const Real* x, const Real* v,
                                           const Real* a);
+
+/// The header row of a history file ("glstat", "matsum", "rcforc", "nodout"): its columns as
+/// "name [unit]" (counts, names and ratios bare), as docs/user/outputs.md lists them.
+std::string historyHeader(const std::string& file);
 
 class HistoryWriter {
  public:

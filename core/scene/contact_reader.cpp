@@ -82,6 +82,12 @@ void readContactDefs(io::DeckTable& root, Scene& s) {
         t.error("impulse_reference", "must be [low, high] with 0 <= low <= high");
       c.impulse_reference = std::array<Real, 2>{band[0], band[1]};
     }
+    if (t.has("moment_point")) {
+      const auto x = t.quantityArray("moment_point", d::Length, 3);
+      for (int a = 0; a < 3; ++a)
+        if (!std::isfinite(x[a])) t.error("moment_point", "must be finite");
+      c.moment_point = {x[0], x[1], x[2]};
+    }
     if (auto f = t.optTable("friction")) {
       c.mu_s = f->number("static", 0.0);
       c.mu_d = f->number("dynamic", c.mu_s);

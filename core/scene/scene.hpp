@@ -275,6 +275,7 @@ struct ContactDef {
   /// segments (the loaded face of a plate, not its sides); none: every outer face.
   std::optional<std::array<Real, 3>> surface_normal;
   std::optional<std::array<Real, 2>> impulse_reference;  ///< N s band for plots (|impulse|)
+  std::array<Real, 3> moment_point{0, 0, 0};  ///< rcforc's moments are about this point (m)
 };
 
 /// Tied contact ([[tied]]): each node of a node set is held, by a stiff penalty spring, to the

@@ -114,7 +114,8 @@ struct PassTotals {
   Index active = 0;
   Index punched = 0;
   Real max_penetration = 0;
-  Real force[3] = {0, 0, 0};
+  Real force[3] = {0, 0, 0};   ///< on the slaves
+  Real moment[3] = {0, 0, 0};  ///< of the slaves' forces at their contact points, about a point
 };
 
 struct PassTotalsReducer {
@@ -125,13 +126,16 @@ struct PassTotalsReducer {
     a.active += b.active, a.punched += b.punched;
     a.max_penetration =
         b.max_penetration > a.max_penetration ? b.max_penetration : a.max_penetration;
-    for (int k = 0; k < 3; ++k) a.force[k] += b.force[k];
+    for (int k = 0; k < 3; ++k) a.force[k] += b.force[k], a.moment[k] += b.moment[k];
   }
 };
 
+/// Counts, the largest penetration, and the slaves' force and its moment about `point` at the
+/// contact points sum_v N_v x_v on the master faces (where the master takes the reaction).
 struct SumPassTotals {
-  View<const Index> seg;
-  View<const Real> force, penetration;
+  View<const Index> seg, cseg;  ///< per slave its segment; the segments' nodes
+  View<const Real> force, penetration, coord, x_node;
+  Real point[3];
   EJ_INLINE void operator()(Index q, PassTotals& t) const {
     const Index g = seg[q];
     if (g < 0) {
@@ -140,7 +144,15 @@ struct SumPassTotals {
     }
     ++t.active;
     if (penetration[q] > t.max_penetration) t.max_penetration = penetration[q];
-    for (int a = 0; a < 3; ++a) t.force[a] += force[3 * q + a];
+    Real N[4], r[3] = {-point[0], -point[1], -point[2]};
+    quadShape(coord[2 * q], coord[2 * q + 1], N);
+    for (int k = 0; k < 4; ++k)
+      for (int a = 0; a < 3; ++a) r[a] += N[k] * x_node[3 * cseg[4 * g + k] + a];
+    const Real* f = &force[3 * q];
+    for (int a = 0; a < 3; ++a) t.force[a] += f[a];
+    t.moment[0] += r[1] * f[2] - r[2] * f[1];
+    t.moment[1] += r[2] * f[0] - r[0] * f[2];
+    t.moment[2] += r[0] * f[1] - r[1] * f[0];
   }
 };
 

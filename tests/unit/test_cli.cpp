@@ -3,6 +3,8 @@
 /// summary.json / glstat.csv / matsum.csv / log.txt contents.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -112,7 +114,7 @@ TEST_F(CliContract, RunWritesTheOutputFolder) {
 
   const auto gl = readCsv(out / "glstat.csv");
   ASSERT_GE(gl.size(), 11u);  // header + t = 0 + 10 samples at 2 us
-  EXPECT_EQ(gl[0][0], "time");
+  EXPECT_EQ(gl[0][0], "time [s]");
   EXPECT_EQ(gl[0][10], "energy_ratio");
   for (std::size_t k = 1; k < gl.size(); ++k) {
     ASSERT_EQ(gl[k].size(), gl[0].size());
@@ -133,6 +135,58 @@ TEST_F(CliContract, RunWritesTheOutputFolder) {
        {"Ejecta ", "title:    cli contract", "part 'left': 8 elements", "part 'right': 16 elements",
         "initial dt ", "limited by element", "ns per element-cycle", "state_hash "})
     EXPECT_NE(ss.str().find(expect), std::string::npos) << expect << "\n" << ss.str();
+}
+
+/// PNG width and height from the IHDR chunk (bytes 16-23, big-endian).
+std::pair<int, int> pngSize(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  unsigned char b[24] = {};
+  in.read(reinterpret_cast<char*>(b), 24);
+  auto be = [&](int o) { return (b[o] << 24) | (b[o + 1] << 16) | (b[o + 2] << 8) | b[o + 3]; };
+  return {be(16), be(20)};
+}
+
+// ejecta plot (issue 17): the figures an analyst reads, at their stated sizes, with the series
+// the run's files hold. Skipped without /usr/bin/python3 and matplotlib.
+TEST(Cli, PlotDrawsEnergiesPartsContactsAndNodeSets) {
+  if (std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "needs /usr/bin/python3 with matplotlib";
+  const fs::path out = test::scratchPath("ejecta_cli_plot");
+  fs::remove_all(out);
+  const std::string deck = test::sourceDir() + "/inputs/verification/contact_plate.toml";
+  ASSERT_EQ(runCli({"run", deck, "--out", out.string(), "--quiet", "--set",
+                    "run.end_time=\"15 us\"", "--set", "node_set.plate_bottom.history=true"})
+                .code,
+            0);
+  const test::CliResult r = runCli({"plot", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  // figsize x 120 dpi: energies 7.5 x 5.5 in; parts 7.5 x (2.2 x 3 parts + 0.8); impulse
+  // 9.5 x (2.6 x 2 contacts + 0.8); nodout 9.5 x 3.6.
+  EXPECT_EQ(pngSize(out / "energies.png"), std::make_pair(900, 660));
+  EXPECT_EQ(pngSize(out / "parts.png"), std::make_pair(900, 888));
+  EXPECT_EQ(pngSize(out / "impulse.png"), std::make_pair(1140, 720));
+  EXPECT_EQ(pngSize(out / "nodout.png"), std::make_pair(1140, 432));
+  std::ifstream in(out / "plots.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  auto has = [&](const char* png, const std::string& series) {
+    const auto& list = j.at(png);
+    return std::find(list.begin(), list.end(), series) != list.end();
+  };
+  for (const char* s :
+       {"kinetic_energy", "internal_energy", "contact_energy", "total_energy", "energy_ratio"})
+    EXPECT_TRUE(has("energies.png", s)) << s;
+  // The fixed edges' work is round-off (8.7e-7 J against 148 J): left out, not drawn as a
+  // flat line at zero.
+  EXPECT_FALSE(has("energies.png", "external_work"));
+  for (const char* part : {"plate", "sand", "mass"})
+    EXPECT_TRUE(has("parts.png", std::string(part) + ":kinetic_energy")) << part;
+  // By component, not |I|: the contact's z force and impulse, its only components here.
+  for (const char* c : {"sand_on_plate:", "plate_on_mass:"})
+    for (const char* s : {"mean_force_z", "impulse_z", "impulse_x"})
+      EXPECT_TRUE(has("impulse.png", std::string(c) + s)) << c << s;
+  EXPECT_TRUE(has("nodout.png", "plate_bottom:displacement_z"));
+  EXPECT_EQ(j.at("nodout.png").size() % 2, 0u);  // displacement and velocity together
+  fs::remove_all(out);
 }
 
 }  // namespace

@@ -129,15 +129,29 @@ TEST(ContactGather, BitIdenticalToTheSerialSlaveLoop) {
 TEST(ContactGather, PassTotalsCountAndSum) {
   test::onTestBackend([](auto exec) {
     using Exec = decltype(exec);
-    HostArray<Index> seg("seg");
-    HostArray<Real> force("force"), pen("pen");
+    HostArray<Index> seg("seg"), cseg("cseg");
+    HostArray<Real> force("force"), pen("pen"), coord("coord"), x("x");
     const std::vector<Index> s{0, -1, kPunchedThrough, 3, 3, -1};
     const std::vector<Real> f{1, 2, 3, 9, 9, 9, 9, 9, 9, 4, 5, 6, 0.5, 0.25, 0.125, 9, 9, 9};
     const std::vector<Real> p{0.1, 9, 9, 0.3, 0.2, 9};
+    // Segment 0: the square [0, 2]^2 at z = 0 (nodes 0-3); segment 3: the same at z = 1
+    // (nodes 4-7); segments 1, 2 unused. Slave 0 at the centre of segment 0, slave 3 at
+    // (0.5, -0.5) of segment 3, slave 4 at its centre.
+    const std::vector<Index> c{0, 1, 2, 3, 0, 0, 0, 0, 0, 0, 0, 0, 4, 5, 6, 7};
+    const std::vector<Real> xn{0, 0, 0, 2, 0, 0, 2, 2, 0, 0, 2, 0,
+                               0, 0, 1, 2, 0, 1, 2, 2, 1, 0, 2, 1};
+    const std::vector<Real> xi{0, 0, 9, 9, 9, 9, 0.5, -0.5, 0, 0, 9, 9};
     assignFromHost<Index>(seg, s), assignFromHost<Real>(force, f), assignFromHost<Real>(pen, p);
+    assignFromHost<Index>(cseg, c), assignFromHost<Real>(x, xn), assignFromHost<Real>(coord, xi);
     PassTotals t;
     parallel_reduce<Exec>("t::totals", Range{0, 6},
-                          SumPassTotals{seg.cview(), force.cview(), pen.cview()},
+                          SumPassTotals{seg.cview(),
+                                        cseg.cview(),
+                                        force.cview(),
+                                        pen.cview(),
+                                        coord.cview(),
+                                        x.cview(),
+                                        {1, 0, 0}},
                           PassTotalsReducer{t});
     EXPECT_EQ(t.active, 3);
     EXPECT_EQ(t.punched, 1);
@@ -145,6 +159,11 @@ TEST(ContactGather, PassTotalsCountAndSum) {
     EXPECT_EQ(t.force[0], 5.5);
     EXPECT_EQ(t.force[1], 7.25);
     EXPECT_EQ(t.force[2], 9.125);
+    // About (1, 0, 0), the contact points (1, 1, 0), (1.5, 0.5, 1), (1, 1, 1): r x f summed by
+    // hand, (3, 0, -1) + (-2, 1, 0.5) + (-0.125, 0.5, -0.5); every term exact in binary.
+    EXPECT_EQ(t.moment[0], 0.875);
+    EXPECT_EQ(t.moment[1], 1.5);
+    EXPECT_EQ(t.moment[2], -1.0);
   });
 }
 

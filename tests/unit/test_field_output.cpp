@@ -279,8 +279,9 @@ TEST(Histories, NodoutFollowsAFreeTranslation) {
   std::string line;
   std::getline(csv, line);
   EXPECT_EQ(line,
-            "time,node_set,displacement_x,displacement_y,displacement_z,velocity_x,"
-            "velocity_y,velocity_z,acceleration_x,acceleration_y,acceleration_z");
+            "time [s],node_set,displacement_x [m],displacement_y [m],displacement_z [m],"
+            "velocity_x [m/s],velocity_y [m/s],velocity_z [m/s],acceleration_x [m/s^2],"
+            "acceleration_y [m/s^2],acceleration_z [m/s^2]");
   int rows = 0;
   while (std::getline(csv, line)) {
     std::vector<std::string> v;

@@ -581,14 +581,15 @@ TEST(Contact, RcforcMeanForceIntegratesToTheImpulse) {
   std::ifstream csv(out / "rcforc.csv");
   std::string line;
   std::getline(csv, line);
-  ASSERT_NE(line.find(",mean_force_x,mean_force_y,mean_force_z"), std::string::npos) << line;
+  ASSERT_NE(line.find(",mean_force_x [N],mean_force_y [N],mean_force_z [N],"), std::string::npos)
+      << line;
   double t_prev = 0, sum = 0, first_impulse = 0, last_impulse = 0;
   int rows = 0;
   while (std::getline(csv, line)) {
     std::vector<std::string> v;
     std::stringstream ss(line);
     for (std::string f; std::getline(ss, f, ',');) v.push_back(f);
-    ASSERT_EQ(v.size(), 18u) << line;
+    ASSERT_EQ(v.size(), 23u) << line;
     if (v[1] != "sand_on_plate") continue;
     const double t = std::stod(v[0]), iz = std::stod(v[7]), mz = std::stod(v[17]);
     if (rows == 0) {

@@ -6,6 +6,7 @@
 /// not before. On every backend.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -124,6 +125,11 @@ TEST(Conversion, ConversionEnergyIsExactlyTheKineticEnergyRemoved) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-50.0, 50.0);
   for (Index k = 0; k < 3 * st.nodes.size(); ++k) st.nodes.velocity()[k] = u(rng);
+  Real ie0 = 0;  // random specific energies: what the elements hand to their particles
+  for (Index e = 0; e < st.hexes.size(); ++e) {
+    st.hexes.energy()[e] = 1e3 * (u(rng) + 60.0);
+    ie0 += st.hexes.mass()[e] * st.hexes.energy()[e];
+  }
   st.clock.time = 1e-6;
   fem::Conversion conv;
   conv.setup(s, st);
@@ -153,6 +159,14 @@ TEST(Conversion, ConversionEnergyIsExactlyTheKineticEnergyRemoved) {
   EXPECT_GT(ke0 - ke1, 0.0);
   EXPECT_NEAR(st.budget.conversion, ke0 - ke1, 1e-13 * ke0);
   EXPECT_NEAR(conv.energyByPart()[0], ke0 - ke1, 1e-13 * ke0);
+  // Every element converted: all the kinetic energy left is the particles' (glstat/matsum's
+  // converted_kinetic_energy), and they carry the elements' internal energy.
+  Real ie1 = 0;
+  for (Index i = 0; i < st.particles.size(); ++i)
+    ie1 += st.particles.mass()[i] * st.particles.energy()[i];
+  EXPECT_NEAR(conv.handedKineticByPart()[0], ke1, 1e-13 * ke0);
+  EXPECT_NEAR(conv.handedInternalByPart()[0], ie0, 1e-13 * ie0);
+  EXPECT_NEAR(ie1, ie0, 1e-13 * ie0);
   std::printf("conversion of random nodal velocities: %.6e J of %.6e J kinetic\n", ke0 - ke1, ke0);
   // nq = 2 places the particles at the sub-cell centres: +-0.5 mm about each element centre.
   std::set<long> xs;
@@ -305,9 +319,24 @@ TEST(Conversion, HistoriesAndSummaryReportIt) {
   std::ifstream g(out / "glstat.csv");
   std::string header, line, last;
   std::getline(g, header);
-  ASSERT_NE(header.find(",conversion_energy,converted_elements"), std::string::npos) << header;
+  auto fields = [](const std::string& row) {
+    std::vector<std::string> v;
+    std::stringstream ss(row);
+    for (std::string f; std::getline(ss, f, ',');) v.push_back(f);
+    return v;
+  };
+  const auto names = fields(header);
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+  };
+  ASSERT_LT(column("converted_elements"), names.size()) << header;
   while (std::getline(g, line)) last = line;
-  EXPECT_EQ(last.substr(last.rfind(',') + 1), "108");  // 6 x 6 x 3 elements
+  const auto row = fields(last);
+  EXPECT_EQ(row[column("converted_elements")], "108");  // 6 x 6 x 3 elements
+  // What conversion handed on: the particles' kinetic energy at birth plus the conversion
+  // loss is the elements' kinetic energy share, and the internal energy is all the elements'.
+  EXPECT_GT(std::stod(row[column("converted_internal_energy [J]")]), 0.0);
+  EXPECT_GE(std::stod(row[column("converted_kinetic_energy [J]")]), 0.0);
   std::ifstream js(out / "summary.json");
   std::stringstream ss;
   ss << js.rdbuf();
