@@ -52,7 +52,14 @@ io::HistoryRow historyRow(const Solver& s) {
   r.node_sets = io::nodeSetMotions(s.scene(), hostRead(s.nodes().position()).data(),
                                    hostRead(s.nodes().velocity()).data(),
                                    hostRead(s.nodes().acceleration()).data());
+  r.gauges = io::gaugeSamples(s.scene(), s.state());
   return r;
+}
+
+std::vector<std::string> gaugeNames(const scene::Scene& s) {
+  std::vector<std::string> names;
+  for (const scene::Gauge& g : s.gauges) names.push_back(g.name);
+  return names;
 }
 
 std::vector<std::string> historySetNames(const scene::Scene& s) {
@@ -122,7 +129,8 @@ class RunLoop {
         solver_(std::move(solver)),
         resume_(opts.restart.empty() ? std::nullopt : std::optional<double>(solver_->time())),
         log_(out, opts.out_dir / "log.txt", opts.quiet),
-        hist_(opts.out_dir, s.parts, !s.contacts.empty(), resume_, historySetNames(s)),
+        hist_(opts.out_dir, s.parts, !s.contacts.empty(), resume_, historySetNames(s),
+              gaugeNames(s)),
         history_times_(
             s.output.history_interval > 0 ? s.output.history_interval : s.run.end_time / 1000.0,
             solver_->time()),

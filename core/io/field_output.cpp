@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/io/h5.hpp"
+#include "kernels/math/sym_tensor.hpp"
 
 namespace ejecta::io {
 
@@ -18,10 +19,9 @@ namespace {
 
 /// Pressure (-tr sigma / 3) and von Mises stress of a symmetric stress (xx yy zz xy yz zx).
 void pressureAndMises(const Real* s, Real& p, Real& vm) {
-  p = -(s[0] + s[1] + s[2]) / 3.0;
-  const Real d0 = s[0] + p, d1 = s[1] + p, d2 = s[2] + p;
-  vm = std::sqrt(1.5 *
-                 (d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5])));
+  const math::Sym a{{s[0], s[1], s[2], s[3], s[4], s[5]}};
+  p = -math::trace(a) / 3.0;
+  vm = math::vonMises(a);
 }
 
 struct Field {

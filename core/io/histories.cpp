@@ -10,6 +10,10 @@
 #include <utility>
 #include <vector>
 
+#include "kernels/fem/hex8_element_update.hpp"
+#include "kernels/fem/hex8_geometry.hpp"
+#include "kernels/math/sym_tensor.hpp"
+
 namespace ejecta::io {
 
 namespace {
@@ -133,6 +137,25 @@ std::string historyHeader(const std::string& file) {
            vec3("velocity", "m/s") + "," + vec3("displacement", "m") + ",active_slaves," +
            vec3("mean_force", "N") + ",resultant_force [N]," + vec3("moment", "N m") +
            ",energy [J]";
+  if (file == "elout")
+    return header({{"time", "s"},
+                   {"gauge", ""},
+                   {"element", ""},
+                   {"status", ""},
+                   {"x", "m"},
+                   {"y", "m"},
+                   {"z", "m"},
+                   {"pressure", "Pa"},
+                   {"von_mises", "Pa"},
+                   {"stress_xx", "Pa"},
+                   {"stress_yy", "Pa"},
+                   {"stress_zz", "Pa"},
+                   {"stress_xy", "Pa"},
+                   {"stress_yz", "Pa"},
+                   {"stress_zx", "Pa"},
+                   {"plastic_strain", ""},
+                   {"density", "kg/m^3"},
+                   {"specific_internal_energy", "J/kg"}});
   if (file == "nodout")
     return "time [s],node_set," + vec3("displacement", "m") + "," + vec3("velocity", "m/s") + "," +
            vec3("acceleration", "m/s^2");
@@ -142,8 +165,11 @@ std::string historyHeader(const std::string& file) {
 HistoryWriter::HistoryWriter(const std::filesystem::path& dir,
                              const std::vector<scene::Part>& parts, bool contacts,
                              std::optional<double> resume_time,
-                             std::vector<std::string> node_set_names)
-    : node_set_names_(std::move(node_set_names)) {
+                             std::vector<std::string> node_set_names,
+                             std::vector<std::string> gauge_names)
+    : node_set_names_(std::move(node_set_names)), gauge_names_(std::move(gauge_names)) {
+  if (!gauge_names_.empty())
+    openHistory(elout_, dir / "elout.csv", historyHeader("elout"), resume_time);
   if (!node_set_names_.empty())
     openHistory(nodout_, dir / "nodout.csv", historyHeader("nodout"), resume_time);
   if (contacts) openHistory(rcforc_, dir / "rcforc.csv", historyHeader("rcforc"), resume_time);
@@ -206,10 +232,54 @@ void HistoryWriter::write(const HistoryRow& r) {
       for (int d = 0; d < 3; ++d) nodout_ << ',' << q[d];
     nodout_ << '\n';
   }
+  for (std::size_t k = 0; k < r.gauges.size() && elout_.is_open(); ++k) {
+    const GaugeSample& g = r.gauges[k];
+    static const char* const kStatus[] = {"active", "eroded", "converted"};
+    elout_ << r.time << ',' << gauge_names_[k] << ',' << g.element << ','
+           << (g.status < 3 ? kStatus[g.status] : "unknown");
+    for (Real x : g.x) elout_ << ',' << x;
+    if (g.status == fem::kConverted) {  // the element is gone: no stress state to report
+      for (int i = 0; i < 11; ++i) elout_ << ',';
+    } else {
+      const math::Sym a{
+          {g.stress[0], g.stress[1], g.stress[2], g.stress[3], g.stress[4], g.stress[5]}};
+      elout_ << ',' << -math::trace(a) / 3.0 << ',' << math::vonMises(a);
+      for (Real s : g.stress) elout_ << ',' << s;
+      elout_ << ',' << g.plastic_strain << ',' << g.density << ',' << g.energy;
+    }
+    elout_ << '\n';
+  }
   flush();
 }
 
+std::vector<GaugeSample> gaugeSamples(const scene::Scene& s, const State& st) {
+  std::vector<GaugeSample> out;
+  if (s.gauges.empty()) return out;
+  const HexState& H = st.hexes;
+  const auto x = hostRead(st.nodes.position());
+  const auto conn = hostRead(H.connectivity());
+  const auto status = hostRead(H.status());
+  const auto sigma = hostRead(H.stress());
+  const auto eps_p = hostRead(H.plasticStrain());
+  const auto rho = hostRead(H.density());
+  const auto e = hostRead(H.energy());
+  for (const scene::Gauge& g : s.gauges) {
+    GaugeSample q;
+    const Index el = q.element = g.element;  // hexes keep the mesh's order
+    q.status = status[el];
+    Real N[8];
+    fem::hex8ShapeFunctions(g.xi[0], g.xi[1], g.xi[2], N);
+    for (int I = 0; I < 8; ++I)
+      for (int a = 0; a < 3; ++a) q.x[a] += N[I] * x[3 * conn[8 * el + I] + a];
+    for (int k = 0; k < 6; ++k) q.stress[k] = sigma[6 * el + k];
+    q.plastic_strain = eps_p[el], q.density = rho[el], q.energy = e[el];
+    out.push_back(q);
+  }
+  return out;
+}
+
 void HistoryWriter::flush() {
+  if (elout_.is_open()) elout_.flush();
   if (rcforc_.is_open()) rcforc_.flush();
   if (nodout_.is_open()) nodout_.flush();
   glstat_.flush();

@@ -12,6 +12,7 @@
 
 #include "core/diagnostics/contact_report.hpp"
 #include "core/diagnostics/energies.hpp"
+#include "core/fields/state.hpp"
 #include "core/scene/scene.hpp"
 
 namespace ejecta::io {
@@ -21,6 +22,19 @@ namespace ejecta::io {
 struct NodeSetMotion {
   Real displacement[3] = {0, 0, 0}, velocity[3] = {0, 0, 0}, acceleration[3] = {0, 0, 0};
 };
+
+/// A gauge's element at a sample (elout.csv): the tracer's position, the element's status
+/// (fem::ElementStatus) and its stress state.
+struct GaugeSample {
+  Index element = 0;
+  std::uint8_t status = 0;
+  Real x[3] = {0, 0, 0};
+  Real stress[6] = {0, 0, 0, 0, 0, 0};               ///< xx, yy, zz, xy, yz, zx (Pa)
+  Real plastic_strain = 0, density = 0, energy = 0;  ///< energy: specific internal (J/kg)
+};
+
+/// Every gauge of the scene (deck order) at this state.
+std::vector<GaugeSample> gaugeSamples(const scene::Scene& s, const State& st);
 
 /// One sample of the run for the history files.
 struct HistoryRow {
@@ -36,6 +50,7 @@ struct HistoryRow {
   std::vector<diagnostics::PartSums> parts;
   std::vector<diagnostics::ContactReport> contacts;
   std::vector<NodeSetMotion> node_sets;  ///< per node set with history = true, in deck order
+  std::vector<GaugeSample> gauges;       ///< per gauge, in deck order
 };
 
 /// Mean motion of every node set with history = true (deck order), at positions x, velocities
@@ -43,8 +58,8 @@ struct HistoryRow {
 std::vector<NodeSetMotion> nodeSetMotions(const scene::Scene& s, const Real* x, const Real* v,
                                           const Real* a);
 
-/// The header row of a history file ("glstat", "matsum", "rcforc", "nodout"): its columns as
-/// "name [unit]" (counts, names and ratios bare), as docs/user/outputs.md lists them.
+/// The header row of a history file ("glstat", "matsum", "rcforc", "nodout", "elout"): its columns
+/// as "name [unit]" (counts, names and ratios bare), as docs/user/outputs.md lists them.
 std::string historyHeader(const std::string& file);
 
 class HistoryWriter {
@@ -52,14 +67,15 @@ class HistoryWriter {
   /// resume_time: continue the files already in dir (a restart), keeping their rows up to it.
   HistoryWriter(const std::filesystem::path& dir, const std::vector<scene::Part>& parts,
                 bool contacts = false, std::optional<double> resume_time = std::nullopt,
-                std::vector<std::string> node_set_names = {});
+                std::vector<std::string> node_set_names = {},
+                std::vector<std::string> gauge_names = {});
   /// Appends the row to every file and flushes them (a reader can follow with tail -f).
   void write(const HistoryRow& row);
   void flush();
 
  private:
-  std::ofstream glstat_, matsum_, rcforc_, nodout_;
-  std::vector<std::string> part_names_, node_set_names_;
+  std::ofstream glstat_, matsum_, rcforc_, nodout_, elout_;
+  std::vector<std::string> part_names_, node_set_names_, gauge_names_;
   /// Per contact: impulse and time at the last row (the mean force over the interval).
   std::vector<std::array<Real, 3>> last_impulse_;
   Real last_time_ = 0;

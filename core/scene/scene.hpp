@@ -186,6 +186,16 @@ struct NodeSet {
   bool history = false;      ///< its mean motion is written to nodout.csv
 };
 
+/// A gauge ([[gauge]]): one element's stress state, written to elout.csv at every history
+/// sample. Given by a point it is a tracer: it rides at the natural coordinates the point had
+/// at t = 0 in the element holding it, so it follows the material; given by an element index it
+/// sits at the element's centre.
+struct Gauge {
+  std::string name;
+  Index element = 0;                ///< index in the mesh (ParaView's cell id)
+  std::array<Real, 3> xi{0, 0, 0};  ///< natural coordinates of the tracer in the element
+};
+
 /// Nodes of the elements of `part`, ascending.
 inline std::vector<Index> partNodes(const Mesh& mesh, Index part) {
   std::vector<char> in(static_cast<std::size_t>(mesh.nodeCount()), 0);
@@ -348,6 +358,7 @@ struct Scene {
   std::vector<Part> parts;
   Mesh mesh;
   std::vector<NodeSet> node_sets;
+  std::vector<Gauge> gauges;
   std::vector<Boundary> boundaries;
   std::vector<SymmetryPlane> symmetry;  ///< at most one per axis
   std::vector<InitialVelocity> initial_velocities;

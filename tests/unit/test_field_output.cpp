@@ -7,6 +7,7 @@
 
 #include <sys/wait.h>
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -16,7 +17,12 @@
 #include <string>
 #include <vector>
 
+#include "core/fields/initial_state.hpp"
 #include "core/io/h5.hpp"
+#include "core/io/histories.hpp"
+#include "core/scene/scene_builder.hpp"
+#include "kernels/fem/hex8_geometry.hpp"
+#include "tests/support/decks.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace ejecta {
@@ -298,6 +304,120 @@ TEST(Histories, NodoutFollowsAFreeTranslation) {
     ++rows;
   }
   EXPECT_GE(rows, 10);
+  fs::remove_all(dir);
+}
+
+/// A gauge given by a point (issue 17) is a tracer: located once in the undeformed mesh, it
+/// rides at its natural coordinates, so under an affine motion x = A X + b (which a trilinear
+/// element reproduces exactly) it sits at A p + b, in a regular or a distorted mesh; its row
+/// reports its own element's stress.
+TEST(Histories, GaugeTracerRidesAnAffineMotionAndReportsItsElement) {
+  const std::string deck =
+      test::elasticBoxDeck(2, "10 mm", "1 us", "{ form = \"viscous\", coefficient = 0.1 }",
+                           "[[gauge]]\nname = \"tracer\"\n"
+                           "point = [\"6.1 mm\", \"2.7 mm\", \"8.3 mm\"]\n");
+  scene::Scene s = test::sceneFromString(deck);
+  ASSERT_EQ(s.gauges.size(), 1u);
+  // The regular 2 x 2 x 2 box: the element centred at (7.5, 2.5, 7.5) mm holds the point, at
+  // xi = (p - centre) / 2.5 mm.
+  const Real p[3] = {6.1e-3, 2.7e-3, 8.3e-3};
+  const Real centre[3] = {7.5e-3, 2.5e-3, 7.5e-3};
+  for (int a = 0; a < 3; ++a)
+    EXPECT_NEAR(s.gauges[0].xi[a], (p[a] - centre[a]) / 2.5e-3, 1e-12) << a;
+  // Distort the mesh (the interior node moves off the centre) and locate the point again.
+  for (Index n = 0; n < s.mesh.nodeCount(); ++n) {
+    Real* X = &s.mesh.x[3 * n];
+    if (std::fabs(X[0] - 5e-3) + std::fabs(X[1] - 5e-3) + std::fabs(X[2] - 5e-3) < 1e-9)
+      X[0] += 1.1e-3, X[1] -= 0.7e-3, X[2] += 0.4e-3;
+  }
+  Real xi[3];
+  const Index e = scene::locatePoint(s.mesh, p, -1, xi);
+  ASSERT_GE(e, 0);
+  Real N[8], back[3] = {0, 0, 0};  // the natural coordinates map back onto the point
+  fem::hex8ShapeFunctions(xi[0], xi[1], xi[2], N);
+  for (int I = 0; I < 8; ++I)
+    for (int a = 0; a < 3; ++a) back[a] += N[I] * s.mesh.x[3 * s.mesh.conn[8 * e + I] + a];
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(back[a], p[a], 1e-15) << a;
+  s.gauges[0].element = e;
+  for (int a = 0; a < 3; ++a) s.gauges[0].xi[a] = xi[a];
+  State st;
+  initializeState(s, st);
+  const Real A[3][3] = {{1.02, 0.05, -0.01}, {-0.03, 0.97, 0.04}, {0.02, 0.01, 1.05}};
+  const Real b[3] = {1e-3, -2e-3, 5e-4};
+  auto x = hostEdit(st.nodes.position());
+  for (Index n = 0; n < s.mesh.nodeCount(); ++n)
+    for (int a = 0; a < 3; ++a)
+      x[3 * n + a] = b[a] + A[a][0] * s.mesh.x[3 * n] + A[a][1] * s.mesh.x[3 * n + 1] +
+                     A[a][2] * s.mesh.x[3 * n + 2];
+  auto sigma = hostEdit(st.hexes.stress());
+  for (Index k = 0; k < 6 * st.hexes.size(); ++k) sigma[k] = 1e6 * k;
+  const auto samples = io::gaugeSamples(s, st);
+  ASSERT_EQ(samples.size(), 1u);
+  EXPECT_EQ(samples[0].element, e);
+  for (int a = 0; a < 3; ++a)
+    EXPECT_NEAR(samples[0].x[a], b[a] + A[a][0] * p[0] + A[a][1] * p[1] + A[a][2] * p[2], 1e-15)
+        << a;
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(samples[0].stress[k], 1e6 * (6 * e + k));
+}
+
+/// elout.csv from a run: a tracer in a block translating at v moves by v t; a gauge by element
+/// index sits at that element's centre; both report zero stress (free flight). Bad gauges are
+/// deck errors.
+TEST(Histories, EloutFollowsAFreeTranslation) {
+  const fs::path dir = test::scratchPath("ejecta_elout");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "block.toml")
+      << "[run]\nend_time = \"10 us\"\n[output]\nhistory_interval = \"1 us\"\n"
+         "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
+         "youngs_modulus = 2e11\npoisson_ratio = 0.3\n[[part]]\nname = \"block\"\n"
+         "material = \"steel\"\n[[mesh]]\ngenerator = \"box\"\npart = \"block\"\n"
+         "min = [0, 0, 0]\nmax = [0.01, 0.01, 0.01]\ncells = [2, 2, 2]\n"
+         "[[gauge]]\nname = \"tracer\"\npoint = [0.002, 0.007, 0.004]\n"
+         "[[gauge]]\nname = \"corner\"\nelement = 0\n"
+         "[[initial_velocity]]\npart = \"block\"\nvelocity = [10, 0, -5]\n";
+  const auto r = test::runCli(
+      {"run", (dir / "block.toml").string(), "--out", (dir / "out").string(), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream csv(dir / "out" / "elout.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line.rfind("time [s],gauge,element,status,x [m],y [m],z [m],pressure [Pa]", 0), 0u)
+      << line;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> v;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) v.push_back(f);
+    ASSERT_EQ(v.size(), 18u) << line;
+    const double t = std::stod(v[0]);
+    EXPECT_EQ(v[3], "active");
+    // Element 0 is the box's corner cell, centred at 2.5 mm on each axis.
+    const double x0[3] = {v[1] == "tracer" ? 0.002 : 0.0025, v[1] == "tracer" ? 0.007 : 0.0025,
+                          v[1] == "tracer" ? 0.004 : 0.0025};
+    EXPECT_NEAR(std::stod(v[4]), x0[0] + 10.0 * t, 1e-12) << line;
+    EXPECT_NEAR(std::stod(v[5]), x0[1], 1e-12) << line;
+    EXPECT_NEAR(std::stod(v[6]), x0[2] - 5.0 * t, 1e-12) << line;
+    EXPECT_NEAR(std::stod(v[7]), 0.0, 1e-3) << line;  // Pa: a rigid translation (round-off)
+    EXPECT_NEAR(std::stod(v[16]), 7850.0, 1e-9) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 2 * 11);  // t = 0 and ten samples, two gauges each
+  // Deck errors: a point outside the mesh, and a gauge with both selectors.
+  for (const auto& [extra, says] :
+       {std::pair{"[[gauge]]\nname = \"far\"\npoint = [1, 1, 1]\n", "lies in no element"},
+        std::pair{"[[gauge]]\nname = \"both\"\npoint = [0, 0, 0]\nelement = 1\n",
+                  "exactly one of 'point' or 'element'"},
+        std::pair{"[[gauge]]\nname = \"big\"\nelement = 8\n", "must lie in [0, 7]"}}) {
+    std::ifstream in(dir / "block.toml");
+    std::stringstream text;
+    text << in.rdbuf() << extra;
+    std::ofstream(dir / "bad.toml") << text.str();
+    const auto bad = test::runCli({"check", (dir / "bad.toml").string()});
+    EXPECT_EQ(bad.code, 2) << extra;
+    EXPECT_NE(bad.err.find(says), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find("bad.toml:"), std::string::npos) << bad.err;  // file:line
+  }
   fs::remove_all(dir);
 }
 
