@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -71,22 +72,50 @@ struct Series {
   int items = 0;
 };
 
-/// Checks every DataItem against its HDF5 file; returns what the index describes.
+/// Checks every DataItem against its HDF5 file and every HyperSlab against its dataset;
+/// returns what the index describes (times: the distinct snapshot times, ascending; particles
+/// and ids: per snapshot file, in file order).
 Series checkSeries(const fs::path& dir, int expect_precision) {
   Series s;
   const std::string x = slurp(dir / "fields.xdmf");
   std::string why;
   EXPECT_TRUE(balancedXml(x, why)) << why;
+  // Each block is a Temporal collection whose times increase.
   const std::regex time(R"re(<Time Value="([^"]+)"/>)re");
-  for (auto it = std::sregex_iterator(x.begin(), x.end(), time); it != std::sregex_iterator(); ++it)
-    s.times.push_back(std::stod((*it)[1]));
+  std::set<double> all_times;
+  std::size_t pos = 0;
+  const std::string temporal = "CollectionType=\"Temporal\">";
+  while ((pos = x.find(temporal, pos)) != std::string::npos) {
+    const std::size_t end = x.find(temporal, pos + 1);
+    const std::string block = x.substr(pos, end == std::string::npos ? end : end - pos);
+    double last = -1;
+    for (auto it = std::sregex_iterator(block.begin(), block.end(), time);
+         it != std::sregex_iterator(); ++it) {
+      const double t = std::stod((*it)[1]);
+      EXPECT_GT(t, last) << "a block's times must increase";
+      last = t;
+      all_times.insert(t);
+    }
+    pos += 1;
+  }
+  s.times.assign(all_times.begin(), all_times.end());
+  // A HyperSlab's rows lie inside its dataset: start + count <= rows.
+  const std::regex slab(
+      R"re(<DataItem ItemType="HyperSlab" Dimensions="(\d+)[^"]*" Type="HyperSlab"><DataItem Dimensions="3 \d" Format="XML">(\d+) [^<]*</DataItem><DataItem Dimensions="(\d+))re");
+  for (auto it = std::sregex_iterator(x.begin(), x.end(), slab); it != std::sregex_iterator();
+       ++it) {
+    const auto& m = *it;
+    EXPECT_LE(std::stoull(m[2]) + std::stoull(m[1]), std::stoull(m[3])) << m[0];
+  }
   const std::regex item(
       R"re(<DataItem Dimensions="([^"]+)" NumberType="(\w+)" Precision="(\d)" Format="HDF">([^:<]+):([^<]+)</DataItem>)re");
+  std::set<std::string> seen;
   for (auto it = std::sregex_iterator(x.begin(), x.end(), item); it != std::sregex_iterator();
        ++it) {
     const auto& m = *it;
     ++s.items;
-    const fs::path file = dir / m[4].str();  // relative to the index
+    if (!seen.insert(m[4].str() + ":" + m[5].str()).second) continue;  // checked already
+    const fs::path file = dir / m[4].str();                            // relative to the index
     EXPECT_TRUE(fs::exists(file)) << file;
     if (!fs::exists(file)) continue;
     io::H5File h = io::H5File::open(file.string());
@@ -101,10 +130,15 @@ Series checkSeries(const fs::path& dir, int expect_precision) {
       EXPECT_EQ(std::stoi(m[3]), expect_precision) << path;
     }
     if (path == "/structure/connectivity") {
+      // Once per run, each part's cells counted from its first node: every entry is a node
+      // index below the node count.
+      EXPECT_EQ(m[4].str(), "fields_mesh.h5");
       const auto conn = h.readInt64(path);
-      const auto nodes = h.dims("/structure/coordinates")[0];
+      const auto slabs = h.readInt64("/structure/node_slabs");
+      std::int64_t most = 0;
+      for (std::size_t k = 2; k < slabs.size(); k += 3) most = std::max(most, slabs[k]);
       std::size_t bad = 0;
-      for (auto c : conn) bad += (c >= 0 && static_cast<std::uint64_t>(c) < nodes) ? 0 : 1;
+      for (auto c : conn) bad += (c >= 0 && c < most) ? 0 : 1;
       EXPECT_EQ(bad, 0u) << "connectivity out of range";
     }
     if (path == "/sph/connectivity") {
@@ -114,11 +148,10 @@ Series checkSeries(const fs::path& dir, int expect_precision) {
         bad += ids[i] == static_cast<std::int64_t>(i) ? 0 : 1;
       EXPECT_EQ(bad, 0u) << "sph connectivity is not 0..N-1";
       s.particles.push_back(ids.size());
-      EXPECT_EQ(h.attributeDouble("time"), s.times[s.particles.size() - 1]);
+      EXPECT_EQ(all_times.count(h.attributeDouble("time")), 1u);
     }
     if (path == "/sph/id") s.ids.push_back(h.readInt64(path));
   }
-  for (std::size_t k = 1; k < s.times.size(); ++k) EXPECT_GT(s.times[k], s.times[k - 1]);
   return s;
 }
 
@@ -133,6 +166,12 @@ TEST(FieldOutput, SeriesReadsBackThroughTheHdf5Api) {
   const Series s = checkSeries(out, 8);
   // t = 0, 5, ..., 30 us.
   ASSERT_EQ(s.times.size(), 7u);
+  // The hexahedra's connectivity is written once (fields_mesh.h5), not with every snapshot.
+  for (int k = 0; k < 7; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "fields_%04d.h5", k);
+    EXPECT_FALSE(io::H5File::open((out / name).string()).exists("/structure/connectivity"));
+  }
   EXPECT_NEAR(s.times.back(), 30e-6, 1e-12);
   ASSERT_EQ(s.particles.size(), 7u);
   for (auto n : s.particles) EXPECT_EQ(n, 2048u);  // 16 x 16 x 8 sand particles

@@ -40,6 +40,20 @@ reader.UpdatePipeline(times[-1])
 info = reader.GetDataInformation()
 print("POINTS", info.GetNumberOfPoints(), "CELLS", info.GetNumberOfCells())
 assert info.GetNumberOfCells() == 516 + 2048, info.GetNumberOfCells()
+# One block per part, named after it; each attribute is where it belongs.
+from paraview import servermanager
+from vtkmodules.vtkCommonDataModel import vtkCompositeDataSet
+data = servermanager.Fetch(reader)
+blocks = {}
+for i in range(data.GetNumberOfBlocks()):
+    b = data.GetBlock(i)
+    blocks[data.GetMetaData(i).Get(vtkCompositeDataSet.NAME())] = b
+print("BLOCKS", sorted(blocks))
+assert sorted(blocks) == ["mass", "plate", "sand particles"], sorted(blocks)
+assert blocks["plate"].GetNumberOfCells() == 512 and blocks["mass"].GetNumberOfCells() == 4
+assert blocks["sand particles"].GetNumberOfPoints() == 2048
+assert blocks["plate"].GetCellData().GetArray("pressure") is not None
+assert blocks["sand particles"].GetPointData().GetArray("id") is not None
 view = GetActiveViewOrCreate("RenderView")
 view.ViewSize = [800, 600]
 display = Show(reader, view)

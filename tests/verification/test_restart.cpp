@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "core/driver/run.hpp"
@@ -172,16 +173,17 @@ TEST(Restart, StopFileEndsWithACheckpointThatContinues) {
   ASSERT_EQ(t_cont.size(), t_full.size());  // the same rows, none lost or doubled
   for (std::size_t k = 0; k < t_full.size(); ++k) EXPECT_EQ(t_cont[k], t_full[k]) << k;
   // The field series goes on: every snapshot time of the uninterrupted run is in the continued
-  // index (plus the stop-time snapshot), in increasing order.
+  // index (plus the stop-time snapshot). Each block of the index lists its own times (the
+  // snapshot times are the distinct ones; test_field_output checks each block's increase).
   auto snapshotTimes = [&](const fs::path& xdmf) {
     std::ifstream f(xdmf);
     std::stringstream ss;
     ss << f.rdbuf();
-    std::vector<double> t;
+    std::set<double> t;
     const std::string x = ss.str(), tag = "<Time Value=\"";
     for (auto k = x.find(tag); k != std::string::npos; k = x.find(tag, k + 1))
-      t.push_back(std::stod(x.substr(k + tag.size())));
-    return t;
+      t.insert(std::stod(x.substr(k + tag.size())));
+    return std::vector<double>(t.begin(), t.end());
   };
   const auto f_full = snapshotTimes(dir / "full" / "fields.xdmf");
   const auto f_cont = snapshotTimes(dir / "stopped" / "fields.xdmf");
