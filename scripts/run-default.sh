@@ -10,6 +10,7 @@ cmake --build --preset release
 # and the full model's), the energy ratio and the cost per entity-cycle.
 out=out/small_flat_plate
 ./build/release/bin/ejecta run inputs/landmine/small_flat_plate.toml --out "$out" "$@"
-# PNG plots (energies, impulse, particle count) where python3-matplotlib is installed.
+# PNG plots (energies, per part, impulse, plate centre, particle count) where python3-matplotlib
+# is installed.
 ./build/release/bin/ejecta plot "$out" || echo "(no plots: python3-matplotlib is not installed)"
-echo "results: $(pwd)/$out  (summary.json, glstat.csv, matsum.csv, rcforc.csv, fields.xdmf for ParaView, *.png, restart_0000.h5, log.txt)"
+echo "results: $(pwd)/$out  (summary.json, glstat.csv, matsum.csv, rcforc.csv, nodout.csv, elout.csv, fields.xdmf for ParaView, *.png, restart_0000.h5, log.txt)"
