@@ -221,7 +221,6 @@ void reportCost(driver::Solver& solver, const scene::Scene& s, Real dt0, std::os
   std::snprintf(buf, sizeof buf, "  state: %.1f MiB\n", double(solver.state().bytes()) / 1048576.0);
   out << buf << "  initial dt limited by " << solver.limitingDescription() << "\n";
   if (!(dt0 > 0.0)) return;
-  const double cycles = std::ceil(s.run.end_time / dt0);
   solver.step();  // the first step sets up lists; time the next ones
   double wall = 0.0;
   int timed = 0;
@@ -231,15 +230,7 @@ void reportCost(driver::Solver& solver, const scene::Scene& s, Real dt0, std::os
     wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++timed;
   }
-  std::snprintf(buf, sizeof buf, "  estimated cycles: >= %.0f (end time / initial dt)\n", cycles);
-  out << buf;
-  if (timed == 0) return;
-  const double per = wall / timed, total = per * cycles;
-  std::snprintf(buf, sizeof buf,
-                "  estimated wall time: >= %.3g s (%.3g ms per cycle over %d timed cycles, "
-                "serial; more as the step falls)\n",
-                total, 1e3 * per, timed);
-  out << buf;
+  out << driver::costEstimate(s, P, dt0, timed > 0 ? wall / timed : 0.0, timed, "serial") << "\n";
 }
 
 /// Runs the deck once per damping value of one contact and writes COR vs VDC (CSV, and a PNG

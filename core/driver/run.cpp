@@ -195,8 +195,18 @@ class RunLoop {
     last_status_cycle_ = solver_->cycle();
     const double status_period = opts_.terminal ? 0.25 : s_.output.status_interval;
     const fs::path stop_file = opts_.out_dir / "STOP";
+    // The cost estimate `check` gives, from this run's own cycles 2-6 (the first builds lists).
+    const bool estimate = !resume_ && solver_->cycle() == 0 && solver_->nextDt() > 0.0;
+    const double dt0 = solver_->nextDt();
+    auto t_estimate = t_loop;
     while (!solver_->done()) {
       solver_->step();
+      if (estimate && solver_->cycle() == 1) t_estimate = Clock::now();
+      if (estimate && solver_->cycle() == 6)
+        log_.line(
+            costEstimate(s_, solver_->particles(), dt0, seconds(t_estimate, Clock::now()) / 5.0, 5,
+                         std::to_string(solver_->threads()) + " thread(s)"),
+            false);
       if (StopSignals::received() != 0) {
         stopped_ = StopSignals::received() == SIGINT ? "SIGINT" : "SIGTERM";
         break;
@@ -413,6 +423,33 @@ StopSignals::~StopSignals() {
 }
 int StopSignals::received() {
   return g_stop_signal;
+}
+
+Index particlesToCome(const scene::Scene& s, const ParticleState& P) {
+  Index n = P.countWithStatus(kParticleBonded);
+  const std::vector<scene::ElementRole> roles = scene::elementRoles(s);
+  for (Index e = 0; e < s.mesh.elementCount(); ++e)
+    if (roles[static_cast<std::size_t>(e)] == scene::ElementRole::Uncoupled) {
+      const Index q = s.parts[static_cast<std::size_t>(s.mesh.part[e])].conversion.nq;
+      n += q * q * q;
+    }
+  return n;
+}
+
+std::string costEstimate(const scene::Scene& s, const ParticleState& P, double dt0,
+                         double wall_per_cycle, int timed, const std::string& how) {
+  const double cycles = std::ceil(s.run.end_time / dt0);
+  std::string out = "  estimated cycles: >= " + fmt("%.0f", cycles) + " (end time / initial dt)";
+  if (timed <= 0) return out;
+  out += "\n  estimated wall time: >= " + duration(cycles * wall_per_cycle) + " (" +
+         fmt("%.3g", 1e3 * wall_per_cycle) + " ms per cycle over " + std::to_string(timed) +
+         " timed cycles, " + how + "; more as the step falls";
+  const Index coming = particlesToCome(s, P);
+  if (coming > 0)
+    out += ", and " + std::to_string(coming) +
+           " particles the conversion frees or creates are not costed: their SPH pairs can "
+           "cost several times the mesh";
+  return out + ")";
 }
 
 RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& out,

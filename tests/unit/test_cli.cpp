@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/io/histories.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace ejecta {
@@ -187,6 +188,24 @@ TEST(Cli, PlotDrawsEnergiesPartsContactsAndNodeSets) {
   EXPECT_TRUE(has("nodout.png", "plate_bottom:displacement_z"));
   EXPECT_EQ(j.at("nodout.png").size() % 2, 0u);  // displacement and velocity together
   fs::remove_all(out);
+}
+
+// docs/user/outputs.md names every column every history file writes (it is the analyst's
+// reference: a column added without its line fails here).
+TEST(Cli, OutputsDocumentNamesEveryHistoryColumn) {
+  std::ifstream in(test::sourceDir() + "/docs/user/outputs.md");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string doc = ss.str();
+  for (const char* file : {"glstat", "matsum", "rcforc", "nodout", "elout"}) {
+    const std::string header = io::historyHeader(file);
+    ASSERT_FALSE(header.empty()) << file;
+    std::stringstream hs(header);
+    for (std::string column; std::getline(hs, column, ',');) {
+      const std::string bare = column.substr(0, column.find(" ["));
+      EXPECT_NE(doc.find("`" + bare + "`"), std::string::npos) << file << ": " << bare;
+    }
+  }
 }
 
 }  // namespace
