@@ -35,7 +35,8 @@ add_library(ejecta_core
   driver/solver.cpp
   driver/run.cpp
   driver/health.cpp
-  app/cli.cpp)
+  app/cli.cpp
+  app/paraview_views.cpp)
 target_include_directories(ejecta_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(ejecta_core
   PUBLIC ejecta_kernels tomlplusplus::tomlplusplus Eigen3::Eigen

@@ -16,6 +16,7 @@
 #include <CLI/CLI.hpp>
 
 #include "backends/execution.hpp"
+#include "core/app/paraview_views.hpp"
 #include "core/driver/run.hpp"
 #include "core/io/deck.hpp"
 #include "core/scene/scene_builder.hpp"
@@ -408,6 +409,21 @@ struct PlotArgs {
   }
 };
 
+/// `ejecta paraview`'s options.
+struct ParaviewArgs {
+  std::string dir;
+
+  CLI::App* define(CLI::App& cli) {
+    CLI::App* pv = cli.add_subcommand(
+        "paraview",
+        "render a run's last snapshot with pvpython: structure by plastic strain, particles "
+        "by speed, a section through the symmetry plane (PNG) and a ParaView state file");
+    pv->add_option("outdir", dir, "output folder of a run with field output")->required();
+    return pv;
+  }
+  int execute(std::ostream& out, std::ostream& err) const { return paraviewViews(dir, out, err); }
+};
+
 /// f(), with every failure a command can end in turned into its message and exit code.
 template <class F>
 int reportingFailures(std::ostream& err, F&& f) {
@@ -445,10 +461,12 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
   CheckArgs check_args;
   SweepArgs sweep_args;
   PlotArgs plot_args;
+  ParaviewArgs paraview_args;
   const CLI::App* run = run_args.define(cli);
   const CLI::App* check = check_args.define(cli);
   const CLI::App* sweep = sweep_args.define(cli);
   const CLI::App* plot = plot_args.define(cli);
+  const CLI::App* paraview = paraview_args.define(cli);
   try {
     cli.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -467,6 +485,7 @@ int ejectaMain(int argc, const char* const* argv, std::ostream& out, std::ostrea
   return reportingFailures(err, [&]() {
     if (*check) return check_args.execute(out);
     if (*plot) return plot_args.execute(out, err);
+    if (*paraview) return paraview_args.execute(out, err);
     if (*sweep) return sweep_args.execute(out, err);
     if (*run) return run_args.execute(out, err, terminal);
     out << cli.help();

@@ -208,5 +208,25 @@ TEST(Cli, OutputsDocumentNamesEveryHistoryColumn) {
   }
 }
 
+// ejecta paraview without field output is bad input; without pvpython it says what to install
+// and writes nothing (the views themselves: test_paraview, slow tier).
+TEST(Cli, ParaviewCommandExplainsWhatItLacks) {
+  const fs::path out = test::scratchPath("ejecta_cli_paraview");
+  fs::remove_all(out);
+  fs::create_directories(out);
+  auto r = runCli({"paraview", out.string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("holds no fields.xdmf"), std::string::npos) << r.err;
+  std::ofstream(out / "fields.xdmf") << "<Xdmf/>";
+  const std::string path = std::getenv("PATH") ? std::getenv("PATH") : "";
+  setenv("PATH", "/nonexistent", 1);
+  r = runCli({"paraview", out.string()});
+  setenv("PATH", path.c_str(), 1);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("apt-get install paraview"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "view_structure.png"));
+  fs::remove_all(out);
+}
+
 }  // namespace
 }  // namespace ejecta

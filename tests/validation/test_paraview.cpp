@@ -75,5 +75,34 @@ print("OK")
   EXPECT_TRUE(fs::exists(out / "shot.png"));
 }
 
+// ejecta paraview (issue 17): the standard views of the last snapshot, at 1200 x 900, and a
+// state file the GUI opens.
+TEST(ParaView, ViewsCommandWritesTheStandardViews) {
+  const bool have = std::system(
+                        "command -v pvpython > /dev/null 2>&1 && "
+                        "command -v xvfb-run > /dev/null 2>&1") == 0;
+  if (!have && std::getenv("EJECTA_REQUIRE_PARAVIEW")) FAIL() << "pvpython / xvfb-run missing";
+  if (!have) GTEST_SKIP() << "pvpython / xvfb-run not installed";
+  const fs::path out = test::scratchPath("ejecta_paraview_views");
+  fs::remove_all(out);
+  ASSERT_EQ(
+      test::runCli({"run", test::sourceDir() + "/inputs/verification/contact_plate.toml", "--out",
+                    out.string(), "--quiet", "--set", "output.field_interval=\"10 us\""})
+          .code,
+      0);
+  const auto r = test::runCli({"paraview", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* png : {"view_structure.png", "view_particles.png", "view_section.png"}) {
+    std::ifstream in(out / png, std::ios::binary);
+    unsigned char b[24] = {};
+    in.read(reinterpret_cast<char*>(b), 24);
+    auto be = [&](int o) { return (b[o] << 24) | (b[o + 1] << 16) | (b[o + 2] << 8) | b[o + 3]; };
+    EXPECT_EQ(be(16), 1200) << png;
+    EXPECT_EQ(be(20), 900) << png;
+  }
+  EXPECT_TRUE(fs::exists(out / "views.pvsm"));
+  fs::remove_all(out);
+}
+
 }  // namespace
 }  // namespace ejecta
