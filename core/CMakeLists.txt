@@ -34,6 +34,7 @@ add_library(ejecta_core
   contact/slave_changes.cpp
   driver/solver.cpp
   driver/run.cpp
+  driver/cost_estimate.cpp
   driver/health.cpp
   app/cli.cpp
   app/paraview_views.cpp)

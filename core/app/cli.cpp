@@ -17,6 +17,7 @@
 
 #include "backends/execution.hpp"
 #include "core/app/paraview_views.hpp"
+#include "core/driver/cost_estimate.hpp"
 #include "core/driver/run.hpp"
 #include "core/io/deck.hpp"
 #include "core/scene/scene_builder.hpp"
@@ -231,7 +232,9 @@ void reportCost(driver::Solver& solver, const scene::Scene& s, Real dt0, std::os
     wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++timed;
   }
-  out << driver::costEstimate(s, P, dt0, timed > 0 ? wall / timed : 0.0, timed, "serial") << "\n";
+  out << driver::costEstimate(s, dt0, timed > 0 ? wall / timed : 0.0, timed, "serial",
+                              driver::particleCosts(s, P, driver::Backend::Serial, 1))
+      << "\n";
 }
 
 /// Runs the deck once per damping value of one contact and writes COR vs VDC (CSV, and a PNG

@@ -10,6 +10,7 @@
 #include <optional>
 #include <sstream>
 
+#include "core/driver/cost_estimate.hpp"
 #include "core/driver/health.hpp"
 #include "core/driver/stop_signals.hpp"
 #include "core/io/field_output.hpp"
@@ -202,11 +203,14 @@ class RunLoop {
     while (!solver_->done()) {
       solver_->step();
       if (estimate && solver_->cycle() == 1) t_estimate = Clock::now();
-      if (estimate && solver_->cycle() == 6)
-        log_.line(
-            costEstimate(s_, solver_->particles(), dt0, seconds(t_estimate, Clock::now()) / 5.0, 5,
-                         std::to_string(solver_->threads()) + " thread(s)"),
-            false);
+      if (estimate && solver_->cycle() == 6) {
+        const double mesh_per_cycle = seconds(t_estimate, Clock::now()) / 5.0;  // before pricing
+        const auto priced =
+            particleCosts(s_, solver_->particles(), opts_.backend, solver_->threads());
+        log_.line(costEstimate(s_, dt0, mesh_per_cycle, 5,
+                               std::to_string(solver_->threads()) + " thread(s)", priced),
+                  false);
+      }
       if (StopSignals::received() != 0) {
         stopped_ = StopSignals::received() == SIGINT ? "SIGINT" : "SIGTERM";
         break;
@@ -423,33 +427,6 @@ StopSignals::~StopSignals() {
 }
 int StopSignals::received() {
   return g_stop_signal;
-}
-
-Index particlesToCome(const scene::Scene& s, const ParticleState& P) {
-  Index n = P.countWithStatus(kParticleBonded);
-  const std::vector<scene::ElementRole> roles = scene::elementRoles(s);
-  for (Index e = 0; e < s.mesh.elementCount(); ++e)
-    if (roles[static_cast<std::size_t>(e)] == scene::ElementRole::Uncoupled) {
-      const Index q = s.parts[static_cast<std::size_t>(s.mesh.part[e])].conversion.nq;
-      n += q * q * q;
-    }
-  return n;
-}
-
-std::string costEstimate(const scene::Scene& s, const ParticleState& P, double dt0,
-                         double wall_per_cycle, int timed, const std::string& how) {
-  const double cycles = std::ceil(s.run.end_time / dt0);
-  std::string out = "  estimated cycles: >= " + fmt("%.0f", cycles) + " (end time / initial dt)";
-  if (timed <= 0) return out;
-  out += "\n  estimated wall time: >= " + duration(cycles * wall_per_cycle) + " (" +
-         fmt("%.3g", 1e3 * wall_per_cycle) + " ms per cycle over " + std::to_string(timed) +
-         " timed cycles, " + how + "; more as the step falls";
-  const Index coming = particlesToCome(s, P);
-  if (coming > 0)
-    out += ", and " + std::to_string(coming) +
-           " particles the conversion frees or creates are not costed: their SPH pairs can "
-           "cost several times the mesh";
-  return out + ")";
 }
 
 RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& out,

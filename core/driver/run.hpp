@@ -32,17 +32,6 @@ struct RunResult {
   std::string state_hash;
 };
 
-/// Particles the run will free or create: its bonded particles (free once their adaptable
-/// parent converts) and nq^3 per converting element without bonded particles. The cost
-/// estimate cannot price them before they exist (their neighbour counts follow the gas).
-Index particlesToCome(const scene::Scene& s, const ParticleState& P);
-
-/// The cost estimate `check` prints and `run` prints after its first timed cycles: cycles >=
-/// end time / dt0, wall time >= cycles x the measured wall time per cycle (`how` says where it
-/// was measured), and what that leaves out.
-std::string costEstimate(const scene::Scene& s, const ParticleState& P, double dt0,
-                         double wall_per_cycle, int timed, const std::string& how);
-
 /// Runs a validated scene, writing outputs into opts.out_dir (created here).
 RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& out,
                    std::ostream& err);

@@ -91,9 +91,17 @@ TEST_F(CliContract, VersionAndCheck) {
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("ok: 72 nodes, 24 hexahedra, 2 part(s)"), std::string::npos) << r.out;
   for (const char* line : {"particles: 0 (0 bonded)", "state: ", "initial dt limited by element",
-                           "estimated cycles: >= ", "estimated wall time: >= "})
+                           "estimated cycles: >= ", "estimated wall time: "})
     EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
+  // A deck with particles prices them from a timed lattice of their own part: the land mine's
+  // bonded soil particles (CSLH 1.2: 4/3 pi 2.4^3 = 58 neighbours) and its charge, which
+  // converts one particle per element (54) and lists at most its budget of 2000.
+  r = runCli({"check", test::sourceDir() + "/inputs/landmine/small_flat_plate.toml"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  for (const char* line : {"635 of part 'soil' x 58 neighbours x ",
+                           "54 of part 'charge' x 2000 neighbours x ", " ns per pair"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
 }
 
 TEST_F(CliContract, RunWritesTheOutputFolder) {
