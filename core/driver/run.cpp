@@ -53,7 +53,7 @@ io::HistoryRow historyRow(const Solver& s) {
   r.node_sets = io::nodeSetMotions(s.scene(), hostRead(s.nodes().position()).data(),
                                    hostRead(s.nodes().velocity()).data(),
                                    hostRead(s.nodes().acceleration()).data());
-  r.gauges = io::gaugeSamples(s.scene(), s.state());
+  r.gauges = io::gaugeSamples(s.scene(), s.state(), s.gaugeParticles());
   return r;
 }
 

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <numeric>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -18,6 +19,7 @@
 #include "core/fields/initial_state.hpp"
 #include "core/io/checkpoint.hpp"
 #include "core/io/deck.hpp"
+#include "core/io/histories.hpp"
 #include "core/sph/sph_system.hpp"
 
 namespace ejecta::driver {
@@ -319,9 +321,34 @@ class SolverImpl final : public Solver {
         contact_.particlesChanged(P, identity, P.size());  // released ones become slaves
       }
     }
+    followGauges(elems);
     conversion_.retire(state_, elems);
     hex_.clearElementForces(elems);
     if (plan_.uses(scene::kSystemContact)) contact_.elementsEroded(state_.hexes, state_.nodes);
+  }
+
+  /// A gauge whose element converts in this pass follows the particle its material became at
+  /// the tracer: of the particles born or released in this pass, the one nearest the tracer's
+  /// point of the element (its own particles lie inside it).
+  void followGauges(const std::vector<Index>& elems) {
+    if (scene_.gauges.empty()) return;
+    const std::set<Index> converting(elems.begin(), elems.end());
+    const ParticleState& P = state_.particles;
+    const auto status = hostRead(P.status());
+    const auto xp = hostRead(P.position());
+    const auto id = hostRead(P.globalId());
+    for (std::size_t k = 0; k < scene_.gauges.size(); ++k) {
+      const scene::Gauge& g = scene_.gauges[k];
+      if (gauge_particle_[k] >= 0 || !converting.count(g.element)) continue;
+      const Real* at = io::gaugeSamples(scene_, state_, {})[k].x;
+      Real best = std::numeric_limits<Real>::infinity();
+      for (Index i = 0; i < P.size(); ++i) {
+        if (status[i] != kParticleBorn) continue;
+        Real d2 = 0.0;
+        for (int a = 0; a < 3; ++a) d2 += (xp[3 * i + a] - at[a]) * (xp[3 * i + a] - at[a]);
+        if (d2 < best) best = d2, gauge_particle_[k] = id[i];
+      }
+    }
   }
 
   /// Erosion by a limit ([[part]] erosion): the elements stop loading their nodes (which keep
@@ -396,6 +423,8 @@ class SolverImpl final : public Solver {
     if (conversion_.active()) conversion_.archive(ar);
     if (state_.particles.size() > 0 && plan_.uses(scene::kSystemSph)) sph_.archive(ar);
     contact_.archive(ar);
+    for (std::size_t k = 0; k < gauge_particle_.size(); ++k)
+      ar.scalar("gauge/" + std::to_string(k) + "/particle", gauge_particle_[k]);
   }
 
   fem::NodeIntegrator<Exec> nodes_;

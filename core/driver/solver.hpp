@@ -94,9 +94,13 @@ class Solver {
   /// Index of the running phase in phases().
   std::size_t phase() const { return phase_; }
   std::size_t stateBytes() const { return state_.bytes(); }
+  /// Per gauge (deck order): the persistent id of the particle its element's material became
+  /// at the tracer, once the element has converted (-1 before).
+  const std::vector<std::int64_t>& gaugeParticles() const { return gauge_particle_; }
 
  protected:
-  explicit Solver(const scene::Scene& s) : scene_(s), plan_(planPhases(s)) {}
+  explicit Solver(const scene::Scene& s)
+      : scene_(s), plan_(planPhases(s)), gauge_particle_(s.gauges.size(), -1) {}
 
   const scene::Scene& scene_;
   PhasePlan plan_;
@@ -105,6 +109,7 @@ class Solver {
   StepLimit limit_;
   contact::ContactSystem contact_;
   std::string end_reason_;
+  std::vector<std::int64_t> gauge_particle_;
 };
 
 /// Builds the solver for a backend (the one runtime -> template switch). threads applies to

@@ -155,7 +155,8 @@ std::string historyHeader(const std::string& file) {
                    {"stress_zx", "Pa"},
                    {"plastic_strain", ""},
                    {"density", "kg/m^3"},
-                   {"specific_internal_energy", "J/kg"}});
+                   {"specific_internal_energy", "J/kg"},
+                   {"particle_id", ""}});
   if (file == "nodout")
     return "time [s],node_set," + vec3("displacement", "m") + "," + vec3("velocity", "m/s") + "," +
            vec3("acceleration", "m/s^2");
@@ -236,9 +237,11 @@ void HistoryWriter::write(const HistoryRow& r) {
     const GaugeSample& g = r.gauges[k];
     static const char* const kStatus[] = {"active", "eroded", "converted"};
     elout_ << r.time << ',' << gauge_names_[k] << ',' << g.element << ','
-           << (g.status < 3 ? kStatus[g.status] : "unknown");
+           << (g.particle >= 0 ? "particle"
+               : g.status < 3  ? kStatus[g.status]
+                               : "unknown");
     for (Real x : g.x) elout_ << ',' << x;
-    if (g.status == fem::kConverted) {  // the element is gone: no stress state to report
+    if (g.status == fem::kConverted && g.particle < 0) {  // gone, no particle to follow
       for (int i = 0; i < 11; ++i) elout_ << ',';
     } else {
       const math::Sym a{
@@ -247,12 +250,13 @@ void HistoryWriter::write(const HistoryRow& r) {
       for (Real s : g.stress) elout_ << ',' << s;
       elout_ << ',' << g.plastic_strain << ',' << g.density << ',' << g.energy;
     }
-    elout_ << '\n';
+    elout_ << ',' << g.particle << '\n';
   }
   flush();
 }
 
-std::vector<GaugeSample> gaugeSamples(const scene::Scene& s, const State& st) {
+std::vector<GaugeSample> gaugeSamples(const scene::Scene& s, const State& st,
+                                      const std::vector<std::int64_t>& particle_of_gauge) {
   std::vector<GaugeSample> out;
   if (s.gauges.empty()) return out;
   const HexState& H = st.hexes;
@@ -273,6 +277,24 @@ std::vector<GaugeSample> gaugeSamples(const scene::Scene& s, const State& st) {
       for (int a = 0; a < 3; ++a) q.x[a] += N[I] * x[3 * conn[8 * el + I] + a];
     for (int k = 0; k < 6; ++k) q.stress[k] = sigma[6 * el + k];
     q.plastic_strain = eps_p[el], q.density = rho[el], q.energy = e[el];
+    const std::size_t k = out.size();
+    if (q.status == fem::kConverted && k < particle_of_gauge.size() && particle_of_gauge[k] >= 0) {
+      // The particle by its persistent id (particles are re-sorted during a run).
+      const ParticleState& P = st.particles;
+      const auto id = hostRead(P.globalId());
+      for (Index i = 0; i < P.size(); ++i) {
+        if (id[i] != particle_of_gauge[k]) continue;
+        const auto xp = hostRead(P.position());
+        const auto sp = hostRead(P.stress());
+        q.particle = particle_of_gauge[k];
+        for (int a = 0; a < 3; ++a) q.x[a] = xp[3 * i + a];
+        for (int c = 0; c < 6; ++c) q.stress[c] = sp[6 * i + c];
+        q.plastic_strain = hostRead(P.plasticStrain())[i];
+        q.density = hostRead(P.density())[i];
+        q.energy = hostRead(P.energy())[i];
+        break;
+      }
+    }
     out.push_back(q);
   }
   return out;

@@ -24,17 +24,21 @@ struct NodeSetMotion {
 };
 
 /// A gauge's element at a sample (elout.csv): the tracer's position, the element's status
-/// (fem::ElementStatus) and its stress state.
+/// (fem::ElementStatus) and its stress state; once the element has converted, those of the
+/// particle its material became at the tracer (`particle`: its persistent id, -1 before).
 struct GaugeSample {
   Index element = 0;
   std::uint8_t status = 0;
+  std::int64_t particle = -1;
   Real x[3] = {0, 0, 0};
   Real stress[6] = {0, 0, 0, 0, 0, 0};               ///< xx, yy, zz, xy, yz, zx (Pa)
   Real plastic_strain = 0, density = 0, energy = 0;  ///< energy: specific internal (J/kg)
 };
 
-/// Every gauge of the scene (deck order) at this state.
-std::vector<GaugeSample> gaugeSamples(const scene::Scene& s, const State& st);
+/// Every gauge of the scene (deck order) at this state. particle_of_gauge (one per gauge, or
+/// empty): the particle a converted gauge element's material became (Solver::gaugeParticles).
+std::vector<GaugeSample> gaugeSamples(const scene::Scene& s, const State& st,
+                                      const std::vector<std::int64_t>& particle_of_gauge);
 
 /// One sample of the run for the history files.
 struct HistoryRow {

@@ -390,7 +390,7 @@ TEST(Histories, GaugeTracerRidesAnAffineMotionAndReportsItsElement) {
                      A[a][2] * s.mesh.x[3 * n + 2];
   auto sigma = hostEdit(st.hexes.stress());
   for (Index k = 0; k < 6 * st.hexes.size(); ++k) sigma[k] = 1e6 * k;
-  const auto samples = io::gaugeSamples(s, st);
+  const auto samples = io::gaugeSamples(s, st, {});
   ASSERT_EQ(samples.size(), 1u);
   EXPECT_EQ(samples[0].element, e);
   for (int a = 0; a < 3; ++a)
@@ -428,7 +428,8 @@ TEST(Histories, EloutFollowsAFreeTranslation) {
     std::vector<std::string> v;
     std::stringstream ss(line);
     for (std::string f; std::getline(ss, f, ',');) v.push_back(f);
-    ASSERT_EQ(v.size(), 18u) << line;
+    ASSERT_EQ(v.size(), 19u) << line;
+    EXPECT_EQ(v[18], "-1");  // no particle: the element lives
     const double t = std::stod(v[0]);
     EXPECT_EQ(v[3], "active");
     // Element 0 is the box's corner cell, centred at 2.5 mm on each axis.

@@ -18,6 +18,7 @@
 
 #include "core/fem/conversion.hpp"
 #include "core/fields/initial_state.hpp"
+#include "core/io/histories.hpp"
 #include "kernels/fem/hex8_element_update.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -343,6 +344,69 @@ TEST(Conversion, HistoriesAndSummaryReportIt) {
   EXPECT_NE(ss.str().find("\"converted_elements\": 108"), std::string::npos);
   EXPECT_EQ(ss.str().find("\"conversion_energy_J\": 0.0"), std::string::npos);
   fs::remove_all(out);
+}
+
+// A gauge in a converting element (issue 17) follows the particle its material became at the
+// tracer: the nearest of its element's new particles when it converts (nq = 1: the element's
+// own particle, at its centre), and from then on that particle's state, found by its id
+// through the re-sorts.
+TEST(Conversion, GaugeFollowsTheParticleItsElementBecame) {
+  std::ifstream in(test::sourceDir() + "/inputs/verification/charge_conversion.toml");
+  std::stringstream deck;
+  deck << in.rdbuf()
+       << "\n[[gauge]]\nname = \"in_charge\"\npart = \"charge\"\n"
+          "point = [\"1.2 mm\", \"-0.7 mm\", \"-2.6 mm\"]\n";
+  const scene::Scene s = test::sceneFromString(deck.str());
+  ASSERT_EQ(s.gauges.size(), 1u);
+  auto solver = test::makeTestSolver(s);
+  // The element: cells of 2 mm from (-6, -6, -6) mm, so (3, 2, 1); its centre (1, -1, -3) mm.
+  const Real centre[3] = {1e-3, -1e-3, -3e-3};
+  EXPECT_EQ(solver->gaugeParticles()[0], -1);
+  while (solver->gaugeParticles()[0] < 0 && solver->time() < s.run.end_time) solver->step();
+  ASSERT_GE(solver->gaugeParticles()[0], 0) << "the charge converts at 4 us";
+  const std::int64_t id = solver->gaugeParticles()[0];
+  auto find = [&]() {
+    const auto gid = hostRead(solver->particles().globalId());
+    for (Index i = 0; i < solver->particles().size(); ++i)
+      if (gid[i] == id) return i;
+    return Index(-1);
+  };
+  {
+    // Right after the conversion pass the particle is its parent's: of every element's centre
+    // (from the nodes as the slab has expanded by 4 us), the gauge element's is the nearest.
+    const Index i = find();
+    ASSERT_GE(i, 0);
+    const auto x = hostRead(solver->particles().position());
+    const auto xn = hostRead(solver->nodes().position());
+    Index nearest = -1;
+    Real best = 1e300;
+    for (Index e = 0; e < s.mesh.elementCount(); ++e) {
+      Real c[3] = {0, 0, 0}, d2 = 0;
+      for (int I = 0; I < 8; ++I)
+        for (int a = 0; a < 3; ++a) c[a] += 0.125 * xn[3 * s.mesh.conn[8 * e + I] + a];
+      for (int a = 0; a < 3; ++a) d2 += (c[a] - x[3 * i + a]) * (c[a] - x[3 * i + a]);
+      if (d2 < best) best = d2, nearest = e;
+    }
+    EXPECT_EQ(nearest, s.gauges[0].element);
+    // ... which is the cell (3, 2, 1) of the 2 mm grid, centred at (1, -1, -3) mm at t = 0.
+    Real c0[3] = {0, 0, 0};
+    for (int I = 0; I < 8; ++I)
+      for (int a = 0; a < 3; ++a)
+        c0[a] += 0.125 * s.mesh.x[3 * s.mesh.conn[8 * s.gauges[0].element + I] + a];
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(c0[a], centre[a], 1e-12) << a;
+  }
+  test::runToEnd(*solver);
+  const auto samples = io::gaugeSamples(s, solver->state(), solver->gaugeParticles());
+  ASSERT_EQ(samples.size(), 1u);
+  EXPECT_EQ(samples[0].status, fem::kConverted);
+  EXPECT_EQ(samples[0].particle, id);
+  const Index i = find();
+  ASSERT_GE(i, 0);
+  const auto x = hostRead(solver->particles().position());
+  const auto sigma = hostRead(solver->particles().stress());
+  for (int a = 0; a < 3; ++a) EXPECT_EQ(samples[0].x[a], x[3 * i + a]) << a;
+  for (int c = 0; c < 6; ++c) EXPECT_EQ(samples[0].stress[c], sigma[6 * i + c]) << c;
+  EXPECT_EQ(samples[0].density, hostRead(solver->particles().density())[i]);
 }
 
 }  // namespace
