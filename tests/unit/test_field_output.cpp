@@ -302,11 +302,10 @@ TEST(FieldOutput, PlotCommandWritesPngs) {
   fs::remove_all(out);
 }
 
-/// nodout.csv (issue 17): a node set with history = true gets its mean displacement, velocity
-/// and acceleration per history row. A free block in uniform translation has displacement v t
-/// (to round-off: x advances by dt v each step), velocity v and acceleration 0.
-TEST(Histories, NodoutFollowsAFreeTranslation) {
-  const fs::path dir = test::scratchPath("ejecta_nodout");
+/// A free 10 mm steel block (2 x 2 x 2 cells) translating at (10, 0, -5) m/s for 10 us,
+/// sampled every 1 us, with the deck tables `extra`: written as dir/block.toml, run into
+/// dir/out. Returns the exit code.
+int runTranslatingBlock(const fs::path& dir, const std::string& extra) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "block.toml")
@@ -315,11 +314,23 @@ TEST(Histories, NodoutFollowsAFreeTranslation) {
          "youngs_modulus = 2e11\npoisson_ratio = 0.3\n[[part]]\nname = \"block\"\n"
          "material = \"steel\"\n[[mesh]]\ngenerator = \"box\"\npart = \"block\"\n"
          "min = [0, 0, 0]\nmax = [0.01, 0.01, 0.01]\ncells = [2, 2, 2]\n"
-         "[[node_set]]\nname = \"top\"\nplane = { axis = \"z\", at = 0.01 }\nhistory = true\n"
-         "[[initial_velocity]]\npart = \"block\"\nvelocity = [10, 0, -5]\n";
+         "[[initial_velocity]]\npart = \"block\"\nvelocity = [10, 0, -5]\n"
+      << extra;
   const auto r = test::runCli(
       {"run", (dir / "block.toml").string(), "--out", (dir / "out").string(), "--quiet"});
-  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.code, 0) << r.err;
+  return r.code;
+}
+
+/// nodout.csv (issue 17): a node set with history = true gets its mean displacement, velocity
+/// and acceleration per history row. A free block in uniform translation has displacement v t
+/// (to round-off: x advances by dt v each step), velocity v and acceleration 0.
+TEST(Histories, NodoutFollowsAFreeTranslation) {
+  const fs::path dir = test::scratchPath("ejecta_nodout");
+  ASSERT_EQ(runTranslatingBlock(dir,
+                                "[[node_set]]\nname = \"top\"\n"
+                                "plane = { axis = \"z\", at = 0.01 }\nhistory = true\n"),
+            0);
   std::ifstream csv(dir / "out" / "nodout.csv");
   std::string line;
   std::getline(csv, line);
@@ -404,20 +415,10 @@ TEST(Histories, GaugeTracerRidesAnAffineMotionAndReportsItsElement) {
 /// deck errors.
 TEST(Histories, EloutFollowsAFreeTranslation) {
   const fs::path dir = test::scratchPath("ejecta_elout");
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  std::ofstream(dir / "block.toml")
-      << "[run]\nend_time = \"10 us\"\n[output]\nhistory_interval = \"1 us\"\n"
-         "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
-         "youngs_modulus = 2e11\npoisson_ratio = 0.3\n[[part]]\nname = \"block\"\n"
-         "material = \"steel\"\n[[mesh]]\ngenerator = \"box\"\npart = \"block\"\n"
-         "min = [0, 0, 0]\nmax = [0.01, 0.01, 0.01]\ncells = [2, 2, 2]\n"
-         "[[gauge]]\nname = \"tracer\"\npoint = [0.002, 0.007, 0.004]\n"
-         "[[gauge]]\nname = \"corner\"\nelement = 0\n"
-         "[[initial_velocity]]\npart = \"block\"\nvelocity = [10, 0, -5]\n";
-  const auto r = test::runCli(
-      {"run", (dir / "block.toml").string(), "--out", (dir / "out").string(), "--quiet"});
-  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_EQ(runTranslatingBlock(dir,
+                                "[[gauge]]\nname = \"tracer\"\npoint = [0.002, 0.007, 0.004]\n"
+                                "[[gauge]]\nname = \"corner\"\nelement = 0\n"),
+            0);
   std::ifstream csv(dir / "out" / "elout.csv");
   std::string line;
   std::getline(csv, line);
