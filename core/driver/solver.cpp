@@ -337,10 +337,11 @@ class SolverImpl final : public Solver {
     const auto status = hostRead(P.status());
     const auto xp = hostRead(P.position());
     const auto id = hostRead(P.globalId());
+    const std::vector<io::GaugeSample> tracers = io::gaugeSamples(scene_, state_, {});
     for (std::size_t k = 0; k < scene_.gauges.size(); ++k) {
       const scene::Gauge& g = scene_.gauges[k];
       if (gauge_particle_[k] >= 0 || !converting.count(g.element)) continue;
-      const Real* at = io::gaugeSamples(scene_, state_, {})[k].x;
+      const Real* at = tracers[k].x;
       Real best = std::numeric_limits<Real>::infinity();
       for (Index i = 0; i < P.size(); ++i) {
         if (status[i] != kParticleBorn) continue;
