@@ -168,7 +168,7 @@ class RunLoop {
       failure = f.what();
       result.exit_code = 3;
     }
-    const double loop_s = seconds(t_loop, Clock::now());
+    const double loop_s = seconds(t_loop, Clock::now()) - estimate_seconds_;
     if (opts_.terminal) log_.endStatus();
     writeHistory();
     if (failure.empty() && checkpoints_.lastCycle() != solver_->cycle())
@@ -204,9 +204,11 @@ class RunLoop {
       solver_->step();
       if (estimate && solver_->cycle() == 1) t_estimate = Clock::now();
       if (estimate && solver_->cycle() == 6) {
-        const double mesh_per_cycle = seconds(t_estimate, Clock::now()) / 5.0;  // before pricing
+        const auto t_priced = Clock::now();
+        const double mesh_per_cycle = seconds(t_estimate, t_priced) / 5.0;  // before pricing
         const auto priced =
             particleCosts(s_, solver_->particles(), opts_.backend, solver_->threads());
+        estimate_seconds_ = seconds(t_priced, Clock::now());  // not the run's loop time
         log_.line(costEstimate(s_, dt0, mesh_per_cycle, 5,
                                std::to_string(solver_->threads()) + " thread(s)", priced),
                   false);
@@ -402,6 +404,7 @@ class RunLoop {
   std::optional<double> resume_;
   io::Log log_;
   io::HistoryWriter hist_;
+  double estimate_seconds_ = 0;  ///< wall time the cost estimate's lattices took
   io::OutputSchedule history_times_;
   std::unique_ptr<io::FieldWriter> fields_;
   std::optional<io::OutputSchedule> field_times_;
