@@ -36,7 +36,9 @@ TEST(ContactGeometry, ClosestPointOnAWarpedFaceIsOnTheNormal) {
     return d2 - q.s * q.s <= 0.0025 * q.size * q.size * (1.0 + 1e-9);
   };
   const QuadPoint q = closestPoint(X, p);
-  if (q.inside) EXPECT_TRUE(onNormal(q, p)) << "s " << q.s;
+  if (q.inside) {
+    EXPECT_TRUE(onNormal(q, p)) << "s " << q.s;
+  }
   // The same property over random warped faces and points around them.
   std::mt19937 rng(7);
   std::uniform_real_distribution<Real> u(-1.0, 1.0);
