@@ -394,7 +394,10 @@ class RunLoop {
     log_.line("results in " + fs::absolute(opts_.out_dir).string() +
               " (summary.json, glstat.csv, matsum.csv" +
               std::string(s_.contacts.empty() ? "" : ", rcforc.csv") +
-              std::string(fields_ ? ", fields.xdmf + fields_*.h5" : "") + ", log.txt)");
+              std::string(historySetNames(s_).empty() ? "" : ", nodout.csv") +
+              std::string(s_.gauges.empty() ? "" : ", elout.csv") +
+              std::string(fields_ ? ", fields.xdmf + fields_*.h5 + fields_mesh.h5" : "") +
+              ", log.txt)");
   }
 
   const scene::Scene& s_;
