@@ -222,6 +222,11 @@ void FieldWriter::writeMesh(const State& state) {
       h.write("/structure/connectivity", conn.data(), {ne, 8});
     }
     h.write("/structure/node_slabs", slabs.data(), {slabs.size() / 3, 3});
+    // Each cell's index in the whole mesh (a part's block numbers its cells from 0): the id
+    // glstat's limiting_id, [[gauge]] element and the log name.
+    std::vector<std::int32_t> ids(ne);
+    for (std::uint64_t e = 0; e < ne; ++e) ids[e] = static_cast<std::int32_t>(e);
+    h.write("/structure/element", ids.data(), {ne});
     h.close();
   }
   fs::rename(tmp, final_path);
@@ -300,6 +305,9 @@ void FieldWriter::writeIndex() const {
     o << "</Topology>\n<Geometry GeometryType=\"XYZ\">";
     slab(o, st.file, "/structure/coordinates", st.nodes, 3, nodes, "Float", 8);
     o << "</Geometry>\n";
+    o << "<Attribute Name=\"element\" AttributeType=\"Scalar\" Center=\"Cell\">";
+    slab(o, "fields_mesh.h5", "/structure/element", st.elements, 0, run, "Int", 4);
+    o << "</Attribute>\n";
     for (const Field& f : structure) {
       if (!wants(f.name) || (f.name == "zone" && scene_.mesh.zone.empty())) continue;
       const std::string path = std::string("/structure/") + (f.cell ? "cell/" : "node/") + f.name;

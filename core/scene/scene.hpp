@@ -192,7 +192,7 @@ struct NodeSet {
 /// sits at the element's centre.
 struct Gauge {
   std::string name;
-  Index element = 0;                ///< index in the mesh (ParaView's cell id)
+  Index element = 0;                ///< index in the mesh (the `element` cell field)
   std::array<Real, 3> xi{0, 0, 0};  ///< natural coordinates of the tracer in the element
 };
 

@@ -296,7 +296,7 @@ void readGauges(io::DeckTable& root, Scene& s) {
       const std::int64_t e = t.integer("element");
       if (e < 0 || e >= m.elementCount())
         t.error("element", "must lie in [0, " + std::to_string(m.elementCount() - 1) +
-                               "] (an index into the mesh, ParaView's cell id)");
+                               "] (an index into the mesh: the 'element' cell field in ParaView)");
       g.element = static_cast<Index>(e);
     } else {
       const auto p = t.quantityArray("point", d::Length, 3);

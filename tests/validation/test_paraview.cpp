@@ -53,6 +53,9 @@ assert sorted(blocks) == ["mass", "plate", "sand particles"], sorted(blocks)
 assert blocks["plate"].GetNumberOfCells() == 512 and blocks["mass"].GetNumberOfCells() == 4
 assert blocks["sand particles"].GetNumberOfPoints() == 2048
 assert blocks["plate"].GetCellData().GetArray("pressure") is not None
+# Each cell's index in the whole mesh: the mass block's 4 cells follow the plate's 512.
+ids = blocks["mass"].GetCellData().GetArray("element")
+assert [int(ids.GetValue(i)) for i in range(4)] == [512, 513, 514, 515]
 assert blocks["sand particles"].GetPointData().GetArray("id") is not None
 view = GetActiveViewOrCreate("RenderView")
 view.ViewSize = [800, 600]
