@@ -106,16 +106,7 @@ void NodeIntegrator<Exec>::applyInitialVelocities(const scene::Scene& s, NodeSta
   auto v = hostEdit(nodes.velocity());
   const auto x = hostRead(nodes.position());
   for (const auto& iv : s.initial_velocities) {
-    auto apply = [&](Index n) {
-      const Real r[3] = {x[3 * n] - iv.center[0], x[3 * n + 1] - iv.center[1],
-                         x[3 * n + 2] - iv.center[2]};
-      const auto& w = iv.angular_velocity;
-      const Real wxr[3] = {w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2],
-                           w[0] * r[1] - w[1] * r[0]};
-      const Real len = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-      const Real radial = len > 0.0 ? iv.radial_speed / len : 0.0;
-      for (int i = 0; i < 3; ++i) v[3 * n + i] = iv.velocity[i] + wxr[i] + radial * r[i];
-    };
+    auto apply = [&](Index n) { iv.velocityAt(&x[3 * n], &v[3 * n]); };
     if (iv.node_set) {
       for (Index n : s.node_sets[*iv.node_set].nodes) apply(n);
     } else {

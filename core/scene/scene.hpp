@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -234,6 +235,17 @@ struct InitialVelocity {
   std::array<Real, 3> center{0, 0, 0};
   /// Speed along the unit vector from center (negative: converging; 0 at the centre itself).
   Real radial_speed = 0;
+  /// The velocity this gives a point at x: velocity + angular_velocity x r + radial_speed r/|r|,
+  /// r = x - center.
+  void velocityAt(const Real* x, Real* v) const {
+    const Real r[3] = {x[0] - center[0], x[1] - center[1], x[2] - center[2]};
+    const auto& w = angular_velocity;
+    const Real wxr[3] = {w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2],
+                         w[0] * r[1] - w[1] * r[0]};
+    const Real len = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    const Real radial = len > 0.0 ? radial_speed / len : 0.0;
+    for (int i = 0; i < 3; ++i) v[i] = velocity[i] + wxr[i] + radial * r[i];
+  }
 };
 
 /// Energy added at t = 0 to the `count` particles of a part nearest to a point (ties by index),

@@ -372,6 +372,13 @@ void readInitialVelocities(io::DeckTable& root, Scene& s) {
       std::copy(c.begin(), c.end(), iv.center.begin());
     }
     t.finish();
+    // A part's particles take it here, from their initial positions (the node integrator
+    // gives it to the part's mesh nodes): before, a particle part was silently left at rest.
+    if (iv.part)
+      for (Index i = 0; i < s.particles.size(); ++i) {
+        if (s.particles.part[i] != *iv.part) continue;
+        iv.velocityAt(&s.particles.x[3 * i], &s.particles.velocity[3 * i]);
+      }
     s.initial_velocities.push_back(iv);
   }
 }

@@ -102,6 +102,29 @@ NohResult runNoh(int n, Form form, Real t) {
 // except the shock position (+3.9 %: the wall-heating dip, two particles wide, leaves the
 // plateau a little light). Asserted: the targets that are met; the shock at a guard of 5 %; and
 // the defect summation removes (continuity 11 % above its own spacing).
+// [[initial_velocity]] on a particle part (the spherical Noh's converging field): every
+// particle takes it. Before, it reached the part's mesh nodes only, and particles stayed at
+// rest without a word.
+TEST(Noh, ParticlePartTakesTheRadialInitialVelocity) {
+  const std::string deck =
+      "[run]\nend_time = 0.1\n[[material]]\nname = \"gas\"\nmodel = \"null\"\ndensity = 1.0\n"
+      "eos = { model = \"linear_polynomial\", C4 = 0.6666666666666666, C5 = "
+      "0.6666666666666666 }\n[[part]]\nname = \"gas\"\nmaterial = \"gas\"\n"
+      "[[particles]]\ngenerator = \"box\"\npart = \"gas\"\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
+      "cells = [6, 6, 6]\n[[initial_velocity]]\npart = \"gas\"\nradial_speed = -1\n";
+  const scene::Scene s = test::sceneFromString(deck, "noh_sph.toml");
+  ASSERT_EQ(s.particles.size(), 216);
+  for (Index i = 0; i < s.particles.size(); ++i) {
+    const Real* x = &s.particles.x[3 * i];
+    const Real r = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    for (int a = 0; a < 3; ++a)
+      EXPECT_NEAR(s.particles.velocity[3 * i + a], -x[a] / r, 1e-15) << i << " " << a;
+  }
+  // Unit speed everywhere: the kinetic energy is half the mass (1 kg/m^3 over the unit cube).
+  auto solver = test::makeTestSolver(s);
+  EXPECT_NEAR(solver->energies().kinetic, 0.5, 1e-12);
+}
+
 TEST(Noh, PlanarSphWithAWall) {
   const Real t = 0.5;  // exact shock at 1/6; the free end (at 0.5) is reached at 0.75
   for (Form form : {Form::Continuity, Form::Summation}) {
