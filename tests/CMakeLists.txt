@@ -68,6 +68,10 @@ ejecta_add_test(test_elastic_wave SOURCES verification/test_elastic_wave.cpp BAC
                 LABELS verification)
 ejecta_add_test(test_energy SOURCES verification/test_energy.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_noh SOURCES verification/test_noh.cpp THREADS 2 LABELS verification)
+# The same source plus the spherical SPH octant at three resolutions (slow tier; the binary
+# repeats the fast cases, about 35 s).
+ejecta_add_test(test_noh_slow SOURCES verification/test_noh.cpp THREADS 2 LABELS "verification;slow")
+target_compile_definitions(test_noh_slow PRIVATE EJECTA_NOH_SLOW)
 ejecta_add_test(test_sedov SOURCES verification/test_sedov.cpp LABELS verification)
 # The same source, its finer-mesh case only (slow tier).
 ejecta_add_test(test_sedov_slow SOURCES verification/test_sedov.cpp LABELS "verification;slow")

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -283,6 +284,56 @@ TEST(Noh, SphericalHexConvergesWithTheMonotonicLimiter) {
               standard.plateau, standard.shock);
   EXPECT_LT(standard.plateau, 32.0);
 }
+
+#if defined(EJECTA_NOH_SLOW)
+// Slow tier: the spherical Noh octant in SPH (inputs/verification/noh_spherical_sph.toml) at
+// 16^3, 24^3 and 32^3 particles, t = 0.6. Issue 13 asks for the finest within 15 % of the
+// plateau 64: not met. Measured: plateau (mean density over 0.05 < r < 0.15, inside the
+// shock at 0.2, outside the wall-heated core) 13.78 / 19.94 / 25.39; the inflow (mean over
+// 0.3 < r < 0.4) 12.25 / 8.23 / 7.46 against (1 + t/r)^2 = 7.66 / 7.49 / 7.43 (summation
+// density: plateau 18.07 / 23.01 at 24^3 / 32^3). Asserted: what holds and can regress: the
+// plateau rises with every refinement by at least a fifth, the 32^3 inflow within 2 % (0.4 %
+// measured; the inflow is smooth, the 1/N error of a particle's own kernel sum), and the
+// energy ratio within 0.5 %.
+TEST(Noh, SphericalSphOctantRefines) {
+  std::ifstream in(test::sourceDir() + "/inputs/verification/noh_spherical_sph.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  double last_plateau = 0.0;
+  for (int n : {16, 24, 32}) {
+    io::Deck deck = io::Deck::fromString(text.str(), "noh_spherical_sph.toml");
+    deck.applyOverride("particles.0.cells=[" + std::to_string(n) + ", " + std::to_string(n) + ", " +
+                       std::to_string(n) + "]");
+    const scene::Scene s = scene::buildScene(deck);
+    auto solver = test::makeTestSolver(s);
+    test::runToEnd(*solver);
+    const ParticleState& P = solver->particles();
+    const auto x = hostRead(P.position());
+    const auto rho = hostRead(P.density());
+    const Real t = solver->time();
+    double plateau = 0, inflow = 0, exact = 0;
+    int np = 0, ni = 0;
+    for (Index i = 0; i < P.size(); ++i) {
+      const Real r = std::sqrt(x[3 * i] * x[3 * i] + x[3 * i + 1] * x[3 * i + 1] +
+                               x[3 * i + 2] * x[3 * i + 2]);
+      if (r > 0.05 && r < 0.15) plateau += rho[i], ++np;
+      if (r > 0.3 && r < 0.4) inflow += rho[i], exact += (1 + t / r) * (1 + t / r), ++ni;
+    }
+    ASSERT_GT(np, 0);
+    plateau /= np, inflow /= ni, exact /= ni;
+    std::printf(
+        "SPH spherical Noh %d^3: plateau %.2f (exact 64), inflow %.2f (exact %.2f), "
+        "energy ratio %.5f\n",
+        n, plateau, inflow, exact, solver->energies().ratio);
+    EXPECT_GT(plateau, 1.2 * last_plateau) << n;
+    if (n == 32) {
+      EXPECT_NEAR(inflow / exact, 1.0, 0.02);
+    }
+    EXPECT_NEAR(solver->energies().ratio, 1.0, 0.005);
+    last_plateau = plateau;
+  }
+}
+#endif
 
 }  // namespace
 }  // namespace ejecta
