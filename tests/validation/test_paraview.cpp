@@ -15,13 +15,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// Skips the test without pvpython and xvfb-run; EJECTA_REQUIRE_PARAVIEW=1 (a machine that
+/// promises ParaView) turns the skip into a failure.
+#define EJECTA_NEED_PARAVIEW()                                                         \
+  do {                                                                                 \
+    const bool have = std::system(                                                     \
+                          "command -v pvpython > /dev/null 2>&1 && "                   \
+                          "command -v xvfb-run > /dev/null 2>&1") == 0;                \
+    if (!have && std::getenv("EJECTA_REQUIRE_PARAVIEW")) FAIL() << "pvpython missing"; \
+    if (!have) GTEST_SKIP() << "pvpython / xvfb-run not installed";                    \
+  } while (0)
+
 TEST(ParaView, OpensTheSeriesAndSavesAScreenshot) {
-  const bool have = std::system(
-                        "command -v pvpython > /dev/null 2>&1 && "
-                        "command -v xvfb-run > /dev/null 2>&1") == 0;
-  // EJECTA_REQUIRE_PARAVIEW=1 (a machine that promises ParaView) turns the skip into a failure.
-  if (!have && std::getenv("EJECTA_REQUIRE_PARAVIEW")) FAIL() << "pvpython / xvfb-run missing";
-  if (!have) GTEST_SKIP() << "pvpython / xvfb-run not installed";
+  EJECTA_NEED_PARAVIEW();
   const fs::path out = test::scratchPath("ejecta_paraview_test");
   fs::remove_all(out);
   const auto r =
@@ -81,11 +87,7 @@ print("OK")
 // ejecta paraview (issue 17): the standard views of the last snapshot, at 1200 x 900, and a
 // state file the GUI opens.
 TEST(ParaView, ViewsCommandWritesTheStandardViews) {
-  const bool have = std::system(
-                        "command -v pvpython > /dev/null 2>&1 && "
-                        "command -v xvfb-run > /dev/null 2>&1") == 0;
-  if (!have && std::getenv("EJECTA_REQUIRE_PARAVIEW")) FAIL() << "pvpython / xvfb-run missing";
-  if (!have) GTEST_SKIP() << "pvpython / xvfb-run not installed";
+  EJECTA_NEED_PARAVIEW();
   const fs::path out = test::scratchPath("ejecta_paraview_views");
   fs::remove_all(out);
   ASSERT_EQ(
