@@ -88,6 +88,10 @@ void BM_NeighborBuild(benchmark::State& state) {
   const ParticleState& P = solver->particles();
   std::vector<Index> memory(s.parts.size(), 250);
   const sph::Periodic none{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  // One build first: the lists and grids are allocated once in a run and rebuilt into (the
+  // timed builds are those rebuilds, not the first touch of fresh memory).
+  search.build<DefaultExecutionSpace>(P.position(), P.smoothingLength(), P.part(), P.status(),
+                                      memory, 0.4 * 1.2e-3, none);
   for (auto _ : state)
     search.build<DefaultExecutionSpace>(P.position(), P.smoothingLength(), P.part(), P.status(),
                                         memory, 0.4 * 1.2e-3, none);
