@@ -12,6 +12,7 @@ add_library(ejecta_core
   scene/buried_charge_mesh.cpp
   scene/mesh_quality.cpp
   scene/scene_builder.cpp
+  scene/gauge_reader.cpp
   scene/part_reader.cpp
   scene/phase_reader.cpp
   scene/contact_reader.cpp
