@@ -29,20 +29,10 @@ const char* backendName(Backend b) {
 }
 
 std::string Solver::limitingDescription() const {
-  const Index i = limit_.index;
-  switch (limit_.kind) {
-    case LimitKind::Contact:
-      return contact_.limitingSlave().describe();
-    case LimitKind::Particle:
-      return "particle " + std::to_string(hostRead(particles().globalId())[i]) + " of part '" +
-             scene_.parts[hostRead(particles().part())[i]].name + "'";
-    case LimitKind::Element:
-      return "element " + std::to_string(hostRead(hexes().globalId())[i]) + " of part '" +
-             scene_.parts[hostRead(hexes().part())[i]].name + "'";
-    case LimitKind::None:
-      break;
-  }
-  return "nothing";
+  if (limit_.kind == LimitKind::Contact) return contact_.limitingSlave().describe();
+  const LimitingEntity l = limitingEntity();
+  if (l.kind == "none") return "nothing";
+  return l.kind + " " + std::to_string(l.id) + " of part '" + l.name + "'";
 }
 
 Solver::LimitingEntity Solver::limitingEntity() const {
