@@ -100,6 +100,13 @@ CliResult runCli(const std::vector<std::string>& args) {
   return {code, out.str(), err.str()};
 }
 
+std::vector<std::string> csvFields(const std::string& row) {
+  std::vector<std::string> v;
+  std::stringstream ss(row);
+  for (std::string f; std::getline(ss, f, ',');) v.push_back(f);
+  return v;
+}
+
 std::string sourceDir() {
   const char* s = std::getenv("EJECTA_SOURCE_DIR");
   return s ? s : EJECTA_SOURCE_DIR_DEFAULT;

@@ -64,6 +64,9 @@ void runToEnd(driver::Solver& solver);
 Real partMomentum(const driver::Solver& solver, const scene::Scene& s, const std::string& part,
                   int axis);
 
+/// The comma-separated fields of one CSV row (the history files: no quoting).
+std::vector<std::string> csvFields(const std::string& row);
+
 /// Repository root (EJECTA_SOURCE_DIR, set by CTest).
 std::string sourceDir();
 

@@ -59,13 +59,7 @@ std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
   std::ifstream in(p);
   std::vector<std::vector<std::string>> rows;
   std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) cells.push_back(c);
-    rows.push_back(cells);
-  }
+  while (std::getline(in, line)) rows.push_back(test::csvFields(line));
   return rows;
 }
 
@@ -208,8 +202,7 @@ TEST(Cli, OutputsDocumentNamesEveryHistoryColumn) {
   for (const char* file : {"glstat", "matsum", "rcforc", "nodout", "elout"}) {
     const std::string header = io::historyHeader(file);
     ASSERT_FALSE(header.empty()) << file;
-    std::stringstream hs(header);
-    for (std::string column; std::getline(hs, column, ',');) {
+    for (const std::string& column : test::csvFields(header)) {
       const std::string bare = column.substr(0, column.find(" ["));
       EXPECT_NE(doc.find("`" + bare + "`"), std::string::npos) << file << ": " << bare;
     }

@@ -21,6 +21,7 @@
 #include "core/fields/initial_state.hpp"
 #include "core/io/h5.hpp"
 #include "core/io/histories.hpp"
+#include "core/scene/gauge_reader.hpp"
 #include "core/scene/scene_builder.hpp"
 #include "kernels/fem/hex8_geometry.hpp"
 #include "tests/support/decks.hpp"
@@ -340,9 +341,7 @@ TEST(Histories, NodoutFollowsAFreeTranslation) {
             "acceleration_y [m/s^2],acceleration_z [m/s^2]");
   int rows = 0;
   while (std::getline(csv, line)) {
-    std::vector<std::string> v;
-    std::stringstream ss(line);
-    for (std::string f; std::getline(ss, f, ',');) v.push_back(f);
+    const std::vector<std::string> v = test::csvFields(line);
     ASSERT_EQ(v.size(), 11u) << line;
     EXPECT_EQ(v[1], "top");
     const double t = std::stod(v[0]);
@@ -426,9 +425,7 @@ TEST(Histories, EloutFollowsAFreeTranslation) {
       << line;
   int rows = 0;
   while (std::getline(csv, line)) {
-    std::vector<std::string> v;
-    std::stringstream ss(line);
-    for (std::string f; std::getline(ss, f, ',');) v.push_back(f);
+    const std::vector<std::string> v = test::csvFields(line);
     ASSERT_EQ(v.size(), 19u) << line;
     EXPECT_EQ(v[18], "-1");  // no particle: the element lives
     const double t = std::stod(v[0]);

@@ -586,9 +586,7 @@ TEST(Contact, RcforcMeanForceIntegratesToTheImpulse) {
   double t_prev = 0, sum = 0, first_impulse = 0, last_impulse = 0;
   int rows = 0;
   while (std::getline(csv, line)) {
-    std::vector<std::string> v;
-    std::stringstream ss(line);
-    for (std::string f; std::getline(ss, f, ',');) v.push_back(f);
+    const std::vector<std::string> v = test::csvFields(line);
     ASSERT_EQ(v.size(), 23u) << line;
     if (v[1] != "sand_on_plate") continue;
     const double t = std::stod(v[0]), iz = std::stod(v[7]), mz = std::stod(v[17]);

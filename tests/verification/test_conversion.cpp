@@ -320,19 +320,13 @@ TEST(Conversion, HistoriesAndSummaryReportIt) {
   std::ifstream g(out / "glstat.csv");
   std::string header, line, last;
   std::getline(g, header);
-  auto fields = [](const std::string& row) {
-    std::vector<std::string> v;
-    std::stringstream ss(row);
-    for (std::string f; std::getline(ss, f, ',');) v.push_back(f);
-    return v;
-  };
-  const auto names = fields(header);
+  const auto names = test::csvFields(header);
   const auto column = [&](const std::string& name) {
     return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
   };
   ASSERT_LT(column("converted_elements"), names.size()) << header;
   while (std::getline(g, line)) last = line;
-  const auto row = fields(last);
+  const auto row = test::csvFields(last);
   EXPECT_EQ(row[column("converted_elements")], "108");  // 6 x 6 x 3 elements
   // What conversion handed on: the particles' kinetic energy at birth plus the conversion
   // loss is the elements' kinetic energy share, and the internal energy is all the elements'.
