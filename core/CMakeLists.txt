@@ -37,12 +37,24 @@ add_library(ejecta_core
   driver/run.cpp
   driver/cost_estimate.cpp
   driver/health.cpp
+  parallel/comm.cpp
+  parallel/decomposition.cpp
+  parallel/halo.cpp
+  parallel/distributed_solver.cpp
+  parallel/distributed_run.cpp
   app/cli.cpp
   app/paraview_views.cpp)
 target_include_directories(ejecta_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(ejecta_core
   PUBLIC ejecta_kernels tomlplusplus::tomlplusplus Eigen3::Eigen
   PRIVATE ejecta_warnings CLI11::CLI11 nlohmann_json::nlohmann_json HDF5::HDF5)
+
+# MPI (EJECTA_ENABLE_MPI): only parallel/comm.cpp includes mpi.h; without it the same code
+# runs one rank.
+if(EJECTA_ENABLE_MPI)
+  target_link_libraries(ejecta_core PUBLIC MPI::MPI_CXX)
+  set_source_files_properties(parallel/comm.cpp PROPERTIES COMPILE_DEFINITIONS EJECTA_HAVE_MPI=1)
+endif()
 
 add_executable(ejecta app/main.cpp)
 target_link_libraries(ejecta PRIVATE ejecta_core ejecta_warnings)

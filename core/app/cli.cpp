@@ -20,6 +20,7 @@
 #include "core/driver/cost_estimate.hpp"
 #include "core/driver/run.hpp"
 #include "core/io/deck.hpp"
+#include "core/parallel/distributed_run.hpp"
 #include "core/scene/scene_builder.hpp"
 #include "ejecta_version.hpp"
 
@@ -324,6 +325,8 @@ struct RunArgs {
     opts.quiet = quiet;
     opts.restart = restart;
     opts.restart_changed_deck = restart_changed_deck;
+    const parallel::Comm& world = parallel::Comm::world();
+    if (world.size() > 1) return parallel::runDistributed(s, opts, world, out, err).exit_code;
     return driver::runScene(s, opts, out, err).exit_code;
   }
 };

@@ -46,12 +46,13 @@ Energies computeEnergies(const State& s, const EnergySources& src) {
   const NodeState& N = s.nodes;
   const HexState& H = s.hexes;
   const ParticleState& P = s.particles;
-  en.kinetic = kineticEnergy<Exec>("ejecta::diagnostics::kinetic_energy", N.all(), N.mass().cview(),
-                                   N.velocity().cview());
+  en.kinetic = kineticEnergy<Exec>("ejecta::diagnostics::kinetic_energy", N.owned(),
+                                   N.mass().cview(), N.velocity().cview());
   en.internal = internalEnergy<Exec>("ejecta::diagnostics::internal_energy", H.owned(),
                                      H.mass().cview(), H.energy().cview());
   if (src.group_hourglass)
     for (std::size_t g = 0; g < src.group_hourglass->size(); ++g) {
+      if (!H.ownedGroup(g)) continue;  // a rank's ghosts: their owner counts them
       en.hourglass += (*src.group_hourglass)[g];
       en.viscous += (*src.group_viscous)[g];
     }
@@ -96,6 +97,7 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
   const auto e = H.energy().cview();
   const auto hstatus = H.status().cview();
   for (std::size_t g = 0; g < H.groups().size(); ++g) {
+    if (!H.ownedGroup(g)) continue;
     const HexGroup& grp = H.groups()[g];
     PartSums ps;
     parallel_reduce<Exec>(
@@ -158,17 +160,20 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
   return out;
 }
 
-std::string stateHash(const State& s) {
-  auto hash = [](const Array<Real>& a, std::uint64_t h) {
-    return scene::fnv1a(hostRead(a).data(), a.size() * sizeof(Real), h);
-  };
+std::string hashReals(std::initializer_list<std::pair<const Real*, std::size_t>> arrays) {
   std::uint64_t h = scene::fnv1a(nullptr, 0);
-  for (const Array<Real>* a : {&s.nodes.position(), &s.nodes.velocity(), &s.hexes.stress()})
-    h = hash(*a, h);
-  const ParticleState& P = s.particles;
-  if (P.size() > 0)
-    for (const Array<Real>* a : {&P.position(), &P.velocity(), &P.stress()}) h = hash(*a, h);
+  for (const auto& [data, n] : arrays) h = scene::fnv1a(data, n * sizeof(Real), h);
   return scene::hex64(h);
+}
+
+std::string stateHash(const State& s) {
+  const ParticleState& P = s.particles;
+  const auto x = hostRead(s.nodes.position()), v = hostRead(s.nodes.velocity());
+  const auto stress = hostRead(s.hexes.stress());
+  const auto px = hostRead(P.position()), pv = hostRead(P.velocity()), ps = hostRead(P.stress());
+  auto at = [](const auto& m) { return std::pair<const Real*, std::size_t>{m.data(), m.size()}; };
+  if (P.size() > 0) return hashReals({at(x), at(v), at(stress), at(px), at(pv), at(ps)});
+  return hashReals({at(x), at(v), at(stress)});
 }
 
 namespace {
@@ -205,8 +210,8 @@ std::string nonFinite(const State& s, const Energies& e, const std::vector<scene
 namespace {
 
 Index countStatus(const HexState& h, std::uint8_t st) {
-  const auto status = hostRead(h.status());
-  return static_cast<Index>(std::count(status.begin(), status.end(), st));
+  const auto status = hostRead(h.status());  // owned elements: a ghost's owner counts it
+  return static_cast<Index>(std::count(status.begin(), status.begin() + h.ownedCount(), st));
 }
 
 }  // namespace

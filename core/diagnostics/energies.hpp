@@ -3,7 +3,9 @@
 /// systems accumulated (never from a solver).
 #pragma once
 
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/fields/state.hpp"
@@ -70,6 +72,8 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
 
 /// Hash of the final state (node x, v, element stress; particle x, v, stress): 16 hex digits.
 std::string stateHash(const State& s);
+/// The same hash of arrays given in that order (a distributed run's, gathered by global id).
+std::string hashReals(std::initializer_list<std::pair<const Real*, std::size_t>> arrays);
 
 /// Empty when the energies and every node's and particle's position and velocity are finite;
 /// otherwise what is not ("particle 12 of part 'sand' has a non-finite velocity", "the kinetic

@@ -32,6 +32,7 @@ std::string Solver::limitingDescription() const {
   if (limit_.kind == LimitKind::Contact) return contact_.limitingSlave().describe();
   const LimitingEntity l = limitingEntity();
   if (l.kind == "none") return "nothing";
+  if (l.kind == "remote") return "an entity on another rank";
   return l.kind + " " + std::to_string(l.id) + " of part '" + l.name + "'";
 }
 
@@ -49,6 +50,8 @@ Solver::LimitingEntity Solver::limitingEntity() const {
     case LimitKind::Element:
       return {"element", scene_.parts[hostRead(hexes().part())[i]].name,
               hostRead(hexes().globalId())[i]};
+    case LimitKind::Remote:
+      return {"remote", "", -1};
     case LimitKind::None:
       break;
   }
@@ -85,7 +88,8 @@ std::string firstDifference(const std::string& a, const std::string& b) {
 template <class Exec>
 class SolverImpl final : public Solver {
  public:
-  explicit SolverImpl(const scene::Scene& s) : Solver(s) {
+  SolverImpl(const scene::Scene& s, std::shared_ptr<RankLinks> links)
+      : Solver(s, std::move(links)) {
     const std::vector<Real> target_mass = initializeState(s, state_);
     nodes_.setup(s, state_);
     control_.tssf = s.run.tssf;
@@ -127,6 +131,7 @@ class SolverImpl final : public Solver {
     work += sph::integrateParticles<Exec>(state_, contact_.particleForces(), periodic_, mirror_,
                                           gravity(), dt_avg, dt);
     if (contact) contact_.endStep<Exec>(state_.nodes, state_.particles, dt_avg);
+    if (links_) links_->updateGhostNodes(state_.nodes);
     c.time += dt;
     enterPhase(plan_.at(c.time));
     computeForces(dt);
@@ -268,6 +273,7 @@ class SolverImpl final : public Solver {
       sph = sph_.computeForces(state_, dt);
     }
     limit_ = control_.combine(hex, sph);
+    if (links_) links_->reduceStep(limit_, state_);
     RunClock& c = state_.clock;
     if (limit_.kind == LimitKind::None && control_.dt_max > 0.0) {
       // Nothing limits the step but max_time_step does (a cold gas in uniform motion).
@@ -430,9 +436,10 @@ class SolverImpl final : public Solver {
 
 }  // namespace
 
-std::unique_ptr<Solver> makeSolver(const scene::Scene& s, Backend backend, int threads) {
+std::unique_ptr<Solver> makeSolver(const scene::Scene& s, Backend backend, int threads,
+                                   std::shared_ptr<RankLinks> links) {
   return withSpace(backendName(backend), threads, [&](auto space) -> std::unique_ptr<Solver> {
-    return std::make_unique<SolverImpl<decltype(space)>>(s);
+    return std::make_unique<SolverImpl<decltype(space)>>(s, links);
   });
 }
 

@@ -13,6 +13,7 @@
 #include "core/diagnostics/energies.hpp"
 #include "core/diagnostics/numerical_failure.hpp"
 #include "core/driver/phases.hpp"
+#include "core/driver/rank_links.hpp"
 #include "core/driver/step_control.hpp"
 #include "core/fields/state.hpp"
 #include "core/scene/scene.hpp"
@@ -99,8 +100,11 @@ class Solver {
   const std::vector<std::int64_t>& gaugeParticles() const { return gauge_particle_; }
 
  protected:
-  explicit Solver(const scene::Scene& s)
-      : scene_(s), plan_(planPhases(s)), gauge_particle_(s.gauges.size(), -1) {}
+  Solver(const scene::Scene& s, std::shared_ptr<RankLinks> links)
+      : scene_(s),
+        plan_(planPhases(s)),
+        gauge_particle_(s.gauges.size(), -1),
+        links_(std::move(links)) {}
 
   const scene::Scene& scene_;
   PhasePlan plan_;
@@ -110,11 +114,14 @@ class Solver {
   contact::ContactSystem contact_;
   std::string end_reason_;
   std::vector<std::int64_t> gauge_particle_;
+  std::shared_ptr<RankLinks> links_;  ///< the other ranks (null: one rank)
 };
 
 /// Builds the solver for a backend (the one runtime -> template switch). threads applies to
-/// OpenMP. Throws io::DeckError for scenes that cannot run (e.g. nothing deformable).
-std::unique_ptr<Solver> makeSolver(const scene::Scene& s, Backend backend, int threads);
+/// OpenMP. links: for one rank's piece of a distributed run (core/parallel/), else null.
+/// Throws io::DeckError for scenes that cannot run (e.g. nothing deformable).
+std::unique_ptr<Solver> makeSolver(const scene::Scene& s, Backend backend, int threads,
+                                   std::shared_ptr<RankLinks> links = nullptr);
 
 const char* backendName(Backend b);
 

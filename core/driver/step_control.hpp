@@ -1,7 +1,7 @@
 /// \file
 /// Step control: every system proposes the step it allows (a StepLimit: dt, what kind of entity,
 /// which one); the controller applies the time-step scale factor and dt_max once and keeps the
-/// smallest. With MPI the min-loc reduction over ranks goes here.
+/// smallest. With several ranks, RankLinks::reduceStep takes the smallest over the ranks.
 #pragma once
 
 #include <limits>
@@ -10,7 +10,8 @@
 
 namespace ejecta::driver {
 
-enum class LimitKind { None, Element, Particle, Contact };
+/// Remote: the limiting entity lives on another rank (a distributed run).
+enum class LimitKind { None, Element, Particle, Contact, Remote };
 
 struct StepLimit {
   Real dt = std::numeric_limits<Real>::infinity();

@@ -52,7 +52,7 @@ void HexSystem<Exec>::setup(const scene::Scene& s, const State& st) {
   }
   corner_force_.resize(24 * H.size());
   // Node -> corner CSR (count, scan, fill); corners of a node in increasing element order, so
-  // the force gather sums in a fixed order for any thread count.
+  // the force gather sums in a fixed order for any thread and rank count.
   const Index nn = st.nodes.size(), ne = H.size();
   std::vector<Index> offset(static_cast<std::size_t>(nn) + 1, 0), corner(8 * ne);
   const auto conn = hostRead(H.connectivity());
@@ -60,6 +60,13 @@ void HexSystem<Exec>::setup(const scene::Scene& s, const State& st) {
   for (Index n = 0; n < nn; ++n) offset[n + 1] += offset[n];
   std::vector<Index> fill(offset.begin(), offset.end() - 1);
   for (Index c = 0; c < 8 * ne; ++c) corner[fill[conn[c]]++] = c;
+  // A rank's piece holds owned elements before ghosts: the corners of a node are put back in
+  // increasing global element id, the order one rank sums them in (the sum is the same bits).
+  const auto gid = hostRead(H.globalId());
+  if (H.ghostCount() > 0)
+    for (Index n = 0; n < nn; ++n)
+      std::sort(corner.begin() + offset[n], corner.begin() + offset[n + 1],
+                [&](Index a, Index b) { return gid[a / 8] < gid[b / 8]; });
   assignFromHost<Index>(corner_offset_, offset);
   assignFromHost<Index>(corner_, corner);
   if (s.run.bulk.limiter == ViscosityLimiter::Monotonic) buildFaceNeighbors(H);

@@ -141,7 +141,8 @@ Real NodeIntegrator<Exec>::integrate(State& st, const CornerForces& corners,
   f.p.dt_new = dt_new;
   for (int i = 0; i < 3; ++i) f.p.gravity[i] = gravity_[i];
   Real work = 0.0;
-  parallel_reduce<Exec>("ejecta::update::node_update", nodes.all(), f, Sum<Real>(work));
+  // Owned nodes only: a rank's ghost nodes take their owners' x and v (core/parallel/halo).
+  parallel_reduce<Exec>("ejecta::update::node_update", nodes.owned(), f, Sum<Real>(work));
   return work;
 }
 

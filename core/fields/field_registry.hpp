@@ -100,13 +100,14 @@ inline std::vector<Index> orderByPart(const Array<Index>& part_array, Index n) {
   return order;
 }
 
-/// Groups as the runs of equal part in `part` (entities sorted by part).
+/// Groups as the runs of equal part in `part` (entities sorted by part); a group also starts at
+/// `split` (the first ghost: owned and ghost entities never share a group).
 template <class Group>
-std::vector<Group> groupsByPart(const Array<Index>& part_array, Index n) {
+std::vector<Group> groupsByPart(const Array<Index>& part_array, Index n, Index split = 0) {
   const auto part = hostRead(part_array);
   std::vector<Group> g;
   for (Index e = 0; e < n; ++e) {
-    if (e == 0 || part[e] != part[e - 1])
+    if (e == 0 || part[e] != part[e - 1] || e == split)
       g.push_back(Group{Range{e, e + 1}, part[e]});
     else
       g.back().range.end = e + 1;

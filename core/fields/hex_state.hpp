@@ -55,8 +55,11 @@ class HexState : public fields::FieldSet<HexState> {
 
   std::vector<HexGroup>& groups() { return groups_; }
   const std::vector<HexGroup>& groups() const { return groups_; }
-  /// Groups from the part array (elements sorted by part).
-  void rebuildGroups() { groups_ = fields::groupsByPart<HexGroup>(part_, size()); }
+  /// Groups from the part array (owned elements sorted by part, then ghosts sorted by part: no
+  /// group spans both, so a sum over owned groups counts each element once across ranks).
+  void rebuildGroups() { groups_ = fields::groupsByPart<HexGroup>(part_, size(), n_owned_); }
+  /// Whether group g holds owned elements (a rank's ghost groups come after its owned ones).
+  bool ownedGroup(std::size_t g) const { return groups_[g].range.begin < n_owned_; }
 
   EJECTA_FIELD(connectivity, connectivity_, Index)
   EJECTA_FIELD(part, part_, Index)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <sstream>
 
 #include "core/io/deck.hpp"
@@ -27,7 +28,12 @@ void checkMass(const scene::Scene& sc, const char* what, Index i, Index part, Re
 
 void initializeHexes(const scene::Scene& sc, State& s) {
   const scene::Mesh& mesh = sc.mesh;
-  s.nodes.resize(mesh.nodeCount());
+  // A rank's piece: owned first, ghosts after, with the global ids of its entities.
+  const Index owned_nodes = mesh.owned_nodes < 0 ? mesh.nodeCount() : mesh.owned_nodes;
+  const Index owned_elements = mesh.owned_elements < 0 ? mesh.elementCount() : mesh.owned_elements;
+  s.nodes.resize(owned_nodes, mesh.nodeCount() - owned_nodes);
+  if (!mesh.node_id.empty())
+    std::copy(mesh.node_id.begin(), mesh.node_id.end(), hostEdit(s.nodes.globalId()).begin());
   std::copy(mesh.x.begin(), mesh.x.end(), hostEdit(s.nodes.position()).begin());
   HexLayout layout;
   for (const auto& p : sc.parts) {
@@ -42,7 +48,9 @@ void initializeHexes(const scene::Scene& sc, State& s) {
   for (const auto& p : sc.parts)
     layout.stable_step |= p.conversion.min_time_step > 0.0 || p.erosion.min_time_step > 0.0;
   HexState& H = s.hexes;
-  H.resize(mesh.elementCount(), 0, layout);
+  H.resize(owned_elements, mesh.elementCount() - owned_elements, layout);
+  if (!mesh.element_id.empty())
+    std::copy(mesh.element_id.begin(), mesh.element_id.end(), hostEdit(H.globalId()).begin());
   std::copy(mesh.conn.begin(), mesh.conn.end(), hostEdit(H.connectivity()).begin());
   std::copy(mesh.part.begin(), mesh.part.end(), hostEdit(H.part()).begin());
   H.rebuildGroups();  // elements were sorted by part when the scene was built
@@ -134,13 +142,19 @@ void initializeParticles(const scene::Scene& sc, State& s) {
   }
 }
 
-/// Element volume, density and mass from the undeformed mesh; m_e / 8 to each of its nodes.
+/// Element volume, density and mass from the undeformed mesh; m_e / 8 to each of its nodes, in
+/// increasing element global id (a node's mass is the same sum on every rank count).
 void assignElementMasses(const scene::Scene& sc, State& s) {
   const scene::Mesh& mesh = sc.mesh;
   auto vol = hostEdit(s.hexes.volume()), vol0 = hostEdit(s.hexes.initialVolume());
   auto density = hostEdit(s.hexes.density()), mass = hostEdit(s.hexes.mass());
   auto node_mass = hostEdit(s.nodes.mass());
-  for (Index e = 0; e < mesh.elementCount(); ++e) {
+  std::vector<Index> order(static_cast<std::size_t>(mesh.elementCount()));
+  std::iota(order.begin(), order.end(), Index(0));
+  if (!mesh.element_id.empty())
+    std::sort(order.begin(), order.end(),
+              [&](Index a, Index b) { return mesh.element_id[a] < mesh.element_id[b]; });
+  for (const Index e : order) {
     fem::Hex8Coords X;
     for (int I = 0; I < 8; ++I)
       for (int i = 0; i < 3; ++i) X.x[i][I] = mesh.x[3 * mesh.conn[8 * e + I] + i];
@@ -148,7 +162,8 @@ void assignElementMasses(const scene::Scene& sc, State& s) {
     fem::computeHex8Geometry(X, g);
     if (!(g.volume > 0.0)) {
       std::ostringstream os;
-      os << sc.deck_path << ":1:1: error: element " << e << " of part '"
+      os << sc.deck_path << ":1:1: error: element "
+         << (mesh.element_id.empty() ? GlobalId(e) : mesh.element_id[e]) << " of part '"
          << sc.parts[mesh.part[e]].name << "' has non-positive initial volume " << g.volume
          << " m^3 (inverted or degenerate mesh)";
       throw io::DeckError(os.str());

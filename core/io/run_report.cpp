@@ -120,7 +120,8 @@ std::vector<std::string> bannerLines(const scene::Scene& s, const State& st, con
 
 void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, const RunFacts& f,
                   const RunOutcome& o) {
-  const Index ne = st.hexes.size(), nn = st.nodes.size(), np = st.particles.size();
+  const Index ne = f.ranks ? f.ranks->elements : st.hexes.size();
+  const Index nn = f.ranks ? f.ranks->nodes : st.nodes.size(), np = st.particles.size();
   nlohmann::json j;
   j["status"] = o.status;
   if (!o.restarted_from.empty()) j["restarted_from"] = o.restarted_from;
@@ -137,7 +138,13 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
                                                      : "hybrid";
   j["backend"] = f.backend;
   j["threads"] = f.threads;
-  j["ranks"] = 1;
+  j["ranks"] = f.ranks ? f.ranks->ranks : 1;
+  if (f.ranks)
+    j["distributed"] = {{"decomposition", "recursive coordinate bisection"},
+                        {"halo_time_s", f.ranks->halo_s},
+                        {"reduction_time_s", f.ranks->reduce_s},
+                        {"max_ghost_nodes", f.ranks->max_ghost_nodes},
+                        {"element_imbalance", f.ranks->imbalance}};
   if (!s.symmetry.empty()) {
     nlohmann::json planes = nlohmann::json::array();
     for (const scene::SymmetryPlane& p : s.symmetry)

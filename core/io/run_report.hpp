@@ -35,6 +35,16 @@ struct RunFacts {
   std::vector<diagnostics::ContactReport> contacts;
   std::vector<CorReport> probes;
   Index eroded = 0;
+  /// A distributed run: its ranks, the model's counts (the state holds one rank's piece) and
+  /// the wall time the slowest rank spent in halo exchanges and step reductions.
+  struct Ranks {
+    int ranks = 1;
+    Index nodes = 0, elements = 0;
+    double halo_s = 0, reduce_s = 0;
+    Index max_ghost_nodes = 0;
+    double imbalance = 1;  ///< largest / mean local (owned + ghost) element count
+  };
+  std::optional<Ranks> ranks;
 };
 
 /// How the run ended and what it cost.

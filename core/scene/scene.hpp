@@ -177,6 +177,11 @@ struct Mesh {
   /// Conversion zone per element (kZonePlain / kZoneTransition / kZoneAdaptable); empty when
   /// no generator tagged zones.
   std::vector<std::uint8_t> zone;
+  /// One rank's piece of a distributed mesh (core/parallel/): the global ids of its nodes and
+  /// elements (empty: the index is the id) and how many of each it owns (-1: all). Owned come
+  /// first, ghosts after, each in increasing global id.
+  std::vector<GlobalId> node_id, element_id;
+  Index owned_nodes = -1, owned_elements = -1;
   Index nodeCount() const { return static_cast<Index>(x.size() / 3); }
   Index elementCount() const { return static_cast<Index>(part.size()); }
 };

@@ -1,0 +1,22 @@
+/// \file
+/// What one rank's solver asks of the other ranks of a distributed run (core/parallel/): the
+/// ghost nodes' motion from their owners after the nodes moved, and the step over every rank.
+/// A one-rank run has none, and the solver skips both.
+#pragma once
+
+#include "core/driver/step_control.hpp"
+#include "core/fields/state.hpp"
+
+namespace ejecta::driver {
+
+class RankLinks {
+ public:
+  virtual ~RankLinks() = default;
+  /// Ghost nodes' positions and velocities from the ranks that own them.
+  virtual void updateGhostNodes(NodeState& nodes) = 0;
+  /// The smallest of every rank's step limit (ties: the lowest global id), in place. A rank
+  /// that does not hold the limiting entity gets kind Remote.
+  virtual void reduceStep(StepLimit& limit, const State& st) = 0;
+};
+
+}  // namespace ejecta::driver

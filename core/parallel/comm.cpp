@@ -1,0 +1,222 @@
+/// \file
+/// Comm over MPI (EJECTA_HAVE_MPI) or one rank.
+#include "core/parallel/comm.hpp"
+
+#include <cstdlib>
+#include <numeric>
+
+#if defined(EJECTA_HAVE_MPI)
+#include <mpi.h>
+#endif
+
+namespace ejecta::parallel {
+
+namespace {
+
+/// A launcher's environment: Open MPI's mpirun, PMIx or PMI (MPICH, Slurm).
+bool launchedByMpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "PMI_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+Comm g_world;
+
+}  // namespace
+
+bool Comm::built() {
+#if defined(EJECTA_HAVE_MPI)
+  return true;
+#else
+  return false;
+#endif
+}
+
+Comm& Comm::world() {
+  return g_world;
+}
+
+#if defined(EJECTA_HAVE_MPI)
+
+namespace {
+bool g_mpi = false;
+void finalizeMpi() {
+  int done = 0;
+  MPI_Finalized(&done);
+  if (!done) MPI_Finalize();
+}
+MPI_Comm comm() {
+  return MPI_COMM_WORLD;
+}
+}  // namespace
+
+void Comm::init(int* argc, char*** argv) {
+  if (g_mpi || !launchedByMpi()) return;
+  MPI_Init(argc, argv);
+  g_mpi = true;
+  std::atexit(finalizeMpi);
+  MPI_Comm_rank(comm(), &g_world.rank_);
+  MPI_Comm_size(comm(), &g_world.size_);
+}
+
+Real Comm::min(Real v) const {
+  if (size_ == 1) return v;
+  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_DOUBLE, MPI_MIN, comm());
+  return v;
+}
+
+void Comm::sum(Real* v, int n) const {
+  if (size_ == 1) return;
+  // Gathered and added in rank order on every rank: MPI_Allreduce's order is the library's.
+  std::vector<Real> mine(v, v + n), all(static_cast<std::size_t>(n) * size_);
+  MPI_Allgather(mine.data(), n, MPI_DOUBLE, all.data(), n, MPI_DOUBLE, comm());
+  for (int i = 0; i < n; ++i) {
+    Real s = 0.0;
+    for (int r = 0; r < size_; ++r) s += all[static_cast<std::size_t>(r) * n + i];
+    v[i] = s;
+  }
+}
+
+std::int64_t Comm::sum(std::int64_t v) const {
+  if (size_ == 1) return v;
+  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT64_T, MPI_SUM, comm());
+  return v;
+}
+
+std::int64_t Comm::max(std::int64_t v) const {
+  if (size_ == 1) return v;
+  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT64_T, MPI_MAX, comm());
+  return v;
+}
+
+std::pair<Real, std::int64_t> Comm::minLoc(Real v, std::int64_t id) const {
+  if (size_ == 1) return {v, id};
+  std::vector<Real> vals(static_cast<std::size_t>(size_));
+  std::vector<std::int64_t> ids(static_cast<std::size_t>(size_));
+  MPI_Allgather(&v, 1, MPI_DOUBLE, vals.data(), 1, MPI_DOUBLE, comm());
+  MPI_Allgather(&id, 1, MPI_INT64_T, ids.data(), 1, MPI_INT64_T, comm());
+  std::pair<Real, std::int64_t> best{vals[0], ids[0]};
+  for (int r = 1; r < size_; ++r)
+    if (vals[r] < best.first || (vals[r] == best.first && ids[r] < best.second))
+      best = {vals[r], ids[r]};
+  return best;
+}
+
+std::vector<std::int64_t> Comm::allGather(const std::vector<std::int64_t>& mine,
+                                          std::vector<int>* counts_out) const {
+  std::vector<int> counts(static_cast<std::size_t>(size_));
+  const int n = static_cast<int>(mine.size());
+  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm());
+  std::vector<int> displ(static_cast<std::size_t>(size_), 0);
+  for (int r = 1; r < size_; ++r) displ[r] = displ[r - 1] + counts[r - 1];
+  std::vector<std::int64_t> all(static_cast<std::size_t>(displ.back() + counts.back()));
+  MPI_Allgatherv(mine.data(), n, MPI_INT64_T, all.data(), counts.data(), displ.data(), MPI_INT64_T,
+                 comm());
+  if (counts_out) *counts_out = counts;
+  return all;
+}
+
+std::vector<std::vector<std::int64_t>> Comm::allToAll(
+    const std::vector<std::vector<std::int64_t>>& send) const {
+  std::vector<int> scount(static_cast<std::size_t>(size_)), rcount(scount.size());
+  for (int r = 0; r < size_; ++r) scount[r] = static_cast<int>(send[r].size());
+  MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, comm());
+  std::vector<int> sdispl(scount.size(), 0), rdispl(scount.size(), 0);
+  for (int r = 1; r < size_; ++r) {
+    sdispl[r] = sdispl[r - 1] + scount[r - 1];
+    rdispl[r] = rdispl[r - 1] + rcount[r - 1];
+  }
+  std::vector<std::int64_t> sbuf, rbuf(static_cast<std::size_t>(rdispl.back() + rcount.back()));
+  for (const auto& v : send) sbuf.insert(sbuf.end(), v.begin(), v.end());
+  MPI_Alltoallv(sbuf.data(), scount.data(), sdispl.data(), MPI_INT64_T, rbuf.data(),
+                rcount.data(), rdispl.data(), MPI_INT64_T, comm());
+  std::vector<std::vector<std::int64_t>> out(scount.size());
+  for (int r = 0; r < size_; ++r)
+    out[r].assign(rbuf.begin() + rdispl[r], rbuf.begin() + rdispl[r] + rcount[r]);
+  return out;
+}
+
+namespace {
+template <class T>
+std::vector<T> gatherTo0(const std::vector<T>& mine, MPI_Datatype type, int rank, int size) {
+  const int n = static_cast<int>(mine.size());
+  std::vector<int> counts(static_cast<std::size_t>(size)), displ(counts.size(), 0);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm());
+  std::vector<T> all;
+  if (rank == 0) {
+    for (int r = 1; r < size; ++r) displ[r] = displ[r - 1] + counts[r - 1];
+    all.resize(static_cast<std::size_t>(displ.back() + counts.back()));
+  }
+  MPI_Gatherv(mine.data(), n, type, all.data(), counts.data(), displ.data(), type, 0, comm());
+  return all;
+}
+}  // namespace
+
+std::vector<Real> Comm::gatherToRoot(const std::vector<Real>& mine) const {
+  if (size_ == 1) return mine;
+  return gatherTo0(mine, MPI_DOUBLE, rank_, size_);
+}
+
+std::vector<std::int64_t> Comm::gatherToRoot(const std::vector<std::int64_t>& mine) const {
+  if (size_ == 1) return mine;
+  return gatherTo0(mine, MPI_INT64_T, rank_, size_);
+}
+
+void Comm::broadcast(std::string& s) const {
+  if (size_ == 1) return;
+  int n = static_cast<int>(s.size());
+  MPI_Bcast(&n, 1, MPI_INT, 0, comm());
+  s.resize(static_cast<std::size_t>(n));
+  MPI_Bcast(s.data(), n, MPI_CHAR, 0, comm());
+}
+
+void Comm::exchange(const std::vector<Message>& sends, const std::vector<Message>& recvs) const {
+  std::vector<MPI_Request> req(sends.size() + recvs.size());
+  std::size_t k = 0;
+  for (const Message& m : recvs)
+    MPI_Irecv(m.data->data(), static_cast<int>(m.data->size()), MPI_DOUBLE, m.rank, 17, comm(),
+              &req[k++]);
+  for (const Message& m : sends)
+    MPI_Isend(m.data->data(), static_cast<int>(m.data->size()), MPI_DOUBLE, m.rank, 17, comm(),
+              &req[k++]);
+  MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
+}
+
+void Comm::barrier() const {
+  if (size_ > 1) MPI_Barrier(comm());
+}
+
+void Comm::abort(int code) const {
+  if (g_mpi) MPI_Abort(comm(), code);
+  std::exit(code);
+}
+
+#else  // one rank
+
+void Comm::init(int*, char***) {}
+Real Comm::min(Real v) const { return v; }
+void Comm::sum(Real*, int) const {}
+std::int64_t Comm::sum(std::int64_t v) const { return v; }
+std::int64_t Comm::max(std::int64_t v) const { return v; }
+std::pair<Real, std::int64_t> Comm::minLoc(Real v, std::int64_t id) const { return {v, id}; }
+std::vector<std::int64_t> Comm::allGather(const std::vector<std::int64_t>& mine,
+                                          std::vector<int>* counts) const {
+  if (counts) *counts = {static_cast<int>(mine.size())};
+  return mine;
+}
+std::vector<std::vector<std::int64_t>> Comm::allToAll(
+    const std::vector<std::vector<std::int64_t>>& send) const {
+  return send;
+}
+std::vector<Real> Comm::gatherToRoot(const std::vector<Real>& mine) const { return mine; }
+std::vector<std::int64_t> Comm::gatherToRoot(const std::vector<std::int64_t>& mine) const {
+  return mine;
+}
+void Comm::broadcast(std::string&) const {}
+void Comm::exchange(const std::vector<Message>&, const std::vector<Message>&) const {}
+void Comm::barrier() const {}
+void Comm::abort(int code) const { std::exit(code); }
+
+#endif
+
+}  // namespace ejecta::parallel

@@ -1,0 +1,163 @@
+/// \file
+/// The distributed run loop (see distributed_run.hpp).
+#include "core/parallel/distributed_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+#include "core/diagnostics/numerical_failure.hpp"
+#include "core/io/deck.hpp"
+#include "core/io/log.hpp"
+#include "core/io/output_schedule.hpp"
+#include "core/io/run_report.hpp"
+#include "core/parallel/distributed_solver.hpp"
+#include "ejecta_version.hpp"
+
+namespace ejecta::parallel {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// The slowest rank's figure.
+double maxOver(const Comm& comm, double v) {
+  return -comm.min(-v);
+}
+
+}  // namespace
+
+driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions& opts,
+                                 const Comm& comm, std::ostream& out, std::ostream& err) {
+  const auto t_start = Clock::now();
+  if (!opts.restart.empty())
+    throw io::DeckError(s.deck_path + ":1:1: error: --restart cannot run on " +
+                        std::to_string(comm.size()) + " ranks yet; restart on one rank");
+  DistributedSolver solver(s, comm, opts.backend, opts.threads);  // throws before any output
+  const bool root = comm.root();
+  if (root) fs::create_directories(opts.out_dir);
+  comm.barrier();  // the folder exists before any rank could write into it
+  std::optional<io::Log> log;
+  std::optional<io::HistoryWriter> hist;
+  if (root) {
+    log.emplace(out, opts.out_dir / "log.txt", opts.quiet);
+    hist.emplace(opts.out_dir, s.parts);
+  }
+  auto line = [&](const std::string& l, bool always = true) {
+    if (log) log->line(l, always);
+  };
+
+  // Banner: the model, the ranks and what the decomposition costs.
+  const Index owned = solver.piece().owned_elements;
+  const Index local = static_cast<Index>(solver.piece().elements.size());
+  const Index ghosts = solver.halo().receivedNodes();
+  const std::int64_t max_local = comm.max(local), max_owned = comm.max(owned);
+  const std::int64_t max_ghosts = comm.max(ghosts), max_links = comm.max(solver.halo().links());
+  const double mean_local = double(comm.sum(std::int64_t(local))) / comm.size();
+  line("ejecta " + std::string(build::kVersion) + " (commit " + build::kCommit + ")  deck " +
+       s.deck_path);
+  line("  " + std::to_string(comm.size()) + " ranks x " +
+       std::to_string(solver.local().threads()) + " thread(s), " + driver::backendName(opts.backend) +
+       "; " + std::to_string(s.mesh.elementCount()) + " elements, " +
+       std::to_string(s.mesh.nodeCount()) + " nodes");
+  line("  decomposition: recursive coordinate bisection; per rank at most " +
+       std::to_string(max_owned) + " owned and " + std::to_string(max_local) +
+       " local elements (owned + ghost; imbalance " + io::fmt("%.3f", double(max_local) / mean_local) +
+       "), " + std::to_string(max_ghosts) + " ghost nodes, " + std::to_string(max_links) +
+       " neighbour ranks");
+  line("  initial step " + io::fmt("%.4e", solver.nextDt()) + " s (" +
+       solver.limitingDescription() + ")");
+
+  io::OutputSchedule history_times(
+      s.output.history_interval > 0 ? s.output.history_interval : s.run.end_time / 1000.0, 0.0);
+  auto writeHistory = [&] {
+    const io::HistoryRow row = solver.historyRow();  // collective
+    history_times.written(solver.cycle());
+    if (hist) hist->write(row);
+    return row;
+  };
+  io::HistoryRow last = writeHistory();
+  driver::RunResult result;
+  const auto t_loop = Clock::now();
+  auto last_status = t_loop;
+  try {
+    while (!solver.done()) {
+      solver.step();
+      if (history_times.due(solver.time())) {
+        last = writeHistory();
+        history_times.advancePast(solver.time());
+      }
+      if (root && !opts.quiet && since(last_status) >= s.output.status_interval) {
+        last_status = Clock::now();
+        line("cycle " + std::to_string(solver.cycle()) + "  t " + io::fmt("%.4e", solver.time()) +
+                 " s (" + io::fmt("%.1f", 100.0 * solver.time() / s.run.end_time) + "%)  dt " +
+                 io::fmt("%.3e", solver.nextDt()) + "  elapsed " + io::duration(since(t_start)) +
+                 "  |E ratio - 1| at the last sample " +
+                 io::fmt("%.2e", std::fabs(last.energies.ratio - 1)),
+             false);
+      }
+    }
+  } catch (const NumericalFailure& f) {
+    // Only the ranks holding the failed entity know: they end every rank.
+    std::cerr << "ejecta: numerical failure on rank " << comm.rank() << ": " << f.what() << '\n';
+    comm.abort(3);
+  }
+  const double loop_s = since(t_loop);
+  if (!history_times.writtenAt(solver.cycle())) last = writeHistory();
+  result.cycles = solver.cycle();
+  result.energies = last.energies;
+  result.state_hash = solver.stateHash();
+  result.wall_seconds = since(t_start);
+  const Index ne = s.mesh.elementCount();
+  result.ns_per_element_cycle =
+      result.cycles > 0 && ne > 0 ? 1e9 * loop_s / (double(result.cycles) * double(ne)) : 0.0;
+
+  io::RunFacts f;
+  f.backend = driver::backendName(opts.backend);
+  f.threads = solver.local().threads();
+  f.dt_next = solver.nextDt();
+  f.limiting = solver.limitingDescription();
+  f.eroded = last.eroded;
+  io::RunFacts::Ranks r;
+  r.ranks = comm.size();
+  r.nodes = s.mesh.nodeCount();
+  r.elements = ne;
+  r.halo_s = maxOver(comm, solver.halo().haloSeconds());
+  r.reduce_s = maxOver(comm, solver.halo().reduceSeconds());
+  r.max_ghost_nodes = static_cast<Index>(max_ghosts);
+  r.imbalance = double(max_local) / mean_local;
+  f.ranks = r;
+  if (root) {
+    line("done: " + std::to_string(result.cycles) + " cycles, t = " +
+         io::fmt("%.6e", solver.time()) + " s, wall " + io::duration(result.wall_seconds) +
+         " (loop " + io::duration(loop_s) + ", of which halo " + io::duration(r.halo_s) +
+         " and step reduction " + io::duration(r.reduce_s) + " on the slowest rank), " +
+         io::fmt("%.1f", result.ns_per_element_cycle) + " ns per element-cycle, energy ratio " +
+         io::fmt("%.6f", result.energies.ratio) + ", state_hash " + result.state_hash);
+    io::RunOutcome o;
+    o.status = "completed";
+    o.end_reason = solver.local().endReason();
+    o.wall_seconds = result.wall_seconds;
+    o.loop_seconds = loop_s;
+    o.cycles = result.cycles;
+    o.ns_per_element_cycle = result.ns_per_element_cycle;
+    o.energies = result.energies;
+    o.parts = last.parts;
+    o.state_hash = result.state_hash;
+    io::writeSummary(opts.out_dir / "summary.json", s, solver.local().state(), f, o);
+    line("results in " + fs::absolute(opts.out_dir).string() +
+         " (summary.json, glstat.csv, matsum.csv, log.txt); no restart file: restarts are one "
+         "rank's for now");
+  }
+  (void)err;
+  return result;
+}
+
+}  // namespace ejecta::parallel

@@ -1,0 +1,18 @@
+/// \file
+/// `ejecta run` on several ranks (started by mpirun): the cycles of a DistributedSolver, the
+/// whole model's glstat.csv and matsum.csv, progress lines and summary.json, written by rank 0.
+#pragma once
+
+#include <ostream>
+
+#include "core/driver/run.hpp"
+#include "core/parallel/comm.hpp"
+
+namespace ejecta::parallel {
+
+/// Collective. Throws io::DeckError (on every rank) for a scene or option the distributed layer
+/// does not run yet. A numerical failure on any rank ends every rank with exit code 3.
+driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions& opts,
+                                 const Comm& comm, std::ostream& out, std::ostream& err);
+
+}  // namespace ejecta::parallel

@@ -1,0 +1,187 @@
+/// \file
+/// DistributedSolver: the rank's scene, the collectives over the owned entities.
+#include "core/parallel/distributed_solver.hpp"
+
+#include <algorithm>
+
+#include "core/io/deck.hpp"
+
+namespace ejecta::parallel {
+
+std::string distributedUnsupported(const scene::Scene& s) {
+  auto converts = [&] {
+    for (const scene::Part& p : s.parts)
+      if (p.conversion.on) return true;
+    return false;
+  };
+  bool nodout = false;
+  for (const scene::NodeSet& n : s.node_sets) nodout |= n.history;
+  const std::pair<bool, const char*> reasons[] = {
+      {s.particles.size() > 0 || s.run.method == scene::Method::Sph,
+       "SPH particles ([[particles]], method = \"sph\")"},
+      {converts(), "FEM -> SPH conversion ([[part]] conversion)"},
+      {!s.contacts.empty() || !s.ties.empty() || !s.targets.empty() || !s.cor_probes.empty(),
+       "contact, tied contact and rigid targets ([[contact]], [[tie]], [[target]])"},
+      {!s.gauges.empty(), "gauges ([[gauge]])"},
+      {nodout, "node-set histories ([[node_set]] history = true)"},
+      {s.output.field_interval > 0.0, "field output (output.field_interval; set it to 0)"},
+      {s.output.checkpoint_cycles > 0 || s.output.checkpoint_wall > 0.0,
+       "restart files (output.checkpoint_cycles, output.checkpoint_wall)"},
+      {s.phases.size() > 1, "phases ([[phase]])"},
+  };
+  for (const auto& [no, what] : reasons)
+    if (no) return what;
+  return {};
+}
+
+scene::Scene localScene(const scene::Scene& global, const Piece& p) {
+  scene::Scene s = global;
+  s.mesh = localMesh(global.mesh, p);
+  std::vector<Index> local(static_cast<std::size_t>(global.mesh.nodeCount()), -1);
+  for (std::size_t k = 0; k < p.nodes.size(); ++k) local[p.nodes[k]] = static_cast<Index>(k);
+  for (scene::NodeSet& set : s.node_sets) {
+    std::vector<Index> mine;
+    for (const Index n : set.nodes)
+      if (local[n] >= 0) mine.push_back(local[n]);
+    std::sort(mine.begin(), mine.end());
+    set.nodes = std::move(mine);
+  }
+  s.gauges.clear();
+  return s;
+}
+
+namespace {
+
+/// The viscosity limiter reads face neighbours' rates: a second ghost layer.
+bool needsSecondLayer(const scene::Scene& s) {
+  return s.run.bulk.limiter == fem::ViscosityLimiter::Monotonic;
+}
+
+}  // namespace
+
+DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& comm,
+                                     driver::Backend backend, int threads)
+    : global_(global), comm_(comm) {
+  if (const std::string why = distributedUnsupported(global); !why.empty())
+    throw io::DeckError(global.deck_path + ":1:1: error: " + why + " cannot run on " +
+                        std::to_string(comm.size()) +
+                        " ranks yet (the distributed layer runs hexahedron scenes); run it on "
+                        "one rank");
+  decomposition_ = decompose(global.mesh, comm.size());
+  piece_ = parallel::piece(global.mesh, decomposition_, comm.rank(), needsSecondLayer(global));
+  local_ = localScene(global, piece_);
+  halo_ = std::make_shared<NodeHalo>(comm, decomposition_, piece_);
+  solver_ = driver::makeSolver(local_, backend, threads, halo_);
+}
+
+diagnostics::Energies DistributedSolver::energies() const {
+  diagnostics::Energies e = solver_->energies();
+  Real v[8] = {e.kinetic,       e.internal,   e.hourglass,
+               e.viscous,       e.contact,    e.external_work,
+               e.conversion,    solver_->state().budget.initial_total};
+  comm_.sum(v, 8);
+  e.kinetic = v[0], e.internal = v[1], e.hourglass = v[2], e.viscous = v[3];
+  e.contact = v[4], e.external_work = v[5], e.conversion = v[6];
+  e.total = e.kinetic + e.internal + e.hourglass + e.viscous + e.contact + e.conversion;
+  const Real reference = v[7] + e.external_work;
+  e.ratio = reference != 0.0 ? e.total / reference : 1.0;
+  return e;
+}
+
+std::vector<diagnostics::PartSums> DistributedSolver::partSums() const {
+  std::vector<diagnostics::PartSums> parts = solver_->partSums();
+  constexpr int kFields = 14;
+  std::vector<Real> v;
+  for (const diagnostics::PartSums& p : parts)
+    v.insert(v.end(), {p.kinetic, p.internal, p.hourglass, p.viscous, p.conversion,
+                       p.eroded_kinetic, p.eroded_internal, p.converted_kinetic,
+                       p.converted_internal, p.momentum[0], p.momentum[1], p.momentum[2], p.mass,
+                       0.0});
+  comm_.sum(v.data(), static_cast<int>(v.size()));
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const Real* q = &v[kFields * k];
+    diagnostics::PartSums& p = parts[k];
+    p.kinetic = q[0], p.internal = q[1], p.hourglass = q[2], p.viscous = q[3];
+    p.conversion = q[4], p.eroded_kinetic = q[5], p.eroded_internal = q[6];
+    p.converted_kinetic = q[7], p.converted_internal = q[8];
+    p.momentum[0] = q[9], p.momentum[1] = q[10], p.momentum[2] = q[11], p.mass = q[12];
+  }
+  return parts;
+}
+
+std::string DistributedSolver::stateHash() const {
+  // Owned entities' ids and values to rank 0, which lays them out by global id.
+  const State& st = solver_->state();
+  const Index nn = st.nodes.ownedCount(), ne = st.hexes.ownedCount();
+  std::vector<std::int64_t> ids(piece_.nodes.begin(), piece_.nodes.begin() + nn);
+  ids.insert(ids.end(), piece_.elements.begin(), piece_.elements.begin() + ne);
+  std::vector<Real> vals;
+  {
+    const auto x = hostRead(st.nodes.position()), v = hostRead(st.nodes.velocity());
+    const auto s = hostRead(st.hexes.stress());
+    vals.assign(x.begin(), x.begin() + 3 * nn);
+    vals.insert(vals.end(), v.begin(), v.begin() + 3 * nn);
+    vals.insert(vals.end(), s.begin(), s.begin() + 6 * ne);
+  }
+  const std::vector<std::int64_t> counts = comm_.gatherToRoot(std::vector<std::int64_t>{nn, ne});
+  const std::vector<std::int64_t> all_ids = comm_.gatherToRoot(ids);
+  const std::vector<Real> all_vals = comm_.gatherToRoot(vals);
+  std::string hash;
+  if (comm_.root()) {
+    const Index gn = global_.mesh.nodeCount(), ge = global_.mesh.elementCount();
+    std::vector<Real> x(3 * static_cast<std::size_t>(gn)), v(x.size()),
+        s(6 * static_cast<std::size_t>(ge));
+    std::size_t id_at = 0, val_at = 0;
+    for (std::size_t r = 0; r < counts.size() / 2; ++r) {
+      const std::int64_t rn = counts[2 * r], re = counts[2 * r + 1];
+      for (std::int64_t k = 0; k < rn; ++k) {
+        const std::int64_t g = all_ids[id_at + static_cast<std::size_t>(k)];
+        for (int a = 0; a < 3; ++a) {
+          x[3 * g + a] = all_vals[val_at + static_cast<std::size_t>(3 * k + a)];
+          v[3 * g + a] = all_vals[val_at + static_cast<std::size_t>(3 * (rn + k) + a)];
+        }
+      }
+      id_at += static_cast<std::size_t>(rn);
+      val_at += static_cast<std::size_t>(6 * rn);
+      for (std::int64_t k = 0; k < re; ++k) {
+        const std::int64_t g = all_ids[id_at + static_cast<std::size_t>(k)];
+        for (int c = 0; c < 6; ++c)
+          s[6 * g + c] = all_vals[val_at + static_cast<std::size_t>(6 * k + c)];
+      }
+      id_at += static_cast<std::size_t>(re);
+      val_at += static_cast<std::size_t>(6 * re);
+    }
+    hash = diagnostics::hashReals({{x.data(), x.size()}, {v.data(), v.size()}, {s.data(), s.size()}});
+  }
+  comm_.broadcast(hash);
+  return hash;
+}
+
+Index DistributedSolver::erodedCount() const {
+  return static_cast<Index>(comm_.sum(static_cast<std::int64_t>(solver_->erodedCount())));
+}
+
+io::HistoryRow DistributedSolver::historyRow() const {
+  io::HistoryRow r;
+  r.time = time();
+  r.dt = nextDt();
+  r.cycle = cycle();
+  if (const GlobalId e = halo_->limitingElement(); e >= 0) {
+    r.limiting_kind = "element";
+    r.limiting_name = global_.parts[global_.mesh.part[e]].name;
+    r.limiting_id = e;
+  }
+  r.eroded = erodedCount();
+  r.energies = energies();
+  r.parts = partSums();
+  return r;
+}
+
+std::string DistributedSolver::limitingDescription() const {
+  const GlobalId e = halo_->limitingElement();
+  if (e < 0) return "nothing";
+  return "element " + std::to_string(e) + " of part '" + global_.parts[global_.mesh.part[e]].name +
+         "'";
+}
+
+}  // namespace ejecta::parallel

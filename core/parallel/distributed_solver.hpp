@@ -1,0 +1,68 @@
+/// \file
+/// One rank's part of a distributed hexahedron run: the decomposition, this rank's piece as a
+/// scene of its own, the node halo, and a Solver on that scene. The state hash, energies and
+/// part sums are collective and equal on every rank; the hash is the one-rank run's, bit for
+/// bit, for any rank count (docs/scaling.md). What the layer does not yet distribute (SPH,
+/// contact, conversion, field output, restarts) is refused by distributedUnsupported().
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/driver/solver.hpp"
+#include "core/io/histories.hpp"
+#include "core/parallel/comm.hpp"
+#include "core/parallel/decomposition.hpp"
+#include "core/parallel/halo.hpp"
+
+namespace ejecta::parallel {
+
+/// Why the scene cannot run on several ranks yet: the first such feature and its deck key, or
+/// empty when it can.
+std::string distributedUnsupported(const scene::Scene& s);
+
+/// The rank's scene: the global scene with its piece's mesh, node sets in local indices and no
+/// gauges.
+scene::Scene localScene(const scene::Scene& global, const Piece& p);
+
+class DistributedSolver {
+ public:
+  /// Collective. Throws io::DeckError when distributedUnsupported() says why.
+  DistributedSolver(const scene::Scene& global, const Comm& comm, driver::Backend backend,
+                    int threads);
+
+  void step() { solver_->step(); }
+  bool done() const { return solver_->done(); }
+  Real time() const { return solver_->time(); }
+  std::int64_t cycle() const { return solver_->cycle(); }
+  Real nextDt() const { return solver_->nextDt(); }
+
+  /// Collective: sums over the ranks of the owned entities' energies; ratio from the sums.
+  diagnostics::Energies energies() const;
+  /// Collective: per part, summed over the ranks.
+  std::vector<diagnostics::PartSums> partSums() const;
+  /// Collective: the one-rank run's state hash (node x, v and element stress in global order).
+  std::string stateHash() const;
+  Index erodedCount() const;  ///< collective
+  /// Collective: a history row of the whole model (glstat, matsum).
+  io::HistoryRow historyRow() const;
+  /// "element N of part 'P'" for the step's global limit.
+  std::string limitingDescription() const;
+
+  const driver::Solver& local() const { return *solver_; }
+  const NodeHalo& halo() const { return *halo_; }
+  const Piece& piece() const { return piece_; }
+  const Comm& comm() const { return comm_; }
+
+ private:
+  const scene::Scene& global_;
+  const Comm& comm_;
+  Decomposition decomposition_;
+  Piece piece_;
+  scene::Scene local_;  ///< outlives solver_, which keeps a reference
+  std::shared_ptr<NodeHalo> halo_;
+  std::unique_ptr<driver::Solver> solver_;
+};
+
+}  // namespace ejecta::parallel

@@ -1,0 +1,104 @@
+/// \file
+/// NodeHalo: plan, exchange and the step reduction.
+#include "core/parallel/halo.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+#include <map>
+#include <stdexcept>
+
+namespace ejecta::parallel {
+
+namespace {
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+NodeHalo::NodeHalo(const Comm& comm, const Decomposition& d, const Piece& p) : comm_(comm) {
+  // Ghosts by owner, ascending global id within each (the piece lists ghosts ascending).
+  std::map<int, Link> by_rank;
+  std::vector<std::vector<std::int64_t>> wanted(static_cast<std::size_t>(comm.size()));
+  for (std::size_t k = static_cast<std::size_t>(p.owned_nodes); k < p.nodes.size(); ++k) {
+    const int owner = d.node_rank[p.nodes[k]];
+    by_rank[owner].rank = owner;
+    by_rank[owner].recv.push_back(static_cast<Index>(k));
+    wanted[owner].push_back(p.nodes[k]);
+  }
+  // Each owner learns which of its nodes each rank wants, in the order that rank receives them.
+  const std::vector<std::vector<std::int64_t>> asked = comm.allToAll(wanted);
+  const auto owned_begin = p.nodes.begin(), owned_end = p.nodes.begin() + p.owned_nodes;
+  for (int r = 0; r < comm.size(); ++r) {
+    if (asked[r].empty()) continue;
+    Link& l = by_rank[r];
+    l.rank = r;
+    for (const std::int64_t g : asked[r]) {
+      const auto it = std::lower_bound(owned_begin, owned_end, g);
+      if (it == owned_end || *it != g)
+        throw std::logic_error("halo: rank " + std::to_string(r) + " asked for node " +
+                               std::to_string(g) + ", which this rank does not own");
+      l.send.push_back(static_cast<Index>(it - owned_begin));
+    }
+  }
+  for (auto& [r, l] : by_rank) {
+    l.send_buf.resize(6 * l.send.size());
+    l.recv_buf.resize(6 * l.recv.size());
+    links_.push_back(std::move(l));
+  }
+}
+
+Index NodeHalo::sentNodes() const {
+  Index n = 0;
+  for (const Link& l : links_) n += static_cast<Index>(l.send.size());
+  return n;
+}
+Index NodeHalo::receivedNodes() const {
+  Index n = 0;
+  for (const Link& l : links_) n += static_cast<Index>(l.recv.size());
+  return n;
+}
+
+void NodeHalo::updateGhostNodes(NodeState& nodes) {
+  if (links_.empty()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto x = hostEdit(nodes.position()), v = hostEdit(nodes.velocity());
+  std::vector<Message> sends, recvs;
+  for (Link& l : links_) {
+    for (std::size_t k = 0; k < l.send.size(); ++k)
+      for (int a = 0; a < 3; ++a) {
+        l.send_buf[6 * k + a] = x[3 * l.send[k] + a];
+        l.send_buf[6 * k + 3 + a] = v[3 * l.send[k] + a];
+      }
+    if (!l.send.empty()) sends.push_back({l.rank, &l.send_buf});
+    if (!l.recv.empty()) recvs.push_back({l.rank, &l.recv_buf});
+  }
+  comm_.exchange(sends, recvs);
+  for (Link& l : links_)
+    for (std::size_t k = 0; k < l.recv.size(); ++k)
+      for (int a = 0; a < 3; ++a) {
+        x[3 * l.recv[k] + a] = l.recv_buf[6 * k + a];
+        v[3 * l.recv[k] + a] = l.recv_buf[6 * k + 3 + a];
+      }
+  halo_s_ += since(t0);
+}
+
+void NodeHalo::reduceStep(driver::StepLimit& limit, const State& st) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (limit.kind != driver::LimitKind::None && limit.kind != driver::LimitKind::Element)
+    throw std::logic_error("distributed runs reduce element step limits only");
+  const bool mine = limit.kind == driver::LimitKind::Element;
+  const GlobalId id = mine ? hostRead(st.hexes.globalId())[limit.index]
+                           : std::numeric_limits<GlobalId>::max();
+  const auto [dt, gid] = comm_.minLoc(mine ? limit.dt : std::numeric_limits<Real>::infinity(), id);
+  if (gid == std::numeric_limits<GlobalId>::max()) {
+    limit = {};
+    limiting_ = -1;
+  } else {
+    limiting_ = gid;
+    if (!(mine && id == gid)) limit = {dt, driver::LimitKind::Remote, -1};
+  }
+  reduce_s_ += since(t0);
+}
+
+}  // namespace ejecta::parallel

@@ -1,0 +1,47 @@
+/// \file
+/// The node halo of a distributed hexahedron run (DESIGN.md §4): a plan built once per
+/// decomposition (which owned nodes go to which rank, which ghosts come from which), executed
+/// after every node update with non-blocking sends and receives; and the step's min-loc over
+/// the ranks. Ghost elements are computed on every rank that holds them, from ghost nodes that
+/// carry their owners' bits, so they need no messages of their own.
+#pragma once
+
+#include <vector>
+
+#include "core/driver/rank_links.hpp"
+#include "core/parallel/comm.hpp"
+#include "core/parallel/decomposition.hpp"
+
+namespace ejecta::parallel {
+
+class NodeHalo final : public driver::RankLinks {
+ public:
+  /// The plan for this rank's piece (collective: every rank asks the owners of its ghosts).
+  NodeHalo(const Comm& comm, const Decomposition& d, const Piece& p);
+
+  void updateGhostNodes(NodeState& nodes) override;
+  void reduceStep(driver::StepLimit& limit, const State& st) override;
+
+  /// Global id of the element limiting the step (-1: none), after the last reduceStep.
+  GlobalId limitingElement() const { return limiting_; }
+  /// Wall time spent in the halo exchange and in the step reduction so far (s).
+  double haloSeconds() const { return halo_s_; }
+  double reduceSeconds() const { return reduce_s_; }
+  /// Ranks this one exchanges nodes with, nodes it sends and receives per cycle.
+  int links() const { return static_cast<int>(links_.size()); }
+  Index sentNodes() const;
+  Index receivedNodes() const;
+
+ private:
+  struct Link {
+    int rank = 0;
+    std::vector<Index> send, recv;  ///< local node indices: owned ones sent, ghosts received
+    std::vector<Real> send_buf, recv_buf;
+  };
+  const Comm& comm_;
+  std::vector<Link> links_;
+  GlobalId limiting_ = -1;
+  double halo_s_ = 0.0, reduce_s_ = 0.0;
+};
+
+}  // namespace ejecta::parallel
