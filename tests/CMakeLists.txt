@@ -54,6 +54,39 @@ ejecta_add_test(test_paraview SOURCES validation/test_paraview.cpp LABELS slow)
 target_compile_definitions(test_field_output PRIVATE EJECTA_BINARY="$<TARGET_FILE:ejecta>")
 add_dependencies(test_field_output ejecta)
 ejecta_add_test(test_units SOURCES unit/test_units.cpp LABELS unit)
+ejecta_add_test(test_decomposition SOURCES unit/test_decomposition.cpp LABELS unit)
+
+# The distributed layer under mpirun (root needs the OMPI_ALLOW_RUN_AS_ROOT* variables, and
+# more ranks than cores --oversubscribe): 2 ranks in the fast tier; 3 and 4 ranks, and 2 ranks x
+# 2 threads, in the slow tier. Each rank reserves its threads' ctest slots.
+if(EJECTA_ENABLE_MPI)
+  add_executable(test_mpi parallel/test_mpi.cpp)
+  target_link_libraries(test_mpi PRIVATE ejecta_test_support ejecta_warnings)
+  foreach(v "2:1:unit" "3:1:slow" "4:1:slow" "2:2:slow")
+    string(REPLACE ":" ";" parts ${v})
+    list(GET parts 0 ranks)
+    list(GET parts 1 nthreads)
+    list(GET parts 2 label)
+    set(name test_mpi.${ranks}ranksx${nthreads})
+    add_test(NAME ${name}
+             COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks}
+                     $<TARGET_FILE:test_mpi>
+             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    math(EXPR slots "${ranks} * ${nthreads}")
+    if(slots GREATER 2)
+      set(slots 2)
+    endif()
+    set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS "${label}" PROCESSORS ${slots}
+                         ENVIRONMENT "OMP_NUM_THREADS=${nthreads};EJECTA_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endforeach()
+  ejecta_add_test(test_mpi_cli SOURCES parallel/test_mpi_cli.cpp THREADS 2 LABELS verification)
+  target_compile_definitions(test_mpi_cli PRIVATE EJECTA_BINARY="$<TARGET_FILE:ejecta>"
+                             EJECTA_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  target_link_libraries(test_mpi_cli PRIVATE nlohmann_json::nlohmann_json)
+  add_dependencies(test_mpi_cli ejecta)
+  set_property(TEST test_mpi_cli APPEND PROPERTY ENVIRONMENT
+               "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endif()
 ejecta_add_test(test_hex8 SOURCES unit/test_hex8.cpp LABELS unit)
 ejecta_add_test(test_materials SOURCES unit/test_materials.cpp LABELS unit)
 ejecta_add_test(test_eos SOURCES unit/test_eos.cpp LABELS unit)

@@ -128,8 +128,8 @@ std::vector<std::vector<std::int64_t>> Comm::allToAll(
   }
   std::vector<std::int64_t> sbuf, rbuf(static_cast<std::size_t>(rdispl.back() + rcount.back()));
   for (const auto& v : send) sbuf.insert(sbuf.end(), v.begin(), v.end());
-  MPI_Alltoallv(sbuf.data(), scount.data(), sdispl.data(), MPI_INT64_T, rbuf.data(),
-                rcount.data(), rdispl.data(), MPI_INT64_T, comm());
+  MPI_Alltoallv(sbuf.data(), scount.data(), sdispl.data(), MPI_INT64_T, rbuf.data(), rcount.data(),
+                rdispl.data(), MPI_INT64_T, comm());
   std::vector<std::vector<std::int64_t>> out(scount.size());
   for (int r = 0; r < size_; ++r)
     out[r].assign(rbuf.begin() + rdispl[r], rbuf.begin() + rdispl[r] + rcount[r]);
@@ -194,11 +194,19 @@ void Comm::abort(int code) const {
 #else  // one rank
 
 void Comm::init(int*, char***) {}
-Real Comm::min(Real v) const { return v; }
+Real Comm::min(Real v) const {
+  return v;
+}
 void Comm::sum(Real*, int) const {}
-std::int64_t Comm::sum(std::int64_t v) const { return v; }
-std::int64_t Comm::max(std::int64_t v) const { return v; }
-std::pair<Real, std::int64_t> Comm::minLoc(Real v, std::int64_t id) const { return {v, id}; }
+std::int64_t Comm::sum(std::int64_t v) const {
+  return v;
+}
+std::int64_t Comm::max(std::int64_t v) const {
+  return v;
+}
+std::pair<Real, std::int64_t> Comm::minLoc(Real v, std::int64_t id) const {
+  return {v, id};
+}
 std::vector<std::int64_t> Comm::allGather(const std::vector<std::int64_t>& mine,
                                           std::vector<int>* counts) const {
   if (counts) *counts = {static_cast<int>(mine.size())};
@@ -208,14 +216,18 @@ std::vector<std::vector<std::int64_t>> Comm::allToAll(
     const std::vector<std::vector<std::int64_t>>& send) const {
   return send;
 }
-std::vector<Real> Comm::gatherToRoot(const std::vector<Real>& mine) const { return mine; }
+std::vector<Real> Comm::gatherToRoot(const std::vector<Real>& mine) const {
+  return mine;
+}
 std::vector<std::int64_t> Comm::gatherToRoot(const std::vector<std::int64_t>& mine) const {
   return mine;
 }
 void Comm::broadcast(std::string&) const {}
 void Comm::exchange(const std::vector<Message>&, const std::vector<Message>&) const {}
 void Comm::barrier() const {}
-void Comm::abort(int code) const { std::exit(code); }
+void Comm::abort(int code) const {
+  std::exit(code);
+}
 
 #endif
 

@@ -166,7 +166,8 @@ std::vector<RankCensus> census(const scene::Mesh& mesh, const Decomposition& d) 
       for (int I = 0; I < 8; ++I) {
         const Index n = mesh.conn[8 * e + I];
         if (d.node_rank[n] != ranks[j])
-          ghost.push_back(static_cast<std::uint64_t>(ranks[j]) * nn + static_cast<std::uint64_t>(n));
+          ghost.push_back(static_cast<std::uint64_t>(ranks[j]) * nn +
+                          static_cast<std::uint64_t>(n));
       }
     }
   }

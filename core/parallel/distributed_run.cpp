@@ -63,15 +63,15 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   const double mean_local = double(comm.sum(std::int64_t(local))) / comm.size();
   line("ejecta " + std::string(build::kVersion) + " (commit " + build::kCommit + ")  deck " +
        s.deck_path);
-  line("  " + std::to_string(comm.size()) + " ranks x " +
-       std::to_string(solver.local().threads()) + " thread(s), " + driver::backendName(opts.backend) +
-       "; " + std::to_string(s.mesh.elementCount()) + " elements, " +
-       std::to_string(s.mesh.nodeCount()) + " nodes");
+  line("  " + std::to_string(comm.size()) + " ranks x " + std::to_string(solver.local().threads()) +
+       " thread(s), " + driver::backendName(opts.backend) + "; " +
+       std::to_string(s.mesh.elementCount()) + " elements, " + std::to_string(s.mesh.nodeCount()) +
+       " nodes");
   line("  decomposition: recursive coordinate bisection; per rank at most " +
        std::to_string(max_owned) + " owned and " + std::to_string(max_local) +
-       " local elements (owned + ghost; imbalance " + io::fmt("%.3f", double(max_local) / mean_local) +
-       "), " + std::to_string(max_ghosts) + " ghost nodes, " + std::to_string(max_links) +
-       " neighbour ranks");
+       " local elements (owned + ghost; imbalance " +
+       io::fmt("%.3f", double(max_local) / mean_local) + "), " + std::to_string(max_ghosts) +
+       " ghost nodes, " + std::to_string(max_links) + " neighbour ranks");
   line("  initial step " + io::fmt("%.4e", solver.nextDt()) + " s (" +
        solver.limitingDescription() + ")");
 

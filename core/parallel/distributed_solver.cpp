@@ -76,9 +76,8 @@ DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& com
 
 diagnostics::Energies DistributedSolver::energies() const {
   diagnostics::Energies e = solver_->energies();
-  Real v[8] = {e.kinetic,       e.internal,   e.hourglass,
-               e.viscous,       e.contact,    e.external_work,
-               e.conversion,    solver_->state().budget.initial_total};
+  Real v[8] = {e.kinetic, e.internal,      e.hourglass,  e.viscous,
+               e.contact, e.external_work, e.conversion, solver_->state().budget.initial_total};
   comm_.sum(v, 8);
   e.kinetic = v[0], e.internal = v[1], e.hourglass = v[2], e.viscous = v[3];
   e.contact = v[4], e.external_work = v[5], e.conversion = v[6];
@@ -93,10 +92,10 @@ std::vector<diagnostics::PartSums> DistributedSolver::partSums() const {
   constexpr int kFields = 14;
   std::vector<Real> v;
   for (const diagnostics::PartSums& p : parts)
-    v.insert(v.end(), {p.kinetic, p.internal, p.hourglass, p.viscous, p.conversion,
-                       p.eroded_kinetic, p.eroded_internal, p.converted_kinetic,
-                       p.converted_internal, p.momentum[0], p.momentum[1], p.momentum[2], p.mass,
-                       0.0});
+    v.insert(v.end(),
+             {p.kinetic, p.internal, p.hourglass, p.viscous, p.conversion, p.eroded_kinetic,
+              p.eroded_internal, p.converted_kinetic, p.converted_internal, p.momentum[0],
+              p.momentum[1], p.momentum[2], p.mass, 0.0});
   comm_.sum(v.data(), static_cast<int>(v.size()));
   for (std::size_t k = 0; k < parts.size(); ++k) {
     const Real* q = &v[kFields * k];
@@ -151,7 +150,8 @@ std::string DistributedSolver::stateHash() const {
       id_at += static_cast<std::size_t>(re);
       val_at += static_cast<std::size_t>(6 * re);
     }
-    hash = diagnostics::hashReals({{x.data(), x.size()}, {v.data(), v.size()}, {s.data(), s.size()}});
+    hash =
+        diagnostics::hashReals({{x.data(), x.size()}, {v.data(), v.size()}, {s.data(), s.size()}});
   }
   comm_.broadcast(hash);
   return hash;

@@ -88,8 +88,8 @@ void NodeHalo::reduceStep(driver::StepLimit& limit, const State& st) {
   if (limit.kind != driver::LimitKind::None && limit.kind != driver::LimitKind::Element)
     throw std::logic_error("distributed runs reduce element step limits only");
   const bool mine = limit.kind == driver::LimitKind::Element;
-  const GlobalId id = mine ? hostRead(st.hexes.globalId())[limit.index]
-                           : std::numeric_limits<GlobalId>::max();
+  const GlobalId id =
+      mine ? hostRead(st.hexes.globalId())[limit.index] : std::numeric_limits<GlobalId>::max();
   const auto [dt, gid] = comm_.minLoc(mine ? limit.dt : std::numeric_limits<Real>::infinity(), id);
   if (gid == std::numeric_limits<GlobalId>::max()) {
     limit = {};

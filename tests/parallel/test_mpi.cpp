@@ -1,0 +1,166 @@
+/// \file
+/// The distributed layer on the ranks mpirun gives (the fast tier runs 2, the slow tier 3 and
+/// 4): every hexahedron determinism deck ends in the one-rank run's state hash, bit for bit;
+/// energies agree to round-off (the sums over ranks add in another order); a rank with nothing
+/// to own takes part; scenes the layer does not distribute yet are refused. Every rank runs
+/// every test (the collectives need them all); rank 0 also runs the one-rank reference.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/io/deck.hpp"
+#include "core/parallel/distributed_solver.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace ejecta {
+namespace {
+
+using parallel::Comm;
+
+struct Outcome {
+  std::string hash;
+  driver::Energies energies;
+};
+
+scene::Scene deckScene(const std::string& deck_name, const std::string& end_time) {
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/" + deck_name);
+  deck.applyOverride("run.end_time=" + end_time);
+  deck.applyOverride("output.field_interval=0");
+  return scene::buildScene(deck);
+}
+
+/// The one-rank run on rank 0, its hash sent to every rank.
+Outcome oneRank(const scene::Scene& s) {
+  Outcome o;
+  if (Comm::world().root()) {
+    auto solver = driver::makeSolver(s, driver::Backend::OpenMP, test::testThreads());
+    test::runToEnd(*solver);
+    o.hash = solver->stateHash();
+    o.energies = solver->energies();
+  }
+  Comm::world().broadcast(o.hash);
+  return o;
+}
+
+Outcome distributed(const scene::Scene& s) {
+  parallel::DistributedSolver solver(s, Comm::world(), driver::Backend::OpenMP,
+                                     test::testThreads());
+  while (!solver.done()) solver.step();
+  return {solver.stateHash(), solver.energies()};
+}
+
+void expectRankIndependent(const std::string& deck, const std::string& end_time) {
+  const scene::Scene s = deckScene(deck, end_time);
+  const Outcome one = oneRank(s), many = distributed(s);
+  EXPECT_EQ(many.hash, one.hash) << deck << " on " << Comm::world().size() << " ranks";
+  if (Comm::world().root()) {
+    // Sums over ranks add the same terms in another order: a few ulp of the total.
+    const Real scale = std::fabs(one.energies.total);
+    for (const auto& [what, a, b] :
+         {std::tuple{"kinetic", one.energies.kinetic, many.energies.kinetic},
+          std::tuple{"internal", one.energies.internal, many.energies.internal},
+          std::tuple{"hourglass", one.energies.hourglass, many.energies.hourglass},
+          std::tuple{"viscous", one.energies.viscous, many.energies.viscous},
+          std::tuple{"total", one.energies.total, many.energies.total}}) {
+      EXPECT_LE(std::fabs(a - b), 1e-13 * scale) << deck << " " << what << ": " << a << " " << b;
+      if (a != b)
+        std::printf("%s %s energy: one rank %.17g, %d ranks %.17g (rel. %.2e of the total)\n",
+                    deck.c_str(), what, a, Comm::world().size(), b, std::fabs(a - b) / scale);
+    }
+  }
+}
+
+// J-C copper on a fixed face, hourglass stiffness: 4320 elements, 210 cycles.
+TEST(Distributed, TaylorBarHashIsTheOneRankRuns) {
+  expectRankIndependent("verification/taylor_bar.toml", "\"12 us\"");
+}
+
+// The monotonic viscosity limiter reads face neighbours' rates: the second ghost layer.
+TEST(Distributed, MonotonicViscosityHashIsTheOneRankRuns) {
+  expectRankIndependent("verification/noh_spherical.toml", "0.3");
+}
+
+// Two parts (soil and a detonating C-4 block): part groups split at the owned | ghost line.
+TEST(Distributed, BlastMaterialsHashIsTheOneRankRuns) {
+  expectRankIndependent("verification/blast_materials.toml", "\"3 us\"");
+}
+
+// One element: every rank but one owns nothing, and still takes part in every collective.
+// (A lone hexahedron's own stability bound is 2 / sqrt(12) L / c = 0.58 L / c for a cube, from
+// its 8 corner masses of m / 8: below the L / c estimate x 0.9, so the scale is 0.5.)
+TEST(Distributed, RanksThatOwnNothingTakePart) {
+  const scene::Scene s = test::sceneFromString(R"(
+[run]
+end_time = "2 us"
+time_step_scale = 0.5
+[[material]]
+name = "steel"
+model = "elastic"
+density = "7.85 g/cm^3"
+youngs_modulus = "200 GPa"
+poisson_ratio = 0.3
+[[part]]
+name = "block"
+material = "steel"
+hourglass = { form = "stiffness", coefficient = 0.05 }
+[[mesh]]
+generator = "box"
+part = "block"
+min = [0, 0, 0]
+max = ["1 mm", "1 mm", "1 mm"]
+cells = [1, 1, 1]
+[[initial_velocity]]
+part = "block"
+radial_speed = "1 m/s"
+)");
+  parallel::DistributedSolver solver(s, Comm::world(), driver::Backend::OpenMP, 1);
+  const std::int64_t owners = Comm::world().sum(std::int64_t(solver.piece().owned_elements > 0));
+  EXPECT_EQ(owners, 1);
+  while (!solver.done()) solver.step();
+  EXPECT_GT(solver.cycle(), 5);
+  EXPECT_EQ(solver.stateHash(), oneRank(s).hash);
+}
+
+// The halo plan: what one rank receives its neighbour sends, and every ghost is received.
+TEST(Distributed, HaloPlanIsSymmetric) {
+  const scene::Scene s = deckScene("verification/taylor_bar.toml", "\"1 us\"");
+  parallel::DistributedSolver solver(s, Comm::world(), driver::Backend::OpenMP, 1);
+  const parallel::Piece& p = solver.piece();
+  EXPECT_EQ(solver.halo().receivedNodes(), static_cast<Index>(p.nodes.size()) - p.owned_nodes);
+  const Comm& w = Comm::world();
+  EXPECT_EQ(w.sum(std::int64_t(solver.halo().sentNodes())),
+            w.sum(std::int64_t(solver.halo().receivedNodes())));
+  EXPECT_EQ(w.sum(std::int64_t(p.owned_nodes)), s.mesh.nodeCount());
+  EXPECT_EQ(w.sum(std::int64_t(p.owned_elements)), s.mesh.elementCount());
+  if (w.size() > 1) {
+    EXPECT_GT(solver.halo().receivedNodes(), 0);
+  }
+}
+
+// What the layer does not distribute yet is refused before anything runs, on every rank.
+TEST(Distributed, RefusesScenesItCannotRunYet) {
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
+  const scene::Scene s = scene::buildScene(deck);
+  EXPECT_NE(parallel::distributedUnsupported(s), "");
+  EXPECT_THROW(parallel::DistributedSolver(s, Comm::world(), driver::Backend::OpenMP, 1),
+               io::DeckError);
+  const scene::Scene fields = [] {
+    io::Deck d = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/taylor_bar.toml");
+    return scene::buildScene(d);  // field_interval = 10 us
+  }();
+  EXPECT_NE(parallel::distributedUnsupported(fields).find("field_interval"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ejecta
+
+int main(int argc, char** argv) {
+  ejecta::parallel::Comm::init(&argc, &argv);
+  ::testing::InitGoogleTest(&argc, argv);
+  if (!ejecta::parallel::Comm::world().root()) {
+    auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
+    delete listeners.Release(listeners.default_result_printer());
+  }
+  // Any rank's failure fails the run (mpirun returns the first nonzero code).
+  return RUN_ALL_TESTS();
+}

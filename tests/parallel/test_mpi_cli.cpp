@@ -1,0 +1,119 @@
+/// \file
+/// `mpirun -np 2 ejecta run` as a user types it: a hexahedron deck ends in the one-rank run's
+/// state hash with summary.json saying 2 ranks; a deck the distributed layer cannot run yet
+/// exits 2 with the reason and writes nothing; a numerical failure on a rank exits 3.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/test_support.hpp"
+
+namespace ejecta {
+namespace {
+
+namespace fs = std::filesystem;
+
+int shell(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::string mpirun(int ranks) {
+  return std::string(EJECTA_MPIEXEC) + " --oversubscribe -np " + std::to_string(ranks) + " " +
+         EJECTA_BINARY;
+}
+
+nlohmann::json summary(const fs::path& out) {
+  std::ifstream f(out / "summary.json");
+  return nlohmann::json::parse(f);
+}
+
+TEST(DistributedCli, TwoRanksWriteTheOneRankRunsHashAndSayTwoRanks) {
+  const std::string deck = test::sourceDir() + "/inputs/verification/taylor_bar.toml";
+  const std::string args =
+      " --quiet --threads 1 --set 'run.end_time=\"12 us\"' --set output.field_interval=0";
+  const fs::path one = test::scratchPath("ejecta_mpi_cli_1"),
+                 two = test::scratchPath("ejecta_mpi_cli_2");
+  fs::remove_all(one), fs::remove_all(two);
+  ASSERT_EQ(shell(std::string(EJECTA_BINARY) + " run " + deck + " --out " + one.string() + args +
+                  " > /dev/null"),
+            0);
+  ASSERT_EQ(shell(mpirun(2) + " run " + deck + " --out " + two.string() + args + " > /dev/null"),
+            0);
+  const nlohmann::json a = summary(one), b = summary(two);
+  EXPECT_EQ(b["ranks"], 2);
+  EXPECT_EQ(a["ranks"], 1);
+  EXPECT_EQ(b["state_hash"], a["state_hash"]);
+  EXPECT_EQ(b["counts"]["elements"], a["counts"]["elements"]);
+  EXPECT_EQ(b["cycles"], a["cycles"]);
+  EXPECT_GT(b["distributed"]["max_ghost_nodes"].get<int>(), 0);
+  // Glstat of the whole model: the same rows, energies to round-off.
+  std::ifstream ga(one / "glstat.csv"), gb(two / "glstat.csv");
+  std::string la, lb;
+  int rows = 0;
+  while (std::getline(ga, la) && std::getline(gb, lb)) {
+    if (rows++ == 0) {
+      EXPECT_EQ(la, lb) << "header";
+      continue;
+    }
+    const auto fa = test::csvFields(la), fb = test::csvFields(lb);
+    ASSERT_EQ(fa.size(), fb.size());
+    EXPECT_EQ(fa[0], fb[0]) << "time";
+    EXPECT_EQ(fa[1], fb[1]) << "cycle";
+    EXPECT_NEAR(std::stod(fa[9]), std::stod(fb[9]), 1e-12 * std::stod(fa[9])) << "total energy";
+  }
+  EXPECT_GT(rows, 10);
+}
+
+TEST(DistributedCli, ASceneItCannotRunYetExitsTwoAndWritesNothing) {
+  const fs::path out = test::scratchPath("ejecta_mpi_cli_refused");
+  fs::remove_all(out);
+  const fs::path err = test::scratchPath("ejecta_mpi_cli_refused.err");
+  const int rc = shell(mpirun(2) + " run " + test::sourceDir() +
+                       "/inputs/landmine/small_flat_plate.toml --threads 1 --out " + out.string() +
+                       " 2> " + err.string() + " > /dev/null");
+  EXPECT_EQ(rc, 2);
+  EXPECT_FALSE(fs::exists(out));
+  std::ifstream f(err);
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("small_flat_plate.toml:1:1: error: FEM -> SPH conversion"), std::string::npos)
+      << text;
+}
+
+TEST(DistributedCli, ANumericalFailureOnARankEndsEveryRankWithThree) {
+  // A lone element stepped at 0.9 L / c, above its own bound of 0.58 L / c, inverts in a few
+  // cycles on any rank count.
+  const fs::path deck = test::scratchPath("ejecta_mpi_cli_fail.toml");
+  std::ofstream(deck) << R"([run]
+end_time = "2 us"
+[[material]]
+name = "steel"
+model = "elastic"
+density = "7.85 g/cm^3"
+youngs_modulus = "200 GPa"
+poisson_ratio = 0.3
+[[part]]
+name = "block"
+material = "steel"
+[[mesh]]
+generator = "box"
+part = "block"
+min = [0, 0, 0]
+max = ["1 mm", "1 mm", "1 mm"]
+cells = [1, 1, 1]
+[[initial_velocity]]
+part = "block"
+radial_speed = "1 m/s"
+)";
+  const fs::path out = test::scratchPath("ejecta_mpi_cli_fail");
+  fs::remove_all(out);
+  EXPECT_EQ(shell(mpirun(2) + " run " + deck.string() + " --out " + out.string() +
+                  " --quiet --threads 1 > /dev/null 2>&1"),
+            3);
+}
+
+}  // namespace
+}  // namespace ejecta
