@@ -25,3 +25,7 @@ set_target_properties(bench_hybrid PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_B
 add_executable(bench_machine bench_machine.cpp)
 target_link_libraries(bench_machine PRIVATE ejecta_backends benchmark::benchmark ejecta_warnings)
 set_target_properties(bench_machine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# Strong-scaling model (docs/scaling.md): the real decomposition of a large box, no solve.
+add_executable(scaling_model scaling_model.cpp)
+target_link_libraries(scaling_model PRIVATE ejecta_core ejecta_warnings)
+set_target_properties(scaling_model PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

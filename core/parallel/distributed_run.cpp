@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -87,12 +88,19 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   driver::RunResult result;
   const auto t_loop = Clock::now();
   auto last_status = t_loop;
+  std::string failure;  // decided from collective sums: the same on every rank
   try {
     while (!solver.done()) {
       solver.step();
       if (history_times.due(solver.time())) {
         last = writeHistory();
         history_times.advancePast(solver.time());
+        if (!std::isfinite(last.energies.total)) {
+          failure = "the total energy is " + io::fmt("%g", last.energies.total) + " at t = " +
+                    io::fmt("%.6e", solver.time()) + " s (cycle " +
+                    std::to_string(solver.cycle()) + ")";
+          break;
+        }
       }
       if (root && !opts.quiet && since(last_status) >= s.output.status_interval) {
         last_status = Clock::now();
@@ -110,6 +118,11 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
     comm.abort(3);
   }
   const double loop_s = since(t_loop);
+  if (!failure.empty()) {
+    err << "ejecta: numerical failure: " << failure << '\n';
+    line("NUMERICAL FAILURE: " + failure);
+    result.exit_code = 3;
+  }
   if (!history_times.writtenAt(solver.cycle())) last = writeHistory();
   result.cycles = solver.cycle();
   result.energies = last.energies;
@@ -142,7 +155,8 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
          io::fmt("%.1f", result.ns_per_element_cycle) + " ns per element-cycle, energy ratio " +
          io::fmt("%.6f", result.energies.ratio) + ", state_hash " + result.state_hash);
     io::RunOutcome o;
-    o.status = "completed";
+    o.status = failure.empty() ? "completed" : "numerical_failure";
+    o.failure = failure;
     o.end_reason = solver.local().endReason();
     o.wall_seconds = result.wall_seconds;
     o.loop_seconds = loop_s;
@@ -156,7 +170,6 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
          " (summary.json, glstat.csv, matsum.csv, log.txt); no restart file: restarts are one "
          "rank's for now");
   }
-  (void)err;
   return result;
 }
 
