@@ -63,10 +63,11 @@ int main(int argc, char** argv) {
   const ejecta::scene::Mesh mesh = box(n);
   const double ne = double(mesh.elementCount());
   const double t1 = ne * c_e;
-  std::printf("box of %lld^3 = %.0f elements, %lld nodes; %.0f ns per element-cycle; network "
-              "%.2f us latency, %.1f GB/s\n",
-              static_cast<long long>(n), ne, static_cast<long long>(mesh.nodeCount()), c_e * 1e9,
-              alpha * 1e6, beta / 1e9);
+  std::printf(
+      "box of %lld^3 = %.0f elements, %lld nodes; %.0f ns per element-cycle; network "
+      "%.2f us latency, %.1f GB/s\n",
+      static_cast<long long>(n), ne, static_cast<long long>(mesh.nodeCount()), c_e * 1e9,
+      alpha * 1e6, beta / 1e9);
   std::printf("%6s %10s %10s %8s %10s %6s %10s %10s %10s %9s %7s\n", "ranks", "owned_max",
               "local_max", "ghost_el%", "ghost_nd", "nbrs", "compute_us", "halo_us", "reduce_us",
               "cycle_us", "eff");
@@ -90,7 +91,8 @@ int main(int argc, char** argv) {
       const double compute = double(r.local_elements) * c_e;
       // One message each way per neighbour (sends and receives overlap), 6 reals per node.
       const double halo = r.neighbours * alpha + 48.0 * double(r.ghost_nodes + r.sent_nodes) / beta;
-      if (compute + halo > worst) worst = compute + halo, worst_compute = compute, worst_halo = halo;
+      if (compute + halo > worst)
+        worst = compute + halo, worst_compute = compute, worst_halo = halo;
       owned_max = std::max(owned_max, r.owned_elements);
       local_max = std::max(local_max, r.local_elements);
       ghost_max = std::max(ghost_max, r.ghost_nodes);
@@ -102,12 +104,13 @@ int main(int argc, char** argv) {
     const double cycle = worst + reduce;
     const double eff = t1 / (p * cycle);
     const double ghost_pct = 100.0 * (local_sum - ne) / ne;
-    std::printf("%6d %10lld %10lld %8.1f%% %10lld %6d %10.1f %10.2f %10.2f %9.1f %6.1f%%   "
-                "(decomposed in %.1f s)\n",
-                p, static_cast<long long>(owned_max), static_cast<long long>(local_max), ghost_pct,
-                static_cast<long long>(ghost_max), nbr_max, worst_compute * 1e6, worst_halo * 1e6,
-                reduce * 1e6, cycle * 1e6, 100 * eff,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    std::printf(
+        "%6d %10lld %10lld %8.1f%% %10lld %6d %10.1f %10.2f %10.2f %9.1f %6.1f%%   "
+        "(decomposed in %.1f s)\n",
+        p, static_cast<long long>(owned_max), static_cast<long long>(local_max), ghost_pct,
+        static_cast<long long>(ghost_max), nbr_max, worst_compute * 1e6, worst_halo * 1e6,
+        reduce * 1e6, cycle * 1e6, 100 * eff,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     std::fflush(stdout);
     if (js.is_open()) {
       js << (first ? "" : ", ") << "{\"ranks\": " << p << ", \"owned_max\": " << owned_max

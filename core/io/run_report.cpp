@@ -228,8 +228,9 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
         hi[a] = std::max(hi[a], x[3 * i + a]);
       }
   };
-  bound(st.nodes.position(), nn);
+  bound(st.nodes.position(), st.nodes.size());
   bound(st.particles.position(), st.particles.size());
+  if (f.ranks) lo = f.ranks->lo, hi = f.ranks->hi;  // the state is one rank's piece
   if (nn + st.particles.size() > 0)
     j["final_bounding_box_m"] = {{"min", lo}, {"max", hi}};
   else

@@ -3,6 +3,7 @@
 /// the State and a few facts only the driver knows (RunFacts), never the solver.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -43,6 +44,7 @@ struct RunFacts {
     double halo_s = 0, reduce_s = 0;
     Index max_ghost_nodes = 0;
     double imbalance = 1;  ///< largest / mean local (owned + ghost) element count
+    std::array<Real, 3> lo{0, 0, 0}, hi{0, 0, 0};  ///< the model's final bounding box (m)
   };
   std::optional<Ranks> ranks;
 };

@@ -10,7 +10,9 @@
 #include <optional>
 
 #include "core/diagnostics/numerical_failure.hpp"
+#include "core/fields/initial_state.hpp"
 #include "core/io/deck.hpp"
+#include "core/io/field_output.hpp"
 #include "core/io/log.hpp"
 #include "core/io/output_schedule.hpp"
 #include "core/io/run_report.hpp"
@@ -85,6 +87,29 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
     return row;
   };
   io::HistoryRow last = writeHistory();
+
+  // Field output: every rank's owned fields gathered into rank 0's copy of the model, written
+  // by the one-rank writer (one series, one ParaView dataset).
+  std::optional<State> model;
+  std::unique_ptr<io::FieldWriter> fields;
+  std::optional<io::OutputSchedule> field_times;
+  double field_s = 0.0;
+  auto writeFields = [&] {
+    const auto t0 = Clock::now();
+    solver.gatherState(model ? &*model : nullptr);  // collective
+    if (fields) fields->write(*model);
+    field_times->written(solver.cycle());
+    field_s += since(t0);
+  };
+  if (s.output.field_interval > 0.0) {
+    if (root) {
+      model.emplace();
+      initializeState(s, *model);
+      fields = std::make_unique<io::FieldWriter>(opts.out_dir, s, std::nullopt);
+    }
+    field_times.emplace(s.output.field_interval, 0.0);
+    writeFields();
+  }
   driver::RunResult result;
   const auto t_loop = Clock::now();
   auto last_status = t_loop;
@@ -96,11 +121,15 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
         last = writeHistory();
         history_times.advancePast(solver.time());
         if (!std::isfinite(last.energies.total)) {
-          failure = "the total energy is " + io::fmt("%g", last.energies.total) + " at t = " +
-                    io::fmt("%.6e", solver.time()) + " s (cycle " +
+          failure = "the total energy is " + io::fmt("%g", last.energies.total) +
+                    " at t = " + io::fmt("%.6e", solver.time()) + " s (cycle " +
                     std::to_string(solver.cycle()) + ")";
           break;
         }
+      }
+      if (field_times && field_times->due(solver.time())) {
+        writeFields();
+        field_times->advancePast(solver.time());
       }
       if (root && !opts.quiet && since(last_status) >= s.output.status_interval) {
         last_status = Clock::now();
@@ -124,6 +153,7 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
     result.exit_code = 3;
   }
   if (!history_times.writtenAt(solver.cycle())) last = writeHistory();
+  if (field_times && !field_times->writtenAt(solver.cycle())) writeFields();  // the final state
   result.cycles = solver.cycle();
   result.energies = last.energies;
   result.state_hash = solver.stateHash();
@@ -146,6 +176,17 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   r.reduce_s = maxOver(comm, solver.halo().reduceSeconds());
   r.max_ghost_nodes = static_cast<Index>(max_ghosts);
   r.imbalance = double(max_local) / mean_local;
+  {
+    const NodeState& N = solver.local().state().nodes;
+    const auto x = hostRead(N.position());
+    for (int a = 0; a < 3; ++a) {
+      Real lo = 1e300, hi = -1e300;
+      for (Index i = 0; i < N.size(); ++i)
+        lo = std::min(lo, x[3 * i + a]), hi = std::max(hi, x[3 * i + a]);
+      r.lo[a] = comm.min(lo);
+      r.hi[a] = -comm.min(-hi);
+    }
+  }
   f.ranks = r;
   if (root) {
     line("done: " + std::to_string(result.cycles) + " cycles, t = " +
@@ -165,10 +206,16 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
     o.energies = result.energies;
     o.parts = last.parts;
     o.state_hash = result.state_hash;
+    if (fields) {
+      o.field_snapshots = fields->count();
+      o.field_seconds = field_s;
+      o.field_last_bytes = fields->lastBytes();
+    }
     io::writeSummary(opts.out_dir / "summary.json", s, solver.local().state(), f, o);
     line("results in " + fs::absolute(opts.out_dir).string() +
-         " (summary.json, glstat.csv, matsum.csv, log.txt); no restart file: restarts are one "
-         "rank's for now");
+         " (summary.json, glstat.csv, matsum.csv" +
+         std::string(fields ? ", fields.xdmf + fields_*.h5 + fields_mesh.h5" : "") +
+         ", log.txt); no restart file: restarts are one rank's for now");
   }
   return result;
 }

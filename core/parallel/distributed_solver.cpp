@@ -3,6 +3,8 @@
 #include "core/parallel/distributed_solver.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <type_traits>
 
 #include "core/io/deck.hpp"
 
@@ -24,7 +26,6 @@ std::string distributedUnsupported(const scene::Scene& s) {
        "contact, tied contact and rigid targets ([[contact]], [[tie]], [[target]])"},
       {!s.gauges.empty(), "gauges ([[gauge]])"},
       {nodout, "node-set histories ([[node_set]] history = true)"},
-      {s.output.field_interval > 0.0, "field output (output.field_interval; set it to 0)"},
       {s.output.checkpoint_cycles > 0 || s.output.checkpoint_wall > 0.0,
        "restart files (output.checkpoint_cycles, output.checkpoint_wall)"},
       {s.phases.size() > 1, "phases ([[phase]])"},
@@ -106,6 +107,61 @@ std::vector<diagnostics::PartSums> DistributedSolver::partSums() const {
     p.momentum[0] = q[9], p.momentum[1] = q[10], p.momentum[2] = q[11], p.mass = q[12];
   }
   return parts;
+}
+
+namespace {
+
+/// Fields every rank has by construction (connectivity in local indices, ids) stay out.
+bool gathered(const char* name) {
+  const std::string n = name;
+  return n != "connectivity" && n != "global_id";
+}
+
+/// One entity state's fields of the owned entities, to rank 0's `model` by global id. Values
+/// travel as doubles (the integer fields are below 2^53).
+template <class S>
+void gatherFields(const Comm& comm, const S& local, S* model, const std::vector<GlobalId>& ids,
+                  Index owned) {
+  std::vector<Real> values;
+  std::vector<int> strides;
+  local.forEachField([&](const char* name, const auto& arr, int stride) {
+    if (!gathered(name) || stride == 0) return;
+    strides.push_back(stride);
+    const auto a = hostRead(arr);
+    for (Index k = 0; k < owned * stride; ++k) values.push_back(static_cast<Real>(a[k]));
+  });
+  const std::vector<std::int64_t> counts = comm.gatherToRoot(std::vector<std::int64_t>{owned});
+  const std::vector<std::int64_t> all_ids =
+      comm.gatherToRoot(std::vector<std::int64_t>(ids.begin(), ids.begin() + owned));
+  const std::vector<Real> all = comm.gatherToRoot(values);
+  if (!model) return;
+  std::size_t at = 0, id_at = 0;
+  for (const std::int64_t n : counts) {
+    std::size_t f = 0;
+    model->forEachField([&](const char* name, auto& arr, int stride) {
+      if (!gathered(name) || stride == 0) return;
+      if (f >= strides.size() || strides[f++] != stride)
+        throw std::logic_error(std::string("gatherState: field '") + name + "' differs");
+      auto a = hostEdit(arr);
+      using T = std::remove_reference_t<decltype(a[0])>;
+      for (std::int64_t k = 0; k < n; ++k) {
+        const auto g = static_cast<Index>(all_ids[id_at + static_cast<std::size_t>(k)]);
+        for (int c = 0; c < stride; ++c) a[stride * g + c] = static_cast<T>(all[at++]);
+      }
+    });
+    id_at += static_cast<std::size_t>(n);
+  }
+}
+
+}  // namespace
+
+void DistributedSolver::gatherState(State* model) const {
+  const State& st = solver_->state();
+  gatherFields(comm_, st.nodes, model ? &model->nodes : nullptr, piece_.nodes,
+               st.nodes.ownedCount());
+  gatherFields(comm_, st.hexes, model ? &model->hexes : nullptr, piece_.elements,
+               st.hexes.ownedCount());
+  if (model) model->clock = st.clock;
 }
 
 std::string DistributedSolver::stateHash() const {

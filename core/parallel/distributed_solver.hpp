@@ -49,6 +49,11 @@ class DistributedSolver {
   io::HistoryRow historyRow() const;
   /// "element N of part 'P'" for the step's global limit.
   std::string limitingDescription() const;
+  /// Collective: rank 0's `model` (a State of the whole model, from initializeState on the
+  /// global scene; null on the other ranks) gets every rank's owned nodes' and elements' fields
+  /// by global id, and the clock: what field output writes (gathered to one rank: its memory
+  /// holds the model once more, docs/scaling.md).
+  void gatherState(State* model) const;
 
   const driver::Solver& local() const { return *solver_; }
   const NodeHalo& halo() const { return *halo_; }

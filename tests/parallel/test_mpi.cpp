@@ -7,7 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <optional>
 
+#include "core/fields/initial_state.hpp"
 #include "core/io/deck.hpp"
 #include "core/parallel/distributed_solver.hpp"
 #include "tests/support/test_support.hpp"
@@ -137,6 +140,52 @@ TEST(Distributed, HaloPlanIsSymmetric) {
   }
 }
 
+// Field output gathers every owned field into rank 0's model: every field of every node and
+// element equals the one-rank run's, bit for bit (blast materials: two parts, history fields).
+TEST(Distributed, GatheredStateIsTheOneRankStateFieldByField) {
+  const scene::Scene s = deckScene("verification/blast_materials.toml", "\"2 us\"");
+  parallel::DistributedSolver solver(s, Comm::world(), driver::Backend::OpenMP, 1);
+  while (!solver.done()) solver.step();
+  std::optional<State> model;
+  if (Comm::world().root()) {
+    model.emplace();
+    initializeState(s, *model);
+  }
+  solver.gatherState(model ? &*model : nullptr);
+  if (!Comm::world().root()) return;
+  auto one = driver::makeSolver(s, driver::Backend::OpenMP, 1);
+  test::runToEnd(*one);
+  EXPECT_EQ(model->clock.cycle, one->cycle());
+  EXPECT_EQ(model->clock.time, one->time());
+  auto compare = [](const auto& a, const auto& b) {
+    int fields = 0;
+    std::vector<std::string> names;
+    b.forEachField([&](const char* name, const auto& arr, int) {
+      names.push_back(name);
+      (void)arr;
+    });
+    std::size_t k = 0;
+    a.forEachField([&](const char* name, const auto& arr, int stride) {
+      ASSERT_LT(k, names.size());
+      EXPECT_EQ(names[k++], name);
+      if (stride == 0) return;
+      ++fields;
+      const auto x = hostRead(arr);
+      b.forEachField([&](const char* other, const auto& brr, int) {
+        if (std::string(other) != name) return;
+        const auto y = hostRead(brr);
+        ASSERT_EQ(x.size(), y.size()) << name;
+        EXPECT_EQ(
+            std::memcmp(x.data(), y.data(), sizeof(x[0]) * static_cast<std::size_t>(x.size())), 0)
+            << "field " << name;
+      });
+    });
+    return fields;
+  };
+  EXPECT_GE(compare(model->nodes, one->state().nodes), 5);
+  EXPECT_GE(compare(model->hexes, one->state().hexes), 10);
+}
+
 // What the layer does not distribute yet is refused before anything runs, on every rank.
 TEST(Distributed, RefusesScenesItCannotRunYet) {
   io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
@@ -144,11 +193,13 @@ TEST(Distributed, RefusesScenesItCannotRunYet) {
   EXPECT_NE(parallel::distributedUnsupported(s), "");
   EXPECT_THROW(parallel::DistributedSolver(s, Comm::world(), driver::Backend::OpenMP, 1),
                io::DeckError);
-  const scene::Scene fields = [] {
+  const scene::Scene restarts = [] {
     io::Deck d = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/taylor_bar.toml");
-    return scene::buildScene(d);  // field_interval = 10 us
+    d.applyOverride("output.checkpoint_cycles=10");
+    return scene::buildScene(d);
   }();
-  EXPECT_NE(parallel::distributedUnsupported(fields).find("field_interval"), std::string::npos);
+  EXPECT_NE(parallel::distributedUnsupported(restarts).find("checkpoint_cycles"),
+            std::string::npos);
 }
 
 }  // namespace

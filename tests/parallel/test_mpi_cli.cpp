@@ -1,6 +1,7 @@
 /// \file
 /// `mpirun -np 2 ejecta run` as a user types it: a hexahedron deck ends in the one-rank run's
-/// state hash with summary.json saying 2 ranks; a deck the distributed layer cannot run yet
+/// state hash with summary.json saying 2 ranks, and writes the one-rank run's field series; a
+/// deck the distributed layer cannot run yet
 /// exits 2 with the reason and writes nothing; a numerical failure on a rank exits 3.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/io/h5.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace ejecta {
@@ -34,7 +36,8 @@ nlohmann::json summary(const fs::path& out) {
 TEST(DistributedCli, TwoRanksWriteTheOneRankRunsHashAndSayTwoRanks) {
   const std::string deck = test::sourceDir() + "/inputs/verification/taylor_bar.toml";
   const std::string args =
-      " --quiet --threads 1 --set 'run.end_time=\"12 us\"' --set output.field_interval=0";
+      " --quiet --threads 1 --set 'run.end_time=\"12 us\"' --set "
+      "'output.field_interval=\"5 us\"'";
   const fs::path one = test::scratchPath("ejecta_mpi_cli_1"),
                  two = test::scratchPath("ejecta_mpi_cli_2");
   fs::remove_all(one), fs::remove_all(two);
@@ -50,6 +53,7 @@ TEST(DistributedCli, TwoRanksWriteTheOneRankRunsHashAndSayTwoRanks) {
   EXPECT_EQ(b["counts"]["elements"], a["counts"]["elements"]);
   EXPECT_EQ(b["cycles"], a["cycles"]);
   EXPECT_GT(b["distributed"]["max_ghost_nodes"].get<int>(), 0);
+  EXPECT_EQ(b["final_bounding_box_m"], a["final_bounding_box_m"]);  // the model's, not a piece's
   // Glstat of the whole model: the same rows, energies to round-off.
   std::ifstream ga(one / "glstat.csv"), gb(two / "glstat.csv");
   std::string la, lb;
@@ -66,6 +70,22 @@ TEST(DistributedCli, TwoRanksWriteTheOneRankRunsHashAndSayTwoRanks) {
     EXPECT_NEAR(std::stod(fa[9]), std::stod(fb[9]), 1e-12 * std::stod(fa[9])) << "total energy";
   }
   EXPECT_GT(rows, 10);
+  // Fields: rank 0 writes the gathered model with the one-rank writer: the same series, the
+  // same values (the last snapshot at 12 us), one ParaView dataset.
+  EXPECT_EQ(b["fields"]["snapshots"], 4);
+  EXPECT_EQ(a["fields"]["snapshots"], 4);
+  const io::H5File fa = io::H5File::open((one / "fields_0003.h5").string());
+  const io::H5File fb = io::H5File::open((two / "fields_0003.h5").string());
+  for (const char* d :
+       {"/structure/coordinates", "/structure/node/velocity", "/structure/cell/pressure",
+        "/structure/cell/von_mises", "/structure/cell/plastic_strain"})
+    EXPECT_EQ(fa.readDouble(d), fb.readDouble(d)) << d;
+  const io::H5File ma = io::H5File::open((one / "fields_mesh.h5").string());
+  const io::H5File mb = io::H5File::open((two / "fields_mesh.h5").string());
+  EXPECT_EQ(ma.readInt32("/structure/connectivity"), mb.readInt32("/structure/connectivity"));
+  std::ifstream xa(one / "fields.xdmf"), xb(two / "fields.xdmf");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(xa), {}),
+            std::string(std::istreambuf_iterator<char>(xb), {}));
 }
 
 TEST(DistributedCli, ASceneItCannotRunYetExitsTwoAndWritesNothing) {
