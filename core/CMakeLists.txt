@@ -42,6 +42,7 @@ add_library(ejecta_core
   parallel/halo.cpp
   parallel/distributed_solver.cpp
   parallel/distributed_run.cpp
+  parallel/rank_archive.cpp
   app/cli.cpp
   app/paraview_views.cpp)
 target_include_directories(ejecta_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)

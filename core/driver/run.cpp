@@ -96,7 +96,7 @@ class CheckpointSeries {
   }
   std::string write(Solver& s) {
     const std::string n = name(next_++);
-    s.writeCheckpoint((dir_ / n).string(), s.scene().deck_hash);
+    s.writeCheckpoint((dir_ / n).string());
     files_.push_back(n);
     last_cycle_ = s.cycle();
     last_time_ = Clock::now();

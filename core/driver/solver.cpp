@@ -20,6 +20,7 @@
 #include "core/io/checkpoint.hpp"
 #include "core/io/deck.hpp"
 #include "core/io/histories.hpp"
+#include "core/parallel/rank_archive.hpp"
 #include "core/sph/sph_system.hpp"
 
 namespace ejecta::driver {
@@ -84,6 +85,67 @@ std::string firstDifference(const std::string& a, const std::string& b) {
       return "line " + std::to_string(line) + " was '" + la + "', is '" + lb + "'";
   }
 }
+
+constexpr const char* kRestartFormat =
+    "ejecta-restart-6";  // 5: corrected-gradient fields; 6: conversion handed energies
+
+}  // namespace
+
+void writeRestart(const std::string& path, const scene::Scene& model, Index nodes, Index elements,
+                  Index particles, bool writes, const std::function<void(io::H5File*)>& body) {
+  if (!writes) {
+    body(nullptr);
+    return;
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    io::H5File h = io::H5File::create(tmp);
+    h.attribute("format", std::string(kRestartFormat));
+    h.attribute("deck_hash", model.deck_hash);
+    h.attribute("nodes", static_cast<std::int64_t>(nodes));
+    h.attribute("elements", static_cast<std::int64_t>(elements));
+    h.attribute("particles", static_cast<std::int64_t>(particles));
+    const std::string& text = model.deck_text;
+    h.write("/deck_text", reinterpret_cast<const std::uint8_t*>(text.data()),
+            {static_cast<std::uint64_t>(text.size())});
+    body(&h);
+    h.attribute("complete", std::int64_t{1});  // last: a file cut short lacks it
+    h.close();
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+io::H5File openRestart(const std::string& path, const scene::Scene& model, Index nodes,
+                       Index elements, bool allow_changed_deck, std::int64_t* particles) {
+  auto bad = [&](const std::string& why) {
+    throw io::DeckError(path + ":1:1: error: cannot restart from this file: " + why);
+  };
+  try {
+    io::H5File h = io::H5File::open(path);
+    if (h.attributeString("format") != kRestartFormat) bad("not an Ejecta restart file");
+    if (h.attributeInt64("complete") != 1) bad("incomplete (written by a run that was killed)");
+    if (h.attributeInt64("nodes") != nodes || h.attributeInt64("elements") != elements)
+      bad("its node and element counts differ from the deck's (" +
+          std::to_string(h.attributeInt64("nodes")) + ", " +
+          std::to_string(h.attributeInt64("elements")) + " against " + std::to_string(nodes) +
+          ", " + std::to_string(elements) + ")");
+    if (!allow_changed_deck && h.attributeString("deck_hash") != model.deck_hash) {
+      const std::vector<std::uint8_t> old = h.readUInt8("/deck_text");
+      bad("it was written by a different deck (hash " + h.attributeString("deck_hash") +
+          ", this deck " + model.deck_hash +
+          "): " + firstDifference(std::string(old.begin(), old.end()), model.deck_text) +
+          "; continue anyway with --restart-changed-deck");
+    }
+    *particles = h.attributeInt64("particles");
+    return h;
+  } catch (const std::runtime_error& e) {
+    if (dynamic_cast<const io::DeckError*>(&e)) throw;
+    bad(e.what());
+  }
+  throw std::logic_error("unreachable");
+}
+
+namespace {
 
 template <class Exec>
 class SolverImpl final : public Solver {
@@ -159,57 +221,29 @@ class SolverImpl final : public Solver {
                                               static_cast<Index>(scene_.parts.size()));
   }
 
-  void writeCheckpoint(const std::string& path, const std::string& deck_hash) override {
-    const std::string tmp = path + ".tmp";
-    {
-      io::H5File h = io::H5File::create(tmp);
-      h.attribute("format", std::string(kFormat));
-      h.attribute("deck_hash", deck_hash);
-      h.attribute("nodes", static_cast<std::int64_t>(state_.nodes.size()));
-      h.attribute("elements", static_cast<std::int64_t>(state_.hexes.size()));
-      h.attribute("particles", static_cast<std::int64_t>(state_.particles.size()));
-      const std::string& text = scene_.deck_text;
-      h.write("/deck_text", reinterpret_cast<const std::uint8_t*>(text.data()),
-              {static_cast<std::uint64_t>(text.size())});
-      io::CheckpointWriter w(h);
-      archive(w);
-      h.attribute("complete", std::int64_t{1});  // last: a file cut short lacks it
-      h.close();
-    }
-    std::filesystem::rename(tmp, path);
+  void writeCheckpoint(const std::string& path) override {
+    writeRestart(path, scene_, state_.nodes.size(), state_.hexes.size(), state_.particles.size(),
+                 true, [&](io::H5File* h) {
+                   io::CheckpointWriter w(*h);
+                   archive(w);
+                 });
   }
 
   void readCheckpoint(const std::string& path, bool allow_changed_deck) override {
-    auto bad = [&](const std::string& why) {
-      throw io::DeckError(path + ":1:1: error: cannot restart from this file: " + why);
-    };
+    std::int64_t np = 0;
+    const io::H5File h = openRestart(path, scene_, state_.nodes.size(), state_.hexes.size(),
+                                     allow_changed_deck, &np);
     try {
-      const io::H5File h = io::H5File::open(path);
-      if (h.attributeString("format") != kFormat) bad("not an Ejecta restart file");
-      if (h.attributeInt64("complete") != 1) bad("incomplete (written by a run that was killed)");
-      const std::int64_t np = h.attributeInt64("particles");
-      if (h.attributeInt64("nodes") != state_.nodes.size() ||
-          h.attributeInt64("elements") != state_.hexes.size())
-        bad("its node and element counts differ from the deck's (" +
-            std::to_string(h.attributeInt64("nodes")) + ", " +
-            std::to_string(h.attributeInt64("elements")) + " against " +
-            std::to_string(state_.nodes.size()) + ", " + std::to_string(state_.hexes.size()) + ")");
-      if (!allow_changed_deck && h.attributeString("deck_hash") != scene_.deck_hash) {
-        const std::vector<std::uint8_t> old = h.readUInt8("/deck_text");
-        bad("it was written by a different deck (hash " + h.attributeString("deck_hash") +
-            ", this deck " + scene_.deck_hash +
-            "): " + firstDifference(std::string(old.begin(), old.end()), scene_.deck_text) +
-            "; continue anyway with --restart-changed-deck");
-      }
       if (np > 0 && !plan_.uses(scene::kSystemSph))
-        bad("it holds " + std::to_string(np) + " particles and the deck runs no SPH");
+        throw io::DeckError(path + ":1:1: error: cannot restart from this file: it holds " +
+                            std::to_string(np) + " particles and the deck runs no SPH");
       // Sized from the file: births change the particle count after set-up.
       state_.particles.resize(static_cast<Index>(np), 0, state_.particles.layout());
       io::CheckpointReader r(h);
       archive(r);
     } catch (const std::runtime_error& e) {
       if (dynamic_cast<const io::DeckError*>(&e)) throw;
-      bad(e.what());
+      throw io::DeckError(path + ":1:1: error: cannot restart from this file: " + e.what());
     }
     state_.particles.rebuildGroups();
     phase_ = plan_.at(state_.clock.time);
@@ -217,13 +251,16 @@ class SolverImpl final : public Solver {
     if (conversion_.active()) conversion_.restore(state_);
   }
 
+  void archiveTo(parallel::RankArchiveWriter& w) override { archive(w); }
+  void archiveFrom(parallel::RankArchiveReader& r) override {
+    archive(r);
+    phase_ = plan_.at(state_.clock.time);
+  }
+
   int threads() const override { return Exec::concurrency(); }
   const sph::NeighborSearch& neighbors() const override { return sph_.neighbors(); }
 
  private:
-  static constexpr const char* kFormat =
-      "ejecta-restart-6";  // 5: corrected-gradient fields; 6: conversion handed energies
-
   const Real* gravity() const { return scene_.run.gravity.data(); }
   bool running(unsigned bit) const { return (plan_.phases[phase_].systems & bit) != 0; }
 

@@ -19,6 +19,15 @@
 #include "core/scene/scene.hpp"
 #include "core/sph/neighbor_search.hpp"
 
+namespace ejecta::parallel {
+class RankArchiveWriter;
+class RankArchiveReader;
+}  // namespace ejecta::parallel
+
+namespace ejecta::io {
+class H5File;
+}
+
 namespace ejecta::driver {
 
 enum class Backend { Serial, OpenMP };
@@ -41,12 +50,16 @@ class Solver {
                               const std::function<void(ParticleState&, Range)>& fill) = 0;
 
   /// Complete state to an HDF5 restart file (written to path + ".tmp", then renamed).
-  virtual void writeCheckpoint(const std::string& path, const std::string& deck_hash) = 0;
+  virtual void writeCheckpoint(const std::string& path) = 0;
   /// Replaces the state by a restart file's, sized from the file (the particle count may differ
   /// from the deck's after births); throws io::DeckError when the file is unreadable, truncated
   /// or does not match this scene (node and element counts), and, unless allow_changed_deck,
   /// when it was written by a different deck (naming the first line that differs).
   virtual void readCheckpoint(const std::string& path, bool allow_changed_deck = false) = 0;
+  /// A rank's piece through the one-rank layout (core/parallel/rank_archive.hpp): the same
+  /// archive as a checkpoint's, mapped by global id.
+  virtual void archiveTo(parallel::RankArchiveWriter& w) = 0;
+  virtual void archiveFrom(parallel::RankArchiveReader& r) = 0;
 
   virtual Energies energies() const = 0;
   virtual std::vector<PartSums> partSums() const = 0;
@@ -124,5 +137,17 @@ std::unique_ptr<Solver> makeSolver(const scene::Scene& s, Backend backend, int t
                                    std::shared_ptr<RankLinks> links = nullptr);
 
 const char* backendName(Backend b);
+
+/// Restart files, one layout for any rank count. writeRestart: on the writing rank (`writes`)
+/// the file goes to path + ".tmp" with its header (format, deck, the model's counts), then
+/// body(&file), then the completion mark and the rename; elsewhere body(nullptr) (a collective
+/// body runs on every rank).
+void writeRestart(const std::string& path, const scene::Scene& model, Index nodes, Index elements,
+                  Index particles, bool writes, const std::function<void(io::H5File*)>& body);
+/// Opens a restart file after checking it: an Ejecta restart, complete, the model's node and
+/// element counts, written by this deck unless allow_changed_deck (else io::DeckError naming
+/// the first line that differs). Returns the particle count it holds.
+io::H5File openRestart(const std::string& path, const scene::Scene& model, Index nodes,
+                       Index elements, bool allow_changed_deck, std::int64_t* particles);
 
 }  // namespace ejecta::driver

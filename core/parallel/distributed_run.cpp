@@ -30,6 +30,12 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+std::string restartName(std::size_t k) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "restart_%04zu.h5", k);
+  return buf;
+}
+
 /// The slowest rank's figure.
 double maxOver(const Comm& comm, double v) {
   return -comm.min(-v);
@@ -40,10 +46,13 @@ double maxOver(const Comm& comm, double v) {
 driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions& opts,
                                  const Comm& comm, std::ostream& out, std::ostream& err) {
   const auto t_start = Clock::now();
-  if (!opts.restart.empty())
-    throw io::DeckError(s.deck_path + ":1:1: error: --restart cannot run on " +
-                        std::to_string(comm.size()) + " ranks yet; restart on one rank");
   DistributedSolver solver(s, comm, opts.backend, opts.threads);  // throws before any output
+  // A restart file of any rank count (or of a one-rank run); may throw, before any output.
+  std::optional<double> resume;
+  if (!opts.restart.empty()) {
+    solver.readCheckpoint(opts.restart, opts.restart_changed_deck);
+    resume = solver.time();
+  }
   const bool root = comm.root();
   if (root) fs::create_directories(opts.out_dir);
   comm.barrier();  // the folder exists before any rank could write into it
@@ -51,7 +60,7 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   std::optional<io::HistoryWriter> hist;
   if (root) {
     log.emplace(out, opts.out_dir / "log.txt", opts.quiet);
-    hist.emplace(opts.out_dir, s.parts);
+    hist.emplace(opts.out_dir, s.parts, false, resume);
   }
   auto line = [&](const std::string& l, bool always = true) {
     if (log) log->line(l, always);
@@ -78,15 +87,36 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   line("  initial step " + io::fmt("%.4e", solver.nextDt()) + " s (" +
        solver.limitingDescription() + ")");
 
+  if (resume)
+    line("  restarted from " + opts.restart + " at cycle " + std::to_string(solver.cycle()) +
+         ", t = " + io::fmt("%.6e", solver.time()) + " s");
   io::OutputSchedule history_times(
-      s.output.history_interval > 0 ? s.output.history_interval : s.run.end_time / 1000.0, 0.0);
+      s.output.history_interval > 0 ? s.output.history_interval : s.run.end_time / 1000.0,
+      solver.time());
   auto writeHistory = [&] {
     const io::HistoryRow row = solver.historyRow();  // collective
     history_times.written(solver.cycle());
     if (hist) hist->write(row);
     return row;
   };
-  io::HistoryRow last = writeHistory();
+  io::HistoryRow last = resume ? solver.historyRow() : writeHistory();  // a restart's rows go on
+
+  // Restart files restart_NNNN.h5, numbered on past the folder's last one (rank 0 names them).
+  std::size_t next_checkpoint = 0;
+  if (root)
+    while (fs::exists(opts.out_dir / restartName(next_checkpoint))) ++next_checkpoint;
+  std::vector<std::string> checkpoints;
+  std::int64_t checkpoint_cycle = -1;
+  auto writeCheckpoint = [&] {
+    std::string name = restartName(next_checkpoint++);
+    comm.broadcast(name);
+    solver.writeCheckpoint((opts.out_dir / name).string());  // collective
+    checkpoints.push_back(name);
+    checkpoint_cycle = solver.cycle();
+    line("  checkpoint " + name + " at cycle " + std::to_string(solver.cycle()) +
+             ", t = " + io::fmt("%.6e", solver.time()) + " s",
+         false);
+  };
 
   // Field output: every rank's owned fields gathered into rank 0's copy of the model, written
   // by the one-rank writer (one series, one ParaView dataset).
@@ -105,10 +135,14 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
     if (root) {
       model.emplace();
       initializeState(s, *model);
-      fields = std::make_unique<io::FieldWriter>(opts.out_dir, s, std::nullopt);
+      fields = std::make_unique<io::FieldWriter>(opts.out_dir, s, resume);
     }
-    field_times.emplace(s.output.field_interval, 0.0);
-    writeFields();
+    field_times.emplace(s.output.field_interval, solver.time());
+    // Resumed: the next snapshot follows the last one kept (rank 0 knows how many there are).
+    if (comm.sum(std::int64_t(fields ? fields->count() : 0)) > 0)
+      field_times->written(solver.cycle());
+    else
+      writeFields();
   }
   driver::RunResult result;
   const auto t_loop = Clock::now();
@@ -131,6 +165,8 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
         writeFields();
         field_times->advancePast(solver.time());
       }
+      if (s.output.checkpoint_cycles > 0 && solver.cycle() % s.output.checkpoint_cycles == 0)
+        writeCheckpoint();
       if (root && !opts.quiet && since(last_status) >= s.output.status_interval) {
         last_status = Clock::now();
         line("cycle " + std::to_string(solver.cycle()) + "  t " + io::fmt("%.4e", solver.time()) +
@@ -153,7 +189,8 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
     result.exit_code = 3;
   }
   if (!history_times.writtenAt(solver.cycle())) last = writeHistory();
-  if (field_times && !field_times->writtenAt(solver.cycle())) writeFields();  // the final state
+  if (field_times && !field_times->writtenAt(solver.cycle())) writeFields();     // the final state
+  if (failure.empty() && checkpoint_cycle != solver.cycle()) writeCheckpoint();  // likewise
   result.cycles = solver.cycle();
   result.energies = last.energies;
   result.state_hash = solver.stateHash();
@@ -197,6 +234,8 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
          io::fmt("%.6f", result.energies.ratio) + ", state_hash " + result.state_hash);
     io::RunOutcome o;
     o.status = failure.empty() ? "completed" : "numerical_failure";
+    o.restarted_from = opts.restart;
+    o.checkpoints = checkpoints;
     o.failure = failure;
     o.end_reason = solver.local().endReason();
     o.wall_seconds = result.wall_seconds;
@@ -215,7 +254,7 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
     line("results in " + fs::absolute(opts.out_dir).string() +
          " (summary.json, glstat.csv, matsum.csv" +
          std::string(fields ? ", fields.xdmf + fields_*.h5 + fields_mesh.h5" : "") +
-         ", log.txt); no restart file: restarts are one rank's for now");
+         ", restart_NNNN.h5, log.txt)");
   }
   return result;
 }

@@ -26,8 +26,8 @@ std::string distributedUnsupported(const scene::Scene& s) {
        "contact, tied contact and rigid targets ([[contact]], [[tie]], [[target]])"},
       {!s.gauges.empty(), "gauges ([[gauge]])"},
       {nodout, "node-set histories ([[node_set]] history = true)"},
-      {s.output.checkpoint_cycles > 0 || s.output.checkpoint_wall > 0.0,
-       "restart files (output.checkpoint_cycles, output.checkpoint_wall)"},
+      {s.output.checkpoint_wall > 0.0,
+       "wall-clock restart files (output.checkpoint_wall_time; output.checkpoint_cycles runs)"},
       {s.phases.size() > 1, "phases ([[phase]])"},
   };
   for (const auto& [no, what] : reasons)
@@ -162,6 +162,43 @@ void DistributedSolver::gatherState(State* model) const {
   gatherFields(comm_, st.hexes, model ? &model->hexes : nullptr, piece_.elements,
                st.hexes.ownedCount());
   if (model) model->clock = st.clock;
+}
+
+RankLayout DistributedSolver::rankLayout() const {
+  RankLayout l;
+  l.comm = &comm_;
+  l.piece = &piece_;
+  l.hexes = &solver_->state().hexes;
+  l.model_nodes = global_.mesh.nodeCount();
+  l.model_elements = global_.mesh.elementCount();
+  std::vector<char> has(global_.parts.size(), 0);
+  for (const Index p : global_.mesh.part) has[p] = 1;
+  for (std::size_t p = 0; p < has.size(); ++p)
+    if (has[p]) l.model_group_parts.push_back(static_cast<Index>(p));
+  l.limiting = halo_->limitingElement();
+  return l;
+}
+
+void DistributedSolver::writeCheckpoint(const std::string& path) {
+  driver::writeRestart(path, global_, global_.mesh.nodeCount(), global_.mesh.elementCount(), 0,
+                       comm_.root(), [&](io::H5File* h) {
+                         RankArchiveWriter w(rankLayout(), h);
+                         solver_->archiveTo(w);
+                       });
+  comm_.barrier();  // the file is complete before any rank goes on (a next run may read it)
+}
+
+void DistributedSolver::readCheckpoint(const std::string& path, bool allow_changed_deck) {
+  std::int64_t np = 0;
+  const io::H5File h = driver::openRestart(path, global_, global_.mesh.nodeCount(),
+                                           global_.mesh.elementCount(), allow_changed_deck, &np);
+  if (np > 0)
+    throw io::DeckError(path + ":1:1: error: cannot restart from this file on " +
+                        std::to_string(comm_.size()) + " ranks: it holds " + std::to_string(np) +
+                        " particles");
+  RankArchiveReader r(rankLayout(), h);
+  solver_->archiveFrom(r);
+  halo_->setLimitingElement(r.limiting());
 }
 
 std::string DistributedSolver::stateHash() const {

@@ -15,6 +15,7 @@
 #include "core/parallel/comm.hpp"
 #include "core/parallel/decomposition.hpp"
 #include "core/parallel/halo.hpp"
+#include "core/parallel/rank_archive.hpp"
 
 namespace ejecta::parallel {
 
@@ -54,12 +55,21 @@ class DistributedSolver {
   /// by global id, and the clock: what field output writes (gathered to one rank: its memory
   /// holds the model once more, docs/scaling.md).
   void gatherState(State* model) const;
+  /// Collective: the one-rank run's restart file, written by rank 0 (any rank count reads it).
+  void writeCheckpoint(const std::string& path);
+  /// Collective: continues from a restart file written on any rank count (or one rank).
+  /// Throws io::DeckError as Solver::readCheckpoint does.
+  void readCheckpoint(const std::string& path, bool allow_changed_deck = false);
 
   const driver::Solver& local() const { return *solver_; }
   const NodeHalo& halo() const { return *halo_; }
   const Piece& piece() const { return piece_; }
   const Comm& comm() const { return comm_; }
 
+ private:
+  RankLayout rankLayout() const;
+
+ public:
  private:
   const scene::Scene& global_;
   const Comm& comm_;

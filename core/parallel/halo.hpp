@@ -24,6 +24,7 @@ class NodeHalo final : public driver::RankLinks {
 
   /// Global id of the element limiting the step (-1: none), after the last reduceStep.
   GlobalId limitingElement() const { return limiting_; }
+  void setLimitingElement(GlobalId e) { limiting_ = e; }  ///< a restart's
   /// Wall time spent in the halo exchange and in the step reduction so far (s).
   double haloSeconds() const { return halo_s_; }
   double reduceSeconds() const { return reduce_s_; }

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <optional>
 
 #include "core/fields/initial_state.hpp"
@@ -186,6 +187,53 @@ TEST(Distributed, GatheredStateIsTheOneRankStateFieldByField) {
   EXPECT_GE(compare(model->hexes, one->state().hexes), 10);
 }
 
+// Restarts in the one-rank layout: written on these ranks, continued on one; written on one,
+// continued on these; written and continued on these: every chain ends in the uninterrupted
+// one-rank run's state (Taylor bar, 100 + 100 cycles of the same deck).
+TEST(Distributed, RestartsCrossRankCountsBitForBit) {
+  scene::Scene s = deckScene("verification/taylor_bar.toml", "\"80 us\"");
+  s.run.max_cycles = 200;
+  const Comm& w = Comm::world();
+  // One name for every rank (scratchPath's carries the process id): rank 0's.
+  std::string dir = test::scratchPath("ejecta_mpi_restart").string();
+  w.broadcast(dir);
+  if (w.root()) std::filesystem::create_directories(dir);
+  w.barrier();
+  const std::string ranks_file = dir + "/ranks.h5", one_file = dir + "/one.h5";
+  std::string uninterrupted, ranks_to_one;
+  {
+    parallel::DistributedSolver half(s, w, driver::Backend::OpenMP, 1);
+    while (half.cycle() < 100) half.step();
+    half.writeCheckpoint(ranks_file);
+  }
+  if (w.root()) {
+    auto full = driver::makeSolver(s, driver::Backend::OpenMP, 1);
+    test::runToEnd(*full);
+    uninterrupted = full->stateHash();
+    auto half = driver::makeSolver(s, driver::Backend::OpenMP, 1);
+    while (half->cycle() < 100) half->step();
+    half->writeCheckpoint(one_file);
+    auto cont = driver::makeSolver(s, driver::Backend::OpenMP, 1);
+    cont->readCheckpoint(ranks_file);
+    EXPECT_EQ(cont->cycle(), 100);
+    test::runToEnd(*cont);
+    ranks_to_one = cont->stateHash();
+  }
+  w.broadcast(uninterrupted);
+  w.broadcast(ranks_to_one);
+  w.barrier();  // one_file is complete
+  EXPECT_EQ(ranks_to_one, uninterrupted) << "written on " << w.size() << " ranks, continued on 1";
+  for (const std::string& file : {one_file, ranks_file}) {
+    parallel::DistributedSolver cont(s, w, driver::Backend::OpenMP, 1);
+    cont.readCheckpoint(file);
+    EXPECT_EQ(cont.cycle(), 100);
+    while (!cont.done()) cont.step();
+    EXPECT_EQ(cont.stateHash(), uninterrupted) << file << " continued on " << w.size() << " ranks";
+    // The energy budget (initial total, external work) is the model's, not each rank's copy.
+    EXPECT_NEAR(cont.energies().ratio, 1.0, 1e-3);
+  }
+}
+
 // What the layer does not distribute yet is refused before anything runs, on every rank.
 TEST(Distributed, RefusesScenesItCannotRunYet) {
   io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
@@ -195,10 +243,10 @@ TEST(Distributed, RefusesScenesItCannotRunYet) {
                io::DeckError);
   const scene::Scene restarts = [] {
     io::Deck d = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/taylor_bar.toml");
-    d.applyOverride("output.checkpoint_cycles=10");
+    d.applyOverride("output.checkpoint_wall_time=\"10 s\"");
     return scene::buildScene(d);
   }();
-  EXPECT_NE(parallel::distributedUnsupported(restarts).find("checkpoint_cycles"),
+  EXPECT_NE(parallel::distributedUnsupported(restarts).find("checkpoint_wall_time"),
             std::string::npos);
 }
 

@@ -88,6 +88,40 @@ TEST(DistributedCli, TwoRanksWriteTheOneRankRunsHashAndSayTwoRanks) {
             std::string(std::istreambuf_iterator<char>(xb), {}));
 }
 
+// A restart written on 2 ranks continues on 3, and ends where the one-rank chain (the same
+// restart on one rank) ends.
+TEST(DistributedCli, ARestartWrittenOnTwoRanksContinuesOnThree) {
+  const std::string deck = test::sourceDir() + "/inputs/verification/taylor_bar.toml";
+  const std::string args = " --quiet --threads 1 --set output.field_interval=0";
+  const fs::path a = test::scratchPath("ejecta_mpi_cli_rs_a"),
+                 b = test::scratchPath("ejecta_mpi_cli_rs_b");
+  const fs::path c = test::scratchPath("ejecta_mpi_cli_rs_c"),
+                 d = test::scratchPath("ejecta_mpi_cli_rs_d");
+  for (const fs::path& p : {a, b, c, d}) fs::remove_all(p);
+  const std::string first = " --set 'run.end_time=\"12 us\"'";
+  const std::string second = " --set 'run.end_time=\"25 us\"' --restart-changed-deck --restart ";
+  ASSERT_EQ(
+      shell(mpirun(2) + " run " + deck + " --out " + a.string() + args + first + " > /dev/null"),
+      0);
+  ASSERT_TRUE(fs::exists(a / "restart_0000.h5"));
+  ASSERT_EQ(shell(mpirun(3) + " run " + deck + " --out " + b.string() + args + second +
+                  (a / "restart_0000.h5").string() + " > /dev/null"),
+            0);
+  ASSERT_EQ(shell(std::string(EJECTA_BINARY) + " run " + deck + " --out " + c.string() + args +
+                  first + " > /dev/null"),
+            0);
+  ASSERT_EQ(shell(std::string(EJECTA_BINARY) + " run " + deck + " --out " + d.string() + args +
+                  second + (c / "restart_0000.h5").string() + " > /dev/null"),
+            0);
+  const nlohmann::json on3 = summary(b), on1 = summary(d);
+  EXPECT_EQ(on3["ranks"], 3);
+  EXPECT_EQ(on3["state_hash"], on1["state_hash"]);
+  EXPECT_EQ(on3["cycles"], on1["cycles"]);
+  EXPECT_EQ(on3["restarted_from"], (a / "restart_0000.h5").string());
+  EXPECT_NEAR(on3["energies_J"]["energy_ratio"].get<double>(),
+              on1["energies_J"]["energy_ratio"].get<double>(), 1e-12);
+}
+
 TEST(DistributedCli, ASceneItCannotRunYetExitsTwoAndWritesNothing) {
   const fs::path out = test::scratchPath("ejecta_mpi_cli_refused");
   fs::remove_all(out);

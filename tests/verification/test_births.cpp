@@ -86,7 +86,7 @@ void expectRestartAfterBirthsIsExact(const std::string& deck, const std::string&
     for (int k = 0; k < n; ++k) half->step();
     birthBottomLayer(*half, p, z_target);
     for (int k = 0; k < n; ++k) half->step();
-    half->writeCheckpoint(file.string(), s.deck_hash);
+    half->writeCheckpoint(file.string());
   }
   auto cont = test::makeTestSolver(s);
   const Index deck_count = cont->particles().size();

@@ -33,7 +33,7 @@ void expectRestartIsExact(const std::string& deck, const std::vector<std::string
   {
     auto half = test::makeTestSolver(s);
     for (int k = 0; k < n; ++k) half->step();
-    half->writeCheckpoint(file.string(), s.deck_hash);
+    half->writeCheckpoint(file.string());
   }
   auto cont = test::makeTestSolver(s);
   cont->readCheckpoint(file.string());
@@ -85,7 +85,7 @@ TEST(Restart, BadRestartFilesAreRejected) {
   {
     auto solver = test::makeTestSolver(s);
     solver->step();
-    solver->writeCheckpoint(good.string(), s.deck_hash);
+    solver->writeCheckpoint(good.string());
   }
   // Truncated to half, and plain garbage.
   const auto size = fs::file_size(good);
