@@ -40,5 +40,14 @@ for k in 1 2 3; do
   "$bin/ejecta" run inputs/landmine/small_flat_plate.toml --out "$out/landmine_$k" --quiet \
     --set 'run.end_time="30 us"' >/dev/null
 done
+# The distributed layer: the scaling cube (48^3 J2 steel, 100 cycles) on 2 MPI ranks x 1
+# thread, three runs; the best counts (skipped in a build without MPI).
+if command -v mpirun >/dev/null && grep -q "EJECTA_ENABLE_MPI:BOOL=ON" build/release/CMakeCache.txt; then
+  for k in 1 2 3; do
+    OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -np 2 "$bin/ejecta" run \
+      perf/decks/scaling_cube.toml --out "$out/mpi2_$k" --quiet --threads 1 \
+      --set run.max_cycles=100 >/dev/null
+  done
+fi
 python3 perf/ci/report.py --raw "$out" --baseline perf/ci/baseline.json \
   --latest perf/ci/latest.json "${report_args[@]}"

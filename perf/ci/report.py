@@ -55,20 +55,21 @@ def read_benchmarks(raw):
     return figures
 
 
-def read_landmine(raw):
+def read_runs(raw, prefix, name):
+    """The best ms per cycle of the `ejecta run` folders raw/<prefix>_*; threads are the
+    cores the run used (ranks x threads), the floor it is divided by."""
     per_cycle = []
     threads = 1
     for d in sorted(os.listdir(raw)):
         p = os.path.join(raw, d, "summary.json")
-        if d.startswith("landmine_") and os.path.exists(p):
+        if d.startswith(prefix + "_") and os.path.exists(p):
             with open(p) as fh:
                 s = json.load(fh)
             per_cycle.append(1e3 * s["loop_time_s"] / max(s["cycles"], 1))
-            threads = int(s.get("threads", 1))
+            threads = int(s.get("threads", 1)) * int(s.get("ranks", 1))
     if not per_cycle:
         return {}
-    return {"landmine/small_flat_plate/30us": {"value": min(per_cycle),
-                                               "unit": "ms_per_cycle", "threads": threads}}
+    return {name: {"value": min(per_cycle), "unit": "ms_per_cycle", "threads": threads}}
 
 
 def floors(figures):
@@ -117,7 +118,8 @@ def main():
     a = ap.parse_args()
 
     figures = read_benchmarks(a.raw)
-    figures.update(read_landmine(a.raw))
+    figures.update(read_runs(a.raw, "landmine", "landmine/small_flat_plate/30us"))
+    figures.update(read_runs(a.raw, "mpi2", "mpi/2ranks/scaling_cube_48/100cycles"))
     fl = floors(figures)
     if not fl:
         print("perf tier: the machine floor benchmarks did not run", file=sys.stderr)
