@@ -89,34 +89,12 @@ TEST(Distributed, BlastMaterialsHashIsTheOneRankRuns) {
   expectRankIndependent("verification/blast_materials.toml", "\"3 us\"");
 }
 
-// One element: every rank but one owns nothing, and still takes part in every collective.
-// (A lone hexahedron's own stability bound is 2 / sqrt(12) L / c = 0.58 L / c for a cube, from
-// its 8 corner masses of m / 8: below the L / c estimate x 0.9, so the scale is 0.5.)
+// One element: every rank but one owns nothing, and still takes part in every collective
+// (tests/data/lone_element.toml, at the time-step scale its own bound needs).
 TEST(Distributed, RanksThatOwnNothingTakePart) {
-  const scene::Scene s = test::sceneFromString(R"(
-[run]
-end_time = "2 us"
-time_step_scale = 0.5
-[[material]]
-name = "steel"
-model = "elastic"
-density = "7.85 g/cm^3"
-youngs_modulus = "200 GPa"
-poisson_ratio = 0.3
-[[part]]
-name = "block"
-material = "steel"
-hourglass = { form = "stiffness", coefficient = 0.05 }
-[[mesh]]
-generator = "box"
-part = "block"
-min = [0, 0, 0]
-max = ["1 mm", "1 mm", "1 mm"]
-cells = [1, 1, 1]
-[[initial_velocity]]
-part = "block"
-radial_speed = "1 m/s"
-)");
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/tests/data/lone_element.toml");
+  deck.applyOverride("run.time_step_scale=0.5");
+  const scene::Scene s = scene::buildScene(deck);
   parallel::DistributedSolver solver(s, Comm::world(), driver::Backend::OpenMP, 1);
   const std::int64_t owners = Comm::world().sum(std::int64_t(solver.piece().owned_elements > 0));
   EXPECT_EQ(owners, 1);

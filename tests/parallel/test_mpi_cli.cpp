@@ -140,31 +140,10 @@ TEST(DistributedCli, ASceneItCannotRunYetExitsTwoAndWritesNothing) {
 TEST(DistributedCli, ANumericalFailureOnARankEndsEveryRankWithThree) {
   // A lone element stepped at 0.9 L / c, above its own bound of 0.58 L / c, inverts in a few
   // cycles on any rank count.
-  const fs::path deck = test::scratchPath("ejecta_mpi_cli_fail.toml");
-  std::ofstream(deck) << R"([run]
-end_time = "2 us"
-[[material]]
-name = "steel"
-model = "elastic"
-density = "7.85 g/cm^3"
-youngs_modulus = "200 GPa"
-poisson_ratio = 0.3
-[[part]]
-name = "block"
-material = "steel"
-[[mesh]]
-generator = "box"
-part = "block"
-min = [0, 0, 0]
-max = ["1 mm", "1 mm", "1 mm"]
-cells = [1, 1, 1]
-[[initial_velocity]]
-part = "block"
-radial_speed = "1 m/s"
-)";
+  const std::string deck = test::sourceDir() + "/tests/data/lone_element.toml";
   const fs::path out = test::scratchPath("ejecta_mpi_cli_fail");
   fs::remove_all(out);
-  EXPECT_EQ(shell(mpirun(2) + " run " + deck.string() + " --out " + out.string() +
+  EXPECT_EQ(shell(mpirun(2) + " run " + deck + " --out " + out.string() +
                   " --quiet --threads 1 > /dev/null 2>&1"),
             3);
 }
