@@ -144,6 +144,7 @@ std::vector<HealthWarning> HealthMonitor::atStart(const Solver& solver) {
   if (P.n > 1) checkCoincidentParticles(solver, P, fresh);
   checkPeriodicBox(solver, P, fresh);
   checkDetonation(solver, fresh);
+  checkLoneElements(solver, fresh);
   return fresh;
 }
 
@@ -265,6 +266,35 @@ void HealthMonitor::checkPeriodicBox(const Solver& solver, const ParticleRows& P
       return;
     }
   }
+}
+
+void HealthMonitor::checkLoneElements(const Solver& solver, std::vector<HealthWarning>& fresh) {
+  // A hexahedron sharing no node with another one has its own stability bound: with m/8 at each
+  // corner, omega_max^2 <= 8 c^2 sum(b_iI^2) / V^2 (Flanagan & Belytschko 1981) gives
+  // 2 / sqrt(12) L / c = 0.577 L / c for a cube, below the L / c estimate times the usual scale.
+  constexpr Real kLoneBound = 0.5773502691896258;
+  if (s_.run.tssf <= kLoneBound) return;
+  const HexState& H = solver.hexes();
+  const auto conn = hostRead(H.connectivity());
+  const auto part = hostRead(H.part());
+  std::vector<int> valence(static_cast<std::size_t>(solver.nodes().size()), 0);
+  for (Index c = 0; c < 8 * H.size(); ++c) ++valence[conn[c]];
+  Index lone = 0, first = -1;
+  for (Index e = 0; e < H.size(); ++e) {
+    if (s_.materials[s_.parts[part[e]].material].isRigid()) continue;
+    bool alone = true;
+    for (int k = 0; k < 8 && alone; ++k) alone = valence[conn[8 * e + k]] == 1;
+    if (alone && lone++ == 0) first = e;
+  }
+  if (lone == 0) return;
+  fire({"lone_element_step",
+        std::to_string(lone) + " element(s) share no node with another element, first element " +
+            std::to_string(hostRead(H.globalId())[first]) + " of part '" +
+            s_.parts[part[first]].name + "': a lone hexahedron is stable only below about " +
+            fmt("%.3f", kLoneBound) + " of its L/c step, and time_step_scale is " +
+            fmt("%.3g", s_.run.tssf) + " (set time_step_scale <= 0.55, or mesh it finer)",
+        solver.time(), solver.cycle(), first, part[first]},
+       fresh);
 }
 
 void HealthMonitor::checkDetonation(const Solver& solver, std::vector<HealthWarning>& fresh) {

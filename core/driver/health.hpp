@@ -42,6 +42,7 @@ class HealthMonitor {
   void checkPeriodicBox(const Solver& solver, const ParticleRows& P,
                         std::vector<HealthWarning>& fresh);
   void checkDetonation(const Solver& solver, std::vector<HealthWarning>& fresh);
+  void checkLoneElements(const Solver& solver, std::vector<HealthWarning>& fresh);
 
   const scene::Scene& s_;
   std::vector<HealthWarning> warnings_;

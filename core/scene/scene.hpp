@@ -44,7 +44,8 @@ inline constexpr const char* kHealthChecks[] = {"energy_ratio",
                                                 "particles_outside_periodic_box",
                                                 "negative_jacobian",
                                                 "step_collapse",
-                                                "detonation_lights_nothing"};
+                                                "detonation_lights_nothing",
+                                                "lone_element_step"};
 
 /// [health]: thresholds of the run-health checks and the ones that stop the run.
 struct HealthConfig {

@@ -131,6 +131,23 @@ TEST(Health, DetonationThatLightsNothingStopsWhenAsked) {
   EXPECT_EQ(r.code, 0) << r.err;
 }
 
+// A lone hexahedron at the default step scale (0.9 > its own 0.577 bound) is named at the start
+// and then inverts within a few cycles; at 0.5 it runs and nothing is said; two elements
+// sharing a face are not lone.
+TEST(Health, LoneElementAboveItsOwnStepBoundIsNamed) {
+  const std::string deck = "../../tests/data/lone_element.toml";
+  DeckRun r = runDeck(deck, {}, "lone");
+  EXPECT_EQ(r.code, 3) << r.err;
+  ASSERT_FALSE(warning(r, "lone_element_step").is_null()) << r.err;
+  EXPECT_EQ(warning(r, "lone_element_step")["part"], "block");
+  r = runDeck(deck, {"run.time_step_scale=0.5"}, "lone_small_step");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(warning(r, "lone_element_step").is_null());
+  r = runDeck(deck, {"mesh.0.cells=[2, 1, 1]", "run.time_step_scale=0.5"}, "pair");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(warning(r, "lone_element_step").is_null());
+}
+
 // The thresholds are the deck's: a band of 1e-9 on the energy ratio fires on any run.
 TEST(Health, ThresholdsComeFromTheDeck) {
   const DeckRun r = runDeck("sph_impact.toml",
