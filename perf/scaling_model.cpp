@@ -99,8 +99,9 @@ int main(int argc, char** argv) {
       nbr_max = std::max(nbr_max, r.neighbours);
       local_sum += double(r.local_elements);
     }
-    // The step's min-loc: two all-gathers of one value per rank (core/parallel/comm.cpp).
-    const double reduce = p == 1 ? 0.0 : 2.0 * (alpha * std::ceil(std::log2(p)) + 8.0 * p / beta);
+    // The step's min-loc: one tree all-reduce of 12 bytes (core/parallel/comm.cpp).
+    const double reduce =
+        p == 1 ? 0.0 : alpha * std::ceil(std::log2(p)) + 12.0 * std::ceil(std::log2(p)) / beta;
     const double cycle = worst + reduce;
     const double eff = t1 / (p * cycle);
     const double ghost_pct = 100.0 * (local_sum - ne) / ne;

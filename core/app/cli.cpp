@@ -325,9 +325,7 @@ struct RunArgs {
     opts.quiet = quiet;
     opts.restart = restart;
     opts.restart_changed_deck = restart_changed_deck;
-    const parallel::Comm& world = parallel::Comm::world();
-    if (world.size() > 1) return parallel::runDistributed(s, opts, world, out, err).exit_code;
-    return driver::runScene(s, opts, out, err).exit_code;
+    return parallel::runOnRanks(s, opts, out, err).exit_code;
   }
 };
 

@@ -107,11 +107,7 @@ class CheckpointSeries {
   double wallSinceLast() const { return seconds(last_time_, Clock::now()); }
 
  private:
-  static std::string name(std::size_t k) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "restart_%04zu.h5", k);
-    return buf;
-  }
+  static std::string name(std::size_t k) { return restartFileName(k); }
   fs::path dir_;
   std::size_t next_ = 0;
   std::vector<std::string> files_;
@@ -433,6 +429,12 @@ StopSignals::~StopSignals() {
 }
 int StopSignals::received() {
   return g_stop_signal;
+}
+
+std::string restartFileName(std::size_t k) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "restart_%04zu.h5", k);
+  return buf;
 }
 
 RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& out,

@@ -32,6 +32,9 @@ struct RunResult {
   std::string state_hash;
 };
 
+/// "restart_NNNN.h5": the k-th restart file of an output folder.
+std::string restartFileName(std::size_t k);
+
 /// Runs a validated scene, writing outputs into opts.out_dir (created here).
 RunResult runScene(const scene::Scene& s, const RunOptions& opts, std::ostream& out,
                    std::ostream& err);

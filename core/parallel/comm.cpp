@@ -3,6 +3,7 @@
 #include "core/parallel/comm.hpp"
 
 #include <cstdlib>
+#include <limits>
 #include <numeric>
 
 #if defined(EJECTA_HAVE_MPI)
@@ -91,15 +92,13 @@ std::int64_t Comm::max(std::int64_t v) const {
 
 std::pair<Real, std::int64_t> Comm::minLoc(Real v, std::int64_t id) const {
   if (size_ == 1) return {v, id};
-  std::vector<Real> vals(static_cast<std::size_t>(size_));
-  std::vector<std::int64_t> ids(static_cast<std::size_t>(size_));
-  MPI_Allgather(&v, 1, MPI_DOUBLE, vals.data(), 1, MPI_DOUBLE, comm());
-  MPI_Allgather(&id, 1, MPI_INT64_T, ids.data(), 1, MPI_INT64_T, comm());
-  std::pair<Real, std::int64_t> best{vals[0], ids[0]};
-  for (int r = 1; r < size_; ++r)
-    if (vals[r] < best.first || (vals[r] == best.first && ids[r] < best.second))
-      best = {vals[r], ids[r]};
-  return best;
+  constexpr int kNone = std::numeric_limits<int>::max();
+  struct {
+    double val;
+    int id;
+  } in{v, id < kNone ? static_cast<int>(id) : kNone}, out{};
+  MPI_Allreduce(&in, &out, 1, MPI_DOUBLE_INT, MPI_MINLOC, comm());
+  return {out.val, out.id == kNone ? std::numeric_limits<std::int64_t>::max() : out.id};
 }
 
 std::vector<std::int64_t> Comm::allGather(const std::vector<std::int64_t>& mine,

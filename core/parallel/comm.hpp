@@ -34,12 +34,15 @@ class Comm {
   static bool built();
 
   Real min(Real v) const;
+  Real max(Real v) const { return -min(-v); }
   /// In-place sums over the ranks (rank order: the same bits for one rank count; across rank
   /// counts they differ in the last bits, see docs/scaling.md).
   void sum(Real* v, int n) const;
   std::int64_t sum(std::int64_t v) const;
   std::int64_t max(std::int64_t v) const;
-  /// The smallest (value, id) over the ranks, lexicographically: the value and its id.
+  /// The smallest (value, id) over the ranks, lexicographically: the value and its id. One tree
+  /// all-reduce (MPI_MINLOC, whose ties go to the lower id); ids must be below 2^31 - 1 (local
+  /// indices are 32-bit), larger ones come back as the largest int64 ("none").
   std::pair<Real, std::int64_t> minLoc(Real v, std::int64_t id) const;
   /// Every rank's `mine` to every rank, concatenated in rank order; counts per rank in `counts`.
   std::vector<std::int64_t> allGather(const std::vector<std::int64_t>& mine,

@@ -30,17 +30,6 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-std::string restartName(std::size_t k) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "restart_%04zu.h5", k);
-  return buf;
-}
-
-/// The slowest rank's figure.
-double maxOver(const Comm& comm, double v) {
-  return -comm.min(-v);
-}
-
 }  // namespace
 
 driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions& opts,
@@ -70,8 +59,10 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   const Index owned = solver.piece().owned_elements;
   const Index local = static_cast<Index>(solver.piece().elements.size());
   const Index ghosts = solver.halo().receivedNodes();
-  const std::int64_t max_local = comm.max(local), max_owned = comm.max(owned);
-  const std::int64_t max_ghosts = comm.max(ghosts), max_links = comm.max(solver.halo().links());
+  const std::int64_t max_local = comm.max(std::int64_t(local));
+  const std::int64_t max_owned = comm.max(std::int64_t(owned));
+  const std::int64_t max_ghosts = comm.max(std::int64_t(ghosts));
+  const std::int64_t max_links = comm.max(std::int64_t(solver.halo().links()));
   const double mean_local = double(comm.sum(std::int64_t(local))) / comm.size();
   line("ejecta " + std::string(build::kVersion) + " (commit " + build::kCommit + ")  deck " +
        s.deck_path);
@@ -104,11 +95,11 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   // Restart files restart_NNNN.h5, numbered on past the folder's last one (rank 0 names them).
   std::size_t next_checkpoint = 0;
   if (root)
-    while (fs::exists(opts.out_dir / restartName(next_checkpoint))) ++next_checkpoint;
+    while (fs::exists(opts.out_dir / driver::restartFileName(next_checkpoint))) ++next_checkpoint;
   std::vector<std::string> checkpoints;
   std::int64_t checkpoint_cycle = -1;
   auto writeCheckpoint = [&] {
-    std::string name = restartName(next_checkpoint++);
+    std::string name = driver::restartFileName(next_checkpoint++);
     comm.broadcast(name);
     solver.writeCheckpoint((opts.out_dir / name).string());  // collective
     checkpoints.push_back(name);
@@ -209,8 +200,8 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   r.ranks = comm.size();
   r.nodes = s.mesh.nodeCount();
   r.elements = ne;
-  r.halo_s = maxOver(comm, solver.halo().haloSeconds());
-  r.reduce_s = maxOver(comm, solver.halo().reduceSeconds());
+  r.halo_s = comm.max(solver.halo().haloSeconds());  // the slowest rank's
+  r.reduce_s = comm.max(solver.halo().reduceSeconds());
   r.max_ghost_nodes = static_cast<Index>(max_ghosts);
   r.imbalance = double(max_local) / mean_local;
   {
@@ -221,7 +212,7 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
       for (Index i = 0; i < N.size(); ++i)
         lo = std::min(lo, x[3 * i + a]), hi = std::max(hi, x[3 * i + a]);
       r.lo[a] = comm.min(lo);
-      r.hi[a] = -comm.min(-hi);
+      r.hi[a] = comm.max(hi);
     }
   }
   f.ranks = r;

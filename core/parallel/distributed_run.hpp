@@ -15,4 +15,13 @@ namespace ejecta::parallel {
 driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions& opts,
                                  const Comm& comm, std::ostream& out, std::ostream& err);
 
+/// `ejecta run`: the distributed run on the world's ranks when there are several, else
+/// driver::runScene.
+inline driver::RunResult runOnRanks(const scene::Scene& s, const driver::RunOptions& opts,
+                                    std::ostream& out, std::ostream& err) {
+  const Comm& world = Comm::world();
+  if (world.size() > 1) return runDistributed(s, opts, world, out, err);
+  return driver::runScene(s, opts, out, err);
+}
+
 }  // namespace ejecta::parallel

@@ -90,13 +90,12 @@ diagnostics::Energies DistributedSolver::energies() const {
 
 std::vector<diagnostics::PartSums> DistributedSolver::partSums() const {
   std::vector<diagnostics::PartSums> parts = solver_->partSums();
-  constexpr int kFields = 14;
+  constexpr int kFields = 13;
   std::vector<Real> v;
   for (const diagnostics::PartSums& p : parts)
-    v.insert(v.end(),
-             {p.kinetic, p.internal, p.hourglass, p.viscous, p.conversion, p.eroded_kinetic,
-              p.eroded_internal, p.converted_kinetic, p.converted_internal, p.momentum[0],
-              p.momentum[1], p.momentum[2], p.mass, 0.0});
+    v.insert(v.end(), {p.kinetic, p.internal, p.hourglass, p.viscous, p.conversion,
+                       p.eroded_kinetic, p.eroded_internal, p.converted_kinetic,
+                       p.converted_internal, p.momentum[0], p.momentum[1], p.momentum[2], p.mass});
   comm_.sum(v.data(), static_cast<int>(v.size()));
   for (std::size_t k = 0; k < parts.size(); ++k) {
     const Real* q = &v[kFields * k];

@@ -46,6 +46,10 @@ NodeHalo::NodeHalo(const Comm& comm, const Decomposition& d, const Piece& p) : c
     l.recv_buf.resize(6 * l.recv.size());
     links_.push_back(std::move(l));
   }
+  for (Link& l : links_) {  // links_ no longer grows: the buffers stay where they are
+    if (!l.send.empty()) sends_.push_back({l.rank, &l.send_buf});
+    if (!l.recv.empty()) recvs_.push_back({l.rank, &l.recv_buf});
+  }
 }
 
 Index NodeHalo::sentNodes() const {
@@ -63,17 +67,13 @@ void NodeHalo::updateGhostNodes(NodeState& nodes) {
   if (links_.empty()) return;
   const auto t0 = std::chrono::steady_clock::now();
   auto x = hostEdit(nodes.position()), v = hostEdit(nodes.velocity());
-  std::vector<Message> sends, recvs;
-  for (Link& l : links_) {
+  for (Link& l : links_)
     for (std::size_t k = 0; k < l.send.size(); ++k)
       for (int a = 0; a < 3; ++a) {
         l.send_buf[6 * k + a] = x[3 * l.send[k] + a];
         l.send_buf[6 * k + 3 + a] = v[3 * l.send[k] + a];
       }
-    if (!l.send.empty()) sends.push_back({l.rank, &l.send_buf});
-    if (!l.recv.empty()) recvs.push_back({l.rank, &l.recv_buf});
-  }
-  comm_.exchange(sends, recvs);
+  comm_.exchange(sends_, recvs_);
   for (Link& l : links_)
     for (std::size_t k = 0; k < l.recv.size(); ++k)
       for (int a = 0; a < 3; ++a) {

@@ -41,6 +41,7 @@ class NodeHalo final : public driver::RankLinks {
   };
   const Comm& comm_;
   std::vector<Link> links_;
+  std::vector<Message> sends_, recvs_;  ///< into links_' buffers, built with the plan
   GlobalId limiting_ = -1;
   double halo_s_ = 0.0, reduce_s_ = 0.0;
 };

@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <set>
 
+#include "core/io/deck.hpp"
 #include "core/parallel/decomposition.hpp"
+#include "core/scene/scene_builder.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace ejecta {
@@ -17,27 +19,13 @@ namespace {
 using parallel::Decomposition;
 using parallel::Piece;
 
+/// A 30 x 20 x 10 mm box of nx x ny x nz elements (the lone-element deck, remeshed).
 scene::Mesh boxMesh(int nx, int ny, int nz) {
-  const scene::Scene s = test::sceneFromString(R"(
-[run]
-end_time = "1 us"
-[[material]]
-name = "steel"
-model = "elastic"
-density = "7.85 g/cm^3"
-youngs_modulus = "200 GPa"
-poisson_ratio = 0.3
-[[part]]
-name = "block"
-material = "steel"
-[[mesh]]
-generator = "box"
-part = "block"
-min = [0, 0, 0]
-max = ["30 mm", "20 mm", "10 mm"]
-cells = [)" + std::to_string(nx) + ", " + std::to_string(ny) +
-                                               ", " + std::to_string(nz) + "]\n");
-  return s.mesh;
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/tests/data/lone_element.toml");
+  deck.applyOverride("mesh.0.max=[\"30 mm\", \"20 mm\", \"10 mm\"]");
+  deck.applyOverride("mesh.0.cells=[" + std::to_string(nx) + ", " + std::to_string(ny) + ", " +
+                     std::to_string(nz) + "]");
+  return scene::buildScene(deck).mesh;
 }
 
 TEST(Decomposition, BisectionSplitsUniformWeightWithinOneElement) {
