@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <set>
 
 #include "kernels/fem/hex8_element_update.hpp"
 
@@ -61,6 +62,27 @@ std::vector<Index> outerFaces(const HexState& hexes, const Real* x, Index part,
   const auto status = hostRead(hexes.status());
   return outerFaces(HexMeshView{conn.data(), part_of.data(), status.data(), body, hexes.size(), x},
                     part);
+}
+
+std::vector<Index> facesOnDomainBoundary(const scene::Mesh& mesh, Index part,
+                                         const std::vector<Index>& seg) {
+  std::set<std::array<Index, 4>> foreign;
+  for (Index e = 0; e < mesh.elementCount(); ++e) {
+    if (mesh.part[e] == part) continue;
+    for (const auto& f : kHexFaces) {
+      std::array<Index, 4> key;
+      for (int k = 0; k < 4; ++k) key[k] = mesh.conn[8 * e + f[k]];
+      std::sort(key.begin(), key.end());
+      foreign.insert(key);
+    }
+  }
+  std::vector<Index> kept;
+  for (std::size_t f = 0; f + 3 < seg.size(); f += 4) {
+    std::array<Index, 4> key{seg[f], seg[f + 1], seg[f + 2], seg[f + 3]};
+    std::sort(key.begin(), key.end());
+    if (!foreign.count(key)) kept.insert(kept.end(), seg.begin() + f, seg.begin() + f + 4);
+  }
+  return kept;
 }
 
 std::vector<Index> facesFacing(const std::vector<Index>& seg, const Real* x,

@@ -48,6 +48,12 @@ std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part,
 std::vector<Index> outerFaces(const HexState& hexes, const Real* x, Index part,
                               const std::uint8_t* body = nullptr);
 
+/// Drops from `seg` (4 node ids each) the faces that an element of another part than `part`
+/// also has: an interface between two conforming parts (a charge in its bed) is inside the
+/// domain, not on its boundary.
+std::vector<Index> facesOnDomainBoundary(const scene::Mesh& mesh, Index part,
+                                         const std::vector<Index>& seg);
+
 /// Keeps the faces (4 node ids each) whose outward normal at positions x lies within 45 degrees
 /// of the unit vector n.
 std::vector<Index> facesFacing(const std::vector<Index>& seg, const Real* x,

@@ -25,13 +25,16 @@ void NodeIntegrator<Exec>::setupDampers(const scene::Scene& s, const NodeState& 
   damper_.resize(6 * nodes.size());
   auto damper = hostEdit(damper_);
   const Real* x = s.mesh.x.data();
-  // Each outer face with every node in a set: a quarter of rho A (c_s I + (c_p - c_s) n n^T) to
-  // each of its nodes, from the undeformed geometry (the boundary is meant to stay put).
+  // Each face of the domain's boundary (outer for its part, and no other part's element has it:
+  // a charge's interface with its bed is not one) with every node in a set: a quarter of rho A (c_s
+  // I + (c_p - c_s) n n^T) to each of its nodes, from the undeformed geometry (the boundary is
+  // meant to stay put).
   for (Index part = 0; part < static_cast<Index>(s.parts.size()); ++part) {
     const scene::Material& mat = s.materials[s.parts[part].material];
     const Real rho = mat.density(), cp = mat.referenceSoundSpeed(), cs = mat.referenceShearSpeed();
-    const std::vector<Index> faces =
-        scene::facesOffSymmetryPlanes(s.symmetry, contact::outerFaces(s.mesh, part), x);
+    const std::vector<Index> faces = scene::facesOffSymmetryPlanes(
+        s.symmetry, contact::facesOnDomainBoundary(s.mesh, part, contact::outerFaces(s.mesh, part)),
+        x);
     for (std::size_t f = 0; f + 3 < faces.size(); f += 4) {
       const Index* q = &faces[f];
       if (!(in[q[0]] && in[q[1]] && in[q[2]] && in[q[3]])) continue;

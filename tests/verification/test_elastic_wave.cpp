@@ -139,5 +139,45 @@ TEST(ElasticWave, NonReflectingEndsAbsorbAPlanePWave) {
   EXPECT_GT(free_ends.stored, 0.85);
 }
 
+// A conforming interface between two parts is inside the domain, not on its boundary (the faces
+// where a charge meets its bed). Regression: the full-scale land mine deck's non-reflecting set
+// (every soil node below the surface) put dashpots on the charge's cavity and took 3.4 MJ of
+// its 14 MJ by 41 us. The bar is split into two parts at z = 0.8 m (the same material) and
+// only the interface's nodes are made non-reflecting: the pulses must cross and come back as
+// in the one-part bar with free ends, to round-off (the control: the same split bar).
+TEST(ElasticWave, NonReflectingSetSkipsAnInterfaceBetweenParts) {
+  const std::string deck = pulseDeck(R"([[node_set]]
+name = "interface"
+box = { min = ["-1 mm", "-1 mm", "799 mm"], max = ["6 mm", "6 mm", "801 mm"] }
+[[boundary]]
+node_set = "interface"
+non_reflecting = true
+)");
+  scene::Scene split = test::sceneFromString(deck);
+  ASSERT_EQ(split.parts.size(), 1u);
+  split.parts.push_back(split.parts[0]);
+  split.parts[1].name = "upper";
+  Index moved = 0;
+  for (Index e = 0; e < split.mesh.elementCount(); ++e) {
+    Real zc = 0;
+    for (int k = 0; k < 8; ++k) zc += 0.125 * split.mesh.x[3 * split.mesh.conn[8 * e + k] + 2];
+    if (zc > 0.8) split.mesh.part[e] = 1, ++moved;
+  }
+  ASSERT_EQ(moved, 40);
+  auto solver = test::makeTestSolver(split);
+  const auto e0 = solver->energies();
+  test::runToEnd(*solver);
+  const auto e = solver->energies();
+  const Real stored = (e.kinetic + e.internal) / (e0.kinetic + e0.internal);
+  const Left free_ends = energyLeft("");
+  std::printf(
+      "split bar, interface set non-reflecting: %.6f stored, external work %.3e J; one "
+      "part, free ends: %.6f\n",
+      stored, e.external_work, free_ends.stored);
+  // No dashpot did work (the one-part free bar books 2e-18 J of round-off at its fixed sides).
+  EXPECT_LT(std::fabs(e.external_work), 1e-12 * (e0.kinetic + e0.internal));
+  EXPECT_NEAR(stored, free_ends.stored, 1e-12);
+}
+
 }  // namespace
 }  // namespace ejecta
