@@ -66,13 +66,14 @@ if(EJECTA_ENABLE_FFTW)
 endif()
 add_feature_info(FFTW EJECTA_ENABLE_FFTW "spectral diagnostics (FFTW)")
 
-# Version and commit, read from git at configure time (no network).
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE EJECTA_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT EJECTA_GIT_COMMIT)
-  set(EJECTA_GIT_COMMIT "unknown")
-endif()
+# Version at configure time; the commit at every build (cmake/commit.cmake, target
+# ejecta_commit, which the library depends on), so it never goes stale.
 configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ejecta_version.hpp @ONLY)
+add_custom_target(ejecta_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+          -DOUT=${CMAKE_BINARY_DIR}/generated/ejecta_commit.hpp -P ${CMAKE_SOURCE_DIR}/cmake/commit.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/ejecta_commit.hpp
+  COMMENT "" VERBATIM)
 
 # Compiler warnings shared by all project targets.
 add_library(ejecta_warnings INTERFACE)

@@ -46,6 +46,7 @@ add_library(ejecta_core
   app/cli.cpp
   app/paraview_views.cpp)
 target_include_directories(ejecta_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+add_dependencies(ejecta_core ejecta_commit)
 target_link_libraries(ejecta_core
   PUBLIC ejecta_kernels tomlplusplus::tomlplusplus Eigen3::Eigen
   PRIVATE ejecta_warnings CLI11::CLI11 nlohmann_json::nlohmann_json HDF5::HDF5)

@@ -2,7 +2,6 @@
 # the command. Never asserted in tests.
 add_executable(bench_hex_cycle bench_hex_cycle.cpp)
 target_link_libraries(bench_hex_cycle PRIVATE ejecta_core benchmark::benchmark ejecta_warnings)
-target_compile_definitions(bench_hex_cycle PRIVATE EJECTA_COMMIT_FOR_BENCH="${EJECTA_GIT_COMMIT}")
 # The perf tier's self-test (perf/RESULTS.md): a build whose hex cycle benchmark runs three
 # cycles per counted one must fail the tier.
 option(EJECTA_PERF_SELFTEST_SLOWDOWN "bench_hex_cycle counts three cycles as one (perf tier self-test)" OFF)

@@ -14,6 +14,7 @@
 #include "core/driver/solver.hpp"
 #include "core/io/deck.hpp"
 #include "core/scene/scene_builder.hpp"
+#include "ejecta_version.hpp"
 
 namespace {
 
@@ -102,7 +103,7 @@ BENCHMARK(BM_HexCycle)
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::AddCustomContext("ejecta_commit", EJECTA_COMMIT_FOR_BENCH);
+  benchmark::AddCustomContext("ejecta_commit", ejecta::build::kCommit);
   benchmark::AddCustomContext("figure_of_merit", "ns per element-cycle (lower is better)");
   benchmark::AddCustomContext("ranks", "1");
   benchmark::Initialize(&argc, argv);

@@ -43,12 +43,20 @@ Real ContactSystem::adoptConvertingParts(const scene::Scene& s, scene::ContactDe
     if (std::find(def.particle_parts.begin(), def.particle_parts.end(), p) ==
         def.particle_parts.end())
       def.particle_parts.push_back(p);
+  // The thickest particle any element of these parts can give birth to. Only elements that
+  // convert count: a tagged bed's plain elements never do, and at the rim of a 10 m bed they
+  // are 2 m long (the full-scale deck's search reach was 2.75 m, every slave a candidate of
+  // every plate face).
+  const std::vector<scene::ElementRole> roles = scene::elementRoles(s);
   Real t_born = 0.0;
   for (Index p : def.particle_parts) {
     if (!s.parts[p].conversion.on) continue;
     const Real q = static_cast<Real>(s.parts[p].conversion.nq);
     for (Index e = 0; e < s.mesh.elementCount(); ++e) {
-      if (s.mesh.part[e] != p) continue;
+      const scene::ElementRole r = roles[static_cast<std::size_t>(e)];
+      if (s.mesh.part[e] != p ||
+          (r != scene::ElementRole::Uncoupled && r != scene::ElementRole::Adaptable))
+        continue;
       Real lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
       for (int k = 0; k < 8; ++k)
         for (int a = 0; a < 3; ++a) {
