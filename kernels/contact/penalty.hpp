@@ -394,17 +394,23 @@ struct PenaltyForce {
       }
       const Real vr[3] = {vs[0] - vm[0], vs[1] - vm[1], vs[2] - vm[2]};
       const Real vn = vr[0] * q.n[0] + vr[1] * q.n[1] + vr[2] * q.n[2];
-      // Step limit while approaching within the search reach: the penetration a slave reaches
-      // is at most |v_n| dt (1 + 1/sqrt(s)), so dt <= beta t / (|v_n| (1 + 1/sqrt(s))) keeps
-      // it below beta t.
-      if (p.dt_factor > 0.0 && t > 0.0 && vn < 0.0) {
+      // The step limits below bind a slave that can reach its thickness within the coming step
+      // (at most p.dt long): its gap d - t is under |v_n| p.dt. One further out cannot touch
+      // in this step, and the next pass looks again. Limiting every approaching candidate
+      // made the step, and so the results, depend on the search reach (a slave 2 m away
+      // limited it when the skin was 2.5 m).
+      const bool arriving = vn < 0.0 && q.d - t < -vn * p.dt;
+      // Step limit while arriving: the penetration a slave reaches is at most
+      // |v_n| dt (1 + 1/sqrt(s)), so dt <= beta t / (|v_n| (1 + 1/sqrt(s))) keeps it below
+      // beta t.
+      if (p.dt_factor > 0.0 && t > 0.0 && arriving) {
         const Real lim = p.dt_factor * t / (-vn * (1.0 + 1.0 / std::sqrt(p.scale)));
         if (lim < dt_min.val) dt_min = ValLoc<Real>{lim, k};
       }
-      // Whatever the thickness: an approaching slave moves at most a quarter of a segment per
+      // Whatever the thickness: an arriving slave moves at most a quarter of a segment per
       // step, so from in front it cannot pass the depth at which it is dropped (half a segment)
       // within one step.
-      if (vn < 0.0) {
+      if (arriving) {
         const Real lim = 0.25 * q.size / -vn;
         if (lim < dt_min.val) dt_min = ValLoc<Real>{lim, k};
       }

@@ -349,6 +349,34 @@ TEST(Contact, CoulombFrictionStopsASlidingGrainAtTheAnalyticDistance) {
   EXPECT_NEAR(solver->particles().velocity()[0], 0.0, 1e-6);
 }
 
+// The search skin only decides how often candidates are gathered; what the contact does must
+// not depend on it. Regression: the step limits bound every approaching candidate, however far,
+// so a larger skin (a wider candidate set) gave smaller steps and another result (the
+// full-scale land mine bed with a 2.5 m skin). Here the grain starts 20 mm above the plate:
+// with a 50 mm skin it is a candidate from the start, with 0.2 mm only within half a face of it.
+TEST(Contact, ResultsDoNotDependOnTheSearchSkin) {
+  std::string hash[2];
+  int cycles[2];
+  const char* skins[2] = {"contact.grain_on_plate.skin=\"0.2 mm\"",
+                          "contact.grain_on_plate.skin=\"50 mm\""};
+  for (int i = 0; i < 2; ++i) {
+    io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/bounce_cor.toml");
+    deck.applyOverride(skins[i]);
+    deck.applyOverride("particles.0.min=[\"-0.5 mm\", \"-0.5 mm\", \"20 mm\"]");
+    deck.applyOverride("particles.0.max=[\"0.5 mm\", \"0.5 mm\", \"21 mm\"]");
+    deck.applyOverride("run.end_time=\"250 us\"");
+    deck.applyOverride("cor_probe.grain.max=[\"1 mm\", \"1 mm\", \"22 mm\"]");
+    const scene::Scene s = scene::buildScene(deck);
+    auto solver = test::makeTestSolver(s);
+    test::runToEnd(*solver);
+    hash[i] = solver->stateHash();
+    cycles[i] = static_cast<int>(solver->cycle());
+  }
+  std::printf("skin 0.2 mm: %d cycles, %s; skin 50 mm: %d cycles, %s\n", cycles[0], hash[0].c_str(),
+              cycles[1], hash[1].c_str());
+  EXPECT_EQ(hash[0], hash[1]);
+}
+
 TEST(Contact, CorSweepWritesRestitutionAgainstDamping) {
   namespace fs = std::filesystem;
   const fs::path out = test::scratchPath("ejecta_cor_sweep_test");
