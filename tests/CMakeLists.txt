@@ -124,6 +124,11 @@ ejecta_add_test(test_conversion_energy SOURCES validation/test_conversion_energy
 ejecta_add_test(test_landmine_findings SOURCES validation/test_landmine_findings.cpp LABELS validation)
 ejecta_add_test(test_landmine_phases SOURCES validation/test_landmine_phases.cpp LABELS validation)
 ejecta_add_test(test_landmine_containment SOURCES validation/test_landmine_containment.cpp LABELS validation)
+ejecta_add_test(test_landmine_full_scale SOURCES validation/test_landmine_full_scale.cpp THREADS 2
+                LABELS validation)
+ejecta_add_test(test_landmine_full_scale_slow SOURCES validation/test_landmine_full_scale.cpp
+                THREADS 2 LABELS "validation;slow")
+target_compile_definitions(test_landmine_full_scale_slow PRIVATE EJECTA_FULL_SCALE_SLOW)
 ejecta_add_test(test_landmine_fine SOURCES validation/test_landmine_fine.cpp THREADS 2 LABELS "validation;slow")
 ejecta_add_test(test_geostatic SOURCES verification/test_geostatic.cpp LABELS verification)
 ejecta_add_test(test_rubber_rings SOURCES validation/test_rubber_rings.cpp LABELS "validation;slow"
