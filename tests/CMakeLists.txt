@@ -124,6 +124,8 @@ ejecta_add_test(test_conversion_energy SOURCES validation/test_conversion_energy
 ejecta_add_test(test_landmine_findings SOURCES validation/test_landmine_findings.cpp LABELS validation)
 ejecta_add_test(test_landmine_phases SOURCES validation/test_landmine_phases.cpp LABELS validation)
 ejecta_add_test(test_landmine_containment SOURCES validation/test_landmine_containment.cpp LABELS validation)
+ejecta_add_test(test_landmine_momentum SOURCES validation/test_landmine_momentum.cpp
+                LABELS validation)
 ejecta_add_test(test_landmine_full_scale SOURCES validation/test_landmine_full_scale.cpp THREADS 2
                 LABELS validation)
 ejecta_add_test(test_landmine_full_scale_slow SOURCES validation/test_landmine_full_scale.cpp
@@ -140,6 +142,8 @@ ejecta_add_test(test_kernel_lint SOURCES unit/test_kernel_lint.cpp LABELS unit)
 ejecta_add_test(test_inversion SOURCES stability/test_inversion.cpp LABELS stability)
 target_link_libraries(test_inversion PRIVATE nlohmann_json::nlohmann_json)
 ejecta_add_test(test_health SOURCES stability/test_health.cpp LABELS stability)
+ejecta_add_test(test_stability_scenes SOURCES stability/test_stability_scenes.cpp THREADS 2
+                LABELS "stability;slow" TIMEOUT 1800)
 target_link_libraries(test_health PRIVATE nlohmann_json::nlohmann_json)
 ejecta_add_test(test_cli SOURCES unit/test_cli.cpp LABELS unit)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)

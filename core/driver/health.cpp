@@ -84,6 +84,7 @@ Index countFoldedElements(const HexState& H, const NodeState& nodes, Index* firs
 }
 
 bool HealthMonitor::stops(const std::string& name) const {
+  if (name == "energy_ratio_runaway") return true;  // [health] energy_ratio_stop
   const auto& l = s_.health.stop_on;
   return std::find(l.begin(), l.end(), name) != l.end() ||
          std::find(l.begin(), l.end(), "all") != l.end();
@@ -337,6 +338,14 @@ std::vector<HealthWarning> HealthMonitor::atSample(const Solver& solver,
     fire({"energy_ratio",
           "energy ratio " + fmt("%.4f", e.ratio) + " outside 1 +- " +
               fmt("%.3g", c.energy_ratio_band) + at(t),
+          t, cyc},
+         fresh);
+  if (c.energy_ratio_stop > 0.0 && !(std::fabs(e.ratio - 1.0) <= c.energy_ratio_stop))
+    fire({"energy_ratio_runaway",
+          "energy ratio " + fmt("%.4f", e.ratio) + " outside 1 +- " +
+              fmt("%.3g", c.energy_ratio_stop) +
+              " ([health] energy_ratio_stop): the run made or lost energy it cannot account for" +
+              at(t),
           t, cyc},
          fresh);
   // Hourglass work against the internal energy of the part (the worst part named).

@@ -270,7 +270,8 @@ class RunLoop {
       log_.line("WARNING [" + w.name + "] " + w.message);
       if (health_.stops(w.name))
         throw NumericalFailure(
-            "health check '" + w.name + "' stops the run ([health] stop_on): " + w.message,
+            "health check '" + w.name + "' stops the run" +
+                (w.name == "energy_ratio_runaway" ? ": " : " ([health] stop_on): ") + w.message,
             w.entity, w.part, w.time);
     }
   }

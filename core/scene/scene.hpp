@@ -35,6 +35,7 @@ struct RunConfig {
 
 /// Run-health checks (core/driver/health.hpp), named in warnings and in [health] stop_on.
 inline constexpr const char* kHealthChecks[] = {"energy_ratio",
+                                                "energy_ratio_runaway",
                                                 "hourglass_energy",
                                                 "negative_contact_energy",
                                                 "dropped_neighbor_pairs",
@@ -49,10 +50,13 @@ inline constexpr const char* kHealthChecks[] = {"energy_ratio",
 
 /// [health]: thresholds of the run-health checks and the ones that stop the run.
 struct HealthConfig {
-  Real energy_ratio_band = 0.05;     ///< |E ratio - 1| beyond this
-  Real hourglass_ratio = 0.10;       ///< a part's hourglass energy beyond this x its internal
-  Real negative_contact = 0.01;      ///< contact energy below -this x the largest |total energy|
-  Real step_collapse = 0.01;         ///< the step below this x the initial step
+  Real energy_ratio_band = 0.05;  ///< |E ratio - 1| beyond this
+  Real hourglass_ratio = 0.10;    ///< a part's hourglass energy beyond this x its internal
+  Real negative_contact = 0.01;   ///< contact energy below -this x the largest |total energy|
+  Real step_collapse = 0.01;      ///< the step below this x the initial step
+  /// |E ratio - 1| beyond this stops the run whatever stop_on says (0: never): a balance that
+  /// far off is no longer a result, and such runs ground on at steps of picoseconds.
+  Real energy_ratio_stop = 0.5;
   std::vector<std::string> stop_on;  ///< check names (or "all") that stop the run (exit 3)
 };
 

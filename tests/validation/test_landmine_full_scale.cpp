@@ -15,7 +15,6 @@
 namespace ejecta {
 namespace {
 
-
 scene::Scene fullScale(const std::string& end_time) {
   io::Deck deck =
       io::Deck::fromFile(test::sourceDir() + "/inputs/landmine/full_scale_saturated.toml");
@@ -65,16 +64,17 @@ TEST(LandMineFullScale, FiveMillisecondsWithTheGuidedPlate) {
   const auto& target = solver->contact().targets().at(0);
   Real impulse = 0.0;
   for (const auto& c : solver->contact().reports()) {
-    std::printf("contact '%s': impulse z %.5g N s, energy %.4g J (total %.4g J)\n",
-                c.name.c_str(), c.impulse[2], c.energy, e.total);
+    std::printf("contact '%s': impulse z %.5g N s, energy %.4g J (total %.4g J)\n", c.name.c_str(),
+                c.impulse[2], c.energy, e.total);
     EXPECT_GT(c.energy, -0.01 * std::fabs(e.total)) << c.name;
     if (c.name == "ejecta_on_plate") impulse = c.impulse[2];
   }
   const Real momentum = target.mass * target.V[2];
   const Real expected = impulse - target.mass * 9.81 * solver->time();
-  std::printf("5 ms: plate impulse %.5g N s (full model %.5g), plate momentum %.5g N s against "
-              "%.5g, energy ratio %.5f\n",
-              impulse, 4.0 * impulse, momentum, expected, e.ratio);
+  std::printf(
+      "5 ms: plate impulse %.5g N s (full model %.5g), plate momentum %.5g N s against "
+      "%.5g, energy ratio %.5f\n",
+      impulse, 4.0 * impulse, momentum, expected, e.ratio);
   EXPECT_GT(impulse, 0.0);
   EXPECT_NEAR(momentum, expected, 1e-3 * impulse);
 }

@@ -1,0 +1,179 @@
+/// \file
+/// Issue 16's stability cases on the land mine scenes' hard corners (slow tier): the coarsest
+/// bed, sand at 2 km/s onto a thin plate, a particle with no neighbours, a bed run ten times
+/// longer than its event, and all-SPH at NQ = 3. Each run must end at its end time with finite
+/// energies (checked every 20 cycles, so a NaN is caught where it appears) and an energy ratio
+/// within the band stated at the case; a run that cannot go on must stop with a
+/// NumericalFailure naming what failed (exit code 3 from the CLI, tests/stability/
+/// test_inversion.cpp). The inversion hard case itself is test_inversion (fast tier).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "core/diagnostics/numerical_failure.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace ejecta {
+namespace {
+
+struct Outcome {
+  Real ratio = 0, time = 0, total = 0;
+  std::int64_t cycles = 0;
+};
+
+/// Runs to the end, failing the test at the first cycle whose energies are not finite.
+Outcome runChecked(driver::Solver& solver) {
+  while (!solver.done()) {
+    solver.step();
+    if (solver.cycle() % 20 == 0) {
+      const auto e = solver.energies();
+      if (!std::isfinite(e.total) || !std::isfinite(e.kinetic) || !std::isfinite(e.internal)) {
+        ADD_FAILURE() << "non-finite energy at cycle " << solver.cycle()
+                      << ", t = " << solver.time();
+        break;
+      }
+    }
+  }
+  const auto e = solver.energies();
+  return {e.ratio, solver.time(), e.total, solver.cycle()};
+}
+
+Outcome runDeck(const std::string& path, const std::vector<std::string>& overrides) {
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/" + path);
+  for (const auto& o : overrides) deck.applyOverride(o);
+  const scene::Scene s = scene::buildScene(deck);
+  auto solver = test::makeTestSolver(s);
+  const Outcome r = runChecked(*solver);
+  std::printf("%s: %lld cycles to t = %.4e s, energy ratio %.6f\n", path.c_str(),
+              static_cast<long long>(r.cycles), r.time, r.ratio);
+  return r;
+}
+
+const char* kBed = "inputs/landmine/small_flat_plate.toml";
+const std::vector<std::string> kFast = {
+    "particles.0.velocity=[\"0 m/s\", \"0 m/s\", \"-2000 m/s\"]", "run.end_time=\"10 us\""};
+
+// The coarsest bed the generator allows for this charge: 8 mm core cells (one element through
+// the charge's height, one through the cap, the charge's radius one cell). The explosive's
+// particles (CSLH 8: h = 64 mm, 2 000 kg/m^3 expanded to ~200) meet soil particles with h of
+// 10 mm: the scenes' largest density and h ratios at the coarsest spacing. Band 1 %: the
+// 4 mm deck ends at 0.9977 (the burn phase's -0.23 %).
+TEST(StabilityScenes, CoarsestLandMineBed) {
+  const Outcome r = runDeck(kBed, {"mesh.1.core_size=\"8 mm\"", "mesh.1.max_size=\"16 mm\"",
+                                   "mesh.1.core_half_width=\"24 mm\"", "mesh.0.cells=[8, 8, 1]"});
+  EXPECT_NEAR(r.time, 100e-6, 1e-12);
+  EXPECT_NEAR(r.ratio, 1.0, 0.01);
+}
+
+// Sand particles at 2 km/s onto the clamped 2 mm steel plate (contact_plate.toml's block,
+// 300 m/s there): the contact's step limit and stiffness at 7x the speed. The block perforates
+// the plate. Without erosion a plate element inverts and the run must stop with a
+// NumericalFailure naming it (the CLI's exit code 3), its energies finite up to there.
+TEST(StabilityScenes, SandAt2kmPerSecondOntoAThinPlate) {
+  try {
+    runDeck("inputs/verification/contact_plate.toml", kFast);
+    ADD_FAILURE() << "the perforated plate's element did not stop the run";
+  } catch (const NumericalFailure& f) {
+    std::printf("without erosion: %s\n", f.what());
+    EXPECT_NE(std::string(f.what()).find("of part 'plate' inverted"), std::string::npos);
+  }
+}
+
+// The same impact with the plate eroding (erode_on_failure, and erosion at a step below 1 % of
+// the first: a crushed element stops the run by its step before it inverts). Known defect, not
+// fixed: the eroding contact then makes energy (the sand-on-plate contact -1.0e7 J by 9 us,
+// the energy ratio 3.8). Before [health] energy_ratio_stop such a run ground on at 5e-12 s
+// steps (ETA 30 min for 10 us); now it must stop with exit code 3 and name the check, with
+// nothing non-finite in its history. When the defect is fixed this case must complete within
+// 5 % instead (the 300 m/s deck ends within 0.6 %), and the assertion below flips.
+TEST(StabilityScenes, ErodingPlateUnder2kmPerSecondSandStopsOnTheEnergyRunaway) {
+  namespace fs = std::filesystem;
+  const fs::path out = test::scratchPath("ejecta_stability_eroding");
+  fs::remove_all(out);
+  std::vector<std::string> args = {"run",
+                                   test::sourceDir() + "/inputs/verification/contact_plate.toml",
+                                   "--out", out.string(), "--quiet"};
+  for (const std::string& o : kFast) args.insert(args.end(), {"--set", o});
+  for (const char* o :
+       {"part.plate.erode_on_failure=true", "part.plate.erosion={min_time_step=\"1.5 ns\"}"})
+    args.insert(args.end(), {"--set", o});
+  const test::CliResult r = test::runCli(args);
+  std::printf("eroding plate: exit %d: %s\n", r.code, r.err.c_str());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("energy_ratio_runaway"), std::string::npos);
+  std::ifstream glstat(out / "glstat.csv");
+  std::string line;
+  int rows = 0;
+  while (std::getline(glstat, line)) {
+    ++rows;
+    EXPECT_EQ(line.find("nan"), std::string::npos) << line;
+    EXPECT_EQ(line.find("inf"), std::string::npos) << line;
+  }
+  EXPECT_GT(rows, 5);
+  fs::remove_all(out);
+}
+
+// One SPH particle in vacuum: no neighbour, its own kernel the only term in its density. It
+// must fly at constant velocity with its density and energy unchanged (exact: nothing acts on
+// it), and the step must stay finite (its own sound speed and h bound it).
+TEST(StabilityScenes, ParticleWithNoNeighbours) {
+  const scene::Scene s = test::sceneFromString(R"([run]
+end_time = "100 us"
+[[material]]
+name = "sand"
+model = "elastic"
+density = "1600 kg/m^3"
+youngs_modulus = "100 MPa"
+poisson_ratio = 0.3
+[[part]]
+name = "grain"
+material = "sand"
+[[particles]]
+part = "grain"
+generator = "box"
+min = [0, 0, 0]
+max = ["1 mm", "1 mm", "1 mm"]
+cells = [1, 1, 1]
+velocity = ["10 m/s", "0 m/s", "-20 m/s"]
+)");
+  auto solver = test::makeTestSolver(s);
+  const Real rho0 = solver->particles().density()[0];
+  const Outcome r = runChecked(*solver);
+  std::printf("lone particle: %lld cycles, v = (%.6g, %.6g), rho %.6g of %.6g\n",
+              static_cast<long long>(r.cycles), solver->particles().velocity()[0],
+              solver->particles().velocity()[2], solver->particles().density()[0], rho0);
+  EXPECT_NEAR(r.time, 100e-6, 1e-12);
+  EXPECT_EQ(solver->particles().velocity()[0], 10.0);
+  EXPECT_EQ(solver->particles().velocity()[2], -20.0);
+  EXPECT_EQ(solver->particles().density()[0], rho0);
+  EXPECT_EQ(r.ratio, 1.0);
+}
+
+// The bed run to 1 ms, ten times its 100 us event, for energy drift: the gas vents and the
+// ejecta fly (phase 3 per particle by expansion, as the study's runs). Band 1 %, the same as
+// at 100 us: drift beyond it would be growth, not the burn phase.
+TEST(StabilityScenes, LandMineBedTenTimesItsEvent) {
+  const Outcome r = runDeck(kBed, {"run.end_time=\"1 ms\"", "sph.dead={expansion=1000}",
+                                   "output.field_interval=\"0 s\""});
+  EXPECT_NEAR(r.time, 1e-3, 1e-12);
+  EXPECT_NEAR(r.ratio, 1.0, 0.01);
+}
+
+// All-SPH at NQ = 3: every element of the bed and charge is 27 particles from t = 0 (the
+// densest particle packing the schema makes), to 30 us. Band 3 %: the all-SPH deck at NQ = 1
+// ends at 0.9964 (test_landmine_findings).
+TEST(StabilityScenes, AllSphAtNq3) {
+  const Outcome r = runDeck(kBed, {"run.method=\"sph\"", "run.end_time=\"30 us\"",
+                                   "part.soil.conversion={nq = 3, principal_strain = 0.25}",
+                                   "part.charge.conversion={nq = 3, failure_time = \"10.5 us\"}"});
+  EXPECT_NEAR(r.time, 30e-6, 1e-12);
+  EXPECT_NEAR(r.ratio, 1.0, 0.03);
+}
+
+}  // namespace
+}  // namespace ejecta
