@@ -54,9 +54,10 @@ struct HealthConfig {
   Real hourglass_ratio = 0.10;    ///< a part's hourglass energy beyond this x its internal
   Real negative_contact = 0.01;   ///< contact energy below -this x the largest |total energy|
   Real step_collapse = 0.01;      ///< the step below this x the initial step
-  /// |E ratio - 1| beyond this stops the run whatever stop_on says (0: never): a balance that
-  /// far off is no longer a result, and such runs ground on at steps of picoseconds.
-  Real energy_ratio_stop = 0.5;
+  /// |E ratio - 1| beyond this stops the run whatever stop_on says (0: never): ten times the
+  /// initial energy made or lost is a runaway, not a modelling error, and such runs ground on
+  /// at steps of picoseconds.
+  Real energy_ratio_stop = 10.0;
   std::vector<std::string> stop_on;  ///< check names (or "all") that stop the run (exit 3)
 };
 
