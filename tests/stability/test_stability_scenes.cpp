@@ -167,18 +167,22 @@ TEST(StabilityScenes, LandMineBedTenTimesItsEvent) {
 }
 
 // All-SPH at NQ = 3: every element of the bed and charge is 27 particles from t = 0 (the
-// densest particle packing the schema makes; 29,592 particles), to 30 us (about 8 min on 2
-// cores). Band 5 %, the health monitor's warning band. Measured +3.85 %, where all-SPH at
-// NQ = 1 ends at -0.36 % (test_landmine_findings): the NQ = 3 run gains energy. Not yet
-// explained; the neighbour budget (memory 2000, with 27 times the CSLH-8 charge particles)
-// is the first suspect: dropped pairs are one-sided and gained 3.5 % on the NQ = 1 deck at a
-// budget of 250 (docs/user/landmine.md §3).
+// densest particle packing the schema makes; 29,592 particles), to 10 us. With the deck's
+// neighbour budget (memory 2000) the run drops 5.2 million pairs at its first build, and the
+// dropped pairs are one-sided: energy ratio 1.0339 by 6 us and 1.0385 by 30 us. With
+// memory 8000 (max 7,346 listed) it is 0.9984 at 6 us: the budget, not the method. So the case
+// runs with 8000; band 1 %, the hybrid deck's (its burn phase alone takes 0.23 %). Generating
+// 27 particles in each distorted element of the butterfly bed also puts 507 pairs closer than
+// half their spacing (the coincident_particles warning), which the run survives.
 TEST(StabilityScenes, AllSphAtNq3) {
-  const Outcome r = runDeck(kBed, {"run.method=\"sph\"", "run.end_time=\"30 us\"",
-                                   "part.soil.conversion={nq = 3, principal_strain = 0.25}",
-                                   "part.charge.conversion={nq = 3, failure_time = \"10.5 us\"}"});
-  EXPECT_NEAR(r.time, 30e-6, 1e-12);
-  EXPECT_NEAR(r.ratio, 1.0, 0.05);
+  const Outcome r =
+      runDeck(kBed, {"run.method=\"sph\"", "run.end_time=\"10 us\"",
+                     "part.soil.conversion={nq = 3, principal_strain = 0.25}",
+                     "part.charge.conversion={nq = 3, failure_time = \"10.5 us\"}",
+                     "part.soil.sph={gradient_correction = true, memory = 8000}",
+                     "part.charge.sph={cslh = 8, gradient_correction = true, memory = 8000}"});
+  EXPECT_NEAR(r.time, 10e-6, 1e-12);
+  EXPECT_NEAR(r.ratio, 1.0, 0.01);
 }
 
 }  // namespace
