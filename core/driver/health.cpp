@@ -387,7 +387,12 @@ std::vector<HealthWarning> HealthMonitor::atSample(const Solver& solver,
       solver.neighbors().stats().overflow > 0)
     fire({"dropped_neighbor_pairs",
           std::to_string(solver.neighbors().stats().overflow) +
-              " neighbour pair(s) dropped by the per-particle budget (sph memory)" + at(t),
+              " neighbour pair(s) dropped by the per-particle budget (sph memory; the longest "
+              "list wanted " +
+              std::to_string(solver.neighbors().stats().max_wanted) +
+              " entries: a memory of at least that drops none; dropped pairs are one-sided and "
+              "make energy)" +
+              at(t),
           t, cyc},
          fresh);
   const Real dt0 = solver.state().clock.dt_initial;

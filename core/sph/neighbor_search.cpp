@@ -109,6 +109,7 @@ namespace {
 struct ListStats {
   std::int64_t pairs = 0, overflow = 0;
   Index max_count = 0;
+  Index max_wanted = 0;  ///< largest kept + dropped: the budget that would drop nothing
 };
 struct ListStatsReducer {
   using value_type = ListStats;
@@ -117,6 +118,7 @@ struct ListStatsReducer {
   static void join(ListStats& a, const ListStats& b) {
     a.pairs += b.pairs, a.overflow += b.overflow;
     a.max_count = b.max_count > a.max_count ? b.max_count : a.max_count;
+    a.max_wanted = b.max_wanted > a.max_wanted ? b.max_wanted : a.max_wanted;
   }
 };
 
@@ -172,12 +174,15 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
       [=](Index i, ListStats& a) {
         a.pairs += count[i], a.overflow += overflow[i];
         a.max_count = count[i] > a.max_count ? count[i] : a.max_count;
+        const Index wanted = count[i] + overflow[i];
+        a.max_wanted = wanted > a.max_wanted ? wanted : a.max_wanted;
       },
       ListStatsReducer{ls});
   stats_.particles = n;
   stats_.pairs = ls.pairs;
   stats_.overflow = ls.overflow;
   stats_.max_count = ls.max_count;
+  stats_.max_wanted = std::max(stats_.max_wanted, ls.max_wanted);
   stats_.levels = n_levels_;
   ++stats_.builds;
 }

@@ -16,6 +16,9 @@ struct NeighborStats {
   std::int64_t pairs = 0;     ///< sum of kept list lengths
   std::int64_t overflow = 0;  ///< candidates dropped by the budgets
   Index max_count = 0;
+  /// The longest list any build wanted (kept + dropped) since the start: the budget
+  /// (sph.memory) that would have dropped nothing.
+  Index max_wanted = 0;
   int levels = 0;
   std::int64_t builds = 0;
 };

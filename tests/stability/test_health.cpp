@@ -79,7 +79,21 @@ TEST(Health, DroppedNeighbourPairs) {
   const DeckRun r = runDeck("sph_impact.toml",
                             {"run.end_time=\"2 us\"", "part.left.sph={ memory = 1 }"}, "memory");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_FALSE(warning(r, "dropped_neighbor_pairs").is_null()) << r.summary["warnings"].dump();
+  ASSERT_FALSE(warning(r, "dropped_neighbor_pairs").is_null()) << r.summary["warnings"].dump();
+  // The warning names the budget that would have dropped nothing (the all-SPH NQ 3 land mine
+  // dropped 5.2 M pairs with no hint of the 7,346 it wanted); that budget drops none.
+  const std::string msg = warning(r, "dropped_neighbor_pairs")["message"];
+  const std::string key = "the longest list wanted ";
+  const std::size_t at = msg.find(key);
+  ASSERT_NE(at, std::string::npos) << msg;
+  const int wanted = std::stoi(msg.substr(at + key.size()));
+  EXPECT_GT(wanted, 1);
+  const DeckRun enough = runDeck(
+      "sph_impact.toml",
+      {"run.end_time=\"2 us\"", "part.left.sph={ memory = " + std::to_string(wanted) + " }"},
+      "memory_enough");
+  ASSERT_EQ(enough.code, 0) << enough.err;
+  EXPECT_TRUE(warning(enough, "dropped_neighbor_pairs").is_null()) << msg;
 }
 
 TEST(Health, ParticlesOutsideThePeriodicBox) {
