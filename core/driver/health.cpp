@@ -83,11 +83,17 @@ Index countFoldedElements(const HexState& H, const NodeState& nodes, Index* firs
   return folded;
 }
 
-bool HealthMonitor::stops(const std::string& name) const {
-  if (name == "energy_ratio_runaway") return true;  // [health] energy_ratio_stop
+namespace {
+/// [health] energy_ratio_stop's check: it stops the run whatever stop_on says.
+constexpr const char* kRunaway = "energy_ratio_runaway";
+}  // namespace
+
+std::string HealthMonitor::stopReason(const std::string& name) const {
+  if (name == kRunaway) return ":";
   const auto& l = s_.health.stop_on;
-  return std::find(l.begin(), l.end(), name) != l.end() ||
-         std::find(l.begin(), l.end(), "all") != l.end();
+  const bool listed = std::find(l.begin(), l.end(), name) != l.end() ||
+                      std::find(l.begin(), l.end(), "all") != l.end();
+  return listed ? " ([health] stop_on):" : "";
 }
 
 void HealthMonitor::fire(HealthWarning w, std::vector<HealthWarning>& fresh) {
@@ -341,7 +347,7 @@ std::vector<HealthWarning> HealthMonitor::atSample(const Solver& solver,
           t, cyc},
          fresh);
   if (c.energy_ratio_stop > 0.0 && !(std::fabs(e.ratio - 1.0) <= c.energy_ratio_stop))
-    fire({"energy_ratio_runaway",
+    fire({kRunaway,
           "energy ratio " + fmt("%.4f", e.ratio) + " outside 1 +- " +
               fmt("%.3g", c.energy_ratio_stop) +
               " ([health] energy_ratio_stop): the run made or lost energy it cannot account for" +

@@ -27,8 +27,10 @@ class HealthMonitor {
   /// Checks at a history sample; returns the warnings first seen.
   std::vector<HealthWarning> atSample(const Solver& solver, const io::HistoryRow& row);
   const std::vector<HealthWarning>& warnings() const { return warnings_; }
-  /// [health] stop_on names this check (or "all").
-  bool stops(const std::string& name) const;
+  /// Why this check stops the run, to follow "stops the run" in the failure's message (empty:
+  /// it does not stop): `stop_on` names it (or "all"), or it is the energy runaway, which
+  /// always stops (its own message names energy_ratio_stop).
+  std::string stopReason(const std::string& name) const;
 
  private:
   /// Records a firing; a check is reported (returned) only the first time.

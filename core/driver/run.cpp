@@ -268,11 +268,11 @@ class RunLoop {
   void report(const std::vector<HealthWarning>& fresh) {
     for (const HealthWarning& w : fresh) {
       log_.line("WARNING [" + w.name + "] " + w.message);
-      if (health_.stops(w.name))
+      const std::string why = health_.stopReason(w.name);
+      if (!why.empty())
         throw NumericalFailure(
-            "health check '" + w.name + "' stops the run" +
-                (w.name == "energy_ratio_runaway" ? ": " : " ([health] stop_on): ") + w.message,
-            w.entity, w.part, w.time);
+            "health check '" + w.name + "' stops the run" + why + " " + w.message, w.entity, w.part,
+            w.time);
     }
   }
 

@@ -90,9 +90,9 @@ void readHealth(io::DeckTable& root, Scene& s) {
   c.hourglass_ratio = positive("hourglass_ratio", c.hourglass_ratio);
   c.negative_contact = positive("negative_contact_energy", c.negative_contact);
   c.step_collapse = positive("step_collapse", c.step_collapse);
+  if (c.step_collapse >= 1.0) h->error("step_collapse", "must lie in (0, 1)");
   c.energy_ratio_stop = h->number("energy_ratio_stop", c.energy_ratio_stop);
   if (!(c.energy_ratio_stop >= 0.0)) h->error("energy_ratio_stop", "must be 0 (never) or positive");
-  if (c.step_collapse >= 1.0) h->error("step_collapse", "must lie in (0, 1)");
   if (h->has("stop_on")) {
     std::vector<std::string> known(std::begin(kHealthChecks), std::end(kHealthChecks));
     known.push_back("all");

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/support/decks.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace ejecta {
@@ -101,26 +102,8 @@ TEST(Inversion, StepBelowTheFloorIsANumericalFailure) {
 // energy from the start (m v^2 overflows; m and v^2 do not). Speeds beyond light's are refused
 // by the reader, so the overflow comes from the mass here.
 TEST(Inversion, NonFiniteEnergyIsANumericalFailure) {
-  const std::string deck = R"([run]
-end_time = "1 us"
-max_cycles = 100000
-[[material]]
-name = "sand"
-model = "elastic"
-density = "1600 kg/m^3"
-youngs_modulus = "200 MPa"
-poisson_ratio = 0.3
-[[part]]
-name = "grain"
-material = "sand"
-[[particles]]
-part = "grain"
-generator = "box"
-min = [0, 0, 0]
-max = ["1e100 m", "1e100 m", "1e100 m"]
-cells = [1, 1, 1]
-velocity = ["2 km/s", "0 m/s", "0 m/s"]
-)";
+  const std::string deck = test::oneParticleDeck(
+      "1 us", "200 MPa", "1e100 m", "\"2 km/s\", \"0 m/s\", \"0 m/s\"", "max_cycles = 100000\n");
   const CrushRun r = runCrush(deck, "nonfinite");
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("the kinetic energy is inf"), std::string::npos) << r.err;

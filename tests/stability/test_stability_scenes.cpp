@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/diagnostics/numerical_failure.hpp"
+#include "tests/support/decks.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace ejecta {
@@ -124,25 +125,8 @@ TEST(StabilityScenes, ErodingPlateUnder2kmPerSecondSandStopsOnTheEnergyRunaway) 
 // must fly at constant velocity with its density and energy unchanged (exact: nothing acts on
 // it), and the step must stay finite (its own sound speed and h bound it).
 TEST(StabilityScenes, ParticleWithNoNeighbours) {
-  const scene::Scene s = test::sceneFromString(R"([run]
-end_time = "100 us"
-[[material]]
-name = "sand"
-model = "elastic"
-density = "1600 kg/m^3"
-youngs_modulus = "100 MPa"
-poisson_ratio = 0.3
-[[part]]
-name = "grain"
-material = "sand"
-[[particles]]
-part = "grain"
-generator = "box"
-min = [0, 0, 0]
-max = ["1 mm", "1 mm", "1 mm"]
-cells = [1, 1, 1]
-velocity = ["10 m/s", "0 m/s", "-20 m/s"]
-)");
+  const scene::Scene s = test::sceneFromString(
+      test::oneParticleDeck("100 us", "100 MPa", "1 mm", "\"10 m/s\", \"0 m/s\", \"-20 m/s\""));
   auto solver = test::makeTestSolver(s);
   const Real rho0 = solver->particles().density()[0];
   const Outcome r = runChecked(*solver);

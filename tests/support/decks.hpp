@@ -42,4 +42,22 @@ inline std::string columnDeck(const std::string& material_toml, const std::strin
   return d.str();
 }
 
+/// One SPH particle of elastic sand (1600 kg/m^3, Poisson 0.3, part "grain") filling the cube
+/// [0, size]^3, thrown at `velocity` (three quantities, TOML array body); `run_extra` goes into
+/// [run] after the end time.
+inline std::string oneParticleDeck(const std::string& end_time, const std::string& youngs_modulus,
+                                   const std::string& size, const std::string& velocity,
+                                   const std::string& run_extra = "") {
+  std::ostringstream d;
+  d << "[run]\nend_time = \"" << end_time << "\"\n"
+    << run_extra
+    << "[[material]]\nname = \"sand\"\nmodel = \"elastic\"\ndensity = \"1600 kg/m^3\"\n"
+    << "youngs_modulus = \"" << youngs_modulus << "\"\npoisson_ratio = 0.3\n"
+    << "[[part]]\nname = \"grain\"\nmaterial = \"sand\"\n"
+    << "[[particles]]\npart = \"grain\"\ngenerator = \"box\"\nmin = [0, 0, 0]\n"
+    << "max = [\"" << size << "\", \"" << size << "\", \"" << size << "\"]\n"
+    << "cells = [1, 1, 1]\nvelocity = [" << velocity << "]\n";
+  return d.str();
+}
+
 }  // namespace ejecta::test
