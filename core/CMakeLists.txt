@@ -40,6 +40,7 @@ add_library(ejecta_core
   parallel/comm.cpp
   parallel/decomposition.cpp
   parallel/halo.cpp
+  parallel/particle_halo.cpp
   parallel/distributed_solver.cpp
   parallel/distributed_run.cpp
   parallel/rank_archive.cpp

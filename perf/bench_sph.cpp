@@ -91,10 +91,10 @@ void BM_NeighborBuild(benchmark::State& state) {
   // One build first: the lists and grids are allocated once in a run and rebuilt into (the
   // timed builds are those rebuilds, not the first touch of fresh memory).
   search.build<DefaultExecutionSpace>(P.position(), P.smoothingLength(), P.part(), P.status(),
-                                      memory, 0.4 * 1.2e-3, none);
+                                      P.globalId(), memory, 0.4 * 1.2e-3, none);
   for (auto _ : state)
     search.build<DefaultExecutionSpace>(P.position(), P.smoothingLength(), P.part(), P.status(),
-                                        memory, 0.4 * 1.2e-3, none);
+                                        P.globalId(), memory, 0.4 * 1.2e-3, none);
   state.counters["ns_per_particle"] =
       benchmark::Counter(double(state.iterations()) * double(P.size()) * 1e-9,
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <utility>
 
 #include "backends/parallel.hpp"
@@ -62,7 +63,7 @@ Energies computeEnergies(const State& s, const EnergySources& src) {
     const auto status = P.status().cview();
     Real ke = 0.0, ie = 0.0;
     parallel_reduce<Exec>(
-        "ejecta::diagnostics::particle_kinetic_energy", P.all(),
+        "ejecta::diagnostics::particle_kinetic_energy", P.owned(),
         [=](Index i, Real& sum) {
           const Real m = status[i] == kParticleBonded ? 0.0 : pm[i];
           sum += 0.5 * m *
@@ -71,7 +72,7 @@ Energies computeEnergies(const State& s, const EnergySources& src) {
         },
         Sum<Real>(ke));
     parallel_reduce<Exec>(
-        "ejecta::diagnostics::particle_internal_energy", P.all(),
+        "ejecta::diagnostics::particle_internal_energy", P.owned(),
         [=](Index i, Real& sum) { sum += (status[i] == kParticleBonded ? 0.0 : pm[i]) * pe[i]; },
         Sum<Real>(ie));
     en.kinetic += ke;
@@ -134,7 +135,9 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
   const auto pv = P.velocity().cview();
   const auto pe = P.energy().cview();
   const auto status = P.status().cview();
-  for (const ParticleGroup& grp : P.groups()) {
+  for (std::size_t g = 0; g < P.groups().size(); ++g) {
+    if (!P.ownedGroup(g)) continue;  // a rank's ghosts: their owner counts them
+    const ParticleGroup& grp = P.groups()[g];
     PartSums ps;
     parallel_reduce<Exec>(
         "ejecta::diagnostics::particle_part_sums", grp.range,
@@ -160,6 +163,15 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
   return out;
 }
 
+/// Rows `order` of a (stride values per row), in that order.
+static std::vector<Real> byOrder(const Real* a, const std::vector<Index>& order, int stride) {
+  std::vector<Real> out;
+  out.reserve(order.size() * static_cast<std::size_t>(stride));
+  for (const Index i : order)
+    for (int c = 0; c < stride; ++c) out.push_back(a[static_cast<std::size_t>(stride * i + c)]);
+  return out;
+}
+
 std::string hashReals(std::initializer_list<std::pair<const Real*, std::size_t>> arrays) {
   std::uint64_t h = scene::fnv1a(nullptr, 0);
   for (const auto& [data, n] : arrays) h = scene::fnv1a(data, n * sizeof(Real), h);
@@ -170,10 +182,17 @@ std::string stateHash(const State& s) {
   const ParticleState& P = s.particles;
   const auto x = hostRead(s.nodes.position()), v = hostRead(s.nodes.velocity());
   const auto stress = hostRead(s.hexes.stress());
-  const auto px = hostRead(P.position()), pv = hostRead(P.velocity()), ps = hostRead(P.stress());
   auto at = [](const auto& m) { return std::pair<const Real*, std::size_t>{m.data(), m.size()}; };
-  if (P.size() > 0) return hashReals({at(x), at(v), at(stress), at(px), at(pv), at(ps)});
-  return hashReals({at(x), at(v), at(stress)});
+  if (P.size() == 0) return hashReals({at(x), at(v), at(stress)});
+  // Particles by global id: the storage order (re-sorts, a rank's share) does not count.
+  const auto gid = hostRead(P.globalId());
+  std::vector<Index> order(static_cast<std::size_t>(P.ownedCount()));
+  std::iota(order.begin(), order.end(), Index(0));
+  std::sort(order.begin(), order.end(), [&](Index a, Index b) { return gid[a] < gid[b]; });
+  const std::vector<Real> px = byOrder(hostRead(P.position()).data(), order, 3),
+                          pv = byOrder(hostRead(P.velocity()).data(), order, 3),
+                          ps = byOrder(hostRead(P.stress()).data(), order, 6);
+  return hashReals({at(x), at(v), at(stress), at(px), at(pv), at(ps)});
 }
 
 namespace {

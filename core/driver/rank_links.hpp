@@ -6,6 +6,7 @@
 
 #include "core/driver/step_control.hpp"
 #include "core/fields/state.hpp"
+#include "core/sph/particle_links.hpp"
 
 namespace ejecta::driver {
 
@@ -17,6 +18,8 @@ class RankLinks {
   /// The smallest of every rank's step limit (ties: the lowest global id), in place. A rank
   /// that does not hold the limiting entity gets kind Remote.
   virtual void reduceStep(StepLimit& limit, const State& st) = 0;
+  /// The SPH particles' links (none: the run has no particles).
+  virtual sph::ParticleLinks* particleLinks() { return nullptr; }
 };
 
 }  // namespace ejecta::driver

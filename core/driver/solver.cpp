@@ -162,7 +162,7 @@ class SolverImpl final : public Solver {
     conversion_.setup(s, state_);
     if (plan_.uses(scene::kSystemSph)) {
       conversion_.addBonded(state_);
-      sph_.setup(s, state_);
+      sph_.setup(s, state_, links_ ? links_->particleLinks() : nullptr);
     }
     if (plan_.uses(scene::kSystemContact))
       contact_.setup(s, state_.nodes, state_.particles, target_mass);
@@ -193,7 +193,11 @@ class SolverImpl final : public Solver {
     work += sph::integrateParticles<Exec>(state_, contact_.particleForces(), periodic_, mirror_,
                                           gravity(), dt_avg, dt);
     if (contact) contact_.endStep<Exec>(state_.nodes, state_.particles, dt_avg);
-    if (links_) links_->updateGhostNodes(state_.nodes);
+    if (links_) {
+      links_->updateGhostNodes(state_.nodes);
+      if (sph::ParticleLinks* p = links_->particleLinks())
+        p->refresh(state_.particles, sph::ParticleLinks::Fields::Motion);
+    }
     c.time += dt;
     enterPhase(plan_.at(c.time));
     computeForces(dt);
@@ -302,7 +306,10 @@ class SolverImpl final : public Solver {
         contact_.elementsEroded(state_.hexes, state_.nodes);
     }
     // (after conversion: particles born in this pass take part in it)
-    const bool sph_runs = running(scene::kSystemSph) && state_.particles.size() > 0;
+    // (a rank of a distributed run that holds no particle now still takes part: the upkeep and
+    // the refreshes are collective)
+    const bool sph_runs = running(scene::kSystemSph) &&
+                          (state_.particles.size() > 0 || (links_ && links_->particleLinks()));
     if (sph_runs) {
       // A re-sort: contact's slaves keep their held records (they follow the particles).
       if (sph_.maintainNeighbors(state_, dt))

@@ -77,7 +77,9 @@ class ParticleState : public fields::FieldSet<ParticleState> {
     fields::permuteFields(*this, order);
     rebuildGroups();
   }
-  void rebuildGroups() { groups_ = fields::groupsByPart<ParticleGroup>(part_, size()); }
+  void rebuildGroups() { groups_ = fields::groupsByPart<ParticleGroup>(part_, size(), n_owned_); }
+  /// Whether group g holds owned particles (a rank's ghost groups come after its owned ones).
+  bool ownedGroup(std::size_t g) const { return groups_[g].range.begin < n_owned_; }
 
   Index size() const { return n_owned_ + n_ghost_; }
   /// Particles with status `st` (ParticleStatus).

@@ -121,7 +121,8 @@ std::vector<std::string> bannerLines(const scene::Scene& s, const State& st, con
 void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, const RunFacts& f,
                   const RunOutcome& o) {
   const Index ne = f.ranks ? f.ranks->elements : st.hexes.size();
-  const Index nn = f.ranks ? f.ranks->nodes : st.nodes.size(), np = st.particles.size();
+  const Index nn = f.ranks ? f.ranks->nodes : st.nodes.size();
+  const Index np = f.ranks ? f.ranks->particles : st.particles.size();
   nlohmann::json j;
   j["status"] = o.status;
   if (!o.restarted_from.empty()) j["restarted_from"] = o.restarted_from;
@@ -145,6 +146,12 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
                         {"reduction_time_s", f.ranks->reduce_s},
                         {"max_ghost_nodes", f.ranks->max_ghost_nodes},
                         {"element_imbalance", f.ranks->imbalance}};
+  if (f.ranks && f.ranks->particles > 0)
+    j["distributed"].update({{"particle_decomposition", "bisection regions, owner at list builds"},
+                             {"particle_halo_time_s", f.ranks->particle_halo_s},
+                             {"max_ghost_particles", f.ranks->max_ghost_particles},
+                             {"migrated_particles", f.ranks->migrated},
+                             {"particle_imbalance", f.ranks->particle_imbalance}});
   if (!s.symmetry.empty()) {
     nlohmann::json planes = nlohmann::json::array();
     for (const scene::SymmetryPlane& p : s.symmetry)
@@ -231,7 +238,7 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
   bound(st.nodes.position(), st.nodes.size());
   bound(st.particles.position(), st.particles.size());
   if (f.ranks) lo = f.ranks->lo, hi = f.ranks->hi;  // the state is one rank's piece
-  if (nn + st.particles.size() > 0)
+  if (nn + np > 0)
     j["final_bounding_box_m"] = {{"min", lo}, {"max", hi}};
   else
     j["final_bounding_box_m"] = nullptr;

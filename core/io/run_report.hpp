@@ -44,6 +44,12 @@ struct RunFacts {
     double halo_s = 0, reduce_s = 0;
     Index max_ghost_nodes = 0;
     double imbalance = 1;  ///< largest / mean local (owned + ghost) element count
+    /// SPH particles in the model; per rank at most this many ghosts at the end; particles that
+    /// changed owner at list builds; the particle halo's time on the slowest rank; largest /
+    /// mean owned particle count at the end.
+    Index particles = 0, max_ghost_particles = 0;
+    std::int64_t migrated = 0;
+    double particle_halo_s = 0, particle_imbalance = 1;
     std::array<Real, 3> lo{0, 0, 0}, hi{0, 0, 0};  ///< the model's final bounding box (m)
   };
   std::optional<Ranks> ranks;

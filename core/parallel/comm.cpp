@@ -66,6 +66,11 @@ Real Comm::min(Real v) const {
   return v;
 }
 
+void Comm::max(Real* v, int n) const {
+  if (size_ == 1) return;
+  MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MAX, comm());
+}
+
 void Comm::sum(Real* v, int n) const {
   if (size_ == 1) return;
   // Gathered and added in rank order on every rank: MPI_Allreduce's order is the library's.
@@ -112,6 +117,13 @@ std::vector<std::int64_t> Comm::allGather(const std::vector<std::int64_t>& mine,
   MPI_Allgatherv(mine.data(), n, MPI_INT64_T, all.data(), counts.data(), displ.data(), MPI_INT64_T,
                  comm());
   if (counts_out) *counts_out = counts;
+  return all;
+}
+
+std::vector<Real> Comm::allGather(const std::vector<Real>& mine) const {
+  const int n = static_cast<int>(mine.size());
+  std::vector<Real> all(static_cast<std::size_t>(n) * static_cast<std::size_t>(size_));
+  MPI_Allgather(mine.data(), n, MPI_DOUBLE, all.data(), n, MPI_DOUBLE, comm());
   return all;
 }
 
@@ -197,6 +209,7 @@ Real Comm::min(Real v) const {
   return v;
 }
 void Comm::sum(Real*, int) const {}
+void Comm::max(Real*, int) const {}
 std::int64_t Comm::sum(std::int64_t v) const {
   return v;
 }
@@ -209,6 +222,9 @@ std::pair<Real, std::int64_t> Comm::minLoc(Real v, std::int64_t id) const {
 std::vector<std::int64_t> Comm::allGather(const std::vector<std::int64_t>& mine,
                                           std::vector<int>* counts) const {
   if (counts) *counts = {static_cast<int>(mine.size())};
+  return mine;
+}
+std::vector<Real> Comm::allGather(const std::vector<Real>& mine) const {
   return mine;
 }
 std::vector<std::vector<std::int64_t>> Comm::allToAll(

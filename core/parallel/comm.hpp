@@ -35,6 +35,8 @@ class Comm {
 
   Real min(Real v) const;
   Real max(Real v) const { return -min(-v); }
+  /// In place, element by element (a max is exact in any order).
+  void max(Real* v, int n) const;
   /// In-place sums over the ranks (rank order: the same bits for one rank count; across rank
   /// counts they differ in the last bits, see docs/scaling.md).
   void sum(Real* v, int n) const;
@@ -47,6 +49,8 @@ class Comm {
   /// Every rank's `mine` to every rank, concatenated in rank order; counts per rank in `counts`.
   std::vector<std::int64_t> allGather(const std::vector<std::int64_t>& mine,
                                       std::vector<int>* counts = nullptr) const;
+  /// Every rank's `mine` (the same length on every rank) to every rank, in rank order.
+  std::vector<Real> allGather(const std::vector<Real>& mine) const;
   /// Rank r's send[r] to rank r; returns what each rank sent here, by rank.
   std::vector<std::vector<std::int64_t>> allToAll(
       const std::vector<std::vector<std::int64_t>>& send) const;

@@ -54,6 +54,74 @@ void bisectRange(const std::vector<Real>& x, const std::vector<Real>& w, bool un
 
 }  // namespace
 
+namespace {
+
+/// The region node for idx[begin, end) split among `parts` ranks from `first`; returns its index.
+int regionNode(const std::vector<Real>& x, std::vector<Index>& idx, std::size_t begin,
+               std::size_t end, int first, int parts, Regions& r) {
+  const int k = static_cast<int>(r.nodes.size());
+  r.nodes.push_back({});
+  if (parts == 1) {
+    r.nodes[k].rank = first;
+    return k;
+  }
+  Real lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  if (end > begin)
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::numeric_limits<Real>::max(), hi[a] = std::numeric_limits<Real>::lowest();
+      for (std::size_t q = begin; q < end; ++q) {
+        lo[a] = std::min(lo[a], x[3 * idx[q] + a]);
+        hi[a] = std::max(hi[a], x[3 * idx[q] + a]);
+      }
+    }
+  int axis = 0;
+  for (int a = 1; a < 3; ++a)
+    if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
+  const auto first_it = idx.begin() + static_cast<std::ptrdiff_t>(begin);
+  const auto end_it = idx.begin() + static_cast<std::ptrdiff_t>(end);
+  std::sort(first_it, end_it, [&](Index p, Index q) {
+    const Real xp = x[3 * p + axis], xq = x[3 * q + axis];
+    return xp != xq ? xp < xq : p < q;
+  });
+  const int left = parts / 2;
+  const auto c = [&](std::size_t q) { return x[3 * idx[q] + axis]; };
+  // The proportional split, moved to the nearest gap between distinct coordinates (a lattice
+  // has many equal ones); none: every point below the plane.
+  const std::size_t n = end - begin;
+  const std::size_t want =
+      begin + static_cast<std::size_t>(std::llround(Real(left) / parts * static_cast<Real>(n)));
+  std::size_t cut = end;
+  for (std::size_t d = 0; d <= n && cut == end; ++d) {
+    for (const std::size_t q : {want + d, want - d})
+      if (q > begin && q < end && c(q - 1) < c(q)) {
+        cut = q;
+        break;
+      }
+  }
+  Real at = std::numeric_limits<Real>::max();
+  if (cut < end) at = 0.5 * (c(cut - 1) + c(cut));
+  // Points the plane puts below (the midpoint may round onto c(cut)).
+  std::size_t split = begin;
+  while (split < end && c(split) < at) ++split;
+  r.nodes[k].axis = axis;
+  r.nodes[k].at = at;
+  const int lo_node = regionNode(x, idx, begin, split, first, left, r);
+  const int hi_node = regionNode(x, idx, split, end, first + left, parts - left, r);
+  r.nodes[k].lo = lo_node;
+  r.nodes[k].hi = hi_node;
+  return k;
+}
+
+}  // namespace
+
+Regions bisectRegions(const std::vector<Real>& x, int parts) {
+  Regions r;
+  std::vector<Index> idx(x.size() / 3);
+  std::iota(idx.begin(), idx.end(), Index(0));
+  regionNode(x, idx, 0, idx.size(), 0, std::max(parts, 1), r);
+  return r;
+}
+
 std::vector<int> bisect(const std::vector<Real>& x, const std::vector<Real>& weight, int parts) {
   const std::size_t n = x.size() / 3;
   std::vector<int> out(n, 0);

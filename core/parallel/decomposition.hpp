@@ -18,6 +18,26 @@ namespace ejecta::parallel {
 /// result is deterministic. Returns the part of every point.
 std::vector<int> bisect(const std::vector<Real>& x, const std::vector<Real>& weight, int parts);
 
+/// Regions of space from a recursive coordinate bisection of n points (equal weights): a cut
+/// plane per split, placed between two distinct coordinates, so any point, moved or new, has a
+/// rank (x_axis < at: the lower half's ranks). Particles are owned by the region they are in at
+/// each list rebuild (docs/decisions.md D-64).
+struct Regions {
+  struct Node {
+    int axis = 0;
+    Real at = 0.0;
+    int lo = -1, hi = -1;  ///< children (node indices); -1 at a leaf
+    int rank = 0;          ///< a leaf's
+  };
+  std::vector<Node> nodes;  ///< nodes[0] is the root
+  int rankOf(const Real x[3]) const {
+    int k = 0;
+    while (nodes[k].lo >= 0) k = x[nodes[k].axis] < nodes[k].at ? nodes[k].lo : nodes[k].hi;
+    return nodes[k].rank;
+  }
+};
+Regions bisectRegions(const std::vector<Real>& x, int parts);
+
 struct Decomposition {
   int ranks = 1;
   std::vector<int> element_rank;  ///< per element

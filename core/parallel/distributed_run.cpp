@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <tuple>
 
 #include "core/diagnostics/numerical_failure.hpp"
 #include "core/fields/initial_state.hpp"
@@ -70,11 +71,27 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
        " thread(s), " + driver::backendName(opts.backend) + "; " +
        std::to_string(s.mesh.elementCount()) + " elements, " + std::to_string(s.mesh.nodeCount()) +
        " nodes");
-  line("  decomposition: recursive coordinate bisection; per rank at most " +
-       std::to_string(max_owned) + " owned and " + std::to_string(max_local) +
-       " local elements (owned + ghost; imbalance " +
-       io::fmt("%.3f", double(max_local) / mean_local) + "), " + std::to_string(max_ghosts) +
-       " ghost nodes, " + std::to_string(max_links) + " neighbour ranks");
+  if (s.mesh.elementCount() > 0)
+    line("  decomposition: recursive coordinate bisection; per rank at most " +
+         std::to_string(max_owned) + " owned and " + std::to_string(max_local) +
+         " local elements (owned + ghost; imbalance " +
+         io::fmt("%.3f", double(max_local) / mean_local) + "), " + std::to_string(max_ghosts) +
+         " ghost nodes, " + std::to_string(max_links) + " neighbour ranks");
+  const parallel::ParticleHalo* ph = solver.halo().particles();
+  auto particleCounts = [&] {  // collective: (largest owned, largest ghosts, imbalance)
+    const Index owned_p = solver.local().state().particles.ownedCount();
+    const std::int64_t most = comm.max(std::int64_t(owned_p));
+    const double mean = double(comm.sum(std::int64_t(owned_p))) / comm.size();
+    return std::tuple{most, comm.max(std::int64_t(ph->ghosts())),
+                      mean > 0 ? double(most) / mean : 1.0};
+  };
+  if (ph) {
+    const auto [most, ghosts_p, imb] = particleCounts();
+    line("  particles: " + std::to_string(ph->totalParticles()) +
+         ", owned by bisection regions (owner at each list build); per rank at most " +
+         std::to_string(most) + " owned (imbalance " + io::fmt("%.3f", imb) + ") and " +
+         std::to_string(ghosts_p) + " ghosts");
+  }
   line("  initial step " + io::fmt("%.4e", solver.nextDt()) + " s (" +
        solver.limitingDescription() + ")");
 
@@ -180,8 +197,10 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
     result.exit_code = 3;
   }
   if (!history_times.writtenAt(solver.cycle())) last = writeHistory();
-  if (field_times && !field_times->writtenAt(solver.cycle())) writeFields();     // the final state
-  if (failure.empty() && checkpoint_cycle != solver.cycle()) writeCheckpoint();  // likewise
+  if (field_times && !field_times->writtenAt(solver.cycle())) writeFields();  // the final state
+  // (a distributed run of SPH particles writes no restart file yet: docs/scaling.md)
+  const bool restartable = s.particles.size() == 0;
+  if (failure.empty() && restartable && checkpoint_cycle != solver.cycle()) writeCheckpoint();
   result.cycles = solver.cycle();
   result.energies = last.energies;
   result.state_hash = solver.stateHash();
@@ -189,6 +208,15 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   const Index ne = s.mesh.elementCount();
   result.ns_per_element_cycle =
       result.cycles > 0 && ne > 0 ? 1e9 * loop_s / (double(result.cycles) * double(ne)) : 0.0;
+  // The loop's cost per entity-cycle of the model (the one-rank run's figure, as it names it).
+  const double entities = double(ne) + double(s.particles.size());
+  const std::string cost =
+      result.cycles == 0 || entities == 0.0
+          ? std::string("0 cycles")
+          : io::fmt("%.1f", 1e9 * loop_s / (double(result.cycles) * entities)) +
+                (s.particles.size() == 0 ? " ns per element-cycle"
+                 : ne == 0               ? " ns per particle-cycle"
+                                         : " ns per entity-cycle (elements + particles)");
 
   io::RunFacts f;
   f.backend = driver::backendName(opts.backend);
@@ -203,7 +231,15 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   r.halo_s = comm.max(solver.halo().haloSeconds());  // the slowest rank's
   r.reduce_s = comm.max(solver.halo().reduceSeconds());
   r.max_ghost_nodes = static_cast<Index>(max_ghosts);
-  r.imbalance = double(max_local) / mean_local;
+  r.imbalance = mean_local > 0 ? double(max_local) / mean_local : 1.0;
+  if (ph) {
+    const auto [most, ghosts_p, imb] = particleCounts();
+    r.particles = ph->totalParticles();
+    r.max_ghost_particles = static_cast<Index>(ghosts_p);
+    r.particle_imbalance = imb;
+    r.migrated = comm.sum(ph->migrated());
+    r.particle_halo_s = comm.max(ph->haloSeconds());
+  }
   {
     const NodeState& N = solver.local().state().nodes;
     const auto x = hostRead(N.position());
@@ -211,6 +247,10 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
       Real lo = 1e300, hi = -1e300;
       for (Index i = 0; i < N.size(); ++i)
         lo = std::min(lo, x[3 * i + a]), hi = std::max(hi, x[3 * i + a]);
+      const ParticleState& P = solver.local().state().particles;
+      const auto px = hostRead(P.position());
+      for (Index i = 0; i < P.ownedCount(); ++i)
+        lo = std::min(lo, px[3 * i + a]), hi = std::max(hi, px[3 * i + a]);
       r.lo[a] = comm.min(lo);
       r.hi[a] = comm.max(hi);
     }
@@ -220,9 +260,10 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
     line("done: " + std::to_string(result.cycles) + " cycles, t = " +
          io::fmt("%.6e", solver.time()) + " s, wall " + io::duration(result.wall_seconds) +
          " (loop " + io::duration(loop_s) + ", of which halo " + io::duration(r.halo_s) +
-         " and step reduction " + io::duration(r.reduce_s) + " on the slowest rank), " +
-         io::fmt("%.1f", result.ns_per_element_cycle) + " ns per element-cycle, energy ratio " +
-         io::fmt("%.6f", result.energies.ratio) + ", state_hash " + result.state_hash);
+         (ph ? " + particle halo " + io::duration(r.particle_halo_s) : std::string()) +
+         " and step reduction " + io::duration(r.reduce_s) + " on the slowest rank), " + cost +
+         ", energy ratio " + io::fmt("%.6f", result.energies.ratio) + ", state_hash " +
+         result.state_hash);
     io::RunOutcome o;
     o.status = failure.empty() ? "completed" : "numerical_failure";
     o.restarted_from = opts.restart;
@@ -245,7 +286,7 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
     line("results in " + fs::absolute(opts.out_dir).string() +
          " (summary.json, glstat.csv, matsum.csv" +
          std::string(fields ? ", fields.xdmf + fields_*.h5 + fields_mesh.h5" : "") +
-         ", restart_NNNN.h5, log.txt)");
+         (checkpoints.empty() ? "" : ", restart_NNNN.h5") + ", log.txt)");
   }
   return result;
 }

@@ -3,6 +3,7 @@
 #include "core/parallel/distributed_solver.hpp"
 
 #include <algorithm>
+#include <numeric>
 #include <stdexcept>
 #include <type_traits>
 
@@ -18,10 +19,17 @@ std::string distributedUnsupported(const scene::Scene& s) {
   };
   bool nodout = false;
   for (const scene::NodeSet& n : s.node_sets) nodout |= n.history;
+  const bool particles = s.particles.size() > 0;
+  const bool periodic = s.sph.periodic[0] || s.sph.periodic[1] || s.sph.periodic[2];
+  const bool dead = s.sph.dead_above || s.sph.dead_isolated || s.sph.dead_expansion > 0.0;
   const std::pair<bool, const char*> reasons[] = {
-      {s.particles.size() > 0 || s.run.method == scene::Method::Sph,
-       "SPH particles ([[particles]], method = \"sph\")"},
-      {converts(), "FEM -> SPH conversion ([[part]] conversion)"},
+      {converts() || s.run.method == scene::Method::Sph,
+       "FEM -> SPH conversion ([[part]] conversion, method = \"sph\")"},
+      {scene::hasBondedZones(s), "bonded particles (transition zones)"},
+      {particles && periodic, "periodic SPH axes ([sph] periodic)"},
+      {particles && dead, "dead particles ([sph] dead)"},
+      {particles && s.output.checkpoint_cycles > 0,
+       "restart files of SPH particles (output.checkpoint_cycles)"},
       {!s.contacts.empty() || !s.ties.empty() || !s.targets.empty() || !s.cor_probes.empty(),
        "contact, tied contact and rigid targets ([[contact]], [[tie]], [[target]])"},
       {!s.gauges.empty(), "gauges ([[gauge]])"},
@@ -72,6 +80,7 @@ DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& com
   piece_ = parallel::piece(global.mesh, decomposition_, comm.rank(), needsSecondLayer(global));
   local_ = localScene(global, piece_);
   halo_ = std::make_shared<NodeHalo>(comm, decomposition_, piece_);
+  if (global.particles.size() > 0) halo_->addParticles();
   solver_ = driver::makeSolver(local_, backend, threads, halo_);
 }
 
@@ -120,7 +129,7 @@ bool gathered(const char* name) {
 /// travel as doubles (the integer fields are below 2^53).
 template <class S>
 void gatherFields(const Comm& comm, const S& local, S* model, const std::vector<GlobalId>& ids,
-                  Index owned) {
+                  Index owned, const std::vector<Index>* model_index = nullptr) {
   std::vector<Real> values;
   std::vector<int> strides;
   local.forEachField([&](const char* name, const auto& arr, int stride) {
@@ -144,7 +153,8 @@ void gatherFields(const Comm& comm, const S& local, S* model, const std::vector<
       auto a = hostEdit(arr);
       using T = std::remove_reference_t<decltype(a[0])>;
       for (std::int64_t k = 0; k < n; ++k) {
-        const auto g = static_cast<Index>(all_ids[id_at + static_cast<std::size_t>(k)]);
+        auto g = static_cast<Index>(all_ids[id_at + static_cast<std::size_t>(k)]);
+        if (model_index) g = (*model_index)[static_cast<std::size_t>(g)];
         for (int c = 0; c < stride; ++c) a[stride * g + c] = static_cast<T>(all[at++]);
       }
     });
@@ -160,6 +170,19 @@ void DistributedSolver::gatherState(State* model) const {
                st.nodes.ownedCount());
   gatherFields(comm_, st.hexes, model ? &model->hexes : nullptr, piece_.elements,
                st.hexes.ownedCount());
+  if (const ParticleHalo* ph = halo_->particles()) {
+    // The model's particles in its own order (by part), found by global id.
+    std::vector<Index> at;
+    if (model) {
+      const auto gid = hostRead(model->particles.globalId());
+      at.assign(static_cast<std::size_t>(ph->totalParticles()), -1);
+      for (Index i = 0; i < model->particles.size(); ++i) at[gid[i]] = i;
+    }
+    const auto gid = hostRead(st.particles.globalId());
+    gatherFields(comm_, st.particles, model ? &model->particles : nullptr,
+                 std::vector<GlobalId>(gid.begin(), gid.begin() + st.particles.ownedCount()),
+                 st.particles.ownedCount(), &at);
+  }
   if (model) model->clock = st.clock;
 }
 
@@ -200,6 +223,43 @@ void DistributedSolver::readCheckpoint(const std::string& path, bool allow_chang
   halo_->setLimitingElement(r.limiting());
 }
 
+namespace {
+
+/// The owned particles' ids, positions, velocities and stresses of every rank, on rank 0.
+struct ParticleRows {
+  std::vector<std::int64_t> gid;
+  std::vector<Real> x, v, stress;
+  /// Rows in increasing global id (the one-rank hash's order).
+  void sortByGid() {
+    std::vector<std::size_t> order(gid.size());
+    std::iota(order.begin(), order.end(), std::size_t(0));
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return gid[a] < gid[b]; });
+    ParticleRows r;
+    for (const std::size_t k : order) {
+      r.gid.push_back(gid[k]);
+      r.x.insert(r.x.end(), x.begin() + 3 * k, x.begin() + 3 * k + 3);
+      r.v.insert(r.v.end(), v.begin() + 3 * k, v.begin() + 3 * k + 3);
+      r.stress.insert(r.stress.end(), stress.begin() + 6 * k, stress.begin() + 6 * k + 6);
+    }
+    *this = std::move(r);
+  }
+};
+
+ParticleRows gatherParticleRows(const Comm& comm, const ParticleState& P) {
+  const Index n = P.ownedCount();
+  const auto gid = hostRead(P.globalId());
+  const auto x = hostRead(P.position()), v = hostRead(P.velocity()), s = hostRead(P.stress());
+  ParticleRows r;
+  r.gid = comm.gatherToRoot(std::vector<std::int64_t>(gid.begin(), gid.begin() + n));
+  r.x = comm.gatherToRoot(std::vector<Real>(x.begin(), x.begin() + 3 * n));
+  r.v = comm.gatherToRoot(std::vector<Real>(v.begin(), v.begin() + 3 * n));
+  r.stress = comm.gatherToRoot(std::vector<Real>(s.begin(), s.begin() + 6 * n));
+  return r;
+}
+
+}  // namespace
+
 std::string DistributedSolver::stateHash() const {
   // Owned entities' ids and values to rank 0, which lays them out by global id.
   const State& st = solver_->state();
@@ -217,6 +277,7 @@ std::string DistributedSolver::stateHash() const {
   const std::vector<std::int64_t> counts = comm_.gatherToRoot(std::vector<std::int64_t>{nn, ne});
   const std::vector<std::int64_t> all_ids = comm_.gatherToRoot(ids);
   const std::vector<Real> all_vals = comm_.gatherToRoot(vals);
+  ParticleRows particles = gatherParticleRows(comm_, st.particles);
   std::string hash;
   if (comm_.root()) {
     const Index gn = global_.mesh.nodeCount(), ge = global_.mesh.elementCount();
@@ -242,8 +303,17 @@ std::string DistributedSolver::stateHash() const {
       id_at += static_cast<std::size_t>(re);
       val_at += static_cast<std::size_t>(6 * re);
     }
-    hash =
-        diagnostics::hashReals({{x.data(), x.size()}, {v.data(), v.size()}, {s.data(), s.size()}});
+    particles.sortByGid();
+    if (particles.gid.empty())
+      hash = diagnostics::hashReals(
+          {{x.data(), x.size()}, {v.data(), v.size()}, {s.data(), s.size()}});
+    else
+      hash = diagnostics::hashReals({{x.data(), x.size()},
+                                     {v.data(), v.size()},
+                                     {s.data(), s.size()},
+                                     {particles.x.data(), particles.x.size()},
+                                     {particles.v.data(), particles.v.size()},
+                                     {particles.stress.data(), particles.stress.size()}});
   }
   comm_.broadcast(hash);
   return hash;
@@ -262,6 +332,10 @@ io::HistoryRow DistributedSolver::historyRow() const {
     r.limiting_kind = "element";
     r.limiting_name = global_.parts[global_.mesh.part[e]].name;
     r.limiting_id = e;
+  } else if (const GlobalId p = halo_->limitingParticle(); p >= 0) {
+    r.limiting_kind = "particle";
+    r.limiting_name = global_.parts[halo_->particles()->partOf(p)].name;
+    r.limiting_id = p;
   }
   r.eroded = erodedCount();
   r.energies = energies();
@@ -271,6 +345,9 @@ io::HistoryRow DistributedSolver::historyRow() const {
 
 std::string DistributedSolver::limitingDescription() const {
   const GlobalId e = halo_->limitingElement();
+  if (const GlobalId p = halo_->limitingParticle(); e < 0 && p >= 0)
+    return "particle " + std::to_string(p) + " of part '" +
+           global_.parts[halo_->particles()->partOf(p)].name + "'";
   if (e < 0) return "nothing";
   return "element " + std::to_string(e) + " of part '" + global_.parts[global_.mesh.part[e]].name +
          "'";

@@ -16,7 +16,8 @@ double since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-NodeHalo::NodeHalo(const Comm& comm, const Decomposition& d, const Piece& p) : comm_(comm) {
+NodeHalo::NodeHalo(const Comm& comm, const Decomposition& d, const Piece& p)
+    : comm_(comm), elements_(static_cast<GlobalId>(d.element_rank.size())) {
   // Ghosts by owner, ascending global id within each (the piece lists ghosts ascending).
   std::map<int, Link> by_rank;
   std::vector<std::vector<std::int64_t>> wanted(static_cast<std::size_t>(comm.size()));
@@ -85,18 +86,26 @@ void NodeHalo::updateGhostNodes(NodeState& nodes) {
 
 void NodeHalo::reduceStep(driver::StepLimit& limit, const State& st) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (limit.kind != driver::LimitKind::None && limit.kind != driver::LimitKind::Element)
-    throw std::logic_error("distributed runs reduce element step limits only");
-  const bool mine = limit.kind == driver::LimitKind::Element;
-  const GlobalId id =
-      mine ? hostRead(st.hexes.globalId())[limit.index] : std::numeric_limits<GlobalId>::max();
+  using driver::LimitKind;
+  if (limit.kind != LimitKind::None && limit.kind != LimitKind::Element &&
+      limit.kind != LimitKind::Particle)
+    throw std::logic_error("distributed runs reduce element and particle step limits only");
+  // One id space for the min-loc: elements' global ids, then particles' after them.
+  const bool mine = limit.kind != LimitKind::None;
+  GlobalId id = std::numeric_limits<GlobalId>::max();
+  if (limit.kind == LimitKind::Element) id = hostRead(st.hexes.globalId())[limit.index];
+  if (limit.kind == LimitKind::Particle)
+    id = elements_ + hostRead(st.particles.globalId())[limit.index];
   const auto [dt, gid] = comm_.minLoc(mine ? limit.dt : std::numeric_limits<Real>::infinity(), id);
+  limiting_ = limiting_particle_ = -1;
   if (gid == std::numeric_limits<GlobalId>::max()) {
     limit = {};
-    limiting_ = -1;
   } else {
-    limiting_ = gid;
-    if (!(mine && id == gid)) limit = {dt, driver::LimitKind::Remote, -1};
+    if (gid < elements_)
+      limiting_ = gid;
+    else
+      limiting_particle_ = gid - elements_;
+    if (!(mine && id == gid)) limit = {dt, LimitKind::Remote, -1};
   }
   reduce_s_ += since(t0);
 }

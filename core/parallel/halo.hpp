@@ -6,11 +6,13 @@
 /// carry their owners' bits, so they need no messages of their own.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "core/driver/rank_links.hpp"
 #include "core/parallel/comm.hpp"
 #include "core/parallel/decomposition.hpp"
+#include "core/parallel/particle_halo.hpp"
 
 namespace ejecta::parallel {
 
@@ -21,9 +23,15 @@ class NodeHalo final : public driver::RankLinks {
 
   void updateGhostNodes(NodeState& nodes) override;
   void reduceStep(driver::StepLimit& limit, const State& st) override;
+  sph::ParticleLinks* particleLinks() override { return particles_.get(); }
+  /// A run with particles: their halo.
+  void addParticles() { particles_ = std::make_unique<ParticleHalo>(comm_); }
+  const ParticleHalo* particles() const { return particles_.get(); }
 
   /// Global id of the element limiting the step (-1: none), after the last reduceStep.
   GlobalId limitingElement() const { return limiting_; }
+  /// Global id of the particle limiting it (-1: none; then limitingElement() says).
+  GlobalId limitingParticle() const { return limiting_particle_; }
   void setLimitingElement(GlobalId e) { limiting_ = e; }  ///< a restart's
   /// Wall time spent in the halo exchange and in the step reduction so far (s).
   double haloSeconds() const { return halo_s_; }
@@ -42,7 +50,9 @@ class NodeHalo final : public driver::RankLinks {
   const Comm& comm_;
   std::vector<Link> links_;
   std::vector<Message> sends_, recvs_;  ///< into links_' buffers, built with the plan
-  GlobalId limiting_ = -1;
+  GlobalId limiting_ = -1, limiting_particle_ = -1;
+  GlobalId elements_ = 0;  ///< in the model: particles' ids in the step's min-loc come after
+  std::unique_ptr<ParticleHalo> particles_;
   double halo_s_ = 0.0, reduce_s_ = 0.0;
 };
 

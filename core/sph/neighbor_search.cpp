@@ -21,15 +21,21 @@ int levelOf(Real h, Real h_min) {
 }  // namespace
 
 void NeighborSearch::binLevels(const Array<Real>& x_array, const Array<Real>& h_array,
-                               const Array<std::uint8_t>& status_array, Real skin,
-                               const Periodic& periodic) {
+                               const Array<std::uint8_t>& status_array,
+                               const Array<GlobalId>& gid_array, Real skin,
+                               const Periodic& periodic, const ParticleLinks* links) {
   const Index n = h_array.size();
   const auto x = hostRead(x_array);
   const auto h = hostRead(h_array);
   const auto status = hostRead(status_array);
+  const auto gid = hostRead(gid_array);
+  // The levels, the levels' hmax, extents and counts, and so the cells, are the model's: from
+  // every rank's particles (D-64).
   Real h_min = 1e300;
   for (Index i = 0; i < n; ++i) h_min = std::min(h_min, h[i]);
-  // Particles per level (free levels first, then bonded), in index order.
+  if (links) h_min = -links->max(-h_min);
+  // Particles per level (free levels first, then bonded), by global id (their index without
+  // ids): the order of items in a cell.
   std::vector<std::vector<Index>> members(kMaxLevels);
   const bool has_status = status.size() == n;
   for (Index i = 0; i < n; ++i) {
@@ -37,34 +43,56 @@ void NeighborSearch::binLevels(const Array<Real>& x_array, const Array<Real>& h_
     const bool bonded = has_status && status[i] == kBondedStatus;
     members[levelOf(h[i], h_min) + (bonded ? kHLevels : 0)].push_back(i);
   }
-  n_levels_ = 0;
+  if (gid.size() == n)
+    for (auto& m : members)
+      std::sort(m.begin(), m.end(), [&](Index a, Index b) { return gid[a] < gid[b]; });
+  // Per level: hmax, -lo[3], hi[3] (a max over the ranks) and the count (a sum).
+  constexpr int kStat = 7;
+  std::vector<Real> stat(kStat * kMaxLevels, -1e300), count(kMaxLevels, 0.0);
+  Real local_lo[kMaxLevels][3], local_hi[kMaxLevels][3];
   for (int l = 0; l < kMaxLevels; ++l) {
-    if (members[l].empty()) continue;
-    Level& L = levels_[n_levels_++];
-    L.view.bonded = l >= kHLevels ? 1 : 0;
-    Real lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, hmax = 0.0;
+    Real* st = &stat[kStat * l];
+    for (int a = 0; a < 3; ++a) local_lo[l][a] = 1e300, local_hi[l][a] = -1e300;
     for (Index i : members[l]) {
-      hmax = std::max(hmax, h[i]);
+      st[0] = std::max(st[0], h[i]);
       for (int a = 0; a < 3; ++a) {
-        lo[a] = std::min(lo[a], x[3 * i + a]);
-        hi[a] = std::max(hi[a], x[3 * i + a]);
+        local_lo[l][a] = std::min(local_lo[l][a], x[3 * i + a]);
+        local_hi[l][a] = std::max(local_hi[l][a], x[3 * i + a]);
       }
     }
-    // Cell (2 hmax + skin) / 2: a same-level query spans 5^3 cells, testing ~1.9x fewer
-    // candidates than 3^3 cells of the full radius. Enlarged while the grid would have more than
-    // 8 cells per particle (sparse clouds of flying particles must not allocate a huge grid).
-    for (int a = 0; a < 3; ++a)
+    for (int a = 0; a < 3; ++a) st[1 + a] = -local_lo[l][a], st[4 + a] = local_hi[l][a];
+    count[l] = static_cast<Real>(members[l].size());
+  }
+  if (links) {
+    links->maxInPlace(stat.data(), static_cast<int>(stat.size()));
+    links->sumInPlace(count.data(), static_cast<int>(count.size()));
+  }
+  n_levels_ = 0;
+  for (int l = 0; l < kMaxLevels; ++l) {
+    if (count[l] == 0.0) continue;  // no rank has such a particle
+    const Real* st = &stat[kStat * l];
+    Level& L = levels_[n_levels_++];
+    L.view.bonded = l >= kHLevels ? 1 : 0;
+    const Real hmax = st[0];
+    Real lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = -st[1 + a], hi[a] = st[4 + a];
       if (periodic.on[a]) {
         lo[a] = periodic.lo[a];
         hi[a] = periodic.lo[a] + periodic.len[a];
       }
+    }
+    // Cell (2 hmax + skin) / 2: a same-level query spans 5^3 cells, testing ~1.9x fewer
+    // candidates than 3^3 cells of the full radius. Enlarged while the model's grid would have
+    // more than 8 cells per particle (sparse clouds of flying particles must not allocate a
+    // huge grid).
     Real cell = 0.5 * (2.0 * hmax + skin);
     auto cellsFor = [&](Real c) {
       double total = 1.0;
       for (int a = 0; a < 3; ++a) total *= std::floor((hi[a] - lo[a]) / c) + 1.0;
       return total;
     };
-    while (cellsFor(cell) > 8.0 * double(members[l].size()) + 27.0) cell *= 1.5;
+    while (cellsFor(cell) > 8.0 * count[l] + 27.0) cell *= 1.5;
     GridLevel& g = L.view;
     g.hmax = hmax;
     Index ncell = 1;
@@ -74,21 +102,28 @@ void NeighborSearch::binLevels(const Array<Real>& x_array, const Array<Real>& h_
         // Whole cells across the period, none smaller than the cubic size.
         g.dims[a] = std::max<Index>(1, static_cast<Index>(std::floor(periodic.len[a] / cell)));
         g.cell[a] = periodic.len[a] / g.dims[a];
+        g.base[a] = 0;
       } else {
-        g.dims[a] = static_cast<Index>(std::floor((hi[a] - lo[a]) / cell)) + 1;
+        // This rank's cells of the model's grid (none when it holds none of the level).
         g.cell[a] = cell;
+        g.base[a] = 0;
+        if (members[l].empty()) {
+          g.dims[a] = 1;
+        } else {
+          g.base[a] = static_cast<Index>(g.cellOf(local_lo[l][a], a));
+          g.dims[a] = static_cast<Index>(g.cellOf(local_hi[l][a], a)) + 1;
+        }
       }
       ncell *= g.dims[a];
     }
-    // Counting sort by cell (stable: increasing index within a cell).
+    // Counting sort by cell (stable: by global id within a cell).
     std::vector<Index> start(static_cast<std::size_t>(ncell) + 1, 0), items(members[l].size());
     std::vector<Index> key(members[l].size());
     for (std::size_t k = 0; k < members[l].size(); ++k) {
       const Index i = members[l][k];
       Index c[3];
       for (int a = 0; a < 3; ++a)
-        c[a] = std::clamp(static_cast<Index>(std::floor((x[3 * i + a] - g.origin[a]) / g.cell[a])),
-                          Index(0), g.dims[a] - 1);
+        c[a] = std::clamp(static_cast<Index>(g.cellOf(x[3 * i + a], a)), Index(0), g.dims[a] - 1);
       key[k] = (c[2] * g.dims[1] + c[1]) * g.dims[0] + c[0];
       ++start[key[k] + 1];
     }
@@ -126,11 +161,14 @@ struct ListStatsReducer {
 
 template <class Exec>
 void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Array<Index>& part,
-                           const Array<std::uint8_t>& status, const std::vector<Index>& part_memory,
-                           Real skin, const Periodic& periodic, const Mirror& mirror) {
+                           const Array<std::uint8_t>& status, const Array<GlobalId>& gid,
+                           const std::vector<Index>& part_memory, Real skin,
+                           const Periodic& periodic, const Mirror& mirror, Index listed,
+                           const ParticleLinks* links) {
   const Index n = h.size();
+  const Index nl = listed < 0 ? n : listed;
   skin_ = skin;
-  binLevels(x, h, status, skin, periodic);
+  binLevels(x, h, status, gid, skin, periodic, links);
   NeighborQuery q;
   q.x = x.cview();
   q.h = h.cview();
@@ -148,7 +186,13 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
   count_.resize(n);
   offset_.resize(n + 1);
   overflow_.resize(n);
-  parallel_for<Exec>("ejecta::sph::count_neighbors", Range{0, n}, CountNeighbors{q, count_.view()});
+  if (nl < n) {
+    const auto unlisted = count_.view();
+    parallel_for<Exec>("ejecta::sph::unlisted_neighbors", Range{nl, n},
+                       [=](Index i) { unlisted[i] = 0; });
+  }
+  parallel_for<Exec>("ejecta::sph::count_neighbors", Range{0, nl},
+                     CountNeighbors{q, count_.view()});
   const auto count = count_.cview();
   const auto offset = offset_.view();
   const Index total = parallel_scan<Exec, Index>("ejecta::sph::neighbor_offsets", Range{0, n},
@@ -162,9 +206,14 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
     dist2_ = Array<Real>("ejecta::sph::neighbor_dist2", total);
   }
   assignFromHost<Index>(memory_, part_memory);
-  parallel_for<Exec>("ejecta::sph::fill_neighbors", Range{0, n},
-                     FillNeighbors{q, offset_.cview(), part.cview(), memory_.cview(), list_.view(),
-                                   dist2_.view(), count_.view(), overflow_.view()});
+  if (nl < n) {
+    const auto unlisted = overflow_.view();
+    parallel_for<Exec>("ejecta::sph::unlisted_overflow", Range{nl, n},
+                       [=](Index i) { unlisted[i] = 0; });
+  }
+  parallel_for<Exec>("ejecta::sph::fill_neighbors", Range{0, nl},
+                     FillNeighbors{q, offset_.cview(), part.cview(), memory_.cview(), gid.cview(),
+                                   list_.view(), dist2_.view(), count_.view(), overflow_.view()});
   deep_copy(x_build_, x);
   deep_copy(h_build_, h);
   ListStats ls;
@@ -241,7 +290,8 @@ std::vector<Index> NeighborSearch::cellOrder(const Array<Real>& x_array, const A
 #define EJECTA_NEIGHBOR_INSTANTIATE(Exec)                                                      \
   template void NeighborSearch::build<Exec>(                                                   \
       const Array<Real>&, const Array<Real>&, const Array<Index>&, const Array<std::uint8_t>&, \
-      const std::vector<Index>&, Real, const Periodic&, const Mirror&);                        \
+      const Array<GlobalId>&, const std::vector<Index>&, Real, const Periodic&, const Mirror&, \
+      Index, const ParticleLinks*);                                                            \
   template Real NeighborSearch::motion<Exec>(const Array<Real>&, const Array<Real>&,           \
                                              const Array<std::uint8_t>&) const;
 EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_NEIGHBOR_INSTANTIATE)

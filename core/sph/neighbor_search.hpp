@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "backends/array.hpp"
+#include "core/sph/particle_links.hpp"
 #include "kernels/sph/neighbors.hpp"
 
 namespace ejecta::sph {
@@ -28,11 +29,16 @@ class NeighborSearch {
   /// Builds the grids and lists for positions x (3 per particle) and smoothing lengths h, with
   /// skin `skin` (m) and the neighbour budget part_memory[part[i]]. `status` (one per particle,
   /// or empty) marks bonded particles, which list free neighbours only. With a symmetry plane
-  /// in `mirror`, entries are 8 j + m (kernels/sph/neighbors.hpp Mirror).
+  /// in `mirror`, entries are 8 j + m (kernels/sph/neighbors.hpp Mirror). A list's order is
+  /// the query's, which `gid` (global ids; empty: indices) and, on a rank of a distributed run,
+  /// `links` (the model's levels and grid) make the same on any rank count. Only the first
+  /// `listed` particles (-1: all) get lists: a rank's ghosts are neighbours, never listed.
   template <class Exec>
   void build(const Array<Real>& x, const Array<Real>& h, const Array<Index>& part,
-             const Array<std::uint8_t>& status, const std::vector<Index>& part_memory, Real skin,
-             const Periodic& periodic, const Mirror& mirror = Mirror{});
+             const Array<std::uint8_t>& status, const Array<GlobalId>& gid,
+             const std::vector<Index>& part_memory, Real skin, const Periodic& periodic,
+             const Mirror& mirror = Mirror{}, Index listed = -1,
+             const ParticleLinks* links = nullptr);
 
   /// True when some pair may have come within reach since the last build:
   /// 2 max|x - x_build| + 2 max(h - h_build) >= skin.
@@ -55,13 +61,13 @@ class NeighborSearch {
   /// Rebuilds the lists of the archived build (after archive() read x_build, h_build, builds).
   template <class Exec>
   void restore(const Array<Index>& part, const Array<std::uint8_t>& status,
-               const std::vector<Index>& part_memory, Real skin, const Periodic& periodic,
-               const Mirror& mirror) {
+               const Array<GlobalId>& gid, const std::vector<Index>& part_memory, Real skin,
+               const Periodic& periodic, const Mirror& mirror) {
     Array<Real> x("ejecta::sph::x_restore"), h("ejecta::sph::h_restore");
     deep_copy(x, x_build_);
     deep_copy(h, h_build_);
     const std::int64_t builds = stats_.builds;
-    build<Exec>(x, h, part, status, part_memory, skin, periodic, mirror);
+    build<Exec>(x, h, part, status, gid, part_memory, skin, periodic, mirror);
     stats_.builds = builds;
   }
 
@@ -83,7 +89,8 @@ class NeighborSearch {
  private:
   /// The grids of the particle levels (by h, free and bonded apart), on the host.
   void binLevels(const Array<Real>& x, const Array<Real>& h, const Array<std::uint8_t>& status,
-                 Real skin, const Periodic& periodic);
+                 const Array<GlobalId>& gid, Real skin, const Periodic& periodic,
+                 const ParticleLinks* links);
 
   struct Level {
     GridLevel view{};

@@ -35,8 +35,9 @@ Mirror sceneMirror(const scene::Scene& s) {
 }
 
 template <class Exec>
-void SphSystem<Exec>::setup(const scene::Scene& s, State& st) {
+void SphSystem<Exec>::setup(const scene::Scene& s, State& st, ParticleLinks* links) {
   scene_ = &s;
+  links_ = links;
   const ParticleState& P = st.particles;
   for (const scene::Part& part : s.parts)
     models_.push_back(scene::deviceModel(s.materials[part.material]));
@@ -83,6 +84,8 @@ void SphSystem<Exec>::setup(const scene::Scene& s, State& st) {
   skin_ = s.sph.skin * h_min;
   periodic_ = scenePeriodic(s);
   mirror_ = sceneMirror(s);
+  // (every rank holds every particle until here: the kernel and the skin are the same on all)
+  if (links_) links_->distribute(st.particles, skin_, mirror_);
   bond_bounds_.resize(kBondStride * static_cast<Index>(s.parts.size()));
   {
     auto bb = hostEdit(bond_bounds_);
@@ -175,12 +178,12 @@ void SphSystem<Exec>::buildNeighbors(State& st) {
       throw NumericalFailure(os.str() + " at t = " + std::to_string(st.clock.time) + " s", -1, -1,
                              st.clock.time);
     }
-  neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), part_memory_,
-                         skin_, periodic_, mirror_);
+  neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), P.globalId(),
+                         part_memory_, skin_, periodic_, mirror_, P.ownedCount(), links_);
   if (markDead(st)) {
     // Out of the grids before anyone sums over them (one build on the upkeep's count).
-    neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), part_memory_,
-                           skin_, periodic_);
+    neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), P.globalId(),
+                           part_memory_, skin_, periodic_, mirror_, P.ownedCount(), links_);
     neighbors_.uncountBuild();
   }
   markAwake(st, true);
@@ -224,12 +227,19 @@ bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
   ParticleState& P = st.particles;
   // Bonded particles alone need no lists (no pair is formed): they are built when a free
   // particle appears (populationChanged).
-  if (free_count_ == 0 || !(dt > 0.0)) return false;
-  const Real moved = neighbors_.motion<Exec>(P.position(), P.smoothingLength(), P.status());
+  // (a rank of a distributed run takes part whatever it holds: the upkeep is collective)
+  if ((free_count_ == 0 && !links_) || !(dt > 0.0)) return false;
+  Real moved = neighbors_.motion<Exec>(P.position(), P.smoothingLength(), P.status());
+  if (links_) moved = links_->max(moved);  // every rank builds at the same cycle
   if (!(2.0 * moved >= neighbors_.skin()) && !bondedStale(st, moved)) return false;
   bool permuted = false;
   const Index every = scene_->sph.reorder;
-  if (every > 0 && (neighbors_.stats().builds % every) == 0) {
+  if (links_) {
+    // Migration and new ghosts (the owned particles by part and id: the lists' order by id
+    // makes the storage order immaterial to the sums).
+    links_->redistribute(P, skin_, mirror_);
+    indexBonded(st);  // the counts of the new population
+  } else if (every > 0 && (neighbors_.stats().builds % every) == 0) {
     // Particles in cell order within each part (groups keep their ranges).
     last_order_ = neighbors_.cellOrder(P.position(), P.smoothingLength(), P.part());
     P.permute(last_order_);
@@ -304,14 +314,16 @@ SphViews SphSystem<Exec>::views(State& st) {
 template <class Exec>
 driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   ParticleState& P = st.particles;
-  if (free_count_ == 0) {
+  if (free_count_ == 0 && !links_) {
     // Bonded particles alone: no pair, no force.
     clearForces(st);
     return {};
   }
   SphViews v = views(st);
   const bool all = bonded_count_ == 0 && dead_count_ == 0;  // else over pass_ids_
-  const Index n = P.size();
+  // Pair sums for the owned particles; a rank's ghosts take their rates from their owners and
+  // recompute the per-particle passes (material, corrected stress) that their owners do.
+  const Index n = P.size(), n_owned = P.ownedCount();
   const View<const Index> ids = pass_ids_.cview();
   // The gradient weights its neighbours with their mid-step volumes (SphMidVolume), every
   // particle's, the bonded ones' included, before any reads them.
@@ -321,7 +333,8 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
                      SphMidVolume{P.volume().cview(), P.velocityGradient().cview(), v.status,
                                   mid_volume_.view(), 0.5 * dt});
   vg.volume = mid_volume_.view();
-  overPassParticles<Exec>("ejecta::sph::velocity_gradient", all, n, ids, SphGradient{vg, dt});
+  overPassParticles<Exec>("ejecta::sph::velocity_gradient", all, n_owned, ids, SphGradient{vg, dt});
+  if (links_) links_->refresh(P, ParticleLinks::Fields::Rates);
   for (const ParticleGroup& grp : P.groups()) {
     const scene::Part& part = scene_->parts[grp.part];
     SphStepParams p{dt,
@@ -346,7 +359,8 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   fp.cfl = scene_->sph.cfl;
   fp.art_stress = P.artificialStress().size() > 0 ? 1 : 0;
   ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
-  overPassParticles<Exec>("ejecta::sph::force", all, n, ids, SphForce{v, fp}, MinLoc<Real>(best));
+  overPassParticles<Exec>("ejecta::sph::force", all, n_owned, ids, SphForce{v, fp},
+                          MinLoc<Real>(best));
   if (best.loc >= 0 && best.val < 0.0) reportFailure(st, best.loc);
   bondedReactions(st);
   if (born_) {
@@ -370,8 +384,8 @@ void SphSystem<Exec>::populationChanged(State& st) {
 template <class Exec>
 void SphSystem<Exec>::restore(State& st) {
   indexBonded(st);
-  neighbors_.restore<Exec>(st.particles.part(), st.particles.status(), part_memory_, skin_,
-                           periodic_, mirror_);
+  neighbors_.restore<Exec>(st.particles.part(), st.particles.status(), st.particles.globalId(),
+                           part_memory_, skin_, periodic_, mirror_);
   markAwake(st, false);
   indexPasses(st);
   // The reactions of the interrupted run's last force pass, from its archived accelerations,
@@ -413,7 +427,7 @@ Real integrateParticles(State& st, View<const Real> contact_force, const Periodi
   f.periodic = periodic;
   f.mirror = mirror;
   Real work = 0.0;
-  parallel_reduce<Exec>("ejecta::sph::integrate", P.all(), f, Sum<Real>(work));
+  parallel_reduce<Exec>("ejecta::sph::integrate", P.owned(), f, Sum<Real>(work));
   return work;
 }
 

@@ -11,6 +11,7 @@
 #include "core/fields/state.hpp"
 #include "core/scene/device_model.hpp"
 #include "core/sph/neighbor_search.hpp"
+#include "core/sph/particle_links.hpp"
 #include "kernels/sph/sph_update.hpp"
 
 namespace ejecta::sph {
@@ -23,8 +24,10 @@ Mirror sceneMirror(const scene::Scene& s);
 template <class Exec>
 class SphSystem {
  public:
-  /// Per-part constants and models, the skin, the first neighbour lists.
-  void setup(const scene::Scene& s, State& st);
+  /// Per-part constants and models, the skin, the first neighbour lists. With `links` (a rank
+  /// of a distributed run) the particles are distributed first, the owned ones listed, and the
+  /// ghosts kept current from their owners (core/sph/particle_links.hpp).
+  void setup(const scene::Scene& s, State& st, ParticleLinks* links = nullptr);
   /// Rebuilds the lists when particles moved past the skin, re-sorting the particles by cell
   /// every `reorder_interval` builds; true when the particles were permuted (new particle i
   /// is old particle lastOrder()[i]).
@@ -93,6 +96,7 @@ class SphSystem {
   [[noreturn]] void reportFailure(const State& st, Index i) const;
 
   const scene::Scene* scene_ = nullptr;
+  ParticleLinks* links_ = nullptr;
   std::vector<scene::DeviceModel> models_;  ///< per part (indexed by part)
   Array<Real> part_params_{"ejecta::sph::part_params"};
   Array<Real> mid_volume_{"ejecta::sph::mid_volume"};

@@ -55,15 +55,24 @@ struct Mirror {
 };
 
 /// One level: the particles whose h lies in [h_min 2^l, h_min 2^(l+1)), binned in cubic cells of
-/// size (2 hmax + skin) / 2, so a same-level query spans two cells either side.
+/// size (2 hmax + skin) / 2, so a same-level query spans two cells either side. Cell (k_x, k_y,
+/// k_z) of the model's grid, k = floor((x - origin) / cell), is local cell k - base: the grid
+/// (origin, cell, h levels and hmax from every rank's particles) and the order of items in a
+/// cell (global id) are the same on every rank, so the query visits a particle's neighbours in
+/// one order on any rank count (D-64); a rank's grid covers only its particles.
 struct GridLevel {
   Real origin[3];
   Real cell[3];  ///< cubic, except along periodic axes (len / dims)
+  Index base[3];
   Index dims[3];
   Real hmax;
   int bonded;               ///< 1: the level's particles are bonded
   View<const Index> start;  ///< cells + 1 offsets into items
-  View<const Index> items;  ///< particle indices, cell by cell, increasing within a cell
+  View<const Index> items;  ///< particle indices, cell by cell, by global id within a cell
+  /// Local cell of coordinate p along axis a, unclamped.
+  EJ_INLINE Real cellOf(Real p, int a) const {
+    return std::floor((p - origin[a]) / cell[a]) - Real(base[a]);
+  }
 };
 
 /// Pairs (i, j) with |x_i - x_j| < h_i + h_j + skin (the support of h_ij = (h_i + h_j)/2 is
@@ -117,8 +126,8 @@ struct NeighborQuery {
       Index lo[3], up[3];
       bool empty = false;
       for (int a = 0; a < 3; ++a) {
-        Real fl = std::floor((p[a] - R - g.origin[a]) / g.cell[a]);
-        Real fu = std::floor((p[a] + R - g.origin[a]) / g.cell[a]);
+        Real fl = g.cellOf(p[a] - R, a);
+        Real fu = g.cellOf(p[a] + R, a);
         if (periodic.on[a]) {
           // Cells wrap; a range as wide as the box visits every cell once.
           if (fu - fl + 1.0 >= Real(g.dims[a])) {
@@ -170,13 +179,17 @@ struct CountNeighbors {
   }
 };
 
-/// Writes the candidates of i at offset[i], then keeps the `memory` closest (ties by index) in
-/// increasing index order; count[i] becomes the number kept, overflow[i] the number dropped.
+/// Writes the candidates of i at offset[i] in the query's order (rank-independent: see
+/// GridLevel); over the budget, keeps the `memory` closest (ties by global id) ordered by
+/// (global id, mirror bits). So a particle's pair sums add the same terms in the same order on
+/// any rank count and after any re-sort (docs/decisions.md D-64). count[i] becomes the number
+/// kept, overflow[i] the number dropped.
 struct FillNeighbors {
   NeighborQuery q;
   View<const Index> offset;
   View<const Index> part;
   View<const Index> part_memory;
+  View<const GlobalId> gid;
   View<Index> list;
   View<Real> dist2;
   View<Index> count;
@@ -199,20 +212,33 @@ struct FillNeighbors {
     q.forEach(i, w);
     const Index mem = part_memory[part[i]];
     overflow[i] = w.n > mem ? w.n - mem : 0;
-    if (w.n > mem) keepClosest(w.list, w.dist2, w.n, mem);
+    if (w.n > mem) {
+      // The closest `mem` (ties by global id), then in key order: the keys into the distances'
+      // place (done with; exact as doubles below 2^53) for a sort without indirection.
+      const Key key{gid.empty() ? nullptr : gid.data(), q.mirror.any()};
+      keepClosest(w.list, w.dist2, w.n, mem, key);
+      for (Index k = 0; k < mem; ++k) w.dist2[k] = static_cast<Real>(key(w.list[k]));
+      shellSort(w.list, w.dist2, mem);
+    }
     count[i] = w.n < mem ? w.n : mem;
   }
 
-  /// (r2, j) lexicographic order: a strict total order, so the kept set is unique.
-  struct Farther {
-    EJ_INLINE bool operator()(const Index* l, const Real* d, Index a, Index b) const {
-      return d[a] > d[b] || (d[a] == d[b] && l[a] > l[b]);
+  /// An entry's rank-independent name: the global id of j (its index without ids), times 8 plus
+  /// the mirror bits when entries carry them.
+  struct Key {
+    const GlobalId* gid;
+    bool encode;
+    EJ_INLINE GlobalId operator()(Index entry) const {
+      const Index j = encode ? entry / 8 : entry;
+      const GlobalId g = gid ? gid[j] : GlobalId(j);
+      return encode ? 8 * g + entry % 8 : g;
     }
   };
-  /// Particle-index order (the kept list's final order).
-  struct LaterIndex {
-    EJ_INLINE bool operator()(const Index* l, const Real*, Index a, Index b) const {
-      return l[a] > l[b];
+  /// (r2, key) lexicographic order: a strict total order, so the kept set is unique.
+  struct Farther {
+    Key key;
+    EJ_INLINE bool operator()(const Index* l, const Real* d, Index a, Index b) const {
+      return d[a] > d[b] || (d[a] == d[b] && key(l[a]) > key(l[b]));
     }
   };
   EJ_INLINE static void swapAt(Index* l, Real* d, Index a, Index b) {
@@ -236,23 +262,38 @@ struct FillNeighbors {
       root = big;
     }
   }
+  /// Entries l by ascending key d (distinct keys), shell sort with Ciura's gaps extended by
+  /// 2.25x: about n^1.3 comparisons, in place (an insertion sort was O(n^2) and took three
+  /// quarters of the list build of a mixed-h scene, whose large-h particles each keep 250 of
+  /// thousands of candidates).
+  EJ_INLINE static void shellSort(Index* l, Real* d, Index n) {
+    constexpr Index kGaps[] = {8929, 3968, 1750, 701, 301, 132, 57, 23, 10, 4, 1};
+    for (const Index gap : kGaps) {
+      if (gap >= n) continue;
+      for (Index k = gap; k < n; ++k) {
+        const Real dk = d[k];
+        const Index lk = l[k];
+        Index m = k;
+        for (; m >= gap && d[m - gap] > dk; m -= gap) {
+          d[m] = d[m - gap];
+          l[m] = l[m - gap];
+        }
+        d[m] = dk;
+        l[m] = lk;
+      }
+    }
+  }
   /// Max-heap of the first k (by distance), each later candidate closer than the top replaces
-  /// it; then the kept k sorted by particle index by heapsort (O(k log k): an insertion sort
-  /// was O(k^2) and took three quarters of the list build of a mixed-h scene, whose
-  /// large-h particles each keep 250 of thousands of candidates).
-  EJ_INLINE static void keepClosest(Index* l, Real* d, Index n, Index k) {
-    for (Index r = k / 2; r-- > 0;) siftDown(l, d, r, k, Farther{});
+  /// it: the k closest, in heap order.
+  EJ_INLINE static void keepClosest(Index* l, Real* d, Index n, Index k, Key key) {
+    const Farther farther{key};
+    for (Index r = k / 2; r-- > 0;) siftDown(l, d, r, k, farther);
     for (Index m = k; m < n; ++m)
-      if (Farther{}(l, d, 0, m)) {
+      if (farther(l, d, 0, m)) {
         l[0] = l[m];
         d[0] = d[m];
-        siftDown(l, d, 0, k, Farther{});
+        siftDown(l, d, 0, k, farther);
       }
-    for (Index r = k / 2; r-- > 0;) siftDown(l, d, r, k, LaterIndex{});
-    for (Index end = k - 1; end > 0; --end) {
-      swapAt(l, d, 0, end);
-      siftDown(l, d, 0, end, LaterIndex{});
-    }
   }
 };
 

@@ -26,10 +26,12 @@ struct Outcome {
   driver::Energies energies;
 };
 
-scene::Scene deckScene(const std::string& deck_name, const std::string& end_time) {
+scene::Scene deckScene(const std::string& deck_name, const std::string& end_time,
+                       const std::vector<std::string>& overrides = {}) {
   io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/" + deck_name);
   deck.applyOverride("run.end_time=" + end_time);
   deck.applyOverride("output.field_interval=0");
+  for (const std::string& o : overrides) deck.applyOverride(o);
   return scene::buildScene(deck);
 }
 
@@ -53,8 +55,9 @@ Outcome distributed(const scene::Scene& s) {
   return {solver.stateHash(), solver.energies()};
 }
 
-void expectRankIndependent(const std::string& deck, const std::string& end_time) {
-  const scene::Scene s = deckScene(deck, end_time);
+void expectRankIndependent(const std::string& deck, const std::string& end_time,
+                           const std::vector<std::string>& overrides = {}) {
+  const scene::Scene s = deckScene(deck, end_time, overrides);
   const Outcome one = oneRank(s), many = distributed(s);
   EXPECT_EQ(many.hash, one.hash) << deck << " on " << Comm::world().size() << " ranks";
   if (Comm::world().root()) {
@@ -87,6 +90,54 @@ TEST(Distributed, MonotonicViscosityHashIsTheOneRankRuns) {
 // Two parts (soil and a detonating C-4 block): part groups split at the owned | ghost line.
 TEST(Distributed, BlastMaterialsHashIsTheOneRankRuns) {
   expectRankIndependent("verification/blast_materials.toml", "\"3 us\"");
+}
+
+// SPH (D-64): two elastic-plastic aluminium blocks meeting at 2 x 100 m/s, no boundary;
+// particles cross the first cut plane within the run (migration) and the lists are rebuilt
+// several times (new ghosts each time).
+TEST(Distributed, SphImpactHashIsTheOneRankRuns) {
+  expectRankIndependent("verification/sph_impact.toml", "\"8 us\"");
+}
+
+// The same blocks both flying +x (1000 and 500 m/s) through the cut planes while they collide:
+// most particles change owner, several times on 3 and 4 ranks.
+const std::vector<std::string> kFlyingBlocks = {
+    "particles.0.velocity=[\"1000 m/s\", \"0 m/s\", \"0 m/s\"]",
+    "particles.1.velocity=[\"500 m/s\", \"0 m/s\", \"0 m/s\"]"};
+
+TEST(Distributed, SphMigrationHashIsTheOneRankRuns) {
+  expectRankIndependent("verification/sph_impact.toml", "\"8 us\"", kFlyingBlocks);
+}
+
+// The halo does work in that run: every rank holds ghosts, and particles change owner.
+TEST(Distributed, SphHaloMigratesAndHoldsGhosts) {
+  const scene::Scene s = deckScene("verification/sph_impact.toml", "\"8 us\"", kFlyingBlocks);
+  parallel::DistributedSolver solver(s, Comm::world(), driver::Backend::OpenMP,
+                                     test::testThreads());
+  while (!solver.done()) solver.step();
+  const Comm& c = Comm::world();
+  const parallel::ParticleHalo* ph = solver.halo().particles();
+  ASSERT_NE(ph, nullptr);
+  const std::int64_t ghosts = ph->ghosts(), migrated = c.sum(ph->migrated());
+  const std::int64_t owned = c.sum(std::int64_t(solver.local().state().particles.ownedCount()));
+  std::printf("rank %d: %lld ghosts, %d owned; %lld migrated in all, %lld builds\n", c.rank(),
+              static_cast<long long>(ghosts),
+              static_cast<int>(solver.local().state().particles.ownedCount()),
+              static_cast<long long>(migrated),
+              static_cast<long long>(solver.local().neighbors().stats().builds));
+  EXPECT_EQ(owned, s.particles.size());  // each particle owned once
+  if (c.size() > 1) {
+    // (on 3 and 4 ranks the lowest region empties as the blocks fly out of it: a rank that
+    // ends owning nothing, still in every collective)
+    EXPECT_GT(c.sum(ghosts), 0);
+    EXPECT_GT(migrated, 0);
+  }
+}
+
+// SPH through three symmetry planes: ghosts chosen by their mirror images too (a particle
+// near a plane pairs with images of another rank's particles).
+TEST(Distributed, SphMirrorsHashIsTheOneRankRuns) {
+  expectRankIndependent("verification/noh_spherical_sph.toml", "0.1");
 }
 
 // One element: every rank but one owns nothing, and still takes part in every collective
@@ -226,6 +277,15 @@ TEST(Distributed, RefusesScenesItCannotRunYet) {
   }();
   EXPECT_NE(parallel::distributedUnsupported(restarts).find("checkpoint_wall_time"),
             std::string::npos);
+  // SPH runs on ranks (D-64), but not yet with these: each refused with its key.
+  EXPECT_EQ(parallel::distributedUnsupported(deckScene("verification/sph_impact.toml", "1e-6")),
+            "");
+  for (const auto& [override, key] :
+       {std::pair<std::string, std::string>{"sph.dead={ isolated = true }", "[sph] dead"},
+        {"output.checkpoint_cycles=10", "checkpoint_cycles"}}) {
+    const scene::Scene sph = deckScene("verification/sph_impact.toml", "1e-6", {override});
+    EXPECT_NE(parallel::distributedUnsupported(sph).find(key), std::string::npos) << override;
+  }
 }
 
 }  // namespace

@@ -33,6 +33,17 @@ nlohmann::json summary(const fs::path& out) {
   return nlohmann::json::parse(f);
 }
 
+/// `ejecta run deck args` on one rank into `one` and on 2 ranks into `two` (both fresh); true
+/// when both exit 0.
+bool runOneAndTwoRanks(const std::string& deck, const std::string& args, const fs::path& one,
+                       const fs::path& two) {
+  fs::remove_all(one), fs::remove_all(two);
+  const std::string tail = args + " > /dev/null";
+  return shell(std::string(EJECTA_BINARY) + " run " + deck + " --out " + one.string() + tail) ==
+             0 &&
+         shell(mpirun(2) + " run " + deck + " --out " + two.string() + tail) == 0;
+}
+
 TEST(DistributedCli, TwoRanksWriteTheOneRankRunsHashAndSayTwoRanks) {
   const std::string deck = test::sourceDir() + "/inputs/verification/taylor_bar.toml";
   const std::string args =
@@ -40,12 +51,7 @@ TEST(DistributedCli, TwoRanksWriteTheOneRankRunsHashAndSayTwoRanks) {
       "'output.field_interval=\"5 us\"'";
   const fs::path one = test::scratchPath("ejecta_mpi_cli_1"),
                  two = test::scratchPath("ejecta_mpi_cli_2");
-  fs::remove_all(one), fs::remove_all(two);
-  ASSERT_EQ(shell(std::string(EJECTA_BINARY) + " run " + deck + " --out " + one.string() + args +
-                  " > /dev/null"),
-            0);
-  ASSERT_EQ(shell(mpirun(2) + " run " + deck + " --out " + two.string() + args + " > /dev/null"),
-            0);
+  ASSERT_TRUE(runOneAndTwoRanks(deck, args, one, two));
   const nlohmann::json a = summary(one), b = summary(two);
   EXPECT_EQ(b["ranks"], 2);
   EXPECT_EQ(a["ranks"], 1);
@@ -86,6 +92,49 @@ TEST(DistributedCli, TwoRanksWriteTheOneRankRunsHashAndSayTwoRanks) {
   std::ifstream xa(one / "fields.xdmf"), xb(two / "fields.xdmf");
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(xa), {}),
             std::string(std::istreambuf_iterator<char>(xb), {}));
+}
+
+// SPH on 2 ranks (D-64): two aluminium blocks flying +x through the cut plane as they collide.
+// The one-rank run's state hash, particle count and bounding box; the halo did work (ghosts,
+// migrations); no restart file (not distributed for particles yet, said in docs/scaling.md);
+// the last snapshot's particles, matched by id, are the one-rank run's bit for bit.
+TEST(DistributedCli, SphOnTwoRanksWritesTheOneRankRunsState) {
+  const std::string deck = test::sourceDir() + "/inputs/verification/sph_impact.toml";
+  const std::string args =
+      " --quiet --threads 1 --set 'run.end_time=\"8 us\"' --set "
+      "'output.field_interval=\"4 us\"' --set 'particles.0.velocity=[\"1000 m/s\", 0, 0]' "
+      "--set 'particles.1.velocity=[\"500 m/s\", 0, 0]'";
+  const fs::path one = test::scratchPath("ejecta_mpi_cli_sph_1"),
+                 two = test::scratchPath("ejecta_mpi_cli_sph_2");
+  ASSERT_TRUE(runOneAndTwoRanks(deck, args, one, two));
+  const nlohmann::json a = summary(one), b = summary(two);
+  EXPECT_EQ(b["ranks"], 2);
+  EXPECT_EQ(b["state_hash"], a["state_hash"]);
+  EXPECT_EQ(b["counts"]["particles"], a["counts"]["particles"]);
+  EXPECT_EQ(b["cycles"], a["cycles"]);
+  EXPECT_EQ(b["final_bounding_box_m"], a["final_bounding_box_m"]);
+  EXPECT_GT(b["distributed"]["max_ghost_particles"].get<int>(), 0);
+  EXPECT_GT(b["distributed"]["migrated_particles"].get<int>(), 0);
+  EXPECT_TRUE(b["checkpoints"].empty());
+  EXPECT_FALSE(fs::exists(two / "restart_0000.h5"));
+  EXPECT_EQ(b["fields"]["snapshots"], a["fields"]["snapshots"]);
+  const std::string last =
+      "fields_000" + std::to_string(a["fields"]["snapshots"].get<int>() - 1) + ".h5";
+  const io::H5File fa = io::H5File::open((one / last).string());
+  const io::H5File fb = io::H5File::open((two / last).string());
+  const std::vector<std::int64_t> ia = fa.readInt64("/sph/id"), ib = fb.readInt64("/sph/id");
+  ASSERT_EQ(ia.size(), ib.size());
+  for (const char* d : {"/sph/coordinates", "/sph/velocity", "/sph/pressure"}) {
+    const std::vector<double> va = fa.readDouble(d), vb = fb.readDouble(d);
+    const std::size_t stride = va.size() / ia.size();
+    std::vector<double> by_id_a(va.size()), by_id_b(vb.size());
+    for (std::size_t k = 0; k < ia.size(); ++k)
+      for (std::size_t c = 0; c < stride; ++c) {
+        by_id_a[stride * static_cast<std::size_t>(ia[k]) + c] = va[stride * k + c];
+        by_id_b[stride * static_cast<std::size_t>(ib[k]) + c] = vb[stride * k + c];
+      }
+    EXPECT_EQ(by_id_a, by_id_b) << d;
+  }
 }
 
 // A restart written on 2 ranks continues on 3, and ends where the one-rank chain (the same

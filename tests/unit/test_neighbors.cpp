@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <random>
 #include <set>
 #include <utility>
@@ -96,7 +97,7 @@ TEST(Neighbors, ListsEqualBruteForceAndSurviveMovesWithinTheSkin) {
     for (Index i = 0; i < c.h.size(); ++i) hmin = std::min(hmin, c.h[i]);
     const Real skin = 0.4 * hmin;
     NeighborSearch s;
-    s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {100000}, skin, none);
+    s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {}, {100000}, skin, none);
     EXPECT_EQ(listed(s), bruteForce(c, skin, none)) << "kind " << kind;
     if (kind == 2) {
       EXPECT_GE(s.stats().levels, 2);
@@ -112,9 +113,45 @@ TEST(Neighbors, ListsEqualBruteForceAndSurviveMovesWithinTheSkin) {
     // Beyond the skin: stale, and a rebuild is exact again.
     for (Index i = 0; i < c.h.size(); ++i) c.x[3 * i] += (i % 2 ? 1.0 : -1.0) * skin;
     EXPECT_TRUE(s.stale<DefaultExecutionSpace>(c.x, c.h));
-    s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {100000}, skin, none);
+    s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {}, {100000}, skin, none);
     EXPECT_EQ(listed(s), bruteForce(c, skin, none)) << "kind " << kind << " after rebuild";
   }
+}
+
+// D-64: a particle's list, named by global ids, is the same sequence whatever order the
+// particles are stored in (a re-sort, a rank's share): the pair sums add the same terms in the
+// same order. Each cloud stored reversed and shuffled; with and without a tight budget.
+TEST(Neighbors, ListOrderDoesNotDependOnTheStorageOrder) {
+  const Periodic none{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  for (int kind = 0; kind < 3; ++kind)
+    for (const Index budget : {Index(100000), Index(12)}) {
+      const Cloud c = makeCloud(kind, 11 + kind);
+      const Index n = c.h.size();
+      auto lists = [&](const std::vector<Index>& order) {  // stored particle k is order[k]
+        Array<Real> x("x", 3 * n), h("h", n);
+        Array<Index> part("part", n, 0);
+        Array<GlobalId> gid("gid", n);
+        for (Index k = 0; k < n; ++k) {
+          for (int a = 0; a < 3; ++a) x[3 * k + a] = c.x[3 * order[k] + a];
+          h[k] = c.h[order[k]];
+          gid[k] = order[k];
+        }
+        NeighborSearch s;
+        s.build<DefaultExecutionSpace>(x, h, part, {}, gid, {budget}, 0.01, none);
+        std::vector<std::vector<GlobalId>> out(static_cast<std::size_t>(n));
+        for (Index k = 0; k < n; ++k)
+          for (Index m = 0; m < s.counts()[k]; ++m)
+            out[order[k]].push_back(gid[s.list()[s.offsets()[k] + m]]);
+        return out;
+      };
+      std::vector<Index> identity(static_cast<std::size_t>(n));
+      std::iota(identity.begin(), identity.end(), Index(0));
+      std::vector<Index> reversed(identity.rbegin(), identity.rend()), shuffled = identity;
+      std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937(5));
+      const auto ref = lists(identity);
+      EXPECT_EQ(lists(reversed), ref) << "kind " << kind << ", budget " << budget;
+      EXPECT_EQ(lists(shuffled), ref) << "kind " << kind << ", budget " << budget;
+    }
 }
 
 TEST(Neighbors, BudgetKeepsTheClosestAndCountsTheRest) {
@@ -122,7 +159,7 @@ TEST(Neighbors, BudgetKeepsTheClosestAndCountsTheRest) {
   Cloud c = makeCloud(0, 1);
   const Index budget = 20;
   NeighborSearch s;
-  s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {budget}, 0.0, none);
+  s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {}, {budget}, 0.0, none);
   std::int64_t dropped = 0;
   for (Index i = 0; i < c.h.size(); ++i) {
     std::vector<std::pair<Real, Index>> all;
@@ -148,7 +185,7 @@ TEST(Neighbors, PeriodicImagesAreFound) {
   Cloud c = makeCloud(0, 2);  // 12 x 12 x 12 at 0.1: the box [0, 1.2)^3
   const Periodic per{{1, 1, 0}, {0, 0, 0}, {1.2, 1.2, 0}};
   NeighborSearch s;
-  s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {100000}, 0.02, per);
+  s.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {}, {100000}, 0.02, per);
   EXPECT_EQ(listed(s), bruteForce(c, 0.02, per));
 }
 

@@ -4,6 +4,9 @@
 /// stops a system leaves no force of it behind (particles fly ballistically once SPH stops).
 #include <gtest/gtest.h>
 
+#include <array>
+#include <map>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -181,4 +184,54 @@ TEST(Phases, ExpandedParticlesDieAsPointMasses) {
   EXPECT_NEAR(solver->energies().ratio, 1.0, 0.01);
 }
 
+namespace {
+
+// Dead particles and a symmetry plane: the list rebuild that takes newly dead particles out of
+// the grids kept the mirror images out too, and the pair loops read its plain entries as
+// 8 j + m (a fault found writing the distributed lists, D-64). The half cube on the plane x = 0
+// must move as the x > 0 half of the full cube through the deaths.
+TEST(Phases, DeadParticlesKeepTheMirrorImagesOfTheLiving) {
+  const std::string deck =
+      "[run]\nend_time = \"40 us\"\n"
+      "[[material]]\nname = \"gas\"\nmodel = \"null\"\ndensity = 1.0\n"
+      "initial_energy = \"100 kPa\"\n"
+      "eos = { model = \"linear_polynomial\", C4 = 0.6666666666666666, C5 = 0.6666666666666666 }\n"
+      "[[part]]\nname = \"gas\"\nmaterial = \"gas\"\n"
+      "[[particles]]\npart = \"gas\"\ngenerator = \"box\"\nmin = [\"-6 mm\", 0, 0]\n"
+      "max = [\"6 mm\", \"6 mm\", \"6 mm\"]\nspacing = \"1 mm\"\n"
+      "[sph]\ndead = { expansion = 20 }\n";
+  const scene::Scene full = test::sceneFromString(deck);
+  const scene::Scene half = test::sceneFromString(deck + "[[symmetry]]\naxis = \"x\"\n");
+  auto a = test::makeTestSolver(full), b = test::makeTestSolver(half);
+  test::runToEnd(*a);
+  test::runToEnd(*b);
+  ASSERT_EQ(a->cycle(), b->cycle());
+  const ParticleState &P = a->particles(), &Q = b->particles();
+  ASSERT_EQ(2 * Q.size(), P.size());
+  // Particles matched by their initial place: the half cube's are the full one's with x > 0.
+  const scene::Particles &pf = full.particles, &ph = half.particles;
+  auto place = [](const scene::Particles& p, Index g) {
+    return std::array<long, 3>{std::lround(p.x[3 * g] * 1e4), std::lround(p.x[3 * g + 1] * 1e4),
+                               std::lround(p.x[3 * g + 2] * 1e4)};
+  };
+  std::map<std::array<long, 3>, Index> full_at;  // initial place -> index now in P
+  for (Index i = 0; i < P.size(); ++i) full_at[place(pf, P.globalId()[i])] = i;
+  Index dead = 0;
+  Real worst = 0.0;
+  for (Index k = 0; k < Q.size(); ++k) {
+    const Index i = full_at.at(place(ph, Q.globalId()[k]));
+    EXPECT_EQ(P.status()[i], Q.status()[k]) << "particle at " << ph.x[3 * Q.globalId()[k]];
+    dead += Q.status()[k] == kParticleDead;
+    for (int c = 0; c < 3; ++c)
+      worst = std::max(worst, std::fabs(P.position()[3 * i + c] - Q.position()[3 * k + c]));
+  }
+  std::printf("%d of %d dead in the half cube; largest position difference %.3e m\n",
+              static_cast<int>(dead), static_cast<int>(Q.size()), worst);
+  EXPECT_GT(dead, 0) << "no death: the case does not test the rebuild";
+  // The same pairs added in another order (images against real particles): round-off, on a
+  // cube that spreads over ~10 mm.
+  EXPECT_LT(worst, 1e-12);
+}
+
+}  // namespace
 }  // namespace ejecta

@@ -1,0 +1,287 @@
+/// \file
+/// ParticleHalo: ownership by region, migration, ghost choice and the per-cycle refreshes.
+#include "core/parallel/particle_halo.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <string_view>
+#include <type_traits>
+
+namespace ejecta::parallel {
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Whether field `name` travels in a refresh of `which` (null: every field, a new ghost's or
+/// a migrant's).
+bool travels(std::string_view name, const sph::ParticleLinks::Fields* which) {
+  using F = sph::ParticleLinks::Fields;
+  if (!which) return true;
+  if (*which == F::Motion) return name == "x" || name == "v" || name == "energy";
+  return name == "grad_v" || name == "correction" || name == "summed_density";
+}
+
+/// Values per particle of the fields that travel.
+int strideOf(const ParticleState& P, const sph::ParticleLinks::Fields* which) {
+  int n = 0;
+  P.forEachField([&](const char* name, const auto&, int stride) {
+    if (travels(name, which)) n += stride;
+  });
+  return n;
+}
+
+/// Owned particles by part, then global id (groups contiguous; any rank count the same order
+/// of a part's particles up to the split between ranks).
+std::vector<Index> ownedOrder(const ParticleState& P) {
+  const auto part = hostRead(P.part());
+  const auto gid = hostRead(P.globalId());
+  std::vector<Index> order(static_cast<std::size_t>(P.ownedCount()));
+  std::iota(order.begin(), order.end(), Index(0));
+  std::sort(order.begin(), order.end(), [&](Index a, Index b) {
+    return part[a] != part[b] ? part[a] < part[b] : gid[a] < gid[b];
+  });
+  return order;
+}
+
+/// Keeps the particles `keep` (in that order) as the owned ones, room for `more` owned after
+/// them; ghosts dropped.
+void keepOwned(ParticleState& P, const std::vector<Index>& keep, Index more) {
+  P.permute(keep);
+  P.resize(static_cast<Index>(keep.size()) + more, 0, P.layout());
+}
+
+}  // namespace
+
+void ParticleHalo::pack(const ParticleState& P, const std::vector<Index>& ids, Fields* which,
+                        std::vector<Real>& out) {
+  out.resize(ids.size() * static_cast<std::size_t>(strideOf(P, which)));
+  std::size_t at = 0;
+  P.forEachField([&](const char* name, const auto& arr, int stride) {
+    if (!travels(name, which) || stride == 0) return;
+    const auto a = hostRead(arr);
+    for (const Index i : ids)
+      for (int c = 0; c < stride; ++c) out[at++] = static_cast<Real>(a[stride * i + c]);
+  });
+}
+
+void ParticleHalo::unpack(ParticleState& P, const std::vector<Index>& ids, Fields* which,
+                          const std::vector<Real>& in) {
+  std::size_t at = 0;
+  P.forEachField([&](const char* name, auto& arr, int stride) {
+    if (!travels(name, which) || stride == 0) return;
+    auto a = hostEdit(arr);
+    using T = std::remove_reference_t<decltype(a[0])>;
+    for (const Index i : ids)
+      for (int c = 0; c < stride; ++c) a[stride * i + c] = static_cast<T>(in[at++]);
+  });
+}
+
+std::vector<std::vector<Real>> ParticleHalo::trade(const std::vector<std::vector<Real>>& out,
+                                                   const std::vector<Index>& counts_out,
+                                                   std::vector<Index>& counts_in,
+                                                   int stride) const {
+  const int n = comm_.size();
+  std::vector<std::vector<std::int64_t>> c(static_cast<std::size_t>(n));
+  for (int r = 0; r < n; ++r) c[r] = {counts_out[r]};
+  const std::vector<std::vector<std::int64_t>> got = comm_.allToAll(c);
+  counts_in.assign(static_cast<std::size_t>(n), 0);
+  std::vector<std::vector<Real>> in(static_cast<std::size_t>(n));
+  std::vector<Message> sends, recvs;
+  for (int r = 0; r < n; ++r) {
+    if (r == comm_.rank()) continue;
+    counts_in[r] = static_cast<Index>(got[r].at(0));
+    in[r].resize(static_cast<std::size_t>(counts_in[r]) * static_cast<std::size_t>(stride));
+    if (!out[r].empty()) sends.push_back({r, const_cast<std::vector<Real>*>(&out[r])});
+    if (!in[r].empty()) recvs.push_back({r, &in[r]});
+  }
+  comm_.exchange(sends, recvs);
+  return in;
+}
+
+void ParticleHalo::distribute(ParticleState& P, Real skin, const sph::Mirror& mirror) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Index n = P.size();
+  {
+    const auto gid = hostRead(P.globalId());
+    const auto part = hostRead(P.part());
+    part_of_.assign(static_cast<std::size_t>(n), -1);
+    for (Index i = 0; i < n; ++i) {
+      if (gid[i] < 0 || gid[i] >= n || part_of_[gid[i]] >= 0)
+        throw std::logic_error("ParticleHalo: the scene's particle ids are not 0 .. n - 1");
+      part_of_[gid[i]] = part[i];
+    }
+  }
+  std::vector<Index> keep;
+  {
+    const auto xv = hostRead(P.position());
+    regions_ = bisectRegions(std::vector<Real>(xv.begin(), xv.begin() + 3 * n), comm_.size());
+    for (Index i = 0; i < n; ++i)
+      if (regions_.rankOf(&xv[3 * i]) == comm_.rank()) keep.push_back(i);
+  }
+  keepOwned(P, keep, 0);
+  P.permute(ownedOrder(P));
+  halo_s_ += since(t0);
+  chooseGhosts(P, skin, mirror);
+}
+
+void ParticleHalo::redistribute(ParticleState& P, Real skin, const sph::Mirror& mirror) {
+  const auto t0 = std::chrono::steady_clock::now();
+  P.resize(P.ownedCount(), 0, P.layout());  // the old ghosts go
+  const int nr = comm_.size(), me = comm_.rank();
+  std::vector<std::vector<Index>> leave(static_cast<std::size_t>(nr));
+  std::vector<Index> stay;
+  {
+    const auto x = hostRead(P.position());
+    for (Index i = 0; i < P.ownedCount(); ++i) {
+      const int r = regions_.rankOf(&x[3 * i]);
+      (r == me ? stay : leave[r]).push_back(i);
+    }
+  }
+  std::vector<std::vector<Real>> out(static_cast<std::size_t>(nr));
+  std::vector<Index> counts(static_cast<std::size_t>(nr), 0), counts_in;
+  for (int r = 0; r < nr; ++r) {
+    counts[r] = static_cast<Index>(leave[r].size());
+    migrated_ += counts[r];
+    if (!leave[r].empty()) pack(P, leave[r], nullptr, out[r]);
+  }
+  const std::vector<std::vector<Real>> in = trade(out, counts, counts_in, strideOf(P, nullptr));
+  const Index arriving = std::accumulate(counts_in.begin(), counts_in.end(), Index(0));
+  keepOwned(P, stay, arriving);
+  Index at = static_cast<Index>(stay.size());
+  for (int r = 0; r < nr; ++r) {
+    if (counts_in[r] == 0) continue;
+    std::vector<Index> ids(static_cast<std::size_t>(counts_in[r]));
+    std::iota(ids.begin(), ids.end(), at);
+    unpack(P, ids, nullptr, in[r]);
+    at += counts_in[r];
+  }
+  P.permute(ownedOrder(P));
+  halo_s_ += since(t0);
+  chooseGhosts(P, skin, mirror);
+}
+
+void ParticleHalo::chooseGhosts(ParticleState& P, Real skin, const sph::Mirror& mirror) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int nr = comm_.size(), me = comm_.rank();
+  const Index owned = P.ownedCount();
+  // Each rank's owned box and largest h.
+  std::vector<Real> mine(7);
+  {
+    const auto x = hostRead(P.position());
+    const auto h = hostRead(P.smoothingLength());
+    for (int a = 0; a < 3; ++a) {
+      mine[a] = std::numeric_limits<Real>::max();
+      mine[3 + a] = std::numeric_limits<Real>::lowest();
+    }
+    mine[6] = 0.0;
+    for (Index i = 0; i < owned; ++i) {
+      for (int a = 0; a < 3; ++a) {
+        mine[a] = std::min(mine[a], x[3 * i + a]);
+        mine[3 + a] = std::max(mine[3 + a], x[3 * i + a]);
+      }
+      mine[6] = std::max(mine[6], h[i]);
+    }
+  }
+  const std::vector<Real> boxes = comm_.allGather(mine);
+  // An owned particle goes to rank r when it, or a mirror image of it, lies within
+  // h_i + h_max(r) + skin of r's box: every pair the lists can form then has both particles.
+  std::vector<std::vector<Index>> send(static_cast<std::size_t>(nr));
+  {
+    const auto x = hostRead(P.position());
+    const auto h = hostRead(P.smoothingLength());
+    int on = 0;
+    for (int a = 0; a < 3; ++a) on |= mirror.on[a] ? 1 << a : 0;
+    for (int r = 0; r < nr; ++r) {
+      const Real* b = &boxes[7 * static_cast<std::size_t>(r)];
+      if (r == me || b[0] > b[3]) continue;  // itself, or a rank that owns nothing
+      for (Index i = 0; i < owned; ++i) {
+        const Real R = h[i] + b[6] + skin;
+        bool near = false;
+        for (int m = 0; m < 8 && !near; ++m) {
+          if ((m & on) != m) continue;
+          Real d2 = 0.0;
+          for (int a = 0; a < 3; ++a) {
+            const Real p = (m >> a) & 1 ? 2.0 * mirror.at[a] - x[3 * i + a] : x[3 * i + a];
+            const Real d = p < b[a] ? b[a] - p : (p > b[3 + a] ? p - b[3 + a] : 0.0);
+            d2 += d * d;
+          }
+          near = d2 < R * R;
+        }
+        if (near) send[r].push_back(i);
+      }
+    }
+  }
+  std::vector<std::vector<Real>> out(static_cast<std::size_t>(nr));
+  std::vector<Index> counts(static_cast<std::size_t>(nr), 0), counts_in;
+  for (int r = 0; r < nr; ++r) {
+    counts[r] = static_cast<Index>(send[r].size());
+    if (!send[r].empty()) pack(P, send[r], nullptr, out[r]);
+  }
+  const std::vector<std::vector<Real>> in = trade(out, counts, counts_in, strideOf(P, nullptr));
+  const Index ghosts = std::accumulate(counts_in.begin(), counts_in.end(), Index(0));
+  P.resize(owned, ghosts, P.layout());
+  std::vector<std::vector<Index>> recv(static_cast<std::size_t>(nr));
+  Index at = owned;
+  for (int r = 0; r < nr; ++r) {
+    recv[r].resize(static_cast<std::size_t>(counts_in[r]));
+    std::iota(recv[r].begin(), recv[r].end(), at);
+    if (counts_in[r] > 0) unpack(P, recv[r], nullptr, in[r]);
+    at += counts_in[r];
+  }
+  // Ghosts by part (stable: by sending rank, then its order), so the groups stay one per part.
+  std::vector<Index> order(static_cast<std::size_t>(P.size()));
+  std::iota(order.begin(), order.end(), Index(0));
+  {
+    const auto part = hostRead(P.part());
+    std::stable_sort(order.begin() + owned, order.end(),
+                     [&](Index a, Index b) { return part[a] < part[b]; });
+  }
+  P.permute(order);
+  std::vector<Index> where(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) where[order[k]] = static_cast<Index>(k);
+  links_.clear();
+  for (int r = 0; r < nr; ++r) {
+    if (send[r].empty() && recv[r].empty()) continue;
+    Link l;
+    l.rank = r;
+    l.send = send[r];  // owned: unmoved by the ghosts' sort
+    for (const Index g : recv[r]) l.recv.push_back(where[g]);
+    links_.push_back(std::move(l));
+  }
+  halo_s_ += since(t0);
+}
+
+void ParticleHalo::refresh(ParticleState& P, Fields which) {
+  if (links_.empty()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  const int stride = strideOf(P, &which);
+  std::vector<Message> sends, recvs;
+  for (Link& l : links_) {
+    pack(P, l.send, &which, l.send_buf);
+    l.recv_buf.resize(l.recv.size() * static_cast<std::size_t>(stride));
+    if (!l.send_buf.empty()) sends.push_back({l.rank, &l.send_buf});
+    if (!l.recv_buf.empty()) recvs.push_back({l.rank, &l.recv_buf});
+  }
+  comm_.exchange(sends, recvs);
+  for (Link& l : links_) unpack(P, l.recv, &which, l.recv_buf);
+  halo_s_ += since(t0);
+}
+
+Index ParticleHalo::ghosts() const {
+  Index n = 0;
+  for (const Link& l : links_) n += static_cast<Index>(l.recv.size());
+  return n;
+}
+Index ParticleHalo::sent() const {
+  Index n = 0;
+  for (const Link& l : links_) n += static_cast<Index>(l.send.size());
+  return n;
+}
+
+}  // namespace ejecta::parallel

@@ -1,0 +1,64 @@
+/// \file
+/// The particle halo of a distributed SPH run (DESIGN.md §4; docs/decisions.md D-64): regions
+/// from a bisection of the initial particles; at every list build the owned particles that
+/// left the region migrate and the ghosts (every particle within reach of an owned one) are
+/// chosen anew with all their fields; every cycle the ghosts' motion after the integration and
+/// their rates after the gradient pass come from their owners (non-blocking, one message per
+/// neighbouring rank). The plan is rebuilt at each list build, which every rank does at the
+/// same cycle (the largest motion over the ranks decides).
+#pragma once
+
+#include <vector>
+
+#include "core/parallel/comm.hpp"
+#include "core/parallel/decomposition.hpp"
+#include "core/sph/particle_links.hpp"
+
+namespace ejecta::parallel {
+
+class ParticleHalo final : public sph::ParticleLinks {
+ public:
+  explicit ParticleHalo(const Comm& comm) : comm_(comm) {}
+
+  Real max(Real v) const override { return comm_.max(v); }
+  void maxInPlace(Real* v, int n) const override { comm_.max(v, n); }
+  void sumInPlace(Real* v, int n) const override { comm_.sum(v, n); }
+  void distribute(ParticleState& P, Real skin, const sph::Mirror& mirror) override;
+  void redistribute(ParticleState& P, Real skin, const sph::Mirror& mirror) override;
+  void refresh(ParticleState& P, Fields which) override;
+
+  /// The part of particle `gid` (every particle's, kept from the set-up).
+  Index partOf(GlobalId gid) const { return part_of_[static_cast<std::size_t>(gid)]; }
+  Index totalParticles() const { return static_cast<Index>(part_of_.size()); }
+  /// Ghosts received and particles sent per cycle's refresh; particles migrated so far.
+  Index ghosts() const;
+  Index sent() const;
+  std::int64_t migrated() const { return migrated_; }
+  double haloSeconds() const { return halo_s_; }
+
+ private:
+  struct Link {
+    int rank = 0;
+    std::vector<Index> send, recv;  ///< local indices: owned ones sent, ghosts received
+    std::vector<Real> send_buf, recv_buf;
+  };
+  /// Every field of the `ids` of P to `out` (values as doubles: integer fields stay below 2^53).
+  static void pack(const ParticleState& P, const std::vector<Index>& ids, Fields* which,
+                   std::vector<Real>& out);
+  static void unpack(ParticleState& P, const std::vector<Index>& ids, Fields* which,
+                     const std::vector<Real>& in);
+  /// Sends each rank's buffer and receives each rank's, sizes first (collective).
+  std::vector<std::vector<Real>> trade(const std::vector<std::vector<Real>>& out,
+                                       const std::vector<Index>& counts_out,
+                                       std::vector<Index>& counts_in, int stride) const;
+  void chooseGhosts(ParticleState& P, Real skin, const sph::Mirror& mirror);
+
+  const Comm& comm_;
+  Regions regions_;
+  std::vector<Index> part_of_;  ///< by global id
+  std::vector<Link> links_;
+  std::int64_t migrated_ = 0;
+  double halo_s_ = 0.0;
+};
+
+}  // namespace ejecta::parallel

@@ -1,0 +1,37 @@
+/// \file
+/// What the SPH system asks of the other ranks of a distributed run (core/parallel/
+/// particle_halo.hpp): ownership by region, the ghost particles within reach of the owned ones,
+/// their fields from their owners, and the largest motion over every rank. A one-rank run has
+/// none, and the system skips every call.
+#pragma once
+
+#include "core/fields/particle_state.hpp"
+#include "kernels/sph/neighbors.hpp"
+
+namespace ejecta::sph {
+
+class ParticleLinks {
+ public:
+  virtual ~ParticleLinks() = default;
+  /// The largest of every rank's v; in place, element by element; sums in place (rank order).
+  virtual Real max(Real v) const = 0;
+  virtual void maxInPlace(Real* v, int n) const = 0;
+  virtual void sumInPlace(Real* v, int n) const = 0;
+  /// At set-up, when every rank holds every particle (the scene's): keeps the particles of this
+  /// rank's region as its owned ones, then takes its ghosts (redistribute's).
+  virtual void distribute(ParticleState& P, Real skin, const Mirror& mirror) = 0;
+  /// At a list build: owned particles that have left this rank's region go to their new owners
+  /// (every field); then the ghosts are chosen anew, every particle of another rank that may be
+  /// within reach of an owned one (|x_i - x_j| < h_i + h_j + skin, mirror images included),
+  /// with every field from its owner. Owned particles first (by part, then global id), ghosts
+  /// after (by part).
+  virtual void redistribute(ParticleState& P, Real skin, const Mirror& mirror) = 0;
+  /// Ghost fields a cycle changes on their owners: Motion (position, velocity, internal
+  /// energy, after the integration), Rates (what the gradient pass writes: velocity gradient,
+  /// gradient correction, summed density). The material pass is recomputed on the ghosts from
+  /// these, bit for bit as on their owners.
+  enum class Fields { Motion, Rates };
+  virtual void refresh(ParticleState& P, Fields which) = 0;
+};
+
+}  // namespace ejecta::sph
