@@ -201,10 +201,14 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
                                                    acc += count[i];
                                                  });
   hostEdit(offset_)[n] = total;
-  if (list_.size() < total) {
-    list_ = Array<Index>("ejecta::sph::neighbor_list", total);
-    dist2_ = Array<Real>("ejecta::sph::neighbor_dist2", total);
+  if (list_.capacity() < total) {
+    // A quarter more room: the lists of a compressing body grow by small steps, and each exact
+    // reallocation took fresh pages (zeroing them was a seventh of an SPH Noh run's time).
+    const Index room = total + total / 4;
+    list_.clear(), dist2_.clear();  // (nothing to keep: no copy into the new block)
+    list_.reserve(room), dist2_.reserve(room);
   }
+  if (list_.size() < total) list_.resize(total), dist2_.resize(total);
   assignFromHost<Index>(memory_, part_memory);
   if (nl < n) {
     const auto unlisted = overflow_.view();
