@@ -257,8 +257,13 @@ class SolverImpl final : public Solver {
 
   void archiveTo(parallel::RankArchiveWriter& w) override { archive(w); }
   void archiveFrom(parallel::RankArchiveReader& r) override {
+    // Every rank reads every particle (the file's rows); the SPH restore keeps its share.
+    if (r.modelParticles() > 0)
+      state_.particles.resize(r.modelParticles(), 0, state_.particles.layout());
     archive(r);
+    state_.particles.rebuildGroups();
     phase_ = plan_.at(state_.clock.time);
+    if (plan_.uses(scene::kSystemSph) && r.modelParticles() > 0) sph_.restore(state_);
   }
 
   int threads() const override { return Exec::concurrency(); }
@@ -454,7 +459,9 @@ class SolverImpl final : public Solver {
   /// Everything the next cycle reads: one description for both directions.
   template <class Ar>
   void archive(Ar& ar) {
-    state_.archive(ar);
+    // (on a rank of a distributed run: whether the model has particles, this rank's share aside)
+    const bool particles = state_.particles.size() > 0 || (links_ && links_->particleLinks());
+    state_.archive(ar, particles);
     Index kind = static_cast<Index>(limit_.kind);
     ar.scalar("limit_kind", kind), ar.scalar("limit_index", limit_.index);
     ar.scalar("contact_limit", contact_limit_);
@@ -462,7 +469,7 @@ class SolverImpl final : public Solver {
     limit_.dt = state_.clock.dt_next;  // the step control's result is the next step
     hex_.archive(ar);
     if (conversion_.active()) conversion_.archive(ar);
-    if (state_.particles.size() > 0 && plan_.uses(scene::kSystemSph)) sph_.archive(ar);
+    if (particles && plan_.uses(scene::kSystemSph)) sph_.archive(ar);
     contact_.archive(ar);
     for (std::size_t k = 0; k < gauge_particle_.size(); ++k)
       ar.scalar("gauge/" + std::to_string(k) + "/particle", gauge_particle_[k]);

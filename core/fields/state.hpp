@@ -38,8 +38,9 @@ struct State {
 
   /// Restart archive: the clock, the budget and every entity array. The reader sizes the
   /// entity states from the file first (births change the particle count).
+  /// `with_particles`: the model has particles (a rank of a distributed run may hold none).
   template <class Ar>
-  void archive(Ar& ar) {
+  void archive(Ar& ar, bool with_particles) {
     ar.scalar("time", clock.time), ar.scalar("dt_prev", clock.dt_prev);
     ar.scalar("dt_next", clock.dt_next), ar.scalar("cycle", clock.cycle);
     ar.scalar("dt_initial", clock.dt_initial);
@@ -48,7 +49,7 @@ struct State {
     ar.scalar("conversion_energy", budget.conversion);
     nodes.archive(ar);
     hexes.archive(ar);
-    if (particles.size() > 0) particles.archive(ar);
+    if (with_particles) particles.archive(ar);
   }
 };
 

@@ -197,10 +197,8 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
     result.exit_code = 3;
   }
   if (!history_times.writtenAt(solver.cycle())) last = writeHistory();
-  if (field_times && !field_times->writtenAt(solver.cycle())) writeFields();  // the final state
-  // (a distributed run of SPH particles writes no restart file yet: docs/scaling.md)
-  const bool restartable = s.particles.size() == 0;
-  if (failure.empty() && restartable && checkpoint_cycle != solver.cycle()) writeCheckpoint();
+  if (field_times && !field_times->writtenAt(solver.cycle())) writeFields();     // the final state
+  if (failure.empty() && checkpoint_cycle != solver.cycle()) writeCheckpoint();  // likewise
   result.cycles = solver.cycle();
   result.energies = last.energies;
   result.state_hash = solver.stateHash();

@@ -28,8 +28,7 @@ std::string distributedUnsupported(const scene::Scene& s) {
       {scene::hasBondedZones(s), "bonded particles (transition zones)"},
       {particles && periodic, "periodic SPH axes ([sph] periodic)"},
       {particles && dead, "dead particles ([sph] dead)"},
-      {particles && s.output.checkpoint_cycles > 0,
-       "restart files of SPH particles (output.checkpoint_cycles)"},
+
       {!s.contacts.empty() || !s.ties.empty() || !s.targets.empty() || !s.cor_probes.empty(),
        "contact, tied contact and rigid targets ([[contact]], [[tie]], [[target]])"},
       {!s.gauges.empty(), "gauges ([[gauge]])"},
@@ -198,12 +197,18 @@ RankLayout DistributedSolver::rankLayout() const {
   for (std::size_t p = 0; p < has.size(); ++p)
     if (has[p]) l.model_group_parts.push_back(static_cast<Index>(p));
   l.limiting = halo_->limitingElement();
+  if (const ParticleHalo* ph = halo_->particles()) {
+    l.particles = &solver_->state().particles;
+    l.model_particles = ph->totalParticles();
+    l.limiting_particle = halo_->limitingParticle();
+  }
   return l;
 }
 
 void DistributedSolver::writeCheckpoint(const std::string& path) {
-  driver::writeRestart(path, global_, global_.mesh.nodeCount(), global_.mesh.elementCount(), 0,
-                       comm_.root(), [&](io::H5File* h) {
+  const Index particles = halo_->particles() ? halo_->particles()->totalParticles() : 0;
+  driver::writeRestart(path, global_, global_.mesh.nodeCount(), global_.mesh.elementCount(),
+                       particles, comm_.root(), [&](io::H5File* h) {
                          RankArchiveWriter w(rankLayout(), h);
                          solver_->archiveTo(w);
                        });
@@ -214,13 +219,15 @@ void DistributedSolver::readCheckpoint(const std::string& path, bool allow_chang
   std::int64_t np = 0;
   const io::H5File h = driver::openRestart(path, global_, global_.mesh.nodeCount(),
                                            global_.mesh.elementCount(), allow_changed_deck, &np);
-  if (np > 0)
+  const Index particles = halo_->particles() ? halo_->particles()->totalParticles() : 0;
+  if (np != particles)
     throw io::DeckError(path + ":1:1: error: cannot restart from this file on " +
                         std::to_string(comm_.size()) + " ranks: it holds " + std::to_string(np) +
-                        " particles");
+                        " particles, the deck " + std::to_string(particles));
   RankArchiveReader r(rankLayout(), h);
   solver_->archiveFrom(r);
   halo_->setLimitingElement(r.limiting());
+  halo_->setLimitingParticle(r.limitingParticle());
 }
 
 namespace {

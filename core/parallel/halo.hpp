@@ -33,6 +33,7 @@ class NodeHalo final : public driver::RankLinks {
   /// Global id of the particle limiting it (-1: none; then limitingElement() says).
   GlobalId limitingParticle() const { return limiting_particle_; }
   void setLimitingElement(GlobalId e) { limiting_ = e; }  ///< a restart's
+  void setLimitingParticle(GlobalId p) { limiting_particle_ = p; }
   /// Wall time spent in the halo exchange and in the step reduction so far (s).
   double haloSeconds() const { return halo_s_; }
   double reduceSeconds() const { return reduce_s_; }

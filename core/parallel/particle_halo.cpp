@@ -3,6 +3,7 @@
 #include "core/parallel/particle_halo.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <limits>
 #include <numeric>
@@ -47,6 +48,51 @@ std::vector<Index> ownedOrder(const ParticleState& P) {
     return part[a] != part[b] ? part[a] < part[b] : gid[a] < gid[b];
   });
   return order;
+}
+
+/// A rank's owned box and largest h: lo[3], hi[3], h_max (lo > hi: it owns nothing).
+using Box = std::array<Real, 7>;
+
+Box boxOf(const Real* x, const Real* h, const std::vector<Index>& ids) {
+  Box b;
+  for (int a = 0; a < 3; ++a)
+    b[a] = std::numeric_limits<Real>::max(), b[3 + a] = std::numeric_limits<Real>::lowest();
+  b[6] = 0.0;
+  for (const Index i : ids) {
+    for (int a = 0; a < 3; ++a) {
+      b[a] = std::min(b[a], x[3 * i + a]);
+      b[3 + a] = std::max(b[3 + a], x[3 * i + a]);
+    }
+    b[6] = std::max(b[6], h[i]);
+  }
+  return b;
+}
+
+/// Whether a particle at x with smoothing length h, or a mirror image of it, lies within
+/// h + h_max + skin of box b: then it may pair with a particle the box's rank owns before the
+/// next list build (the lists' reach is h_i + h_j + skin). Never for an empty box.
+bool withinReach(const Real* x, Real h, const Real* b, Real skin, const sph::Mirror& mirror) {
+  if (b[0] > b[3]) return false;
+  int on = 0;
+  for (int a = 0; a < 3; ++a) on |= mirror.on[a] ? 1 << a : 0;
+  const Real R = h + b[6] + skin;
+  for (int m = 0; m < 8; ++m) {
+    if ((m & on) != m) continue;
+    Real d2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const Real p = (m >> a) & 1 ? 2.0 * mirror.at[a] - x[a] : x[a];
+      const Real d = p < b[a] ? b[a] - p : (p > b[3 + a] ? p - b[3 + a] : 0.0);
+      d2 += d * d;
+    }
+    if (d2 < R * R) return true;
+  }
+  return false;
+}
+
+std::vector<Index> range(Index begin, Index end) {
+  std::vector<Index> v(static_cast<std::size_t>(end - begin));
+  std::iota(v.begin(), v.end(), begin);
+  return v;
 }
 
 /// Keeps the particles `keep` (in that order) as the owned ones, room for `more` owned after
@@ -104,30 +150,59 @@ std::vector<std::vector<Real>> ParticleHalo::trade(const std::vector<std::vector
   return in;
 }
 
-void ParticleHalo::distribute(ParticleState& P, Real skin, const sph::Mirror& mirror) {
+std::vector<Index> ParticleHalo::adopt(ParticleState& P, const Array<Real>& xs_array,
+                                       const Array<Real>& hs_array, Real skin,
+                                       const sph::Mirror& mirror) {
   const auto t0 = std::chrono::steady_clock::now();
   const Index n = P.size();
+  const int nr = comm_.size(), me = comm_.rank();
+  std::vector<std::vector<Index>> owned(static_cast<std::size_t>(nr));
+  std::vector<Real> xs, hs;
   {
+    const auto xv = hostRead(xs_array), hv = hostRead(hs_array);
+    xs.assign(xv.begin(), xv.begin() + 3 * n);
+    hs.assign(hv.begin(), hv.begin() + n);
     const auto gid = hostRead(P.globalId());
     const auto part = hostRead(P.part());
     part_of_.assign(static_cast<std::size_t>(n), -1);
     for (Index i = 0; i < n; ++i) {
       if (gid[i] < 0 || gid[i] >= n || part_of_[gid[i]] >= 0)
-        throw std::logic_error("ParticleHalo: the scene's particle ids are not 0 .. n - 1");
+        throw std::logic_error("ParticleHalo: the particles' ids are not 0 .. n - 1");
       part_of_[gid[i]] = part[i];
     }
+    regions_ = bisectRegions(xs, nr);
+    for (Index i = 0; i < n; ++i) owned[regions_.rankOf(&xs[3 * i])].push_back(i);
+    for (auto& o : owned)  // each rank's storage order: by part, then id
+      std::sort(o.begin(), o.end(), [&](Index a, Index b) {
+        return part[a] != part[b] ? part[a] < part[b] : gid[a] < gid[b];
+      });
   }
-  std::vector<Index> keep;
-  {
-    const auto xv = hostRead(P.position());
-    regions_ = bisectRegions(std::vector<Real>(xv.begin(), xv.begin() + 3 * n), comm_.size());
-    for (Index i = 0; i < n; ++i)
-      if (regions_.rankOf(&xv[3 * i]) == comm_.rank()) keep.push_back(i);
+  // Every rank's choice, made here from the same data: the ghosts this rank receives from r
+  // (in r's storage order) and the owned particles it sends to r.
+  std::vector<Box> box(static_cast<std::size_t>(nr));
+  for (int r = 0; r < nr; ++r) box[r] = boxOf(xs.data(), hs.data(), owned[r]);
+  std::vector<Index> order = owned[me];
+  const Index n_owned = static_cast<Index>(order.size());
+  std::vector<std::vector<Index>> send(static_cast<std::size_t>(nr)), recv(send.size());
+  for (int r = 0; r < nr; ++r) {
+    if (r == me) continue;
+    for (const Index i : owned[r])
+      if (withinReach(&xs[3 * i], hs[i], box[me].data(), skin, mirror)) {
+        recv[r].push_back(static_cast<Index>(order.size()));
+        order.push_back(i);
+      }
+    for (Index k = 0; k < n_owned; ++k) {
+      const Index i = owned[me][k];
+      if (withinReach(&xs[3 * i], hs[i], box[r].data(), skin, mirror)) send[r].push_back(k);
+    }
   }
-  keepOwned(P, keep, 0);
-  P.permute(ownedOrder(P));
+  P.permute(order);
+  P.resize(n_owned, static_cast<Index>(order.size()) - n_owned, P.layout());
+  const std::vector<Index> sorted = linkAndSortGhosts(P, send, recv);
+  std::vector<Index> composed(sorted.size());
+  for (std::size_t k = 0; k < sorted.size(); ++k) composed[k] = order[sorted[k]];
   halo_s_ += since(t0);
-  chooseGhosts(P, skin, mirror);
+  return composed;
 }
 
 void ParticleHalo::redistribute(ParticleState& P, Real skin, const sph::Mirror& mirror) {
@@ -170,51 +245,17 @@ void ParticleHalo::chooseGhosts(ParticleState& P, Real skin, const sph::Mirror& 
   const auto t0 = std::chrono::steady_clock::now();
   const int nr = comm_.size(), me = comm_.rank();
   const Index owned = P.ownedCount();
-  // Each rank's owned box and largest h.
-  std::vector<Real> mine(7);
-  {
-    const auto x = hostRead(P.position());
-    const auto h = hostRead(P.smoothingLength());
-    for (int a = 0; a < 3; ++a) {
-      mine[a] = std::numeric_limits<Real>::max();
-      mine[3 + a] = std::numeric_limits<Real>::lowest();
-    }
-    mine[6] = 0.0;
-    for (Index i = 0; i < owned; ++i) {
-      for (int a = 0; a < 3; ++a) {
-        mine[a] = std::min(mine[a], x[3 * i + a]);
-        mine[3 + a] = std::max(mine[3 + a], x[3 * i + a]);
-      }
-      mine[6] = std::max(mine[6], h[i]);
-    }
-  }
-  const std::vector<Real> boxes = comm_.allGather(mine);
-  // An owned particle goes to rank r when it, or a mirror image of it, lies within
-  // h_i + h_max(r) + skin of r's box: every pair the lists can form then has both particles.
   std::vector<std::vector<Index>> send(static_cast<std::size_t>(nr));
   {
     const auto x = hostRead(P.position());
     const auto h = hostRead(P.smoothingLength());
-    int on = 0;
-    for (int a = 0; a < 3; ++a) on |= mirror.on[a] ? 1 << a : 0;
+    const Box mine = boxOf(x.data(), h.data(), range(0, owned));
+    const std::vector<Real> boxes = comm_.allGather(std::vector<Real>(mine.begin(), mine.end()));
     for (int r = 0; r < nr; ++r) {
-      const Real* b = &boxes[7 * static_cast<std::size_t>(r)];
-      if (r == me || b[0] > b[3]) continue;  // itself, or a rank that owns nothing
-      for (Index i = 0; i < owned; ++i) {
-        const Real R = h[i] + b[6] + skin;
-        bool near = false;
-        for (int m = 0; m < 8 && !near; ++m) {
-          if ((m & on) != m) continue;
-          Real d2 = 0.0;
-          for (int a = 0; a < 3; ++a) {
-            const Real p = (m >> a) & 1 ? 2.0 * mirror.at[a] - x[3 * i + a] : x[3 * i + a];
-            const Real d = p < b[a] ? b[a] - p : (p > b[3 + a] ? p - b[3 + a] : 0.0);
-            d2 += d * d;
-          }
-          near = d2 < R * R;
-        }
-        if (near) send[r].push_back(i);
-      }
+      if (r == me) continue;
+      for (Index i = 0; i < owned; ++i)
+        if (withinReach(&x[3 * i], h[i], &boxes[7 * static_cast<std::size_t>(r)], skin, mirror))
+          send[r].push_back(i);
     }
   }
   std::vector<std::vector<Real>> out(static_cast<std::size_t>(nr));
@@ -229,14 +270,20 @@ void ParticleHalo::chooseGhosts(ParticleState& P, Real skin, const sph::Mirror& 
   std::vector<std::vector<Index>> recv(static_cast<std::size_t>(nr));
   Index at = owned;
   for (int r = 0; r < nr; ++r) {
-    recv[r].resize(static_cast<std::size_t>(counts_in[r]));
-    std::iota(recv[r].begin(), recv[r].end(), at);
+    recv[r] = range(at, at + counts_in[r]);
     if (counts_in[r] > 0) unpack(P, recv[r], nullptr, in[r]);
     at += counts_in[r];
   }
+  linkAndSortGhosts(P, send, recv);
+  halo_s_ += since(t0);
+}
+
+std::vector<Index> ParticleHalo::linkAndSortGhosts(ParticleState& P,
+                                                   std::vector<std::vector<Index>>& send,
+                                                   const std::vector<std::vector<Index>>& recv) {
   // Ghosts by part (stable: by sending rank, then its order), so the groups stay one per part.
-  std::vector<Index> order(static_cast<std::size_t>(P.size()));
-  std::iota(order.begin(), order.end(), Index(0));
+  const Index owned = P.ownedCount();
+  std::vector<Index> order = range(0, P.size());
   {
     const auto part = hostRead(P.part());
     std::stable_sort(order.begin() + owned, order.end(),
@@ -246,15 +293,15 @@ void ParticleHalo::chooseGhosts(ParticleState& P, Real skin, const sph::Mirror& 
   std::vector<Index> where(order.size());
   for (std::size_t k = 0; k < order.size(); ++k) where[order[k]] = static_cast<Index>(k);
   links_.clear();
-  for (int r = 0; r < nr; ++r) {
+  for (std::size_t r = 0; r < send.size(); ++r) {
     if (send[r].empty() && recv[r].empty()) continue;
     Link l;
-    l.rank = r;
-    l.send = send[r];  // owned: unmoved by the ghosts' sort
+    l.rank = static_cast<int>(r);
+    l.send = std::move(send[r]);  // owned: unmoved by the ghosts' sort
     for (const Index g : recv[r]) l.recv.push_back(where[g]);
     links_.push_back(std::move(l));
   }
-  halo_s_ += since(t0);
+  return order;
 }
 
 void ParticleHalo::refresh(ParticleState& P, Fields which) {

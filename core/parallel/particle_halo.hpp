@@ -23,7 +23,8 @@ class ParticleHalo final : public sph::ParticleLinks {
   Real max(Real v) const override { return comm_.max(v); }
   void maxInPlace(Real* v, int n) const override { comm_.max(v, n); }
   void sumInPlace(Real* v, int n) const override { comm_.sum(v, n); }
-  void distribute(ParticleState& P, Real skin, const sph::Mirror& mirror) override;
+  std::vector<Index> adopt(ParticleState& P, const Array<Real>& xs, const Array<Real>& hs,
+                           Real skin, const sph::Mirror& mirror) override;
   void redistribute(ParticleState& P, Real skin, const sph::Mirror& mirror) override;
   void refresh(ParticleState& P, Fields which) override;
 
@@ -52,6 +53,11 @@ class ParticleHalo final : public sph::ParticleLinks {
                                        const std::vector<Index>& counts_out,
                                        std::vector<Index>& counts_in, int stride) const;
   void chooseGhosts(ParticleState& P, Real skin, const sph::Mirror& mirror);
+  /// Sorts the ghosts by part (P permuted; returns the permutation, new k is old order[k]) and
+  /// makes the links: sends send[r] (owned local indices), receives recv[r] (ghosts' local
+  /// indices before the sort).
+  std::vector<Index> linkAndSortGhosts(ParticleState& P, std::vector<std::vector<Index>>& send,
+                                       const std::vector<std::vector<Index>>& recv);
 
   const Comm& comm_;
   Regions regions_;

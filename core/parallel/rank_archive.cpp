@@ -12,12 +12,16 @@ namespace ejecta::parallel {
 
 namespace {
 
-enum class Entity { Node, Element };
+enum class Entity { Node, Element, Particle };
 
 Entity entityOf(const std::string& name) {
   if (name.rfind("nodes/", 0) == 0) return Entity::Node;
   if (name.rfind("hexes/", 0) == 0) return Entity::Element;
-  throw std::logic_error("distributed restart: '" + name + "' is not a node or element array");
+  if (name.rfind("particles/", 0) == 0 || name == "neighbors/x_build" ||
+      name == "neighbors/h_build")
+    return Entity::Particle;
+  throw std::logic_error("distributed restart: '" + name +
+                         "' is not a node, element or particle array");
 }
 
 /// Budget terms each rank accumulates for what it owns: the model's is their sum.
@@ -38,9 +42,20 @@ std::vector<Real> RankArchiveWriter::gather(const std::string& name,
   if (comm.max(static_cast<std::int64_t>(local.size())) == 0) return {};
   const Piece& p = *l_.piece;
   const Entity kind = entityOf(name);
-  const std::vector<GlobalId>& ids = kind == Entity::Node ? p.nodes : p.elements;
-  const Index owned = kind == Entity::Node ? p.owned_nodes : p.owned_elements;
-  const Index model = kind == Entity::Node ? l_.model_nodes : l_.model_elements;
+  std::vector<GlobalId> particle_ids;
+  if (kind == Entity::Particle) {
+    const auto g = hostRead(l_.particles->globalId());
+    particle_ids.assign(g.begin(), g.end());
+  }
+  const std::vector<GlobalId>& ids = kind == Entity::Node      ? p.nodes
+                                     : kind == Entity::Element ? p.elements
+                                                               : particle_ids;
+  const Index owned = kind == Entity::Node      ? p.owned_nodes
+                      : kind == Entity::Element ? p.owned_elements
+                                                : l_.particles->ownedCount();
+  const Index model = kind == Entity::Node      ? l_.model_nodes
+                      : kind == Entity::Element ? l_.model_elements
+                                                : l_.model_particles;
   const Index count = static_cast<Index>(ids.size());
   const std::int64_t stride =
       comm.max(count > 0 ? static_cast<std::int64_t>(local.size()) / count : 0);
@@ -81,15 +96,21 @@ void RankArchiveWriter::scalar(const std::string& name, const Real& v) {
   if (h_) h_->attribute(name, value);
 }
 void RankArchiveWriter::scalar(const std::string& name, const std::int64_t& v) {
-  if (h_) h_->attribute(name, v);
+  // The model's next particle id: its particle count (ids 0 .. n - 1; no births on ranks).
+  const std::int64_t value =
+      name == "particles/next_global_id" ? static_cast<std::int64_t>(l_.model_particles) : v;
+  if (h_) h_->attribute(name, value);
 }
 void RankArchiveWriter::scalar(const std::string& name, const Index& v) {
   std::int64_t value = v;
-  // The step's limit as the one-rank run names it: an element by its global id.
+  // The step's limit as the one-rank run names it: an element by its global id, a particle by
+  // its row (the particles are written in global-id order: the row is the id).
+  using driver::LimitKind;
   if (name == "limit_kind")
-    value = static_cast<std::int64_t>(l_.limiting >= 0 ? driver::LimitKind::Element
-                                                       : driver::LimitKind::None);
-  if (name == "limit_index") value = l_.limiting;
+    value = static_cast<std::int64_t>(l_.limiting >= 0            ? LimitKind::Element
+                                      : l_.limiting_particle >= 0 ? LimitKind::Particle
+                                                                  : LimitKind::None);
+  if (name == "limit_index") value = l_.limiting >= 0 ? l_.limiting : l_.limiting_particle;
   if (h_) h_->attribute(name, value);
 }
 void RankArchiveWriter::scalar(const std::string& name, const bool& v) {
@@ -101,6 +122,7 @@ std::vector<Real> RankArchiveReader::rows(const std::string& name,
   if (model.empty()) return {};
   const Piece& p = *l_.piece;
   const Entity kind = entityOf(name);
+  if (kind == Entity::Particle) return model;  // every row: the SPH restore keeps the share
   const std::vector<GlobalId>& ids = kind == Entity::Node ? p.nodes : p.elements;
   const Index count = kind == Entity::Node ? l_.model_nodes : l_.model_elements;
   const std::size_t stride = model.size() / static_cast<std::size_t>(count);
@@ -144,6 +166,19 @@ void RankArchiveReader::scalar(const std::string& name, Real& v) {
 
 void RankArchiveReader::scalar(const std::string& name, Index& v) {
   const std::int64_t value = h_.attributeInt64(name);
+  if (name == "limit_kind" && value == static_cast<std::int64_t>(driver::LimitKind::Particle)) {
+    // A particle by its row of the file: its global id names it on every rank (Remote here:
+    // the step's limit is recomputed at the next force pass).
+    const std::vector<std::int64_t> ids = h_.readInt64("/particles/global_id");
+    limiting_particle_ = ids.at(static_cast<std::size_t>(h_.attributeInt64("limit_index")));
+    limit_kind_ = 1;
+    v = static_cast<Index>(driver::LimitKind::Remote);
+    return;
+  }
+  if (name == "limit_index" && limit_kind_ == 1) {
+    v = -1;
+    return;
+  }
   if (name == "limit_kind") {
     // Element only on the ranks holding the limiting element; Remote elsewhere.
     limiting_ = h_.attributeInt64("limit_index");

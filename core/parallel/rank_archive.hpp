@@ -1,7 +1,8 @@
 /// \file
 /// Restart archives of a distributed run in the one-rank layout (D-57): the same visitor
 /// interface as io::CheckpointWriter / CheckpointReader, driven by the solver's own archive().
-/// Node and element arrays ("nodes/...", "hexes/...") travel by global id: the writer gathers
+/// Node, element and particle arrays ("nodes/...", "hexes/...", "particles/...") travel by
+/// global id: the writer gathers
 /// every rank's owned rows to rank 0, which writes the model's array (connectivity in global
 /// node ids); the reader gives each rank its piece's rows (owned and ghost). The per-group work
 /// sums become per-part sums (a one-rank run has one group per part); the step's limiting
@@ -32,6 +33,13 @@ struct RankLayout {
   std::vector<Index> model_group_parts;
   /// The global id of the element limiting the step (-1: none).
   GlobalId limiting = -1;
+  /// SPH (D-64): the rank's particles (owned first), the model's count, the global id of the
+  /// particle limiting the step (-1: none). Particle arrays ("particles/...", the lists' build
+  /// positions "neighbors/x_build", "neighbors/h_build") travel by global id; every rank reads
+  /// every row and the SPH restore keeps its share.
+  const ParticleState* particles = nullptr;
+  Index model_particles = 0;
+  GlobalId limiting_particle = -1;
 };
 
 class RankArchiveWriter {
@@ -81,13 +89,16 @@ class RankArchiveReader {
 
   /// Global id of the limiting element the file names (-1: none), after the archive is read.
   GlobalId limiting() const { return limiting_; }
+  /// Global id of the limiting particle it names (-1: none).
+  GlobalId limitingParticle() const { return limiting_particle_; }
+  Index modelParticles() const { return l_.model_particles; }
 
  private:
   /// This rank's rows of a model array.
   std::vector<Real> rows(const std::string& name, const std::vector<Real>& model) const;
   RankLayout l_;
   const io::H5File& h_;
-  GlobalId limiting_ = -1;
+  GlobalId limiting_ = -1, limiting_particle_ = -1;
   Index limit_kind_ = 0;
 };
 

@@ -62,15 +62,31 @@ class NeighborSearch {
   template <class Exec>
   void restore(const Array<Index>& part, const Array<std::uint8_t>& status,
                const Array<GlobalId>& gid, const std::vector<Index>& part_memory, Real skin,
-               const Periodic& periodic, const Mirror& mirror) {
+               const Periodic& periodic, const Mirror& mirror, Index listed = -1,
+               const ParticleLinks* links = nullptr) {
     Array<Real> x("ejecta::sph::x_restore"), h("ejecta::sph::h_restore");
     deep_copy(x, x_build_);
     deep_copy(h, h_build_);
     const std::int64_t builds = stats_.builds;
-    build<Exec>(x, h, part, status, gid, part_memory, skin, periodic, mirror);
+    build<Exec>(x, h, part, status, gid, part_memory, skin, periodic, mirror, listed, links);
     stats_.builds = builds;
   }
 
+  /// The positions and smoothing lengths of the last build (3 and 1 per particle).
+  const Array<Real>& xBuild() const { return x_build_; }
+  const Array<Real>& hBuild() const { return h_build_; }
+  /// Those of the particles kept by a rank's share (new k is old order[k]), before restore().
+  void keepBuild(const std::vector<Index>& order) {
+    auto keep = [&](Array<Real>& a, int stride) {
+      const auto old = hostRead(a);
+      std::vector<Real> kept;
+      kept.reserve(order.size() * static_cast<std::size_t>(stride));
+      for (const Index i : order)
+        for (int c = 0; c < stride; ++c) kept.push_back(old[stride * i + c]);
+      assignFromHost<Real>(a, kept);
+    };
+    keep(x_build_, 3), keep(h_build_, 1);
+  }
   View<const Index> offsets() const { return offset_.cview(); }
   View<const Index> counts() const { return count_.cview(); }
   /// The counts as an array, for host windows (hostRead).

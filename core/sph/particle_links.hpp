@@ -5,6 +5,8 @@
 /// none, and the system skips every call.
 #pragma once
 
+#include <vector>
+
 #include "core/fields/particle_state.hpp"
 #include "kernels/sph/neighbors.hpp"
 
@@ -17,9 +19,12 @@ class ParticleLinks {
   virtual Real max(Real v) const = 0;
   virtual void maxInPlace(Real* v, int n) const = 0;
   virtual void sumInPlace(Real* v, int n) const = 0;
-  /// At set-up, when every rank holds every particle (the scene's): keeps the particles of this
-  /// rank's region as its owned ones, then takes its ghosts (redistribute's).
-  virtual void distribute(ParticleState& P, Real skin, const Mirror& mirror) = 0;
+  /// When every rank holds every particle (set-up; a restart): keeps this rank's share, with no
+  /// message: the owned particles, those of its region of a bisection of the positions `xs`,
+  /// then the ghosts (redistribute's choice, made with xs and smoothing lengths `hs`: the
+  /// positions of the lists' build). Returns the kept particles' old indices in their new order.
+  virtual std::vector<Index> adopt(ParticleState& P, const Array<Real>& xs, const Array<Real>& hs,
+                                   Real skin, const Mirror& mirror) = 0;
   /// At a list build: owned particles that have left this rank's region go to their new owners
   /// (every field); then the ghosts are chosen anew, every particle of another rank that may be
   /// within reach of an owned one (|x_i - x_j| < h_i + h_j + skin, mirror images included),

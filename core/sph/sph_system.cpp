@@ -85,7 +85,9 @@ void SphSystem<Exec>::setup(const scene::Scene& s, State& st, ParticleLinks* lin
   periodic_ = scenePeriodic(s);
   mirror_ = sceneMirror(s);
   // (every rank holds every particle until here: the kernel and the skin are the same on all)
-  if (links_) links_->distribute(st.particles, skin_, mirror_);
+  if (links_)
+    links_->adopt(st.particles, st.particles.position(), st.particles.smoothingLength(), skin_,
+                  mirror_);
   bond_bounds_.resize(kBondStride * static_cast<Index>(s.parts.size()));
   {
     auto bb = hostEdit(bond_bounds_);
@@ -383,9 +385,15 @@ void SphSystem<Exec>::populationChanged(State& st) {
 
 template <class Exec>
 void SphSystem<Exec>::restore(State& st) {
+  // A rank of a distributed run read every particle: it keeps its share as it was chosen at
+  // the archived build (by the build's positions), with that build's positions and lengths.
+  if (links_)
+    neighbors_.keepBuild(
+        links_->adopt(st.particles, neighbors_.xBuild(), neighbors_.hBuild(), skin_, mirror_));
   indexBonded(st);
   neighbors_.restore<Exec>(st.particles.part(), st.particles.status(), st.particles.globalId(),
-                           part_memory_, skin_, periodic_, mirror_);
+                           part_memory_, skin_, periodic_, mirror_, st.particles.ownedCount(),
+                           links_);
   markAwake(st, false);
   indexPasses(st);
   // The reactions of the interrupted run's last force pass, from its archived accelerations,

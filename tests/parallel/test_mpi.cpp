@@ -219,12 +219,15 @@ TEST(Distributed, GatheredStateIsTheOneRankStateFieldByField) {
 // Restarts in the one-rank layout: written on these ranks, continued on one; written on one,
 // continued on these; written and continued on these: every chain ends in the uninterrupted
 // one-rank run's state (Taylor bar, 100 + 100 cycles of the same deck).
-TEST(Distributed, RestartsCrossRankCountsBitForBit) {
-  scene::Scene s = deckScene("verification/taylor_bar.toml", "\"80 us\"");
-  s.run.max_cycles = 200;
+/// N cycles on the ranks, a restart file, N more: written on the ranks continued on 1, and
+/// written on 1 or on the ranks continued on the ranks, each ends in the uninterrupted one-rank
+/// run's state hash.
+void expectRestartsCrossRankCounts(scene::Scene s, std::int64_t half_cycles,
+                                   const std::string& label) {
+  s.run.max_cycles = 2 * half_cycles;
   const Comm& w = Comm::world();
   // One name for every rank (scratchPath's carries the process id): rank 0's.
-  std::string dir = test::scratchPath("ejecta_mpi_restart").string();
+  std::string dir = test::scratchPath("ejecta_mpi_restart_" + label).string();
   w.broadcast(dir);
   if (w.root()) std::filesystem::create_directories(dir);
   w.barrier();
@@ -232,7 +235,7 @@ TEST(Distributed, RestartsCrossRankCountsBitForBit) {
   std::string uninterrupted, ranks_to_one;
   {
     parallel::DistributedSolver half(s, w, driver::Backend::OpenMP, 1);
-    while (half.cycle() < 100) half.step();
+    while (half.cycle() < half_cycles) half.step();
     half.writeCheckpoint(ranks_file);
   }
   if (w.root()) {
@@ -240,27 +243,42 @@ TEST(Distributed, RestartsCrossRankCountsBitForBit) {
     test::runToEnd(*full);
     uninterrupted = full->stateHash();
     auto half = driver::makeSolver(s, driver::Backend::OpenMP, 1);
-    while (half->cycle() < 100) half->step();
+    while (half->cycle() < half_cycles) half->step();
     half->writeCheckpoint(one_file);
     auto cont = driver::makeSolver(s, driver::Backend::OpenMP, 1);
     cont->readCheckpoint(ranks_file);
-    EXPECT_EQ(cont->cycle(), 100);
+    EXPECT_EQ(cont->cycle(), half_cycles);
     test::runToEnd(*cont);
     ranks_to_one = cont->stateHash();
   }
   w.broadcast(uninterrupted);
   w.broadcast(ranks_to_one);
   w.barrier();  // one_file is complete
-  EXPECT_EQ(ranks_to_one, uninterrupted) << "written on " << w.size() << " ranks, continued on 1";
+  EXPECT_EQ(ranks_to_one, uninterrupted)
+      << label << " written on " << w.size() << " ranks, continued on 1";
   for (const std::string& file : {one_file, ranks_file}) {
     parallel::DistributedSolver cont(s, w, driver::Backend::OpenMP, 1);
     cont.readCheckpoint(file);
-    EXPECT_EQ(cont.cycle(), 100);
+    EXPECT_EQ(cont.cycle(), half_cycles);
     while (!cont.done()) cont.step();
-    EXPECT_EQ(cont.stateHash(), uninterrupted) << file << " continued on " << w.size() << " ranks";
+    EXPECT_EQ(cont.stateHash(), uninterrupted)
+        << label << ": " << file << " continued on " << w.size() << " ranks";
     // The energy budget (initial total, external work) is the model's, not each rank's copy.
     EXPECT_NEAR(cont.energies().ratio, 1.0, 1e-3);
   }
+}
+
+TEST(Distributed, RestartsCrossRankCountsBitForBit) {
+  expectRestartsCrossRankCounts(deckScene("verification/taylor_bar.toml", "\"80 us\""), 100,
+                                "taylor_bar");
+}
+
+// SPH (D-64): the flying blocks, interrupted at cycle 75 (between list builds, particles
+// having changed owner): every rank reads every particle and keeps its share as chosen at the
+// archived build.
+TEST(Distributed, SphRestartsCrossRankCountsBitForBit) {
+  expectRestartsCrossRankCounts(
+      deckScene("verification/sph_impact.toml", "\"8 us\"", kFlyingBlocks), 75, "sph");
 }
 
 // What the layer does not distribute yet is refused before anything runs, on every rank.
@@ -280,12 +298,9 @@ TEST(Distributed, RefusesScenesItCannotRunYet) {
   // SPH runs on ranks (D-64), but not yet with these: each refused with its key.
   EXPECT_EQ(parallel::distributedUnsupported(deckScene("verification/sph_impact.toml", "1e-6")),
             "");
-  for (const auto& [override, key] :
-       {std::pair<std::string, std::string>{"sph.dead={ isolated = true }", "[sph] dead"},
-        {"output.checkpoint_cycles=10", "checkpoint_cycles"}}) {
-    const scene::Scene sph = deckScene("verification/sph_impact.toml", "1e-6", {override});
-    EXPECT_NE(parallel::distributedUnsupported(sph).find(key), std::string::npos) << override;
-  }
+  const scene::Scene dead =
+      deckScene("verification/sph_impact.toml", "1e-6", {"sph.dead={ isolated = true }"});
+  EXPECT_NE(parallel::distributedUnsupported(dead).find("[sph] dead"), std::string::npos);
 }
 
 }  // namespace

@@ -96,8 +96,8 @@ TEST(DistributedCli, TwoRanksWriteTheOneRankRunsHashAndSayTwoRanks) {
 
 // SPH on 2 ranks (D-64): two aluminium blocks flying +x through the cut plane as they collide.
 // The one-rank run's state hash, particle count and bounding box; the halo did work (ghosts,
-// migrations); no restart file (not distributed for particles yet, said in docs/scaling.md);
-// the last snapshot's particles, matched by id, are the one-rank run's bit for bit.
+// migrations); the last snapshot's particles, matched by id, are the one-rank run's bit for
+// bit; the final restart file continued on 3 ranks ends where the one-rank chain ends.
 TEST(DistributedCli, SphOnTwoRanksWritesTheOneRankRunsState) {
   const std::string deck = test::sourceDir() + "/inputs/verification/sph_impact.toml";
   const std::string args =
@@ -115,8 +115,7 @@ TEST(DistributedCli, SphOnTwoRanksWritesTheOneRankRunsState) {
   EXPECT_EQ(b["final_bounding_box_m"], a["final_bounding_box_m"]);
   EXPECT_GT(b["distributed"]["max_ghost_particles"].get<int>(), 0);
   EXPECT_GT(b["distributed"]["migrated_particles"].get<int>(), 0);
-  EXPECT_TRUE(b["checkpoints"].empty());
-  EXPECT_FALSE(fs::exists(two / "restart_0000.h5"));
+  EXPECT_EQ(b["checkpoints"], a["checkpoints"]);  // the final restart file, restart_0000.h5
   EXPECT_EQ(b["fields"]["snapshots"], a["fields"]["snapshots"]);
   const std::string last =
       "fields_000" + std::to_string(a["fields"]["snapshots"].get<int>() - 1) + ".h5";
@@ -135,6 +134,19 @@ TEST(DistributedCli, SphOnTwoRanksWritesTheOneRankRunsState) {
       }
     EXPECT_EQ(by_id_a, by_id_b) << d;
   }
+  // Each restart file continued to 12 us, the 2-rank one on 3 ranks, the one-rank one on one.
+  const std::string more = args + " --set 'run.end_time=\"12 us\"' --restart-changed-deck";
+  const fs::path on3 = test::scratchPath("ejecta_mpi_cli_sph_3"),
+                 on1 = test::scratchPath("ejecta_mpi_cli_sph_1b");
+  fs::remove_all(on3), fs::remove_all(on1);
+  ASSERT_EQ(shell(mpirun(3) + " run " + deck + " --out " + on3.string() + more + " --restart " +
+                  (two / "restart_0000.h5").string() + " > /dev/null"),
+            0);
+  ASSERT_EQ(shell(std::string(EJECTA_BINARY) + " run " + deck + " --out " + on1.string() + more +
+                  " --restart " + (one / "restart_0000.h5").string() + " > /dev/null"),
+            0);
+  EXPECT_EQ(summary(on3)["state_hash"], summary(on1)["state_hash"]);
+  EXPECT_EQ(summary(on3)["cycles"], summary(on1)["cycles"]);
 }
 
 // A restart written on 2 ranks continues on 3, and ends where the one-rank chain (the same

@@ -210,9 +210,10 @@ TEST(Phases, DeadParticlesKeepTheMirrorImagesOfTheLiving) {
   ASSERT_EQ(2 * Q.size(), P.size());
   // Particles matched by their initial place: the half cube's are the full one's with x > 0.
   const scene::Particles &pf = full.particles, &ph = half.particles;
-  auto place = [](const scene::Particles& p, Index g) {
-    return std::array<long, 3>{std::lround(p.x[3 * g] * 1e4), std::lround(p.x[3 * g + 1] * 1e4),
-                               std::lround(p.x[3 * g + 2] * 1e4)};
+  auto place = [](const scene::Particles& p, GlobalId g) {
+    const auto k = static_cast<std::size_t>(3 * g);
+    return std::array<long, 3>{std::lround(p.x[k] * 1e4), std::lround(p.x[k + 1] * 1e4),
+                               std::lround(p.x[k + 2] * 1e4)};
   };
   std::map<std::array<long, 3>, Index> full_at;  // initial place -> index now in P
   for (Index i = 0; i < P.size(); ++i) full_at[place(pf, P.globalId()[i])] = i;
@@ -220,7 +221,7 @@ TEST(Phases, DeadParticlesKeepTheMirrorImagesOfTheLiving) {
   Real worst = 0.0;
   for (Index k = 0; k < Q.size(); ++k) {
     const Index i = full_at.at(place(ph, Q.globalId()[k]));
-    EXPECT_EQ(P.status()[i], Q.status()[k]) << "particle at " << ph.x[3 * Q.globalId()[k]];
+    EXPECT_EQ(P.status()[i], Q.status()[k]) << "particle " << Q.globalId()[k];
     dead += Q.status()[k] == kParticleDead;
     for (int c = 0; c < 3; ++c)
       worst = std::max(worst, std::fabs(P.position()[3 * i + c] - Q.position()[3 * k + c]));
