@@ -21,13 +21,11 @@ std::string distributedUnsupported(const scene::Scene& s) {
   for (const scene::NodeSet& n : s.node_sets) nodout |= n.history;
   const bool particles = s.particles.size() > 0;
   const bool periodic = s.sph.periodic[0] || s.sph.periodic[1] || s.sph.periodic[2];
-  const bool dead = s.sph.dead_above || s.sph.dead_isolated || s.sph.dead_expansion > 0.0;
   const std::pair<bool, const char*> reasons[] = {
       {converts() || s.run.method == scene::Method::Sph,
        "FEM -> SPH conversion ([[part]] conversion, method = \"sph\")"},
       {scene::hasBondedZones(s), "bonded particles (transition zones)"},
       {particles && periodic, "periodic SPH axes ([sph] periodic)"},
-      {particles && dead, "dead particles ([sph] dead)"},
 
       {!s.contacts.empty() || !s.ties.empty() || !s.targets.empty() || !s.cor_probes.empty(),
        "contact, tied contact and rigid targets ([[contact]], [[tie]], [[target]])"},

@@ -25,6 +25,7 @@ bool travels(std::string_view name, const sph::ParticleLinks::Fields* which) {
   using F = sph::ParticleLinks::Fields;
   if (!which) return true;
   if (*which == F::Motion) return name == "x" || name == "v" || name == "energy";
+  if (*which == F::Status) return name == "status";
   return name == "grad_v" || name == "correction" || name == "summed_density";
 }
 

@@ -33,9 +33,10 @@ class ParticleLinks {
   virtual void redistribute(ParticleState& P, Real skin, const Mirror& mirror) = 0;
   /// Ghost fields a cycle changes on their owners: Motion (position, velocity, internal
   /// energy, after the integration), Rates (what the gradient pass writes: velocity gradient,
-  /// gradient correction, summed density). The material pass is recomputed on the ghosts from
-  /// these, bit for bit as on their owners.
-  enum class Fields { Motion, Rates };
+  /// gradient correction, summed density), Status (after the owners mark dead particles at a
+  /// list build). The material pass is recomputed on the ghosts from these, bit for bit as on
+  /// their owners.
+  enum class Fields { Motion, Rates, Status };
   virtual void refresh(ParticleState& P, Fields which) = 0;
 };
 

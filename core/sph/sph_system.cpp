@@ -123,8 +123,8 @@ void SphSystem<Exec>::indexPasses(State& st) {
     auto a = hostEdit(P.acceleration());
     auto grad = hostEdit(P.velocityGradient());
     auto heating = hostEdit(P.heating());
-    for (Index i = 0; i < P.size(); ++i) {
-      if (status[i] == kParticleDead) continue;  // out of the sums
+    for (Index i = 0; i < P.ownedCount(); ++i) {  // (a rank's ghosts are in no pair pass)
+      if (status[i] == kParticleDead) continue;   // out of the sums
       if (status[i] != kParticleBonded) {
         ids.push_back(i);
         continue;
@@ -182,7 +182,12 @@ void SphSystem<Exec>::buildNeighbors(State& st) {
     }
   neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), P.globalId(),
                          part_memory_, skin_, periodic_, mirror_, P.ownedCount(), links_);
-  if (markDead(st)) {
+  bool died = markDead(st);
+  if (links_) {
+    died = links_->max(died ? 1.0 : 0.0) > 0.0;  // every rank rebuilds, or none
+    if (died) links_->refresh(st.particles, ParticleLinks::Fields::Status);
+  }
+  if (died) {
     // Out of the grids before anyone sums over them (one build on the upkeep's count).
     neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), P.globalId(),
                            part_memory_, skin_, periodic_, mirror_, P.ownedCount(), links_);
@@ -209,7 +214,9 @@ bool SphSystem<Exec>::markDead(State& st) {
   auto a = hostEdit(P.acceleration());
   auto heating = hostEdit(P.heating());
   Index fresh = 0;
-  for (Index i = 0; i < P.size(); ++i) {
+  // Owned particles only: a rank's ghosts have no lists (their owners decide; the statuses go
+  // to the ghosts before the rebuild).
+  for (Index i = 0; i < P.ownedCount(); ++i) {
     if (status[i] != kParticleActive) continue;
     const bool above = c.dead_above && x[3 * i + 2] > *c.dead_above;
     const bool expanded = rho[i] < rho_dead[static_cast<std::size_t>(part[i])];
@@ -355,7 +362,9 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
         models_[grp.part]);
   }
   if (!v.corrected_stress.empty())  // sigma M^-1 of the particles the force pass reads
-    overPassParticles<Exec>("ejecta::sph::corrected_stress", all, n, ids, SphCorrectedStress{v});
+    // (a rank's ghosts too: the force pass reads their corrected stress)
+    overPassParticles<Exec>("ejecta::sph::corrected_stress", all || links_, n, ids,
+                            SphCorrectedStress{v});
   SphForceParams fp;
   for (int i = 0; i < 3; ++i) fp.gravity[i] = scene_->run.gravity[i];
   fp.cfl = scene_->sph.cfl;

@@ -109,7 +109,20 @@ TEST(Distributed, SphMigrationHashIsTheOneRankRuns) {
   expectRankIndependent("verification/sph_impact.toml", "\"8 us\"", kFlyingBlocks);
 }
 
-// The halo does work in that run: every rank holds ghosts, and particles change owner.
+// Dead particles (phase 3 per particle) on ranks: the flying blocks with every particle above
+// 6 mm dead from the first build, and with particles dying where the free surfaces' release
+// lowers their density (expansion 1.005: about two thirds of the pairs gone by 8 us). Owners
+// decide, ghosts take the status, every rank rebuilds together.
+TEST(Distributed, SphDeadParticlesHashIsTheOneRankRuns) {
+  for (const char* dead : {"sph.dead={ above = \"6 mm\" }", "sph.dead={ expansion = 1.005 }"}) {
+    std::vector<std::string> o = kFlyingBlocks;
+    o.push_back(dead);
+    expectRankIndependent("verification/sph_impact.toml", "\"8 us\"", o);
+  }
+}
+
+// The halo does work in the flying blocks' run: every rank holds ghosts, and particles change
+// owner.
 TEST(Distributed, SphHaloMigratesAndHoldsGhosts) {
   const scene::Scene s = deckScene("verification/sph_impact.toml", "\"8 us\"", kFlyingBlocks);
   parallel::DistributedSolver solver(s, Comm::world(), driver::Backend::OpenMP,
@@ -298,9 +311,6 @@ TEST(Distributed, RefusesScenesItCannotRunYet) {
   // SPH runs on ranks (D-64), but not yet with these: each refused with its key.
   EXPECT_EQ(parallel::distributedUnsupported(deckScene("verification/sph_impact.toml", "1e-6")),
             "");
-  const scene::Scene dead =
-      deckScene("verification/sph_impact.toml", "1e-6", {"sph.dead={ isolated = true }"});
-  EXPECT_NE(parallel::distributedUnsupported(dead).find("[sph] dead"), std::string::npos);
 }
 
 }  // namespace
