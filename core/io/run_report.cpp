@@ -151,6 +151,7 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
                              {"particle_halo_time_s", f.ranks->particle_halo_s},
                              {"max_ghost_particles", f.ranks->max_ghost_particles},
                              {"migrated_particles", f.ranks->migrated},
+                             {"particle_rebalances", f.ranks->rebalances},
                              {"particle_imbalance", f.ranks->particle_imbalance}});
   if (!s.symmetry.empty()) {
     nlohmann::json planes = nlohmann::json::array();

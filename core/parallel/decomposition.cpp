@@ -57,8 +57,8 @@ void bisectRange(const std::vector<Real>& x, const std::vector<Real>& w, bool un
 namespace {
 
 /// The region node for idx[begin, end) split among `parts` ranks from `first`; returns its index.
-int regionNode(const std::vector<Real>& x, std::vector<Index>& idx, std::size_t begin,
-               std::size_t end, int first, int parts, Regions& r) {
+int regionNode(const std::vector<Real>& x, const std::vector<Real>& w, std::vector<Index>& idx,
+               std::size_t begin, std::size_t end, int first, int parts, Regions& r) {
   const int k = static_cast<int>(r.nodes.size());
   r.nodes.push_back({});
   if (parts == 1) {
@@ -88,8 +88,15 @@ int regionNode(const std::vector<Real>& x, std::vector<Index>& idx, std::size_t 
   // The proportional split, moved to the nearest gap between distinct coordinates (a lattice
   // has many equal ones); none: every point below the plane.
   const std::size_t n = end - begin;
-  const std::size_t want =
+  std::size_t want =
       begin + static_cast<std::size_t>(std::llround(Real(left) / parts * static_cast<Real>(n)));
+  if (!w.empty()) {  // the point where the weight below reaches the lower ranks' share
+    Real total = 0.0, acc = 0.0;
+    for (std::size_t q = begin; q < end; ++q) total += w[idx[q]];
+    want = begin;
+    while (want < end && acc + 0.5 * w[idx[want]] < Real(left) / parts * total)
+      acc += w[idx[want++]];
+  }
   std::size_t cut = end;
   for (std::size_t d = 0; d <= n && cut == end; ++d) {
     for (const std::size_t q : {want + d, want - d})
@@ -105,8 +112,8 @@ int regionNode(const std::vector<Real>& x, std::vector<Index>& idx, std::size_t 
   while (split < end && c(split) < at) ++split;
   r.nodes[k].axis = axis;
   r.nodes[k].at = at;
-  const int lo_node = regionNode(x, idx, begin, split, first, left, r);
-  const int hi_node = regionNode(x, idx, split, end, first + left, parts - left, r);
+  const int lo_node = regionNode(x, w, idx, begin, split, first, left, r);
+  const int hi_node = regionNode(x, w, idx, split, end, first + left, parts - left, r);
   r.nodes[k].lo = lo_node;
   r.nodes[k].hi = hi_node;
   return k;
@@ -114,11 +121,11 @@ int regionNode(const std::vector<Real>& x, std::vector<Index>& idx, std::size_t 
 
 }  // namespace
 
-Regions bisectRegions(const std::vector<Real>& x, int parts) {
+Regions bisectRegions(const std::vector<Real>& x, int parts, const std::vector<Real>& weight) {
   Regions r;
   std::vector<Index> idx(x.size() / 3);
   std::iota(idx.begin(), idx.end(), Index(0));
-  regionNode(x, idx, 0, idx.size(), 0, std::max(parts, 1), r);
+  regionNode(x, weight, idx, 0, idx.size(), 0, std::max(parts, 1), r);
   return r;
 }
 

@@ -18,7 +18,7 @@ namespace ejecta::parallel {
 /// result is deterministic. Returns the part of every point.
 std::vector<int> bisect(const std::vector<Real>& x, const std::vector<Real>& weight, int parts);
 
-/// Regions of space from a recursive coordinate bisection of n points (equal weights): a cut
+/// Regions of space from a recursive coordinate bisection of n points: a cut
 /// plane per split, placed between two distinct coordinates, so any point, moved or new, has a
 /// rank (x_axis < at: the lower half's ranks). Particles are owned by the region they are in at
 /// each list rebuild (docs/decisions.md D-64).
@@ -36,7 +36,8 @@ struct Regions {
     return nodes[k].rank;
   }
 };
-Regions bisectRegions(const std::vector<Real>& x, int parts);
+/// With `weight` (one per point; empty: equal) each cut splits the weight in proportion.
+Regions bisectRegions(const std::vector<Real>& x, int parts, const std::vector<Real>& weight = {});
 
 struct Decomposition {
   int ranks = 1;

@@ -236,6 +236,7 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
     r.max_ghost_particles = static_cast<Index>(ghosts_p);
     r.particle_imbalance = imb;
     r.migrated = comm.sum(ph->migrated());
+    r.rebalances = ph->rebalances();  // the same on every rank
     r.particle_halo_s = comm.max(ph->haloSeconds());
   }
   {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -206,10 +207,12 @@ std::vector<Index> ParticleHalo::adopt(ParticleState& P, const Array<Real>& xs_a
   return composed;
 }
 
-void ParticleHalo::redistribute(ParticleState& P, Real skin, const sph::Mirror& mirror) {
+void ParticleHalo::redistribute(ParticleState& P, Real skin, const sph::Mirror& mirror,
+                                const Array<Index>& work) {
   const auto t0 = std::chrono::steady_clock::now();
   P.resize(P.ownedCount(), 0, P.layout());  // the old ghosts go
   const int nr = comm_.size(), me = comm_.rank();
+  rebalance(P, work);
   std::vector<std::vector<Index>> leave(static_cast<std::size_t>(nr));
   std::vector<Index> stay;
   {
@@ -240,6 +243,36 @@ void ParticleHalo::redistribute(ParticleState& P, Real skin, const sph::Mirror& 
   P.permute(ownedOrder(P));
   halo_s_ += since(t0);
   chooseGhosts(P, skin, mirror);
+}
+
+void ParticleHalo::rebalance(const ParticleState& P, const Array<Index>& work) {
+  const Index owned = P.ownedCount();
+  const auto count = hostRead(work);
+  std::vector<Real> w(static_cast<std::size_t>(owned), 1.0);
+  if (count.size() >= owned)
+    for (Index i = 0; i < owned; ++i) w[i] += static_cast<Real>(count[i]);
+  Real total = std::accumulate(w.begin(), w.end(), 0.0);
+  const Real most = comm_.max(total);
+  comm_.sum(&total, 1);
+  if (!(most > kRebalance * total / comm_.size())) return;
+  // Every rank's owned positions and work, in rank order, on every rank (the doubles' bits
+  // through the int64 gather): the same weighted bisection everywhere.
+  const auto x = hostRead(P.position());
+  auto bits = [](const std::vector<Real>& v) {
+    std::vector<std::int64_t> b(v.size());
+    std::memcpy(b.data(), v.data(), v.size() * sizeof(Real));
+    return b;
+  };
+  auto reals = [](const std::vector<std::int64_t>& b) {
+    std::vector<Real> v(b.size());
+    std::memcpy(v.data(), b.data(), b.size() * sizeof(Real));
+    return v;
+  };
+  const std::vector<Real> all_x =
+      reals(comm_.allGather(bits(std::vector<Real>(x.begin(), x.begin() + 3 * owned))));
+  const std::vector<Real> all_w = reals(comm_.allGather(bits(w)));
+  regions_ = bisectRegions(all_x, comm_.size(), all_w);
+  ++rebalances_;
 }
 
 void ParticleHalo::chooseGhosts(ParticleState& P, Real skin, const sph::Mirror& mirror) {

@@ -25,7 +25,13 @@ class ParticleHalo final : public sph::ParticleLinks {
   void sumInPlace(Real* v, int n) const override { comm_.sum(v, n); }
   std::vector<Index> adopt(ParticleState& P, const Array<Real>& xs, const Array<Real>& hs,
                            Real skin, const sph::Mirror& mirror) override;
-  void redistribute(ParticleState& P, Real skin, const sph::Mirror& mirror) override;
+  void redistribute(ParticleState& P, Real skin, const sph::Mirror& mirror,
+                    const Array<Index>& work) override;
+  /// Largest over mean of the ranks' pair work (1 + list length per owned particle) that
+  /// makes a build bisect the regions anew, weighted by that work.
+  static constexpr Real kRebalance = 1.1;
+  /// Times the regions were bisected anew.
+  std::int64_t rebalances() const { return rebalances_; }
   void refresh(ParticleState& P, Fields which) override;
 
   /// The part of particle `gid` (every particle's, kept from the set-up).
@@ -53,6 +59,9 @@ class ParticleHalo final : public sph::ParticleLinks {
                                        const std::vector<Index>& counts_out,
                                        std::vector<Index>& counts_in, int stride) const;
   void chooseGhosts(ParticleState& P, Real skin, const sph::Mirror& mirror);
+  /// Bisects the regions anew by the particles' work when the ranks' differs by more than
+  /// kRebalance (collective).
+  void rebalance(const ParticleState& P, const Array<Index>& work);
   /// Sorts the ghosts by part (P permuted; returns the permutation, new k is old order[k]) and
   /// makes the links: sends send[r] (owned local indices), receives recv[r] (ghosts' local
   /// indices before the sort).
@@ -63,7 +72,7 @@ class ParticleHalo final : public sph::ParticleLinks {
   Regions regions_;
   std::vector<Index> part_of_;  ///< by global id
   std::vector<Link> links_;
-  std::int64_t migrated_ = 0;
+  std::int64_t migrated_ = 0, rebalances_ = 0;
   double halo_s_ = 0.0;
 };
 

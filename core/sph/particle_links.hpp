@@ -30,7 +30,10 @@ class ParticleLinks {
   /// within reach of an owned one (|x_i - x_j| < h_i + h_j + skin, mirror images included),
   /// with every field from its owner. Owned particles first (by part, then global id), ghosts
   /// after (by part).
-  virtual void redistribute(ParticleState& P, Real skin, const Mirror& mirror) = 0;
+  /// `work`: each particle's list length at the build before (its pair work); when the ranks'
+  /// work differs by more than kRebalance, the regions are bisected anew by it first.
+  virtual void redistribute(ParticleState& P, Real skin, const Mirror& mirror,
+                            const Array<Index>& work) = 0;
   /// Ghost fields a cycle changes on their owners: Motion (position, velocity, internal
   /// energy, after the integration), Rates (what the gradient pass writes: velocity gradient,
   /// gradient correction, summed density), Status (after the owners mark dead particles at a

@@ -246,7 +246,7 @@ bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
   if (links_) {
     // Migration and new ghosts (the owned particles by part and id: the lists' order by id
     // makes the storage order immaterial to the sums).
-    links_->redistribute(P, skin_, mirror_);
+    links_->redistribute(P, skin_, mirror_, neighbors_.countArray());
     indexBonded(st);  // the counts of the new population
   } else if (every > 0 && (neighbors_.stats().builds % every) == 0) {
     // Particles in cell order within each part (groups keep their ranges).

@@ -121,6 +121,15 @@ TEST(Distributed, SphDeadParticlesHashIsTheOneRankRuns) {
   }
 }
 
+// Two particles (one per block) meeting at 2 x 100 m/s: on 3 and 4 ranks some rank owns no
+// particle from the start and still takes part in every build, refresh and reduction.
+TEST(Distributed, SphRanksThatOwnNothingTakePart) {
+  expectRankIndependent(
+      "verification/sph_impact.toml", "\"4 us\"",
+      {"particles.0.max=[\"1 mm\", \"1 mm\", \"1 mm\"]", "particles.1.min=[\"1.5 mm\", 0, 0]",
+       "particles.1.max=[\"2.5 mm\", \"1 mm\", \"1 mm\"]"});
+}
+
 // The halo does work in the flying blocks' run: every rank holds ghosts, and particles change
 // owner.
 TEST(Distributed, SphHaloMigratesAndHoldsGhosts) {
@@ -139,9 +148,13 @@ TEST(Distributed, SphHaloMigratesAndHoldsGhosts) {
               static_cast<long long>(migrated),
               static_cast<long long>(solver.local().neighbors().stats().builds));
   EXPECT_EQ(owned, s.particles.size());  // each particle owned once
+  std::printf("%lld rebalances\n", static_cast<long long>(ph->rebalances()));
   if (c.size() > 1) {
-    // (on 3 and 4 ranks the lowest region empties as the blocks fly out of it: a rank that
-    // ends owning nothing, still in every collective)
+    // The blocks leave the lowest regions: the work drifts past 10 % and the regions are
+    // bisected anew (the hash tests above hold with it).
+    EXPECT_GT(ph->rebalances(), 0);
+  }
+  if (c.size() > 1) {
     EXPECT_GT(c.sum(ghosts), 0);
     EXPECT_GT(migrated, 0);
   }
