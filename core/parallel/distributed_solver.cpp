@@ -19,13 +19,10 @@ std::string distributedUnsupported(const scene::Scene& s) {
   };
   bool nodout = false;
   for (const scene::NodeSet& n : s.node_sets) nodout |= n.history;
-  const bool particles = s.particles.size() > 0;
-  const bool periodic = s.sph.periodic[0] || s.sph.periodic[1] || s.sph.periodic[2];
   const std::pair<bool, const char*> reasons[] = {
       {converts() || s.run.method == scene::Method::Sph,
        "FEM -> SPH conversion ([[part]] conversion, method = \"sph\")"},
       {scene::hasBondedZones(s), "bonded particles (transition zones)"},
-      {particles && periodic, "periodic SPH axes ([sph] periodic)"},
 
       {!s.contacts.empty() || !s.ties.empty() || !s.targets.empty() || !s.cor_probes.empty(),
        "contact, tied contact and rigid targets ([[contact]], [[tie]], [[target]])"},

@@ -70,21 +70,30 @@ Box boxOf(const Real* x, const Real* h, const std::vector<Index>& ids) {
   return b;
 }
 
-/// Whether a particle at x with smoothing length h, or a mirror image of it, lies within
-/// h + h_max + skin of box b: then it may pair with a particle the box's rank owns before the
-/// next list build (the lists' reach is h_i + h_j + skin). Never for an empty box.
-bool withinReach(const Real* x, Real h, const Real* b, Real skin, const sph::Mirror& mirror) {
+/// Whether a particle at x with smoothing length h, or a mirror or periodic image of it, lies
+/// within h + h_max + skin of box b: then it may pair with a particle the box's rank owns
+/// before the next list build (the lists' reach is h_i + h_j + skin). Never for an empty box.
+bool withinReach(const Real* x, Real h, const Real* b, Real skin, const sph::Mirror& mirror,
+                 const sph::Periodic& periodic) {
   if (b[0] > b[3]) return false;
   int on = 0;
   for (int a = 0; a < 3; ++a) on |= mirror.on[a] ? 1 << a : 0;
   const Real R = h + b[6] + skin;
   for (int m = 0; m < 8; ++m) {
     if ((m & on) != m) continue;
+    // Per axis, the nearest distance to the box over the images: reflected through the plane
+    // (mirror bit), or shifted by a period (periodic axis).
     Real d2 = 0.0;
     for (int a = 0; a < 3; ++a) {
-      const Real p = (m >> a) & 1 ? 2.0 * mirror.at[a] - x[a] : x[a];
-      const Real d = p < b[a] ? b[a] - p : (p > b[3 + a] ? p - b[3 + a] : 0.0);
-      d2 += d * d;
+      const Real p0 = (m >> a) & 1 ? 2.0 * mirror.at[a] - x[a] : x[a];
+      Real best = std::numeric_limits<Real>::max();
+      for (int k = -1; k <= 1; ++k) {
+        if (k != 0 && !periodic.on[a]) continue;
+        const Real p = p0 + k * periodic.len[a];
+        const Real d = p < b[a] ? b[a] - p : (p > b[3 + a] ? p - b[3 + a] : 0.0);
+        best = std::min(best, d);
+      }
+      d2 += best * best;
     }
     if (d2 < R * R) return true;
   }
@@ -154,7 +163,7 @@ std::vector<std::vector<Real>> ParticleHalo::trade(const std::vector<std::vector
 
 std::vector<Index> ParticleHalo::adopt(ParticleState& P, const Array<Real>& xs_array,
                                        const Array<Real>& hs_array, Real skin,
-                                       const sph::Mirror& mirror) {
+                                       const sph::Mirror& mirror, const sph::Periodic& periodic) {
   const auto t0 = std::chrono::steady_clock::now();
   const Index n = P.size();
   const int nr = comm_.size(), me = comm_.rank();
@@ -189,13 +198,14 @@ std::vector<Index> ParticleHalo::adopt(ParticleState& P, const Array<Real>& xs_a
   for (int r = 0; r < nr; ++r) {
     if (r == me) continue;
     for (const Index i : owned[r])
-      if (withinReach(&xs[3 * i], hs[i], box[me].data(), skin, mirror)) {
+      if (withinReach(&xs[3 * i], hs[i], box[me].data(), skin, mirror, periodic)) {
         recv[r].push_back(static_cast<Index>(order.size()));
         order.push_back(i);
       }
     for (Index k = 0; k < n_owned; ++k) {
       const Index i = owned[me][k];
-      if (withinReach(&xs[3 * i], hs[i], box[r].data(), skin, mirror)) send[r].push_back(k);
+      if (withinReach(&xs[3 * i], hs[i], box[r].data(), skin, mirror, periodic))
+        send[r].push_back(k);
     }
   }
   P.permute(order);
@@ -208,7 +218,7 @@ std::vector<Index> ParticleHalo::adopt(ParticleState& P, const Array<Real>& xs_a
 }
 
 void ParticleHalo::redistribute(ParticleState& P, Real skin, const sph::Mirror& mirror,
-                                const Array<Index>& work) {
+                                const sph::Periodic& periodic, const Array<Index>& work) {
   const auto t0 = std::chrono::steady_clock::now();
   P.resize(P.ownedCount(), 0, P.layout());  // the old ghosts go
   const int nr = comm_.size(), me = comm_.rank();
@@ -242,7 +252,7 @@ void ParticleHalo::redistribute(ParticleState& P, Real skin, const sph::Mirror& 
   }
   P.permute(ownedOrder(P));
   halo_s_ += since(t0);
-  chooseGhosts(P, skin, mirror);
+  chooseGhosts(P, skin, mirror, periodic);
 }
 
 void ParticleHalo::rebalance(const ParticleState& P, const Array<Index>& work) {
@@ -275,7 +285,8 @@ void ParticleHalo::rebalance(const ParticleState& P, const Array<Index>& work) {
   ++rebalances_;
 }
 
-void ParticleHalo::chooseGhosts(ParticleState& P, Real skin, const sph::Mirror& mirror) {
+void ParticleHalo::chooseGhosts(ParticleState& P, Real skin, const sph::Mirror& mirror,
+                                const sph::Periodic& periodic) {
   const auto t0 = std::chrono::steady_clock::now();
   const int nr = comm_.size(), me = comm_.rank();
   const Index owned = P.ownedCount();
@@ -288,7 +299,8 @@ void ParticleHalo::chooseGhosts(ParticleState& P, Real skin, const sph::Mirror& 
     for (int r = 0; r < nr; ++r) {
       if (r == me) continue;
       for (Index i = 0; i < owned; ++i)
-        if (withinReach(&x[3 * i], h[i], &boxes[7 * static_cast<std::size_t>(r)], skin, mirror))
+        if (withinReach(&x[3 * i], h[i], &boxes[7 * static_cast<std::size_t>(r)], skin, mirror,
+                        periodic))
           send[r].push_back(i);
     }
   }

@@ -24,9 +24,10 @@ class ParticleHalo final : public sph::ParticleLinks {
   void maxInPlace(Real* v, int n) const override { comm_.max(v, n); }
   void sumInPlace(Real* v, int n) const override { comm_.sum(v, n); }
   std::vector<Index> adopt(ParticleState& P, const Array<Real>& xs, const Array<Real>& hs,
-                           Real skin, const sph::Mirror& mirror) override;
+                           Real skin, const sph::Mirror& mirror,
+                           const sph::Periodic& periodic) override;
   void redistribute(ParticleState& P, Real skin, const sph::Mirror& mirror,
-                    const Array<Index>& work) override;
+                    const sph::Periodic& periodic, const Array<Index>& work) override;
   /// Largest over mean of the ranks' pair work (1 + list length per owned particle) that
   /// makes a build bisect the regions anew, weighted by that work.
   static constexpr Real kRebalance = 1.1;
@@ -58,7 +59,8 @@ class ParticleHalo final : public sph::ParticleLinks {
   std::vector<std::vector<Real>> trade(const std::vector<std::vector<Real>>& out,
                                        const std::vector<Index>& counts_out,
                                        std::vector<Index>& counts_in, int stride) const;
-  void chooseGhosts(ParticleState& P, Real skin, const sph::Mirror& mirror);
+  void chooseGhosts(ParticleState& P, Real skin, const sph::Mirror& mirror,
+                    const sph::Periodic& periodic);
   /// Bisects the regions anew by the particles' work when the ranks' differs by more than
   /// kRebalance (collective).
   void rebalance(const ParticleState& P, const Array<Index>& work);

@@ -24,16 +24,17 @@ class ParticleLinks {
   /// then the ghosts (redistribute's choice, made with xs and smoothing lengths `hs`: the
   /// positions of the lists' build). Returns the kept particles' old indices in their new order.
   virtual std::vector<Index> adopt(ParticleState& P, const Array<Real>& xs, const Array<Real>& hs,
-                                   Real skin, const Mirror& mirror) = 0;
+                                   Real skin, const Mirror& mirror, const Periodic& periodic) = 0;
   /// At a list build: owned particles that have left this rank's region go to their new owners
   /// (every field); then the ghosts are chosen anew, every particle of another rank that may be
-  /// within reach of an owned one (|x_i - x_j| < h_i + h_j + skin, mirror images included),
+  /// within reach of an owned one (|x_i - x_j| < h_i + h_j + skin, mirror and periodic images
+  /// included),
   /// with every field from its owner. Owned particles first (by part, then global id), ghosts
   /// after (by part).
   /// `work`: each particle's list length at the build before (its pair work); when the ranks'
   /// work differs by more than kRebalance, the regions are bisected anew by it first.
   virtual void redistribute(ParticleState& P, Real skin, const Mirror& mirror,
-                            const Array<Index>& work) = 0;
+                            const Periodic& periodic, const Array<Index>& work) = 0;
   /// Ghost fields a cycle changes on their owners: Motion (position, velocity, internal
   /// energy, after the integration), Rates (what the gradient pass writes: velocity gradient,
   /// gradient correction, summed density), Status (after the owners mark dead particles at a

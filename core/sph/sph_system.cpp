@@ -87,7 +87,7 @@ void SphSystem<Exec>::setup(const scene::Scene& s, State& st, ParticleLinks* lin
   // (every rank holds every particle until here: the kernel and the skin are the same on all)
   if (links_)
     links_->adopt(st.particles, st.particles.position(), st.particles.smoothingLength(), skin_,
-                  mirror_);
+                  mirror_, periodic_);
   bond_bounds_.resize(kBondStride * static_cast<Index>(s.parts.size()));
   {
     auto bb = hostEdit(bond_bounds_);
@@ -168,6 +168,7 @@ void SphSystem<Exec>::buildNeighbors(State& st) {
         "ejecta::sph::largest_h", P.all(), [=](Index i, Real& m) { m = h[i] > m ? h[i] : m; },
         Max<Real>(h_max));
     h_max = std::max(h_max, 0.0);
+    if (links_) h_max = links_->max(h_max);  // the model's: every rank decides alike
   }
   for (int a = 0; a < 3; ++a)
     if (periodic_.on[a] && 2.0 * (2.0 * h_max + skin_) > periodic_.len[a]) {
@@ -246,7 +247,7 @@ bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
   if (links_) {
     // Migration and new ghosts (the owned particles by part and id: the lists' order by id
     // makes the storage order immaterial to the sums).
-    links_->redistribute(P, skin_, mirror_, neighbors_.countArray());
+    links_->redistribute(P, skin_, mirror_, periodic_, neighbors_.countArray());
     indexBonded(st);  // the counts of the new population
   } else if (every > 0 && (neighbors_.stats().builds % every) == 0) {
     // Particles in cell order within each part (groups keep their ranges).
@@ -397,8 +398,8 @@ void SphSystem<Exec>::restore(State& st) {
   // A rank of a distributed run read every particle: it keeps its share as it was chosen at
   // the archived build (by the build's positions), with that build's positions and lengths.
   if (links_)
-    neighbors_.keepBuild(
-        links_->adopt(st.particles, neighbors_.xBuild(), neighbors_.hBuild(), skin_, mirror_));
+    neighbors_.keepBuild(links_->adopt(st.particles, neighbors_.xBuild(), neighbors_.hBuild(),
+                                       skin_, mirror_, periodic_));
   indexBonded(st);
   neighbors_.restore<Exec>(st.particles.part(), st.particles.status(), st.particles.globalId(),
                            part_memory_, skin_, periodic_, mirror_, st.particles.ownedCount(),

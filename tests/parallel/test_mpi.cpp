@@ -121,6 +121,14 @@ TEST(Distributed, SphDeadParticlesHashIsTheOneRankRuns) {
   }
 }
 
+// Periodic axes across the cut planes: the flying blocks in a 12 mm period along y and z
+// (on 3 and 4 ranks the later cuts run along y or z, so ghosts come through the period).
+TEST(Distributed, SphPeriodicHashIsTheOneRankRuns) {
+  std::vector<std::string> o = kFlyingBlocks;
+  o.push_back("sph.periodic={ y = [0, \"12 mm\"], z = [0, \"12 mm\"] }");
+  expectRankIndependent("verification/sph_impact.toml", "\"8 us\"", o);
+}
+
 // Two particles (one per block) meeting at 2 x 100 m/s: on 3 and 4 ranks some rank owns no
 // particle from the start and still takes part in every build, refresh and reduction.
 TEST(Distributed, SphRanksThatOwnNothingTakePart) {
