@@ -163,36 +163,41 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
   return out;
 }
 
-/// Rows `order` of a (stride values per row), in that order.
-static std::vector<Real> byOrder(const Real* a, const std::vector<Index>& order, int stride) {
-  std::vector<Real> out;
-  out.reserve(order.size() * static_cast<std::size_t>(stride));
-  for (const Index i : order)
-    for (int c = 0; c < stride; ++c) out.push_back(a[static_cast<std::size_t>(stride * i + c)]);
-  return out;
-}
-
 std::string hashReals(std::initializer_list<std::pair<const Real*, std::size_t>> arrays) {
   std::uint64_t h = scene::fnv1a(nullptr, 0);
   for (const auto& [data, n] : arrays) h = scene::fnv1a(data, n * sizeof(Real), h);
   return scene::hex64(h);
 }
 
+std::string stateHashOf(std::span<const Real> x, std::span<const Real> v,
+                        std::span<const Real> stress, std::span<const GlobalId> pid, const Real* px,
+                        const Real* pv, const Real* ps) {
+  auto at = [](const auto& m) { return std::pair<const Real*, std::size_t>{m.data(), m.size()}; };
+  if (pid.empty()) return hashReals({at(x), at(v), at(stress)});
+  std::vector<std::size_t> order(pid.size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return pid[a] < pid[b]; });
+  std::vector<Real> qx, qv, qs;
+  for (const std::size_t k : order) {
+    qx.insert(qx.end(), px + 3 * k, px + 3 * k + 3);
+    qv.insert(qv.end(), pv + 3 * k, pv + 3 * k + 3);
+    qs.insert(qs.end(), ps + 6 * k, ps + 6 * k + 6);
+  }
+  return hashReals({at(x), at(v), at(stress), at(qx), at(qv), at(qs)});
+}
+
 std::string stateHash(const State& s) {
   const ParticleState& P = s.particles;
   const auto x = hostRead(s.nodes.position()), v = hostRead(s.nodes.velocity());
   const auto stress = hostRead(s.hexes.stress());
-  auto at = [](const auto& m) { return std::pair<const Real*, std::size_t>{m.data(), m.size()}; };
-  if (P.size() == 0) return hashReals({at(x), at(v), at(stress)});
-  // Particles by global id: the storage order (re-sorts, a rank's share) does not count.
-  const auto gid = hostRead(P.globalId());
-  std::vector<Index> order(static_cast<std::size_t>(P.ownedCount()));
-  std::iota(order.begin(), order.end(), Index(0));
-  std::sort(order.begin(), order.end(), [&](Index a, Index b) { return gid[a] < gid[b]; });
-  const std::vector<Real> px = byOrder(hostRead(P.position()).data(), order, 3),
-                          pv = byOrder(hostRead(P.velocity()).data(), order, 3),
-                          ps = byOrder(hostRead(P.stress()).data(), order, 6);
-  return hashReals({at(x), at(v), at(stress), at(px), at(pv), at(ps)});
+  const auto pid = hostRead(P.globalId());
+  return stateHashOf({x.data(), static_cast<std::size_t>(x.size())},
+                     {v.data(), static_cast<std::size_t>(v.size())},
+                     {stress.data(), static_cast<std::size_t>(stress.size())},
+                     {pid.data(), static_cast<std::size_t>(P.ownedCount())},
+                     hostRead(P.position()).data(), hostRead(P.velocity()).data(),
+                     hostRead(P.stress()).data());
 }
 
 namespace {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <initializer_list>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -74,6 +75,12 @@ std::vector<PartSums> computePartSums(const State& s, const EnergySources& src, 
 std::string stateHash(const State& s);
 /// The same hash of arrays given in that order (a distributed run's, gathered by global id).
 std::string hashReals(std::initializer_list<std::pair<const Real*, std::size_t>> arrays);
+/// stateHash's of arrays: node x, v and element stress in model order, the n particles' x, v,
+/// stress given with their global ids `pid` in any order (hashed in id order: the storage
+/// order, a re-sort or a rank's share, does not count). n = 0: no particle part.
+std::string stateHashOf(std::span<const Real> x, std::span<const Real> v,
+                        std::span<const Real> stress, std::span<const GlobalId> pid, const Real* px,
+                        const Real* pv, const Real* ps);
 
 /// Empty when the energies and every node's and particle's position and velocity are finite;
 /// otherwise what is not ("particle 12 of part 'sand' has a non-finite velocity", "the kinetic

@@ -271,6 +271,10 @@ class SolverImpl final : public Solver {
 
  private:
   const Real* gravity() const { return scene_.run.gravity.data(); }
+  /// Particles here, or (a rank of a distributed run, whatever its share) in the model.
+  bool modelHasParticles() const {
+    return state_.particles.size() > 0 || (links_ && links_->particleLinks());
+  }
   bool running(unsigned bit) const { return (plan_.phases[phase_].systems & bit) != 0; }
 
   diagnostics::EnergySources sources() const {
@@ -313,8 +317,7 @@ class SolverImpl final : public Solver {
     // (after conversion: particles born in this pass take part in it)
     // (a rank of a distributed run that holds no particle now still takes part: the upkeep and
     // the refreshes are collective)
-    const bool sph_runs = running(scene::kSystemSph) &&
-                          (state_.particles.size() > 0 || (links_ && links_->particleLinks()));
+    const bool sph_runs = running(scene::kSystemSph) && modelHasParticles();
     if (sph_runs) {
       // A re-sort: contact's slaves keep their held records (they follow the particles).
       if (sph_.maintainNeighbors(state_, dt))
@@ -459,8 +462,7 @@ class SolverImpl final : public Solver {
   /// Everything the next cycle reads: one description for both directions.
   template <class Ar>
   void archive(Ar& ar) {
-    // (on a rank of a distributed run: whether the model has particles, this rank's share aside)
-    const bool particles = state_.particles.size() > 0 || (links_ && links_->particleLinks());
+    const bool particles = modelHasParticles();
     state_.archive(ar, particles);
     Index kind = static_cast<Index>(limit_.kind);
     ar.scalar("limit_kind", kind), ar.scalar("limit_index", limit_.index);

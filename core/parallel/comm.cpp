@@ -121,9 +121,14 @@ std::vector<std::int64_t> Comm::allGather(const std::vector<std::int64_t>& mine,
 }
 
 std::vector<Real> Comm::allGather(const std::vector<Real>& mine) const {
+  std::vector<int> counts(static_cast<std::size_t>(size_));
   const int n = static_cast<int>(mine.size());
-  std::vector<Real> all(static_cast<std::size_t>(n) * static_cast<std::size_t>(size_));
-  MPI_Allgather(mine.data(), n, MPI_DOUBLE, all.data(), n, MPI_DOUBLE, comm());
+  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm());
+  std::vector<int> displ(static_cast<std::size_t>(size_), 0);
+  for (int r = 1; r < size_; ++r) displ[r] = displ[r - 1] + counts[r - 1];
+  std::vector<Real> all(static_cast<std::size_t>(displ.back() + counts.back()));
+  MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE,
+                 comm());
   return all;
 }
 

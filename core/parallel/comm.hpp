@@ -49,7 +49,7 @@ class Comm {
   /// Every rank's `mine` to every rank, concatenated in rank order; counts per rank in `counts`.
   std::vector<std::int64_t> allGather(const std::vector<std::int64_t>& mine,
                                       std::vector<int>* counts = nullptr) const;
-  /// Every rank's `mine` (the same length on every rank) to every rank, in rank order.
+  /// Every rank's `mine` to every rank, concatenated in rank order.
   std::vector<Real> allGather(const std::vector<Real>& mine) const;
   /// Rank r's send[r] to rank r; returns what each rank sent here, by rank.
   std::vector<std::vector<std::int64_t>> allToAll(

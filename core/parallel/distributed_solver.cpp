@@ -231,21 +231,6 @@ namespace {
 struct ParticleRows {
   std::vector<std::int64_t> gid;
   std::vector<Real> x, v, stress;
-  /// Rows in increasing global id (the one-rank hash's order).
-  void sortByGid() {
-    std::vector<std::size_t> order(gid.size());
-    std::iota(order.begin(), order.end(), std::size_t(0));
-    std::sort(order.begin(), order.end(),
-              [&](std::size_t a, std::size_t b) { return gid[a] < gid[b]; });
-    ParticleRows r;
-    for (const std::size_t k : order) {
-      r.gid.push_back(gid[k]);
-      r.x.insert(r.x.end(), x.begin() + 3 * k, x.begin() + 3 * k + 3);
-      r.v.insert(r.v.end(), v.begin() + 3 * k, v.begin() + 3 * k + 3);
-      r.stress.insert(r.stress.end(), stress.begin() + 6 * k, stress.begin() + 6 * k + 6);
-    }
-    *this = std::move(r);
-  }
 };
 
 ParticleRows gatherParticleRows(const Comm& comm, const ParticleState& P) {
@@ -305,17 +290,8 @@ std::string DistributedSolver::stateHash() const {
       id_at += static_cast<std::size_t>(re);
       val_at += static_cast<std::size_t>(6 * re);
     }
-    particles.sortByGid();
-    if (particles.gid.empty())
-      hash = diagnostics::hashReals(
-          {{x.data(), x.size()}, {v.data(), v.size()}, {s.data(), s.size()}});
-    else
-      hash = diagnostics::hashReals({{x.data(), x.size()},
-                                     {v.data(), v.size()},
-                                     {s.data(), s.size()},
-                                     {particles.x.data(), particles.x.size()},
-                                     {particles.v.data(), particles.v.size()},
-                                     {particles.stress.data(), particles.stress.size()}});
+    hash = diagnostics::stateHashOf(x, v, s, particles.gid, particles.x.data(), particles.v.data(),
+                                    particles.stress.data());
   }
   comm_.broadcast(hash);
   return hash;

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cstring>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -244,10 +243,7 @@ void ParticleHalo::redistribute(ParticleState& P, Real skin, const sph::Mirror& 
   keepOwned(P, stay, arriving);
   Index at = static_cast<Index>(stay.size());
   for (int r = 0; r < nr; ++r) {
-    if (counts_in[r] == 0) continue;
-    std::vector<Index> ids(static_cast<std::size_t>(counts_in[r]));
-    std::iota(ids.begin(), ids.end(), at);
-    unpack(P, ids, nullptr, in[r]);
+    if (counts_in[r] > 0) unpack(P, range(at, at + counts_in[r]), nullptr, in[r]);
     at += counts_in[r];
   }
   P.permute(ownedOrder(P));
@@ -265,23 +261,12 @@ void ParticleHalo::rebalance(const ParticleState& P, const Array<Index>& work) {
   const Real most = comm_.max(total);
   comm_.sum(&total, 1);
   if (!(most > kRebalance * total / comm_.size())) return;
-  // Every rank's owned positions and work, in rank order, on every rank (the doubles' bits
-  // through the int64 gather): the same weighted bisection everywhere.
+  // Every rank's owned positions and work, in rank order, on every rank: the same weighted
+  // bisection everywhere.
   const auto x = hostRead(P.position());
-  auto bits = [](const std::vector<Real>& v) {
-    std::vector<std::int64_t> b(v.size());
-    std::memcpy(b.data(), v.data(), v.size() * sizeof(Real));
-    return b;
-  };
-  auto reals = [](const std::vector<std::int64_t>& b) {
-    std::vector<Real> v(b.size());
-    std::memcpy(v.data(), b.data(), b.size() * sizeof(Real));
-    return v;
-  };
   const std::vector<Real> all_x =
-      reals(comm_.allGather(bits(std::vector<Real>(x.begin(), x.begin() + 3 * owned))));
-  const std::vector<Real> all_w = reals(comm_.allGather(bits(w)));
-  regions_ = bisectRegions(all_x, comm_.size(), all_w);
+      comm_.allGather(std::vector<Real>(x.begin(), x.begin() + 3 * owned));
+  regions_ = bisectRegions(all_x, comm_.size(), comm_.allGather(w));
   ++rebalances_;
 }
 
@@ -369,11 +354,6 @@ void ParticleHalo::refresh(ParticleState& P, Fields which) {
 Index ParticleHalo::ghosts() const {
   Index n = 0;
   for (const Link& l : links_) n += static_cast<Index>(l.recv.size());
-  return n;
-}
-Index ParticleHalo::sent() const {
-  Index n = 0;
-  for (const Link& l : links_) n += static_cast<Index>(l.send.size());
   return n;
 }
 

@@ -38,9 +38,8 @@ class ParticleHalo final : public sph::ParticleLinks {
   /// The part of particle `gid` (every particle's, kept from the set-up).
   Index partOf(GlobalId gid) const { return part_of_[static_cast<std::size_t>(gid)]; }
   Index totalParticles() const { return static_cast<Index>(part_of_.size()); }
-  /// Ghosts received and particles sent per cycle's refresh; particles migrated so far.
+  /// Ghosts received per cycle's refresh; particles migrated so far.
   Index ghosts() const;
-  Index sent() const;
   std::int64_t migrated() const { return migrated_; }
   double haloSeconds() const { return halo_s_; }
 
