@@ -28,7 +28,9 @@ void needNodeForces(Array<Real>& node_force, Index nodes) {
 }  // namespace
 
 void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
-                          const ParticleState& particles, const std::vector<Real>& target_mass) {
+                          const ParticleState& particles, const std::vector<Real>& target_mass,
+                          const ContactLinks* links, sph::ParticleLinks* particle_links) {
+  links_ = links;
   // Rigid targets: every rigid part a contact names as its surface is one (fixed unless a
   // [[target]] frees it).
   for (std::size_t k = 0; k < s.targets.size(); ++k) {
@@ -51,19 +53,23 @@ void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
   ties_.setup(s);
   if (ties_.size() > 0) needNodeForces(node_force_, nodes.size());
   probes_.setup(s, particles);
+  // Migrating particle slaves take their held springs along.
+  if (particle_links && particle_slaves_) particle_links->carryPassengers(this);
 }
 
 Real ContactSystem::fillParticleSide(Side& sd, const scene::ContactDef& def,
-                                     const ParticleState& particles) {
+                                     const ParticleState& particles) const {
   sd.particles = true;
   std::vector<Index> ids;
   const auto status = hostRead(particles.status());
+  const Index owned = particles.ownedCount();  // a rank's ghosts are their owners' slaves
   for (const ParticleGroup& g : particles.groups())
     if (std::find(def.particle_parts.begin(), def.particle_parts.end(), g.part) !=
         def.particle_parts.end())
-      for (Index i = g.range.begin; i < g.range.end; ++i)
+      for (Index i = g.range.begin; i < std::min(g.range.end, owned); ++i)
         if (status[i] != kParticleBonded) ids.push_back(i);  // bonded: their nodes
   assignFromHost<Index>(sd.ids, ids);
+  setKeys(sd, particles);
   sd.thickness.resize(sd.ids.size());
   const auto spacing = hostRead(particles.spacing());
   auto thickness = hostEdit(sd.thickness);
@@ -100,9 +106,8 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
       c.target = static_cast<int>(targets_.size()) - 1;
     }
   }
-  std::vector<Index> seg = scene::facesOffSymmetryPlanes(
-      s.symmetry, outerFaces(s.mesh, def.surface, body(def)), s.mesh.x.data());
-  if (def.surface_normal) seg = facesFacing(seg, s.mesh.x.data(), *def.surface_normal);
+  std::vector<Index> seg = def.segments.empty() ? masterFaces(s, def, body(def)) : def.segments;
+  c.def.segments.clear();
   if (seg.empty())
     throw io::DeckError(s.deck_path + ":1:1: error: contact '" + def.name + "': no face of part '" +
                         s.parts[def.surface].name +
@@ -117,8 +122,11 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
       ids.insert(ids.end(), s.node_sets[ns].nodes.begin(), s.node_sets[ns].nodes.end());
     std::sort(ids.begin(), ids.end());
     ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    // A rank's slaves are its owned nodes (the first ones, ascending in global id as in index).
+    ids.erase(std::lower_bound(ids.begin(), ids.end(), nodes.ownedCount()), ids.end());
     Side& sd = c.sides[c.n_sides++];
     assignFromHost<Index>(sd.ids, ids);
+    setKeys(sd, particles);
     sd.thickness =
         Array<Real>("ejecta::contact::slave_thickness", sd.ids.size(), def.node_thickness);
     t_max = std::max(t_max, def.node_thickness);
@@ -164,15 +172,23 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
   for (RigidTarget& t : targets_) t.F[0] = t.F[1] = t.F[2] = 0.0;
   limiting_ = {};
   Real dt_limit = std::numeric_limits<Real>::infinity();
-  for (Contact& c : contacts_) {
+  // Which contacts search anew: on ranks, where any rank's slaves moved past the skin.
+  std::vector<Real> redo(contacts_.size(), 0.0);
+  for (std::size_t i = 0; i < contacts_.size(); ++i) {
+    const Contact& c = contacts_[i];
+    if (c.seg.size() > 0 && (stale_ || stale<Exec>(c, nodes, particles))) redo[i] = 1.0;
+  }
+  if (links_ && !redo.empty()) links_->maxInPlace(redo.data(), static_cast<int>(redo.size()));
+  for (std::size_t i = 0; i < contacts_.size(); ++i) {
+    Contact& c = contacts_[i];
     for (int a = 0; a < 3; ++a) c.force[a] = c.moment[a] = 0.0;
     c.active = 0;
     if (c.seg.size() == 0) {  // every face eroded: nothing to touch
       for (int k = 0; k < c.n_sides; ++k) c.sides[k].seg.fill(-1);
       continue;
     }
-    if (stale_ || stale<Exec>(c, nodes, particles)) search<Exec>(c, nodes, particles);
-    if (!c.gather_indexed) indexGather(c, nodes.size());
+    if (redo[i] > 0.0) search<Exec>(c, nodes, particles);
+    if (!c.gather_indexed) indexGather(c, nodes);
     SurfaceView m;
     m.seg = c.seg.cview();
     m.x = nodes.position().cview();
@@ -218,6 +234,12 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
       applyForces<Exec>(c, sd, target, nodes.position().cview());
     }
   }
+  if (links_) {  // the smallest over the ranks (the limiting slave's rank keeps its name)
+    Real m = -dt_limit;
+    links_->maxInPlace(&m, 1);
+    if (-m < dt_limit) limiting_ = {};
+    dt_limit = -m;
+  }
   ties_.addForces(nodes, dt_est, node_force_, dt_limit, limiting_);
   stale_ = false;
   return dt_limit;
@@ -253,13 +275,32 @@ void ContactSystem::applyForces(Contact& c, Side& sd, RigidTarget* target,
                        sd.force.cview(), sd.particles ? particle_force_.view() : node_force_.view(),
                        kContactSlots});
   if (!gather) return;
+  // The slots in gather order (slots x the slave's global id + slot), and on ranks those of
+  // other ranks' slaves on faces with a node this rank owns after this rank's own.
+  constexpr Index K = kContactSlots;
+  if (sd.slot_key.size() != K * n) {
+    sd.slot_key.resize(K * n);
+    const auto key = sd.key.cview();
+    const auto slot_key = sd.slot_key.view();
+    parallel_for<Exec>("ejecta::contact::slot_keys", Range{0, K * n},
+                       [=](Index e) { slot_key[e] = K * key[e / K] + e % K; });
+  }
+  Index n_slots = K * n;
+  View<const Index> slot_seg = sd.seg.cview();
+  View<const Real> slot_force = sd.force.cview(), slot_coord = sd.coord.cview();
+  View<const GlobalId> slot_key = sd.slot_key.cview();
+  if (links_ && links_->ranks() > 1) {
+    n_slots = tradeSlots(c, sd);
+    slot_seg = sd.all_seg.cview(), slot_force = sd.all_force.cview();
+    slot_coord = sd.all_coord.cview(), slot_key = sd.all_key.cview();
+  }
   // Slots by segment: count, scan, fill, sort each bucket.
-  const Index nseg = c.seg.size() / 4, n_slots = kContactSlots * n;
+  const Index nseg = c.seg.size() / 4;
   sd.bucket_offset.resize(nseg + 1);
   sd.bucket_cursor.resize(nseg);
   sd.bucket_cursor.fill(0);
   parallel_for<Exec>("ejecta::contact::count_by_segment", Range{0, n_slots},
-                     CountSlavesBySegment{sd.seg.cview(), sd.bucket_cursor.view()});
+                     CountSlavesBySegment{slot_seg, sd.bucket_cursor.view()});
   const auto count = sd.bucket_cursor.cview();
   const auto offset = sd.bucket_offset.view();
   const auto cursor = sd.bucket_cursor.view();
@@ -271,27 +312,76 @@ void ContactSystem::applyForces(Contact& c, Side& sd, RigidTarget* target,
                                                  });
   hostEdit(sd.bucket_offset)[nseg] = total;
   if (sd.bucket.size() < total) sd.bucket.resize(total);
-  parallel_for<Exec>(
-      "ejecta::contact::fill_by_segment", Range{0, n_slots},
-      FillSlavesBySegment{sd.seg.cview(), sd.bucket_cursor.view(), sd.bucket.view()});
+  parallel_for<Exec>("ejecta::contact::fill_by_segment", Range{0, n_slots},
+                     FillSlavesBySegment{slot_seg, sd.bucket_cursor.view(), sd.bucket.view()});
   parallel_for<Exec>("ejecta::contact::sort_buckets", Range{0, nseg},
-                     SortBucket{sd.bucket_offset.cview(), sd.bucket.view()});
+                     SortBucket{sd.bucket_offset.cview(), slot_key, sd.bucket.view()});
   parallel_for<Exec>(
-      "ejecta::contact::gather_master_forces", Range{0, c.master_nodes.size()},
+      "ejecta::contact::gather_master_forces", Range{0, c.owned_masters},
       GatherMasterForces{c.master_nodes.cview(), c.face_offset.cview(), c.face.cview(),
                          sd.bucket_offset.cview(), sd.bucket.cview(),
-                         sd.particles ? View<const Index>{} : sd.self_slot.cview(), sd.seg.cview(),
-                         sd.force.cview(), sd.coord.cview(), node_force_.view(), kContactSlots});
+                         sd.particles ? View<const Index>{} : sd.self_slot.cview(), slot_seg,
+                         slot_key, slot_force, slot_coord, node_force_.view(), kContactSlots});
+}
+
+Index ContactSystem::tradeSlots(const Contact& c, Side& sd) const {
+  // A record: key, segment, force (3), natural coordinates (2).
+  constexpr int kValues = 7;
+  const Index local = kContactSlots * sd.ids.size();
+  std::vector<std::vector<Real>> out(static_cast<std::size_t>(links_->ranks()));
+  {
+    const auto seg = hostRead(sd.seg);
+    const auto key = hostRead(sd.slot_key);
+    const auto force = hostRead(sd.force), coord = hostRead(sd.coord);
+    for (Index e = 0; e < local; ++e) {
+      const Index g = seg[e];
+      if (g < 0) continue;
+      for (int k = 0; k < 4; ++k) {
+        const int r = c.seg_ranks[static_cast<std::size_t>(4 * g + k)];
+        if (r < 0) break;
+        out[r].insert(out[r].end(),
+                      {static_cast<Real>(key[e]), static_cast<Real>(g), force[3 * e],
+                       force[3 * e + 1], force[3 * e + 2], coord[2 * e], coord[2 * e + 1]});
+      }
+    }
+  }
+  const std::vector<std::vector<Real>> in = links_->trade(out);
+  Index total = local;
+  for (const std::vector<Real>& v : in) total += static_cast<Index>(v.size() / kValues);
+  sd.all_seg.resize(total), sd.all_key.resize(total);
+  sd.all_force.resize(3 * total), sd.all_coord.resize(2 * total);
+  auto seg = hostEdit(sd.all_seg);
+  auto key = hostEdit(sd.all_key);
+  auto force = hostEdit(sd.all_force), coord = hostEdit(sd.all_coord);
+  {
+    const auto s0 = hostRead(sd.seg);
+    const auto k0 = hostRead(sd.slot_key);
+    const auto f0 = hostRead(sd.force), c0 = hostRead(sd.coord);
+    std::copy(s0.begin(), s0.begin() + local, seg.begin());
+    std::copy(k0.begin(), k0.begin() + local, key.begin());
+    std::copy(f0.begin(), f0.begin() + 3 * local, force.begin());
+    std::copy(c0.begin(), c0.begin() + 2 * local, coord.begin());
+  }
+  Index e = local;
+  for (const std::vector<Real>& v : in)
+    for (std::size_t at = 0; at < v.size(); at += kValues, ++e) {
+      key[e] = static_cast<GlobalId>(v[at]);
+      seg[e] = static_cast<Index>(v[at + 1]);
+      for (int a = 0; a < 3; ++a) force[3 * e + a] = v[at + 2 + a];
+      for (int a = 0; a < 2; ++a) coord[2 * e + a] = v[at + 5 + a];
+    }
+  return total;
 }
 
 template <class Exec>
 Real ContactSystem::power(const NodeState& nodes, const ParticleState& particles) const {
   Real p = 0.0;
+  // Owned entities only: a rank's ghosts are their owners' to count.
   if (node_force_.size() > 0) {
     const auto f = node_force_.cview();
     const auto v = nodes.velocity().cview();
     parallel_reduce<Exec>(
-        "ejecta::contact::node_power", Range{0, f.size()},
+        "ejecta::contact::node_power", Range{0, 3 * nodes.ownedCount()},
         [=](Index i, Real& s) { s += f[i] * v[i]; }, Sum<Real>(p));
   }
   if (particle_force_.size() > 0) {
@@ -299,7 +389,7 @@ Real ContactSystem::power(const NodeState& nodes, const ParticleState& particles
     const auto v = particles.velocity().cview();
     Real pp = 0.0;
     parallel_reduce<Exec>(
-        "ejecta::contact::particle_power", Range{0, f.size()},
+        "ejecta::contact::particle_power", Range{0, 3 * particles.ownedCount()},
         [=](Index i, Real& s) { s += f[i] * v[i]; }, Sum<Real>(pp));
     p += pp;
   }

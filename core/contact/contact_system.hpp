@@ -7,7 +7,10 @@
 #include <string>
 #include <vector>
 
+#include <unordered_map>
+
 #include "backends/array.hpp"
+#include "core/contact/contact_links.hpp"
 #include "core/contact/cor_probe.hpp"
 #include "core/contact/rigid_target.hpp"
 #include "core/contact/tied_contact.hpp"
@@ -16,18 +19,25 @@
 #include "core/fields/node_state.hpp"
 #include "core/fields/particle_state.hpp"
 #include "core/scene/scene.hpp"
+#include "core/sph/particle_links.hpp"
 #include "kernels/contact/penalty.hpp"
 
 namespace ejecta::contact {
 
 using diagnostics::ContactReport;
 
-class ContactSystem {
+/// On the ranks of a distributed run (links given, D-69) each rank's slaves are its owned nodes
+/// and particles; every rank holds every master node; the springs on a face go to the owners of
+/// its nodes, and every gather adds its shares in global slave order (slot key = slots x the
+/// slave's global id + slot), which is the one-rank order: the state is the one-rank run's.
+class ContactSystem final : public sph::ParticlePassengers {
  public:
   /// Segments, slaves and targets; target_mass: each [[target]] body's mass in scene order
   /// (masses are assigned in core/fields/initial_state.cpp, free bodies' nodes carry none).
+  /// links, particle_links: a rank's of a distributed run (null: one rank).
   void setup(const scene::Scene& s, const NodeState& nodes, const ParticleState& particles,
-             const std::vector<Real>& target_mass);
+             const std::vector<Real>& target_mass, const ContactLinks* links = nullptr,
+             sph::ParticleLinks* particle_links = nullptr);
   bool empty() const {
     return contacts_.empty() && ties_.size() == 0 && targets_.empty() && probes_.empty();
   }
@@ -37,12 +47,16 @@ class ContactSystem {
   /// The next pass searches anew (the search benchmark; the candidate lists stay valid
   /// otherwise until a slave moves past the skin).
   void invalidate() { stale_ = true; }
-  /// The particle population changed (births, then the stable sort by part) or the particles
-  /// were re-sorted by cell: particle slave
-  /// lists are rebuilt from the parts, each surviving particle keeps its records (new particle
-  /// i was old particle order[i]; order[i] >= old_count marks a newborn), and a search follows.
-  void particlesChanged(const ParticleState& particles, const std::vector<Index>& order,
-                        Index old_count);
+  /// The particle population changed (births, then the stable sort by part; on ranks the
+  /// migration of a list build) or the particles were re-sorted by cell: particle slave lists
+  /// are rebuilt from the parts, each particle keeps its records (found by global id: among the
+  /// old slaves, or among those that arrived with it from another rank), and a search follows.
+  void particlesChanged(const ParticleState& particles);
+
+  /// Migration (sph::ParticlePassengers): the held records of each particle side, by slot.
+  int passengerStride() const override;
+  void packPassengers(const std::vector<Index>& ids, std::vector<Real>& out) const override;
+  void passengersArrived(const std::vector<GlobalId>& gids, const std::vector<Real>& in) override;
 
   /// Elements eroded (eroding contact): each deformable master surface is rebuilt from its
   /// part's alive elements, so eroded faces leave it and the faces they exposed join it (a face
@@ -92,7 +106,8 @@ class ContactSystem {
         const std::string q = p + "side" + std::to_string(k) + "/";
         // Slaves first (births change the particle side; the reader sizes every array from the
         // file); the candidate lists sized to them even before the first search.
-        ar(q + "ids", sd.ids);
+        ar(q + "ids", sd.ids), ar(q + "key", sd.key);
+        sd.slot_key = Array<GlobalId>("ejecta::contact::slot_key");  // from the keys, next pass
         const Index n = sd.ids.size();
         sd.count.resize(n), sd.offset.resize(n + 1);
         ar(q + "count", sd.count), ar(q + "offset", sd.offset);
@@ -138,6 +153,9 @@ class ContactSystem {
   struct Side {
     bool particles = false;
     Array<Index> ids{"ejecta::contact::slave_ids"};
+    /// Per slave, its entity's global id; per slot, slots x that + slot: the gather's order.
+    Array<GlobalId> key{"ejecta::contact::slave_key"};
+    Array<GlobalId> slot_key{"ejecta::contact::slot_key"};
     Array<Real> thickness{"ejecta::contact::slave_thickness"};
     Array<Index> offset{"ejecta::contact::candidate_offset"};
     Array<Index> count{"ejecta::contact::candidate_count"};
@@ -155,6 +173,12 @@ class ContactSystem {
     Array<Index> bucket{"ejecta::contact::bucket"};
     Array<Index> self_slot{"ejecta::contact::master_self_slot"};
     Array<std::uint8_t> on_master{"ejecta::contact::slave_on_master"};
+    // On ranks, the pass's slots of this rank's slaves, then those other ranks' slaves put on
+    // faces with a node this rank owns (tradeSlots).
+    Array<Index> all_seg{"ejecta::contact::traded_slot_segment"};
+    Array<Real> all_force{"ejecta::contact::traded_slot_force"};
+    Array<Real> all_coord{"ejecta::contact::traded_slot_coord"};
+    Array<GlobalId> all_key{"ejecta::contact::traded_slot_key"};
   };
   struct Contact {
     scene::ContactDef def;
@@ -165,6 +189,9 @@ class ContactSystem {
     Array<Index> face_offset{"ejecta::contact::master_face_offset"};
     Array<Index> face{"ejecta::contact::master_face"};
     bool gather_indexed = false;  ///< the sides' self_slot / on_master match the segments
+    Index owned_masters = 0;      ///< master nodes this rank owns (the first ones; all on one)
+    /// On ranks, per segment the other ranks owning one of its nodes (4 each, -1 padded).
+    std::vector<int> seg_ranks;
     Array<Real> master_x_build{"ejecta::contact::master_x_at_build"};
     Array<Index> grid_start{"ejecta::contact::grid_start"}, grid_items{"ejecta::contact::grid"};
     SegmentGrid grid{};
@@ -186,28 +213,30 @@ class ContactSystem {
   const std::uint8_t* body(const scene::ContactDef& def) const {
     return def.faces == scene::ContactFaces::Plain ? plain_.data() : nullptr;
   }
-  /// Every particle of the contact's parts as a slave, in index order; returns the largest
+  /// Every owned particle of the contact's parts as a slave, in index order; returns the largest
   /// slave thickness.
-  static Real fillParticleSide(Side& sd, const scene::ContactDef& def,
-                               const ParticleState& particles);
+  Real fillParticleSide(Side& sd, const scene::ContactDef& def,
+                        const ParticleState& particles) const;
   /// Adds to def the converting parts whose nodes are among its node-set slaves (their
   /// particles become particle slaves); returns the largest thickness the particles of its
   /// converting particle parts will have (spacing: the element's extent over nq).
   static Real adoptConvertingParts(const scene::Scene& s, scene::ContactDef& def);
   /// The sorted, unique nodes of the contact's segments and the faces of each.
   static void setMasterNodes(Contact& c);
-  /// The FEM sides' self_slot and on_master for the current segments.
-  static void indexGather(Contact& c, Index node_count);
+  /// The FEM sides' self_slot and on_master for the current segments, the owned master nodes
+  /// and (on ranks) the segments' other owner ranks.
+  void indexGather(Contact& c, const NodeState& nodes) const;
+  /// Each slave's key from its entity: a node's global id, a particle's.
+  void setKeys(Side& sd, const ParticleState& particles) const;
+  /// On ranks: the side's touching slots to the owners of their faces' nodes and theirs from
+  /// the others, into the side's all_* arrays (this rank's first); returns the slot count.
+  Index tradeSlots(const Contact& c, Side& sd) const;
   /// The pass's slave forces onto slaves and master nodes (the gather) and into the contact's
   /// totals and its rigid target's force.
   template <class Exec>
   void applyForces(Contact& c, Side& sd, RigidTarget* target, View<const Real> x_node);
   /// Per-slave records sized for the side's slaves, as before the first pass.
   static void sizeSlaveRecords(Side& sd);
-  /// Slave q of `to` takes the held records (segment, penetration, stiffness, force, natural
-  /// coordinates) of slave old_slot(id) of `from`, where that is >= 0.
-  template <class OldSlot>
-  static void carrySlaveRecords(const Side& from, Side& to, OldSlot old_slot);
   template <class Exec>
   void search(Contact& c, const NodeState& nodes, const ParticleState& particles);
   /// The segment grid of the boxes (c.box) within [lo, hi], cells of about `cell`.
@@ -243,6 +272,11 @@ class ContactSystem {
   bool stale_ = true;
   bool particle_slaves_ = false;  ///< some contact has a particle side (now or after births)
   LimitingSlave limiting_;
+  const ContactLinks* links_ = nullptr;
+  /// Records of particles that arrived from other ranks (passengersArrived), by global id:
+  /// their offset in arrived_, until the next particlesChanged.
+  std::unordered_map<GlobalId, std::size_t> arrived_at_;
+  std::vector<Real> arrived_;
 };
 
 }  // namespace ejecta::contact

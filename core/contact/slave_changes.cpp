@@ -6,6 +6,7 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 #include "core/contact/contact_system.hpp"
 #include "core/contact/surfaces.hpp"
@@ -96,8 +97,24 @@ void ContactSystem::setMasterNodes(Contact& c) {
   c.gather_indexed = false;
 }
 
-void ContactSystem::indexGather(Contact& c, Index node_count) {
+void ContactSystem::indexGather(Contact& c, const NodeState& nodes) const {
   const auto master = hostRead(c.master_nodes);
+  const Index node_count = nodes.size();
+  // Master nodes ascend in local index: the owned ones (below the owned count) come first.
+  c.owned_masters = static_cast<Index>(
+      std::lower_bound(master.begin(), master.end(), nodes.ownedCount()) - master.begin());
+  if (links_) {
+    const auto seg = hostRead(c.seg);
+    c.seg_ranks.assign(static_cast<std::size_t>(seg.size()), -1);
+    for (Index g = 0; g < seg.size() / 4; ++g) {
+      int* r = &c.seg_ranks[static_cast<std::size_t>(4 * g)];
+      int k = 0;
+      for (int v = 0; v < 4; ++v) {
+        const int owner = links_->nodeOwner(seg[4 * g + v]);
+        if (owner != links_->rank() && std::find(r, r + k, owner) == r + k) r[k++] = owner;
+      }
+    }
+  }
   for (int k = 0; k < c.n_sides; ++k) {
     Side& sd = c.sides[k];
     if (sd.particles) continue;  // particles are never master nodes
@@ -115,6 +132,19 @@ void ContactSystem::indexGather(Contact& c, Index node_count) {
     }
   }
   c.gather_indexed = true;
+}
+
+void ContactSystem::setKeys(Side& sd, const ParticleState& particles) const {
+  const auto ids = hostRead(sd.ids);
+  sd.key.resize(ids.size());
+  auto key = hostEdit(sd.key);
+  if (sd.particles) {
+    const auto gid = hostRead(particles.globalId());
+    for (Index q = 0; q < ids.size(); ++q) key[q] = gid[ids[q]];
+  } else {
+    for (Index q = 0; q < ids.size(); ++q) key[q] = links_ ? links_->nodeId(ids[q]) : ids[q];
+  }
+  sd.slot_key = Array<GlobalId>("ejecta::contact::slot_key");  // from the keys, next pass
 }
 
 void ContactSystem::elementsEroded(const HexState& hexes, const NodeState& nodes) {
@@ -170,61 +200,126 @@ void ContactSystem::elementsEroded(const HexState& hexes, const NodeState& nodes
   }
 }
 
-template <class OldSlot>
-void ContactSystem::carrySlaveRecords(const Side& from, Side& to, OldSlot old_slot) {
-  const auto ids = hostRead(to.ids);
-  const auto seg = hostRead(from.seg);
-  const auto pen = hostRead(from.penetration), stiff = hostRead(from.stiffness);
-  const auto force = hostRead(from.force), coord = hostRead(from.coord);
-  auto to_seg = hostEdit(to.seg);
-  auto to_pen = hostEdit(to.penetration), to_stiff = hostEdit(to.stiffness);
-  auto to_force = hostEdit(to.force), to_coord = hostEdit(to.coord);
-  constexpr Index K = kContactSlots;
-  for (Index q = 0; q < to.ids.size(); ++q) {
-    const Index old = old_slot(ids[q]);
-    if (old < 0) continue;  // newborn, or not a slave before
-    for (Index j = 0; j < K; ++j) {
-      to_stiff[K * q + j] = stiff[K * old + j];
-      to_seg[K * q + j] = seg[K * old + j];
-      to_pen[K * q + j] = pen[K * old + j];
-      for (int a = 0; a < 3; ++a) to_force[3 * (K * q + j) + a] = force[3 * (K * old + j) + a];
-      for (int a = 0; a < 2; ++a) to_coord[2 * (K * q + j) + a] = coord[2 * (K * old + j) + a];
-    }
-  }
-}
+namespace {
 
-void ContactSystem::particlesChanged(const ParticleState& particles,
-                                     const std::vector<Index>& order, Index old_count) {
-  if (particle_slaves_) {
-    Array<Real> fresh("ejecta::contact::particle_force", 3 * particles.size());
-    {
-      auto f = hostEdit(fresh);
-      const auto old = hostRead(particle_force_);
-      for (Index i = 0; i < particles.size(); ++i)
-        if (order[i] < old_count)
-          for (int a = 0; a < 3; ++a) f[3 * i + a] = old[3 * order[i] + a];
-    }
-    particle_force_ = std::move(fresh);
-  }
+/// Values a slot's held spring takes in a flat record: segment, force (3), natural coordinates
+/// (2), penetration, stiffness.
+constexpr int kSlotValues = 8;
+
+}  // namespace
+
+void ContactSystem::particlesChanged(const ParticleState& particles) {
+  // The pass after this fills the particle forces anew.
+  if (particle_slaves_)
+    particle_force_ = Array<Real>("ejecta::contact::particle_force", 3 * particles.size());
+  constexpr Index K = kContactSlots;
+  std::size_t side_at = 0;  // this side's records in a passenger's
   for (Contact& c : contacts_)
     for (int k = 0; k < c.n_sides; ++k) {
       Side& sd = c.sides[k];
       if (!sd.particles) continue;
-      std::vector<Index> slot_of_old(static_cast<std::size_t>(old_count), -1);
+      std::unordered_map<GlobalId, Index> old_slot;
       {
-        const auto ids = hostRead(sd.ids);
-        for (Index q = 0; q < sd.ids.size(); ++q) slot_of_old[ids[q]] = q;
+        const auto key = hostRead(sd.key);
+        old_slot.reserve(static_cast<std::size_t>(key.size()));
+        for (Index q = 0; q < key.size(); ++q) old_slot.emplace(key[q], q);
       }
       Side fresh;
       fillParticleSide(fresh, c.def, particles);
       sizeSlaveRecords(fresh);
-      carrySlaveRecords(sd, fresh, [&](Index i) {
-        return order[i] < old_count ? slot_of_old[order[i]] : Index(-1);
-      });
+      {
+        const auto key = hostRead(fresh.key);
+        const auto seg = hostRead(sd.seg);
+        const auto pen = hostRead(sd.penetration);
+        const auto stiff = hostRead(sd.stiffness), force = hostRead(sd.force);
+        const auto coord = hostRead(sd.coord);
+        auto to_seg = hostEdit(fresh.seg);
+        auto to_pen = hostEdit(fresh.penetration);
+        auto to_stiff = hostEdit(fresh.stiffness), to_force = hostEdit(fresh.force);
+        auto to_coord = hostEdit(fresh.coord);
+        for (Index q = 0; q < fresh.ids.size(); ++q) {
+          Index* s_seg = &to_seg[K * q];
+          Real *s_pen = &to_pen[K * q], *s_stiff = &to_stiff[K * q];
+          Real *s_force = &to_force[3 * K * q], *s_coord = &to_coord[2 * K * q];
+          if (const auto it = old_slot.find(key[q]); it != old_slot.end()) {
+            const Index old = it->second;
+            for (Index j = 0; j < K; ++j) {
+              s_seg[j] = seg[K * old + j], s_pen[j] = pen[K * old + j];
+              s_stiff[j] = stiff[K * old + j];
+              for (int a = 0; a < 3; ++a) s_force[3 * j + a] = force[3 * (K * old + j) + a];
+              for (int a = 0; a < 2; ++a) s_coord[2 * j + a] = coord[2 * (K * old + j) + a];
+            }
+          } else if (const auto at = arrived_at_.find(key[q]); at != arrived_at_.end()) {
+            const Real* r = &arrived_[at->second + side_at];
+            for (Index j = 0; j < K; ++j, r += kSlotValues) {
+              s_seg[j] = static_cast<Index>(r[0]);
+              for (int a = 0; a < 3; ++a) s_force[3 * j + a] = r[1 + a];
+              for (int a = 0; a < 2; ++a) s_coord[2 * j + a] = r[4 + a];
+              s_pen[j] = r[6], s_stiff[j] = r[7];
+            }
+          }  // else newborn, or not a slave before
+        }
+      }
       sd = std::move(fresh);
+      side_at += static_cast<std::size_t>(K * kSlotValues);
     }
+  arrived_at_.clear();
+  arrived_.clear();
   stale_ = true;  // new candidate lists (and x_build) at the next pass
   probes_.invalidate();
+}
+
+int ContactSystem::passengerStride() const {
+  int sides = 0;
+  for (const Contact& c : contacts_)
+    for (int k = 0; k < c.n_sides; ++k) sides += c.sides[k].particles ? 1 : 0;
+  return sides * static_cast<int>(kContactSlots) * kSlotValues;
+}
+
+void ContactSystem::packPassengers(const std::vector<Index>& ids, std::vector<Real>& out) const {
+  constexpr Index K = kContactSlots;
+  const std::size_t stride = static_cast<std::size_t>(passengerStride());
+  const std::size_t first = out.size();
+  out.resize(first + stride * ids.size(), 0.0);
+  std::size_t side_at = 0;
+  for (const Contact& c : contacts_)
+    for (int k = 0; k < c.n_sides; ++k) {
+      const Side& sd = c.sides[k];
+      if (!sd.particles) continue;
+      const auto sid = hostRead(sd.ids);
+      std::unordered_map<Index, Index> slot_of;
+      for (Index q = 0; q < sid.size(); ++q) slot_of.emplace(sid[q], q);
+      const auto seg = hostRead(sd.seg);
+      const auto pen = hostRead(sd.penetration);
+      const auto stiff = hostRead(sd.stiffness), force = hostRead(sd.force);
+      const auto coord = hostRead(sd.coord);
+      for (std::size_t i = 0; i < ids.size(); ++i) {
+        Real* r = &out[first + stride * i + side_at];
+        const auto it = slot_of.find(ids[i]);
+        for (Index j = 0; j < K; ++j, r += kSlotValues) {
+          if (it == slot_of.end()) {
+            r[0] = -1.0;  // not a slave of this side: no spring
+            continue;
+          }
+          const Index e = K * it->second + j;
+          r[0] = static_cast<Real>(seg[e]);
+          for (int a = 0; a < 3; ++a) r[1 + a] = force[3 * e + a];
+          for (int a = 0; a < 2; ++a) r[4 + a] = coord[2 * e + a];
+          r[6] = pen[e], r[7] = stiff[e];
+        }
+      }
+      side_at += static_cast<std::size_t>(K * kSlotValues);
+    }
+}
+
+void ContactSystem::passengersArrived(const std::vector<GlobalId>& gids,
+                                      const std::vector<Real>& in) {
+  const std::size_t stride = static_cast<std::size_t>(passengerStride());
+  for (std::size_t i = 0; i < gids.size(); ++i) {
+    arrived_at_[gids[i]] = arrived_.size();
+    arrived_.insert(arrived_.end(), in.begin() + static_cast<std::ptrdiff_t>(stride * i),
+                    in.begin() + static_cast<std::ptrdiff_t>(stride * (i + 1)));
+  }
 }
 
 }  // namespace ejecta::contact

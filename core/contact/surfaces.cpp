@@ -8,11 +8,10 @@
 #include <map>
 #include <set>
 
+#include "core/scene/symmetry.hpp"
 #include "kernels/fem/hex8_element_update.hpp"
 
 namespace ejecta::contact {
-
-namespace {}  // namespace
 
 std::vector<Index> outerFaces(const HexMeshView& mesh, Index part) {
   std::map<std::array<Index, 4>, std::pair<int, std::array<Index, 5>>> faces;
@@ -111,6 +110,15 @@ Real meanFaceSize(const scene::Mesh& mesh, const std::vector<Index>& seg) {
             std::sqrt(2.0);
   }
   return n > 0 ? size / static_cast<Real>(n) : 0.0;
+}
+
+std::vector<Index> masterFaces(const scene::Scene& s, const scene::ContactDef& def,
+                               const std::uint8_t* plain) {
+  const std::uint8_t* body = def.faces == scene::ContactFaces::Plain ? plain : nullptr;
+  std::vector<Index> seg = scene::facesOffSymmetryPlanes(
+      s.symmetry, outerFaces(s.mesh, def.surface, body), s.mesh.x.data());
+  if (def.surface_normal) seg = facesFacing(seg, s.mesh.x.data(), *def.surface_normal);
+  return seg;
 }
 
 }  // namespace ejecta::contact

@@ -59,6 +59,12 @@ std::vector<Index> facesOnDomainBoundary(const scene::Mesh& mesh, Index part,
 std::vector<Index> facesFacing(const std::vector<Index>& seg, const Real* x,
                                const std::array<Real, 3>& n);
 
+/// The master faces of contact `def` on the scene's mesh (4 node ids each): the outer faces of
+/// its surface part (with faces = "plain", of the elements `plain` flags), less those on a
+/// symmetry plane, and with surface_normal those facing it.
+std::vector<Index> masterFaces(const scene::Scene& s, const scene::ContactDef& def,
+                               const std::uint8_t* plain);
+
 /// Mean face size: the diagonal / sqrt 2 averaged over the faces (4 node ids each).
 Real meanFaceSize(const scene::Mesh& mesh, const std::vector<Index>& seg);
 

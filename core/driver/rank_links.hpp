@@ -4,6 +4,7 @@
 /// A one-rank run has none, and the solver skips both.
 #pragma once
 
+#include "core/contact/contact_links.hpp"
 #include "core/driver/step_control.hpp"
 #include "core/fields/state.hpp"
 #include "core/sph/particle_links.hpp"
@@ -15,11 +16,15 @@ class RankLinks {
   virtual ~RankLinks() = default;
   /// Ghost nodes' positions and velocities from the ranks that own them.
   virtual void updateGhostNodes(NodeState& nodes) = 0;
+  /// Ghost nodes' lumped masses from their owners (set-up).
+  virtual void updateGhostMasses(NodeState& nodes) = 0;
   /// The smallest of every rank's step limit (ties: the lowest global id), in place. A rank
   /// that does not hold the limiting entity gets kind Remote.
   virtual void reduceStep(StepLimit& limit, const State& st) = 0;
   /// The SPH particles' links (none: the run has no particles).
   virtual sph::ParticleLinks* particleLinks() { return nullptr; }
+  /// Contact's links (none on one rank).
+  virtual const contact::ContactLinks* contactLinks() const { return nullptr; }
 };
 
 }  // namespace ejecta::driver

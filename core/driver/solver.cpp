@@ -154,6 +154,13 @@ class SolverImpl final : public Solver {
       : Solver(s, std::move(links)) {
     const std::vector<Real> target_mass = initializeState(s, state_);
     nodes_.setup(s, state_);
+    if (links_) {
+      // Ghost nodes as their owners have them: full lumped masses (a rank's ghost elements give
+      // only part of theirs) and the initial motion (nodes that only contact's master surface
+      // brings to the rank have no element here to take a part's initial velocity from).
+      links_->updateGhostMasses(state_.nodes);
+      links_->updateGhostNodes(state_.nodes);
+    }
     control_.tssf = s.run.tssf;
     control_.dt_max = s.run.dt_max;
     periodic_ = sph::scenePeriodic(s);
@@ -165,7 +172,9 @@ class SolverImpl final : public Solver {
       sph_.setup(s, state_, links_ ? links_->particleLinks() : nullptr);
     }
     if (plan_.uses(scene::kSystemContact))
-      contact_.setup(s, state_.nodes, state_.particles, target_mass);
+      contact_.setup(s, state_.nodes, state_.particles, target_mass,
+                     links_ ? links_->contactLinks() : nullptr,
+                     links_ ? links_->particleLinks() : nullptr);
     if (s.run.method == scene::Method::Sph && conversion_.active()) {
       // All-SPH from the same mesh: every element that can convert does so now.
       convert(conversion_.convertible(state_));
@@ -192,12 +201,13 @@ class SolverImpl final : public Solver {
     sph_.heatParents(state_, dt_avg);
     work += sph::integrateParticles<Exec>(state_, contact_.particleForces(), periodic_, mirror_,
                                           gravity(), dt_avg, dt);
-    if (contact) contact_.endStep<Exec>(state_.nodes, state_.particles, dt_avg);
     if (links_) {
       links_->updateGhostNodes(state_.nodes);
       if (sph::ParticleLinks* p = links_->particleLinks())
         p->refresh(state_.particles, sph::ParticleLinks::Fields::Motion);
     }
+    // (after the ghosts moved: a slave's work is against its master nodes' new velocities)
+    if (contact) contact_.endStep<Exec>(state_.nodes, state_.particles, dt_avg);
     c.time += dt;
     enterPhase(plan_.at(c.time));
     computeForces(dt);
@@ -210,11 +220,10 @@ class SolverImpl final : public Solver {
     if (!plan_.uses(scene::kSystemSph))
       throw std::logic_error("particle births need the SPH system (a scene with particles)");
     ParticleState& P = state_.particles;
-    const Index old = P.size();
     fill(P, P.append(count));
-    const std::vector<Index> order = P.sortByPart();
+    P.sortByPart();
     sph_.populationChanged(state_);
-    if (plan_.uses(scene::kSystemContact)) contact_.particlesChanged(P, order, old);
+    if (plan_.uses(scene::kSystemContact)) contact_.particlesChanged(P);
   }
 
   Energies energies() const override {
@@ -320,8 +329,7 @@ class SolverImpl final : public Solver {
     const bool sph_runs = running(scene::kSystemSph) && modelHasParticles();
     if (sph_runs) {
       // A re-sort: contact's slaves keep their held records (they follow the particles).
-      if (sph_.maintainNeighbors(state_, dt))
-        contact_.particlesChanged(state_.particles, sph_.lastOrder(), state_.particles.size());
+      if (sph_.maintainNeighbors(state_, dt)) contact_.particlesChanged(state_.particles);
       sph = sph_.computeForces(state_, dt);
     }
     limit_ = control_.combine(hex, sph);
@@ -364,9 +372,7 @@ class SolverImpl final : public Solver {
       ParticleState& P = state_.particles;
       sph_.populationChanged(state_);
       if (plan_.uses(scene::kSystemContact)) {
-        std::vector<Index> identity(static_cast<std::size_t>(P.size()));
-        std::iota(identity.begin(), identity.end(), Index(0));
-        contact_.particlesChanged(P, identity, P.size());  // released ones become slaves
+        contact_.particlesChanged(P);  // released ones become slaves
       }
     }
     followGauges(elems);

@@ -137,24 +137,35 @@ std::vector<Real> Comm::allGather(const std::vector<Real>& mine) const {
   return all;
 }
 
-std::vector<std::vector<std::int64_t>> Comm::allToAll(
-    const std::vector<std::vector<std::int64_t>>& send) const {
-  std::vector<int> scount(static_cast<std::size_t>(size_)), rcount(scount.size());
-  for (int r = 0; r < size_; ++r) scount[r] = static_cast<int>(send[r].size());
+namespace {
+template <class T>
+std::vector<std::vector<T>> allToAllOf(const std::vector<std::vector<T>>& send, MPI_Datatype type,
+                                       int size) {
+  std::vector<int> scount(static_cast<std::size_t>(size)), rcount(scount.size());
+  for (int r = 0; r < size; ++r) scount[r] = static_cast<int>(send[r].size());
   MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, comm());
   std::vector<int> sdispl(scount.size(), 0), rdispl(scount.size(), 0);
-  for (int r = 1; r < size_; ++r) {
+  for (int r = 1; r < size; ++r) {
     sdispl[r] = sdispl[r - 1] + scount[r - 1];
     rdispl[r] = rdispl[r - 1] + rcount[r - 1];
   }
-  std::vector<std::int64_t> sbuf, rbuf(static_cast<std::size_t>(rdispl.back() + rcount.back()));
+  std::vector<T> sbuf, rbuf(static_cast<std::size_t>(rdispl.back() + rcount.back()));
   for (const auto& v : send) sbuf.insert(sbuf.end(), v.begin(), v.end());
-  MPI_Alltoallv(sbuf.data(), scount.data(), sdispl.data(), MPI_INT64_T, rbuf.data(), rcount.data(),
-                rdispl.data(), MPI_INT64_T, comm());
-  std::vector<std::vector<std::int64_t>> out(scount.size());
-  for (int r = 0; r < size_; ++r)
+  MPI_Alltoallv(sbuf.data(), scount.data(), sdispl.data(), type, rbuf.data(), rcount.data(),
+                rdispl.data(), type, comm());
+  std::vector<std::vector<T>> out(scount.size());
+  for (int r = 0; r < size; ++r)
     out[r].assign(rbuf.begin() + rdispl[r], rbuf.begin() + rdispl[r] + rcount[r]);
   return out;
+}
+}  // namespace
+
+std::vector<std::vector<std::int64_t>> Comm::allToAll(
+    const std::vector<std::vector<std::int64_t>>& send) const {
+  return allToAllOf(send, MPI_INT64_T, size_);
+}
+std::vector<std::vector<Real>> Comm::allToAll(const std::vector<std::vector<Real>>& send) const {
+  return allToAllOf(send, MPI_DOUBLE, size_);
 }
 
 namespace {
@@ -240,6 +251,9 @@ std::vector<Real> Comm::allGather(const std::vector<Real>& mine) const {
 }
 std::vector<std::vector<std::int64_t>> Comm::allToAll(
     const std::vector<std::vector<std::int64_t>>& send) const {
+  return send;
+}
+std::vector<std::vector<Real>> Comm::allToAll(const std::vector<std::vector<Real>>& send) const {
   return send;
 }
 std::vector<Real> Comm::gatherToRoot(const std::vector<Real>& mine) const {

@@ -56,6 +56,7 @@ class Comm {
   /// Rank r's send[r] to rank r; returns what each rank sent here, by rank.
   std::vector<std::vector<std::int64_t>> allToAll(
       const std::vector<std::vector<std::int64_t>>& send) const;
+  std::vector<std::vector<Real>> allToAll(const std::vector<std::vector<Real>>& send) const;
   /// Rank 0 gets every rank's `mine` concatenated in rank order (others get nothing).
   std::vector<Real> gatherToRoot(const std::vector<Real>& mine) const;
   std::vector<std::int64_t> gatherToRoot(const std::vector<std::int64_t>& mine) const;

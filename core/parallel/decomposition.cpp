@@ -162,7 +162,8 @@ Decomposition decompose(const scene::Mesh& mesh, int ranks,
   return d;
 }
 
-Piece piece(const scene::Mesh& mesh, const Decomposition& d, int rank, bool second_layer) {
+Piece piece(const scene::Mesh& mesh, const Decomposition& d, int rank, bool second_layer,
+            const std::vector<GlobalId>& every_rank) {
   const Index ne = mesh.elementCount(), nn = mesh.nodeCount();
   const Index* conn = mesh.conn.data();
   // 1 owned, 2 ghost (first layer), 3 ghost (second layer)
@@ -193,6 +194,7 @@ Piece piece(const scene::Mesh& mesh, const Decomposition& d, int rank, bool seco
   std::vector<char> used(static_cast<std::size_t>(nn), 0);
   for (const GlobalId e : p.elements)
     for (int I = 0; I < 8; ++I) used[conn[8 * e + I]] = 1;
+  for (const GlobalId n : every_rank) used[n] = 1;
   for (Index n = 0; n < nn; ++n)
     if (d.node_rank[n] == rank) p.nodes.push_back(n);
   p.owned_nodes = static_cast<Index>(p.nodes.size());

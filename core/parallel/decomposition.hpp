@@ -54,14 +54,16 @@ Decomposition decompose(const scene::Mesh& mesh, int ranks,
 /// One rank's share of the mesh, by global id. Local elements: the rank's own, then every
 /// element with a node the rank owns (their corner forces complete the owned nodes' sums), and
 /// with `second_layer` every element sharing a node with those (the viscosity limiter reads
-/// face neighbours' rates). Local nodes: owned ones, then every other node of a local element.
+/// face neighbours' rates). Local nodes: owned ones, then every other node of a local element
+/// or of `every_rank` (nodes every rank holds: contact's master nodes, D-69).
 struct Piece {
   std::vector<GlobalId> elements;  ///< owned first (ascending), then ghosts (ascending)
   Index owned_elements = 0;
   std::vector<GlobalId> nodes;  ///< owned first (ascending), then ghosts (ascending)
   Index owned_nodes = 0;
 };
-Piece piece(const scene::Mesh& mesh, const Decomposition& d, int rank, bool second_layer);
+Piece piece(const scene::Mesh& mesh, const Decomposition& d, int rank, bool second_layer,
+            const std::vector<GlobalId>& every_rank = {});
 
 /// The rank's sub-mesh: its piece's nodes and elements, connectivity in local node indices,
 /// with global ids and owned counts (scene::Mesh::node_id ...).

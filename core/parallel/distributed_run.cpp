@@ -53,7 +53,8 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   std::optional<io::HistoryWriter> hist;
   if (root) {
     log.emplace(out, opts.out_dir / "log.txt", opts.quiet);
-    hist.emplace(opts.out_dir, s.parts, false, resume, io::historySetNames(s), io::gaugeNames(s));
+    hist.emplace(opts.out_dir, s.parts, !s.contacts.empty(), resume, io::historySetNames(s),
+                 io::gaugeNames(s));
   }
   auto line = [&](const std::string& l, bool always = true) {
     if (log) log->line(l, always);
@@ -281,6 +282,7 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   f.limiting = solver.limitingDescription();
   f.eroded = last.eroded;
   f.phases = phases;
+  f.contacts = last.contacts;
   io::RunFacts::Ranks r;
   r.ranks = comm.size();
   r.nodes = s.mesh.nodeCount();

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "core/contact/surfaces.hpp"
 #include "core/io/deck.hpp"
 
 namespace ejecta::parallel {
@@ -17,24 +18,57 @@ std::string distributedUnsupported(const scene::Scene& s) {
       if (p.conversion.on) return true;
     return false;
   };
+  auto rigidSurface = [&] {
+    for (const scene::ContactDef& c : s.contacts)
+      if (s.materials[s.parts[c.surface].material].isRigid()) return true;
+    return false;
+  };
+  auto erodingSurface = [&] {
+    for (const scene::ContactDef& c : s.contacts) {
+      const scene::Part& p = s.parts[c.surface];
+      if (p.erode_on_failure || p.erosion.on) return true;
+    }
+    return false;
+  };
   const std::pair<bool, const char*> reasons[] = {
       {converts() || s.run.method == scene::Method::Sph,
        "FEM -> SPH conversion ([[part]] conversion, method = \"sph\")"},
       {scene::hasBondedZones(s), "bonded particles (transition zones)"},
-
-      {!s.contacts.empty() || !s.ties.empty() || !s.targets.empty() || !s.cor_probes.empty(),
-       "contact, tied contact and rigid targets ([[contact]], [[tie]], [[target]])"},
+      {!s.ties.empty(), "tied contact ([[tied]])"},
+      {!s.targets.empty() || rigidSurface(),
+       "rigid contact surfaces ([[target]], or a rigid "
+       "part as a [[contact]] surface)"},
+      {!s.cor_probes.empty(), "restitution probes ([[cor_probe]])"},
+      {erodingSurface(),
+       "contact on a surface whose elements erode ([[part]] erosion, "
+       "erode_on_failure)"},
   };
   for (const auto& [no, what] : reasons)
     if (no) return what;
   return {};
 }
 
-scene::Scene localScene(const scene::Scene& global, const Piece& p) {
+std::vector<std::vector<Index>> contactFaces(const scene::Scene& s) {
+  std::vector<std::uint8_t> plain;
+  std::vector<std::vector<Index>> faces;
+  for (const scene::ContactDef& def : s.contacts) {
+    if (def.faces == scene::ContactFaces::Plain && plain.empty()) plain = scene::plainElements(s);
+    faces.push_back(contact::masterFaces(s, def, plain.data()));
+  }
+  return faces;
+}
+
+scene::Scene localScene(const scene::Scene& global, const Piece& p,
+                        const std::vector<std::vector<Index>>& contact_faces) {
   scene::Scene s = global;
   s.mesh = localMesh(global.mesh, p);
   std::vector<Index> local(static_cast<std::size_t>(global.mesh.nodeCount()), -1);
   for (std::size_t k = 0; k < p.nodes.size(); ++k) local[p.nodes[k]] = static_cast<Index>(k);
+  for (std::size_t c = 0; c < s.contacts.size() && c < contact_faces.size(); ++c) {
+    std::vector<Index>& seg = s.contacts[c].segments;
+    seg.clear();
+    for (const Index n : contact_faces[c]) seg.push_back(local[n]);
+  }
   for (scene::NodeSet& set : s.node_sets) {
     std::vector<Index> mine;
     for (const Index n : set.nodes)
@@ -64,8 +98,15 @@ DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& com
                         " ranks yet (the distributed layer runs hexahedron scenes); run it on "
                         "one rank");
   decomposition_ = decompose(global.mesh, comm.size());
-  piece_ = parallel::piece(global.mesh, decomposition_, comm.rank(), needsSecondLayer(global));
-  local_ = parallel::localScene(global, piece_);
+  // Every rank holds every contact master node (D-69): its slaves may touch any face.
+  const std::vector<std::vector<Index>> faces = contactFaces(global);
+  std::vector<GlobalId> masters;
+  for (const std::vector<Index>& f : faces) masters.insert(masters.end(), f.begin(), f.end());
+  std::sort(masters.begin(), masters.end());
+  masters.erase(std::unique(masters.begin(), masters.end()), masters.end());
+  piece_ =
+      parallel::piece(global.mesh, decomposition_, comm.rank(), needsSecondLayer(global), masters);
+  local_ = parallel::localScene(global, piece_, faces);
   halo_ = std::make_shared<NodeHalo>(comm, decomposition_, piece_);
   if (global.particles.size() > 0) halo_->addParticles();
   solver_ = driver::makeSolver(local_, backend, threads, halo_);
@@ -107,6 +148,33 @@ std::vector<diagnostics::PartSums> DistributedSolver::partSums() const {
     p.momentum[0] = q[9], p.momentum[1] = q[10], p.momentum[2] = q[11], p.mass = q[12];
   }
   return parts;
+}
+
+std::vector<diagnostics::ContactReport> DistributedSolver::contactReports() const {
+  // Each rank's share is what its owned slaves did: forces, impulses, moments, counts and
+  // energy add up (rank order), the deepest penetration is the largest; the searches are the
+  // same on every rank (the ranks decide them together).
+  std::vector<diagnostics::ContactReport> reports = solver_->contact().reports();
+  constexpr int kSums = 12;
+  std::vector<Real> v, deepest;
+  for (const diagnostics::ContactReport& r : reports) {
+    v.insert(v.end(),
+             {r.force[0], r.force[1], r.force[2], r.impulse[0], r.impulse[1], r.impulse[2],
+              r.moment[0], r.moment[1], r.moment[2], Real(r.active), Real(r.punched), r.energy});
+    deepest.push_back(r.max_penetration);
+  }
+  comm_.sum(v.data(), static_cast<int>(v.size()));
+  comm_.max(deepest.data(), static_cast<int>(deepest.size()));
+  for (std::size_t k = 0; k < reports.size(); ++k) {
+    diagnostics::ContactReport& r = reports[k];
+    const Real* q = &v[kSums * k];
+    for (int a = 0; a < 3; ++a) r.force[a] = q[a], r.impulse[a] = q[3 + a], r.moment[a] = q[6 + a];
+    r.active = static_cast<Index>(q[9]);
+    r.punched = static_cast<std::int64_t>(q[10]);
+    r.energy = q[11];
+    r.max_penetration = deepest[k];
+  }
+  return reports;
 }
 
 namespace {
@@ -331,6 +399,7 @@ io::HistoryRow DistributedSolver::historyRow() const {
   r.eroded = erodedCount();
   r.energies = energies();
   r.parts = partSums();
+  r.contacts = contactReports();
   r.node_sets = nodeSetMotions();
   r.gauges = gaugeSamples();
   return r;

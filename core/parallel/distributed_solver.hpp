@@ -24,9 +24,14 @@ namespace ejecta::parallel {
 /// empty when it can.
 std::string distributedUnsupported(const scene::Scene& s);
 
-/// The rank's scene: the global scene with its piece's mesh, node sets in local indices and no
-/// gauges.
-scene::Scene localScene(const scene::Scene& global, const Piece& p);
+/// Each contact's master faces on the whole model (global node ids), in the order the one-rank
+/// run has them.
+std::vector<std::vector<Index>> contactFaces(const scene::Scene& s);
+
+/// The rank's scene: the global scene with its piece's mesh, node sets and the contacts' master
+/// faces (contact_faces, one list per contact) in local indices, and no gauges.
+scene::Scene localScene(const scene::Scene& global, const Piece& p,
+                        const std::vector<std::vector<Index>>& contact_faces = {});
 
 class DistributedSolver {
  public:
@@ -44,6 +49,8 @@ class DistributedSolver {
   diagnostics::Energies energies() const;
   /// Collective: per part, summed over the ranks.
   std::vector<diagnostics::PartSums> partSums() const;
+  /// Collective: per contact, over the ranks' slaves (rcforc, summary.json).
+  std::vector<diagnostics::ContactReport> contactReports() const;
   /// Collective: the one-rank run's state hash (node x, v and element stress in global order).
   std::string stateHash() const;
   Index erodedCount() const;  ///< collective

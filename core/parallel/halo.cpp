@@ -17,7 +17,8 @@ double since(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 NodeHalo::NodeHalo(const Comm& comm, const Decomposition& d, const Piece& p)
-    : comm_(comm), elements_(static_cast<GlobalId>(d.element_rank.size())) {
+    : comm_(comm), node_id_(p.nodes), elements_(static_cast<GlobalId>(d.element_rank.size())) {
+  for (const GlobalId n : p.nodes) node_owner_.push_back(d.node_rank[n]);
   // Ghosts by owner, ascending global id within each (the piece lists ghosts ascending).
   std::map<int, Link> by_rank;
   std::vector<std::vector<std::int64_t>> wanted(static_cast<std::size_t>(comm.size()));
@@ -82,6 +83,23 @@ void NodeHalo::updateGhostNodes(NodeState& nodes) {
         v[3 * l.recv[k] + a] = l.recv_buf[6 * k + 3 + a];
       }
   halo_s_ += since(t0);
+}
+
+void NodeHalo::updateGhostMasses(NodeState& nodes) {
+  if (links_.empty()) return;
+  std::vector<std::vector<Real>> send(links_.size()), recv(links_.size());
+  std::vector<Message> sends, recvs;
+  auto m = hostEdit(nodes.mass());
+  for (std::size_t k = 0; k < links_.size(); ++k) {
+    const Link& l = links_[k];
+    for (const Index n : l.send) send[k].push_back(m[n]);
+    recv[k].resize(l.recv.size());
+    if (!send[k].empty()) sends.push_back({l.rank, &send[k]});
+    if (!recv[k].empty()) recvs.push_back({l.rank, &recv[k]});
+  }
+  comm_.exchange(sends, recvs);
+  for (std::size_t k = 0; k < links_.size(); ++k)
+    for (std::size_t i = 0; i < links_[k].recv.size(); ++i) m[links_[k].recv[i]] = recv[k][i];
 }
 
 void NodeHalo::reduceStep(driver::StepLimit& limit, const State& st) {

@@ -16,14 +16,26 @@
 
 namespace ejecta::parallel {
 
-class NodeHalo final : public driver::RankLinks {
+class NodeHalo final : public driver::RankLinks, public contact::ContactLinks {
  public:
   /// The plan for this rank's piece (collective: every rank asks the owners of its ghosts).
   NodeHalo(const Comm& comm, const Decomposition& d, const Piece& p);
 
   void updateGhostNodes(NodeState& nodes) override;
+  void updateGhostMasses(NodeState& nodes) override;
   void reduceStep(driver::StepLimit& limit, const State& st) override;
   sph::ParticleLinks* particleLinks() override { return particles_.get(); }
+  const contact::ContactLinks* contactLinks() const override { return this; }
+
+  // contact::ContactLinks
+  int ranks() const override { return comm_.size(); }
+  int rank() const override { return comm_.rank(); }
+  void maxInPlace(Real* v, int n) const override { comm_.max(v, n); }
+  std::vector<std::vector<Real>> trade(const std::vector<std::vector<Real>>& send) const override {
+    return comm_.allToAll(send);
+  }
+  int nodeOwner(Index node) const override { return node_owner_[static_cast<std::size_t>(node)]; }
+  GlobalId nodeId(Index node) const override { return node_id_[static_cast<std::size_t>(node)]; }
   /// A run with particles: their halo.
   void addParticles() { particles_ = std::make_unique<ParticleHalo>(comm_); }
   const ParticleHalo* particles() const { return particles_.get(); }
@@ -49,6 +61,8 @@ class NodeHalo final : public driver::RankLinks {
     std::vector<Real> send_buf, recv_buf;
   };
   const Comm& comm_;
+  std::vector<int> node_owner_;    ///< per local node
+  std::vector<GlobalId> node_id_;  ///< per local node
   std::vector<Link> links_;
   std::vector<Message> sends_, recvs_;  ///< into links_' buffers, built with the plan
   GlobalId limiting_ = -1, limiting_particle_ = -1;

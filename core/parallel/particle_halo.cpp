@@ -348,13 +348,38 @@ void ParticleHalo::redistribute(ParticleState& P, Real skin, const sph::Mirror& 
     if (!leave[r].empty()) pack(P, leave[r], nullptr, out[r]);
   }
   const std::vector<std::vector<Real>> in = trade(out, counts, counts_in, strideOf(P, nullptr));
+  // Passengers (contact's held springs) leave with their particles, in the same order.
+  std::vector<std::vector<Real>> p_in(static_cast<std::size_t>(nr));
+  if (passengers_) {
+    const auto stride = static_cast<std::size_t>(passengers_->passengerStride());
+    std::vector<std::vector<Real>> p_out(static_cast<std::size_t>(nr));
+    std::vector<Message> sends, recvs;
+    for (int r = 0; r < nr; ++r) {
+      if (r == me) continue;
+      if (!leave[r].empty()) {
+        passengers_->packPassengers(leave[r], p_out[r]);
+        sends.push_back({r, &p_out[r]});
+      }
+      p_in[r].resize(static_cast<std::size_t>(counts_in[r]) * stride);
+      if (!p_in[r].empty()) recvs.push_back({r, &p_in[r]});
+    }
+    comm_.exchange(sends, recvs);
+  }
   const Index arriving = std::accumulate(counts_in.begin(), counts_in.end(), Index(0));
   keepOwned(P, stay, arriving);
   Index at = static_cast<Index>(stay.size());
+  std::vector<GlobalId> arrived;
+  std::vector<Real> arrived_records;
   for (int r = 0; r < nr; ++r) {
     if (counts_in[r] > 0) unpack(P, range(at, at + counts_in[r]), nullptr, in[r]);
+    if (passengers_ && counts_in[r] > 0) {
+      const auto gid = hostRead(P.globalId());
+      arrived.insert(arrived.end(), gid.begin() + at, gid.begin() + at + counts_in[r]);
+      arrived_records.insert(arrived_records.end(), p_in[r].begin(), p_in[r].end());
+    }
     at += counts_in[r];
   }
+  if (passengers_) passengers_->passengersArrived(arrived, arrived_records);
   P.permute(ownedOrder(P));
   halo_s_ += since(t0);
   chooseGhosts(P, skin, mirror, periodic);

@@ -41,6 +41,7 @@ class ParticleHalo final : public sph::ParticleLinks {
   /// Times the regions were bisected anew.
   std::int64_t rebalances() const { return rebalances_; }
   void refresh(ParticleState& P, Fields which) override;
+  void carryPassengers(sph::ParticlePassengers* p) override { passengers_ = p; }
 
   /// The part of particle `gid` (every particle's, kept from the set-up).
   Index partOf(GlobalId gid) const { return part_of_[static_cast<std::size_t>(gid)]; }
@@ -80,6 +81,7 @@ class ParticleHalo final : public sph::ParticleLinks {
   Regions regions_;
   std::vector<Index> part_of_;  ///< by global id
   std::vector<Link> links_;
+  sph::ParticlePassengers* passengers_ = nullptr;
   std::int64_t migrated_ = 0, rebalances_ = 0;
   double halo_s_ = 0.0;
 };

@@ -324,6 +324,10 @@ struct ContactDef {
   std::optional<std::array<Real, 3>> surface_normal;
   std::optional<std::array<Real, 2>> impulse_reference;  ///< N s band for plots (|impulse|)
   std::array<Real, 3> moment_point{0, 0, 0};  ///< rcforc's moments are about this point (m)
+  /// The master faces in this scene's node numbering, as contact::masterFaces gives them on
+  /// the whole model: set by the distributed layer for a rank's scene (whose mesh is only its
+  /// piece); empty: taken from the scene's mesh.
+  std::vector<Index> segments;
 };
 
 /// Tied contact ([[tied]]): each node of a node set is held, by a stiff penalty spring, to the

@@ -12,6 +12,20 @@
 
 namespace ejecta::sph {
 
+/// Per-particle records another system keeps outside the ParticleState (contact's held
+/// springs, keyed by global id): what leaves with an owned particle that changes owner.
+class ParticlePassengers {
+ public:
+  virtual ~ParticlePassengers() = default;
+  /// Values per particle.
+  virtual int passengerStride() const = 0;
+  /// The records of owned particles `ids` (local indices), stride() each, appended to out.
+  virtual void packPassengers(const std::vector<Index>& ids, std::vector<Real>& out) const = 0;
+  /// Records that arrived with particles `gids` (global ids), stride() each.
+  virtual void passengersArrived(const std::vector<GlobalId>& gids,
+                                 const std::vector<Real>& in) = 0;
+};
+
 class ParticleLinks {
  public:
   virtual ~ParticleLinks() = default;
@@ -42,6 +56,8 @@ class ParticleLinks {
   /// their owners.
   enum class Fields { Motion, Rates, Status };
   virtual void refresh(ParticleState& P, Fields which) = 0;
+  /// Records that travel with migrating particles (null: none); the caller keeps it alive.
+  virtual void carryPassengers(ParticlePassengers* p) = 0;
 };
 
 }  // namespace ejecta::sph

@@ -251,6 +251,7 @@ bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
     // makes the storage order immaterial to the sums).
     links_->redistribute(P, skin_, mirror_, periodic_, neighbors_.countArray());
     indexBonded(st);  // the counts of the new population
+    permuted = true;  // other ranks' particles arrived, ours left: contact's slaves change
   } else if (every > 0 && (neighbors_.stats().builds % every) == 0) {
     // Particles in cell order within each part (groups keep their ranges).
     last_order_ = neighbors_.cellOrder(P.position(), P.smoothingLength(), P.part());

@@ -30,7 +30,7 @@ class SphSystem {
   void setup(const scene::Scene& s, State& st, ParticleLinks* links = nullptr);
   /// Rebuilds the lists when particles moved past the skin, re-sorting the particles by cell
   /// every `reorder_interval` builds; true when the particles were permuted (new particle i
-  /// is old particle lastOrder()[i]).
+  /// is old particle lastOrder()[i]) or, on ranks, redistributed (no such order).
   bool maintainNeighbors(State& st, Real dt);
   const std::vector<Index>& lastOrder() const { return last_order_; }
   /// Velocity gradient, material, forces (into the particles' acceleration) at the state's

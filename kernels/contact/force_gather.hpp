@@ -3,10 +3,11 @@
 /// spring's force f_e (slot e = slots q + j of slave q, kernels/contact/penalty.hpp) goes to the
 /// slave itself (+f_e) and, against a deformable master, to the four nodes of the segment it
 /// touches (-N_v f_e). Slots are bucketed by segment per pass (counting fill, then each bucket
-/// sorted by slot index); every master node then adds its shares in slot order, its own slave
-/// forces (when it is a slave of the side too) at their place in that order. That is the order
-/// a serial loop over the slaves and their slots adds them in, so the node forces are
-/// bit-identical to it for any thread count.
+/// sorted by slot key: slots x the slave's global id + slot); every master node then adds its
+/// shares in key order, its own slave forces (when it is a slave of the side too) at their
+/// place in that order. That is the order a serial loop over the slaves (by global id) and
+/// their slots adds them in, so the node forces are bit-identical to it for any thread count,
+/// and, with the slots of other ranks' slaves appended (keys unique), for any rank count.
 #pragma once
 
 #include "backends/atomic.hpp"
@@ -40,15 +41,16 @@ struct FillSlavesBySegment {
   }
 };
 
-/// Bucket g sorted by slot index (insertion sort: a bucket holds a few slots).
+/// Bucket g sorted by slot key (insertion sort: a bucket holds a few slots).
 struct SortBucket {
   View<const Index> offset;
+  View<const GlobalId> key;  ///< per slot
   View<Index> bucket;
   EJ_INLINE void operator()(Index g) const {
     for (Index i = offset[g] + 1; i < offset[g + 1]; ++i) {
       const Index q = bucket[i];
       Index j = i;
-      for (; j > offset[g] && bucket[j - 1] > q; --j) bucket[j] = bucket[j - 1];
+      for (; j > offset[g] && key[bucket[j - 1]] > key[q]; --j) bucket[j] = bucket[j - 1];
       bucket[j] = q;
     }
   }
@@ -73,12 +75,14 @@ struct ApplySlaveForces {
 };
 
 /// Master node m: -N_v f_e for every slot e on one of its faces (face entries 4 g + v, the
-/// node being vertex v of segment g), in increasing e, with its own slave's +f at their place.
+/// node being vertex v of segment g), in increasing key, with its own slave's +f at their
+/// place.
 struct GatherMasterForces {
   View<const Index> master_nodes, face_offset, face;
   View<const Index> bucket_offset, bucket;
   View<const Index> self_slot;  ///< per master node: its slave index in the side, or -1
   View<const Index> seg;        ///< per slot
+  View<const GlobalId> key;     ///< per slot
   View<const Real> force, coord;
   View<Real> node_force;
   int slots = 1;
@@ -98,8 +102,8 @@ struct GatherMasterForces {
       Index q = -1;
       int kq = -1;
       for (int k = 0; k < nf; ++k)
-        if (cur[k] < end[k] && (q < 0 || bucket[cur[k]] < q)) q = bucket[cur[k]], kq = k;
-      if (self_due && (q < 0 || slots * self <= q)) {  // its own forces first at its slots
+        if (cur[k] < end[k] && (q < 0 || key[bucket[cur[k]]] < key[q])) q = bucket[cur[k]], kq = k;
+      if (self_due && (q < 0 || key[slots * self] <= key[q])) {  // its own at its slots' place
         for (int j = 0; j < slots; ++j)
           if (seg[slots * self + j] >= 0)
             for (int a = 0; a < 3; ++a) f[a] += force[3 * (slots * self + j) + a];

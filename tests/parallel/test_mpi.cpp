@@ -27,11 +27,15 @@ using parallel::Comm;
 struct Outcome {
   std::string hash;
   driver::Energies energies;
+  std::vector<diagnostics::ContactReport> contacts;  ///< rank 0's (one rank: the root's)
 };
 
 scene::Scene deckScene(const std::string& deck_name, const std::string& end_time,
                        const std::vector<std::string>& overrides = {}) {
-  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/" + deck_name);
+  // A deck under inputs/, or a test deck named from the source root (tests/data/...).
+  const bool test_deck = deck_name.rfind("tests/", 0) == 0;
+  io::Deck deck =
+      io::Deck::fromFile(test::sourceDir() + (test_deck ? "/" : "/inputs/") + deck_name);
   deck.applyOverride("run.end_time=" + end_time);
   deck.applyOverride("output.field_interval=0");
   for (const std::string& o : overrides) deck.applyOverride(o);
@@ -46,6 +50,7 @@ Outcome oneRank(const scene::Scene& s) {
     test::runToEnd(*solver);
     o.hash = solver->stateHash();
     o.energies = solver->energies();
+    o.contacts = solver->contact().reports();
   }
   Comm::world().broadcast(o.hash);
   return o;
@@ -55,7 +60,7 @@ Outcome distributed(const scene::Scene& s) {
   parallel::DistributedSolver solver(s, Comm::world(), driver::Backend::OpenMP,
                                      test::testThreads());
   while (!solver.done()) solver.step();
-  return {solver.stateHash(), solver.energies()};
+  return {solver.stateHash(), solver.energies(), solver.contactReports()};
 }
 
 void expectRankIndependent(const std::string& deck, const std::string& end_time,
@@ -71,6 +76,7 @@ void expectRankIndependent(const std::string& deck, const std::string& end_time,
           std::tuple{"internal", one.energies.internal, many.energies.internal},
           std::tuple{"hourglass", one.energies.hourglass, many.energies.hourglass},
           std::tuple{"viscous", one.energies.viscous, many.energies.viscous},
+          std::tuple{"contact", one.energies.contact, many.energies.contact},
           std::tuple{"total", one.energies.total, many.energies.total}}) {
       EXPECT_LE(std::fabs(a - b), 1e-13 * scale) << deck << " " << what << ": " << a << " " << b;
       if (a != b)
@@ -399,6 +405,47 @@ TEST(Distributed, SphRestartsCrossRankCountsBitForBit) {
       deckScene("verification/sph_impact.toml", "\"8 us\"", kFlyingBlocks), 75, "sph");
 }
 
+// Contact across ranks (D-69): particle slaves (with friction, spreading across the particle
+// regions as they strike) and FEM-node slaves on one deformable plate that every decomposition
+// cuts: 90 cycles, every rank holding every master node, the springs on a face gathered by
+// its nodes' owners in global slave order.
+TEST(Distributed, ContactHashIsTheOneRankRuns) {
+  const scene::Scene s = deckScene("tests/data/contact_on_ranks.toml", "\"12 us\"");
+  const Outcome one = oneRank(s);
+  parallel::DistributedSolver solver(s, Comm::world(), driver::Backend::OpenMP,
+                                     test::testThreads());
+  while (!solver.done()) solver.step();
+  const Outcome many{solver.stateHash(), solver.energies(), solver.contactReports()};
+  EXPECT_EQ(many.hash, one.hash) << Comm::world().size() << " ranks";
+  const Comm& comm = Comm::world();
+  if (comm.size() > 1) {
+    // The case is the one it claims: particle slaves changed rank, and the plate's top nodes
+    // (the faces both contacts touch) are owned by more than one rank.
+    EXPECT_GT(comm.sum(solver.halo().particles()->migrated()), 0);
+    const parallel::Piece& p = solver.piece();
+    const scene::Mesh& m = s.mesh;
+    std::int64_t top = 0;
+    for (Index k = 0; k < p.owned_nodes; ++k)
+      if (std::fabs(m.x[3 * p.nodes[k] + 2]) < 1e-9) ++top;
+    EXPECT_GT(comm.sum(top > 0 ? std::int64_t(1) : std::int64_t(0)), 1);
+  }
+  if (!Comm::world().root()) return;
+  // The reports add the ranks' shares: the one-rank totals to a few ulp; the same counts.
+  ASSERT_EQ(many.contacts.size(), one.contacts.size());
+  for (std::size_t k = 0; k < one.contacts.size(); ++k) {
+    const diagnostics::ContactReport &a = one.contacts[k], &b = many.contacts[k];
+    EXPECT_GT(std::fabs(a.impulse[2]), 0.1) << a.name << ": the contact must carry load";
+    for (int d = 0; d < 3; ++d)
+      EXPECT_NEAR(b.impulse[d], a.impulse[d], 1e-12 * std::fabs(a.impulse[2])) << a.name;
+    EXPECT_NEAR(b.energy, a.energy, 1e-12 * std::fabs(a.energy)) << a.name;
+    EXPECT_EQ(b.active, a.active) << a.name;
+    // On ranks a search follows every list build's migration (a particle that arrived has no
+    // candidates here): more searches, the same springs (the lists hold every face in reach).
+    EXPECT_GE(b.builds, a.builds) << a.name;
+    EXPECT_EQ(b.max_penetration, a.max_penetration) << a.name;
+  }
+}
+
 // What the layer does not distribute yet is refused before anything runs, on every rank.
 TEST(Distributed, RefusesScenesItCannotRunYet) {
   io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
@@ -406,9 +453,11 @@ TEST(Distributed, RefusesScenesItCannotRunYet) {
   EXPECT_NE(parallel::distributedUnsupported(s), "");
   EXPECT_THROW(parallel::DistributedSolver(s, Comm::world(), driver::Backend::OpenMP, 1),
                io::DeckError);
-  // Contact is refused with its key.
+  // Contact runs on ranks (D-69), but not against a rigid target: refused with its key.
   const scene::Scene plate = deckScene("verification/contact_plate.toml", "1e-6");
-  EXPECT_NE(parallel::distributedUnsupported(plate).find("[[contact]]"), std::string::npos);
+  EXPECT_NE(parallel::distributedUnsupported(plate).find("[[target]]"), std::string::npos);
+  EXPECT_EQ(parallel::distributedUnsupported(deckScene("tests/data/contact_on_ranks.toml", "1e-6")),
+            "");
   // SPH runs on ranks (D-64), but not yet with these: each refused with its key.
   EXPECT_EQ(parallel::distributedUnsupported(deckScene("verification/sph_impact.toml", "1e-6")),
             "");

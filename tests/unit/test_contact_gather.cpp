@@ -71,11 +71,15 @@ void gather(const Surface& S, const std::vector<Index>& ids, const std::vector<I
   for (Index g = 0; g < nseg; ++g) cursor[g] = offset[g];
   parallel_for<Exec>("t::fill", Range{0, n},
                      FillSlavesBySegment{sseg.cview(), cursor.view(), bucket.view()});
-  parallel_for<Exec>("t::sort", Range{0, nseg}, SortBucket{offset.cview(), bucket.view()});
+  // Keys in slave order (slaves given in the order of their global ids).
+  HostArray<GlobalId> key("key", n);
+  for (Index q = 0; q < n; ++q) key[q] = q;
+  parallel_for<Exec>("t::sort", Range{0, nseg},
+                     SortBucket{offset.cview(), key.cview(), bucket.view()});
   parallel_for<Exec>("t::gather", Range{0, master.size()},
                      GatherMasterForces{master.cview(), face_offset.cview(), face.cview(),
                                         offset.cview(), bucket.cview(), self.cview(), sseg.cview(),
-                                        f.cview(), xi.cview(), out.view()});
+                                        key.cview(), f.cview(), xi.cview(), out.view()});
   std::copy(out.begin(), out.end(), node_force.begin());
 }
 
