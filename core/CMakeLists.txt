@@ -32,6 +32,7 @@ add_library(ejecta_core
   contact/tied_contact.cpp
   contact/rigid_target.cpp
   contact/cor_probe.cpp
+  contact/contact_ranks.cpp
   contact/contact_system.cpp
   contact/contact_search.cpp
   contact/slave_changes.cpp

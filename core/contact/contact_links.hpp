@@ -17,8 +17,9 @@ class ContactLinks {
   virtual ~ContactLinks() = default;
   virtual int ranks() const = 0;
   virtual int rank() const = 0;
-  /// Element by element, the largest over the ranks, in place.
+  /// Element by element, the largest over the ranks, in place; the sums (rank order).
   virtual void maxInPlace(Real* v, int n) const = 0;
+  virtual void sumInPlace(Real* v, int n) const = 0;
   /// Rank r gets send[r]; returns what each rank sent here, by rank (collective).
   virtual std::vector<std::vector<Real>> trade(
       const std::vector<std::vector<Real>>& send) const = 0;

@@ -135,8 +135,6 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
   if (!def.particle_parts.empty()) {
     t_max = std::max({t_max, t_born, fillParticleSide(c.sides[c.n_sides++], def, particles)});
     particle_slaves_ = true;
-    if (particle_force_.size() == 0)
-      particle_force_ = Array<Real>("ejecta::contact::particle_force", 3 * particles.size());
   }
   for (int k = 0; k < c.n_sides; ++k) sizeSlaveRecords(c.sides[k]);
   if (c.target < 0) needNodeForces(node_force_, nodes.size());  // nodal reactions
@@ -166,9 +164,9 @@ SlaveViews ContactSystem::slaveViews(const Side& sd, const NodeState& nodes,
 }
 
 template <class Exec>
-Real ContactSystem::update(const NodeState& nodes, const ParticleState& particles, Real dt_est) {
+Real ContactSystem::update(const NodeState& nodes, ParticleState& particles, Real dt_est) {
   if (node_force_.size() > 0) node_force_.fill(0.0);
-  if (particle_force_.size() > 0) particle_force_.fill(0.0);
+  if (particle_slaves_) particles.contactForce().fill(0.0);
   for (RigidTarget& t : targets_) t.F[0] = t.F[1] = t.F[2] = 0.0;
   limiting_ = {};
   Real dt_limit = std::numeric_limits<Real>::infinity();
@@ -231,7 +229,8 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
         limiting_ = {c.def.name, sd.particles,
                      sd.particles ? hostRead(particles.globalId())[slave] : slave};
       }
-      applyForces<Exec>(c, sd, target, nodes.position().cview());
+      applyForces<Exec>(c, sd, target, nodes.position().cview(),
+                        sd.particles ? particles.contactForce().view() : View<Real>{});
     }
   }
   if (links_) {  // the smallest over the ranks (the limiting slave's rank keeps its name)
@@ -246,8 +245,8 @@ Real ContactSystem::update(const NodeState& nodes, const ParticleState& particle
 }
 
 template <class Exec>
-void ContactSystem::applyForces(Contact& c, Side& sd, RigidTarget* target,
-                                View<const Real> x_node) {
+void ContactSystem::applyForces(Contact& c, Side& sd, RigidTarget* target, View<const Real> x_node,
+                                View<Real> particle_force) {
   const Index n = sd.ids.size();
   PassTotals t;
   parallel_reduce<Exec>(
@@ -272,7 +271,7 @@ void ContactSystem::applyForces(Contact& c, Side& sd, RigidTarget* target,
       "ejecta::contact::slave_forces", Range{0, n},
       ApplySlaveForces{sd.ids.cview(), sd.seg.cview(),
                        gather && !sd.particles ? sd.on_master.cview() : View<const std::uint8_t>{},
-                       sd.force.cview(), sd.particles ? particle_force_.view() : node_force_.view(),
+                       sd.force.cview(), sd.particles ? particle_force : node_force_.view(),
                        kContactSlots});
   if (!gather) return;
   // The slots in gather order (slots x the slave's global id + slot), and on ranks those of
@@ -324,55 +323,6 @@ void ContactSystem::applyForces(Contact& c, Side& sd, RigidTarget* target,
                          slot_key, slot_force, slot_coord, node_force_.view(), kContactSlots});
 }
 
-Index ContactSystem::tradeSlots(const Contact& c, Side& sd) const {
-  // A record: key, segment, force (3), natural coordinates (2).
-  constexpr int kValues = 7;
-  const Index local = kContactSlots * sd.ids.size();
-  std::vector<std::vector<Real>> out(static_cast<std::size_t>(links_->ranks()));
-  {
-    const auto seg = hostRead(sd.seg);
-    const auto key = hostRead(sd.slot_key);
-    const auto force = hostRead(sd.force), coord = hostRead(sd.coord);
-    for (Index e = 0; e < local; ++e) {
-      const Index g = seg[e];
-      if (g < 0) continue;
-      for (int k = 0; k < 4; ++k) {
-        const int r = c.seg_ranks[static_cast<std::size_t>(4 * g + k)];
-        if (r < 0) break;
-        out[r].insert(out[r].end(),
-                      {static_cast<Real>(key[e]), static_cast<Real>(g), force[3 * e],
-                       force[3 * e + 1], force[3 * e + 2], coord[2 * e], coord[2 * e + 1]});
-      }
-    }
-  }
-  const std::vector<std::vector<Real>> in = links_->trade(out);
-  Index total = local;
-  for (const std::vector<Real>& v : in) total += static_cast<Index>(v.size() / kValues);
-  sd.all_seg.resize(total), sd.all_key.resize(total);
-  sd.all_force.resize(3 * total), sd.all_coord.resize(2 * total);
-  auto seg = hostEdit(sd.all_seg);
-  auto key = hostEdit(sd.all_key);
-  auto force = hostEdit(sd.all_force), coord = hostEdit(sd.all_coord);
-  {
-    const auto s0 = hostRead(sd.seg);
-    const auto k0 = hostRead(sd.slot_key);
-    const auto f0 = hostRead(sd.force), c0 = hostRead(sd.coord);
-    std::copy(s0.begin(), s0.begin() + local, seg.begin());
-    std::copy(k0.begin(), k0.begin() + local, key.begin());
-    std::copy(f0.begin(), f0.begin() + 3 * local, force.begin());
-    std::copy(c0.begin(), c0.begin() + 2 * local, coord.begin());
-  }
-  Index e = local;
-  for (const std::vector<Real>& v : in)
-    for (std::size_t at = 0; at < v.size(); at += kValues, ++e) {
-      key[e] = static_cast<GlobalId>(v[at]);
-      seg[e] = static_cast<Index>(v[at + 1]);
-      for (int a = 0; a < 3; ++a) force[3 * e + a] = v[at + 2 + a];
-      for (int a = 0; a < 2; ++a) coord[2 * e + a] = v[at + 5 + a];
-    }
-  return total;
-}
-
 template <class Exec>
 Real ContactSystem::power(const NodeState& nodes, const ParticleState& particles) const {
   Real p = 0.0;
@@ -384,8 +334,8 @@ Real ContactSystem::power(const NodeState& nodes, const ParticleState& particles
         "ejecta::contact::node_power", Range{0, 3 * nodes.ownedCount()},
         [=](Index i, Real& s) { s += f[i] * v[i]; }, Sum<Real>(p));
   }
-  if (particle_force_.size() > 0) {
-    const auto f = particle_force_.cview();
+  if (particle_slaves_) {
+    const auto f = particles.contactForce().cview();
     const auto v = particles.velocity().cview();
     Real pp = 0.0;
     parallel_reduce<Exec>(
@@ -443,9 +393,9 @@ void ContactSystem::endStep(const NodeState& nodes, const ParticleState& particl
     c.energy -= 0.5 * (c.power_old + contactPower<Exec>(c, nodes, particles)) * dt_avg;
 }
 
-void ContactSystem::clearForces() {
+void ContactSystem::clearForces(ParticleState& particles) {
   if (node_force_.size() > 0) node_force_.fill(0.0);
-  if (particle_force_.size() > 0) particle_force_.fill(0.0);
+  if (particle_slaves_) particles.contactForce().fill(0.0);
   for (RigidTarget& t : targets_) t.F[0] = t.F[1] = t.F[2] = 0.0;
   for (Contact& c : contacts_) {
     for (int a = 0; a < 3; ++a) c.force[a] = c.moment[a] = 0.0;
@@ -478,7 +428,7 @@ std::vector<ContactReport> ContactSystem::reports() const {
 }
 
 #define EJECTA_CONTACT_INSTANTIATE(Exec)                                                     \
-  template Real ContactSystem::update<Exec>(const NodeState&, const ParticleState&, Real);   \
+  template Real ContactSystem::update<Exec>(const NodeState&, ParticleState&, Real);         \
   template Real ContactSystem::beginStep<Exec>(NodeState&, const ParticleState&, Real, Real, \
                                                const Real[3]);                               \
   template void ContactSystem::endStep<Exec>(const NodeState&, const ParticleState&, Real);

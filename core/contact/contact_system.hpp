@@ -70,7 +70,7 @@ class ContactSystem final : public sph::ParticlePassengers {
   /// particle forces, target forces), which the integrators gather.
   /// Returns the step limit contact asks for (infinity when none).
   template <class Exec>
-  Real update(const NodeState& nodes, const ParticleState& particles, Real dt_est);
+  Real update(const NodeState& nodes, ParticleState& particles, Real dt_est);
 
   /// Before the nodes move: impulses over dt_avg, contact power at v^{n-1/2}, rigid targets
   /// integrated (their nodes moved); returns the external work of gravity and springs on them.
@@ -84,59 +84,33 @@ class ContactSystem final : public sph::ParticlePassengers {
   void sampleProbes(const ParticleState& particles) { probes_.sample(particles); }
 
   /// Restart archive: candidate lists, per-slave records and held stiffnesses, rigid bodies,
-  /// impulses, energy and the forces of the last pass.
+  /// impulses, energy and the forces of the last pass. On ranks (collective) the file holds
+  /// the one-rank layout: the writer lays the model's contacts out on rank 0 (the slaves by
+  /// global id, the sums of the ranks' shares; no candidate lists: the reader searches anew,
+  /// which gives the same springs), the one-rank archive writes them and the rank's own come
+  /// back; the reader reads the model's and keeps its slaves' records (particles: after the
+  /// SPH restore chose its share, in particlesChanged).
   template <class Ar>
   void archive(Ar& ar) {
-    for (std::size_t i = 0; i < contacts_.size(); ++i) {
-      Contact& c = contacts_[i];
-      const std::string p = "contact/" + std::to_string(i) + "/";
-      ar(p + "segments", c.seg);  // erosion changes them
-      setMasterNodes(c);
-      ar(p + "master_x_build", c.master_x_build);
-      for (int a = 0; a < 3; ++a) {
-        ar.scalar(p + "force" + char('x' + a), c.force[a]);
-        ar.scalar(p + "impulse" + char('x' + a), c.impulse[a]);
-      }
-      ar.scalar(p + "active", c.active), ar.scalar(p + "builds", c.builds);
-      ar.scalar(p + "max_penetration", c.max_penetration);
-      ar.scalar(p + "punched_through", c.punched);
-      ar.scalar(p + "energy", c.energy), ar.scalar(p + "power_old", c.power_old);
-      for (int k = 0; k < c.n_sides; ++k) {
-        Side& sd = c.sides[k];
-        const std::string q = p + "side" + std::to_string(k) + "/";
-        // Slaves first (births change the particle side; the reader sizes every array from the
-        // file); the candidate lists sized to them even before the first search.
-        ar(q + "ids", sd.ids), ar(q + "key", sd.key);
-        sd.slot_key = Array<GlobalId>("ejecta::contact::slot_key");  // from the keys, next pass
-        const Index n = sd.ids.size();
-        sd.count.resize(n), sd.offset.resize(n + 1);
-        ar(q + "count", sd.count), ar(q + "offset", sd.offset);
-        sd.list.resize(hostRead(sd.offset)[n]);
-        ar(q + "list", sd.list), ar(q + "x_build", sd.x_build), ar(q + "thickness", sd.thickness);
-        ar(q + "seg", sd.seg), ar(q + "force", sd.force), ar(q + "coord", sd.coord);
-        ar(q + "penetration", sd.penetration), ar(q + "stiffness", sd.stiffness);
-      }
+    if (!links_) return archiveLayout(ar);
+    std::vector<Contact> mine = std::move(contacts_);
+    const Real energy = energy_, power_old = power_old_;
+    const bool stale = stale_;
+    contacts_ = modelContacts(mine, Ar::kReads);  // collective; shells when reading
+    archiveLayout(ar);
+    if constexpr (Ar::kReads) {
+      adoptModel(mine);
+    } else {
+      energy_ = energy, power_old_ = power_old, stale_ = stale;
     }
-    ties_.archive(ar);
-    for (std::size_t i = 0; i < targets_.size(); ++i)
-      for (int a = 0; a < 3; ++a) {
-        const std::string p = "target/" + std::to_string(i) + "/";
-        ar.scalar(p + "V" + char('x' + a), targets_[i].V[a]);
-        ar.scalar(p + "D" + char('x' + a), targets_[i].D[a]);
-        ar.scalar(p + "F" + char('x' + a), targets_[i].F[a]);
-      }
-    probes_.archive(ar);
-    ar("contact/node_force", node_force_), ar("contact/particle_force", particle_force_);
-    ar.scalar("contact/energy", energy_), ar.scalar("contact/power_old", power_old_);
-    ar.scalar("contact/stale", stale_);
+    contacts_ = std::move(mine);
   }
 
   /// Node contact forces (3 per node; empty without FEM slaves or deformable masters).
+
   View<const Real> nodeForces() const { return node_force_.cview(); }
-  /// Particle contact forces (3 per particle; empty without particle slaves).
-  View<const Real> particleForces() const { return particle_force_.cview(); }
   /// Zeroes every force this system applies (a phase without contact).
-  void clearForces();
+  void clearForces(ParticleState& particles);
   Real energy() const { return energy_; }
   /// Kinetic energy of the free rigid targets (their nodes carry no mass).
   Real targetKinetic() const { return contact::targetKinetic(targets_); }
@@ -209,6 +183,17 @@ class ContactSystem final : public sph::ParticlePassengers {
 
   void addContact(const scene::Scene& s, const scene::ContactDef& def, const NodeState& nodes,
                   const ParticleState& particles);
+  /// The archive in the one-rank layout of contacts_.
+  template <class Ar>
+  void archiveLayout(Ar& ar);
+  /// On ranks: the model's contacts in the one-rank layout on rank 0 (collective: rows of
+  /// every rank's slaves by global id, sums of their shares; energy_ and stale_ too), or for
+  /// reading, empty shells of `mine` for the file to fill.
+  std::vector<Contact> modelContacts(const std::vector<Contact>& mine, bool shells);
+  /// On ranks, after reading the model's contacts into contacts_: each of `mine` takes its
+  /// slaves' records and rank 0 the sums (the others none); particle slaves' records wait as
+  /// arrivals for particlesChanged. A search follows.
+  void adoptModel(std::vector<Contact>& mine);
   /// The elements whose outer faces make the contact's surface (null: all of its part's).
   const std::uint8_t* body(const scene::ContactDef& def) const {
     return def.faces == scene::ContactFaces::Plain ? plain_.data() : nullptr;
@@ -234,7 +219,8 @@ class ContactSystem final : public sph::ParticlePassengers {
   /// The pass's slave forces onto slaves and master nodes (the gather) and into the contact's
   /// totals and its rigid target's force.
   template <class Exec>
-  void applyForces(Contact& c, Side& sd, RigidTarget* target, View<const Real> x_node);
+  void applyForces(Contact& c, Side& sd, RigidTarget* target, View<const Real> x_node,
+                   View<Real> particle_force);
   /// Per-slave records sized for the side's slaves, as before the first pass.
   static void sizeSlaveRecords(Side& sd);
   template <class Exec>
@@ -267,7 +253,6 @@ class ContactSystem final : public sph::ParticlePassengers {
   std::vector<std::uint8_t> plain_;
   CorProbes probes_;
   Array<Real> node_force_{"ejecta::contact::node_force"};
-  Array<Real> particle_force_{"ejecta::contact::particle_force"};
   Real energy_ = 0, power_old_ = 0;
   bool stale_ = true;
   bool particle_slaves_ = false;  ///< some contact has a particle side (now or after births)
@@ -278,5 +263,51 @@ class ContactSystem final : public sph::ParticlePassengers {
   std::unordered_map<GlobalId, std::size_t> arrived_at_;
   std::vector<Real> arrived_;
 };
+
+template <class Ar>
+void ContactSystem::archiveLayout(Ar& ar) {
+  for (std::size_t i = 0; i < contacts_.size(); ++i) {
+    Contact& c = contacts_[i];
+    const std::string p = "contact/" + std::to_string(i) + "/";
+    ar(p + "segments", c.seg);  // erosion changes them
+    setMasterNodes(c);
+    ar(p + "master_x_build", c.master_x_build);
+    for (int a = 0; a < 3; ++a) {
+      ar.scalar(p + "force" + char('x' + a), c.force[a]);
+      ar.scalar(p + "impulse" + char('x' + a), c.impulse[a]);
+    }
+    ar.scalar(p + "active", c.active), ar.scalar(p + "builds", c.builds);
+    ar.scalar(p + "max_penetration", c.max_penetration);
+    ar.scalar(p + "punched_through", c.punched);
+    ar.scalar(p + "energy", c.energy), ar.scalar(p + "power_old", c.power_old);
+    for (int k = 0; k < c.n_sides; ++k) {
+      Side& sd = c.sides[k];
+      const std::string q = p + "side" + std::to_string(k) + "/";
+      // Slaves first (births change the particle side; the reader sizes every array from the
+      // file); the candidate lists sized to them even before the first search.
+      ar(q + "ids", sd.ids), ar(q + "key", sd.key);
+      sd.slot_key = Array<GlobalId>("ejecta::contact::slot_key");  // from the keys, next pass
+      const Index n = sd.ids.size();
+      sd.count.resize(n), sd.offset.resize(n + 1);
+      ar(q + "count", sd.count), ar(q + "offset", sd.offset);
+      sd.list.resize(hostRead(sd.offset)[n]);
+      ar(q + "list", sd.list), ar(q + "x_build", sd.x_build), ar(q + "thickness", sd.thickness);
+      ar(q + "seg", sd.seg), ar(q + "force", sd.force), ar(q + "coord", sd.coord);
+      ar(q + "penetration", sd.penetration), ar(q + "stiffness", sd.stiffness);
+    }
+  }
+  ties_.archive(ar);
+  for (std::size_t i = 0; i < targets_.size(); ++i)
+    for (int a = 0; a < 3; ++a) {
+      const std::string p = "target/" + std::to_string(i) + "/";
+      ar.scalar(p + "V" + char('x' + a), targets_[i].V[a]);
+      ar.scalar(p + "D" + char('x' + a), targets_[i].D[a]);
+      ar.scalar(p + "F" + char('x' + a), targets_[i].F[a]);
+    }
+  probes_.archive(ar);
+  ar("contact/node_force", node_force_);  // the particles' are a particle field
+  ar.scalar("contact/energy", energy_), ar.scalar("contact/power_old", power_old_);
+  ar.scalar("contact/stale", stale_);
+}
 
 }  // namespace ejecta::contact

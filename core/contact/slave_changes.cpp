@@ -209,9 +209,6 @@ constexpr int kSlotValues = 8;
 }  // namespace
 
 void ContactSystem::particlesChanged(const ParticleState& particles) {
-  // The pass after this fills the particle forces anew.
-  if (particle_slaves_)
-    particle_force_ = Array<Real>("ejecta::contact::particle_force", 3 * particles.size());
   constexpr Index K = kContactSlots;
   std::size_t side_at = 0;  // this side's records in a passenger's
   for (Contact& c : contacts_)

@@ -353,22 +353,7 @@ class RunLoop {
     }
     const io::RunFacts f = facts();
     // What a contact delivered, and for a symmetric model what the full model's would be.
-    // (the full model's: the factor times it along the planes, none across them)
-    const Real factor = Real(1 << s_.symmetry.size());
-    auto vec = [](const Real* v) {
-      char buf[96];
-      std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", v[0], v[1], v[2]);
-      return std::string(buf);
-    };
-    for (const auto& r : f.contacts) {
-      std::string line = "contact '" + r.name + "': impulse " + vec(r.impulse) + " N s";
-      if (factor > 1.0) {
-        Real full[3] = {factor * r.impulse[0], factor * r.impulse[1], factor * r.impulse[2]};
-        for (const scene::SymmetryPlane& p : s_.symmetry) full[p.axis] = 0.0;
-        line += ", the full model's " + vec(full) + " N s";
-      }
-      log_.line(line + "; energy " + fmt("%.4g", r.energy) + " J");
-    }
+    for (const std::string& l : io::contactLines(s_, f.contacts)) log_.line(l);
     for (const auto& p : f.probes)
       log_.line("COR probe '" + p.name + "': inbound " + fmt("%.4g", p.inbound) + " m/s, rebound " +
                 fmt("%.4g", p.rebound) + " m/s, COR " + fmt("%.4f", p.cor));

@@ -199,8 +199,8 @@ class SolverImpl final : public Solver {
     work += nodes_.integrate(state_, hex_.cornerForces(), contact_.nodeForces(),
                              sph_.couplingForce(), dt_avg, dt);
     sph_.heatParents(state_, dt_avg);
-    work += sph::integrateParticles<Exec>(state_, contact_.particleForces(), periodic_, mirror_,
-                                          gravity(), dt_avg, dt);
+    work += sph::integrateParticles<Exec>(state_, state_.particles.contactForce().cview(),
+                                          periodic_, mirror_, gravity(), dt_avg, dt);
     if (links_) {
       links_->updateGhostNodes(state_.nodes);
       if (sph::ParticleLinks* p = links_->particleLinks())
@@ -273,6 +273,8 @@ class SolverImpl final : public Solver {
     state_.particles.rebuildGroups();
     phase_ = plan_.at(state_.clock.time);
     if (plan_.uses(scene::kSystemSph) && r.modelParticles() > 0) sph_.restore(state_);
+    // Particle slaves' records waited by global id for the share the restore kept.
+    if (plan_.uses(scene::kSystemContact)) contact_.particlesChanged(state_.particles);
   }
 
   int threads() const override { return Exec::concurrency(); }
@@ -305,7 +307,7 @@ class SolverImpl final : public Solver {
     const unsigned stopped = was & ~now;
     if (stopped & scene::kSystemHex) hex_.clearForces();
     if (stopped & scene::kSystemSph) sph_.clearForces(state_);
-    if (stopped & scene::kSystemContact) contact_.clearForces();
+    if (stopped & scene::kSystemContact) contact_.clearForces(state_.particles);
     phase_ = k;
   }
 

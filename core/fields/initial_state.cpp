@@ -82,6 +82,7 @@ void initializeParticles(const scene::Scene& sc, State& s) {
   const Index n = P.size();
   // The layout covers the deck's particles and those conversion will create.
   ParticleLayout layout;
+  layout.contact_force = !sc.contacts.empty();
   auto cover = [&](const scene::Part& part) {
     layout.history_stride =
         std::max(layout.history_stride, sc.materials[part.material].historyStride());

@@ -36,6 +36,7 @@ struct ParticleLayout {
   bool artificial_stress = false;    ///< some part uses Monaghan's artificial stress
   bool gradient_correction = false;  ///< some part uses the corrected kernel gradient
   bool summation_density = false;    ///< some part takes its density by summation
+  bool contact_force = false;        ///< the scene has contacts (particles may be slaves)
 };
 
 /// Vectors and tensors are entity-major (3 or 6 or 9 components of particle i contiguous).
@@ -130,6 +131,10 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   EJECTA_FIELD(correctedStress, corrected_stress_, Real)
   /// With summation density: sum_j m_j W_ij at the end of the step, from the gradient pass.
   EJECTA_FIELD(summedDensity, summed_density_, Real)
+  /// With contacts: the penalty force of the last contact pass on the particle (3; zero for
+  /// particles that are no slave). A field so that it follows the particle through re-sorts,
+  /// births, migration and restarts.
+  EJECTA_FIELD(contactForce, contact_force_, Real)
   EJECTA_FIELD(part, part_, Index)
   EJECTA_FIELD(status, status_, std::uint8_t)
   EJECTA_FIELD(fixedAxes, fixed_, std::uint8_t)
@@ -165,6 +170,7 @@ class ParticleState : public fields::FieldSet<ParticleState> {
     f("correction", s.correction_, l.gradient_correction ? 6 : 0);
     f("corrected_stress", s.corrected_stress_, l.gradient_correction ? 9 : 0);
     f("summed_density", s.summed_density_, l.summation_density ? 1 : 0);
+    f("contact_force", s.contact_force_, l.contact_force ? 3 : 0);
     f("part", s.part_, 1), f("status", s.status_, 1), f("fixed", s.fixed_, 1);
     f("parent", s.parent_, 1), f("xi", s.xi_, 3), f("history", s.history_, l.history_stride);
     f("global_id", s.global_id_, 1);
@@ -188,6 +194,7 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   Array<Real> correction_{"ejecta::sph::gradient_correction"};
   Array<Real> corrected_stress_{"ejecta::sph::corrected_stress"};
   Array<Real> summed_density_{"ejecta::sph::summed_density"};
+  Array<Real> contact_force_{"ejecta::sph::contact_force"};
   Array<Index> part_{"ejecta::sph::part"};
   Array<std::uint8_t> status_{"ejecta::sph::status"}, fixed_{"ejecta::sph::fixed_axes"};
   Array<Index> parent_{"ejecta::sph::parent_element"};

@@ -18,6 +18,7 @@ namespace ejecta::io {
 
 class CheckpointWriter {
  public:
+  static constexpr bool kReads = false;
   explicit CheckpointWriter(H5File& h) : h_(h) {}
   template <class T, class S>
   void operator()(const std::string& name, const Array<T, S>& a) {
@@ -41,6 +42,7 @@ class CheckpointWriter {
 
 class CheckpointReader {
  public:
+  static constexpr bool kReads = true;
   explicit CheckpointReader(const H5File& h) : h_(h) {}
   /// Reads the array, sized from the file (the state takes the file's entity counts: births
   /// change them after set-up).

@@ -257,4 +257,26 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
   fs::rename(tmp, path);
 }
 
+std::vector<std::string> contactLines(const scene::Scene& s,
+                                      const std::vector<diagnostics::ContactReport>& contacts) {
+  // The full model's: the factor times it along the symmetry planes, none across them.
+  const Real factor = Real(1 << s.symmetry.size());
+  auto vec = [](const Real* v) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", v[0], v[1], v[2]);
+    return std::string(buf);
+  };
+  std::vector<std::string> lines;
+  for (const diagnostics::ContactReport& r : contacts) {
+    std::string line = "contact '" + r.name + "': impulse " + vec(r.impulse) + " N s";
+    if (factor > 1.0) {
+      Real full[3] = {factor * r.impulse[0], factor * r.impulse[1], factor * r.impulse[2]};
+      for (const scene::SymmetryPlane& p : s.symmetry) full[p.axis] = 0.0;
+      line += ", the full model's " + vec(full) + " N s";
+    }
+    lines.push_back(line + "; energy " + fmt("%.4g", r.energy) + " J");
+  }
+  return lines;
+}
+
 }  // namespace ejecta::io

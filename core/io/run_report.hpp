@@ -78,6 +78,11 @@ struct RunOutcome {
 /// mesh quality, contacts.
 std::vector<std::string> bannerLines(const scene::Scene& s, const State& st, const RunFacts& f);
 
+/// The closing lines of the contacts: each one's impulse (and, for a symmetric model, the full
+/// model's) and energy.
+std::vector<std::string> contactLines(const scene::Scene& s,
+                                      const std::vector<diagnostics::ContactReport>& contacts);
+
 /// summary.json, written atomically (temporary name, then renamed).
 void writeSummary(const std::filesystem::path& path, const scene::Scene& s, const State& st,
                   const RunFacts& f, const RunOutcome& o);

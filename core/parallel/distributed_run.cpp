@@ -343,9 +343,11 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
       o.field_last_bytes =
           per_rank ? static_cast<std::uintmax_t>(piece_bytes) : fields->lastBytes();
     }
+    for (const std::string& l : io::contactLines(s, f.contacts)) line(l);
     io::writeSummary(opts.out_dir / "summary.json", s, solver.local().state(), f, o);
     line("results in " + fs::absolute(opts.out_dir).string() +
          " (summary.json, glstat.csv, matsum.csv" +
+         std::string(s.contacts.empty() ? "" : ", rcforc.csv") +
          std::string(!fields    ? ""
                      : per_rank ? ", fields.xdmf + fields_NNNN_rRRRR.h5 (one per rank)"
                                 : ", fields.xdmf + fields_*.h5 + fields_mesh.h5") +

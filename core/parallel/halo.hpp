@@ -31,6 +31,7 @@ class NodeHalo final : public driver::RankLinks, public contact::ContactLinks {
   int ranks() const override { return comm_.size(); }
   int rank() const override { return comm_.rank(); }
   void maxInPlace(Real* v, int n) const override { comm_.max(v, n); }
+  void sumInPlace(Real* v, int n) const override { comm_.sum(v, n); }
   std::vector<std::vector<Real>> trade(const std::vector<std::vector<Real>>& send) const override {
     return comm_.allToAll(send);
   }

@@ -12,10 +12,11 @@ namespace ejecta::parallel {
 
 namespace {
 
-enum class Entity { Node, Element, Particle };
+enum class Entity { Node, Element, Particle, Model };
 
 Entity entityOf(const std::string& name) {
-  if (name.rfind("nodes/", 0) == 0) return Entity::Node;
+  if (name.rfind("nodes/", 0) == 0 || name == "contact/node_force") return Entity::Node;
+  if (name.rfind("contact/", 0) == 0) return Entity::Model;  // laid out by the contact system
   if (name.rfind("hexes/", 0) == 0) return Entity::Element;
   if (name.rfind("particles/", 0) == 0 || name == "neighbors/x_build" ||
       name == "neighbors/h_build")
@@ -42,6 +43,7 @@ std::vector<Real> RankArchiveWriter::gather(const std::string& name,
   if (comm.max(static_cast<std::int64_t>(local.size())) == 0) return {};
   const Piece& p = *l_.piece;
   const Entity kind = entityOf(name);
+  if (kind == Entity::Model) return comm.root() ? local : std::vector<Real>{};
   std::vector<GlobalId> particle_ids;
   if (kind == Entity::Particle) {
     const auto g = hostRead(l_.particles->globalId());
@@ -122,7 +124,8 @@ std::vector<Real> RankArchiveReader::rows(const std::string& name,
   if (model.empty()) return {};
   const Piece& p = *l_.piece;
   const Entity kind = entityOf(name);
-  if (kind == Entity::Particle) return model;  // every row: the SPH restore keeps the share
+  // Every row: the SPH restore keeps the share, the contact system its slaves.
+  if (kind == Entity::Particle || kind == Entity::Model) return model;
   const std::vector<GlobalId>& ids = kind == Entity::Node ? p.nodes : p.elements;
   const Index count = kind == Entity::Node ? l_.model_nodes : l_.model_elements;
   const std::size_t stride = model.size() / static_cast<std::size_t>(count);

@@ -1,8 +1,10 @@
 /// \file
 /// Restart archives of a distributed run in the one-rank layout (D-57): the same visitor
 /// interface as io::CheckpointWriter / CheckpointReader, driven by the solver's own archive().
-/// Node, element and particle arrays ("nodes/...", "hexes/...", "particles/...") travel by
-/// global id: the writer gathers
+/// Node, element and particle arrays ("nodes/...", "hexes/...", "particles/...",
+/// "contact/node_force") travel by global id; contact's other arrays ("contact/...") are the
+/// model's already (the contact system lays them out, D-69): rank 0's are written, every rank
+/// reads them whole. The writer gathers
 /// every rank's owned rows to rank 0, which writes the model's array (connectivity in global
 /// node ids); the reader gives each rank its piece's rows (owned and ghost). The per-group work
 /// sums become per-part sums (a one-rank run has one group per part); the step's limiting
@@ -44,6 +46,7 @@ struct RankLayout {
 
 class RankArchiveWriter {
  public:
+  static constexpr bool kReads = false;
   /// h: the file on rank 0, null on the others.
   RankArchiveWriter(RankLayout layout, io::H5File* h) : l_(std::move(layout)), h_(h) {}
 
@@ -71,6 +74,7 @@ class RankArchiveWriter {
 
 class RankArchiveReader {
  public:
+  static constexpr bool kReads = true;
   RankArchiveReader(RankLayout layout, const io::H5File& h) : l_(std::move(layout)), h_(h) {}
 
   template <class T, class S>

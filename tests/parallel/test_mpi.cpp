@@ -405,6 +405,14 @@ TEST(Distributed, SphRestartsCrossRankCountsBitForBit) {
       deckScene("verification/sph_impact.toml", "\"8 us\"", kFlyingBlocks), 75, "sph");
 }
 
+// Contact (D-69), interrupted at cycle 45 with springs held on both sides: the file holds the
+// one-rank layout (slaves by global id, the ranks' sums; no candidate lists, so the reader
+// searches anew, which keeps the springs), read back on any rank count.
+TEST(Distributed, ContactRestartsCrossRankCountsBitForBit) {
+  expectRestartsCrossRankCounts(deckScene("tests/data/contact_on_ranks.toml", "\"12 us\""), 45,
+                                "contact");
+}
+
 // Contact across ranks (D-69): particle slaves (with friction, spreading across the particle
 // regions as they strike) and FEM-node slaves on one deformable plate that every decomposition
 // cuts: 90 cycles, every rank holding every master node, the springs on a face gathered by

@@ -7,10 +7,13 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "core/io/h5.hpp"
 #include "tests/support/test_support.hpp"
@@ -378,6 +381,62 @@ TEST(DistributedCli, SphOnTwoRanksWritesTheOneRankRunsState) {
             0);
   EXPECT_EQ(summary(on3)["state_hash"], summary(on1)["state_hash"]);
   EXPECT_EQ(summary(on3)["cycles"], summary(on1)["cycles"]);
+}
+
+// Contact on 2 ranks through the CLI (D-69): the one-rank state, rcforc.csv's rows to
+// round-off (the ranks' shares summed in rank order), the contacts in summary.json, and the
+// final restart file (the one-rank layout) continued on one rank.
+TEST(DistributedCli, ContactOnTwoRanksWritesTheOneRankRunsContactRecords) {
+  const std::string deck = test::sourceDir() + "/tests/data/contact_on_ranks.toml";
+  const std::string args = " --quiet --threads 1 --set 'run.end_time=\"8 us\"'";
+  const fs::path one = test::scratchPath("ejecta_mpi_cli_contact_1"),
+                 two = test::scratchPath("ejecta_mpi_cli_contact_2");
+  ASSERT_TRUE(runOneAndTwoRanks(deck, args, one, two));
+  const nlohmann::json a = summary(one), b = summary(two);
+  EXPECT_EQ(b["state_hash"], a["state_hash"]);
+  ASSERT_EQ(b["contacts"].size(), 2u);
+  for (const char* name : {"sand_on_plate", "block_on_plate"}) {
+    const auto ia = a["contacts"][name]["impulse_Ns"].get<std::vector<double>>();
+    const auto ib = b["contacts"][name]["impulse_Ns"].get<std::vector<double>>();
+    ASSERT_EQ(ia.size(), 3u);
+    EXPECT_GT(std::fabs(ia[2]), 0.1) << name << " carries load";
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(ib[d], ia[d], 1e-12 * std::fabs(ia[2])) << name;
+  }
+  // rcforc.csv: the same rows, every number to round-off.
+  std::istringstream ra(test::readText(one / "rcforc.csv")), rb(test::readText(two / "rcforc.csv"));
+  std::string la, lb;
+  std::size_t rows = 0;
+  while (std::getline(ra, la)) {
+    ASSERT_TRUE(std::getline(rb, lb));
+    if (rows++ == 0) {
+      EXPECT_EQ(la, lb);  // the header
+      continue;
+    }
+    std::istringstream ca(la), cb(lb);
+    std::string fa, fb;
+    while (std::getline(ca, fa, ',')) {
+      ASSERT_TRUE(std::getline(cb, fb, ','));
+      char* end = nullptr;
+      const double va = std::strtod(fa.c_str(), &end);
+      if (end == fa.c_str()) {
+        EXPECT_EQ(fa, fb);  // the contact's name
+        continue;
+      }
+      EXPECT_NEAR(std::strtod(fb.c_str(), nullptr), va, 1e-9 * std::max(1.0, std::fabs(va)))
+          << "rcforc row " << rows;
+    }
+  }
+  EXPECT_GT(rows, 10u);
+  // The 2-rank restart file continued on one rank ends as the one-rank chain does.
+  const std::string more = args + " --set 'run.end_time=\"12 us\"' --restart-changed-deck";
+  const fs::path on1 = test::scratchPath("ejecta_mpi_cli_contact_1b"),
+                 chain = test::scratchPath("ejecta_mpi_cli_contact_1c");
+  fs::remove_all(on1), fs::remove_all(chain);
+  for (const auto& [from, to] : {std::pair{two, on1}, std::pair{one, chain}})
+    ASSERT_EQ(shell(std::string(EJECTA_BINARY) + " run " + deck + " --out " + to.string() + more +
+                    " --restart " + (from / "restart_0000.h5").string() + " > /dev/null"),
+              0);
+  EXPECT_EQ(summary(on1)["state_hash"], summary(chain)["state_hash"]);
 }
 
 // A restart written on 2 ranks continues on 3, and ends where the one-rank chain (the same
