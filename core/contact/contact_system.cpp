@@ -93,7 +93,8 @@ void ContactSystem::sizeSlaveRecords(Side& sd) {
 void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& def_in,
                                const NodeState& nodes, const ParticleState& particles) {
   scene::ContactDef def = def_in;
-  const Real t_born = adoptConvertingParts(s, def);
+  // (a rank's scene has them from the whole model already: its mesh is only its piece)
+  const Real t_born = def.born_thickness >= 0.0 ? def.born_thickness : adoptConvertingParts(s, def);
   Contact c;
   c.def = def;
   if (s.materials[s.parts[def.surface].material].isRigid()) {

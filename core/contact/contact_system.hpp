@@ -42,6 +42,10 @@ class ContactSystem final : public sph::ParticlePassengers {
     return contacts_.empty() && ties_.size() == 0 && targets_.empty() && probes_.empty();
   }
   bool hasContacts() const { return !contacts_.empty() || ties_.size() > 0; }
+  /// Adds to def the converting parts whose nodes are among its node-set slaves (their
+  /// particles become particle slaves); returns the largest thickness the particles of its
+  /// converting particle parts will have (spacing: the element's extent over nq).
+  static Real adoptConvertingParts(const scene::Scene& s, scene::ContactDef& def);
   Index tiedNodes() const { return ties_.size(); }
 
   /// The next pass searches anew (the search benchmark; the candidate lists stay valid
@@ -202,10 +206,7 @@ class ContactSystem final : public sph::ParticlePassengers {
   /// slave thickness.
   Real fillParticleSide(Side& sd, const scene::ContactDef& def,
                         const ParticleState& particles) const;
-  /// Adds to def the converting parts whose nodes are among its node-set slaves (their
-  /// particles become particle slaves); returns the largest thickness the particles of its
-  /// converting particle parts will have (spacing: the element's extent over nq).
-  static Real adoptConvertingParts(const scene::Scene& s, scene::ContactDef& def);
+
   /// The sorted, unique nodes of the contact's segments and the faces of each.
   static void setMasterNodes(Contact& c);
   /// The FEM sides' self_slot and on_master for the current segments, the owned master nodes

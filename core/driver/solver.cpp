@@ -4,6 +4,7 @@
 /// step control.
 #include "core/driver/solver.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -220,10 +221,12 @@ class SolverImpl final : public Solver {
     if (!plan_.uses(scene::kSystemSph))
       throw std::logic_error("particle births need the SPH system (a scene with particles)");
     ParticleState& P = state_.particles;
+    if (links_) P.resize(P.ownedCount(), 0, P.layout());  // births after the owned (ghosts anew)
     fill(P, P.append(count));
     P.sortByPart();
-    sph_.populationChanged(state_);
-    if (plan_.uses(scene::kSystemContact)) contact_.particlesChanged(P);
+    const bool contact = plan_.uses(scene::kSystemContact);
+    if (contact) contact_.particlesChanged(P);  // newborn slaves join; the sides by the new order
+    if (sph_.populationChanged(state_) && contact) contact_.particlesChanged(P);  // migrated
   }
 
   Energies energies() const override {
@@ -273,6 +276,7 @@ class SolverImpl final : public Solver {
     state_.particles.rebuildGroups();
     phase_ = plan_.at(state_.clock.time);
     if (plan_.uses(scene::kSystemSph) && r.modelParticles() > 0) sph_.restore(state_);
+    if (conversion_.active()) conversion_.restore(state_);
     // Particle slaves' records waited by global id for the share the restore kept.
     if (plan_.uses(scene::kSystemContact)) contact_.particlesChanged(state_.particles);
   }
@@ -362,6 +366,7 @@ class SolverImpl final : public Solver {
   /// surfaces and stop loading their nodes.
   void convertElements() { convert(conversion_.due(state_)); }
   void convert(const std::vector<Index>& elems) {
+    if (links_) return convertOnRanks(elems);
     if (elems.empty()) return;
     // Bonded particles of adaptable elements are freed in place; uncoupled elements make new
     // particles (births, which also tell the systems of the freed ones).
@@ -381,6 +386,43 @@ class SolverImpl final : public Solver {
     conversion_.retire(state_, elems);
     hex_.clearElementForces(elems);
     if (plan_.uses(scene::kSystemContact)) contact_.elementsEroded(state_.hexes, state_.nodes);
+  }
+
+  /// convert() on a rank of a distributed run (collective: every rank takes part when any
+  /// converts). Every rank retires its elements that fire, ghosts too (for their nodes'
+  /// masses), in global id order (the one-rank order of the nodes' mass updates); the owners
+  /// make the particles, with the global ids the one-rank run gives them. Bonded particles are
+  /// not distributed yet (refused).
+  void convertOnRanks(std::vector<Index> elems) {
+    const auto gid = hostRead(state_.hexes.globalId());
+    std::sort(elems.begin(), elems.end(), [&](Index a, Index b) { return gid[a] < gid[b]; });
+    sph::ParticleLinks* links = links_->particleLinks();
+    if (!(links->max(elems.empty() ? 0.0 : 1.0) > 0.0)) return;
+    std::vector<Index> mine;  // owned: their particles are born here
+    for (const Index e : elems)
+      if (e < state_.hexes.ownedCount()) mine.push_back(e);
+    std::vector<GlobalId> parents;
+    std::vector<Index> counts, parts;
+    {
+      const auto part = hostRead(state_.hexes.part());
+      const std::vector<Index> n = conversion_.particlesPerElement(state_, mine);
+      for (std::size_t k = 0; k < mine.size(); ++k)
+        if (n[k] > 0)
+          parents.push_back(gid[mine[k]]), counts.push_back(n[k]), parts.push_back(part[mine[k]]);
+    }
+    const std::vector<GlobalId> first = links->birthIds(parents, counts, parts);
+    const Index born = std::accumulate(counts.begin(), counts.end(), Index(0));
+    birthParticles(born, [&](ParticleState& P, Range r) {
+      conversion_.fill(state_, mine, P, r);  // parent by parent, as the ids
+      auto id = hostEdit(P.globalId());
+      Index i = r.begin;
+      for (std::size_t k = 0; k < first.size(); ++k)
+        for (Index c = 0; c < counts[k]; ++c) id[i++] = first[k] + c;
+    });
+    conversion_.retire(state_, elems);
+    hex_.clearElementForces(elems);
+    // A ghost node whose local elements all converted has no mass here; its owner's is right.
+    links_->updateGhostMasses(state_.nodes);
   }
 
   /// A gauge whose element converts in this pass follows the particle its material became at

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "kernels/fem/hex8_element_update.hpp"
 #include "kernels/fem/hex8_geometry.hpp"
@@ -261,15 +262,20 @@ std::vector<Index> Conversion::dueForErosion(const State& st) const {
       });
 }
 
-Index Conversion::particleCount(const State& st, const std::vector<Index>& elems) const {
+std::vector<Index> Conversion::particlesPerElement(const State& st,
+                                                   const std::vector<Index>& elems) const {
   const auto part = hostRead(st.hexes.part());
-  Index n = 0;
+  std::vector<Index> n;
   for (Index e : elems) {
-    if (role_[e] != scene::ElementRole::Uncoupled) continue;
     const int q = scene_->parts[part[e]].conversion.nq;
-    n += q * q * q;
+    n.push_back(role_[e] == scene::ElementRole::Uncoupled ? q * q * q : 0);
   }
   return n;
+}
+
+Index Conversion::particleCount(const State& st, const std::vector<Index>& elems) const {
+  const std::vector<Index> n = particlesPerElement(st, elems);
+  return std::accumulate(n.begin(), n.end(), Index(0));
 }
 
 void Conversion::fill(const State& st, const std::vector<Index>& elems, ParticleState& P,
@@ -330,18 +336,22 @@ void Conversion::retire(State& st, const std::vector<Index>& elems) {
   auto status = hostEdit(H.status());
   auto sigma = hostEdit(H.stress());
   std::vector<Real> share_ke(energy_.size(), 0.0);
+  Index retired = 0;
   for (Index e : elems) {
     const Real share = mass[e] / 8.0;
+    // A rank's ghost elements retire too (their nodes' masses); their owners book them.
+    const bool owned = e < H.ownedCount();
+    retired += owned ? 1 : 0;
     // (particle_ke_ holds the new and released particles' kinetic energy of this event)
     for (int I = 0; I < 8; ++I) {
       const Index n = conn[8 * e + I];
       const Real* vn = &v[3 * n];
-      share_ke[part[e]] += 0.5 * share * (vn[0] * vn[0] + vn[1] * vn[1] + vn[2] * vn[2]);
+      if (owned) share_ke[part[e]] += 0.5 * share * (vn[0] * vn[0] + vn[1] * vn[1] + vn[2] * vn[2]);
       // A node whose every element has converted keeps no mass (it no longer moves).
       nm[n] = --node_elements_[n] == 0 ? 0.0 : nm[n] - share;
     }
     status[e] = kConverted;
-    handed_internal_[part[e]] += mass[e] * energy[e];
+    if (owned) handed_internal_[part[e]] += mass[e] * energy[e];
     mass[e] = 0.0;
     for (int k = 0; k < 6; ++k) sigma[6 * e + k] = 0.0;
   }
@@ -352,7 +362,7 @@ void Conversion::retire(State& st, const std::vector<Index>& elems) {
     st.budget.conversion += de;
   }
   std::fill(particle_ke_.begin(), particle_ke_.end(), 0.0);
-  converted_ += static_cast<Index>(elems.size());
+  converted_ += retired;
 }
 
 }  // namespace ejecta::fem

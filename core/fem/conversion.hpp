@@ -39,8 +39,9 @@ class Conversion {
   std::vector<Index> dueForErosion(const State& st) const;
   /// Some part erodes by a limit.
   bool erodes() const { return erodes_; }
-  /// New particles the elements become (those without bonded particles).
+  /// New particles the elements become (those without bonded particles), in all and each.
   Index particleCount(const State& st, const std::vector<Index>& elems) const;
+  std::vector<Index> particlesPerElement(const State& st, const std::vector<Index>& elems) const;
   /// Fills the new particles of elems (those without bonded particles), in element order, over
   /// `born` of P (sub-cells x fastest). Adds the particles' kinetic energy per part for
   /// retire().
@@ -51,8 +52,9 @@ class Conversion {
   Index release(State& st, const std::vector<Index>& elems);
   /// Retires the elements (after fill): status converted, mass zero, their nodes' shares
   /// removed (a node left with no unconverted element has mass exactly zero and stops);
-  /// books the kinetic energy of the shares less that of the particles. The caller zeroes the
-  /// elements' corner forces.
+  /// books the kinetic energy of the shares less that of the particles (of owned elements: a
+  /// rank's ghost elements retire for their nodes' sake). The caller zeroes the elements'
+  /// corner forces.
   void retire(State& st, const std::vector<Index>& elems);
 
   /// Conversion energy per part (J): kinetic energy removed by conversion so far.

@@ -266,14 +266,16 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   result.ns_per_element_cycle =
       result.cycles > 0 && ne > 0 ? 1e9 * loop_s / (double(result.cycles) * double(ne)) : 0.0;
   // The loop's cost per entity-cycle of the model (the one-rank run's figure, as it names it).
-  const double entities = double(ne) + double(s.particles.size());
+  // (the particles at the end: births included)
+  const Index np = ph ? ph->totalParticles() : 0;
+  const double entities = double(ne) + double(np);
   const std::string cost =
       result.cycles == 0 || entities == 0.0
           ? std::string("0 cycles")
           : io::fmt("%.1f", 1e9 * loop_s / (double(result.cycles) * entities)) +
-                (s.particles.size() == 0 ? " ns per element-cycle"
-                 : ne == 0               ? " ns per particle-cycle"
-                                         : " ns per entity-cycle (elements + particles)");
+                (np == 0   ? " ns per element-cycle"
+                 : ne == 0 ? " ns per particle-cycle"
+                           : " ns per entity-cycle (elements + particles)");
 
   io::RunFacts f;
   f.backend = driver::backendName(opts.backend);

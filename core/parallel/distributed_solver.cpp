@@ -7,20 +7,37 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "core/contact/contact_system.hpp"
 #include "core/contact/surfaces.hpp"
 #include "core/io/deck.hpp"
 
 namespace ejecta::parallel {
 
+namespace {
+
+/// Some part converts to SPH: the run has particles, whatever the deck starts with.
+bool converts(const scene::Scene& s) {
+  for (const scene::Part& p : s.parts)
+    if (p.conversion.on) return true;
+  return false;
+}
+
+}  // namespace
+
 std::string distributedUnsupported(const scene::Scene& s) {
-  auto converts = [&] {
-    for (const scene::Part& p : s.parts)
-      if (p.conversion.on) return true;
-    return false;
-  };
   auto rigidSurface = [&] {
     for (const scene::ContactDef& c : s.contacts)
       if (s.materials[s.parts[c.surface].material].isRigid()) return true;
+    return false;
+  };
+  auto convertingGauge = [&] {
+    for (const scene::Gauge& g : s.gauges)
+      if (s.parts[s.mesh.part[g.element]].conversion.on) return true;
+    return false;
+  };
+  auto convertingSurface = [&] {
+    for (const scene::ContactDef& c : s.contacts)
+      if (s.parts[c.surface].conversion.on) return true;
     return false;
   };
   auto erodingSurface = [&] {
@@ -31,9 +48,10 @@ std::string distributedUnsupported(const scene::Scene& s) {
     return false;
   };
   const std::pair<bool, const char*> reasons[] = {
-      {converts() || s.run.method == scene::Method::Sph,
-       "FEM -> SPH conversion ([[part]] conversion, method = \"sph\")"},
       {scene::hasBondedZones(s), "bonded particles (transition zones)"},
+      {s.run.method == scene::Method::Sph, "the all-SPH method (method = \"sph\")"},
+      {convertingGauge(), "a gauge in a part that converts to SPH ([[gauge]])"},
+      {convertingSurface(), "contact on a surface whose elements convert to SPH"},
       {!s.ties.empty(), "tied contact ([[tied]])"},
       {!s.targets.empty() || rigidSurface(),
        "rigid contact surfaces ([[target]], or a rigid "
@@ -65,9 +83,11 @@ scene::Scene localScene(const scene::Scene& global, const Piece& p,
   std::vector<Index> local(static_cast<std::size_t>(global.mesh.nodeCount()), -1);
   for (std::size_t k = 0; k < p.nodes.size(); ++k) local[p.nodes[k]] = static_cast<Index>(k);
   for (std::size_t c = 0; c < s.contacts.size() && c < contact_faces.size(); ++c) {
-    std::vector<Index>& seg = s.contacts[c].segments;
-    seg.clear();
-    for (const Index n : contact_faces[c]) seg.push_back(local[n]);
+    scene::ContactDef& def = s.contacts[c];
+    def.segments.clear();
+    for (const Index n : contact_faces[c]) def.segments.push_back(local[n]);
+    // The converting parts whose particles will be slaves, and their thickness, from the model.
+    def.born_thickness = contact::ContactSystem::adoptConvertingParts(global, def);
   }
   for (scene::NodeSet& set : s.node_sets) {
     std::vector<Index> mine;
@@ -93,10 +113,9 @@ DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& com
                                      driver::Backend backend, int threads)
     : global_(global), comm_(comm) {
   if (const std::string why = distributedUnsupported(global); !why.empty())
-    throw io::DeckError(global.deck_path + ":1:1: error: " + why + " cannot run on " +
-                        std::to_string(comm.size()) +
-                        " ranks yet (the distributed layer runs hexahedron scenes); run it on "
-                        "one rank");
+    throw io::DeckError(
+        global.deck_path + ":1:1: error: " + why + " cannot run on " + std::to_string(comm.size()) +
+        " ranks yet (docs/scaling.md lists what runs on ranks); run it on one rank");
   decomposition_ = decompose(global.mesh, comm.size());
   // Every rank holds every contact master node (D-69): its slaves may touch any face.
   const std::vector<std::vector<Index>> faces = contactFaces(global);
@@ -108,7 +127,7 @@ DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& com
       parallel::piece(global.mesh, decomposition_, comm.rank(), needsSecondLayer(global), masters);
   local_ = parallel::localScene(global, piece_, faces);
   halo_ = std::make_shared<NodeHalo>(comm, decomposition_, piece_);
-  if (global.particles.size() > 0) halo_->addParticles();
+  if (global.particles.size() > 0 || converts(global)) halo_->addParticles();
   solver_ = driver::makeSolver(local_, backend, threads, halo_);
   // Each gauge's element among this rank's owned ones (elements never change owner).
   gauge_element_.assign(global.gauges.size(), -1);
@@ -233,6 +252,14 @@ void DistributedSolver::gatherState(State* model) const {
   if (const ParticleHalo* ph = halo_->particles()) {
     // The model's particles in its own order (by part), found by global id.
     std::vector<Index> at;
+    if (model && model->particles.size() < ph->totalParticles()) {
+      // Births since: room for the newborn (ids continue; their fields come with the gather).
+      ParticleState& P = model->particles;
+      const Index old = P.size();
+      P.resize(ph->totalParticles(), 0, P.layout());
+      auto id = hostEdit(P.globalId());
+      for (Index i = old; i < P.size(); ++i) id[i] = i;
+    }
     if (model) {
       const auto gid = hostRead(model->particles.globalId());
       at.assign(static_cast<std::size_t>(ph->totalParticles()), -1);
@@ -243,7 +270,10 @@ void DistributedSolver::gatherState(State* model) const {
                  std::vector<GlobalId>(gid.begin(), gid.begin() + st.particles.ownedCount()),
                  st.particles.ownedCount(), &at);
   }
-  if (model) model->clock = st.clock;
+  if (model) {
+    model->clock = st.clock;
+    model->particles.sortByPart();  // the gathered parts (births append out of part order)
+  }
 }
 
 io::FieldPiece DistributedSolver::fieldPiece() const {
@@ -296,11 +326,14 @@ void DistributedSolver::readCheckpoint(const std::string& path, bool allow_chang
   const io::H5File h = driver::openRestart(path, global_, global_.mesh.nodeCount(),
                                            global_.mesh.elementCount(), allow_changed_deck, &np);
   const Index particles = halo_->particles() ? halo_->particles()->totalParticles() : 0;
-  if (np != particles)
+  // Births (conversion) add particles after set-up: the file may hold more than the deck makes.
+  if (np < particles || (np > particles && !converts(global_)))
     throw io::DeckError(path + ":1:1: error: cannot restart from this file on " +
                         std::to_string(comm_.size()) + " ranks: it holds " + std::to_string(np) +
                         " particles, the deck " + std::to_string(particles));
-  RankArchiveReader r(rankLayout(), h);
+  RankLayout layout = rankLayout();
+  layout.model_particles = static_cast<Index>(np);  // every rank reads every row
+  RankArchiveReader r(layout, h);
   solver_->archiveFrom(r);
   halo_->setLimitingElement(r.limiting());
   halo_->setLimitingParticle(r.limitingParticle());
@@ -397,6 +430,9 @@ io::HistoryRow DistributedSolver::historyRow() const {
     r.limiting_id = p;
   }
   r.eroded = erodedCount();
+  r.converted = static_cast<Index>(
+      comm_.sum(std::int64_t(diagnostics::convertedCount(solver_->state().hexes))));
+  r.particles = halo_->particles() ? halo_->particles()->totalParticles() : 0;
   r.energies = energies();
   r.parts = partSums();
   r.contacts = contactReports();

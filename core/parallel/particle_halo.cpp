@@ -385,6 +385,32 @@ void ParticleHalo::redistribute(ParticleState& P, Real skin, const sph::Mirror& 
   chooseGhosts(P, skin, mirror, periodic);
 }
 
+std::vector<GlobalId> ParticleHalo::birthIds(const std::vector<GlobalId>& parents,
+                                             const std::vector<Index>& counts,
+                                             const std::vector<Index>& parts) {
+  std::vector<std::int64_t> mine;
+  for (std::size_t k = 0; k < parents.size(); ++k)
+    mine.insert(mine.end(), {parents[k], counts[k], parts[k]});
+  const std::vector<std::int64_t> all = comm_.allGather(mine);
+  // Every rank's parents by global id (each element is owned once): ids in that order.
+  std::vector<std::size_t> order(all.size() / 3);
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return all[3 * a] < all[3 * b]; });
+  std::vector<std::pair<GlobalId, GlobalId>> first;  // (parent, its first id), ascending
+  GlobalId next = totalParticles();
+  for (const std::size_t k : order) {
+    first.emplace_back(all[3 * k], next);
+    part_of_.insert(part_of_.end(), static_cast<std::size_t>(all[3 * k + 1]),
+                    static_cast<Index>(all[3 * k + 2]));
+    next += all[3 * k + 1];
+  }
+  std::vector<GlobalId> out;
+  for (const GlobalId p : parents)
+    out.push_back(std::lower_bound(first.begin(), first.end(), std::pair(p, GlobalId(-1)))->second);
+  return out;
+}
+
 void ParticleHalo::rebalance(const ParticleState& P, const Array<Index>& work) {
   const Index owned = P.ownedCount();
   const auto count = hostRead(work);

@@ -42,6 +42,9 @@ class ParticleHalo final : public sph::ParticleLinks {
   std::int64_t rebalances() const { return rebalances_; }
   void refresh(ParticleState& P, Fields which) override;
   void carryPassengers(sph::ParticlePassengers* p) override { passengers_ = p; }
+  std::vector<GlobalId> birthIds(const std::vector<GlobalId>& parents,
+                                 const std::vector<Index>& counts,
+                                 const std::vector<Index>& parts) override;
 
   /// The part of particle `gid` (every particle's, kept from the set-up).
   Index partOf(GlobalId gid) const { return part_of_[static_cast<std::size_t>(gid)]; }

@@ -34,6 +34,13 @@ bool isGroupWork(const std::string& name) {
   return name == "hexes/group_hourglass_work" || name == "hexes/group_viscous_work";
 }
 
+/// Per-part sums each rank books for what it owns (conversion energy, what the converted
+/// elements handed on): the model's is their sum.
+bool isPartSum(const std::string& name) {
+  return name == "conversion/energy" || name == "conversion/handed_kinetic" ||
+         name == "conversion/handed_internal";
+}
+
 }  // namespace
 
 std::vector<Real> RankArchiveWriter::gather(const std::string& name,
@@ -78,6 +85,12 @@ std::vector<Real> RankArchiveWriter::gather(const std::string& name,
 }
 
 void RankArchiveWriter::vector(const std::string& name, const std::vector<Real>& v) {
+  if (isPartSum(name)) {
+    std::vector<Real> sum = v;
+    l_.comm->sum(sum.data(), static_cast<int>(sum.size()));
+    if (h_) h_->write("/" + name, sum.data(), {static_cast<std::uint64_t>(sum.size())});
+    return;
+  }
   if (!isGroupWork(name))
     throw std::logic_error("distributed restart: no rule for the vector '" + name + "'");
   // Per part over the owned groups, summed over the ranks: the one-rank run's groups.
@@ -98,9 +111,12 @@ void RankArchiveWriter::scalar(const std::string& name, const Real& v) {
   if (h_) h_->attribute(name, value);
 }
 void RankArchiveWriter::scalar(const std::string& name, const std::int64_t& v) {
-  // The model's next particle id: its particle count (ids 0 .. n - 1; no births on ranks).
-  const std::int64_t value =
-      name == "particles/next_global_id" ? static_cast<std::int64_t>(l_.model_particles) : v;
+  // The model's next particle id: its particle count (ids 0 .. n - 1, births included); the
+  // converted elements: each rank counts its own.
+  const std::int64_t value = name == "particles/next_global_id"
+                                 ? static_cast<std::int64_t>(l_.model_particles)
+                             : name == "conversion/elements" ? l_.comm->sum(v)
+                                                             : v;
   if (h_) h_->attribute(name, value);
 }
 void RankArchiveWriter::scalar(const std::string& name, const Index& v) {
@@ -143,6 +159,11 @@ std::vector<Real> RankArchiveReader::rows(const std::string& name,
 }
 
 void RankArchiveReader::vector(const std::string& name, std::vector<Real>& v) {
+  if (isPartSum(name)) {  // rank 0 carries the model's sums
+    v = h_.readDouble("/" + name);
+    if (!l_.comm->root()) std::fill(v.begin(), v.end(), 0.0);
+    return;
+  }
   if (!isGroupWork(name))
     throw std::logic_error("distributed restart: no rule for the vector '" + name + "'");
   const std::vector<Real> per_group = h_.readDouble("/" + name);

@@ -87,7 +87,10 @@ class RankArchiveReader {
   }
   void vector(const std::string& name, std::vector<Real>& v);
   void scalar(const std::string& name, Real& v);
-  void scalar(const std::string& name, std::int64_t& v) { v = h_.attributeInt64(name); }
+  void scalar(const std::string& name, std::int64_t& v) {
+    v = h_.attributeInt64(name);
+    if (name == "conversion/elements" && !l_.comm->root()) v = 0;  // rank 0 carries the count
+  }
   void scalar(const std::string& name, Index& v);
   void scalar(const std::string& name, bool& v) { v = h_.attributeInt64(name) != 0; }
 

@@ -328,6 +328,9 @@ struct ContactDef {
   /// the whole model: set by the distributed layer for a rank's scene (whose mesh is only its
   /// piece); empty: taken from the scene's mesh.
   std::vector<Index> segments;
+  /// With segments: the thickest particle a converting part can give birth to (set with the
+  /// adopted converting parts in particle_parts, from the whole model); < 0: from the mesh.
+  Real born_thickness = -1;
 };
 
 /// Tied contact ([[tied]]): each node of a node set is held, by a stiff penalty spring, to the

@@ -56,6 +56,13 @@ class ParticleLinks {
   /// their owners.
   enum class Fields { Motion, Rates, Status };
   virtual void refresh(ParticleState& P, Fields which) = 0;
+  /// Births (collective): each of this rank's parents (global element ids, ascending) makes
+  /// counts[k] particles of part parts[k]. Returns the global id of each one's first: the
+  /// model's particle count so far plus the particles of the parents of lower id on every rank
+  /// (the one-rank run's birth order).
+  virtual std::vector<GlobalId> birthIds(const std::vector<GlobalId>& parents,
+                                         const std::vector<Index>& counts,
+                                         const std::vector<Index>& parts) = 0;
   /// Records that travel with migrating particles (null: none); the caller keeps it alive.
   virtual void carryPassengers(ParticlePassengers* p) = 0;
 };

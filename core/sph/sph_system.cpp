@@ -391,10 +391,15 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
 }
 
 template <class Exec>
-void SphSystem<Exec>::populationChanged(State& st) {
+bool SphSystem<Exec>::populationChanged(State& st) {
   born_ = true;
+  // On ranks the newborn go to their regions' owners and the ghosts are chosen anew (the
+  // lists are built here, as on one rank).
+  if (links_)
+    links_->redistribute(st.particles, skin_, mirror_, periodic_, neighbors_.countArray());
   indexBonded(st);
   buildNeighbors(st);
+  return links_ != nullptr;
 }
 
 template <class Exec>

@@ -57,8 +57,10 @@ class SphSystem {
   View<const Real> couplingForce() const { return coupling_force_.cview(); }
   /// The parents' share of the pair work over the velocity step dt_avg: e += dt_avg P / m.
   void heatParents(State& st, Real dt_avg) const;
-  /// The population changed (births, releases): per-part data stays, the lists are rebuilt.
-  void populationChanged(State& st);
+  /// The population changed (births, releases): per-part data stays, the lists are rebuilt
+  /// (on ranks after the newborn migrated to their owners and the ghosts were chosen anew:
+  /// collective; returns true then, the particles having moved).
+  bool populationChanged(State& st);
   /// After a restart read the archived build: the same lists as the interrupted run's.
   void restore(State& st);
 

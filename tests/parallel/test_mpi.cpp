@@ -357,6 +357,7 @@ void expectRestartsCrossRankCounts(scene::Scene s, std::int64_t half_cycles,
   w.barrier();
   const std::string ranks_file = dir + "/ranks.h5", one_file = dir + "/one.h5";
   std::string uninterrupted, ranks_to_one;
+  Real ratio = 0.0;  // the uninterrupted run's energy ratio (rank 0's; summed to every rank)
   {
     parallel::DistributedSolver half(s, w, driver::Backend::OpenMP, 1);
     while (half.cycle() < half_cycles) half.step();
@@ -366,6 +367,7 @@ void expectRestartsCrossRankCounts(scene::Scene s, std::int64_t half_cycles,
     auto full = driver::makeSolver(s, driver::Backend::OpenMP, 1);
     test::runToEnd(*full);
     uninterrupted = full->stateHash();
+    ratio = full->energies().ratio;
     auto half = driver::makeSolver(s, driver::Backend::OpenMP, 1);
     while (half->cycle() < half_cycles) half->step();
     half->writeCheckpoint(one_file);
@@ -377,6 +379,7 @@ void expectRestartsCrossRankCounts(scene::Scene s, std::int64_t half_cycles,
   }
   w.broadcast(uninterrupted);
   w.broadcast(ranks_to_one);
+  w.sum(&ratio, 1);
   w.barrier();  // one_file is complete
   EXPECT_EQ(ranks_to_one, uninterrupted)
       << label << " written on " << w.size() << " ranks, continued on 1";
@@ -387,8 +390,9 @@ void expectRestartsCrossRankCounts(scene::Scene s, std::int64_t half_cycles,
     while (!cont.done()) cont.step();
     EXPECT_EQ(cont.stateHash(), uninterrupted)
         << label << ": " << file << " continued on " << w.size() << " ranks";
-    // The energy budget (initial total, external work) is the model's, not each rank's copy.
-    EXPECT_NEAR(cont.energies().ratio, 1.0, 1e-3);
+    // The energy budget (initial total, external work, conversion) is the model's, not each
+    // rank's copy: the uninterrupted run's ratio to the sums' round-off.
+    EXPECT_NEAR(cont.energies().ratio, ratio, 1e-12);
   }
 }
 
@@ -452,6 +456,25 @@ TEST(Distributed, ContactHashIsTheOneRankRuns) {
     EXPECT_GE(b.builds, a.builds) << a.name;
     EXPECT_EQ(b.max_penetration, a.max_penetration) << a.name;
   }
+}
+
+// FEM -> SPH conversion on ranks (D-70): the C-4 slab under a plate, converting at a failure
+// time (all 108 elements in one cycle, nq = 1) and by principal strain (nq = 2: 4, then 44,
+// then all elements over three cycles). Every rank retires its elements that fire (ghosts too,
+// in global id order), the owners make the particles with the one-rank run's global ids, the
+// newborn migrate to their regions and become the contact's slaves (the charge's top nodes
+// were).
+TEST(Distributed, ConversionHashIsTheOneRankRuns) {
+  expectRankIndependent("verification/charge_conversion.toml", "\"10 us\"");
+  expectRankIndependent("verification/charge_conversion.toml", "\"4 us\"",
+                        {"part.0.conversion={ nq = 2, principal_strain = 0.08 }"});
+}
+
+// Interrupted after the conversion (cycle 21 of 42; the 108 particles were born at 4 us): the file
+// holds the newborn by global id and the per-part conversion sums; any rank count continues.
+TEST(Distributed, ConversionRestartsCrossRankCountsBitForBit) {
+  expectRestartsCrossRankCounts(deckScene("verification/charge_conversion.toml", "\"10 us\""), 21,
+                                "conversion");
 }
 
 // What the layer does not distribute yet is refused before anything runs, on every rank.

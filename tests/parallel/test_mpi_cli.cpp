@@ -513,7 +513,7 @@ TEST(DistributedCli, ASceneItCannotRunYetExitsTwoAndWritesNothing) {
   EXPECT_EQ(rc, 2);
   EXPECT_FALSE(fs::exists(out));
   const std::string text = test::readText(err);
-  EXPECT_NE(text.find("small_flat_plate.toml:1:1: error: FEM -> SPH conversion"), std::string::npos)
+  EXPECT_NE(text.find("small_flat_plate.toml:1:1: error: bonded particles"), std::string::npos)
       << text;
 }
 
