@@ -20,6 +20,8 @@ class ContactLinks {
   /// Element by element, the largest over the ranks, in place; the sums (rank order).
   virtual void maxInPlace(Real* v, int n) const = 0;
   virtual void sumInPlace(Real* v, int n) const = 0;
+  /// Every rank's `mine`, concatenated in rank order, on every rank.
+  virtual std::vector<Real> allGather(const std::vector<Real>& mine) const = 0;
   /// Rank r gets send[r]; returns what each rank sent here, by rank (collective).
   virtual std::vector<std::vector<Real>> trade(
       const std::vector<std::vector<Real>>& send) const = 0;

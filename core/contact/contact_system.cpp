@@ -265,18 +265,7 @@ void ContactSystem::applyForces(Contact& c, Side& sd, RigidTarget* target, View<
   c.punched += t.punched;
   c.max_penetration = std::max(c.max_penetration, t.max_penetration);
   for (int a = 0; a < 3; ++a) c.force[a] -= t.force[a], c.moment[a] -= t.moment[a];
-  if (target)
-    for (int a = 0; a < 3; ++a) target->F[a] -= t.force[a];
-  const bool gather = !target && c.master_nodes.size() > 0;
-  parallel_for<Exec>(
-      "ejecta::contact::slave_forces", Range{0, n},
-      ApplySlaveForces{sd.ids.cview(), sd.seg.cview(),
-                       gather && !sd.particles ? sd.on_master.cview() : View<const std::uint8_t>{},
-                       sd.force.cview(), sd.particles ? particle_force : node_force_.view(),
-                       kContactSlots});
-  if (!gather) return;
-  // The slots in gather order (slots x the slave's global id + slot), and on ranks those of
-  // other ranks' slaves on faces with a node this rank owns after this rank's own.
+  // The slots in gather order (slots x the slave's global id + slot).
   constexpr Index K = kContactSlots;
   if (sd.slot_key.size() != K * n) {
     sd.slot_key.resize(K * n);
@@ -285,6 +274,20 @@ void ContactSystem::applyForces(Contact& c, Side& sd, RigidTarget* target, View<
     parallel_for<Exec>("ejecta::contact::slot_keys", Range{0, K * n},
                        [=](Index e) { slot_key[e] = K * key[e / K] + e % K; });
   }
+  if (target) {
+    const std::array<Real, 3> f = rigidForce(sd);
+    for (int a = 0; a < 3; ++a) target->F[a] -= f[a];
+  }
+  const bool gather = !target && c.master_nodes.size() > 0;
+  parallel_for<Exec>(
+      "ejecta::contact::slave_forces", Range{0, n},
+      ApplySlaveForces{sd.ids.cview(), sd.seg.cview(),
+                       gather && !sd.particles ? sd.on_master.cview() : View<const std::uint8_t>{},
+                       sd.force.cview(), sd.particles ? particle_force : node_force_.view(),
+                       kContactSlots});
+  if (!gather) return;
+  // On ranks the slots of other ranks' slaves on faces with a node this rank owns come after
+  // this rank's own.
   Index n_slots = K * n;
   View<const Index> slot_seg = sd.seg.cview();
   View<const Real> slot_force = sd.force.cview(), slot_coord = sd.coord.cview();
@@ -324,6 +327,30 @@ void ContactSystem::applyForces(Contact& c, Side& sd, RigidTarget* target, View<
                          slot_key, slot_force, slot_coord, node_force_.view(), kContactSlots});
 }
 
+std::array<Real, 3> ContactSystem::rigidForce(const Side& sd) const {
+  // (key, force) of every touching slot, of every rank's slaves, added in key order: the body
+  // moves the same on any rank count and thread count.
+  std::vector<Real> rows;
+  {
+    const auto seg = hostRead(sd.seg);
+    const auto key = hostRead(sd.slot_key);
+    const auto force = hostRead(sd.force);
+    for (Index e = 0; e < seg.size(); ++e)
+      if (seg[e] >= 0)
+        rows.insert(rows.end(),
+                    {static_cast<Real>(key[e]), force[3 * e], force[3 * e + 1], force[3 * e + 2]});
+  }
+  if (links_) rows = links_->allGather(rows);
+  std::vector<std::size_t> order(rows.size() / 4);
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return rows[4 * a] < rows[4 * b]; });
+  std::array<Real, 3> f{0.0, 0.0, 0.0};
+  for (const std::size_t k : order)
+    for (int a = 0; a < 3; ++a) f[a] += rows[4 * k + 1 + a];
+  return f;
+}
+
 template <class Exec>
 Real ContactSystem::power(const NodeState& nodes, const ParticleState& particles) const {
   Real p = 0.0;
@@ -344,7 +371,9 @@ Real ContactSystem::power(const NodeState& nodes, const ParticleState& particles
         [=](Index i, Real& s) { s += f[i] * v[i]; }, Sum<Real>(pp));
     p += pp;
   }
-  for (const RigidTarget& t : targets_) p += t.F[0] * t.V[0] + t.F[1] * t.V[1] + t.F[2] * t.V[2];
+  // A rigid body's share once (every rank moves the same body): rank 0's.
+  if (!links_ || links_->rank() == 0)
+    for (const RigidTarget& t : targets_) p += t.F[0] * t.V[0] + t.F[1] * t.V[1] + t.F[2] * t.V[2];
   return p;
 }
 
@@ -381,7 +410,8 @@ Real ContactSystem::beginStep(NodeState& nodes, const ParticleState& particles, 
     c.power_old = contactPower<Exec>(c, nodes, particles);
   }
   power_old_ = power<Exec>(nodes, particles);
-  return advanceTargets(targets_, nodes, dt_avg, dt, gravity);
+  const Real work = advanceTargets(targets_, nodes, dt_avg, dt, gravity);
+  return !links_ || links_->rank() == 0 ? work : 0.0;  // the bodies' work once over the ranks
 }
 
 template <class Exec>

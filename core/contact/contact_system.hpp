@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include <array>
 #include <unordered_map>
 
 #include "backends/array.hpp"
@@ -116,8 +117,11 @@ class ContactSystem final : public sph::ParticlePassengers {
   /// Zeroes every force this system applies (a phase without contact).
   void clearForces(ParticleState& particles);
   Real energy() const { return energy_; }
-  /// Kinetic energy of the free rigid targets (their nodes carry no mass).
-  Real targetKinetic() const { return contact::targetKinetic(targets_); }
+  /// Kinetic energy of the free rigid targets (their nodes carry no mass; on ranks rank 0's,
+  /// every rank moving the same bodies).
+  Real targetKinetic() const {
+    return !links_ || links_->rank() == 0 ? contact::targetKinetic(targets_) : 0.0;
+  }
   /// Mass and momentum of free targets per part (for matsum), indexed by part.
   const std::vector<RigidTarget>& targets() const { return targets_; }
   std::vector<ContactReport> reports() const;
@@ -217,6 +221,9 @@ class ContactSystem final : public sph::ParticlePassengers {
   /// On ranks: the side's touching slots to the owners of their faces' nodes and theirs from
   /// the others, into the side's all_* arrays (this rank's first); returns the slot count.
   Index tradeSlots(const Contact& c, Side& sd) const;
+  /// The side's pass force on its slaves, summed in slot-key order over every rank's (what a
+  /// rigid master takes, negated).
+  std::array<Real, 3> rigidForce(const Side& sd) const;
   /// The pass's slave forces onto slaves and master nodes (the gather) and into the contact's
   /// totals and its rigid target's force.
   template <class Exec>

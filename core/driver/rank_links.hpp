@@ -6,6 +6,7 @@
 
 #include "core/contact/contact_links.hpp"
 #include "core/driver/step_control.hpp"
+#include "core/fields/initial_state.hpp"
 #include "core/fields/state.hpp"
 #include "core/sph/particle_links.hpp"
 
@@ -25,6 +26,8 @@ class RankLinks {
   virtual sph::ParticleLinks* particleLinks() { return nullptr; }
   /// Contact's links (none on one rank).
   virtual const contact::ContactLinks* contactLinks() const { return nullptr; }
+  /// The set-up's sums over the model (a free target's mass).
+  virtual const ModelSums* modelSums() const = 0;
 };
 
 }  // namespace ejecta::driver

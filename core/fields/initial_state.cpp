@@ -238,38 +238,52 @@ void assignElementMasses(const scene::Scene& sc, State& s) {
 /// A target body's mass is the given one, else its nodes' lumped mass. A free body carries it
 /// itself: its nodes' masses become zero (they move with the body) and its elements' masses
 /// are scaled to sum to the body's.
-std::vector<Real> assignTargetMasses(const scene::Scene& sc, State& s) {
+std::vector<Real> assignTargetMasses(const scene::Scene& sc, State& s, const ModelSums* sums) {
+  // The owned entities' values by global id, summed in that order (over the ranks with sums).
+  const scene::Mesh& m = sc.mesh;
+  const Index owned_nodes = m.owned_nodes >= 0 ? m.owned_nodes : m.nodeCount();
+  const Index owned_elements = m.owned_elements >= 0 ? m.owned_elements : m.elementCount();
+  auto total = [&](std::vector<std::pair<GlobalId, Real>> v) {
+    if (sums) return sums->inIdOrder(v);
+    std::sort(v.begin(), v.end());
+    Real t = 0.0;
+    for (const auto& [id, value] : v) t += value;
+    return t;
+  };
   std::vector<Real> mass;
   auto nm = hostEdit(s.nodes.mass());
   auto hex_mass = hostEdit(s.hexes.mass());
   const auto hex_part = hostRead(s.hexes.part());
   for (const scene::Target& t : sc.targets) {
-    const std::vector<Index> nodes = scene::partNodes(sc.mesh, t.part);
-    Real node_mass = 0.0;
-    for (Index n : nodes) node_mass += nm[n];
-    mass.push_back(t.mass > 0.0 ? t.mass : node_mass);
+    const std::vector<Index> nodes = scene::partNodes(m, t.part);
+    std::vector<std::pair<GlobalId, Real>> node_mass;
+    for (Index n : nodes)
+      if (n < owned_nodes) node_mass.emplace_back(m.node_id.empty() ? n : m.node_id[n], nm[n]);
+    mass.push_back(t.mass > 0.0 ? t.mass : total(node_mass));
     if (t.free)
       for (Index n : nodes) nm[n] = 0.0;
   }
   for (std::size_t k = 0; k < sc.targets.size(); ++k) {
     if (!sc.targets[k].free) continue;
     const Index part = sc.targets[k].part;
-    Real part_mass = 0.0;
+    std::vector<std::pair<GlobalId, Real>> part_mass;
+    for (Index e = 0; e < owned_elements; ++e)
+      if (hex_part[e] == part)
+        part_mass.emplace_back(m.element_id.empty() ? e : m.element_id[e], hex_mass[e]);
+    const Real scale = mass[k] / total(part_mass);
     for (Index e = 0; e < s.hexes.size(); ++e)
-      if (hex_part[e] == part) part_mass += hex_mass[e];
-    for (Index e = 0; e < s.hexes.size(); ++e)
-      if (hex_part[e] == part) hex_mass[e] *= mass[k] / part_mass;
+      if (hex_part[e] == part) hex_mass[e] *= scale;
   }
   return mass;
 }
 
 }  // namespace
 
-std::vector<Real> initializeState(const scene::Scene& scene, State& s) {
+std::vector<Real> initializeState(const scene::Scene& scene, State& s, const ModelSums* sums) {
   initializeHexes(scene, s);
   assignElementMasses(scene, s);
   initializeParticles(scene, s);
-  return assignTargetMasses(scene, s);
+  return assignTargetMasses(scene, s, sums);
 }
 
 }  // namespace ejecta

@@ -5,6 +5,7 @@
 /// mass; their elements carry the body's, for matsum).
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include "core/fields/state.hpp"
@@ -12,8 +13,19 @@
 
 namespace ejecta {
 
+/// Sums over the whole model, for a rank of a distributed run whose scene is its piece: every
+/// rank's (global id, value) pairs added in global-id order, the one-rank order, on every rank
+/// (core/parallel/halo.hpp).
+class ModelSums {
+ public:
+  virtual ~ModelSums() = default;
+  virtual Real inIdOrder(const std::vector<std::pair<GlobalId, Real>>& mine) const = 0;
+};
+
 /// Fills `s` from the scene. Returns the mass (kg) of each [[target]] body, in scene order.
-/// Throws io::DeckError for an element with non-positive initial volume.
-std::vector<Real> initializeState(const scene::Scene& scene, State& s);
+/// sums: a rank's (a target's mass is the model's), or null (the scene is the model). Throws
+/// io::DeckError for an element with non-positive initial volume.
+std::vector<Real> initializeState(const scene::Scene& scene, State& s,
+                                  const ModelSums* sums = nullptr);
 
 }  // namespace ejecta

@@ -25,11 +25,6 @@ bool converts(const scene::Scene& s) {
 }  // namespace
 
 std::string distributedUnsupported(const scene::Scene& s) {
-  auto rigidSurface = [&] {
-    for (const scene::ContactDef& c : s.contacts)
-      if (s.materials[s.parts[c.surface].material].isRigid()) return true;
-    return false;
-  };
   auto convertingGauge = [&] {
     for (const scene::Gauge& g : s.gauges)
       if (s.parts[s.mesh.part[g.element]].conversion.on) return true;
@@ -53,9 +48,6 @@ std::string distributedUnsupported(const scene::Scene& s) {
       {convertingGauge(), "a gauge in a part that converts to SPH ([[gauge]])"},
       {convertingSurface(), "contact on a surface whose elements convert to SPH"},
       {!s.ties.empty(), "tied contact ([[tied]])"},
-      {!s.targets.empty() || rigidSurface(),
-       "rigid contact surfaces ([[target]], or a rigid "
-       "part as a [[contact]] surface)"},
       {!s.cor_probes.empty(), "restitution probes ([[cor_probe]])"},
       {erodingSurface(),
        "contact on a surface whose elements erode ([[part]] erosion, "

@@ -85,6 +85,19 @@ void NodeHalo::updateGhostNodes(NodeState& nodes) {
   halo_s_ += since(t0);
 }
 
+Real NodeHalo::inIdOrder(const std::vector<std::pair<GlobalId, Real>>& mine) const {
+  std::vector<Real> flat;
+  for (const auto& [id, v] : mine) flat.insert(flat.end(), {static_cast<Real>(id), v});
+  const std::vector<Real> all = comm_.allGather(flat);
+  std::vector<std::pair<GlobalId, Real>> pairs;
+  for (std::size_t k = 0; k < all.size(); k += 2)
+    pairs.emplace_back(static_cast<GlobalId>(all[k]), all[k + 1]);
+  std::sort(pairs.begin(), pairs.end());
+  Real total = 0.0;
+  for (const auto& [id, v] : pairs) total += v;
+  return total;
+}
+
 void NodeHalo::updateGhostMasses(NodeState& nodes) {
   if (links_.empty()) return;
   std::vector<std::vector<Real>> send(links_.size()), recv(links_.size());

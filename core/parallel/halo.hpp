@@ -16,7 +16,7 @@
 
 namespace ejecta::parallel {
 
-class NodeHalo final : public driver::RankLinks, public contact::ContactLinks {
+class NodeHalo final : public driver::RankLinks, public contact::ContactLinks, public ModelSums {
  public:
   /// The plan for this rank's piece (collective: every rank asks the owners of its ghosts).
   NodeHalo(const Comm& comm, const Decomposition& d, const Piece& p);
@@ -26,12 +26,17 @@ class NodeHalo final : public driver::RankLinks, public contact::ContactLinks {
   void reduceStep(driver::StepLimit& limit, const State& st) override;
   sph::ParticleLinks* particleLinks() override { return particles_.get(); }
   const contact::ContactLinks* contactLinks() const override { return this; }
+  const ModelSums* modelSums() const override { return this; }
+  Real inIdOrder(const std::vector<std::pair<GlobalId, Real>>& mine) const override;
 
   // contact::ContactLinks
   int ranks() const override { return comm_.size(); }
   int rank() const override { return comm_.rank(); }
   void maxInPlace(Real* v, int n) const override { comm_.max(v, n); }
   void sumInPlace(Real* v, int n) const override { comm_.sum(v, n); }
+  std::vector<Real> allGather(const std::vector<Real>& mine) const override {
+    return comm_.allGather(mine);
+  }
   std::vector<std::vector<Real>> trade(const std::vector<std::vector<Real>>& send) const override {
     return comm_.allToAll(send);
   }

@@ -458,6 +458,16 @@ TEST(Distributed, ContactHashIsTheOneRankRuns) {
   }
 }
 
+// A free rigid target on ranks (D-69): sand particles on a clamped plate whose bottom nodes
+// load a guided mass on a spring (inputs/verification/contact_plate.toml, 225 cycles). Every
+// rank moves the same body: its mass is the model's (summed in id order), the force on it the
+// sum of every rank's springs in slot-key order; its energy and work count once.
+TEST(Distributed, RigidTargetHashIsTheOneRankRuns) {
+  expectRankIndependent("verification/contact_plate.toml", "\"30 us\"");
+  // The body's mass from its nodes' lumped masses (no `mass` given): summed over the owners.
+  expectRankIndependent("verification/contact_plate.toml", "\"30 us\"", {"target.0.mass=\"0 kg\""});
+}
+
 // FEM -> SPH conversion on ranks (D-70): the C-4 slab under a plate, converting at a failure
 // time (all 108 elements in one cycle, nq = 1) and by principal strain (nq = 2: 4, then 44,
 // then all elements over three cycles). Every rank retires its elements that fire (ghosts too,
@@ -477,6 +487,13 @@ TEST(Distributed, ConversionRestartsCrossRankCountsBitForBit) {
                                 "conversion");
 }
 
+// The rigid target's state (velocity, displacement, force) and the plate's springs across a
+// restart at cycle 110 of 220, on any rank count.
+TEST(Distributed, RigidTargetRestartsCrossRankCountsBitForBit) {
+  expectRestartsCrossRankCounts(deckScene("verification/contact_plate.toml", "\"30 us\""), 110,
+                                "rigid_target");
+}
+
 // What the layer does not distribute yet is refused before anything runs, on every rank.
 TEST(Distributed, RefusesScenesItCannotRunYet) {
   io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
@@ -484,9 +501,12 @@ TEST(Distributed, RefusesScenesItCannotRunYet) {
   EXPECT_NE(parallel::distributedUnsupported(s), "");
   EXPECT_THROW(parallel::DistributedSolver(s, Comm::world(), driver::Backend::OpenMP, 1),
                io::DeckError);
-  // Contact runs on ranks (D-69), but not against a rigid target: refused with its key.
-  const scene::Scene plate = deckScene("verification/contact_plate.toml", "1e-6");
-  EXPECT_NE(parallel::distributedUnsupported(plate).find("[[target]]"), std::string::npos);
+  // Contact runs on ranks (D-69), rigid targets too, but not restitution probes.
+  EXPECT_EQ(parallel::distributedUnsupported(deckScene("verification/contact_plate.toml", "1e-6")),
+            "");
+  EXPECT_NE(parallel::distributedUnsupported(deckScene("verification/bounce_cor.toml", "1e-6"))
+                .find("[[cor_probe]]"),
+            std::string::npos);
   EXPECT_EQ(parallel::distributedUnsupported(deckScene("tests/data/contact_on_ranks.toml", "1e-6")),
             "");
   // SPH runs on ranks (D-64), but not yet with these: each refused with its key.
