@@ -25,9 +25,12 @@ bool converts(const scene::Scene& s) {
 }  // namespace
 
 std::string distributedUnsupported(const scene::Scene& s) {
-  auto convertingGauge = [&] {
-    for (const scene::Gauge& g : s.gauges)
-      if (s.parts[s.mesh.part[g.element]].conversion.on) return true;
+  auto convertingGauge = [&] {  // (a plain element of a converting part keeps its gauge)
+    const std::vector<scene::ElementRole> roles = scene::elementRoles(s);
+    for (const scene::Gauge& g : s.gauges) {
+      const scene::ElementRole r = roles[static_cast<std::size_t>(g.element)];
+      if (r == scene::ElementRole::Uncoupled || r == scene::ElementRole::Adaptable) return true;
+    }
     return false;
   };
   auto convertingSurface = [&] {
@@ -44,8 +47,7 @@ std::string distributedUnsupported(const scene::Scene& s) {
   };
   const std::pair<bool, const char*> reasons[] = {
       {scene::hasBondedZones(s), "bonded particles (transition zones)"},
-      {s.run.method == scene::Method::Sph, "the all-SPH method (method = \"sph\")"},
-      {convertingGauge(), "a gauge in a part that converts to SPH ([[gauge]])"},
+      {convertingGauge(), "a gauge in an element that converts to SPH ([[gauge]])"},
       {convertingSurface(), "contact on a surface whose elements convert to SPH"},
       {!s.ties.empty(), "tied contact ([[tied]])"},
       {!s.cor_probes.empty(), "restitution probes ([[cor_probe]])"},

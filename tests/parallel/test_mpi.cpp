@@ -469,15 +469,18 @@ TEST(Distributed, RigidTargetHashIsTheOneRankRuns) {
 }
 
 // FEM -> SPH conversion on ranks (D-70): the C-4 slab under a plate, converting at a failure
-// time (all 108 elements in one cycle, nq = 1) and by principal strain (nq = 2: 4, then 44,
-// then all elements over three cycles). Every rank retires its elements that fire (ghosts too,
-// in global id order), the owners make the particles with the one-rank run's global ids, the
-// newborn migrate to their regions and become the contact's slaves (the charge's top nodes
-// were).
+// time (all 108 elements in one cycle, nq = 1), by principal strain (nq = 2: 4, then 44, then
+// all elements over three cycles) and at t = 0 (method = "sph"). Every rank retires its elements
+// that fire (ghosts too, in global id order), the owners make the particles with the one-rank run's
+// global ids, the newborn migrate to their regions and become the contact's slaves (the charge's
+// top nodes were).
 TEST(Distributed, ConversionHashIsTheOneRankRuns) {
   expectRankIndependent("verification/charge_conversion.toml", "\"10 us\"");
   expectRankIndependent("verification/charge_conversion.toml", "\"4 us\"",
                         {"part.0.conversion={ nq = 2, principal_strain = 0.08 }"});
+  // The all-SPH method: every convertible element converts at set-up (a collective birth in
+  // the solver's constructor).
+  expectRankIndependent("verification/charge_conversion.toml", "\"10 us\"", {"run.method=\"sph\""});
 }
 
 // Interrupted after the conversion (cycle 21 of 42; the 108 particles were born at 4 us): the file
