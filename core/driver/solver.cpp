@@ -446,7 +446,9 @@ class SolverImpl final : public Solver {
         if (status[i] != kParticleBorn) continue;
         Real d2 = 0.0;
         for (int a = 0; a < 3; ++a) d2 += (xp[3 * i + a] - at[a]) * (xp[3 * i + a] - at[a]);
-        if (d2 < best) best = d2, gauge_particle_[k] = id[i];
+        // (ties: the lowest id, as a distributed run's min-loc decides)
+        if (d2 < best || (d2 == best && id[i] < gauge_particle_[k]))
+          best = d2, gauge_particle_[k] = id[i];
       }
     }
   }

@@ -3,6 +3,7 @@
 #include "core/parallel/distributed_solver.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <type_traits>
@@ -10,6 +11,7 @@
 #include "core/contact/contact_system.hpp"
 #include "core/contact/surfaces.hpp"
 #include "core/io/deck.hpp"
+#include "kernels/fem/hex8_element_update.hpp"
 
 namespace ejecta::parallel {
 
@@ -25,17 +27,9 @@ bool converts(const scene::Scene& s) {
 }  // namespace
 
 std::string distributedUnsupported(const scene::Scene& s) {
-  auto convertingGauge = [&] {  // (a plain element of a converting part keeps its gauge)
-    const std::vector<scene::ElementRole> roles = scene::elementRoles(s);
-    for (const scene::Gauge& g : s.gauges) {
-      const scene::ElementRole r = roles[static_cast<std::size_t>(g.element)];
-      if (r == scene::ElementRole::Uncoupled || r == scene::ElementRole::Adaptable) return true;
-    }
-    return false;
-  };
-  auto convertingSurface = [&] {
+  auto convertingSurface = [&] {  // (the faces of plain elements never change)
     for (const scene::ContactDef& c : s.contacts)
-      if (s.parts[c.surface].conversion.on) return true;
+      if (s.parts[c.surface].conversion.on && c.faces != scene::ContactFaces::Plain) return true;
     return false;
   };
   auto erodingSurface = [&] {
@@ -47,7 +41,6 @@ std::string distributedUnsupported(const scene::Scene& s) {
   };
   const std::pair<bool, const char*> reasons[] = {
       {scene::hasBondedZones(s), "bonded particles (transition zones)"},
-      {convertingGauge(), "a gauge in an element that converts to SPH ([[gauge]])"},
       {convertingSurface(), "contact on a surface whose elements convert to SPH"},
       {!s.ties.empty(), "tied contact ([[tied]])"},
       {!s.cor_probes.empty(), "restitution probes ([[cor_probe]])"},
@@ -125,9 +118,56 @@ DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& com
   solver_ = driver::makeSolver(local_, backend, threads, halo_);
   // Each gauge's element among this rank's owned ones (elements never change owner).
   gauge_element_.assign(global.gauges.size(), -1);
+  gauge_particle_.assign(global.gauges.size(), -1);
+  {
+    const std::vector<scene::ElementRole> roles = scene::elementRoles(global);
+    for (const scene::Gauge& g : global.gauges) {
+      const scene::ElementRole r = roles[static_cast<std::size_t>(g.element)];
+      gauges_may_follow_ |=
+          r == scene::ElementRole::Uncoupled || r == scene::ElementRole::Adaptable;
+    }
+  }
   for (Index e = 0; e < piece_.owned_elements; ++e)
     for (std::size_t k = 0; k < global.gauges.size(); ++k)
       if (global.gauges[k].element == piece_.elements[e]) gauge_element_[k] = e;
+  followGauges(static_cast<GlobalId>(global.particles.size()));  // method = "sph": at set-up
+}
+
+void DistributedSolver::followGauges(GlobalId born_from) {
+  if (!gauges_may_follow_) return;
+  const State& st = solver_->state();
+  const std::size_t n = global_.gauges.size();
+  // Which gauges' elements converted in this pass (their owners know), and their tracers.
+  std::vector<Real> due(n, 0.0), at(3 * n, 0.0);
+  {
+    const auto status = hostRead(st.hexes.status());
+    for (std::size_t k = 0; k < n; ++k) {
+      const Index e = gauge_element_[k];
+      if (gauge_particle_[k] >= 0 || e < 0 || status[e] != fem::kConverted) continue;
+      due[k] = 1.0;
+      const io::GaugeSample q = io::gaugeSample(global_.gauges[k], e, st);
+      for (int a = 0; a < 3; ++a) at[3 * k + a] = q.x[a];
+    }
+  }
+  comm_.max(due.data(), static_cast<int>(n));
+  comm_.sum(at.data(), static_cast<int>(3 * n));  // one rank's values and zeros: exact
+  const ParticleState& P = st.particles;
+  const auto x = hostRead(P.position());
+  const auto id = hostRead(P.globalId());
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(due[k] > 0.0)) continue;
+    Real best = std::numeric_limits<Real>::infinity();
+    std::int64_t best_id = std::numeric_limits<std::int64_t>::max();
+    for (Index i = 0; i < P.ownedCount(); ++i) {
+      if (id[i] < born_from) continue;  // born in this pass: the ids after the model's count
+      Real d2 = 0.0;
+      for (int a = 0; a < 3; ++a)
+        d2 += (x[3 * i + a] - at[3 * k + a]) * (x[3 * i + a] - at[3 * k + a]);
+      if (d2 < best || (d2 == best && id[i] < best_id)) best = d2, best_id = id[i];
+    }
+    const auto [d, gid] = comm_.minLoc(best, best_id);
+    if (gid != std::numeric_limits<std::int64_t>::max()) gauge_particle_[k] = gid;
+  }
 }
 
 diagnostics::Energies DistributedSolver::energies() const {
@@ -305,12 +345,9 @@ void DistributedSolver::writeCheckpoint(const std::string& path) {
                        particles, comm_.root(), [&](io::H5File* h) {
                          RankArchiveWriter w(rankLayout(), h);
                          solver_->archiveTo(w);
-                         // The rank's solver has no gauges; before conversion (not on ranks)
-                         // no gauge follows a particle.
-                         for (std::size_t k = 0; k < global_.gauges.size(); ++k) {
-                           const std::int64_t none = -1;
-                           w.scalar("gauge/" + std::to_string(k) + "/particle", none);
-                         }
+                         // The rank's solver has no gauges: this layer follows them.
+                         for (std::size_t k = 0; k < global_.gauges.size(); ++k)
+                           w.scalar("gauge/" + std::to_string(k) + "/particle", gauge_particle_[k]);
                        });
   comm_.barrier();  // the file is complete before any rank goes on (a next run may read it)
 }
@@ -329,6 +366,8 @@ void DistributedSolver::readCheckpoint(const std::string& path, bool allow_chang
   layout.model_particles = static_cast<Index>(np);  // every rank reads every row
   RankArchiveReader r(layout, h);
   solver_->archiveFrom(r);
+  for (std::size_t k = 0; k < global_.gauges.size(); ++k)
+    r.scalar("gauge/" + std::to_string(k) + "/particle", gauge_particle_[k]);
   halo_->setLimitingElement(r.limiting());
   halo_->setLimitingParticle(r.limitingParticle());
 }
@@ -485,31 +524,60 @@ std::vector<io::NodeSetMotion> DistributedSolver::nodeSetMotions() const {
 }
 
 std::vector<io::GaugeSample> DistributedSolver::gaugeSamples() const {
-  // Each gauge's element owner samples it (no conversion on ranks: always the element's) and
-  // sends (gauge, 13 values) to rank 0.
+  // Each gauge's element owner samples it and, once the gauge follows a particle, that
+  // particle's owner samples the particle; both send (gauge, kind, 13 values) to rank 0, where
+  // the particle's values replace the element's, as on one rank.
   constexpr int kValues = 13;
   if (global_.gauges.empty()) return {};
+  const State& st = solver_->state();
   std::vector<Real> mine;
-  for (std::size_t k = 0; k < global_.gauges.size(); ++k) {
-    const scene::Gauge& g = global_.gauges[k];
-    if (gauge_element_[k] < 0) continue;
-    const io::GaugeSample q = io::gaugeSample(g, gauge_element_[k], solver_->state());
-    mine.insert(mine.end(), {Real(k), Real(q.status), q.x[0], q.x[1], q.x[2]});
+  auto add = [&](std::size_t k, Real kind, const io::GaugeSample& q) {
+    mine.insert(mine.end(), {Real(k), kind, Real(q.status), q.x[0], q.x[1], q.x[2]});
     mine.insert(mine.end(), q.stress, q.stress + 6);
     mine.insert(mine.end(), {q.plastic_strain, q.density, q.energy});
+  };
+  for (std::size_t k = 0; k < global_.gauges.size(); ++k)
+    if (gauge_element_[k] >= 0)
+      add(k, 0.0, io::gaugeSample(global_.gauges[k], gauge_element_[k], st));
+  if (gauges_may_follow_) {
+    const ParticleState& P = st.particles;
+    const auto id = hostRead(P.globalId());
+    const auto x = hostRead(P.position()), sigma = hostRead(P.stress());
+    const auto eps = hostRead(P.plasticStrain()), rho = hostRead(P.density());
+    const auto e = hostRead(P.energy());
+    for (std::size_t k = 0; k < global_.gauges.size(); ++k) {
+      if (gauge_particle_[k] < 0) continue;
+      for (Index i = 0; i < P.ownedCount(); ++i) {
+        if (id[i] != gauge_particle_[k]) continue;
+        io::GaugeSample q;
+        for (int a = 0; a < 3; ++a) q.x[a] = x[3 * i + a];
+        for (int c = 0; c < 6; ++c) q.stress[c] = sigma[6 * i + c];
+        q.plastic_strain = eps[i], q.density = rho[i], q.energy = e[i];
+        add(k, 1.0, q);
+      }
+    }
   }
   const std::vector<Real> all = comm_.gatherToRoot(mine);
   std::vector<io::GaugeSample> out;
   if (!comm_.root()) return out;
   out.resize(global_.gauges.size());
-  for (std::size_t at = 0; at < all.size(); at += kValues + 1) {
-    io::GaugeSample& q = out[static_cast<std::size_t>(all[at])];
-    q.element = global_.gauges[static_cast<std::size_t>(all[at])].element;
-    q.status = static_cast<std::uint8_t>(all[at + 1]);
-    for (int a = 0; a < 3; ++a) q.x[a] = all[at + 2 + a];
-    for (int c = 0; c < 6; ++c) q.stress[c] = all[at + 5 + c];
-    q.plastic_strain = all[at + 11], q.density = all[at + 12], q.energy = all[at + 13];
-  }
+  constexpr std::size_t kRow = kValues + 2;
+  for (int pass = 0; pass < 2; ++pass)  // the elements' samples, then the particles' over them
+    for (std::size_t at = 0; at < all.size(); at += kRow) {
+      if (static_cast<int>(all[at + 1]) != pass) continue;
+      const auto k = static_cast<std::size_t>(all[at]);
+      io::GaugeSample& q = out[k];
+      const Real* v = &all[at + 2];
+      if (pass == 0) {
+        q.element = global_.gauges[k].element;
+        q.status = static_cast<std::uint8_t>(v[0]);
+      } else {
+        q.particle = gauge_particle_[k];
+      }
+      for (int a = 0; a < 3; ++a) q.x[a] = v[1 + a];
+      for (int c = 0; c < 6; ++c) q.stress[c] = v[4 + c];
+      q.plastic_strain = v[10], q.density = v[11], q.energy = v[12];
+    }
   return out;
 }
 

@@ -39,7 +39,12 @@ class DistributedSolver {
   DistributedSolver(const scene::Scene& global, const Comm& comm, driver::Backend backend,
                     int threads);
 
-  void step() { solver_->step(); }
+  /// Collective.
+  void step() {
+    const GlobalId particles = halo_->particles() ? halo_->particles()->totalParticles() : 0;
+    solver_->step();
+    followGauges(particles);
+  }
   bool done() const { return solver_->done(); }
   Real time() const { return solver_->time(); }
   std::int64_t cycle() const { return solver_->cycle(); }
@@ -93,7 +98,14 @@ class DistributedSolver {
   scene::Scene local_;  ///< outlives solver_, which keeps a reference
   std::shared_ptr<NodeHalo> halo_;
   std::unique_ptr<driver::Solver> solver_;
-  std::vector<Index> gauge_element_;  ///< per gauge: its owned element's local index, or -1
+  /// Collective: a gauge whose element converted in the last pass follows the particle born
+  /// in it (global id >= born_from, every rank's) nearest its tracer, ties to the lowest id, as
+  /// a one-rank run's does.
+  void followGauges(GlobalId born_from);
+
+  std::vector<Index> gauge_element_;          ///< per gauge: its owned element's local index, or -1
+  std::vector<std::int64_t> gauge_particle_;  ///< per gauge: the particle it follows, or -1
+  bool gauges_may_follow_ = false;            ///< some gauge's element can convert
 };
 
 }  // namespace ejecta::parallel

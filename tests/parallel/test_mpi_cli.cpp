@@ -439,6 +439,62 @@ TEST(DistributedCli, ContactOnTwoRanksWritesTheOneRankRunsContactRecords) {
   EXPECT_EQ(summary(on1)["state_hash"], summary(chain)["state_hash"]);
 }
 
+// Gauges in converting elements on ranks (D-70): each follows the particle born in its element
+// nearest its tracer (chosen by one min-loc over the ranks), sampled by that particle's owner
+// wherever it migrates: elout.csv is the one-rank file byte for byte, and the restart file
+// carries which particle each gauge follows.
+TEST(DistributedCli, GaugesFollowTheirConvertedElementsParticlesOnTwoRanks) {
+  std::string text =
+      test::readText(test::sourceDir() + "/inputs/verification/charge_conversion.toml");
+  text += R"(
+[[gauge]]
+name = "charge_centre"
+part = "charge"
+point = ["0.5 mm", "0.5 mm", "-3 mm"]
+
+[[gauge]]
+name = "charge_corner"
+part = "charge"
+point = ["-5 mm", "4 mm", "-1 mm"]
+
+[[gauge]]
+name = "plate"
+part = "plate"
+point = ["2 mm", "1 mm", "2 mm"]
+)";
+  const fs::path deck = test::scratchPath("ejecta_mpi_cli_gauges.toml");
+  std::ofstream(deck) << text;
+  const std::string args = " --quiet --threads 1";
+  const fs::path one = test::scratchPath("ejecta_mpi_cli_gauges_1"),
+                 two = test::scratchPath("ejecta_mpi_cli_gauges_2");
+  ASSERT_TRUE(runOneAndTwoRanks(deck.string(), args, one, two));
+  EXPECT_EQ(summary(two)["state_hash"], summary(one)["state_hash"]);
+  const std::string a = test::readText(one / "elout.csv"), b = test::readText(two / "elout.csv");
+  EXPECT_EQ(b, a);
+  // By the end the charge's gauges follow particles (status "particle", a particle id); the
+  // plate's stays on its element.
+  std::istringstream rows(a);
+  std::map<std::string, std::string> last;
+  for (std::string row; std::getline(rows, row);)
+    if (const auto c = row.find(','); c != std::string::npos)
+      last[row.substr(c + 1, row.find(',', c + 1) - c - 1)] = row;
+  for (const char* g : {"charge_centre", "charge_corner"}) {
+    EXPECT_NE(last[g].find(",particle,"), std::string::npos) << last[g];
+    EXPECT_EQ(last[g].substr(last[g].rfind(',') + 1).find('-'), std::string::npos) << last[g];
+  }
+  EXPECT_NE(last["plate"].find(",active,"), std::string::npos) << last["plate"];
+  // The 2-rank restart file, continued on one rank, follows the same particles.
+  const std::string more = args + " --set 'run.end_time=\"14 us\"' --restart-changed-deck";
+  const fs::path on1 = test::scratchPath("ejecta_mpi_cli_gauges_1b"),
+                 chain = test::scratchPath("ejecta_mpi_cli_gauges_1c");
+  fs::remove_all(on1), fs::remove_all(chain);
+  for (const auto& [from, to] : {std::pair{two, on1}, std::pair{one, chain}})
+    ASSERT_EQ(shell(std::string(EJECTA_BINARY) + " run " + deck.string() + " --out " + to.string() +
+                    more + " --restart " + (from / "restart_0000.h5").string() + " > /dev/null"),
+              0);
+  EXPECT_EQ(test::readText(on1 / "elout.csv"), test::readText(chain / "elout.csv"));
+}
+
 // A restart written on 2 ranks continues on 3, and ends where the one-rank chain (the same
 // restart on one rank) ends.
 TEST(DistributedCli, ARestartWrittenOnTwoRanksContinuesOnThree) {
