@@ -13,8 +13,26 @@
 namespace ejecta::contact {
 
 void TiedContact::setup(const scene::Scene& s) {
+  bool prebuilt = !s.ties.empty();
+  for (const scene::TiedDef& def : s.ties) prebuilt = prebuilt && def.prebuilt;
+  const std::vector<std::vector<scene::TieRecord>> records =
+      prebuilt ? std::vector<std::vector<scene::TieRecord>>{} : project(s);
+  for (std::size_t i = 0; i < s.ties.size(); ++i)
+    for (const scene::TieRecord& r : prebuilt ? s.ties[i].records : records[i]) {
+      Tie t;
+      t.slave = r.slave;
+      for (int k = 0; k < 4; ++k) t.master[k] = r.master[k], t.N[k] = r.N[k];
+      for (int a = 0; a < 3; ++a) t.offset[a] = r.offset[a];
+      t.scale = s.ties[i].stiffness_scale;
+      ties_.push_back(t);
+    }
+}
+
+std::vector<std::vector<scene::TieRecord>> TiedContact::project(const scene::Scene& s) {
   const scene::Mesh& mesh = s.mesh;
+  std::vector<std::vector<scene::TieRecord>> out;
   for (const scene::TiedDef& def : s.ties) {
+    std::vector<scene::TieRecord>& ties = out.emplace_back();
     const std::vector<Index> seg =
         scene::facesOffSymmetryPlanes(s.symmetry, outerFaces(mesh, def.surface), mesh.x.data());
     const Index nseg = static_cast<Index>(seg.size() / 4);
@@ -48,13 +66,12 @@ void TiedContact::setup(const scene::Scene& s) {
         ++untied;
         continue;
       }
-      Tie t;
+      scene::TieRecord t;
       t.slave = node;
       for (int k = 0; k < 4; ++k) t.master[k] = seg[4 * best_seg + k];
       quadShape(best.xi, best.eta, t.N);
       for (int a = 0; a < 3; ++a) t.offset[a] = mesh.x[3 * node + a] - best.c[a];
-      t.scale = def.stiffness_scale;
-      ties_.push_back(t);
+      ties.push_back(t);
     }
     if (untied > 0)
       throw io::DeckError(
@@ -63,6 +80,7 @@ void TiedContact::setup(const scene::Scene& s) {
           s.node_sets[def.node_set].name + "' lie on no face of part '" +
           s.parts[def.surface].name + "' within the tolerance " + std::to_string(tol) + " m");
   }
+  return out;
 }
 
 std::string LimitingSlave::describe() const {

@@ -27,6 +27,9 @@ class TiedContact {
   /// Projects every tied node onto its surface; throws io::DeckError for a node on no face
   /// within the tolerance, or one of the surface itself.
   void setup(const scene::Scene& s);
+  /// Each [[tied]]'s ties on the scene's mesh, in the order setup makes them (the projection;
+  /// throws as setup does).
+  static std::vector<std::vector<scene::TieRecord>> project(const scene::Scene& s);
   Index size() const { return static_cast<Index>(ties_.size()); }
   /// Adds the tie forces into node_force (3 per node); lowers dt_limit to the ties' stable step
   /// (naming the limiting node in `limiting`). The stiffness is set on the first pass from

@@ -42,7 +42,6 @@ std::string distributedUnsupported(const scene::Scene& s) {
   const std::pair<bool, const char*> reasons[] = {
       {scene::hasBondedZones(s), "bonded particles (transition zones)"},
       {convertingSurface(), "contact on a surface whose elements convert to SPH"},
-      {!s.ties.empty(), "tied contact ([[tied]])"},
       {!s.cor_probes.empty(), "restitution probes ([[cor_probe]])"},
       {erodingSurface(),
        "contact on a surface whose elements erode ([[part]] erosion, "
@@ -104,15 +103,37 @@ DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& com
         global.deck_path + ":1:1: error: " + why + " cannot run on " + std::to_string(comm.size()) +
         " ranks yet (docs/scaling.md lists what runs on ranks); run it on one rank");
   decomposition_ = decompose(global.mesh, comm.size());
-  // Every rank holds every contact master node (D-69): its slaves may touch any face.
+  // Every rank holds every contact master node (D-69): its slaves may touch any face; and
+  // every tied node and the nodes it is tied to, every rank computing every tie (their forces
+  // on an owned node add up in the one-rank order).
   const std::vector<std::vector<Index>> faces = contactFaces(global);
+  ties_ = contact::TiedContact::project(global);
   std::vector<GlobalId> masters;
   for (const std::vector<Index>& f : faces) masters.insert(masters.end(), f.begin(), f.end());
+  for (const std::vector<scene::TieRecord>& ties : ties_)
+    for (const scene::TieRecord& t : ties) {
+      masters.push_back(t.slave);
+      masters.insert(masters.end(), t.master, t.master + 4);
+    }
   std::sort(masters.begin(), masters.end());
   masters.erase(std::unique(masters.begin(), masters.end()), masters.end());
   piece_ =
       parallel::piece(global.mesh, decomposition_, comm.rank(), needsSecondLayer(global), masters);
   local_ = parallel::localScene(global, piece_, faces);
+  {  // the ties in the rank's numbering
+    std::vector<Index> local(static_cast<std::size_t>(global.mesh.nodeCount()), -1);
+    for (std::size_t k = 0; k < piece_.nodes.size(); ++k)
+      local[piece_.nodes[k]] = static_cast<Index>(k);
+    for (std::size_t i = 0; i < local_.ties.size(); ++i) {
+      scene::TiedDef& def = local_.ties[i];
+      def.prebuilt = true;
+      def.records = ties_[i];
+      for (scene::TieRecord& t : def.records) {
+        t.slave = local[t.slave];
+        for (Index& m : t.master) m = local[m];
+      }
+    }
+  }
   halo_ = std::make_shared<NodeHalo>(comm, decomposition_, piece_);
   if (global.particles.size() > 0 || converts(global)) halo_->addParticles();
   solver_ = driver::makeSolver(local_, backend, threads, halo_);

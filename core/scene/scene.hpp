@@ -335,12 +335,24 @@ struct ContactDef {
 
 /// Tied contact ([[tied]]): each node of a node set is held, by a stiff penalty spring, to the
 /// point of the surface part's outer faces it lies on at t = 0 (null-shell load distributors).
+/// One tie: a node held to the point sum N_k x_k of four surface nodes plus an offset.
+struct TieRecord {
+  Index slave = 0;
+  Index master[4] = {0, 0, 0, 0};
+  Real N[4] = {0, 0, 0, 0};
+  Real offset[3] = {0, 0, 0};
+};
+
 struct TiedDef {
   std::string name;
   Index node_set = 0;
   Index surface = 0;
   Real tolerance = 0;  ///< largest distance from the surface a node may be tied at (m)
   Real stiffness_scale = 0.1;
+  /// Set by the distributed layer for a rank's scene (whose mesh is only its piece): the ties
+  /// as projected on the whole model, in this scene's node numbering.
+  bool prebuilt = false;
+  std::vector<TieRecord> records;
 };
 
 /// A constant point load ([[load]]) on every node of a node set (N per node).

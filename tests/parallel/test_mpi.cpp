@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <sstream>
 
 #include "core/fields/initial_state.hpp"
 #include "core/io/deck.hpp"
@@ -495,6 +496,35 @@ TEST(Distributed, ConversionRestartsCrossRankCountsBitForBit) {
 TEST(Distributed, RigidTargetRestartsCrossRankCountsBitForBit) {
   expectRestartsCrossRankCounts(deckScene("verification/contact_plate.toml", "\"30 us\""), 110,
                                 "rigid_target");
+}
+
+// Tied contact on ranks (D-69): a soft block's four feet tied to interior points of a plate's
+// faces, a point load on one of them (test_contact's distributor, on a finer plate). Every rank
+// computes every tie, all their nodes being on every rank, so an owned node's tie forces add
+// up in the one-rank order.
+TEST(Distributed, TiedContactHashIsTheOneRankRuns) {
+  std::ostringstream d;
+  d << "[run]\nend_time = 5e-6\n"
+    << "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
+    << "youngs_modulus = 2e11\npoisson_ratio = 0.3\n"
+    << "[[material]]\nname = \"soft\"\nmodel = \"elastic\"\ndensity = 100\n"
+    << "youngs_modulus = 1e6\npoisson_ratio = 0.3\n"
+    << "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\n"
+    << "[[part]]\nname = \"distributor\"\nmaterial = \"soft\"\n"
+    << "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [-0.01, -0.01, -0.002]\n"
+    << "max = [0.01, 0.01, 0]\ncells = [16, 16, 2]\n"
+    << "[[mesh]]\ngenerator = \"box\"\npart = \"distributor\"\nmin = [-0.001375, -0.001375, 0]\n"
+    << "max = [0.002625, 0.002625, 0.0005]\ncells = [2, 2, 1]\n"
+    << "[[node_set]]\nname = \"feet\"\npart = \"distributor\"\nplane = { axis = \"z\", at = 0 }\n"
+    << "[[node_set]]\nname = \"loaded\"\npart = \"distributor\"\n"
+    << "box = { min = [-0.0014, -0.0014, -0.0001], max = [-0.0013, -0.0013, 0.0001] }\n"
+    << "[[tied]]\nname = \"distributor_on_plate\"\nnode_set = \"feet\"\nsurface = \"plate\"\n"
+    << "[[load]]\nnode_set = \"loaded\"\nforce = [0, 0, -100]\n";
+  io::Deck deck = io::Deck::fromString(d.str(), "tied.toml");
+  const scene::Scene s = scene::buildScene(deck);
+  EXPECT_EQ(parallel::distributedUnsupported(s), "");
+  const Outcome one = oneRank(s), many = distributed(s);
+  EXPECT_EQ(many.hash, one.hash) << Comm::world().size() << " ranks";
 }
 
 // What the layer does not distribute yet is refused before anything runs, on every rank.
