@@ -1,9 +1,10 @@
 /// \file
-/// One rank's part of a distributed hexahedron run: the decomposition, this rank's piece as a
-/// scene of its own, the node halo, and a Solver on that scene. The state hash, energies and
-/// part sums are collective and equal on every rank; the hash is the one-rank run's, bit for
-/// bit, for any rank count (docs/scaling.md). What the layer does not yet distribute (SPH,
-/// contact, conversion, field output, restarts) is refused by distributedUnsupported().
+/// One rank's part of a distributed run: the decomposition, this rank's piece as a scene of its
+/// own (with the model's contact faces and ties), the node and particle halos, and a Solver on
+/// that scene. The state hash, energies and part sums are collective and equal on every rank;
+/// the hash is the one-rank run's, bit for bit, for any rank count (docs/scaling.md). What the
+/// layer does not yet distribute (bonded particles, restitution probes, contact surfaces that
+/// erode or convert) is refused by distributedUnsupported().
 #pragma once
 
 #include <memory>
