@@ -52,7 +52,7 @@ void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
   for (const scene::ContactDef& def : s.contacts) addContact(s, def, nodes, particles);
   ties_.setup(s);
   if (ties_.size() > 0) needNodeForces(node_force_, nodes.size());
-  probes_.setup(s, particles);
+  probes_.setup(s, particles, links);
   // Migrating particle slaves take their held springs along.
   if (particle_links && particle_slaves_) particle_links->carryPassengers(this);
 }

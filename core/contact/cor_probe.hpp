@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/contact/contact_links.hpp"
 #include "core/fields/particle_state.hpp"
 #include "core/scene/scene.hpp"
 
@@ -24,8 +25,12 @@ struct CorProbeState {
 
 class CorProbes {
  public:
-  /// Tags each probe's particles (by global id, so re-sorting and births keep them).
-  void setup(const scene::Scene& s, const ParticleState& particles);
+  /// Tags each probe's particles (by global id, so re-sorting and births keep them). On ranks
+  /// (links) each rank tags its owned ones and every rank learns every tag; each sample sums
+  /// the owned tagged particles' velocities over the ranks (rank order: the one-rank means to
+  /// round-off).
+  void setup(const scene::Scene& s, const ParticleState& particles,
+             const ContactLinks* links = nullptr);
   bool empty() const { return probes_.empty(); }
   /// Particles were permuted or born: find the tagged ones again at the next sample.
   void invalidate() { index_stale_ = true; }
@@ -45,6 +50,7 @@ class CorProbes {
  private:
   std::vector<CorProbeState> probes_;
   bool index_stale_ = true;
+  const ContactLinks* links_ = nullptr;
 };
 
 }  // namespace ejecta::contact

@@ -66,8 +66,7 @@ io::RunFacts runFacts(const Solver& s, Backend backend) {
   if (s.phases().uses(scene::kSystemSph)) f.neighbors = s.neighbors().stats();
   f.phases = phaseLines(s.phases());
   f.contacts = s.contact().reports();
-  for (const auto& p : s.contact().probes())
-    f.probes.push_back({p.name, p.inbound, p.rebound, p.cor(), p.ids.size()});
+  f.probes = io::corReports(s.contact().probes());
   f.eroded = s.erodedCount();
   return f;
 }
@@ -354,9 +353,7 @@ class RunLoop {
     const io::RunFacts f = facts();
     // What a contact delivered, and for a symmetric model what the full model's would be.
     for (const std::string& l : io::contactLines(s_, f.contacts)) log_.line(l);
-    for (const auto& p : f.probes)
-      log_.line("COR probe '" + p.name + "': inbound " + fmt("%.4g", p.inbound) + " m/s, rebound " +
-                fmt("%.4g", p.rebound) + " m/s, COR " + fmt("%.4f", p.cor));
+    for (const std::string& l : io::probeLines(f.probes)) log_.line(l);
     io::writeSummary(opts_.out_dir / "summary.json", s_, solver_->state(), f, o);
     log_.line("results in " + fs::absolute(opts_.out_dir).string() +
               " (summary.json, glstat.csv, matsum.csv" +

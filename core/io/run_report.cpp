@@ -279,4 +279,19 @@ std::vector<std::string> contactLines(const scene::Scene& s,
   return lines;
 }
 
+std::vector<CorReport> corReports(const std::vector<contact::CorProbeState>& probes) {
+  std::vector<CorReport> out;
+  for (const contact::CorProbeState& p : probes)
+    out.push_back({p.name, p.inbound, p.rebound, p.cor(), p.ids.size()});
+  return out;
+}
+
+std::vector<std::string> probeLines(const std::vector<CorReport>& probes) {
+  std::vector<std::string> lines;
+  for (const CorReport& p : probes)
+    lines.push_back("COR probe '" + p.name + "': inbound " + fmt("%.4g", p.inbound) +
+                    " m/s, rebound " + fmt("%.4g", p.rebound) + " m/s, COR " + fmt("%.4f", p.cor));
+  return lines;
+}
+
 }  // namespace ejecta::io

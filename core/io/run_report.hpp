@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/contact/cor_probe.hpp"
 #include "core/diagnostics/contact_report.hpp"
 #include "core/diagnostics/energies.hpp"
 #include "core/diagnostics/health_warning.hpp"
@@ -82,6 +83,10 @@ std::vector<std::string> bannerLines(const scene::Scene& s, const State& st, con
 /// model's) and energy.
 std::vector<std::string> contactLines(const scene::Scene& s,
                                       const std::vector<diagnostics::ContactReport>& contacts);
+
+/// The probes' records for summary.json, and their closing lines.
+std::vector<CorReport> corReports(const std::vector<contact::CorProbeState>& probes);
+std::vector<std::string> probeLines(const std::vector<CorReport>& probes);
 
 /// summary.json, written atomically (temporary name, then renamed).
 void writeSummary(const std::filesystem::path& path, const scene::Scene& s, const State& st,

@@ -285,6 +285,7 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   f.eroded = last.eroded;
   f.phases = phases;
   f.contacts = last.contacts;
+  f.probes = io::corReports(solver.local().contact().probes());  // the same on every rank
   io::RunFacts::Ranks r;
   r.ranks = comm.size();
   r.nodes = s.mesh.nodeCount();
@@ -346,6 +347,7 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
           per_rank ? static_cast<std::uintmax_t>(piece_bytes) : fields->lastBytes();
     }
     for (const std::string& l : io::contactLines(s, f.contacts)) line(l);
+    for (const std::string& l : io::probeLines(f.probes)) line(l);
     io::writeSummary(opts.out_dir / "summary.json", s, solver.local().state(), f, o);
     line("results in " + fs::absolute(opts.out_dir).string() +
          " (summary.json, glstat.csv, matsum.csv" +

@@ -42,7 +42,6 @@ std::string distributedUnsupported(const scene::Scene& s) {
   const std::pair<bool, const char*> reasons[] = {
       {scene::hasBondedZones(s), "bonded particles (transition zones)"},
       {convertingSurface(), "contact on a surface whose elements convert to SPH"},
-      {!s.cor_probes.empty(), "restitution probes ([[cor_probe]])"},
       {erodingSurface(),
        "contact on a surface whose elements erode ([[part]] erosion, "
        "erode_on_failure)"},

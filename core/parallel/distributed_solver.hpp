@@ -3,8 +3,8 @@
 /// own (with the model's contact faces and ties), the node and particle halos, and a Solver on
 /// that scene. The state hash, energies and part sums are collective and equal on every rank;
 /// the hash is the one-rank run's, bit for bit, for any rank count (docs/scaling.md). What the
-/// layer does not yet distribute (bonded particles, restitution probes, contact surfaces that
-/// erode or convert) is refused by distributedUnsupported().
+/// layer does not yet distribute (bonded particles, contact surfaces that erode or convert) is
+/// refused by distributedUnsupported().
 #pragma once
 
 #include <memory>

@@ -527,6 +527,26 @@ TEST(Distributed, TiedContactHashIsTheOneRankRuns) {
   EXPECT_EQ(many.hash, one.hash) << Comm::world().size() << " ranks";
 }
 
+// A restitution probe on ranks (D-69): a grain bouncing off a fixed rigid block; the probe's
+// tagged particles are every rank's, its mean velocity summed over the ranks each cycle.
+TEST(Distributed, RestitutionProbeOnRanksIsTheOneRankRuns) {
+  const scene::Scene s = deckScene("verification/bounce_cor.toml", "\"40 us\"");
+  const Outcome one = oneRank(s);
+  Real cor_one = 0.0;  // rank 0's, summed to every rank
+  if (Comm::world().root()) {
+    auto solver = driver::makeSolver(s, driver::Backend::OpenMP, 1);
+    test::runToEnd(*solver);
+    cor_one = solver->contact().probes().at(0).cor();
+  }
+  Comm::world().sum(&cor_one, 1);
+  parallel::DistributedSolver solver(s, Comm::world(), driver::Backend::OpenMP, 1);
+  while (!solver.done()) solver.step();
+  EXPECT_EQ(solver.stateHash(), one.hash);
+  const Real cor = solver.local().contact().probes().at(0).cor();
+  EXPECT_GT(cor, 0.3);               // the grain bounced
+  EXPECT_NEAR(cor, cor_one, 1e-12);  // the ranks' sums in another order: round-off
+}
+
 // What the layer does not distribute yet is refused before anything runs, on every rank.
 TEST(Distributed, RefusesScenesItCannotRunYet) {
   io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
@@ -534,12 +554,9 @@ TEST(Distributed, RefusesScenesItCannotRunYet) {
   EXPECT_NE(parallel::distributedUnsupported(s), "");
   EXPECT_THROW(parallel::DistributedSolver(s, Comm::world(), driver::Backend::OpenMP, 1),
                io::DeckError);
-  // Contact runs on ranks (D-69), rigid targets too, but not restitution probes.
+  // Contact runs on ranks (D-69), rigid targets and restitution probes too.
   EXPECT_EQ(parallel::distributedUnsupported(deckScene("verification/contact_plate.toml", "1e-6")),
             "");
-  EXPECT_NE(parallel::distributedUnsupported(deckScene("verification/bounce_cor.toml", "1e-6"))
-                .find("[[cor_probe]]"),
-            std::string::npos);
   EXPECT_EQ(parallel::distributedUnsupported(deckScene("tests/data/contact_on_ranks.toml", "1e-6")),
             "");
   // SPH runs on ranks (D-64), but not yet with these: each refused with its key.
