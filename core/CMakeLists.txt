@@ -45,6 +45,7 @@ add_library(ejecta_core
   parallel/halo.cpp
   parallel/particle_halo.cpp
   parallel/distributed_solver.cpp
+  parallel/distributed_histories.cpp
   parallel/distributed_run.cpp
   parallel/rank_archive.cpp
   app/cli.cpp

@@ -107,7 +107,7 @@ class DistributedSolver {
   std::vector<std::vector<scene::TieRecord>> ties_;  ///< each [[tied]]'s, on the model
   std::vector<Index> gauge_element_;          ///< per gauge: its owned element's local index, or -1
   std::vector<std::int64_t> gauge_particle_;  ///< per gauge: the particle it follows, or -1
-  bool gauges_may_follow_ = false;            ///< some gauge's element can convert
+  std::vector<char> gauge_converts_;          ///< per gauge: its element can convert
 };
 
 }  // namespace ejecta::parallel

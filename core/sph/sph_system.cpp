@@ -254,8 +254,7 @@ bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
     permuted = true;  // other ranks' particles arrived, ours left: contact's slaves change
   } else if (every > 0 && (neighbors_.stats().builds % every) == 0) {
     // Particles in cell order within each part (groups keep their ranges).
-    last_order_ = neighbors_.cellOrder(P.position(), P.smoothingLength(), P.part());
-    P.permute(last_order_);
+    P.permute(neighbors_.cellOrder(P.position(), P.smoothingLength(), P.part()));
     permuted = true;
     indexBonded(st);
   }

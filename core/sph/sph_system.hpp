@@ -29,10 +29,9 @@ class SphSystem {
   /// ghosts kept current from their owners (core/sph/particle_links.hpp).
   void setup(const scene::Scene& s, State& st, ParticleLinks* links = nullptr);
   /// Rebuilds the lists when particles moved past the skin, re-sorting the particles by cell
-  /// every `reorder_interval` builds; true when the particles were permuted (new particle i
-  /// is old particle lastOrder()[i]) or, on ranks, redistributed (no such order).
+  /// every `reorder_interval` builds; true when the particles were permuted or, on ranks,
+  /// redistributed (contact's slaves follow by global id).
   bool maintainNeighbors(State& st, Real dt);
-  const std::vector<Index>& lastOrder() const { return last_order_; }
   /// Velocity gradient, material, forces (into the particles' acceleration) at the state's
   /// time for the step dt just taken. Returns the smallest CFL step (kind None without one).
   /// Throws NumericalFailure for a particle with a non-finite state.
@@ -106,7 +105,6 @@ class SphSystem {
   bool reconstruct_ = false;  ///< some part reconstructs its viscosity's velocities
   int uniform_kernel_ = -1;   ///< the particle parts' common kernel, -1 when they differ
   std::vector<Index> part_memory_;
-  std::vector<Index> last_order_;                        ///< the last re-sort's permutation
   Array<Real> bond_bounds_{"ejecta::sph::bond_bounds"};  ///< kBondStride per part
   Index bonded_count_ = 0, free_count_ = 0, dead_count_ = 0;
   bool has_bonding_ = false;  ///< the scene starts with bonded particles

@@ -18,6 +18,7 @@
 #include "core/io/deck.hpp"
 #include "core/parallel/distributed_solver.hpp"
 #include "core/parallel/particle_halo.hpp"
+#include "tests/support/decks.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace ejecta {
@@ -503,24 +504,7 @@ TEST(Distributed, RigidTargetRestartsCrossRankCountsBitForBit) {
 // computes every tie, all their nodes being on every rank, so an owned node's tie forces add
 // up in the one-rank order.
 TEST(Distributed, TiedContactHashIsTheOneRankRuns) {
-  std::ostringstream d;
-  d << "[run]\nend_time = 5e-6\n"
-    << "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
-    << "youngs_modulus = 2e11\npoisson_ratio = 0.3\n"
-    << "[[material]]\nname = \"soft\"\nmodel = \"elastic\"\ndensity = 100\n"
-    << "youngs_modulus = 1e6\npoisson_ratio = 0.3\n"
-    << "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\n"
-    << "[[part]]\nname = \"distributor\"\nmaterial = \"soft\"\n"
-    << "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [-0.01, -0.01, -0.002]\n"
-    << "max = [0.01, 0.01, 0]\ncells = [16, 16, 2]\n"
-    << "[[mesh]]\ngenerator = \"box\"\npart = \"distributor\"\nmin = [-0.001375, -0.001375, 0]\n"
-    << "max = [0.002625, 0.002625, 0.0005]\ncells = [2, 2, 1]\n"
-    << "[[node_set]]\nname = \"feet\"\npart = \"distributor\"\nplane = { axis = \"z\", at = 0 }\n"
-    << "[[node_set]]\nname = \"loaded\"\npart = \"distributor\"\n"
-    << "box = { min = [-0.0014, -0.0014, -0.0001], max = [-0.0013, -0.0013, 0.0001] }\n"
-    << "[[tied]]\nname = \"distributor_on_plate\"\nnode_set = \"feet\"\nsurface = \"plate\"\n"
-    << "[[load]]\nnode_set = \"loaded\"\nforce = [0, 0, -100]\n";
-  io::Deck deck = io::Deck::fromString(d.str(), "tied.toml");
+  io::Deck deck = io::Deck::fromString(test::tiedDistributorDeck(16, 2, 2), "tied.toml");
   const scene::Scene s = scene::buildScene(deck);
   EXPECT_EQ(parallel::distributedUnsupported(s), "");
   const Outcome one = oneRank(s), many = distributed(s);

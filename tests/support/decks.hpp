@@ -60,4 +60,29 @@ inline std::string oneParticleDeck(const std::string& end_time, const std::strin
   return d.str();
 }
 
+/// A soft 4 x 4 x 0.5 mm "distributor" block whose lower nodes sit at interior points of the
+/// faces of a 20 x 20 x 2 mm steel plate, tied there ([[tied]] "distributor_on_plate", node set
+/// "feet"), with a 100 N point load on the corner foot (node set "loaded"). Cells: the plate's
+/// n x n x layers, the block's m x m x 1.
+inline std::string tiedDistributorDeck(int n, int layers, int m) {
+  std::ostringstream d;
+  d << "[run]\nend_time = 5e-6\n"
+    << "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
+    << "youngs_modulus = 2e11\npoisson_ratio = 0.3\n"
+    << "[[material]]\nname = \"soft\"\nmodel = \"elastic\"\ndensity = 100\n"
+    << "youngs_modulus = 1e6\npoisson_ratio = 0.3\n"
+    << "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\n"
+    << "[[part]]\nname = \"distributor\"\nmaterial = \"soft\"\n"
+    << "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [-0.01, -0.01, -0.002]\n"
+    << "max = [0.01, 0.01, 0]\ncells = [" << n << ", " << n << ", " << layers << "]\n"
+    << "[[mesh]]\ngenerator = \"box\"\npart = \"distributor\"\nmin = [-0.001375, -0.001375, 0]\n"
+    << "max = [0.002625, 0.002625, 0.0005]\ncells = [" << m << ", " << m << ", 1]\n"
+    << "[[node_set]]\nname = \"feet\"\npart = \"distributor\"\nplane = { axis = \"z\", at = 0 }\n"
+    << "[[node_set]]\nname = \"loaded\"\npart = \"distributor\"\n"
+    << "box = { min = [-0.0014, -0.0014, -0.0001], max = [-0.0013, -0.0013, 0.0001] }\n"
+    << "[[tied]]\nname = \"distributor_on_plate\"\nnode_set = \"feet\"\nsurface = \"plate\"\n"
+    << "[[load]]\nnode_set = \"loaded\"\nforce = [0, 0, -100]\n";
+  return d.str();
+}
+
 }  // namespace ejecta::test

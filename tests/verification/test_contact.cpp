@@ -16,6 +16,7 @@
 #include "core/contact/contact_system.hpp"
 #include "core/fields/initial_state.hpp"
 #include "kernels/fem/hex8_element_update.hpp"
+#include "tests/support/decks.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace ejecta {
@@ -257,24 +258,7 @@ TEST(Contact, TiedDistributorSpreadsAPointLoadAndConservesForceAndMoment) {
   // A soft 4 x 4 x 0.5 mm "distributor" block whose lower nodes sit at interior points of the
   // faces of a 20 x 20 x 2 mm steel plate (cells 2.5 mm, the block offset by 0.625 mm), tied
   // there; a 100 N point load on one tied node.
-  std::ostringstream d;
-  d << "[run]\nend_time = 5e-6\n"
-    << "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
-    << "youngs_modulus = 2e11\npoisson_ratio = 0.3\n"
-    << "[[material]]\nname = \"soft\"\nmodel = \"elastic\"\ndensity = 100\n"
-    << "youngs_modulus = 1e6\npoisson_ratio = 0.3\n"
-    << "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\n"
-    << "[[part]]\nname = \"distributor\"\nmaterial = \"soft\"\n"
-    << "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [-0.01, -0.01, -0.002]\n"
-    << "max = [0.01, 0.01, 0]\ncells = [8, 8, 1]\n"
-    << "[[mesh]]\ngenerator = \"box\"\npart = \"distributor\"\nmin = [-0.001375, -0.001375, 0]\n"
-    << "max = [0.002625, 0.002625, 0.0005]\ncells = [1, 1, 1]\n"
-    << "[[node_set]]\nname = \"feet\"\npart = \"distributor\"\nplane = { axis = \"z\", at = 0 }\n"
-    << "[[node_set]]\nname = \"loaded\"\npart = \"distributor\"\n"
-    << "box = { min = [-0.0014, -0.0014, -0.0001], max = [-0.0013, -0.0013, 0.0001] }\n"
-    << "[[tied]]\nname = \"distributor_on_plate\"\nnode_set = \"feet\"\nsurface = \"plate\"\n"
-    << "[[load]]\nnode_set = \"loaded\"\nforce = [0, 0, -100]\n";
-  const scene::Scene s = test::sceneFromString(d.str());
+  const scene::Scene s = test::sceneFromString(test::tiedDistributorDeck(8, 1, 1));
   ASSERT_EQ(s.node_sets[1].nodes.size(), 1u);
   auto solver = test::makeTestSolver(s);
   EXPECT_EQ(solver->contact().tiedNodes(), 4);
