@@ -88,7 +88,8 @@ std::string firstDifference(const std::string& a, const std::string& b) {
 }
 
 constexpr const char* kRestartFormat =
-    "ejecta-restart-6";  // 5: corrected-gradient fields; 6: conversion handed energies
+    "ejecta-restart-7";  // 5: corrected-gradient fields; 6: conversion handed energies; 7: the
+                         // bonded particles' build data per node and element
 
 }  // namespace
 
@@ -170,7 +171,10 @@ class SolverImpl final : public Solver {
     if (plan_.uses(scene::kSystemHex)) hex_.setup(s, state_);
     conversion_.setup(s, state_);
     if (plan_.uses(scene::kSystemSph)) {
+      const Index deck = state_.particles.size();
       conversion_.addBonded(state_);
+      // On ranks each made its owned elements' bonded particles: every rank gets them all.
+      if (links_) links_->particleLinks()->shareBonded(state_.particles, deck);
       sph_.setup(s, state_, links_ ? links_->particleLinks() : nullptr);
     }
     if (plan_.uses(scene::kSystemContact))
@@ -392,8 +396,8 @@ class SolverImpl final : public Solver {
   /// convert() on a rank of a distributed run (collective: every rank takes part when any
   /// converts). Every rank retires its elements that fire, ghosts too (for their nodes'
   /// masses), in global id order (the one-rank order of the nodes' mass updates); the owners
-  /// make the particles, with the global ids the one-rank run gives them. Bonded particles are
-  /// not distributed yet (refused).
+  /// free their bonded particles and make the new particles, with the global ids the one-rank
+  /// run gives them (the births redistribute both).
   void convertOnRanks(std::vector<Index> elems) {
     const auto gid = hostRead(state_.hexes.globalId());
     std::sort(elems.begin(), elems.end(), [&](Index a, Index b) { return gid[a] < gid[b]; });
@@ -413,6 +417,7 @@ class SolverImpl final : public Solver {
     }
     const std::vector<GlobalId> first = links->birthIds(parents, counts, parts);
     const Index born = std::accumulate(counts.begin(), counts.end(), Index(0));
+    conversion_.release(state_, mine);  // (owned bonded particles; they migrate with the births)
     birthParticles(born, [&](ParticleState& P, Range r) {
       conversion_.fill(state_, mine, P, r);  // parent by parent, as the ids
       auto id = hostEdit(P.globalId());
@@ -427,8 +432,8 @@ class SolverImpl final : public Solver {
   }
 
   /// A gauge whose element converts in this pass follows the particle its material became at
-  /// the tracer: of the particles born or released in this pass, the one nearest the tracer's
-  /// point of the element (its own particles lie inside it).
+  /// the tracer: of the element's particles (born or released in this pass: their parent is
+  /// the element), the one nearest the tracer's point of the element.
   void followGauges(const std::vector<Index>& elems) {
     if (scene_.gauges.empty()) return;
     const std::set<Index> converting(elems.begin(), elems.end());
@@ -436,6 +441,7 @@ class SolverImpl final : public Solver {
     const auto status = hostRead(P.status());
     const auto xp = hostRead(P.position());
     const auto id = hostRead(P.globalId());
+    const auto parent = hostRead(P.parent());
     const std::vector<io::GaugeSample> tracers = io::gaugeSamples(scene_, state_, {});
     for (std::size_t k = 0; k < scene_.gauges.size(); ++k) {
       const scene::Gauge& g = scene_.gauges[k];
@@ -443,7 +449,7 @@ class SolverImpl final : public Solver {
       const Real* at = tracers[k].x;
       Real best = std::numeric_limits<Real>::infinity();
       for (Index i = 0; i < P.size(); ++i) {
-        if (status[i] != kParticleBorn) continue;
+        if (status[i] != kParticleBorn || parent[i] != g.element) continue;
         Real d2 = 0.0;
         for (int a = 0; a < 3; ++a) d2 += (xp[3 * i + a] - at[a]) * (xp[3 * i + a] - at[a]);
         // (ties: the lowest id, as a distributed run's min-loc decides)

@@ -44,11 +44,13 @@ struct ParentRows {
         sigma(hostRead(st.hexes.stress())),
         eps_p(hostRead(st.hexes.plasticStrain())),
         history(hostRead(st.hexes.history())),
-        history_stride(st.hexes.historyStride()) {}
+        history_stride(st.hexes.historyStride()),
+        gid(hostRead(st.hexes.globalId())) {}
   ReadMirror<Real> x, v;
   ReadMirror<Index> conn, part;
   ReadMirror<Real> mass, v0, vol, rho, e, sigma, eps_p, history;
   int history_stride;
+  ReadMirror<GlobalId> gid;
 };
 
 /// Host windows onto the particle fields a conversion event writes.
@@ -120,7 +122,8 @@ Real kineticEnergy(const ParticleRows& P, Index i) {
 /// Particle i as sub-cell (a, b, c) of q^3 of element e at the state's configuration: the
 /// position and velocity by the shape functions at the sub-cell centre, the element's mass
 /// share and material point; h0 = CSLH x the undeformed particle spacing (LS-DYNA's rule). A
-/// free particle just born (no parent). Returns its kinetic energy.
+/// free particle just born, its parent the element's global id (where it came from). Returns
+/// its kinetic energy.
 Real fromParent(const scene::Scene& sc, const ParentRows& H, Index e, int a, int b, int c,
                 ParticleRows& P, Index i) {
   const scene::Part& pt = sc.parts[H.part[e]];
@@ -146,17 +149,19 @@ Real fromParent(const scene::Scene& sc, const ParentRows& H, Index e, int a, int
   P.part[i] = H.part[e];
   P.status[i] = kParticleBorn;
   P.fixed[i] = 0;
-  P.parent[i] = -1;
+  P.parent[i] = static_cast<Index>(H.gid[e]);
   return kineticEnergy(P, i);
 }
 
 }  // namespace
 
 void Conversion::addBonded(State& st) const {
+  // (a rank of a distributed run makes its owned elements' only)
+  const Index n_owned = st.hexes.ownedCount();
   Index count = 0;
   {
     const auto part = hostRead(st.hexes.part());
-    for (Index e = 0; e < st.hexes.size(); ++e)
+    for (Index e = 0; e < n_owned; ++e)
       if (isBonded(role_[e])) {
         const int q = scene_->parts[part[e]].conversion.nq;
         count += q * q * q;
@@ -168,7 +173,7 @@ void Conversion::addBonded(State& st) const {
   {
     const ParentRows H(st);
     ParticleRows R(P);
-    for (Index e = 0; e < st.hexes.size(); ++e) {
+    for (Index e = 0; e < n_owned; ++e) {
       if (!isBonded(role_[e])) continue;
       const int q = scene_->parts[H.part[e]].conversion.nq;
       for (int c = 0; c < q; ++c)
@@ -176,7 +181,6 @@ void Conversion::addBonded(State& st) const {
           for (int a = 0; a < q; ++a, ++i) {
             fromParent(*scene_, H, e, a, b, c, R, i);
             R.status[i] = kParticleBonded;
-            R.parent[i] = e;
           }
     }
   }
@@ -302,9 +306,11 @@ Index Conversion::release(State& st, const std::vector<Index>& elems) {
   const ParentRows H(st);
   ParticleRows P(st.particles);
   Index n = 0;
-  for (Index i = 0; i < st.particles.size(); ++i) {
-    const Index e = P.parent[i];
-    if (P.status[i] != kParticleBonded || !converting[e]) continue;
+  // (a rank of a distributed run frees its owned ones; the ghosts' copies are chosen anew)
+  for (Index i = 0; i < st.particles.ownedCount(); ++i) {
+    if (P.status[i] != kParticleBonded) continue;
+    const Index e = st.hexes.localIndex(H.gid, P.parent[i]);
+    if (e < 0 || !converting[e]) continue;
     // On the parent at this state (a bonded particle of a parent far from free particles is
     // not ridden each cycle): as SphSystem::ride places it.
     const Real xi[3] = {P.xi[3 * i], P.xi[3 * i + 1], P.xi[3 * i + 2]};
@@ -316,8 +322,7 @@ Index Conversion::release(State& st, const std::vector<Index>& elems) {
       P.h0[i] *= std::cbrt(H.vol[e] / H.v0[e]);
     P.h[i] = P.h0[i];
     particle_ke_[H.part[e]] += kineticEnergy(P, i);
-    P.status[i] = kParticleBorn;
-    P.parent[i] = -1;
+    P.status[i] = kParticleBorn;  // (the parent stays: where it came from)
     P.a[3 * i] = P.a[3 * i + 1] = P.a[3 * i + 2] = 0.0;
     P.heating[i] = 0.0;
     ++n;

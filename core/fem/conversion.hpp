@@ -23,7 +23,9 @@ class Conversion {
  public:
   void setup(const scene::Scene& s, const State& st);
   /// At t = 0: the bonded particles of adaptable and transition elements (nq^3 each, at the
-  /// sub-cell centres, status bonded, parent the element), particles sorted by part again.
+  /// sub-cell centres, status bonded, parent the element's global id), particles sorted by
+  /// part again. A rank of a distributed run makes those of its owned elements (their ids:
+  /// sph::ParticleLinks::shareBonded).
   void addBonded(State& st) const;
   /// After a restart: the per-node count of unconverted elements from the element status.
   void restore(const State& st) { countElements(st); }
@@ -43,12 +45,12 @@ class Conversion {
   Index particleCount(const State& st, const std::vector<Index>& elems) const;
   std::vector<Index> particlesPerElement(const State& st, const std::vector<Index>& elems) const;
   /// Fills the new particles of elems (those without bonded particles), in element order, over
-  /// `born` of P (sub-cells x fastest). Adds the particles' kinetic energy per part for
-  /// retire().
+  /// `born` of P (sub-cells x fastest); their `parent` is the element's global id. Adds the
+  /// particles' kinetic energy per part for retire().
   void fill(const State& st, const std::vector<Index>& elems, ParticleState& P, Range born);
-  /// Frees the bonded particles of elems, placed on the parent at this state: status born
-  /// (then active), no parent, the parent's material history. Adds their kinetic energy per
-  /// part for retire(). Returns how many.
+  /// Frees the (owned) bonded particles of elems, placed on the parent at this state: status
+  /// born (then active), the parent's material history; `parent` keeps the element's id. Adds their
+  /// kinetic energy per part for retire(). Returns how many.
   Index release(State& st, const std::vector<Index>& elems);
   /// Retires the elements (after fill): status converted, mass zero, their nodes' shares
   /// removed (a node left with no unconverted element has mass exactly zero and stops);

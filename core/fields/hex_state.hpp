@@ -2,6 +2,7 @@
 /// Hexahedron state, structure of arrays, contiguous by material group (DESIGN.md §4).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -52,6 +53,14 @@ class HexState : public fields::FieldSet<HexState> {
   Range owned() const { return Range{0, n_owned_}; }
   int historyStride() const { return layout_.history_stride; }
   const HexLayout& layout() const { return layout_; }
+  /// The local index of element `gid` from the ids `ids` (hostRead(globalId()): owned ones
+  /// ascending, then ghosts ascending), or -1 when this state does not hold it.
+  Index localIndex(const ReadMirror<GlobalId>& ids, GlobalId gid) const {
+    const GlobalId *begin = ids.data(), *mid = begin + n_owned_, *end = begin + size();
+    const GlobalId* at = std::lower_bound(begin, mid, gid);
+    if (at == mid || *at != gid) at = std::lower_bound(mid, end, gid);
+    return at != end && *at == gid ? static_cast<Index>(at - begin) : -1;
+  }
 
   std::vector<HexGroup>& groups() { return groups_; }
   const std::vector<HexGroup>& groups() const { return groups_; }

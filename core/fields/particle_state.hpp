@@ -48,7 +48,8 @@ class ParticleState : public fields::FieldSet<ParticleState> {
 
  public:
   /// Sized for n_owned + n_ghost particles; new particles are zero, unbonded (parent -1), with
-  /// global ids continuing.
+  /// global ids continuing. `parent` is the global id of the element a particle rides on
+  /// (bonded) or came from (born by conversion); -1 for the deck's particles.
   void resize(Index n_owned, Index n_ghost, const ParticleLayout& layout) {
     layout_ = layout;
     grow(n_owned, n_ghost, false);

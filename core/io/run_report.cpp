@@ -181,9 +181,11 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
   j["counts"] = {{"nodes", nn},
                  {"elements", ne},
                  {"particles", np},
-                 {"bonded_particles", st.particles.countWithStatus(kParticleBonded)},
+                 {"bonded_particles", f.ranks ? f.ranks->bonded_particles
+                                              : st.particles.countWithStatus(kParticleBonded)},
                  {"eroded_elements", f.eroded},
-                 {"converted_elements", diagnostics::convertedCount(st.hexes)}};
+                 {"converted_elements",
+                  f.ranks ? f.ranks->converted_elements : diagnostics::convertedCount(st.hexes)}};
   const diagnostics::Energies& e = o.energies;
   j["energies_J"] = {{"kinetic", e.kinetic},     {"internal", e.internal},
                      {"hourglass", e.hourglass}, {"bulk_viscosity", e.viscous},

@@ -49,6 +49,8 @@ struct RunFacts {
     /// changed owner at list builds; the particle halo's time on the slowest rank; largest /
     /// mean owned particle count at the end.
     Index particles = 0, max_ghost_particles = 0;
+    /// The model's bonded particles and converted elements at the end (sums of the owned).
+    Index bonded_particles = 0, converted_elements = 0;
     std::int64_t migrated = 0, rebalances = 0;
     double particle_halo_s = 0, particle_imbalance = 1;
     std::array<Real, 3> lo{0, 0, 0}, hi{0, 0, 0};  ///< the model's final bounding box (m)

@@ -216,6 +216,14 @@ scene::Mesh localMesh(const scene::Mesh& mesh, const Piece& p) {
     m.part.push_back(mesh.part[e]);
     if (!mesh.zone.empty()) m.zone.push_back(mesh.zone[e]);
   }
+  // Which parts the model tags (a piece may hold only a tagged part's plain elements).
+  m.tagged_parts = mesh.tagged_parts;
+  if (m.tagged_parts.empty() && !mesh.zone.empty())
+    for (Index e = 0; e < mesh.elementCount(); ++e) {
+      const auto q = static_cast<std::size_t>(mesh.part[e]);
+      if (m.tagged_parts.size() <= q) m.tagged_parts.resize(q + 1, 0);
+      if (mesh.zone[e] != scene::kZonePlain) m.tagged_parts[q] = 1;
+    }
   m.node_id = p.nodes;
   m.element_id = p.elements;
   m.owned_nodes = p.owned_nodes;

@@ -10,7 +10,7 @@
 
 namespace ejecta::parallel {
 
-void DistributedSolver::followGauges(GlobalId born_from) {
+void DistributedSolver::followGauges() {
   // (every rank knows which gauges follow already: nothing to decide once all do)
   bool pending = false;
   for (std::size_t k = 0; k < gauge_particle_.size(); ++k)
@@ -35,12 +35,15 @@ void DistributedSolver::followGauges(GlobalId born_from) {
   const ParticleState& P = st.particles;
   const auto x = hostRead(P.position());
   const auto id = hostRead(P.globalId());
+  const auto parent = hostRead(P.parent());
+  const auto status = hostRead(P.status());
   for (std::size_t k = 0; k < n; ++k) {
     if (!(due[k] > 0.0)) continue;
     Real best = std::numeric_limits<Real>::infinity();
     std::int64_t best_id = std::numeric_limits<std::int64_t>::max();
     for (Index i = 0; i < P.ownedCount(); ++i) {
-      if (id[i] < born_from) continue;  // born in this pass: the ids after the model's count
+      // (the element's particles, wherever they went)
+      if (parent[i] != global_.gauges[k].element || status[i] == kParticleBonded) continue;
       Real d2 = 0.0;
       for (int a = 0; a < 3; ++a)
         d2 += (x[3 * i + a] - at[3 * k + a]) * (x[3 * i + a] - at[3 * k + a]);

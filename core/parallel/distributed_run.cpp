@@ -294,6 +294,16 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   r.reduce_s = comm.max(solver.halo().reduceSeconds());
   r.max_ghost_nodes = static_cast<Index>(max_ghosts);
   r.imbalance = mean_local > 0 ? double(max_local) / mean_local : 1.0;
+  {
+    const State& st = solver.local().state();
+    const auto status = hostRead(st.particles.status());
+    std::int64_t bonded = 0;
+    for (Index i = 0; i < st.particles.ownedCount(); ++i)
+      bonded += status[i] == kParticleBonded ? 1 : 0;
+    r.bonded_particles = static_cast<Index>(comm.sum(bonded));
+    r.converted_elements = static_cast<Index>(
+        comm.sum(static_cast<std::int64_t>(diagnostics::convertedCount(st.hexes))));
+  }
   if (ph) {
     const auto [most, ghosts_p, imb] = particleCounts();
     r.particles = ph->totalParticles();

@@ -40,7 +40,6 @@ std::string distributedUnsupported(const scene::Scene& s) {
     return false;
   };
   const std::pair<bool, const char*> reasons[] = {
-      {scene::hasBondedZones(s), "bonded particles (transition zones)"},
       {convertingSurface(), "contact on a surface whose elements convert to SPH"},
       {erodingSurface(),
        "contact on a surface whose elements erode ([[part]] erosion, "
@@ -134,13 +133,26 @@ DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& com
     }
   }
   halo_ = std::make_shared<NodeHalo>(comm, decomposition_, piece_);
-  if (global.particles.size() > 0 || converts(global)) halo_->addParticles();
+  if (global.particles.size() > 0 || converts(global)) {
+    halo_->addParticles(decomposition_.element_rank);
+    // The ghost elements with bonded particles: their owners send the particles' reactions
+    // on the ghosts' nodes and the SPH heating of the elements (D-72).
+    const std::vector<scene::ElementRole> roles = scene::elementRoles(global);
+    std::vector<GlobalId> bonded;
+    for (std::size_t k = static_cast<std::size_t>(piece_.owned_elements);
+         k < piece_.elements.size(); ++k) {
+      const scene::ElementRole r = roles[static_cast<std::size_t>(piece_.elements[k])];
+      if (r == scene::ElementRole::Adaptable || r == scene::ElementRole::Transition)
+        bonded.push_back(piece_.elements[k]);
+    }
+    halo_->particles()->wantElements(bonded);
+  }
   solver_ = driver::makeSolver(local_, backend, threads, halo_);
   // Each gauge's element among this rank's owned ones (elements never change owner).
   gauge_element_.assign(global.gauges.size(), -1);
   gauge_particle_.assign(global.gauges.size(), -1);
   {
-    const std::vector<scene::ElementRole> roles = scene::elementRoles(global);
+    const std::vector<scene::ElementRole> roles = scene::elementRoles(global);  // (again: rare)
     for (const scene::Gauge& g : global.gauges) {
       const scene::ElementRole r = roles[static_cast<std::size_t>(g.element)];
       gauge_converts_.push_back(r == scene::ElementRole::Uncoupled ||
@@ -150,7 +162,7 @@ DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& com
   for (Index e = 0; e < piece_.owned_elements; ++e)
     for (std::size_t k = 0; k < global.gauges.size(); ++k)
       if (global.gauges[k].element == piece_.elements[e]) gauge_element_[k] = e;
-  followGauges(static_cast<GlobalId>(global.particles.size()));  // method = "sph": at set-up
+  followGauges();  // method = "sph": at set-up
 }
 
 namespace {

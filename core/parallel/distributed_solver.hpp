@@ -3,8 +3,8 @@
 /// own (with the model's contact faces and ties), the node and particle halos, and a Solver on
 /// that scene. The state hash, energies and part sums are collective and equal on every rank;
 /// the hash is the one-rank run's, bit for bit, for any rank count (docs/scaling.md). What the
-/// layer does not yet distribute (bonded particles, contact surfaces that erode or convert) is
-/// refused by distributedUnsupported().
+/// layer does not yet distribute (contact surfaces that erode or convert) is refused by
+/// distributedUnsupported().
 #pragma once
 
 #include <memory>
@@ -42,9 +42,8 @@ class DistributedSolver {
 
   /// Collective.
   void step() {
-    const GlobalId particles = halo_->particles() ? halo_->particles()->totalParticles() : 0;
     solver_->step();
-    followGauges(particles);
+    followGauges();
   }
   bool done() const { return solver_->done(); }
   Real time() const { return solver_->time(); }
@@ -99,10 +98,10 @@ class DistributedSolver {
   scene::Scene local_;  ///< outlives solver_, which keeps a reference
   std::shared_ptr<NodeHalo> halo_;
   std::unique_ptr<driver::Solver> solver_;
-  /// Collective: a gauge whose element converted in the last pass follows the particle born
-  /// in it (global id >= born_from, every rank's) nearest its tracer, ties to the lowest id, as
-  /// a one-rank run's does.
-  void followGauges(GlobalId born_from);
+  /// Collective: a gauge whose element converted in the last pass follows the particle its
+  /// element became (born or released: parent the element) nearest its tracer, ties to the
+  /// lowest id, as a one-rank run's does.
+  void followGauges();
 
   std::vector<std::vector<scene::TieRecord>> ties_;  ///< each [[tied]]'s, on the model
   std::vector<Index> gauge_element_;          ///< per gauge: its owned element's local index, or -1

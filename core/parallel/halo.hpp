@@ -42,9 +42,12 @@ class NodeHalo final : public driver::RankLinks, public contact::ContactLinks, p
   }
   int nodeOwner(Index node) const override { return node_owner_[static_cast<std::size_t>(node)]; }
   GlobalId nodeId(Index node) const override { return node_id_[static_cast<std::size_t>(node)]; }
-  /// A run with particles: their halo.
-  void addParticles() { particles_ = std::make_unique<ParticleHalo>(comm_); }
+  /// A run with particles: their halo (element_rank: the decomposition's, outliving it).
+  void addParticles(const std::vector<int>& element_rank) {
+    particles_ = std::make_unique<ParticleHalo>(comm_, element_rank);
+  }
   const ParticleHalo* particles() const { return particles_.get(); }
+  ParticleHalo* particles() { return particles_.get(); }
 
   /// Global id of the element limiting the step (-1: none), after the last reduceStep.
   GlobalId limitingElement() const { return limiting_; }

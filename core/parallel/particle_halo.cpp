@@ -26,6 +26,10 @@ bool travels(std::string_view name, const sph::ParticleLinks::Fields* which) {
   if (!which) return true;
   if (*which == F::Motion) return name == "x" || name == "v" || name == "energy";
   if (*which == F::Status) return name == "status";
+  if (*which == F::Ride)
+    return name == "x" || name == "v" || name == "density" || name == "volume" ||
+           name == "energy" || name == "stress" || name == "plastic_strain" ||
+           name == "sound_speed" || name == "h";
   return name == "grad_v" || name == "correction" || name == "summed_density";
 }
 
@@ -290,7 +294,9 @@ std::vector<Index> ParticleHalo::adopt(ParticleState& P, const Array<Real>& xs_a
       part_of_[gid[i]] = part[i];
     }
     regions_ = bisectRegions(xs, nr);
-    for (Index i = 0; i < n; ++i) owned[regions_.rankOf(&xs[3 * i])].push_back(i);
+    const auto status = hostRead(P.status());
+    const auto parent = hostRead(P.parent());
+    for (Index i = 0; i < n; ++i) owned[ownerOf(status[i], parent[i], &xs[3 * i])].push_back(i);
     for (auto& o : owned)  // each rank's storage order: by part, then id
       std::sort(o.begin(), o.end(), [&](Index a, Index b) {
         return part[a] != part[b] ? part[a] < part[b] : gid[a] < gid[b];
@@ -335,8 +341,10 @@ void ParticleHalo::redistribute(ParticleState& P, Real skin, const sph::Mirror& 
   std::vector<Index> stay;
   {
     const auto x = hostRead(P.position());
+    const auto status = hostRead(P.status());
+    const auto parent = hostRead(P.parent());
     for (Index i = 0; i < P.ownedCount(); ++i) {
-      const int r = regions_.rankOf(&x[3 * i]);
+      const int r = ownerOf(status[i], parent[i], &x[3 * i]);
       (r == me ? stay : leave[r]).push_back(i);
     }
   }
@@ -412,21 +420,23 @@ std::vector<GlobalId> ParticleHalo::birthIds(const std::vector<GlobalId>& parent
 }
 
 void ParticleHalo::rebalance(const ParticleState& P, const Array<Index>& work) {
-  const Index owned = P.ownedCount();
+  // Over the particles that go by region: bonded ones stay with their parents' owners.
   const auto count = hostRead(work);
-  std::vector<Real> w(static_cast<std::size_t>(owned), 1.0);
-  if (count.size() >= owned)
-    for (Index i = 0; i < owned; ++i) w[i] += static_cast<Real>(count[i]);
-  Real total = std::accumulate(w.begin(), w.end(), 0.0);
+  const auto status = hostRead(P.status());
+  const auto x = hostRead(P.position());
+  std::vector<Real> xs;
+  std::vector<std::int64_t> w;
+  for (Index i = 0; i < P.ownedCount(); ++i) {
+    if (status[i] == kParticleBonded) continue;
+    xs.insert(xs.end(), x.begin() + 3 * i, x.begin() + 3 * i + 3);
+    w.push_back(1 + (count.size() > i ? static_cast<std::int64_t>(count[i]) : 0));
+  }
+  Real total = static_cast<Real>(std::accumulate(w.begin(), w.end(), std::int64_t(0)));
   const Real most = comm_.max(total);
   comm_.sum(&total, 1);
   if (!(most > kRebalance * total / comm_.size())) return;
   // The regions bisected anew by work, from reductions only (no rank gathers the positions).
-  const auto x = hostRead(P.position());
-  std::vector<std::int64_t> iw(w.size());
-  for (std::size_t i = 0; i < w.size(); ++i) iw[i] = static_cast<std::int64_t>(w[i]);
-  regions_ = bisectAcrossRanks(comm_, std::vector<Real>(x.begin(), x.begin() + 3 * owned), iw,
-                               comm_.size());
+  regions_ = bisectAcrossRanks(comm_, xs, w, comm_.size());
   ++rebalances_;
 }
 
@@ -499,16 +509,117 @@ void ParticleHalo::refresh(ParticleState& P, Fields which) {
   if (links_.empty()) return;
   const auto t0 = std::chrono::steady_clock::now();
   const int stride = strideOf(P, &which);
+  // The ride's fields of the bonded ones alone (owner and ghost agree on who is bonded: a
+  // release changes it, and the ghosts are chosen anew before the next ride).
+  const bool bonded = which == Fields::Ride;
+  const auto status = hostRead(P.status());
+  auto pick = [&](const std::vector<Index>& ids) {
+    std::vector<Index> out;
+    for (const Index i : ids)
+      if (status[i] == kParticleBonded) out.push_back(i);
+    return out;
+  };
+  std::vector<std::vector<Index>> recv_ids(links_.size());
   std::vector<Message> sends, recvs;
-  for (Link& l : links_) {
-    pack(P, l.send, &which, l.send_buf);
-    l.recv_buf.resize(l.recv.size() * static_cast<std::size_t>(stride));
+  for (std::size_t k = 0; k < links_.size(); ++k) {
+    Link& l = links_[k];
+    pack(P, bonded ? pick(l.send) : l.send, &which, l.send_buf);
+    if (bonded) recv_ids[k] = pick(l.recv);
+    const std::size_t n = bonded ? recv_ids[k].size() : l.recv.size();
+    l.recv_buf.resize(n * static_cast<std::size_t>(stride));
     if (!l.send_buf.empty()) sends.push_back({l.rank, &l.send_buf});
     if (!l.recv_buf.empty()) recvs.push_back({l.rank, &l.recv_buf});
   }
   comm_.exchange(sends, recvs);
-  for (Link& l : links_) unpack(P, l.recv, &which, l.recv_buf);
+  for (std::size_t k = 0; k < links_.size(); ++k)
+    unpack(P, bonded ? recv_ids[k] : links_[k].recv, &which, links_[k].recv_buf);
   halo_s_ += since(t0);
+}
+
+int ParticleHalo::ownerOf(std::uint8_t status, Index parent, const Real* x) const {
+  if (status == kParticleBonded) return element_rank_.at(static_cast<std::size_t>(parent));
+  return regions_.rankOf(x);
+}
+
+void ParticleHalo::shareBonded(ParticleState& P, Index deck) {
+  // The deck's particles first, then this rank's bonded ones (the sort by part mixed them).
+  {
+    std::vector<Index> first;
+    const auto status = hostRead(P.status());
+    for (const bool bonded : {false, true})
+      for (Index i = 0; i < P.size(); ++i)
+        if ((status[i] == kParticleBonded) == bonded) first.push_back(i);
+    P.permute(first);
+  }
+  const Index mine = P.size() - deck;
+  std::vector<Real> out;
+  pack(P, range(deck, P.size()), nullptr, out);
+  const std::vector<std::int64_t> counts = comm_.allGather(std::vector<std::int64_t>{mine});
+  const std::vector<Real> all = comm_.allGather(out);
+  const auto total = static_cast<Index>(std::accumulate(counts.begin(), counts.end(), 0LL));
+  if (total == 0) return;
+  P.resize(deck + total, 0, P.layout());
+  {  // every rank's, in rank order (each rank's buffer field by field)
+    const auto stride = static_cast<std::ptrdiff_t>(strideOf(P, nullptr));
+    Index at = deck;
+    std::ptrdiff_t from = 0;
+    for (const std::int64_t n : counts) {
+      const auto k = static_cast<Index>(n);
+      unpack(P, range(at, at + k), nullptr,
+             std::vector<Real>(all.begin() + from, all.begin() + from + stride * k));
+      at += k, from += stride * k;
+    }
+  }
+  // The model's order: by parent (a parent's particles came from its owner, in the order
+  // made), then the ids one rank gives them.
+  std::vector<Index> order = range(0, deck + total);
+  {
+    const auto parent = hostRead(P.parent());
+    std::stable_sort(order.begin() + deck, order.end(),
+                     [&](Index a, Index b) { return parent[a] < parent[b]; });
+  }
+  P.permute(order);
+  {
+    auto id = hostEdit(P.globalId());
+    for (Index i = deck; i < deck + total; ++i) id[i] = i;
+  }
+  P.sortByPart();
+}
+
+void ParticleHalo::wantElements(std::vector<GlobalId> ghosts) {
+  std::sort(ghosts.begin(), ghosts.end());
+  wanted_ = std::move(ghosts);
+  std::vector<std::vector<std::int64_t>> ask(static_cast<std::size_t>(comm_.size()));
+  for (const GlobalId e : wanted_) ask[element_rank_.at(static_cast<std::size_t>(e))].push_back(e);
+  wanted_by_ = comm_.allToAll(ask);  // (each list ascending)
+}
+
+std::vector<std::vector<Real>> ParticleHalo::elementRecords(
+    const std::function<void(GlobalId, std::vector<Real>&)>& record) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // Per rank: each wanted element's record with its length before it.
+  std::vector<std::vector<Real>> out(static_cast<std::size_t>(comm_.size()));
+  std::vector<Real> one;
+  for (std::size_t r = 0; r < out.size(); ++r)
+    for (const GlobalId e : wanted_by_[r]) {
+      one.clear();
+      record(e, one);
+      out[r].push_back(static_cast<Real>(one.size()));
+      out[r].insert(out[r].end(), one.begin(), one.end());
+    }
+  const std::vector<std::vector<Real>> in = comm_.allToAll(out);
+  // Each owner sent its elements ascending; wanted_ is ascending: merge by owner.
+  std::vector<std::size_t> at(in.size(), 0);
+  std::vector<std::vector<Real>> records(wanted_.size());
+  for (std::size_t k = 0; k < wanted_.size(); ++k) {
+    const auto r = static_cast<std::size_t>(element_rank_[static_cast<std::size_t>(wanted_[k])]);
+    const auto n = static_cast<std::size_t>(in[r].at(at[r]));
+    records[k].assign(in[r].begin() + static_cast<std::ptrdiff_t>(at[r] + 1),
+                      in[r].begin() + static_cast<std::ptrdiff_t>(at[r] + 1 + n));
+    at[r] += 1 + n;
+  }
+  halo_s_ += since(t0);
+  return records;
 }
 
 Index ParticleHalo::ghosts() const {

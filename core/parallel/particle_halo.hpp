@@ -25,7 +25,10 @@ Regions bisectAcrossRanks(const Comm& comm, const std::vector<Real>& x,
 
 class ParticleHalo final : public sph::ParticleLinks {
  public:
-  explicit ParticleHalo(const Comm& comm) : comm_(comm) {}
+  /// element_rank: every element's owner (global ids; outlives the halo): a bonded particle's
+  /// owner is its parent's.
+  ParticleHalo(const Comm& comm, const std::vector<int>& element_rank)
+      : comm_(comm), element_rank_(element_rank) {}
 
   Real max(Real v) const override { return comm_.max(v); }
   void maxInPlace(Real* v, int n) const override { comm_.max(v, n); }
@@ -45,6 +48,14 @@ class ParticleHalo final : public sph::ParticleLinks {
   std::vector<GlobalId> birthIds(const std::vector<GlobalId>& parents,
                                  const std::vector<Index>& counts,
                                  const std::vector<Index>& parts) override;
+
+  void shareBonded(ParticleState& P, Index deck) override;
+  /// Collective, once: this rank's ghost elements (global ids) that carry bonded particles;
+  /// their owners learn who wants their records.
+  void wantElements(std::vector<GlobalId> ghosts);
+  const std::vector<GlobalId>& wantedElements() const override { return wanted_; }
+  std::vector<std::vector<Real>> elementRecords(
+      const std::function<void(GlobalId, std::vector<Real>&)>& record) override;
 
   /// The part of particle `gid` (every particle's, kept from the set-up).
   Index partOf(GlobalId gid) const { return part_of_[static_cast<std::size_t>(gid)]; }
@@ -80,7 +91,14 @@ class ParticleHalo final : public sph::ParticleLinks {
   std::vector<Index> linkAndSortGhosts(ParticleState& P, std::vector<std::vector<Index>>& send,
                                        const std::vector<std::vector<Index>>& recv);
 
+  /// The rank that owns particle i of P (every rank holding every particle): its parent's
+  /// owner when bonded, else its region's at x.
+  int ownerOf(std::uint8_t status, Index parent, const Real* x) const;
+
   const Comm& comm_;
+  const std::vector<int>& element_rank_;
+  std::vector<GlobalId> wanted_;                  ///< ghost elements, ascending
+  std::vector<std::vector<GlobalId>> wanted_by_;  ///< per rank: owned elements it wants
   Regions regions_;
   std::vector<Index> part_of_;  ///< by global id
   std::vector<Link> links_;

@@ -15,7 +15,10 @@ namespace {
 enum class Entity { Node, Element, Particle, Model };
 
 Entity entityOf(const std::string& name) {
-  if (name.rfind("nodes/", 0) == 0 || name == "contact/node_force") return Entity::Node;
+  if (name.rfind("nodes/", 0) == 0 || name == "contact/node_force" ||
+      name == "bonding/node_x_build")
+    return Entity::Node;
+  if (name == "bonding/volume_limit") return Entity::Element;
   if (name.rfind("contact/", 0) == 0) return Entity::Model;  // laid out by the contact system
   if (name.rfind("hexes/", 0) == 0) return Entity::Element;
   if (name.rfind("particles/", 0) == 0 || name == "neighbors/x_build" ||

@@ -198,6 +198,10 @@ struct Mesh {
   /// Conversion zone per element (kZonePlain / kZoneTransition / kZoneAdaptable); empty when
   /// no generator tagged zones.
   std::vector<std::uint8_t> zone;
+  /// One rank's piece of a tagged mesh: per part, 1 where some element of the whole model has
+  /// a zone tag (elementRoles() judges a part's tagging from the model, not from the piece).
+  /// Empty: from `zone`.
+  std::vector<std::uint8_t> tagged_parts;
   /// One rank's piece of a distributed mesh (core/parallel/): the global ids of its nodes and
   /// elements (empty: the index is the id) and how many of each it owns (-1: all). Owned come
   /// first, ghosts after, each in increasing global id.
@@ -443,7 +447,10 @@ enum class ElementRole : std::uint8_t { Fem, Uncoupled, Adaptable, Transition };
 inline std::vector<ElementRole> elementRoles(const Scene& s) {
   const Index n = s.mesh.elementCount();
   std::vector<char> tagged(s.parts.size(), 0);
-  if (!s.mesh.zone.empty())
+  if (!s.mesh.tagged_parts.empty())
+    for (std::size_t p = 0; p < tagged.size() && p < s.mesh.tagged_parts.size(); ++p)
+      tagged[p] = static_cast<char>(s.mesh.tagged_parts[p]);
+  else if (!s.mesh.zone.empty())
     for (Index e = 0; e < n; ++e)
       if (s.mesh.zone[static_cast<std::size_t>(e)] != kZonePlain)
         tagged[static_cast<std::size_t>(s.mesh.part[e])] = 1;

@@ -5,6 +5,7 @@
 /// none, and the system skips every call.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "core/fields/particle_state.hpp"
@@ -54,7 +55,9 @@ class ParticleLinks {
   /// gradient correction, summed density), Status (after the owners mark dead particles at a
   /// list build). The material pass is recomputed on the ghosts from these, bit for bit as on
   /// their owners.
-  enum class Fields { Motion, Rates, Status };
+  /// Ride (what the ride onto the parents writes: position, velocity, density, volume,
+  /// energy, stress, plastic strain, sound speed, h), of the bonded ghosts alone.
+  enum class Fields { Motion, Rates, Status, Ride };
   virtual void refresh(ParticleState& P, Fields which) = 0;
   /// Births (collective): each of this rank's parents (global element ids, ascending) makes
   /// counts[k] particles of part parts[k]. Returns the global id of each one's first: the
@@ -65,6 +68,22 @@ class ParticleLinks {
                                          const std::vector<Index>& parts) = 0;
   /// Records that travel with migrating particles (null: none); the caller keeps it alive.
   virtual void carryPassengers(ParticlePassengers* p) = 0;
+
+  // Bonded particles (D-72). A bonded particle is owned by its parent element's owner and
+  // never migrates by region.
+  /// Set-up (collective): each rank made the bonded particles of its owned elements after the
+  /// `deck` particles of the deck (which every rank holds). Afterwards every rank holds every
+  /// particle, the bonded ones with the model's ids (after the deck's, by parent, a parent's in
+  /// the order made, as one rank numbers them), sorted by part: what adopt() shares out.
+  virtual void shareBonded(ParticleState& P, Index deck) = 0;
+  /// The ghost elements (global ids, ascending) whose owners send them records in
+  /// elementRecords(): the rank's ghost elements that carry bonded particles.
+  virtual const std::vector<GlobalId>& wantedElements() const = 0;
+  /// Collective: record(gid, out) appends owned element gid's record to out, for each owned
+  /// element another rank wants; returns the record of each wanted element, in
+  /// wantedElements() order.
+  virtual std::vector<std::vector<Real>> elementRecords(
+      const std::function<void(GlobalId, std::vector<Real>&)>& record) = 0;
 };
 
 }  // namespace ejecta::sph

@@ -4,10 +4,12 @@
 /// for them, and their reactions and heating back to the mesh.
 #include <algorithm>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "backends/parallel.hpp"
 #include "core/sph/sph_system.hpp"
+#include "kernels/fem/hex8_element_update.hpp"
 #include "kernels/sph/bonded.hpp"
 
 namespace ejecta::sph {
@@ -16,27 +18,41 @@ template <class Exec>
 void SphSystem<Exec>::indexBonded(const State& st) {
   const ParticleState& P = st.particles;
   const HexState& H = st.hexes;
-  bonded_count_ = P.countWithStatus(kParticleBonded);
-  dead_count_ = P.countWithStatus(kParticleDead);
-  free_count_ = P.size() - bonded_count_;
-  if (bonded_count_ == 0 && coupling_force_.size() == 0) return;
-  // Element -> particle, in particle order (the node CSR of the reactions is built per list
-  // build, over the bonded particles with a free neighbour: indexPasses).
-  const Index nn = st.nodes.size(), ne = H.size();
-  node_bond_offset_.resize(nn + 1);
+  // (a rank's own bonded particles: its ghosts' parents are other ranks')
+  const Index np = P.ownedCount();
   const auto status = hostRead(P.status());
+  bonded_count_ = dead_count_ = 0;
+  for (Index i = 0; i < np; ++i) {
+    bonded_count_ += status[i] == kParticleBonded ? 1 : 0;
+    dead_count_ += status[i] == kParticleDead ? 1 : 0;
+  }
+  for (Index i = np; i < P.size(); ++i) dead_count_ += status[i] == kParticleDead ? 1 : 0;
+  free_count_ = P.size() - bonded_count_;
+  const bool ranks = links_ && has_bonding_;  // reactions may come from other ranks' particles
+  if (bonded_count_ == 0 && coupling_force_.size() == 0 && !ranks) return;
+  // Element -> particle, each element's in global id order (the heating sums in it).
+  const Index nn = st.nodes.size(), ne = H.size();
   const auto parent = hostRead(P.parent());
+  const auto gid = hostRead(P.globalId());
+  const auto hex_id = hostRead(H.globalId());
+  std::vector<std::pair<GlobalId, Index>> bonded;  // (id, particle)
+  std::vector<Index> parent_of(static_cast<std::size_t>(np), -1);
+  for (Index i = 0; i < np; ++i)
+    if (status[i] == kParticleBonded) {
+      bonded.emplace_back(gid[i], i);
+      parent_of[i] = H.localIndex(hex_id, parent[i]);
+    }
+  std::sort(bonded.begin(), bonded.end());
   std::vector<Index> offset(static_cast<std::size_t>(ne) + 1, 0);
-  for (Index i = 0; i < P.size(); ++i)
-    if (status[i] == kParticleBonded) ++offset[parent[i] + 1];
+  for (const auto& [id, i] : bonded) ++offset[parent_of[i] + 1];
   for (Index e = 0; e < ne; ++e) offset[e + 1] += offset[e];
   std::vector<Index> bond(static_cast<std::size_t>(offset[ne]));
   std::vector<Index> efill(offset.begin(), offset.begin() + ne);
-  for (Index i = 0; i < P.size(); ++i)
-    if (status[i] == kParticleBonded) bond[efill[parent[i]]++] = i;
+  for (const auto& [id, i] : bonded) bond[efill[parent_of[i]]++] = i;
   assignFromHost<Index>(elem_bond_offset_, offset);
   assignFromHost<Index>(elem_bond_, bond);
   coupling_force_.resize(3 * nn);
+  coupling_force_.fill(0.0);  // (the next force pass sums it anew; none left: none)
   parent_power_.resize(ne);
   parent_power_.fill(0.0);
   std::vector<Index> elems, nodes;
@@ -54,7 +70,36 @@ void SphSystem<Exec>::indexBonded(const State& st) {
 }
 
 template <class Exec>
+void SphSystem<Exec>::spreadBuild() {
+  elem_volume_limit_.resize(n_elements_);
+  elem_volume_limit_.fill(0.0);
+  auto lim = hostEdit(elem_volume_limit_);
+  const auto elems = hostRead(bond_elems_);
+  const auto v = hostRead(volume_limit_);
+  for (Index k = 0; k < elems.size() && k < v.size(); ++k) lim[elems[k]] = v[k];
+}
+
+template <class Exec>
+void SphSystem<Exec>::gatherBuild() {
+  if (!restored_build_) return;
+  const auto lim = hostRead(elem_volume_limit_);
+  const auto elems = hostRead(bond_elems_);
+  std::vector<Real> v;
+  for (const Index e : elems) v.push_back(lim.size() > 0 ? lim[e] : 0.0);
+  assignFromHost<Real>(volume_limit_, v);
+  elem_volume_limit_ = Array<Real>("ejecta::sph::archive_volume_limit");
+  restored_build_ = false;
+}
+
+template <class Exec>
 void SphSystem<Exec>::ride(State& st, bool all) {
+  rideOwned(st, all);
+  // (collective: the ghost copies of other ranks' bonded particles take their owners' ride)
+  if (links_ && has_bonding_) links_->refresh(st.particles, ParticleLinks::Fields::Ride);
+}
+
+template <class Exec>
+void SphSystem<Exec>::rideOwned(State& st, bool all) {
   if (bonded_count_ == 0 || (!all && free_count_ == 0)) return;
   ParticleState& P = st.particles;
   const HexState& H = st.hexes;
@@ -108,12 +153,13 @@ void SphSystem<Exec>::markAwake(State& st, bool record_build) {
   });
   // (the pair passes' list: indexPasses, after every build)
   if (!record_build) return;  // (a restart reads them from the file)
+  // Every node's (a rank's owned ones are then in its restart rows, whoever owns the bonded
+  // elements around them).
   const auto xn = st.nodes.position().cview();
-  const auto nodes = bond_nodes_.cview();
-  bond_node_x_build_.resize(3 * bond_nodes_.size());
+  bond_node_x_build_.resize(3 * st.nodes.size());
   const auto x_build = bond_node_x_build_.view();
-  parallel_for<Exec>("ejecta::sph::bonded_node_build", Range{0, nodes.size()}, [=](Index k) {
-    for (int a = 0; a < 3; ++a) x_build[3 * k + a] = xn[3 * nodes[k] + a];
+  parallel_for<Exec>("ejecta::sph::bonded_node_build", st.nodes.all(), [=](Index n) {
+    for (int a = 0; a < 3; ++a) x_build[3 * n + a] = xn[3 * n + a];
   });
   // h = h0 (V / V0)^(1/3) within [hmin, hmax] h0: the volume at which it would have grown by a
   // quarter skin since this build (never, at hmax).
@@ -135,7 +181,8 @@ void SphSystem<Exec>::markAwake(State& st, bool record_build) {
 
 template <class Exec>
 bool SphSystem<Exec>::bondedStale(const State& st, Real free_motion) const {
-  if (bonded_count_ == 0) return false;
+  // (on ranks every rank decides alike: from the largest of every rank's growth and motion)
+  if (bonded_count_ == 0 && !(links_ && has_bonding_)) return false;
   const auto vol = st.hexes.volume().cview();
   const auto elems = bond_elems_.cview();
   const auto limit = volume_limit_.cview();
@@ -143,29 +190,73 @@ bool SphSystem<Exec>::bondedStale(const State& st, Real free_motion) const {
   parallel_reduce<Exec>(
       "ejecta::sph::bonded_growth", Range{0, bond_elems_.size()},
       [=](Index k, Index& n) { n += vol[elems[k]] > limit[k] ? 1 : 0; }, Sum<Index>(grown));
-  if (grown > 0) return true;
   Real moved = 0.0;
   parallel_reduce<Exec>(
       "ejecta::sph::bonded_motion", Range{0, bond_nodes_.size()},
       BondedMotion{bond_nodes_.cview(), st.nodes.position().cview(), bond_node_x_build_.cview()},
       Max<Real>(moved));
+  Real any = bonded_count_ > 0 ? 1.0 : 0.0;
+  if (links_) {
+    Real v[3] = {grown > 0 ? 1.0 : 0.0, moved, any};
+    links_->maxInPlace(v, 3);
+    grown = v[0] > 0.0 ? 1 : 0, moved = v[1], any = v[2];
+  }
+  if (!(any > 0.0)) return false;
+  if (grown > 0) return true;
   // A free-bonded pair closed by at most free_motion + moved + skin / 4 (h growth).
   return free_motion + moved + 0.25 * skin_ >= skin_;
 }
 
 template <class Exec>
 void SphSystem<Exec>::bondedReactions(const State& st) {
-  if (bonded_count_ == 0) return;
+  const bool ranks = links_ && has_bonding_;  // (collective then)
+  if (bonded_count_ == 0 && !ranks) return;
   const ParticleState& P = st.particles;
-  parallel_for<Exec>(
-      "ejecta::sph::bonded_reaction", st.nodes.all(),
-      BondedReaction{node_bond_offset_.cview(), node_bond_.cview(), P.naturalCoordinates().cview(),
-                     P.mass().cview(), P.acceleration().cview(), coupling_force_.view()});
   parallel_for<Exec>(
       "ejecta::sph::bonded_heating", Range{0, bond_elems_.size()},
       BondedHeating{bond_elems_.cview(), awake_.cview(), elem_bond_offset_.cview(),
                     elem_bond_.cview(), P.mass().cview(), P.density().cview(), P.stress().cview(),
                     P.velocityGradient().cview(), P.heating().cview(), parent_power_.view()});
+  if (ranks) receiveRemoteReactions(st);
+  BondedReaction r;
+  r.offset = node_bond_offset_.cview(), r.entry = node_bond_.cview();
+  r.xi = P.naturalCoordinates().cview(), r.mass = P.mass().cview();
+  r.a = P.acceleration().cview(), r.force = coupling_force_.view();
+  r.local = P.size();
+  r.remote_xi = remote_xi_.cview(), r.remote_mass = remote_mass_.cview();
+  r.remote_a = remote_a_.cview();
+  parallel_for<Exec>("ejecta::sph::bonded_reaction", st.nodes.all(), r);
+}
+
+template <class Exec>
+void SphSystem<Exec>::receiveRemoteReactions(const State& st) {
+  // Per owned element another rank holds as a ghost: its heating power, then the
+  // accelerations of the rows of the last build (indexRemoteRows), in their order.
+  const ParticleState& P = st.particles;
+  const auto count = hostRead(neighbors_.countArray());
+  const auto a = hostRead(P.acceleration());
+  const auto power = hostRead(parent_power_);
+  const auto hex_id = hostRead(st.hexes.globalId());
+  const auto offset = hostRead(elem_bond_offset_);
+  const auto bond = hostRead(elem_bond_);
+  const std::vector<std::vector<Real>> rec =
+      links_->elementRecords([&](GlobalId g, std::vector<Real>& out) {
+        const Index e = st.hexes.localIndex(hex_id, g);
+        out.push_back(power[e]);
+        for (Index q = offset[e]; q < offset[e + 1]; ++q)
+          if (count[bond[q]] > 0) out.insert(out.end(), &a[3 * bond[q]], &a[3 * bond[q]] + 3);
+      });
+  const auto wanted = hostRead(wanted_elems_);
+  auto ghost_power = hostEdit(parent_power_);
+  auto ra = hostEdit(remote_a_);
+  Index row = 0;
+  for (std::size_t k = 0; k < rec.size(); ++k) {
+    ghost_power[wanted[static_cast<Index>(k)]] = rec[k].at(0);
+    for (std::size_t at = 1; at + 3 <= rec[k].size(); at += 3, ++row)
+      for (int c = 0; c < 3; ++c) ra[3 * row + c] = rec[k][at + c];
+  }
+  if (row != remote_a_.size() / 3)
+    throw std::logic_error("SphSystem: the bonded rows from other ranks changed between builds");
 }
 
 template <class Exec>
@@ -182,6 +273,10 @@ void SphSystem<Exec>::heatParents(State& st, Real dt_avg) const {
 #define EJECTA_SPH_BONDED_INSTANTIATE(Exec)                             \
   template void SphSystem<Exec>::indexBonded(const State&);             \
   template void SphSystem<Exec>::ride(State&, bool);                    \
+  template void SphSystem<Exec>::rideOwned(State&, bool);               \
+  template void SphSystem<Exec>::spreadBuild();                         \
+  template void SphSystem<Exec>::gatherBuild();                         \
+  template void SphSystem<Exec>::receiveRemoteReactions(const State&);  \
   template void SphSystem<Exec>::markAwake(State&, bool);               \
   template bool SphSystem<Exec>::bondedStale(const State&, Real) const; \
   template void SphSystem<Exec>::bondedReactions(const State&);         \

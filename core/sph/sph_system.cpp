@@ -38,6 +38,7 @@ template <class Exec>
 void SphSystem<Exec>::setup(const scene::Scene& s, State& st, ParticleLinks* links) {
   scene_ = &s;
   links_ = links;
+  n_elements_ = st.hexes.size();
   const ParticleState& P = st.particles;
   for (const scene::Part& part : s.parts)
     models_.push_back(scene::deviceModel(s.materials[part.material]));
@@ -86,6 +87,8 @@ void SphSystem<Exec>::setup(const scene::Scene& s, State& st, ParticleLinks* lin
   skin_ = s.sph.skin * h_min;
   periodic_ = scenePeriodic(s);
   mirror_ = sceneMirror(s);
+  // (every rank holds every particle here, the bonded ones too: the same on every rank)
+  has_bonding_ = P.countWithStatus(kParticleBonded) > 0;
   // (every rank holds every particle until here: the kernel and the skin are the same on all)
   if (links_)
     links_->adopt(st.particles, st.particles.position(), st.particles.smoothingLength(), skin_,
@@ -98,8 +101,14 @@ void SphSystem<Exec>::setup(const scene::Scene& s, State& st, ParticleLinks* lin
       bb[kBondStride * p + 1] = s.parts[p].sph.hmax;
     }
   }
+  if (links_ && has_bonding_) {
+    // The ghost elements whose owners send their bonded particles' reactions and heating.
+    const auto gid = hostRead(st.hexes.globalId());
+    std::vector<Index> local;
+    for (const GlobalId g : links_->wantedElements()) local.push_back(st.hexes.localIndex(gid, g));
+    assignFromHost<Index>(wanted_elems_, local);
+  }
   indexBonded(st);
-  has_bonding_ = bonded_count_ > 0;
   buildNeighbors(st);
 }
 
@@ -109,52 +118,107 @@ void SphSystem<Exec>::indexPasses(State& st) {
   // neighbour, in index order (dead ones in neither); the reactions gather from those bonded
   // ones alone (the others have no SPH force: their acceleration and heating are zeroed here,
   // once per build).
-  if (bonded_count_ == 0 && dead_count_ == 0) return;  // every particle, in P.all() order
+  const bool ranks = links_ && has_bonding_;  // (collective: other ranks' rows may come)
+  if (bonded_count_ == 0 && dead_count_ == 0 && !ranks) return;  // every particle, in order
   ParticleState& P = st.particles;
   const auto count = hostRead(neighbors_.countArray());
   const auto status = hostRead(P.status());
-  const auto parent = hostRead(P.parent());
-  const auto conn = hostRead(st.hexes.connectivity());
+  const auto gid = hostRead(P.globalId());
   std::vector<Index> ids;
   ids.reserve(static_cast<std::size_t>(free_count_));
-  const Index nn = bonded_count_ > 0 ? st.nodes.size() : 0;
-  node_bond_offset_.resize(nn + 1);
-  auto offset = hostEdit(node_bond_offset_);
-  std::fill(offset.begin(), offset.end(), 0);
   {
     auto a = hostEdit(P.acceleration());
     auto grad = hostEdit(P.velocityGradient());
     auto heating = hostEdit(P.heating());
     for (Index i = 0; i < P.ownedCount(); ++i) {  // (a rank's ghosts are in no pair pass)
       if (status[i] == kParticleDead) continue;   // out of the sums
-      if (status[i] != kParticleBonded) {
+      if (status[i] != kParticleBonded || count[i] > 0) {
         ids.push_back(i);
         continue;
       }
-      if (count[i] == 0) {
-        for (int k = 0; k < 3; ++k) a[3 * i + k] = 0.0;
-        for (int c = 0; c < 9; ++c) grad[9 * i + c] = 0.0;
-        heating[i] = 0.0;
-        continue;
-      }
-      ids.push_back(i);
-      const Index e = parent[i];
-      for (int I = 0; I < 8; ++I) ++offset[conn[8 * e + I] + 1];
-    }
-  }
-  for (Index n = 0; n < nn; ++n) offset[n + 1] += offset[n];
-  node_bond_.resize(offset[nn]);
-  std::vector<Index> nfill(offset.begin(), offset.begin() + nn);
-  {
-    auto bond = hostEdit(node_bond_);
-    for (Index i = 0; i < P.size(); ++i) {
-      if (status[i] != kParticleBonded || count[i] == 0) continue;
-      const Index e = parent[i];
-      for (int I = 0; I < 8; ++I) bond[nfill[conn[8 * e + I]]++] = 8 * i + I;
+      for (int k = 0; k < 3; ++k) a[3 * i + k] = 0.0;
+      for (int c = 0; c < 9; ++c) grad[9 * i + c] = 0.0;
+      heating[i] = 0.0;
     }
   }
   pass_ids_.resize(static_cast<Index>(ids.size()));
   std::copy(ids.begin(), ids.end(), hostEdit(pass_ids_).begin());
+  // The reactions' sources: (global id, element, entry) of the owned bonded particles with a
+  // free neighbour (entry = particle index) and of the other ranks' on this rank's ghost
+  // elements (entry = P.size() + row), in global id order: the order every node sums in.
+  struct Source {
+    GlobalId id;
+    Index elem, entry;
+  };
+  std::vector<Source> src;
+  {
+    const auto offset = hostRead(elem_bond_offset_);
+    const auto bond = hostRead(elem_bond_);
+    for (const Index e : hostRead(bond_elems_))
+      for (Index q = offset[e]; q < offset[e + 1]; ++q)
+        if (count[bond[q]] > 0) src.push_back({gid[bond[q]], e, bond[q]});
+  }
+  if (ranks) indexRemoteRows(st);
+  {
+    const auto wanted = hostRead(wanted_elems_);
+    const auto row_elem = hostRead(remote_elem_);
+    for (Index r = 0; r < row_elem.size(); ++r)
+      src.push_back({remote_gid_[static_cast<std::size_t>(r)], wanted[row_elem[r]], P.size() + r});
+  }
+  std::sort(src.begin(), src.end(), [](const Source& x, const Source& y) { return x.id < y.id; });
+  const Index nn = bonded_count_ > 0 || ranks ? st.nodes.size() : 0;
+  const auto conn = hostRead(st.hexes.connectivity());
+  std::vector<Index> offset(static_cast<std::size_t>(nn) + 1, 0);
+  for (const Source& x : src)
+    for (int I = 0; I < 8; ++I) ++offset[conn[8 * x.elem + I] + 1];
+  for (Index n = 0; n < nn; ++n) offset[n + 1] += offset[n];
+  std::vector<Index> entry(static_cast<std::size_t>(offset[nn]));
+  std::vector<Index> nfill(offset.begin(), offset.begin() + nn);
+  for (const Source& x : src)
+    for (int I = 0; I < 8; ++I) entry[nfill[conn[8 * x.elem + I]]++] = 8 * x.entry + I;
+  assignFromHost<Index>(node_bond_offset_, offset);
+  assignFromHost<Index>(node_bond_, entry);
+}
+
+template <class Exec>
+void SphSystem<Exec>::indexRemoteRows(State& st) {
+  // Each owned element another rank holds as a ghost sends, per bonded particle with a free
+  // neighbour (in id order): id, natural coordinates, mass. The same particles' accelerations
+  // follow each cycle (bondedReactions), with the element's heating power.
+  const ParticleState& P = st.particles;
+  const auto count = hostRead(neighbors_.countArray());
+  const auto gid = hostRead(P.globalId());
+  const auto xi = hostRead(P.naturalCoordinates());
+  const auto mass = hostRead(P.mass());
+  const auto hex_id = hostRead(st.hexes.globalId());
+  const auto offset = hostRead(elem_bond_offset_);
+  const auto bond = hostRead(elem_bond_);
+  const std::vector<std::vector<Real>> rec =
+      links_->elementRecords([&](GlobalId g, std::vector<Real>& out) {
+        const Index e = st.hexes.localIndex(hex_id, g);
+        for (Index q = offset[e]; q < offset[e + 1]; ++q) {
+          const Index i = bond[q];
+          if (count[i] == 0) continue;
+          out.insert(out.end(),
+                     {static_cast<Real>(gid[i]), xi[3 * i], xi[3 * i + 1], xi[3 * i + 2], mass[i]});
+        }
+      });
+  remote_gid_.clear();
+  std::vector<Index> elem;
+  std::vector<Real> r_xi, r_mass;
+  for (std::size_t k = 0; k < rec.size(); ++k)
+    for (std::size_t at = 0; at + 5 <= rec[k].size(); at += 5) {
+      remote_gid_.push_back(static_cast<GlobalId>(rec[k][at]));
+      elem.push_back(static_cast<Index>(k));
+      r_xi.insert(r_xi.end(), rec[k].begin() + static_cast<std::ptrdiff_t>(at + 1),
+                  rec[k].begin() + static_cast<std::ptrdiff_t>(at + 4));
+      r_mass.push_back(rec[k][at + 4]);
+    }
+  assignFromHost<Index>(remote_elem_, elem);
+  assignFromHost<Real>(remote_xi_, r_xi);
+  assignFromHost<Real>(remote_mass_, r_mass);
+  remote_a_.resize(3 * static_cast<Index>(r_mass.size()));
+  remote_a_.fill(0.0);
 }
 
 template <class Exec>
@@ -248,7 +312,9 @@ bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
   const Index every = scene_->sph.reorder;
   if (links_) {
     // Migration and new ghosts (the owned particles by part and id: the lists' order by id
-    // makes the storage order immaterial to the sums).
+    // makes the storage order immaterial to the sums), chosen with every bonded particle in
+    // its place.
+    rideOwned(st, true);
     links_->redistribute(P, skin_, mirror_, periodic_, neighbors_.countArray());
     indexBonded(st);  // the counts of the new population
     permuted = true;  // other ranks' particles arrived, ours left: contact's slaves change
@@ -392,10 +458,13 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
 template <class Exec>
 bool SphSystem<Exec>::populationChanged(State& st) {
   born_ = true;
-  // On ranks the newborn go to their regions' owners and the ghosts are chosen anew (the
-  // lists are built here, as on one rank).
-  if (links_)
+  // On ranks the newborn go to their regions' owners and the ghosts are chosen anew, with
+  // every bonded particle in its place (the lists are built here, as on one rank).
+  if (links_) {
+    indexBonded(st);  // (births and releases changed the particles)
+    rideOwned(st, true);
     links_->redistribute(st.particles, skin_, mirror_, periodic_, neighbors_.countArray());
+  }
   indexBonded(st);
   buildNeighbors(st);
   return links_ != nullptr;
@@ -409,14 +478,15 @@ void SphSystem<Exec>::restore(State& st) {
     neighbors_.keepBuild(links_->adopt(st.particles, neighbors_.xBuild(), neighbors_.hBuild(),
                                        skin_, mirror_, periodic_));
   indexBonded(st);
+  gatherBuild();  // the bond nodes' build positions and the elements' volume limits
   neighbors_.restore<Exec>(st.particles.part(), st.particles.status(), st.particles.globalId(),
                            part_memory_, skin_, periodic_, mirror_, st.particles.ownedCount(),
                            links_);
   markAwake(st, false);
   indexPasses(st);
   // The reactions of the interrupted run's last force pass, from its archived accelerations,
-  // gradients and heating.
-  if (free_count_ > 0) bondedReactions(st);
+  // gradients and heating (on ranks collective).
+  if (free_count_ > 0 || links_) bondedReactions(st);
 }
 
 template <class Exec>

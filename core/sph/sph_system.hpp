@@ -67,10 +67,12 @@ class SphSystem {
   template <class Ar>
   void archive(Ar& ar) {
     neighbors_.archive(ar);
-    if (has_bonding_) {
-      ar("bonding/node_x_build", bond_node_x_build_);
-      ar("bonding/volume_limit", volume_limit_);
-    }
+    if (!has_bonding_) return;
+    // Per node and per element (zero where none applies): a layout any rank count reads.
+    if constexpr (!Ar::kReads) spreadBuild();
+    ar("bonding/node_x_build", bond_node_x_build_);
+    ar("bonding/volume_limit", elem_volume_limit_);
+    restored_build_ = Ar::kReads;  // restore() takes the bonded rows from them
   }
 
  private:
@@ -78,7 +80,10 @@ class SphSystem {
   /// [sph] dead: free particles above the height or with no neighbour at this build become
   /// dead (out of the grids and sums). True when some did.
   bool markDead(State& st);
+  /// ride() then, on ranks, the ghost copies of bonded particles from their owners.
   void ride(State& st, bool all);
+  /// The ride of this rank's bonded particles alone.
+  void rideOwned(State& st, bool all);
   /// After a list build: which parents are awake, their nodes' positions and the volumes at
   /// which their bonded particles' h would have grown by a quarter skin.
   void markAwake(State& st, bool record_build);
@@ -91,8 +96,18 @@ class SphSystem {
   /// The node and element CSRs of the bonded particles (after any change of the population or
   /// order), and the free and bonded counts.
   void indexBonded(const State& st);
+  /// The bonded elements' volume limits into a per-element array (elem_volume_limit_), for
+  /// the archive; gatherBuild() takes them back after a restart's indexBonded().
+  void spreadBuild();
+  void gatherBuild();
   /// Reactions on the nodes and power to the parents from the bonded particles' SPH sums.
   void bondedReactions(const State& st);
+  /// On ranks, at a build (collective): the rows of other ranks' bonded particles with a free
+  /// neighbour on this rank's ghost elements (id, natural coordinates, mass).
+  void indexRemoteRows(State& st);
+  /// On ranks, each pass (collective): those rows' accelerations and the ghost elements'
+  /// heating power from their owners.
+  void receiveRemoteReactions(const State& st);
   SphViews views(State& st);
   [[noreturn]] void reportFailure(const State& st, Index i) const;
 
@@ -107,7 +122,7 @@ class SphSystem {
   std::vector<Index> part_memory_;
   Array<Real> bond_bounds_{"ejecta::sph::bond_bounds"};  ///< kBondStride per part
   Index bonded_count_ = 0, free_count_ = 0, dead_count_ = 0;
-  bool has_bonding_ = false;  ///< the scene starts with bonded particles
+  bool has_bonding_ = false;  ///< the model starts with bonded particles (every rank alike)
   bool born_ = false;         ///< some particle is kParticleBorn (until the next force pass ends)
   Array<Index> node_bond_offset_{"ejecta::sph::node_bond_offset"};
   Array<Index> node_bond_{"ejecta::sph::node_bond_entry"};  ///< 8 j + I
@@ -117,10 +132,21 @@ class SphSystem {
   Array<Index> bond_elems_{"ejecta::sph::bonded_elements"};  ///< elements with bonded particles
   Array<Index> bond_nodes_{"ejecta::sph::bonded_nodes"};     ///< their nodes, ascending
   Array<std::uint8_t> awake_{"ejecta::sph::awake_parent"};   ///< per element
-  Array<Real> bond_node_x_build_{"ejecta::sph::bonded_node_x_build"};  ///< 3 per bond node
+  Array<Real> bond_node_x_build_{"ejecta::sph::bonded_node_x_build"};  ///< 3 per node
   Array<Real> volume_limit_{"ejecta::sph::bonded_volume_limit"};       ///< per bonded element
-  Array<Real> coupling_force_{"ejecta::sph::coupling_force"};          ///< 3 per node
-  Array<Real> parent_power_{"ejecta::sph::parent_power"};              ///< W per element
+  // The archive's per-element copy of volume_limit_ (transient).
+  Array<Real> elem_volume_limit_{"ejecta::sph::archive_volume_limit"};
+  bool restored_build_ = false;
+  Index n_elements_ = 0;                                       ///< the state's (fixed)
+  Array<Real> coupling_force_{"ejecta::sph::coupling_force"};  ///< 3 per node
+  Array<Real> parent_power_{"ejecta::sph::parent_power"};      ///< W per element
+  // On ranks (D-72): the ghost elements whose owners send their bonded rows, and the rows.
+  Array<Index> wanted_elems_{"ejecta::sph::bonded_ghost_elements"};  ///< local, wantedElements()
+  std::vector<GlobalId> remote_gid_;                                 ///< per row
+  Array<Index> remote_elem_{"ejecta::sph::bonded_row_element"};      ///< per row: wanted index
+  Array<Real> remote_xi_{"ejecta::sph::bonded_row_xi"};              ///< 3 per row
+  Array<Real> remote_mass_{"ejecta::sph::bonded_row_mass"};
+  Array<Real> remote_a_{"ejecta::sph::bonded_row_acceleration"};  ///< 3 per row
   Real skin_ = 0;
   Periodic periodic_{};
   Mirror mirror_{};

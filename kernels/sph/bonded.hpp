@@ -81,12 +81,12 @@ struct BondedRide {
 /// limit.
 struct BondedMotion {
   View<const Index> nodes;
-  View<const Real> x, x_build;  ///< 3 per node (x_build: 3 per entry of `nodes`)
+  View<const Real> x, x_build;  ///< 3 per node
   EJ_HD void operator()(Index k, Real& worst) const {
     const Index n = nodes[k];
     Real d2 = 0.0;
     for (int a = 0; a < 3; ++a) {
-      const Real d = x[3 * n + a] - x_build[3 * k + a];
+      const Real d = x[3 * n + a] - x_build[3 * n + a];
       d2 += d * d;
     }
     const Real d = std::sqrt(d2);
@@ -96,22 +96,30 @@ struct BondedMotion {
 
 /// The bonded particles' SPH forces on the nodes, gathered per node through a node -> (particle,
 /// corner) CSR (deterministic, no atomics): f_n = sum N_I(xi_j) m_j a_j over the bonded
-/// particles j whose parent has node n as corner I. a_j is the SPH acceleration alone (the
-/// nodes take gravity themselves).
+/// particles j whose parent has node n as corner I, in the particles' global id order. a_j is
+/// the SPH acceleration alone (the nodes take gravity themselves). On a rank of a distributed
+/// run, entries j >= `local` are rows of other ranks' particles on its ghost elements.
 struct BondedReaction {
   View<const Index> offset;  ///< nodes + 1
   View<const Index> entry;   ///< 8 j + I
   View<const Real> xi, mass, a;
   View<Real> force;  ///< 3 per node
+  Index local = 0;   ///< particles; rows after them
+  View<const Real> remote_xi, remote_mass, remote_a;
   EJ_HD void operator()(Index n) const {
     Real f[3] = {0, 0, 0};
     for (Index k = offset[n]; k < offset[n + 1]; ++k) {
       const Index j = entry[k] / 8;
       const int I = static_cast<int>(entry[k] % 8);
-      const Real w = mass[j] * 0.125 * (1.0 + xi[3 * j] * fem::hex8NodeNatural(I, 0)) *
-                     (1.0 + xi[3 * j + 1] * fem::hex8NodeNatural(I, 1)) *
-                     (1.0 + xi[3 * j + 2] * fem::hex8NodeNatural(I, 2));
-      for (int c = 0; c < 3; ++c) f[c] += w * a[3 * j + c];
+      const bool row = j >= local;
+      const Index r = row ? j - local : j;
+      const Real* x = row ? &remote_xi[3 * r] : &xi[3 * r];
+      const Real* acc = row ? &remote_a[3 * r] : &a[3 * r];
+      const Real m = row ? remote_mass[r] : mass[r];
+      const Real w = m * 0.125 * (1.0 + x[0] * fem::hex8NodeNatural(I, 0)) *
+                     (1.0 + x[1] * fem::hex8NodeNatural(I, 1)) *
+                     (1.0 + x[2] * fem::hex8NodeNatural(I, 2));
+      for (int c = 0; c < 3; ++c) f[c] += w * acc[c];
     }
     for (int c = 0; c < 3; ++c) force[3 * n + c] = f[c];
   }

@@ -485,6 +485,28 @@ TEST(Distributed, ConversionHashIsTheOneRankRuns) {
   expectRankIndependent("verification/charge_conversion.toml", "\"10 us\"", {"run.method=\"sph\""});
 }
 
+// Bonded particles on ranks (D-72): bonded_impact's plate is an adaptable zone (nq = 2, 8 bonded
+// particles per element) under a block of free particles; the elements under the block convert
+// by 2 % principal strain and release their bonded particles mid-run. A bonded particle is owned
+// by its parent's owner (it never migrates by region); the other ranks' ghost copies take their
+// owners' ride; an owned node's reaction sums every bonded particle of its elements in global id
+// order, the rows of other ranks' particles on its ghost elements sent by their owners each
+// cycle, with the ghost elements' heating. The same plate as a transition zone (never converts).
+TEST(Distributed, BondedParticlesHashIsTheOneRankRuns) {
+  expectRankIndependent("verification/bonded_impact.toml", "\"4 us\"");
+  expectRankIndependent("verification/bonded_impact.toml", "\"3 us\"",
+                        {"part.1.conversion={ nq = 2, zone = \"transition\" }"});
+}
+
+// Bonded particles across a restart (D-72): bonded_impact interrupted at cycle 60 of 120, after
+// the first releases. The file holds the bonded particles by global id with their parents' ids,
+// the bond nodes' build positions per node and the elements' volume limits per element; any
+// rank count continues.
+TEST(Distributed, BondedRestartsCrossRankCountsBitForBit) {
+  expectRestartsCrossRankCounts(deckScene("verification/bonded_impact.toml", "\"8 us\""), 60,
+                                "bonded");
+}
+
 // Interrupted after the conversion (cycle 21 of 42; the 108 particles were born at 4 us): the file
 // holds the newborn by global id and the per-part conversion sums; any rank count continues.
 TEST(Distributed, ConversionRestartsCrossRankCountsBitForBit) {
@@ -532,9 +554,19 @@ TEST(Distributed, RestitutionProbeOnRanksIsTheOneRankRuns) {
 }
 
 // What the layer does not distribute yet is refused before anything runs, on every rank.
+// The small land mine bed on ranks (D-72): the charge converts at 10.5 us (uncoupled, new
+// particles), the soil within 28 mm is adaptable (bonded particles releasing at 25 % principal
+// strain) inside a transition layer, contact of nodes and particles with the plate and of free
+// particles with the plain soil's faces, two symmetry planes.
+TEST(Distributed, LandmineHashIsTheOneRankRuns) {
+  expectRankIndependent("landmine/small_flat_plate.toml", "\"30 us\"");
+}
+
 TEST(Distributed, RefusesScenesItCannotRunYet) {
-  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/landmine/small_flat_plate.toml");
-  const scene::Scene s = scene::buildScene(deck);
+  // A contact surface whose elements convert: its faces change (not yet on ranks).
+  const scene::Scene s =
+      deckScene("verification/charge_conversion.toml", "1e-6",
+                {"contact.0.surface=\"charge\"", "contact.0.node_sets=[\"plate_edge\"]"});
   EXPECT_NE(parallel::distributedUnsupported(s), "");
   EXPECT_THROW(parallel::DistributedSolver(s, Comm::world(), driver::Backend::OpenMP, 1),
                io::DeckError);

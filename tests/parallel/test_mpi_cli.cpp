@@ -559,17 +559,55 @@ TEST(DistributedCli, AStopFileStopsEveryRankAtARestartThatContinues) {
   EXPECT_EQ(summary(on)["status"], "completed");
 }
 
+// The small land mine bed on 2 ranks through the CLI (D-72): bonded particles in its adaptable
+// and transition zones, the charge converting at 10.5 us, the soil releasing by strain, contact
+// with the plate, two symmetry planes (the ejecta reach the plate later). The one-rank state,
+// counts and energies (to round-off), and the 2-rank restart file continued on 3 ranks ending as
+// the one-rank chain does.
+TEST(DistributedCli, TheLandmineBedOnTwoRanksIsTheOneRankRun) {
+  const std::string deck = test::sourceDir() + "/inputs/landmine/small_flat_plate.toml";
+  const std::string args =
+      " --quiet --threads 1 --set 'run.end_time=\"30 us\"' --set output.field_interval=0";
+  const fs::path one = test::scratchPath("ejecta_mpi_cli_landmine_1"),
+                 two = test::scratchPath("ejecta_mpi_cli_landmine_2");
+  ASSERT_TRUE(runOneAndTwoRanks(deck, args, one, two));
+  const nlohmann::json a = summary(one), b = summary(two);
+  EXPECT_EQ(b["state_hash"], a["state_hash"]);
+  EXPECT_EQ(b["counts"], a["counts"]);
+  EXPECT_GT(a["counts"]["converted_elements"].get<int>(), 100);  // charge and released soil
+  EXPECT_GT(a["counts"]["bonded_particles"].get<int>(), 100);    // still bonded
+  const double total = a["energies_J"]["total"].get<double>();
+  EXPECT_NEAR(b["energies_J"]["total"].get<double>(), total, 1e-12 * total);
+  const std::string more = args + " --set 'run.end_time=\"40 us\"' --restart-changed-deck";
+  const fs::path on3 = test::scratchPath("ejecta_mpi_cli_landmine_3"),
+                 chain = test::scratchPath("ejecta_mpi_cli_landmine_1b");
+  fs::remove_all(on3), fs::remove_all(chain);
+  ASSERT_EQ(shell(mpirun(3) + " run " + deck + " --out " + on3.string() + more + " --restart " +
+                  (two / "restart_0000.h5").string() + " > /dev/null"),
+            0);
+  ASSERT_EQ(shell(std::string(EJECTA_BINARY) + " run " + deck + " --out " + chain.string() + more +
+                  " --restart " + (one / "restart_0000.h5").string() + " > /dev/null"),
+            0);
+  EXPECT_EQ(summary(on3)["state_hash"], summary(chain)["state_hash"]);
+}
+
 TEST(DistributedCli, ASceneItCannotRunYetExitsTwoAndWritesNothing) {
+  // Contact on a surface whose elements convert (its faces change).
   const fs::path out = test::scratchPath("ejecta_mpi_cli_refused");
   fs::remove_all(out);
   const fs::path err = test::scratchPath("ejecta_mpi_cli_refused.err");
-  const int rc = shell(mpirun(2) + " run " + test::sourceDir() +
-                       "/inputs/landmine/small_flat_plate.toml --threads 1 --out " + out.string() +
-                       " 2> " + err.string() + " > /dev/null");
+  const int rc =
+      shell(mpirun(2) + " run " + test::sourceDir() +
+            "/inputs/verification/charge_conversion.toml --threads 1 --out " + out.string() +
+            " --set 'contact.0.surface=\"charge\"' --set "
+            "'contact.0.node_sets=[\"plate_edge\"]' 2> " +
+            err.string() + " > /dev/null");
   EXPECT_EQ(rc, 2);
   EXPECT_FALSE(fs::exists(out));
   const std::string text = test::readText(err);
-  EXPECT_NE(text.find("small_flat_plate.toml:1:1: error: bonded particles"), std::string::npos)
+  EXPECT_NE(text.find("charge_conversion.toml:1:1: error: contact on a surface whose elements "
+                      "convert"),
+            std::string::npos)
       << text;
 }
 
