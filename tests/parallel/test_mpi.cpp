@@ -491,11 +491,28 @@ TEST(Distributed, ConversionHashIsTheOneRankRuns) {
 // by its parent's owner (it never migrates by region); the other ranks' ghost copies take their
 // owners' ride; an owned node's reaction sums every bonded particle of its elements in global id
 // order, the rows of other ranks' particles on its ghost elements sent by their owners each
-// cycle, with the ghost elements' heating. The same plate as a transition zone (never converts).
+// cycle, with the ghost elements' heating. The same plate as a transition zone (never converts),
+// and as water (a Gruneisen fluid: its pressure depends on the heating the ghost elements take
+// from their owners; with the heating left out the hash differs).
 TEST(Distributed, BondedParticlesHashIsTheOneRankRuns) {
   expectRankIndependent("verification/bonded_impact.toml", "\"4 us\"");
   expectRankIndependent("verification/bonded_impact.toml", "\"3 us\"",
                         {"part.1.conversion={ nq = 2, zone = \"transition\" }"});
+  std::string text = test::readText(test::sourceDir() + "/inputs/verification/bonded_impact.toml");
+  const std::string aluminium =
+      "model = \"elastic_plastic\"\ndensity = \"2700 kg/m^3\"\nyoungs_modulus = \"70 GPa\"\n"
+      "poisson_ratio = 0.33\nyield_stress = \"200 MPa\"";
+  const std::size_t at = text.find(aluminium);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, aluminium.size(),
+               "model = \"null\"\ndensity = \"1000 kg/m^3\"\neos = { model = \"gruneisen\", "
+               "sound_speed = \"1500 m/s\", S1 = 1.75, gamma0 = 0.28 }");
+  io::Deck water = io::Deck::fromString(text, "bonded_water.toml");
+  water.applyOverride("run.end_time=\"3 us\"");
+  water.applyOverride("part.1.conversion={ nq = 2, zone = \"transition\" }");
+  const scene::Scene s = scene::buildScene(water);
+  const Outcome one = oneRank(s), many = distributed(s);
+  EXPECT_EQ(many.hash, one.hash) << "the water plate on " << Comm::world().size() << " ranks";
 }
 
 // Bonded particles across a restart (D-72): bonded_impact interrupted at cycle 60 of 120, after
