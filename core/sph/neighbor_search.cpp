@@ -23,7 +23,7 @@ int levelOf(Real h, Real h_min) {
 void NeighborSearch::binLevels(const Array<Real>& x_array, const Array<Real>& h_array,
                                const Array<std::uint8_t>& status_array,
                                const Array<GlobalId>& gid_array, Real skin,
-                               const Periodic& periodic, const ParticleLinks* links) {
+                               const Periodic& periodic, const ParticleLinks* links, Index owned) {
   const Index n = h_array.size();
   const auto x = hostRead(x_array);
   const auto h = hostRead(h_array);
@@ -61,7 +61,9 @@ void NeighborSearch::binLevels(const Array<Real>& x_array, const Array<Real>& h_
       }
     }
     for (int a = 0; a < 3; ++a) st[1 + a] = -local_lo[l][a], st[4 + a] = local_hi[l][a];
-    count[l] = static_cast<Real>(members[l].size());
+    // The model's count: the owned ones (ghosts summed too would make the count, and so the
+    // cell size of a sparse level, depend on the rank count).
+    for (const Index i : members[l]) count[l] += i < owned ? 1.0 : 0.0;
   }
   if (links) {
     links->maxInPlace(stat.data(), static_cast<int>(stat.size()));
@@ -168,7 +170,7 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
   const Index n = h.size();
   const Index nl = listed < 0 ? n : listed;
   skin_ = skin;
-  binLevels(x, h, status, gid, skin, periodic, links);
+  binLevels(x, h, status, gid, skin, periodic, links, nl);
   NeighborQuery q;
   q.x = x.cview();
   q.h = h.cview();

@@ -103,10 +103,11 @@ class NeighborSearch {
                                const Array<Index>& part) const;
 
  private:
-  /// The grids of the particle levels (by h, free and bonded apart), on the host.
+  /// The grids of the particle levels (by h, free and bonded apart), on the host. Particles
+  /// from `owned` on are a rank's ghosts: binned, not counted (each is counted by its owner).
   void binLevels(const Array<Real>& x, const Array<Real>& h, const Array<std::uint8_t>& status,
                  const Array<GlobalId>& gid, Real skin, const Periodic& periodic,
-                 const ParticleLinks* links);
+                 const ParticleLinks* links, Index owned);
 
   struct Level {
     GridLevel view{};

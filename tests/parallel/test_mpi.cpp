@@ -210,6 +210,67 @@ TEST(Distributed, SphHaloMigratesAndHoldsGhosts) {
   }
 }
 
+// A sparse level's grid is enlarged until it has at most 8 cells per particle of the model; that
+// count summed each rank's ghosts too, so on ranks the cells (and the order of a list's
+// neighbours, so the sums' last bits) could differ from one rank's: the small land mine bed
+// left the one-rank state at cycle 1062 of 1155 on 2 ranks. The minimal case: 3 x 3 chains, each
+// two rows of 160 particles 0.5 h apart along x, 32 h apart in y and z (a sparse cloud the
+// bisection cuts across the chains; sized so that the 2-rank ghosts, counted, stop the
+// enlargement one step early, and the cell size then orders a list's neighbours differently). Each
+// owned particle's list, as global ids in order, is the one-rank list.
+TEST(Distributed, SparseLevelListsAreTheOneRankLists) {
+  const Comm& c = Comm::world();
+  constexpr Real h = 1e-3, skin = 0.2e-3;
+  auto cloud = [&](ParticleState& P) {
+    const int chains = 3, per_row = 160;
+    P.resize(chains * chains * 2 * per_row, 0, ParticleLayout{});
+    auto x = hostEdit(P.position());
+    auto hh = hostEdit(P.smoothingLength());
+    Index i = 0;
+    for (int a = 0; a < chains; ++a)
+      for (int b = 0; b < chains; ++b)
+        for (int row = 0; row < 2; ++row)  // (ids row by row: a coarser cell mixes the rows)
+          for (int k = 0; k < per_row; ++k, ++i) {
+            x[3 * i] = 0.5 * h * k;
+            x[3 * i + 1] = 32.0 * h * a + 0.5 * h * row;
+            x[3 * i + 2] = 32.0 * h * b;
+            hh[i] = h;
+          }
+  };
+  ParticleState model;
+  cloud(model);
+  model.rebuildGroups();
+  const std::vector<Index> memory = {200};
+  sph::NeighborSearch one;
+  one.build<Serial>(model.position(), model.smoothingLength(), model.part(), model.status(),
+                    model.globalId(), memory, skin, sph::Periodic{});
+  auto listsById = [](const sph::NeighborSearch& n, const ParticleState& P, Index owned,
+                      Index model_size) {
+    std::vector<std::vector<GlobalId>> out(static_cast<std::size_t>(model_size));
+    const auto off = n.offsets(), cnt = n.counts(), list = n.list();  // (host views)
+    const auto gid = hostRead(P.globalId());
+    for (Index i = 0; i < owned; ++i)
+      for (Index k = 0; k < cnt[i]; ++k) out[gid[i]].push_back(gid[list[off[i] + k]]);
+    return out;
+  };
+  const auto reference = listsById(one, model, model.size(), model.size());
+  ParticleState P;  // every rank holds every particle, adopt() keeps its share
+  cloud(P);
+  P.rebuildGroups();
+  const std::vector<int> no_elements;
+  parallel::ParticleHalo halo(c, no_elements);
+  halo.adopt(P, P.position(), P.smoothingLength(), skin, sph::Mirror{}, sph::Periodic{});
+  sph::NeighborSearch mine;
+  mine.build<Serial>(P.position(), P.smoothingLength(), P.part(), P.status(), P.globalId(), memory,
+                     skin, sph::Periodic{}, sph::Mirror{}, P.ownedCount(), &halo);
+  const auto lists = listsById(mine, P, P.ownedCount(), model.size());
+  const auto gid = hostRead(P.globalId());
+  Index differ = 0;
+  for (Index i = 0; i < P.ownedCount(); ++i) differ += lists[gid[i]] != reference[gid[i]] ? 1 : 0;
+  EXPECT_EQ(c.sum(std::int64_t(differ)), 0) << "lists that differ from one rank's";
+  if (c.size() > 1) EXPECT_GT(c.sum(std::int64_t(halo.ghosts())), 0);  // the cut has ghosts
+}
+
 // SPH through three symmetry planes: ghosts chosen by their mirror images too (a particle
 // near a plane pairs with images of another rank's particles).
 TEST(Distributed, SphMirrorsHashIsTheOneRankRuns) {
