@@ -44,6 +44,7 @@ add_library(ejecta_core
   parallel/decomposition.cpp
   parallel/halo.cpp
   parallel/particle_halo.cpp
+  parallel/bonded_halo.cpp
   parallel/distributed_solver.cpp
   parallel/distributed_histories.cpp
   parallel/distributed_run.cpp

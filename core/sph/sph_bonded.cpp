@@ -1,8 +1,10 @@
 /// \file
-/// SphSystem<Exec>, the bonded particles' side (kernels/sph/bonded.hpp, D-38): their element
-/// and node indexes, riding on the parents, which parents are awake, the list upkeep's test
-/// for them, and their reactions and heating back to the mesh.
+/// SphSystem<Exec>, the bonded particles' side (kernels/sph/bonded.hpp, D-38; on ranks D-72):
+/// their element and node indexes, the pair passes' list, riding on the parents, which parents
+/// are awake, the list upkeep's test for them, and their reactions and heating back to the
+/// mesh (with other ranks' rows on a rank's ghost elements).
 #include <algorithm>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <vector>
@@ -67,6 +69,124 @@ void SphSystem<Exec>::indexBonded(const State& st) {
   assignFromHost<Index>(bond_elems_, elems);
   assignFromHost<Index>(bond_nodes_, nodes);
   awake_.resize(ne);
+}
+
+template <class Exec>
+void SphSystem<Exec>::indexPasses(State& st) {
+  // The SPH pair passes run over the free particles and the bonded ones with a free
+  // neighbour, in index order (dead ones in neither); the reactions gather from those bonded
+  // ones alone (the others have no SPH force: their acceleration and heating are zeroed here,
+  // once per build).
+  const bool ranks = links_ && has_bonding_;  // (collective: other ranks' rows may come)
+  if (bonded_count_ == 0 && dead_count_ == 0 && !ranks) return;  // every particle, in order
+  ParticleState& P = st.particles;
+  const auto count = hostRead(neighbors_.countArray());
+  const auto status = hostRead(P.status());
+  const auto gid = hostRead(P.globalId());
+  std::vector<Index> ids;
+  ids.reserve(static_cast<std::size_t>(free_count_));
+  {
+    auto a = hostEdit(P.acceleration());
+    auto grad = hostEdit(P.velocityGradient());
+    auto heating = hostEdit(P.heating());
+    for (Index i = 0; i < P.ownedCount(); ++i) {  // (a rank's ghosts are in no pair pass)
+      if (status[i] == kParticleDead) continue;   // out of the sums
+      if (status[i] != kParticleBonded || count[i] > 0) {
+        ids.push_back(i);
+        continue;
+      }
+      for (int k = 0; k < 3; ++k) a[3 * i + k] = 0.0;
+      for (int c = 0; c < 9; ++c) grad[9 * i + c] = 0.0;
+      heating[i] = 0.0;
+    }
+  }
+  pass_ids_.resize(static_cast<Index>(ids.size()));
+  std::copy(ids.begin(), ids.end(), hostEdit(pass_ids_).begin());
+  // The reactions' sources: (global id, element, entry) of the owned bonded particles with a
+  // free neighbour (entry = particle index) and of the other ranks' on this rank's ghost
+  // elements (entry = P.size() + row), in global id order: the order every node sums in.
+  struct Source {
+    GlobalId id;
+    Index elem, entry;
+  };
+  std::vector<Source> src;
+  {
+    const auto offset = hostRead(elem_bond_offset_);
+    const auto bond = hostRead(elem_bond_);
+    for (const Index e : hostRead(bond_elems_))
+      for (Index q = offset[e]; q < offset[e + 1]; ++q)
+        if (count[bond[q]] > 0) src.push_back({gid[bond[q]], e, bond[q]});
+  }
+  if (ranks) indexRemoteRows(st);
+  {
+    const auto wanted = hostRead(wanted_elems_);
+    const auto row_elem = hostRead(remote_elem_);
+    for (Index r = 0; r < row_elem.size(); ++r)
+      src.push_back({remote_gid_[static_cast<std::size_t>(r)], wanted[row_elem[r]], P.size() + r});
+  }
+  std::sort(src.begin(), src.end(), [](const Source& x, const Source& y) { return x.id < y.id; });
+  const Index nn = bonded_count_ > 0 || ranks ? st.nodes.size() : 0;
+  const auto conn = hostRead(st.hexes.connectivity());
+  std::vector<Index> offset(static_cast<std::size_t>(nn) + 1, 0);
+  for (const Source& x : src)
+    for (int I = 0; I < 8; ++I) ++offset[conn[8 * x.elem + I] + 1];
+  for (Index n = 0; n < nn; ++n) offset[n + 1] += offset[n];
+  std::vector<Index> entry(static_cast<std::size_t>(offset[nn]));
+  std::vector<Index> nfill(offset.begin(), offset.begin() + nn);
+  for (const Source& x : src)
+    for (int I = 0; I < 8; ++I) entry[nfill[conn[8 * x.elem + I]]++] = 8 * x.entry + I;
+  assignFromHost<Index>(node_bond_offset_, offset);
+  assignFromHost<Index>(node_bond_, entry);
+}
+
+template <class Exec>
+std::vector<std::vector<Real>> SphSystem<Exec>::ownedRowRecords(
+    const State& st, const std::function<void(Index, std::vector<Real>&)>& head,
+    const std::function<void(Index, std::vector<Real>&)>& row) {
+  // Per owned element another rank wants: head(element), then row(particle) for each of its
+  // bonded particles with a free neighbour, in id order (the element CSR's).
+  const auto count = hostRead(neighbors_.countArray());
+  const auto hex_id = hostRead(st.hexes.globalId());
+  const auto offset = hostRead(elem_bond_offset_);
+  const auto bond = hostRead(elem_bond_);
+  return links_->elementRecords([&](GlobalId g, std::vector<Real>& out) {
+    const Index e = st.hexes.localIndex(hex_id, g);
+    if (head) head(e, out);
+    for (Index q = offset[e]; q < offset[e + 1]; ++q)
+      if (count[bond[q]] > 0) row(bond[q], out);
+  });
+}
+
+template <class Exec>
+void SphSystem<Exec>::indexRemoteRows(State& st) {
+  // Each owned element another rank holds as a ghost sends, per bonded particle with a free
+  // neighbour (in id order): id, natural coordinates, mass. The same particles' accelerations
+  // follow each cycle (bondedReactions), with the element's heating power.
+  const ParticleState& P = st.particles;
+  const auto gid = hostRead(P.globalId());
+  const auto xi = hostRead(P.naturalCoordinates());
+  const auto mass = hostRead(P.mass());
+  const std::vector<std::vector<Real>> rec =
+      ownedRowRecords(st, nullptr, [&](Index i, std::vector<Real>& out) {
+        out.insert(out.end(),
+                   {static_cast<Real>(gid[i]), xi[3 * i], xi[3 * i + 1], xi[3 * i + 2], mass[i]});
+      });
+  remote_gid_.clear();
+  std::vector<Index> elem;
+  std::vector<Real> r_xi, r_mass;
+  for (std::size_t k = 0; k < rec.size(); ++k)
+    for (std::size_t at = 0; at + 5 <= rec[k].size(); at += 5) {
+      remote_gid_.push_back(static_cast<GlobalId>(rec[k][at]));
+      elem.push_back(static_cast<Index>(k));
+      r_xi.insert(r_xi.end(), rec[k].begin() + static_cast<std::ptrdiff_t>(at + 1),
+                  rec[k].begin() + static_cast<std::ptrdiff_t>(at + 4));
+      r_mass.push_back(rec[k][at + 4]);
+    }
+  assignFromHost<Index>(remote_elem_, elem);
+  assignFromHost<Real>(remote_xi_, r_xi);
+  assignFromHost<Real>(remote_mass_, r_mass);
+  remote_a_.resize(3 * static_cast<Index>(r_mass.size()));
+  remote_a_.fill(0.0);
 }
 
 template <class Exec>
@@ -232,20 +352,11 @@ template <class Exec>
 void SphSystem<Exec>::receiveRemoteReactions(const State& st) {
   // Per owned element another rank holds as a ghost: its heating power, then the
   // accelerations of the rows of the last build (indexRemoteRows), in their order.
-  const ParticleState& P = st.particles;
-  const auto count = hostRead(neighbors_.countArray());
-  const auto a = hostRead(P.acceleration());
+  const auto a = hostRead(st.particles.acceleration());
   const auto power = hostRead(parent_power_);
-  const auto hex_id = hostRead(st.hexes.globalId());
-  const auto offset = hostRead(elem_bond_offset_);
-  const auto bond = hostRead(elem_bond_);
-  const std::vector<std::vector<Real>> rec =
-      links_->elementRecords([&](GlobalId g, std::vector<Real>& out) {
-        const Index e = st.hexes.localIndex(hex_id, g);
-        out.push_back(power[e]);
-        for (Index q = offset[e]; q < offset[e + 1]; ++q)
-          if (count[bond[q]] > 0) out.insert(out.end(), &a[3 * bond[q]], &a[3 * bond[q]] + 3);
-      });
+  const std::vector<std::vector<Real>> rec = ownedRowRecords(
+      st, [&](Index e, std::vector<Real>& out) { out.push_back(power[e]); },
+      [&](Index i, std::vector<Real>& out) { out.insert(out.end(), &a[3 * i], &a[3 * i] + 3); });
   const auto wanted = hostRead(wanted_elems_);
   auto ghost_power = hostEdit(parent_power_);
   auto ra = hostEdit(remote_a_);
@@ -270,16 +381,21 @@ void SphSystem<Exec>::heatParents(State& st, Real dt_avg) const {
   });
 }
 
-#define EJECTA_SPH_BONDED_INSTANTIATE(Exec)                             \
-  template void SphSystem<Exec>::indexBonded(const State&);             \
-  template void SphSystem<Exec>::ride(State&, bool);                    \
-  template void SphSystem<Exec>::rideOwned(State&, bool);               \
-  template void SphSystem<Exec>::spreadBuild();                         \
-  template void SphSystem<Exec>::gatherBuild();                         \
-  template void SphSystem<Exec>::receiveRemoteReactions(const State&);  \
-  template void SphSystem<Exec>::markAwake(State&, bool);               \
-  template bool SphSystem<Exec>::bondedStale(const State&, Real) const; \
-  template void SphSystem<Exec>::bondedReactions(const State&);         \
+#define EJECTA_SPH_BONDED_INSTANTIATE(Exec)                                 \
+  template void SphSystem<Exec>::indexBonded(const State&);                 \
+  template void SphSystem<Exec>::ride(State&, bool);                        \
+  template void SphSystem<Exec>::rideOwned(State&, bool);                   \
+  template void SphSystem<Exec>::indexPasses(State&);                       \
+  template void SphSystem<Exec>::indexRemoteRows(State&);                   \
+  template std::vector<std::vector<Real>> SphSystem<Exec>::ownedRowRecords( \
+      const State&, const std::function<void(Index, std::vector<Real>&)>&,  \
+      const std::function<void(Index, std::vector<Real>&)>&);               \
+  template void SphSystem<Exec>::spreadBuild();                             \
+  template void SphSystem<Exec>::gatherBuild();                             \
+  template void SphSystem<Exec>::receiveRemoteReactions(const State&);      \
+  template void SphSystem<Exec>::markAwake(State&, bool);                   \
+  template bool SphSystem<Exec>::bondedStale(const State&, Real) const;     \
+  template void SphSystem<Exec>::bondedReactions(const State&);             \
   template void SphSystem<Exec>::heatParents(State&, Real) const;
 EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_SPH_BONDED_INSTANTIATE)
 

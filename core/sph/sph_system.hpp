@@ -4,6 +4,7 @@
 /// particles' acceleration; the particle integrator gathers it with contact's.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "backends/array.hpp"
@@ -108,6 +109,11 @@ class SphSystem {
   /// On ranks, each pass (collective): those rows' accelerations and the ghost elements'
   /// heating power from their owners.
   void receiveRemoteReactions(const State& st);
+  /// Collective: the records of the owned elements other ranks want (head: per element, may
+  /// be null; row: per bonded particle with a free neighbour), in wantedElements() order.
+  std::vector<std::vector<Real>> ownedRowRecords(
+      const State& st, const std::function<void(Index, std::vector<Real>&)>& head,
+      const std::function<void(Index, std::vector<Real>&)>& row);
   SphViews views(State& st);
   [[noreturn]] void reportFailure(const State& st, Index i) const;
 

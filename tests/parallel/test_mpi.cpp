@@ -268,7 +268,9 @@ TEST(Distributed, SparseLevelListsAreTheOneRankLists) {
   Index differ = 0;
   for (Index i = 0; i < P.ownedCount(); ++i) differ += lists[gid[i]] != reference[gid[i]] ? 1 : 0;
   EXPECT_EQ(c.sum(std::int64_t(differ)), 0) << "lists that differ from one rank's";
-  if (c.size() > 1) EXPECT_GT(c.sum(std::int64_t(halo.ghosts())), 0);  // the cut has ghosts
+  if (c.size() > 1) {
+    EXPECT_GT(c.sum(std::int64_t(halo.ghosts())), 0);  // the cut has ghosts
+  }
 }
 
 // SPH through three symmetry planes: ghosts chosen by their mirror images too (a particle
