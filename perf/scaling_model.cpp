@@ -11,7 +11,8 @@
 /// owned particles, its ghosts (the lattice points within --reach spacings of its region's
 /// box: h_i + h_max + skin, 2.9 for CSLH 1.2 and a skin of 0.5 spacing) and its particle
 /// neighbour ranks. Its cycle adds owned particles x --ns-per-particle, ghosts x that cost x
-/// --ghost-cost (the material and corrected-stress passes that run on ghosts), the per-cycle
+/// --ghost-cost (the material and corrected-stress passes that run on ghosts: 0.02 measured,
+/// perf/RESULTS.md "ghost passes"), the per-cycle
 /// refreshes (23 reals per ghost each way: x, v, e, then the gradient pass's 16 rates) and,
 /// every --build-every cycles, the ghosts sent anew with every field (80 reals each), plus one
 /// more all-reduce per cycle (the list-build decision).
@@ -130,7 +131,7 @@ int main(int argc, char** argv) {
   const int max_ranks = static_cast<int>(arg(argc, argv, "--max-ranks", 1024));
   const Index m = static_cast<Index>(arg(argc, argv, "--particles-per-side", 0));
   const double c_p = arg(argc, argv, "--ns-per-particle", 1310) * 1e-9;  // s per particle-cycle
-  const double ghost_cost = arg(argc, argv, "--ghost-cost", 0.1);
+  const double ghost_cost = arg(argc, argv, "--ghost-cost", 0.02);       // (measured, see above)
   const double reach = arg(argc, argv, "--reach", 2.9);
   const double build_every = arg(argc, argv, "--build-every", 5);
   std::vector<Real> lattice;
