@@ -57,12 +57,12 @@ ejecta_add_test(test_units SOURCES unit/test_units.cpp LABELS unit)
 ejecta_add_test(test_decomposition SOURCES unit/test_decomposition.cpp LABELS unit)
 
 # The distributed layer under mpirun (root needs the OMPI_ALLOW_RUN_AS_ROOT* variables, and
-# more ranks than cores --oversubscribe): 2 ranks in the fast tier; 3 and 4 ranks, and 2 ranks x
-# 2 threads, in the slow tier. Each rank reserves its threads' ctest slots.
+# more ranks than cores --oversubscribe): 2 ranks in the fast tier; 3 and 4 ranks x 1 and x 2
+# threads, and 2 ranks x 2 threads, in the slow tier. Each rank reserves its threads' ctest slots.
 if(EJECTA_ENABLE_MPI)
   add_executable(test_mpi parallel/test_mpi.cpp)
   target_link_libraries(test_mpi PRIVATE ejecta_test_support ejecta_warnings)
-  foreach(v "2:1:unit" "3:1:slow" "4:1:slow" "2:2:slow")
+  foreach(v "2:1:unit" "3:1:slow" "4:1:slow" "2:2:slow" "3:2:slow" "4:2:slow")
     string(REPLACE ":" ";" parts ${v})
     list(GET parts 0 ranks)
     list(GET parts 1 nthreads)
@@ -76,8 +76,10 @@ if(EJECTA_ENABLE_MPI)
     if(slots GREATER 2)
       set(slots 2)
     endif()
+    # Passive OpenMP waits: more threads than cores spin otherwise (4 ranks x 2 threads on 2
+    # cores took over 600 s spinning, 35 s passive; the results do not depend on it).
     set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS "${label}" PROCESSORS ${slots}
-                         ENVIRONMENT "OMP_NUM_THREADS=${nthreads};EJECTA_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+                         ENVIRONMENT "OMP_NUM_THREADS=${nthreads};OMP_WAIT_POLICY=passive;EJECTA_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   endforeach()
   ejecta_add_test(test_mpi_cli SOURCES parallel/test_mpi_cli.cpp THREADS 2 LABELS verification)
   target_compile_definitions(test_mpi_cli PRIVATE EJECTA_BINARY="$<TARGET_FILE:ejecta>"
