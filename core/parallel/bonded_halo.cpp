@@ -6,30 +6,13 @@
 #include <chrono>
 #include <numeric>
 
+#include "core/parallel/halo_detail.hpp"
 #include "core/parallel/particle_halo.hpp"
 
 namespace ejecta::parallel {
 
-namespace {
-
-std::vector<Index> range(Index begin, Index end) {
-  std::vector<Index> v(static_cast<std::size_t>(end - begin));
-  std::iota(v.begin(), v.end(), begin);
-  return v;
-}
-
-double since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-/// Values per particle of every field (what a new ghost or a migrant carries).
-int strideOfAll(const ParticleState& P) {
-  int n = 0;
-  P.forEachField([&](const char*, const auto&, int stride) { n += stride; });
-  return n;
-}
-
-}  // namespace
+using detail::range;
+using detail::since;
 
 int ParticleHalo::ownerOf(std::uint8_t status, Index parent, const Real* x) const {
   if (status == kParticleBonded) return element_rank_.at(static_cast<std::size_t>(parent));
@@ -55,7 +38,7 @@ void ParticleHalo::shareBonded(ParticleState& P, Index deck) {
   if (total == 0) return;
   P.resize(deck + total, 0, P.layout());
   {  // every rank's, in rank order (each rank's buffer field by field)
-    const auto stride = static_cast<std::ptrdiff_t>(strideOfAll(P));
+    const auto stride = static_cast<std::ptrdiff_t>(detail::strideOf(P, nullptr));
     Index at = deck;
     std::ptrdiff_t from = 0;
     for (const std::int64_t n : counts) {

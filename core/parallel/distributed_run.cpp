@@ -20,6 +20,7 @@
 #include "core/io/output_schedule.hpp"
 #include "core/io/run_report.hpp"
 #include "core/parallel/distributed_solver.hpp"
+#include "core/parallel/halo_detail.hpp"
 #include "ejecta_version.hpp"
 
 namespace ejecta::parallel {
@@ -27,13 +28,7 @@ namespace ejecta::parallel {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-namespace {
-
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-}  // namespace
+using detail::since;
 
 driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions& opts,
                                  const Comm& comm, std::ostream& out, std::ostream& err) {

@@ -8,13 +8,11 @@
 #include <map>
 #include <stdexcept>
 
+#include "core/parallel/halo_detail.hpp"
+
 namespace ejecta::parallel {
 
-namespace {
-double since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-}  // namespace
+using detail::since;
 
 NodeHalo::NodeHalo(const Comm& comm, const Decomposition& d, const Piece& p)
     : comm_(comm), node_id_(p.nodes), elements_(static_cast<GlobalId>(d.element_rank.size())) {

@@ -8,39 +8,18 @@
 #include <limits>
 #include <numeric>
 #include <stdexcept>
-#include <string_view>
 #include <type_traits>
+
+#include "core/parallel/halo_detail.hpp"
 
 namespace ejecta::parallel {
 
 namespace {
 
-double since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-/// Whether field `name` travels in a refresh of `which` (null: every field, a new ghost's or
-/// a migrant's).
-bool travels(std::string_view name, const sph::ParticleLinks::Fields* which) {
-  using F = sph::ParticleLinks::Fields;
-  if (!which) return true;
-  if (*which == F::Motion) return name == "x" || name == "v" || name == "energy";
-  if (*which == F::Status) return name == "status";
-  if (*which == F::Ride)
-    return name == "x" || name == "v" || name == "density" || name == "volume" ||
-           name == "energy" || name == "stress" || name == "plastic_strain" ||
-           name == "sound_speed" || name == "h";
-  return name == "grad_v" || name == "correction" || name == "summed_density";
-}
-
-/// Values per particle of the fields that travel.
-int strideOf(const ParticleState& P, const sph::ParticleLinks::Fields* which) {
-  int n = 0;
-  P.forEachField([&](const char* name, const auto&, int stride) {
-    if (travels(name, which)) n += stride;
-  });
-  return n;
-}
+using detail::range;
+using detail::since;
+using detail::strideOf;
+using detail::travels;
 
 /// Owned particles by part, then global id (groups contiguous; any rank count the same order
 /// of a part's particles up to the split between ranks).
@@ -101,12 +80,6 @@ bool withinReach(const Real* x, Real h, const Real* b, Real skin, const sph::Mir
     if (d2 < R * R) return true;
   }
   return false;
-}
-
-std::vector<Index> range(Index begin, Index end) {
-  std::vector<Index> v(static_cast<std::size_t>(end - begin));
-  std::iota(v.begin(), v.end(), begin);
-  return v;
 }
 
 /// Keeps the particles `keep` (in that order) as the owned ones, room for `more` owned after
@@ -494,12 +467,17 @@ std::vector<Index> ParticleHalo::linkAndSortGhosts(ParticleState& P,
   std::vector<Index> where(order.size());
   for (std::size_t k = 0; k < order.size(); ++k) where[order[k]] = static_cast<Index>(k);
   links_.clear();
+  const auto status = hostRead(P.status());
   for (std::size_t r = 0; r < send.size(); ++r) {
     if (send[r].empty() && recv[r].empty()) continue;
     Link l;
     l.rank = static_cast<int>(r);
     l.send = std::move(send[r]);  // owned: unmoved by the ghosts' sort
     for (const Index g : recv[r]) l.recv.push_back(where[g]);
+    for (const Index i : l.send)
+      if (status[i] == kParticleBonded) l.send_bonded.push_back(i);
+    for (const Index i : l.recv)
+      if (status[i] == kParticleBonded) l.recv_bonded.push_back(i);
     links_.push_back(std::move(l));
   }
   return order;
@@ -509,30 +487,17 @@ void ParticleHalo::refresh(ParticleState& P, Fields which) {
   if (links_.empty()) return;
   const auto t0 = std::chrono::steady_clock::now();
   const int stride = strideOf(P, &which);
-  // The ride's fields of the bonded ones alone (owner and ghost agree on who is bonded: a
-  // release changes it, and the ghosts are chosen anew before the next ride).
+  // The ride's fields of the bonded ones alone.
   const bool bonded = which == Fields::Ride;
-  const auto status = hostRead(P.status());
-  auto pick = [&](const std::vector<Index>& ids) {
-    std::vector<Index> out;
-    for (const Index i : ids)
-      if (status[i] == kParticleBonded) out.push_back(i);
-    return out;
-  };
-  std::vector<std::vector<Index>> recv_ids(links_.size());
   std::vector<Message> sends, recvs;
-  for (std::size_t k = 0; k < links_.size(); ++k) {
-    Link& l = links_[k];
-    pack(P, bonded ? pick(l.send) : l.send, &which, l.send_buf);
-    if (bonded) recv_ids[k] = pick(l.recv);
-    const std::size_t n = bonded ? recv_ids[k].size() : l.recv.size();
-    l.recv_buf.resize(n * static_cast<std::size_t>(stride));
+  for (Link& l : links_) {
+    pack(P, bonded ? l.send_bonded : l.send, &which, l.send_buf);
+    l.recv_buf.resize((bonded ? l.recv_bonded : l.recv).size() * static_cast<std::size_t>(stride));
     if (!l.send_buf.empty()) sends.push_back({l.rank, &l.send_buf});
     if (!l.recv_buf.empty()) recvs.push_back({l.rank, &l.recv_buf});
   }
   comm_.exchange(sends, recvs);
-  for (std::size_t k = 0; k < links_.size(); ++k)
-    unpack(P, bonded ? recv_ids[k] : links_[k].recv, &which, links_[k].recv_buf);
+  for (Link& l : links_) unpack(P, bonded ? l.recv_bonded : l.recv, &which, l.recv_buf);
   halo_s_ += since(t0);
 }
 

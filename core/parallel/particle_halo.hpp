@@ -69,6 +69,9 @@ class ParticleHalo final : public sph::ParticleLinks {
   struct Link {
     int rank = 0;
     std::vector<Index> send, recv;  ///< local indices: owned ones sent, ghosts received
+    /// The bonded ones among them (the ride's refresh; statuses change only at a release,
+    /// which a new ghost choice follows).
+    std::vector<Index> send_bonded, recv_bonded;
     std::vector<Real> send_buf, recv_buf;
   };
   /// Every field of the `ids` of P to `out` (values as doubles: integer fields stay below 2^53).

@@ -87,9 +87,9 @@ void SphSystem<Exec>::setup(const scene::Scene& s, State& st, ParticleLinks* lin
   skin_ = s.sph.skin * h_min;
   periodic_ = scenePeriodic(s);
   mirror_ = sceneMirror(s);
-  // (every rank holds every particle here, the bonded ones too: the same on every rank)
+  // (every rank holds every particle until here, the bonded ones too: the kernel, the skin
+  // and whether the model has bonding are the same on all)
   has_bonding_ = P.countWithStatus(kParticleBonded) > 0;
-  // (every rank holds every particle until here: the kernel and the skin are the same on all)
   if (links_)
     links_->adopt(st.particles, st.particles.position(), st.particles.smoothingLength(), skin_,
                   mirror_, periodic_);
