@@ -53,10 +53,10 @@ void run(benchmark::State& state, bool search, bool deformable = false) {
   contact::ContactSystem c;
   c.setup(s, solver->nodes(), solver->particles(), {});  // no [[target]]
   const Real dt = 1e-7;
-  c.update<Exec>(solver->nodes(), solver->particles(), dt);
+  c.update<Exec>(solver->nodes(), solver->particles(), dt, 0.0);
   for (auto _ : state) {
     if (search) c.invalidate();
-    c.update<Exec>(solver->nodes(), solver->particles(), dt);
+    c.update<Exec>(solver->nodes(), solver->particles(), dt, dt);
   }
   const double slaves = double(solver->particles().size());
   state.counters["ns_per_slave"] =

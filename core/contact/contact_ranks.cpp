@@ -61,7 +61,7 @@ namespace {
 
 /// A slave's row in the model layout: key, thickness, then per slot segment, force (3),
 /// natural coordinates (2), penetration, stiffness.
-constexpr int kRowHead = 2, kRowSlot = 8;
+constexpr int kRowHead = 2, kRowSlot = 9;
 constexpr int kRow = kRowHead + kRowSlot * static_cast<int>(kContactSlots);
 
 }  // namespace
@@ -108,13 +108,14 @@ std::vector<ContactSystem::Contact> ContactSystem::modelContacts(const std::vect
         const auto seg = hostRead(sd.seg);
         const auto force = hostRead(sd.force), coord = hostRead(sd.coord);
         const auto pen = hostRead(sd.penetration), stiff = hostRead(sd.stiffness);
+        const auto rest = hostRead(sd.rest);
         for (Index q = 0; q < n; ++q) {
           rows.insert(rows.end(), {static_cast<Real>(key[q]), thickness[q]});
           for (Index j = 0; j < K; ++j) {
             const Index e = K * q + j;
-            rows.insert(rows.end(),
-                        {static_cast<Real>(seg[e]), force[3 * e], force[3 * e + 1],
-                         force[3 * e + 2], coord[2 * e], coord[2 * e + 1], pen[e], stiff[e]});
+            rows.insert(rows.end(), {static_cast<Real>(seg[e]), force[3 * e], force[3 * e + 1],
+                                     force[3 * e + 2], coord[2 * e], coord[2 * e + 1], pen[e],
+                                     stiff[e], rest[e]});
           }
         }
       }
@@ -139,6 +140,7 @@ std::vector<ContactSystem::Contact> ContactSystem::modelContacts(const std::vect
       auto seg = hostEdit(ms.seg);
       auto force = hostEdit(ms.force), coord = hostEdit(ms.coord);
       auto pen = hostEdit(ms.penetration), stiff = hostEdit(ms.stiffness);
+      auto rest = hostEdit(ms.rest);
       for (Index q = 0; q < total; ++q) {
         const Real* r = &rows[static_cast<std::size_t>(kRow * order[q])];
         key[q] = static_cast<GlobalId>(r[0]);
@@ -150,7 +152,7 @@ std::vector<ContactSystem::Contact> ContactSystem::modelContacts(const std::vect
           seg[e] = static_cast<Index>(t[0]);
           for (int a = 0; a < 3; ++a) force[3 * e + a] = t[1 + a];
           for (int a = 0; a < 2; ++a) coord[2 * e + a] = t[4 + a];
-          pen[e] = t[6], stiff[e] = t[7];
+          pen[e] = t[6], stiff[e] = t[7], rest[e] = t[8];
         }
       }
     }
@@ -189,6 +191,7 @@ void ContactSystem::adoptModel(std::vector<Contact>& mine) {
       const auto mseg = hostRead(ms.seg);
       const auto mforce = hostRead(ms.force), mcoord = hostRead(ms.coord);
       const auto mpen = hostRead(ms.penetration), mstiff = hostRead(ms.stiffness);
+      const auto mrest = hostRead(ms.rest);
       if (sd.particles) {
         // Every particle of the file may become this rank's: the records wait by global id
         // until the SPH restore has chosen the share (particlesChanged).
@@ -205,7 +208,7 @@ void ContactSystem::adoptModel(std::vector<Contact>& mine) {
             r[0] = static_cast<Real>(mseg[e]);
             for (int a = 0; a < 3; ++a) r[1 + a] = mforce[3 * e + a];
             for (int a = 0; a < 2; ++a) r[4 + a] = mcoord[2 * e + a];
-            r[6] = mpen[e], r[7] = mstiff[e];
+            r[6] = mpen[e], r[7] = mstiff[e], r[8] = mrest[e];
           }
         }
         side_at += static_cast<std::size_t>(K * kRowSlot);
@@ -218,12 +221,13 @@ void ContactSystem::adoptModel(std::vector<Contact>& mine) {
       for (Index q = 0; q < mkey.size(); ++q) row_of.emplace(mkey[q], q);
       sizeSlaveRecords(sd);
       sd.seg.fill(-1), sd.force.fill(0.0), sd.coord.fill(0.0);
-      sd.penetration.fill(0.0), sd.stiffness.fill(0.0);
+      sd.penetration.fill(0.0), sd.stiffness.fill(0.0), sd.rest.fill(0.0);
       const auto key = hostRead(sd.key);
       auto thickness = hostEdit(sd.thickness);
       auto seg = hostEdit(sd.seg);
       auto force = hostEdit(sd.force), coord = hostEdit(sd.coord);
       auto pen = hostEdit(sd.penetration), stiff = hostEdit(sd.stiffness);
+      auto rest = hostEdit(sd.rest);
       for (Index q = 0; q < key.size(); ++q) {
         const auto it = row_of.find(key[q]);
         if (it == row_of.end()) continue;
@@ -231,7 +235,7 @@ void ContactSystem::adoptModel(std::vector<Contact>& mine) {
         thickness[q] = mthick[r];
         for (Index j = 0; j < K; ++j) {
           const Index e = K * q + j, f = K * r + j;
-          seg[e] = mseg[f], pen[e] = mpen[f], stiff[e] = mstiff[f];
+          seg[e] = mseg[f], pen[e] = mpen[f], stiff[e] = mstiff[f], rest[e] = mrest[f];
           for (int a = 0; a < 3; ++a) force[3 * e + a] = mforce[3 * f + a];
           for (int a = 0; a < 2; ++a) coord[2 * e + a] = mcoord[2 * f + a];
         }

@@ -88,6 +88,7 @@ void ContactSystem::sizeSlaveRecords(Side& sd) {
   sd.coord.resize(2 * slots, 0.0);
   sd.penetration.resize(slots, 0.0);
   sd.stiffness.resize(slots, 0.0);
+  sd.rest.resize(slots, 0.0);
 }
 
 void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& def_in,
@@ -165,7 +166,8 @@ SlaveViews ContactSystem::slaveViews(const Side& sd, const NodeState& nodes,
 }
 
 template <class Exec>
-Real ContactSystem::update(const NodeState& nodes, ParticleState& particles, Real dt_est) {
+Real ContactSystem::update(const NodeState& nodes, ParticleState& particles, Real dt_est,
+                           Real dt_last) {
   if (node_force_.size() > 0) node_force_.fill(0.0);
   if (particle_slaves_) particles.contactForce().fill(0.0);
   for (RigidTarget& t : targets_) t.F[0] = t.F[1] = t.F[2] = 0.0;
@@ -196,6 +198,7 @@ Real ContactSystem::update(const NodeState& nodes, ParticleState& particles, Rea
     m.box = c.box.cview();
     PenaltyParams p{};
     p.dt = dt_est;
+    p.dt_last = dt_last;
     p.scale = c.def.stiffness_scale;
     p.zeta = c.def.damping / 100.0;
     p.mu_s = c.def.mu_s;
@@ -220,7 +223,8 @@ Real ContactSystem::update(const NodeState& nodes, ParticleState& particles, Rea
                      sd.force.view(),
                      sd.coord.view(),
                      sd.penetration.view(),
-                     sd.stiffness.view()};
+                     sd.stiffness.view(),
+                     sd.rest.view()};
       ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
       parallel_reduce<Exec>("ejecta::contact::penalty", Range{0, sd.ids.size()}, f,
                             MinLoc<Real>(best));
@@ -459,7 +463,7 @@ std::vector<ContactReport> ContactSystem::reports() const {
 }
 
 #define EJECTA_CONTACT_INSTANTIATE(Exec)                                                     \
-  template Real ContactSystem::update<Exec>(const NodeState&, ParticleState&, Real);         \
+  template Real ContactSystem::update<Exec>(const NodeState&, ParticleState&, Real, Real);   \
   template Real ContactSystem::beginStep<Exec>(NodeState&, const ParticleState&, Real, Real, \
                                                const Real[3]);                               \
   template void ContactSystem::endStep<Exec>(const NodeState&, const ParticleState&, Real);

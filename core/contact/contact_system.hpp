@@ -75,7 +75,7 @@ class ContactSystem final : public sph::ParticlePassengers {
   /// particle forces, target forces), which the integrators gather.
   /// Returns the step limit contact asks for (infinity when none).
   template <class Exec>
-  Real update(const NodeState& nodes, ParticleState& particles, Real dt_est);
+  Real update(const NodeState& nodes, ParticleState& particles, Real dt_est, Real dt_last);
 
   /// Before the nodes move: impulses over dt_avg, contact power at v^{n-1/2}, rigid targets
   /// integrated (their nodes moved); returns the external work of gravity and springs on them.
@@ -147,6 +147,7 @@ class ContactSystem final : public sph::ParticlePassengers {
     Array<Real> coord{"ejecta::contact::slave_coord"};
     Array<Real> penetration{"ejecta::contact::slave_penetration"};
     Array<Real> stiffness{"ejecta::contact::slave_stiffness"};
+    Array<Real> rest{"ejecta::contact::slave_rest_depth"};
     Array<Real> x_build{"ejecta::contact::slave_x_at_build"};
     // The force gather (kernels/contact/force_gather.hpp): slaves by segment, per pass; and
     // for an FEM side, each master node's slave index and which slaves are master nodes.
@@ -302,6 +303,7 @@ void ContactSystem::archiveLayout(Ar& ar) {
       ar(q + "list", sd.list), ar(q + "x_build", sd.x_build), ar(q + "thickness", sd.thickness);
       ar(q + "seg", sd.seg), ar(q + "force", sd.force), ar(q + "coord", sd.coord);
       ar(q + "penetration", sd.penetration), ar(q + "stiffness", sd.stiffness);
+      ar(q + "rest", sd.rest);
     }
   }
   ties_.archive(ar);

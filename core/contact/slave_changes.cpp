@@ -204,7 +204,7 @@ namespace {
 
 /// Values a slot's held spring takes in a flat record: segment, force (3), natural coordinates
 /// (2), penetration, stiffness.
-constexpr int kSlotValues = 8;
+constexpr int kSlotValues = 9;
 
 }  // namespace
 
@@ -229,20 +229,21 @@ void ContactSystem::particlesChanged(const ParticleState& particles) {
         const auto seg = hostRead(sd.seg);
         const auto pen = hostRead(sd.penetration);
         const auto stiff = hostRead(sd.stiffness), force = hostRead(sd.force);
-        const auto coord = hostRead(sd.coord);
+        const auto coord = hostRead(sd.coord), rest = hostRead(sd.rest);
         auto to_seg = hostEdit(fresh.seg);
         auto to_pen = hostEdit(fresh.penetration);
         auto to_stiff = hostEdit(fresh.stiffness), to_force = hostEdit(fresh.force);
-        auto to_coord = hostEdit(fresh.coord);
+        auto to_coord = hostEdit(fresh.coord), to_rest = hostEdit(fresh.rest);
         for (Index q = 0; q < fresh.ids.size(); ++q) {
           Index* s_seg = &to_seg[K * q];
           Real *s_pen = &to_pen[K * q], *s_stiff = &to_stiff[K * q];
           Real *s_force = &to_force[3 * K * q], *s_coord = &to_coord[2 * K * q];
+          Real* s_rest = &to_rest[K * q];
           if (const auto it = old_slot.find(key[q]); it != old_slot.end()) {
             const Index old = it->second;
             for (Index j = 0; j < K; ++j) {
               s_seg[j] = seg[K * old + j], s_pen[j] = pen[K * old + j];
-              s_stiff[j] = stiff[K * old + j];
+              s_stiff[j] = stiff[K * old + j], s_rest[j] = rest[K * old + j];
               for (int a = 0; a < 3; ++a) s_force[3 * j + a] = force[3 * (K * old + j) + a];
               for (int a = 0; a < 2; ++a) s_coord[2 * j + a] = coord[2 * (K * old + j) + a];
             }
@@ -252,7 +253,7 @@ void ContactSystem::particlesChanged(const ParticleState& particles) {
               s_seg[j] = static_cast<Index>(r[0]);
               for (int a = 0; a < 3; ++a) s_force[3 * j + a] = r[1 + a];
               for (int a = 0; a < 2; ++a) s_coord[2 * j + a] = r[4 + a];
-              s_pen[j] = r[6], s_stiff[j] = r[7];
+              s_pen[j] = r[6], s_stiff[j] = r[7], s_rest[j] = r[8];
             }
           }  // else newborn, or not a slave before
         }
@@ -289,7 +290,7 @@ void ContactSystem::packPassengers(const std::vector<Index>& ids, std::vector<Re
       const auto seg = hostRead(sd.seg);
       const auto pen = hostRead(sd.penetration);
       const auto stiff = hostRead(sd.stiffness), force = hostRead(sd.force);
-      const auto coord = hostRead(sd.coord);
+      const auto coord = hostRead(sd.coord), rest = hostRead(sd.rest);
       for (std::size_t i = 0; i < ids.size(); ++i) {
         Real* r = &out[first + stride * i + side_at];
         const auto it = slot_of.find(ids[i]);
@@ -302,7 +303,7 @@ void ContactSystem::packPassengers(const std::vector<Index>& ids, std::vector<Re
           r[0] = static_cast<Real>(seg[e]);
           for (int a = 0; a < 3; ++a) r[1 + a] = force[3 * e + a];
           for (int a = 0; a < 2; ++a) r[4 + a] = coord[2 * e + a];
-          r[6] = pen[e], r[7] = stiff[e];
+          r[6] = pen[e], r[7] = stiff[e], r[8] = rest[e];
         }
       }
       side_at += static_cast<std::size_t>(K * kSlotValues);

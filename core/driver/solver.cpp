@@ -368,7 +368,7 @@ class SolverImpl final : public Solver {
                       std::to_string(erodedCount()) + " eroded) and there are no particles";
     }
     c.dt_next = limit_.dt;
-    if (running(scene::kSystemContact)) contactStep();
+    if (running(scene::kSystemContact)) contactStep(dt);
     checkStepFloor();
   }
 
@@ -503,7 +503,7 @@ class SolverImpl final : public Solver {
   /// Contact forces on the coming step. The stiffness is built on the step the forces will act
   /// over; that step may not exceed last pass's contact limit either (the limit of this pass
   /// applies from here on), so it never grows past what the stiffness assumed.
-  void contactStep() {
+  void contactStep(Real dt_last) {
     RunClock& c = state_.clock;
     if (contact_.hasContacts()) {
       bool limits = false;
@@ -512,7 +512,7 @@ class SolverImpl final : public Solver {
         dt_est = contact_limit_;
         limits = true;
       }
-      contact_limit_ = contact_.update<Exec>(state_.nodes, state_.particles, dt_est);
+      contact_limit_ = contact_.update<Exec>(state_.nodes, state_.particles, dt_est, dt_last);
       c.dt_next = dt_est;
       if (contact_limit_ < c.dt_next) {
         c.dt_next = contact_limit_;

@@ -251,6 +251,7 @@ EJ_INLINE bool touchSegment(const Real X[4][3], const Real p[3], bool edges, Seg
 
 struct PenaltyParams {
   Real dt;           ///< the step the force will act over (stiffness k = s m* / dt^2)
+  Real dt_last;      ///< the step that brought the state here (x^{n-1} = x^n - v^{n-1/2} dt_last)
   Real scale;        ///< s
   Real zeta;         ///< damping, fraction of critical
   Real mu_s, mu_d;   ///< Coulomb friction: static, dynamic
@@ -288,6 +289,7 @@ struct PenaltyForce {
   View<Real> coord;        ///< 2 per slot: xi, eta
   View<Real> penetration;  ///< per slot
   View<Real> stiffness;    ///< per slot: the held stiffness (0: no spring)
+  View<Real> rest;         ///< per slot: the spring's rest depth (the penetration it pushes from)
 
   static constexpr int kNearest = 8;  ///< touches kept per slave, nearest first
 
@@ -295,6 +297,64 @@ struct PenaltyForce {
   EJ_INLINE Real touchDownDepth(Real size, Real t) const {
     const Real quarter = 0.25 * size;
     return p.dt_factor > 0.0 && t > 0.0 && t < quarter ? t : quarter;
+  }
+
+  /// The penetration slave k had in face g at the last pass, from the positions one step back
+  /// (x - v dt_last, slave and master nodes alike); 0 where it was not in front of the face
+  /// then. A new spring pushes from there: what the slave came in by during the last step is
+  /// what compressed it. Without that, a slave that lay within its thickness of a face with no
+  /// spring (it had been moving away, or came round the face's edge) touched down with the whole
+  /// depth as a compressed spring it never compressed (a soil particle of the 1.6 mm land mine
+  /// bed, 0.86 of its thickness in at once: 790 J from nowhere, a quarter of the model's energy).
+  /// The initial state (dt_last = 0) has no step behind it: a slave placed within its
+  /// thickness is pushed out from its whole depth, as before.
+  EJ_INLINE Real restDepth(Index g, Index k, Real t, Real pen) const {
+    if (!(p.dt_last > 0.0)) return 0.0;
+    Real X[4][3], x[3];
+    previousGeometry(g, k, X, x);
+    SegmentTouch q;
+    // Behind the face's plane and beside it a step ago (the slave came round its edge): no
+    // compression came from in front, so the spring starts relaxed.
+    if (!touchSegment(X, x, t > 0.0, q)) return pen;
+    const Real before = t - q.d;
+    return before > 0.0 ? (before < pen ? before : pen) : 0.0;
+  }
+
+  /// Face g's corners and slave k's position one step back: x - v dt_last (a rigid master's
+  /// nodes by the body's velocity).
+  EJ_INLINE void previousGeometry(Index g, Index k, Real X[4][3], Real x[3]) const {
+    for (int c = 0; c < 4; ++c) {
+      const Index node = m.seg[4 * g + c];
+      for (int a = 0; a < 3; ++a)
+        X[c][a] =
+            m.x[3 * node + a] - (p.rigid_master ? p.master_v[a] : m.v[3 * node + a]) * p.dt_last;
+    }
+    const Index id = s.ids[k];
+    for (int a = 0; a < 3; ++a) x[a] = s.x[3 * id + a] - s.v[3 * id + a] * p.dt_last;
+  }
+
+  /// The rest depth of a spring that moves on to face q from a neighbour (they share a node).
+  /// The spring measures the least distance over the surface's faces (rounded edges), which
+  /// changes only with the motion while the faces it is taken over are the ones it could take:
+  /// q a step ago (slave and face moved back by v dt_last) was no deeper than the spring's
+  /// penetration then (pen_was, on the old face), else the old face would not have held it. So
+  /// where q finds that, the move changes nothing and the spring keeps its rest depth. Where q
+  /// was deeper then, it had been passed over (a face a slave not in contact may not touch down
+  /// on: deeper than its thickness), and the excess was never compressed by anything: the rest
+  /// depth takes it up. A soil particle of the 1.6 mm land mine bed sat 0.01 mm behind a plain
+  /// face for many steps with no spring (deeper than its 0.18 mm thickness); when it touched the
+  /// neighbour's edge, the face took the spring over at 1.07 t and threw it out at 9 km/s
+  /// (178 J at 83 us). Where q was not a touch at all a step ago (the slave was behind its plane
+  /// and beside it: the face swung round it), the spring starts relaxed on it.
+  EJ_INLINE Real movedRest(Index k, Real pen_was, Real rest_was, Real t,
+                           const SegmentTouch& q) const {
+    if (!(p.dt_last > 0.0)) return rest_was;
+    Real X[4][3], x[3];
+    previousGeometry(q.g, k, X, x);
+    SegmentTouch before;
+    if (!touchSegment(X, x, t > 0.0, before)) return t - q.d;
+    const Real excess = (t - before.d) - pen_was;  // round-off between coplanar faces: none
+    return excess > 1e-9 * q.size ? rest_was + excess : rest_was;
   }
 
   EJ_INLINE bool shareNode(Index g, Index h) const {
@@ -307,13 +367,16 @@ struct PenaltyForce {
   EJ_HD void operator()(Index k, ValLoc<Real>& dt_min) const {
     const Index base = kContactSlots * k;
     Index old_seg[kContactSlots];
-    Real old_k[kContactSlots];
+    Real old_k[kContactSlots], old_rest[kContactSlots], old_pen[kContactSlots];
     for (int j = 0; j < kContactSlots; ++j) {
       old_seg[j] = seg[base + j];
       old_k[j] = stiffness[base + j];
+      old_rest[j] = rest[base + j];
+      old_pen[j] = penetration[base + j];
       seg[base + j] = -1;
       penetration[base + j] = 0.0;
       stiffness[base + j] = 0.0;
+      rest[base + j] = 0.0;
       for (int a = 0; a < 3; ++a) force[3 * (base + j) + a] = 0.0;
     }
     const bool held = old_k[0] > 0.0;
@@ -379,6 +442,11 @@ struct PenaltyForce {
         if (!taken[j] && old_k[j] > 0.0 && shareNode(old_seg[j], q.g)) from = j;
       if (from < 0 && held && t - q.d > touchDownDepth(q.size, t)) continue;
       const Real k_in = from >= 0 ? old_k[from] : 0.0;
+      // -1: set at touch-down; a spring moving on to a neighbour keeps its compression
+      const Real rest_in = from < 0 ? -1.0
+                           : old_seg[from] == q.g
+                               ? old_rest[from]
+                               : movedRest(k, old_pen[from], old_rest[from], t, q);
       if (from >= 0) taken[from] = true;
       chosen[n_chosen++] = q.g;
       Real N[4];
@@ -421,6 +489,9 @@ struct PenaltyForce {
       // spring would throw it out with energy it never stored (a charge particle leaving the
       // plain soil at 440 m/s along the normal, 47 J).
       if (from < 0 && vn > 0.0) continue;
+      // The rest depth follows a withdrawing slave down (a spring never pulls it back in).
+      Real rest0 = rest_in >= 0.0 ? rest_in : restDepth(q.g, k, t, pen);
+      if (rest0 > pen) rest0 = pen;
       const Real mstar = p.rigid_master ? ms : ms * mm / (ms + mm);
       const Real k_pen = k_in > 0.0 ? k_in : p.scale * mstar / (p.dt * p.dt);
       omega2 += k_pen / mstar;
@@ -429,7 +500,7 @@ struct PenaltyForce {
       // force itself (trapezoidal): F = (k p - c v_n) / (1 + c dt / (2 m*)). The lagged
       // half-step rate alone over-damps the rebound's first steps (restitution 0.09 instead of
       // 0 at critical).
-      const Real fn = (k_pen * pen - c_damp * vn) / (1.0 + 0.5 * c_damp * p.dt / mstar);
+      const Real fn = (k_pen * (pen - rest0) - c_damp * vn) / (1.0 + 0.5 * c_damp * p.dt / mstar);
       Real f[3];
       for (int d = 0; d < 3; ++d) f[d] = fn * q.n[d];
       if (p.mu_s > 0.0 && fn > 0.0) {
@@ -450,6 +521,7 @@ struct PenaltyForce {
       coord[2 * slot + 1] = q.eta;
       penetration[slot] = pen;
       stiffness[slot] = k_pen;
+      rest[slot] = rest0;
       for (int d = 0; d < 3; ++d) force[3 * slot + d] = f[d];
     }
     if (n_springs == 0) return;

@@ -10,6 +10,7 @@
 #include <limits>
 #include <random>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "backends/array.hpp"
@@ -69,9 +70,12 @@ struct OneSlave {
   std::vector<Real> x;      ///< master node positions, 3 per node
   std::vector<Index> quad;  ///< 4 node ids per face, counter-clockwise seen from outside
   Real t = 0.05;            ///< contact thickness
+  Real v[3] = {0, 0, 0};    ///< slave velocity over the last step
+  Real dt_last = 0.0;       ///< the last step (0: the initial state, no history)
   HostArray<Index> seg{"seg", kContactSlots, -1};
   HostArray<Real> force{"f", 3 * kContactSlots, 0.0}, coord{"xi", 2 * kContactSlots, 0.0};
   HostArray<Real> pen{"pen", kContactSlots, 0.0}, stiff{"k", kContactSlots, 0.0};
+  HostArray<Real> rest{"rest", kContactSlots, 0.0};
 
   Index node(Real a, Real b, Real c) {
     x.insert(x.end(), {a, b, c});
@@ -93,10 +97,10 @@ struct OneSlave {
     put<Real>(mn, std::vector<Real>(x.size() / 3, 1.0));
     put<Real>(box, std::vector<Real>(6 * nf, 0.0));  // the pass itself does not read it
     put<Index>(ids, {0}), put<Index>(offset, {0}), put<Index>(count, {nf}), put<Index>(list, all);
-    put<Real>(xs, {p_slave[0], p_slave[1], p_slave[2]}), put<Real>(vs, {0, 0, 0});
+    put<Real>(xs, {p_slave[0], p_slave[1], p_slave[2]}), put<Real>(vs, {v[0], v[1], v[2]});
     put<Real>(ms, {1.0}), put<Real>(thick, {t});
     PenaltyParams p{};
-    p.dt = 1e-3, p.scale = 0.1, p.dt_factor = 0.5, p.rigid_master = 1;
+    p.dt = 1e-3, p.dt_last = dt_last, p.scale = 0.1, p.dt_factor = 0.5, p.rigid_master = 1;
     PenaltyForce f{SurfaceView{sg.cview(), xn.cview(), vn.cview(), mn.cview(), box.cview()},
                    SlaveViews{ids.cview(), xs.cview(), vs.cview(), ms.cview(), thick.cview()},
                    offset.cview(),
@@ -107,7 +111,8 @@ struct OneSlave {
                    force.view(),
                    coord.view(),
                    pen.view(),
-                   stiff.view()};
+                   stiff.view(),
+                   rest.view()};
     ValLoc<Real> dt_min{std::numeric_limits<Real>::max(), -1};
     f(0, dt_min);
   }
@@ -253,6 +258,101 @@ TEST(ContactGeometry, OneSpringAcrossTheEdgesOfAFlatPatch) {
     EXPECT_NEAR(s.F(0), 0.0, 1e-12 * kTouchDown * s.t);
     EXPECT_NEAR(s.F(1), 0.0, 1e-12 * kTouchDown * s.t);
   }
+}
+
+// A spring touches down compressed by what the slave came in by during the last step, not by
+// the depth it lies at: the fault of the 1.6 mm land mine bed at 60 us (a soil particle lay
+// 0.86 t inside a plain-soil face with no spring, having moved away from it; when it turned
+// back the spring appeared compressed by 0.86 t and threw it out: 790 J from nowhere).
+// The slave comes in by 0.01 t in the step: the spring pushes from 0.85 t (its rest depth),
+// with k x 0.01 t. One that arrives from outside the thickness in the step (the usual
+// touch-down) gets the whole penetration, as before.
+TEST(ContactGeometry, TouchDownCompressesOnlyBySlavesLastStep) {
+  auto touch = [](Real depth_now, Real came_in) {
+    OneSlave s;
+    s.face(s.node(0, 0, 0), s.node(1, 0, 0), s.node(1, 1, 0), s.node(0, 1, 0));
+    s.dt_last = 1e-3;
+    s.v[2] = -came_in * s.t / s.dt_last;
+    const Real p[3] = {0.5, 0.5, (1.0 - depth_now) * s.t};
+    s.pass(p);
+    EXPECT_EQ(s.springs(), 1);
+    return std::pair<Real, Real>{s.F(2), s.rest[0]};
+  };
+  const auto [f_inside, rest_inside] = touch(0.86, 0.01);
+  EXPECT_NEAR(rest_inside, 0.85 * 0.05, 1e-15);
+  EXPECT_NEAR(f_inside, kTouchDown * 0.01 * 0.05, 1e-9 * kTouchDown * 0.05);
+  const auto [f_outside, rest_outside] = touch(0.3, 0.5);  // was 0.2 t in front of the thickness
+  EXPECT_EQ(rest_outside, 0.0);
+  EXPECT_NEAR(f_outside, kTouchDown * 0.3 * 0.05, 1e-9 * kTouchDown * 0.05);
+}
+
+// A slave that lay behind the face's plane and beside it a step ago came round the face's
+// edge (it is in front of the rounded edge now, 0.78 t in): nothing compressed its spring, which
+// starts relaxed and pushes from there as the slave goes deeper. Withdrawing past the rest depth
+// takes the rest depth with it (the spring never pulls the slave back in) and the spring pushes
+// from the new depth when the slave returns.
+TEST(ContactGeometry, ASpringFromRoundAnEdgeStartsRelaxedAndFollowsAWithdrawal) {
+  OneSlave s;
+  s.face(s.node(0, 0, 0), s.node(1, 0, 0), s.node(1, 1, 0), s.node(0, 1, 0));
+  s.dt_last = 1e-3;
+  auto at = [&](Real x, Real z) {
+    const Real p[3] = {x, 0.5, z};
+    s.pass(p);
+    return std::hypot(s.F(0), s.F(2));
+  };
+  auto pen = [&](Real x, Real z) { return s.t - std::hypot(x - 1.0, z); };
+  // A step ago at (1.03, -0.005): beside the face and below its plane; now at (1.01, 0.005),
+  // approaching the edge (v_n < 0 along the edge's direction).
+  s.v[0] = -0.02 / s.dt_last, s.v[2] = 0.01 / s.dt_last;
+  EXPECT_EQ(at(1.01, 0.005), 0.0);
+  ASSERT_EQ(s.springs(), 1);
+  EXPECT_NEAR(s.rest[0], pen(1.01, 0.005), 1e-15);
+  EXPECT_NEAR(s.rest[0], 0.78 * s.t, 0.01 * s.t);
+  const Real rest = s.rest[0];
+  EXPECT_NEAR(at(1.005, 0.005), kTouchDown * (pen(1.005, 0.005) - rest), 1e-9 * kTouchDown * s.t);
+  EXPECT_EQ(s.rest[0], rest);       // held
+  EXPECT_EQ(at(1.03, 0.005), 0.0);  // withdrawn past the rest depth
+  EXPECT_NEAR(s.rest[0], pen(1.03, 0.005), 1e-15);
+  const Real rest2 = s.rest[0];
+  EXPECT_NEAR(at(1.02, 0.005), kTouchDown * (pen(1.02, 0.005) - rest2), 1e-9 * kTouchDown * s.t);
+}
+
+// A slave that sat 0.07 t behind face A (inside its outline: deeper than its thickness, so no
+// touch-down) touches the rounded edge of A's folded neighbour B barely (0.008 t): a relaxed
+// spring on B. At the next pass A is nearer and takes the spring over (they share an edge).
+// A a step ago was already 1.07 t deep, deeper than the spring measured on B: the excess was
+// never compressed, and the rest depth takes it up (no force). Before, A's whole depth was the
+// spring's compression: the 1.6 mm land mine bed's particle thrown out at 9 km/s, 178 J.
+TEST(ContactGeometry, ASpringTakenOverByAFacePassedOverKeepsItsCompression) {
+  OneSlave s;
+  const Index a0 = s.node(0, 0, 0), a1 = s.node(1, 0, 0), a2 = s.node(1, 1, 0),
+              a3 = s.node(0, 1, 0);
+  s.face(a0, a1, a2, a3);                                    // A, +z
+  s.face(a1, s.node(1.5, 0, 0.5), s.node(1.5, 1, 0.5), a2);  // B, folded up, (-1, 0, 1)
+  s.dt_last = 1e-3;                                          // at rest for the last step
+  const Real p[3] = {1.0 - 0.0495, 0.5, -0.07 * s.t};
+  const Real pen_b = s.t - std::hypot(0.0495, 0.07 * s.t);
+  ASSERT_GT(pen_b, 0.0);
+  ASSERT_LT(pen_b, 0.01 * s.t);
+  s.hold(1, kTouchDown);
+  s.pen[0] = pen_b, s.rest[0] = pen_b;  // the relaxed spring the touch-down on B left
+  s.pass(p);
+  ASSERT_EQ(s.springs(), 1);
+  EXPECT_EQ(s.seg[0], 0);  // A took it over
+  EXPECT_NEAR(s.pen[0], 1.07 * s.t, 1e-12);
+  EXPECT_NEAR(s.rest[0], s.pen[0], 1e-12);
+  EXPECT_NEAR(s.F(2), 0.0, 1e-9 * kTouchDown * s.t);
+}
+
+// The initial state has no step behind it: a slave placed within its thickness is pushed out
+// from its whole depth (no rest depth), as before the rest depth existed.
+TEST(ContactGeometry, InitialPenetrationPushesFromTheWholeDepth) {
+  OneSlave s;
+  s.face(s.node(0, 0, 0), s.node(1, 0, 0), s.node(1, 1, 0), s.node(0, 1, 0));
+  const Real p[3] = {0.5, 0.5, 0.4 * s.t};
+  s.pass(p);
+  EXPECT_EQ(s.rest[0], 0.0);
+  EXPECT_NEAR(s.F(2), kTouchDown * 0.6 * s.t, 1e-9 * kTouchDown * s.t);
 }
 
 }  // namespace

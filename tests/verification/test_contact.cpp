@@ -456,7 +456,7 @@ TEST(Contact, ErosionRebuildsTheMasterSurface) {
   const Index node = s.node_sets[0].nodes[0];
   Real* xn = &st.nodes.position()[3 * node];
   xn[0] = -0.55e-3, xn[1] = 0.1e-3, xn[2] = -0.5e-3;
-  cs.update<Serial>(st.nodes, st.particles, 1e-8);
+  cs.update<Serial>(st.nodes, st.particles, 1e-8, 0.0);
   const auto f = cs.nodeForces();
   EXPECT_GT(f[3 * node], 0.0);
   EXPECT_EQ(f[3 * node + 1], 0.0);
