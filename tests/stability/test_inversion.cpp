@@ -173,21 +173,22 @@ node_sets = ["plate_nodes"]
 
 // Issue 14, item 1 (the minimal deck): a 4 mm Johnson-Cook steel cube at 2 km/s on a 1 mm plate,
 // both parts eroding, two-way node-to-surface contact. It used to segfault in the contact pass
-// after the first erosion (the eroded faces stayed master segments). Now the eroded faces leave
-// the surfaces (Contact.ErosionRebuildsTheMasterSurface checks the rebuild itself) and the run
-// ends cleanly. It does not yet give a physical perforation: the two-element plate folds
-// (hourglass energy 54-90 % of the internal, negative corner Jacobians) long before its elements
-// invert and erode, and the run stops at the step floor near 2.6 us (exit 3, measured; the
-// health warnings name each of these). Perforation needs a strain-based erosion criterion.
+// after the first erosion (the eroded faces stayed master segments; Contact.ErosionRebuildsThe-
+// MasterSurface checks the rebuild, and the next test erodes 168 elements under this contact).
+// Until D-75 the two-element plate folded, a few elements inverted and eroded, and the run
+// stopped at the step floor near 2.6 us (exit 3). With the contact's rest depth (a spring is
+// compressed only by motion) no spring appears compressed as the plate folds, no element
+// inverts far enough to erode, and the run reaches its 20 us with the energy balance held
+// (measured: energy ratio 1.00007, no element eroded, the cube keeping 57 % of its kinetic
+// energy). It is still not a physical perforation: at the default stiffness the cube's nodes
+// pass through the plate (the contact_punch_through warning says so); the next test is the
+// physical one. Bound: 1e-3 on the energy ratio, ten times the measured error.
 TEST(Inversion, ErodingImpactOnAPlateEndsWithoutACrash) {
   const std::string deck = kErodingImpactDeck;
   const CrushRun r = runCrush(deck, "eroding_impact");
-  ASSERT_TRUE(r.code == 0 || r.code == 3) << r.code << ": " << r.err;
-  if (r.code == 3) {
-    EXPECT_NE(r.err.find("numerical failure"), std::string::npos) << r.err;
-  }
+  ASSERT_EQ(r.code, 0) << r.err;
   ASSERT_FALSE(r.summary.is_null());
-  EXPECT_GE(r.summary["counts"]["eroded_elements"].get<int>(), 1) << "erosion never happened";
+  EXPECT_NEAR(r.summary["energies_J"]["energy_ratio"].get<double>(), 1.0, 1e-3);
 }
 
 // The same impact with *MAT_ADD_EROSION-like limits (plastic strain 0.3 in both parts) and the
