@@ -8,6 +8,8 @@
 /// test_inversion.cpp). The inversion hard case itself is test_inversion (fast tier).
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -72,31 +74,39 @@ TEST(StabilityScenes, CoarsestLandMineBed) {
 }
 
 // Sand particles at 2 km/s onto the clamped 2 mm steel plate (contact_plate.toml's block,
-// 300 m/s there): the contact's step limit and stiffness at 7x the speed. The block perforates
-// the plate. Without erosion a plate element inverts and the run must stop with a
-// NumericalFailure naming it (the CLI's exit code 3), its energies finite up to there.
+// 300 m/s there): the contact's step limit and stiffness at 7x the speed. Until D-75 a plate
+// element inverted at 9.5 us and the run stopped with a NumericalFailure naming it. With the
+// contact's rest depth (a spring is compressed only by motion) the plate folds (16 elements
+// with a negative corner Jacobian by 6 us) but none inverts, and the run reaches its 10 us
+// with the balance held (measured: energy ratio 1.000010, no slave punched through, the sand
+// giving the plate 4.86 N s). Band 1 %: the 300 m/s deck ends within 0.6 %.
 TEST(StabilityScenes, SandAt2kmPerSecondOntoAThinPlate) {
-  try {
-    runDeck("inputs/verification/contact_plate.toml", kFast);
-    ADD_FAILURE() << "the perforated plate's element did not stop the run";
-  } catch (const NumericalFailure& f) {
-    std::printf("without erosion: %s\n", f.what());
-    EXPECT_NE(std::string(f.what()).find("of part 'plate' inverted"), std::string::npos);
-  }
+  namespace fs = std::filesystem;
+  const fs::path out = test::scratchPath("ejecta_stability_2kms");
+  fs::remove_all(out);
+  std::vector<std::string> args = {"run",
+                                   test::sourceDir() + "/inputs/verification/contact_plate.toml",
+                                   "--out", out.string(), "--quiet"};
+  for (const std::string& o : kFast) args.insert(args.end(), {"--set", o});
+  const test::CliResult r = test::runCli(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(out / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_NEAR(s["energies_J"]["energy_ratio"].get<double>(), 1.0, 0.01);
+  EXPECT_EQ(s["contacts"]["sand_on_plate"]["punched_through"].get<int>(), 0);
 }
 
 // The same impact with the plate eroding (erode_on_failure, and erosion at a step below 1 % of
-// the first: a crushed element stops the run by its step before it inverts). Known defect, not
-// fixed: the eroding contact then makes energy (the sand-on-plate contact -1.0e7 J by 9 us,
-// the energy ratio 3.8). Before [health] energy_ratio_stop such a run ground on at 5e-12 s
-// steps (ETA 30 min for 10 us); with the stop at 0.5 (the default 10 stops it later, at a
-// ratio of 11) it must stop with exit code 3 and name the check, with nothing non-finite in
-// its history. When the defect is fixed this case must complete within 5 % instead (the
-// 300 m/s deck ends within 0.6 %), and the assertion below flips. Since D-73 the runaway is
-// faster: from 1.0001 at the 9 us sample to 1.8e38 in 8,554 cycles before the next, where the
-// step floor (min_time_step_ratio) stopped it first; the runaway check now also runs every 256
-// cycles between samples (with the finiteness check) and stops it at cycle 512 (ratio 9.97).
-TEST(StabilityScenes, ErodingPlateUnder2kmPerSecondSandStopsOnTheEnergyRunaway) {
+// the first: a crushed element stops the run by its step before it inverts). Until D-75 the
+// eroding contact then made energy (the sand-on-plate contact -1.0e7 J by 9 us, the energy
+// ratio 3.8) and, with energy_ratio_stop at 0.5, the run had to stop with exit code 3 naming
+// energy_ratio_runaway; this test said the assertion flips once that is fixed. With the rest
+// depth no plate element is crushed to the erosion step (none erodes) and the run completes
+// exactly as without erosion (energy ratio 1.000010). So this case no longer exercises the
+// eroding contact (Inversion.ErodingImpactWithAStrainLimitPerforates and
+// Contact.ErosionRebuildsTheMasterSurface do); it stays to hold the 5 % band the issue asks of
+// an eroding 2 km/s impact, with nothing non-finite in its history.
+TEST(StabilityScenes, ErodingPlateUnder2kmPerSecondSandCompletes) {
   namespace fs = std::filesystem;
   const fs::path out = test::scratchPath("ejecta_stability_eroding");
   fs::remove_all(out);
@@ -110,8 +120,12 @@ TEST(StabilityScenes, ErodingPlateUnder2kmPerSecondSandStopsOnTheEnergyRunaway) 
     args.insert(args.end(), {"--set", o});
   const test::CliResult r = test::runCli(args);
   std::printf("eroding plate: exit %d: %s\n", r.code, r.err.c_str());
-  EXPECT_EQ(r.code, 3);
-  EXPECT_NE(r.err.find("energy_ratio_runaway"), std::string::npos);
+  EXPECT_EQ(r.code, 0);
+  {
+    std::ifstream in(out / "summary.json");
+    const nlohmann::json s = nlohmann::json::parse(in);
+    EXPECT_NEAR(s["energies_J"]["energy_ratio"].get<double>(), 1.0, 0.05);
+  }
   std::ifstream glstat(out / "glstat.csv");
   std::string line;
   int rows = 0;
