@@ -287,7 +287,7 @@ struct PenaltyForce {
   View<Index> seg;         ///< kContactSlots per slave
   View<Real> force;        ///< 3 per slot
   View<Real> coord;        ///< 2 per slot: xi, eta
-  View<Real> penetration;  ///< per slot
+  View<Real> penetration;  ///< per slot (the last pass's: a spring's move compares with it)
   View<Real> stiffness;    ///< per slot: the held stiffness (0: no spring)
   View<Real> rest;         ///< per slot: the spring's rest depth (the penetration it pushes from)
 
@@ -442,11 +442,6 @@ struct PenaltyForce {
         if (!taken[j] && old_k[j] > 0.0 && shareNode(old_seg[j], q.g)) from = j;
       if (from < 0 && held && t - q.d > touchDownDepth(q.size, t)) continue;
       const Real k_in = from >= 0 ? old_k[from] : 0.0;
-      // -1: set at touch-down; a spring moving on to a neighbour keeps its compression
-      const Real rest_in = from < 0 ? -1.0
-                           : old_seg[from] == q.g
-                               ? old_rest[from]
-                               : movedRest(k, old_pen[from], old_rest[from], t, q);
       if (from >= 0) taken[from] = true;
       chosen[n_chosen++] = q.g;
       Real N[4];
@@ -489,8 +484,12 @@ struct PenaltyForce {
       // spring would throw it out with energy it never stored (a charge particle leaving the
       // plain soil at 440 m/s along the normal, 47 J).
       if (from < 0 && vn > 0.0) continue;
-      // The rest depth follows a withdrawing slave down (a spring never pulls it back in).
-      Real rest0 = rest_in >= 0.0 ? rest_in : restDepth(q.g, k, t, pen);
+      // The rest depth: a touch-down's from the last step, a spring's own on its face, and on a
+      // neighbour what that face had been passed over by; it follows a withdrawing slave down
+      // (a spring never pulls it back in).
+      Real rest0 = from < 0               ? restDepth(q.g, k, t, pen)
+                   : old_seg[from] == q.g ? old_rest[from]
+                                          : movedRest(k, old_pen[from], old_rest[from], t, q);
       if (rest0 > pen) rest0 = pen;
       const Real mstar = p.rigid_master ? ms : ms * mm / (ms + mm);
       const Real k_pen = k_in > 0.0 ? k_in : p.scale * mstar / (p.dt * p.dt);

@@ -17,7 +17,6 @@
 #include <string>
 #include <vector>
 
-#include "core/diagnostics/numerical_failure.hpp"
 #include "tests/support/decks.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -61,6 +60,28 @@ const char* kBed = "inputs/landmine/small_flat_plate.toml";
 const std::vector<std::string> kFast = {
     "particles.0.velocity=[\"0 m/s\", \"0 m/s\", \"-2000 m/s\"]", "run.end_time=\"10 us\""};
 
+struct CliRun {
+  test::CliResult cli;
+  nlohmann::json summary;  ///< null where the run wrote none
+  std::filesystem::path out;
+};
+
+/// contact_plate.toml's sand block at 2 km/s (kFast) through the CLI, with more overrides.
+CliRun runPlateAt2kms(const std::string& tag, const std::vector<std::string>& extra) {
+  namespace fs = std::filesystem;
+  CliRun r;
+  r.out = test::scratchPath(tag);
+  fs::remove_all(r.out);
+  std::vector<std::string> args = {"run",
+                                   test::sourceDir() + "/inputs/verification/contact_plate.toml",
+                                   "--out", r.out.string(), "--quiet"};
+  for (const std::string& o : kFast) args.insert(args.end(), {"--set", o});
+  for (const std::string& o : extra) args.insert(args.end(), {"--set", o});
+  r.cli = test::runCli(args);
+  if (std::ifstream in(r.out / "summary.json"); in) r.summary = nlohmann::json::parse(in);
+  return r;
+}
+
 // The coarsest bed the generator allows for this charge: 8 mm core cells (one element through
 // the charge's height, one through the cap, the charge's radius one cell). The explosive's
 // particles (CSLH 8: h = 64 mm, 2 000 kg/m^3 expanded to ~200) meet soil particles with h of
@@ -81,19 +102,12 @@ TEST(StabilityScenes, CoarsestLandMineBed) {
 // with the balance held (measured: energy ratio 1.000010, no slave punched through, the sand
 // giving the plate 4.86 N s). Band 1 %: the 300 m/s deck ends within 0.6 %.
 TEST(StabilityScenes, SandAt2kmPerSecondOntoAThinPlate) {
-  namespace fs = std::filesystem;
-  const fs::path out = test::scratchPath("ejecta_stability_2kms");
-  fs::remove_all(out);
-  std::vector<std::string> args = {"run",
-                                   test::sourceDir() + "/inputs/verification/contact_plate.toml",
-                                   "--out", out.string(), "--quiet"};
-  for (const std::string& o : kFast) args.insert(args.end(), {"--set", o});
-  const test::CliResult r = test::runCli(args);
-  ASSERT_EQ(r.code, 0) << r.err;
-  std::ifstream in(out / "summary.json");
-  const nlohmann::json s = nlohmann::json::parse(in);
-  EXPECT_NEAR(s["energies_J"]["energy_ratio"].get<double>(), 1.0, 0.01);
-  EXPECT_EQ(s["contacts"]["sand_on_plate"]["punched_through"].get<int>(), 0);
+  const CliRun r = runPlateAt2kms("ejecta_stability_2kms", {});
+  ASSERT_EQ(r.cli.code, 0) << r.cli.err;
+  ASSERT_FALSE(r.summary.is_null());
+  EXPECT_NEAR(r.summary["energies_J"]["energy_ratio"].get<double>(), 1.0, 0.01);
+  EXPECT_EQ(r.summary["contacts"]["sand_on_plate"]["punched_through"].get<int>(), 0);
+  std::filesystem::remove_all(r.out);
 }
 
 // The same impact with the plate eroding (erode_on_failure, and erosion at a step below 1 % of
@@ -107,26 +121,15 @@ TEST(StabilityScenes, SandAt2kmPerSecondOntoAThinPlate) {
 // Contact.ErosionRebuildsTheMasterSurface do); it stays to hold the 5 % band the issue asks of
 // an eroding 2 km/s impact, with nothing non-finite in its history.
 TEST(StabilityScenes, ErodingPlateUnder2kmPerSecondSandCompletes) {
-  namespace fs = std::filesystem;
-  const fs::path out = test::scratchPath("ejecta_stability_eroding");
-  fs::remove_all(out);
-  std::vector<std::string> args = {"run",
-                                   test::sourceDir() + "/inputs/verification/contact_plate.toml",
-                                   "--out", out.string(), "--quiet"};
-  for (const std::string& o : kFast) args.insert(args.end(), {"--set", o});
-  for (const char* o :
-       {"part.plate.erode_on_failure=true", "part.plate.erosion={min_time_step=\"1.5 ns\"}",
-        "health.energy_ratio_stop=0.5"})
-    args.insert(args.end(), {"--set", o});
-  const test::CliResult r = test::runCli(args);
-  std::printf("eroding plate: exit %d: %s\n", r.code, r.err.c_str());
-  EXPECT_EQ(r.code, 0);
-  {
-    std::ifstream in(out / "summary.json");
-    const nlohmann::json s = nlohmann::json::parse(in);
-    EXPECT_NEAR(s["energies_J"]["energy_ratio"].get<double>(), 1.0, 0.05);
-  }
-  std::ifstream glstat(out / "glstat.csv");
+  const CliRun r =
+      runPlateAt2kms("ejecta_stability_eroding", {"part.plate.erode_on_failure=true",
+                                                  "part.plate.erosion={min_time_step=\"1.5 ns\"}",
+                                                  "health.energy_ratio_stop=0.5"});
+  std::printf("eroding plate: exit %d: %s\n", r.cli.code, r.cli.err.c_str());
+  EXPECT_EQ(r.cli.code, 0);
+  ASSERT_FALSE(r.summary.is_null());
+  EXPECT_NEAR(r.summary["energies_J"]["energy_ratio"].get<double>(), 1.0, 0.05);
+  std::ifstream glstat(r.out / "glstat.csv");
   std::string line;
   int rows = 0;
   while (std::getline(glstat, line)) {
@@ -135,7 +138,7 @@ TEST(StabilityScenes, ErodingPlateUnder2kmPerSecondSandCompletes) {
     EXPECT_EQ(line.find("inf"), std::string::npos) << line;
   }
   EXPECT_GT(rows, 5);
-  fs::remove_all(out);
+  std::filesystem::remove_all(r.out);
 }
 
 // One SPH particle in vacuum: no neighbour, its own kernel the only term in its density. It
