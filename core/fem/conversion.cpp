@@ -75,10 +75,12 @@ struct ParticleRows {
         parent(hostEdit(P.parent())),
         status(hostEdit(P.status())),
         fixed(hostEdit(P.fixedAxes())),
+        shape(hostEdit(P.smoothingShape())),
         history_stride(P.historyStride()) {}
   EditMirror<Real> x, v, a, xi, mass, rho, vol, spacing, h0, h, e, heating, sigma, eps_p, history;
   EditMirror<Index> part, parent;
   EditMirror<std::uint8_t> status, fixed;
+  EditMirror<Real> shape;  ///< empty: every h isotropic
   int history_stride;
 };
 
@@ -114,6 +116,46 @@ void takeMaterialPoint(const scene::Scene& sc, const ParentRows& H, Index e, Par
     P.history[hs * i + k] = k < mat_history ? H.history[H.history_stride * e + k] : 0.0;
 }
 
+/// h = "auto": particle i's ellipsoidal h from element e's current shape. The element's
+/// Jacobian at its centre, J = dx/dxi, maps the sub-cell lattice of the particles: its columns
+/// times 2/q are the lattice's spacing vectors. The semi-axis tensor is CSLH x the left stretch
+/// of that map, sqrt((2/q)^2 J J^T), scaled so that its determinant is CSLH^3 x the particle's
+/// share of the element's current volume (the neighbour budget of the isotropic h of that
+/// volume, `h = "current"`); for a cube deformed by F it is CSLH x the undeformed spacing x
+/// the left stretch of F, the kernel stretched as the material was. The shortest semi-axis is
+/// held to at least the longest over max_aspect. h0 = h = the longest, S = the tensor / h.
+void autoSmoothing(const scene::Part& pt, const ParentRows& H, Index e, ParticleRows& P,
+                   Index i) {
+  Real J[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  for (int I = 0; I < 8; ++I) {
+    const Index n = H.conn[8 * e + I];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) J[a][b] += 0.125 * H.x[3 * n + a] * hex8NodeNatural(I, b);
+  }
+  auto jj = [&](int a, int b) { return J[a][0] * J[b][0] + J[a][1] * J[b][1] + J[a][2] * J[b][2]; };
+  const math::Sym B{{jj(0, 0), jj(1, 1), jj(2, 2), jj(0, 1), jj(1, 2), jj(2, 0)}};
+  Real w[3], Q[3][3];
+  math::symmetricEigen(B, w, Q);
+  const int q = pt.conversion.nq;
+  const Real share = H.vol[e] / static_cast<Real>(q * q * q);
+  Real ax[3], top = 0.0, product = 1.0;
+  for (int k = 0; k < 3; ++k) ax[k] = std::sqrt(std::max(w[k], 0.0)), product *= ax[k];
+  const Real scale = product > 0.0 ? pt.sph.cslh * std::cbrt(share / product) : 0.0;
+  for (int k = 0; k < 3; ++k) ax[k] *= scale, top = std::max(top, ax[k]);
+  if (!(top > 0.0)) {  // a degenerate element: the isotropic h of its volume
+    P.h0[i] = P.h[i] = pt.sph.cslh * std::cbrt(share);
+    return;
+  }
+  for (int k = 0; k < 3; ++k) ax[k] = std::max(ax[k], top / pt.conversion.max_aspect) / top;
+  auto comp = [&](int a, int b) {
+    return Q[a][0] * ax[0] * Q[b][0] + Q[a][1] * ax[1] * Q[b][1] + Q[a][2] * ax[2] * Q[b][2];
+  };
+  Real* S = &P.shape[6 * i];
+  S[0] = comp(0, 0), S[1] = comp(1, 1), S[2] = comp(2, 2);
+  S[3] = comp(0, 1), S[4] = comp(1, 2), S[5] = comp(2, 0);
+  P.h0[i] = P.h[i] = top;
+}
+
 Real kineticEnergy(const ParticleRows& P, Index i) {
   const Real* u = &P.v[3 * i];
   return 0.5 * P.mass[i] * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
@@ -121,7 +163,8 @@ Real kineticEnergy(const ParticleRows& P, Index i) {
 
 /// Particle i as sub-cell (a, b, c) of q^3 of element e at the state's configuration: the
 /// position and velocity by the shape functions at the sub-cell centre, the element's mass
-/// share and material point; h0 = CSLH x the undeformed particle spacing (LS-DYNA's rule). A
+/// share and material point; h0 = CSLH x the undeformed particle spacing (LS-DYNA's rule; the
+/// part's `h` rule may take another). A
 /// free particle just born, its parent the element's global id (where it came from). Returns
 /// its kinetic energy.
 Real fromParent(const scene::Scene& sc, const ParentRows& H, Index e, int a, int b, int c,
@@ -145,6 +188,7 @@ Real fromParent(const scene::Scene& sc, const ParentRows& H, Index e, int a, int
       pt.conversion.h_from_current_volume ? std::cbrt(H.vol[e] * share) : spacing;
   P.h0[i] = pt.sph.cslh * h_spacing;
   P.h[i] = P.h0[i];
+  if (pt.conversion.max_aspect > 0.0) autoSmoothing(pt, H, e, P, i);
   P.heating[i] = 0.0;
   P.part[i] = H.part[e];
   P.status[i] = kParticleBorn;
@@ -317,10 +361,11 @@ Index Conversion::release(State& st, const std::vector<Index>& elems) {
     placeOnParent(H, e, xi, P, i);
     takeMaterialPoint(*scene_, H, e, P, i);
     // h0 was CSLH x the undeformed spacing (the bonded particle's); `h = "current"` takes the
-    // spacing of the parent's current volume instead.
-    if (scene_->parts[H.part[e]].conversion.h_from_current_volume)
-      P.h0[i] *= std::cbrt(H.vol[e] / H.v0[e]);
+    // spacing of the parent's current volume instead, `h = "auto"` its ellipsoidal form.
+    const scene::Part& pt = scene_->parts[H.part[e]];
+    if (pt.conversion.h_from_current_volume) P.h0[i] *= std::cbrt(H.vol[e] / H.v0[e]);
     P.h[i] = P.h0[i];
+    if (pt.conversion.max_aspect > 0.0) autoSmoothing(pt, H, e, P, i);
     particle_ke_[H.part[e]] += kineticEnergy(P, i);
     P.status[i] = kParticleBorn;  // (the parent stays: where it came from)
     P.a[3 * i] = P.a[3 * i + 1] = P.a[3 * i + 2] = 0.0;

@@ -9,7 +9,8 @@
 /// is booked as conversion energy, per part and in the energy balance. Elements of adaptable and
 /// transition zones (scene::ElementRole) carry bonded particles from t = 0 (kernels/sph/
 /// bonded.hpp); an adaptable element converts by releasing them, a transition element never
-/// converts. Not yet: a minimum-time-step trigger, h = "auto".
+/// converts. The new particles' h: CSLH x the undeformed spacing, or of the parent's current
+/// volume, or (h = "auto") an ellipsoid stretched as the parent is (autoSmoothing).
 #pragma once
 
 #include <vector>

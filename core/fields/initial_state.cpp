@@ -89,6 +89,7 @@ void initializeParticles(const scene::Scene& sc, State& s) {
     layout.artificial_stress |= part.sph.artificial_stress > 0.0;
     layout.gradient_correction |= part.sph.gradient_correction;
     layout.summation_density |= part.sph.summation_density;
+    layout.anisotropic_h |= part.conversion.max_aspect > 0.0;
   };
   for (Index i = 0; i < n; ++i) cover(sc.parts[P.part[i]]);
   bool converts = false;

@@ -37,6 +37,7 @@ struct ParticleLayout {
   bool gradient_correction = false;  ///< some part uses the corrected kernel gradient
   bool summation_density = false;    ///< some part takes its density by summation
   bool contact_force = false;        ///< the scene has contacts (particles may be slaves)
+  bool anisotropic_h = false;        ///< some part's particles take an ellipsoidal h (h = "auto")
 };
 
 /// Vectors and tensors are entity-major (3 or 6 or 9 components of particle i contiguous).
@@ -47,7 +48,8 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   friend class fields::FieldSet<ParticleState>;
 
  public:
-  /// Sized for n_owned + n_ghost particles; new particles are zero, unbonded (parent -1), with
+  /// Sized for n_owned + n_ghost particles; new particles are zero, unbonded (parent -1),
+  /// isotropic (h_shape I, where it exists), with
   /// global ids continuing. `parent` is the global id of the element a particle rides on
   /// (bonded) or came from (born by conversion); -1 for the deck's particles.
   void resize(Index n_owned, Index n_ghost, const ParticleLayout& layout) {
@@ -126,12 +128,16 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   EJECTA_FIELD(velocityGradient, grad_v_, Real)
   EJECTA_FIELD(soundSpeed, sound_speed_, Real)
   EJECTA_FIELD(artificialStress, art_stress_, Real)
-  /// With gradient correction: M^-1 (6, symmetric; I where uncorrected) of the last gradient
-  /// pass, and sigma M^-1 (9, row-major), what the force pass pairs.
+  /// With gradient correction: M^-1 of the last gradient pass (I where uncorrected; 6,
+  /// symmetric, or 9 row-major with an ellipsoidal h, where M is not symmetric), and
+  /// sigma M^-T (9, row-major), what the force pass pairs.
   EJECTA_FIELD(gradientCorrection, correction_, Real)
   EJECTA_FIELD(correctedStress, corrected_stress_, Real)
   /// With summation density: sum_j m_j W_ij at the end of the step, from the gradient pass.
   EJECTA_FIELD(summedDensity, summed_density_, Real)
+  /// With an ellipsoidal h (a part's h = "auto"): the shape S (6, symmetric, largest
+  /// eigenvalue 1) of the kernel's semi-axis tensor h S; I for the isotropic particles.
+  EJECTA_FIELD(smoothingShape, h_shape_, Real)
   /// With contacts: the penalty force of the last contact pass on the particle (3; zero for
   /// particles that are no slave). A field so that it follows the particle through re-sorts,
   /// births, migration and restarts.
@@ -156,6 +162,11 @@ class ParticleState : public fields::FieldSet<ParticleState> {
       parent[i] = -1;
       id[i] = next_id_++;
     }
+    if (layout_.anisotropic_h) {  // isotropic until a rule says otherwise
+      auto shape = hostEdit(h_shape_);
+      for (Index i = old; i < size(); ++i)
+        for (int k = 0; k < 6; ++k) shape[6 * i + k] = k < 3 ? 1.0 : 0.0;
+    }
   }
 
   template <class Self, class F>
@@ -168,9 +179,10 @@ class ParticleState : public fields::FieldSet<ParticleState> {
     f("plastic_strain", s.plastic_strain_, 1), f("grad_v", s.grad_v_, 9);
     f("sound_speed", s.sound_speed_, 1),
         f("art_stress", s.art_stress_, l.artificial_stress ? 6 : 0);
-    f("correction", s.correction_, l.gradient_correction ? 6 : 0);
+    f("correction", s.correction_, l.gradient_correction ? (l.anisotropic_h ? 9 : 6) : 0);
     f("corrected_stress", s.corrected_stress_, l.gradient_correction ? 9 : 0);
     f("summed_density", s.summed_density_, l.summation_density ? 1 : 0);
+    f("h_shape", s.h_shape_, l.anisotropic_h ? 6 : 0);
     f("contact_force", s.contact_force_, l.contact_force ? 3 : 0);
     f("part", s.part_, 1), f("status", s.status_, 1), f("fixed", s.fixed_, 1);
     f("parent", s.parent_, 1), f("xi", s.xi_, 3), f("history", s.history_, l.history_stride);
@@ -195,6 +207,7 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   Array<Real> correction_{"ejecta::sph::gradient_correction"};
   Array<Real> corrected_stress_{"ejecta::sph::corrected_stress"};
   Array<Real> summed_density_{"ejecta::sph::summed_density"};
+  Array<Real> h_shape_{"ejecta::sph::smoothing_shape"};
   Array<Real> contact_force_{"ejecta::sph::contact_force"};
   Array<Index> part_{"ejecta::sph::part"};
   Array<std::uint8_t> status_{"ejecta::sph::status"}, fixed_{"ejecta::sph::fixed_axes"};

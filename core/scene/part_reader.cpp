@@ -83,12 +83,16 @@ void readParts(io::DeckTable& root, Scene& s) {
       c.principal_strain = cv->number("principal_strain", 0.0);
       if (c.principal_strain < 0.0) cv->error("principal_strain", "must not be negative");
       const std::string h = cv->choice("h", {"undeformed", "current", "auto"}, "undeformed");
-      if (h == "auto")
-        cv->error("h",
-                  "\"auto\" (an anisotropic h from the deformation gradient) is not implemented "
-                  "yet; \"current\" is its isotropic form (CSLH x the spacing of the parent's "
-                  "current volume)");
       c.h_from_current_volume = h == "current";
+      if (h == "auto") {
+        c.max_aspect = cv->number("max_aspect", 4.0);
+        if (!(c.max_aspect >= 1.0 && c.max_aspect <= 16.0))
+          cv->error("max_aspect",
+                    "must lie in [1, 16] (the longest over the shortest semi-axis of h; the "
+                    "neighbour search's cost grows with its square)");
+      } else if (cv->has("max_aspect")) {
+        cv->error("max_aspect", "is read only with h = \"auto\"");
+      }
       c.min_time_step = cv->quantity("min_time_step", d::Time, 0.0);
       if (c.min_time_step < 0.0) cv->error("min_time_step", "must not be negative");
       // Transition elements never convert: their table sets only the bonded particles.

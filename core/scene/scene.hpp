@@ -112,6 +112,11 @@ struct ConversionSettings {
   /// h0 of the new particles: CSLH x the undeformed particle spacing (LS-DYNA's rule), or
   /// CSLH x the spacing of the parent's current volume (`h = "current"`).
   bool h_from_current_volume = false;
+  /// `h = "auto"`: an ellipsoidal h, CSLH x the particles' lattice spacing on the parent's
+  /// current shape (semi-axes along its principal stretches, volume its current volume's),
+  /// then evolving with the particle's velocity gradient; the ratio of its longest to its
+  /// shortest semi-axis held to at most `max_aspect` (0: isotropic h).
+  Real max_aspect = 0;
 };
 
 /// A part's `erosion = { ... }` (LS-DYNA's *MAT_ADD_EROSION): an alive element erodes (stops

@@ -264,6 +264,7 @@ SphViews SphSystem<Exec>::views(State& st) {
   v.correction = P.gradientCorrection().view();
   v.corrected_stress = P.correctedStress().view();
   v.summed_density = P.summedDensity().view();
+  v.h_shape = P.smoothingShape().view();
   v.a = P.acceleration().view();
   v.history = P.history().view();
   v.h0 = P.initialSmoothingLength().cview();
@@ -318,7 +319,8 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
                     part.sph.hmax,
                     part.sph.artificial_stress,
                     part.sph.summation_density,
-                    P.historyStride()};
+                    P.historyStride(),
+                    part.conversion.max_aspect};
     std::visit(
         [&](const auto& model) {
           using M = std::decay_t<decltype(model)>;

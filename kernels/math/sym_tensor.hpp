@@ -104,4 +104,40 @@ EJ_INLINE void eigenvalues(const Sym& a, Real out[3]) {
   out[1] = 3.0 * m - out[0] - out[2];
 }
 
+/// Eigen-decomposition of a symmetric 3x3 (Jacobi rotations): A = Q diag(w) Q^T.
+EJ_INLINE void symmetricEigen(const Sym& s, Real w[3], Real Q[3][3]) {
+  Real A[3][3] = {{s.c[0], s.c[3], s.c[5]}, {s.c[3], s.c[1], s.c[4]}, {s.c[5], s.c[4], s.c[2]}};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) Q[i][j] = i == j ? 1.0 : 0.0;
+  for (int sweep = 0; sweep < 12; ++sweep) {
+    const Real off = A[0][1] * A[0][1] + A[0][2] * A[0][2] + A[1][2] * A[1][2];
+    const Real scale = A[0][0] * A[0][0] + A[1][1] * A[1][1] + A[2][2] * A[2][2];
+    if (off <= 1e-30 * scale || off == 0.0) break;
+    for (int p = 0; p < 2; ++p)
+      for (int q = p + 1; q < 3; ++q) {
+        if (A[p][q] == 0.0) continue;
+        const Real theta = (A[q][q] - A[p][p]) / (2.0 * A[p][q]);
+        const Real t =
+            (theta >= 0.0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1.0));
+        const Real c = 1.0 / std::sqrt(t * t + 1.0), sn = t * c;
+        for (int k = 0; k < 3; ++k) {
+          const Real akp = A[k][p], akq = A[k][q];
+          A[k][p] = c * akp - sn * akq;
+          A[k][q] = sn * akp + c * akq;
+        }
+        for (int k = 0; k < 3; ++k) {
+          const Real apk = A[p][k], aqk = A[q][k];
+          A[p][k] = c * apk - sn * aqk;
+          A[q][k] = sn * apk + c * aqk;
+        }
+        for (int k = 0; k < 3; ++k) {
+          const Real qkp = Q[k][p], qkq = Q[k][q];
+          Q[k][p] = c * qkp - sn * qkq;
+          Q[k][q] = sn * qkp + c * qkq;
+        }
+      }
+  }
+  for (int k = 0; k < 3; ++k) w[k] = A[k][k];
+}
+
 }  // namespace ejecta::math

@@ -38,6 +38,9 @@ struct SphViews {
   /// With any part's gradient correction (else empty): M^-1 per particle (6) and sigma M^-1 (9).
   View<Real> correction, corrected_stress;
   View<Real> summed_density;  ///< with any part's summation density (else empty)
+  /// With any part's ellipsoidal h (else empty: every h isotropic): the shape S per particle
+  /// (6, symmetric, largest eigenvalue 1), the kernel's semi-axis tensor h S.
+  View<Real> h_shape;
   View<Real> a, history;
   View<const Real> h0, spacing;
   View<const Index> part;
@@ -79,6 +82,7 @@ struct PairData {
   const Real* __restrict x;
   const Real* __restrict v;
   const Real* __restrict h;
+  const Real* __restrict shape;  ///< h_shape (kAniso loops only)
   const Real* __restrict volume;
   const Index* __restrict part;
   const Real* __restrict part_params;
@@ -88,6 +92,7 @@ struct PairData {
       : x(s.x.data()),
         v(s.v.data()),
         h(s.h.data()),
+        shape(s.h_shape.data()),
         volume(s.volume.data()),
         part(s.part.data()),
         part_params(s.part_params.data()),
@@ -101,6 +106,13 @@ struct PairData {
 /// One listed pair (i, j): separation d = x_i - x_j (nearest image; with kMidStep moved back
 /// by back v_ij), v_ij, r^2, h_i + h_j, W and g = (dW/dr)/r at h_ij = (h_i + h_j)/2; g = 0
 /// outside the support (listed through the Verlet skin only) or for coincident particles.
+/// grad_i W_ij = g q: q = d for isotropic h. With kAniso (ellipsoidal h, the semi-axis tensors
+/// H = h S): the pair's H_ij = (H_i + H_j)/2, W = w(|H_ij^-1 d|) / det H_ij, evaluated as the
+/// isotropic kernel of h* = det(H_ij)^(1/3) at the stretched separation d* = h* H_ij^-1 d
+/// (hsum = 2 h*, W and g of |d*|), so grad_i W = g q with q = h* H_ij^-1 d*; hij is then the
+/// radius of the support ellipsoid along d over 2 (the viscosity's h) and G = h* H_ij^-1
+/// (6, symmetric) maps a separation to its stretched form. W_ij and its gradient stay
+/// symmetric and antisymmetric in the pair: momentum is exact as before.
 /// With kMirror the entry is 8 j + m and j's image through the planes of m is the neighbour:
 /// its position and velocity reflected, and sh[k] the sign of its tensors' shear component
 /// xy, yz, zx (k = 0, 1, 2; -1 where one of the two axes is reflected). Shared by the gradient
@@ -109,6 +121,8 @@ struct PairTerm {
   Real d[3], dv[3], r2, hsum, w, g;
   Index j;
   Real sh[3];
+  Real q[3], hij;
+  Real G[6];  ///< kAniso only
 };
 template <bool kMirror>
 EJ_INLINE void pairImage(const PairData& P, Index entry, PairTerm& t, Real xj[3], Real vj[3]) {
@@ -129,7 +143,24 @@ EJ_INLINE void pairImage(const PairData& P, Index entry, PairTerm& t, Real xj[3]
     t.sh[0] = t.sh[1] = t.sh[2] = 1.0;
   }
 }
-template <PairKernels PK, bool kPeriodic, bool kMirror, bool kMidStep>
+/// G e for the symmetric G (xx, yy, zz, xy, yz, zx).
+EJ_INLINE void symApply(const Real G[6], const Real e[3], Real out[3]) {
+  out[0] = G[0] * e[0] + G[3] * e[1] + G[5] * e[2];
+  out[1] = G[3] * e[0] + G[1] * e[1] + G[4] * e[2];
+  out[2] = G[5] * e[0] + G[4] * e[1] + G[2] * e[2];
+}
+/// The stretched separation of a pair: h* = det(H)^(1/3) and G = h* H^-1 of the pair's
+/// semi-axis tensor H (6, symmetric positive definite).
+EJ_INLINE Real stretchOf(const Real H[6], Real G[6]) {
+  const Real a = H[0], b = H[3], c = H[5], d = H[1], e = H[4], f = H[2];
+  const Real A = d * f - e * e, B = c * e - b * f, C = b * e - c * d;
+  const Real det = a * A + b * B + c * C;
+  const Real hs = std::cbrt(det), r = hs / det;
+  G[0] = A * r, G[1] = (a * f - c * c) * r, G[2] = (a * d - b * b) * r;
+  G[3] = B * r, G[4] = (b * c - a * e) * r, G[5] = C * r;
+  return hs;
+}
+template <PairKernels PK, bool kPeriodic, bool kMirror, bool kMidStep, bool kAniso = false>
 EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, bool wend_i) {
   PairTerm t;
   Real xj[3], vj[3];
@@ -143,56 +174,103 @@ EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, 
   if constexpr (kMidStep)
     for (int a = 0; a < 3; ++a) t.d[a] -= back * t.dv[a];
   t.r2 = t.d[0] * t.d[0] + t.d[1] * t.d[1] + t.d[2] * t.d[2];
-  t.hsum = P.h[i] + P.h[j];
-  const bool in = (t.r2 > 0.0) & (t.r2 < t.hsum * t.hsum);  // r < 2 h_ij
-  const Real r = std::sqrt(t.r2);
-  Real g;
-  t.w = pairKernel<PK>(r, 2.0 / t.hsum, 1.0 / (in ? r : 1.0), wend_i & P.wendland(j), g);
-  t.g = in ? g : 0.0;
+  if constexpr (kAniso) {
+    const Real *Si = &P.shape[6 * i], *Sj = &P.shape[6 * j];
+    const Real hi = 0.5 * P.h[i], hj = 0.5 * P.h[j];
+    const Real H[6] = {hi * Si[0] + hj * Sj[0],         hi * Si[1] + hj * Sj[1],
+                       hi * Si[2] + hj * Sj[2],         hi * Si[3] + hj * t.sh[0] * Sj[3],
+                       hi * Si[4] + hj * t.sh[1] * Sj[4], hi * Si[5] + hj * t.sh[2] * Sj[5]};
+    const Real hs = stretchOf(H, t.G);
+    Real ds[3];
+    symApply(t.G, t.d, ds);
+    symApply(t.G, ds, t.q);
+    const Real rs2 = ds[0] * ds[0] + ds[1] * ds[1] + ds[2] * ds[2];
+    t.hsum = 2.0 * hs;
+    const bool in = (rs2 > 0.0) & (rs2 < t.hsum * t.hsum);
+    const Real rs = std::sqrt(rs2);
+    // Along d the support ellipsoid reaches 2 h* r / |d*|: hij is half of it.
+    t.hij = in ? hs * std::sqrt(t.r2) / rs : hs;
+    Real g;
+    t.w = pairKernel<PK>(rs, 2.0 / t.hsum, 1.0 / (in ? rs : 1.0), wend_i & P.wendland(j), g);
+    t.g = in ? g : 0.0;
+  } else {
+    t.hsum = P.h[i] + P.h[j];
+    const bool in = (t.r2 > 0.0) & (t.r2 < t.hsum * t.hsum);  // r < 2 h_ij
+    const Real r = std::sqrt(t.r2);
+    Real g;
+    t.w = pairKernel<PK>(r, 2.0 / t.hsum, 1.0 / (in ? r : 1.0), wend_i & P.wendland(j), g);
+    t.g = in ? g : 0.0;
+    for (int a = 0; a < 3; ++a) t.q[a] = t.d[a];
+    t.hij = 0.5 * t.hsum;
+  }
   return t;
+}
+
+/// det of particle i's semi-axis tensor h S (h^3 when isotropic).
+EJ_INLINE Real semiAxisVolume(const PairData& P, Index i) {
+  const Real* S = &P.shape[6 * i];
+  const Real det = S[0] * (S[1] * S[2] - S[4] * S[4]) - S[3] * (S[3] * S[2] - S[4] * S[5]) +
+                   S[5] * (S[3] * S[4] - S[1] * S[5]);
+  return P.h[i] * P.h[i] * P.h[i] * det;
 }
 
 /// Velocity gradient of particle i over its list, the pair geometry at mid-step (back = dt/2:
 /// x_ij^{n+1} - dt/2 v_ij^{n+1/2}). No jump inside the loop: pairs outside the support add zero.
-template <PairKernels PK, bool kPeriodic, bool kMirror, bool kCorrect, bool kSum>
-EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9], Real Minv[6]) {
+/// Minv: M^-1 of the correction, 6 (symmetric) or, with kAniso, 9 (row-major; M = sum f d (x) q
+/// is not symmetric when the gradient direction q is not d).
+template <PairKernels PK, bool kPeriodic, bool kMirror, bool kCorrect, bool kSum,
+          bool kAniso = false>
+EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9], Real Minv[9]) {
   const PairData P(s);
   const Index* __restrict list = s.list.data() + s.offset[i];
   const Index n = s.count[i];
   const bool wend_i = PK == PairKernels::Mixed && P.wendland(i);
   Real L0 = 0, L1 = 0, L2 = 0, L3 = 0, L4 = 0, L5 = 0, L6 = 0, L7 = 0, L8 = 0;
   Real M0 = 0, M1 = 0, M2 = 0, M3 = 0, M4 = 0, M5 = 0;  // kCorrect: M = sum f d (x) d
-  Real rho_sum = 0;                                     // kSum: sum m_j W_ij at x^{n+1}
-  EJ_SIMD_SUM(L0, L1, L2, L3, L4, L5, L6, L7, L8, M0, M1, M2, M3, M4, M5, rho_sum)
+  Real N0 = 0, N1 = 0, N2 = 0;  // kCorrect, kAniso: M's yx, zy, xz (M0..M5 take its xy, yz, zx)
+  Real rho_sum = 0;             // kSum: sum m_j W_ij at x^{n+1}
+  EJ_SIMD_SUM(L0, L1, L2, L3, L4, L5, L6, L7, L8, M0, M1, M2, M3, M4, M5, N0, N1, N2, rho_sum)
   for (Index k = 0; k < n; ++k) {
-    const PairTerm t = pairTerm<PK, kPeriodic, kMirror, true>(P, i, list[k], back, wend_i);
-    const Real f = -P.volume[t.j] * t.g;  // -(m_j / rho_j) grad W = f d
+    const PairTerm t = pairTerm<PK, kPeriodic, kMirror, true, kAniso>(P, i, list[k], back, wend_i);
+    const Real f = -P.volume[t.j] * t.g;  // -(m_j / rho_j) grad W = f q
     const Real fu = f * t.dv[0], fv = f * t.dv[1], fw = f * t.dv[2];
     const Real dx = t.d[0], dy = t.d[1], dz = t.d[2];
+    const Real qx = t.q[0], qy = t.q[1], qz = t.q[2];
     if constexpr (kSum) {
       // At the end-of-step separation d + back v_ij (the gradient's is at mid-step).
-      const Real ex = dx + back * t.dv[0], ey = dy + back * t.dv[1], ez = dz + back * t.dv[2];
-      const Real r = std::sqrt(ex * ex + ey * ey + ez * ez);
+      Real e[3] = {dx + back * t.dv[0], dy + back * t.dv[1], dz + back * t.dv[2]};
+      if constexpr (kAniso) {
+        Real es[3];
+        symApply(t.G, e, es);
+        for (int a = 0; a < 3; ++a) e[a] = es[a];
+      }
+      const Real r = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
       Real unused;
       rho_sum += s.mass[t.j] * pairKernel<PK>(r, 2.0 / t.hsum, 1.0 / (r > 0.0 ? r : 1.0),
                                               wend_i & P.wendland(t.j), unused);
     }
-    L0 += fu * dx, L1 += fu * dy, L2 += fu * dz;
-    L3 += fv * dx, L4 += fv * dy, L5 += fv * dz;
-    L6 += fw * dx, L7 += fw * dy, L8 += fw * dz;
+    L0 += fu * qx, L1 += fu * qy, L2 += fu * qz;
+    L3 += fv * qx, L4 += fv * qy, L5 += fv * qz;
+    L6 += fw * qx, L7 += fw * qy, L8 += fw * qz;
     if constexpr (kCorrect) {
-      M0 += f * dx * dx, M1 += f * dy * dy, M2 += f * dz * dz;
-      M3 += f * dx * dy, M4 += f * dy * dz, M5 += f * dz * dx;
+      M0 += f * dx * qx, M1 += f * dy * qy, M2 += f * dz * qz;
+      M3 += f * dx * qy, M4 += f * dy * qz, M5 += f * dz * qx;
+      if constexpr (kAniso) N0 += f * dy * qx, N1 += f * dz * qy, N2 += f * dx * qz;
     }
   }
   L[0] = L0, L[1] = L1, L[2] = L2, L[3] = L3, L[4] = L4, L[5] = L5, L[6] = L6, L[7] = L7, L[8] = L8;
   if constexpr (kSum) {
     Real unused;  // the particle's own term, W(0, h_i)
-    const Real w0 = pairKernel<PK>(0.0, 1.0 / P.h[i], 0.0, wend_i, unused);
+    const Real inv_h = kAniso ? 1.0 / std::cbrt(semiAxisVolume(P, i)) : 1.0 / P.h[i];
+    const Real w0 = pairKernel<PK>(0.0, inv_h, 0.0, wend_i, unused);
     s.summed_density[i] = rho_sum + s.mass[i] * w0;
   }
-  Minv[0] = Minv[1] = Minv[2] = 1.0;  // (xx, yy, zz, xy, yz, zx): I where not corrected
-  Minv[3] = Minv[4] = Minv[5] = 0.0;
+  // (xx, yy, zz, xy, yz, zx), or with kAniso row-major: I where not corrected
+  for (int c = 0; c < (kAniso ? 9 : 6); ++c) Minv[c] = 0.0;
+  if constexpr (kAniso)
+    Minv[0] = Minv[4] = Minv[8] = 1.0;
+  else
+    Minv[0] = Minv[1] = Minv[2] = 1.0;
   if constexpr (kCorrect) {
     // Kernel-gradient correction (Randles & Libersky 1996; Bonet & Lok 1999): for v linear in x
     // the sum gives L_true M, with M = I only for a full, even neighbourhood; L M^-1 is exact at
@@ -200,22 +278,30 @@ EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9], Rea
     // face, half the support, has about 0.13; a corner, an octant, about 2e-3) the plain sum is
     // kept: below that the inverse amplifies noise (a land mine run lost 13 % of its energy
     // with 1e-3, 2.6 % with 0.05).
-    const Real a = M0, b = M3, c = M5, d = M1, e = M4, g = M2;
-    const Real A = d * g - e * e, B = c * e - b * g, C = b * e - c * d;
-    const Real det = a * A + b * B + c * C;
+    // M row-major; symmetric (N = the transposed entries) unless kAniso.
+    const Real m00 = M0, m01 = M3, m02 = kAniso ? N2 : M5;
+    const Real m10 = kAniso ? N0 : M3, m11 = M1, m12 = M4;
+    const Real m20 = M5, m21 = kAniso ? N1 : M4, m22 = M2;
+    const Real c00 = m11 * m22 - m12 * m21, c01 = m02 * m21 - m01 * m22,
+               c02 = m01 * m12 - m02 * m11;
+    const Real det = m00 * c00 + m10 * c01 + m20 * c02;
     if (det > 0.05) {
       const Real r = 1.0 / det;
-      const Real Mi[9] = {A * r,
-                          B * r,
-                          C * r,
-                          B * r,
-                          (a * g - c * c) * r,
-                          (b * c - a * e) * r,
-                          C * r,
-                          (b * c - a * e) * r,
-                          (a * d - b * b) * r};
-      Minv[0] = Mi[0], Minv[1] = Mi[4], Minv[2] = Mi[8];
-      Minv[3] = Mi[1], Minv[4] = Mi[5], Minv[5] = Mi[2];
+      const Real Mi[9] = {c00 * r,
+                          c01 * r,
+                          c02 * r,
+                          (m12 * m20 - m10 * m22) * r,
+                          (m00 * m22 - m02 * m20) * r,
+                          (m02 * m10 - m00 * m12) * r,
+                          (m10 * m21 - m11 * m20) * r,
+                          (m01 * m20 - m00 * m21) * r,
+                          (m00 * m11 - m01 * m10) * r};
+      if constexpr (kAniso) {
+        for (int c = 0; c < 9; ++c) Minv[c] = Mi[c];
+      } else {
+        Minv[0] = Mi[0], Minv[1] = Mi[4], Minv[2] = Mi[8];
+        Minv[3] = Mi[1], Minv[4] = Mi[5], Minv[5] = Mi[2];
+      }
       const Real Lr[9] = {L0, L1, L2, L3, L4, L5, L6, L7, L8};
       for (int row = 0; row < 3; ++row)
         for (int col = 0; col < 3; ++col)
@@ -225,31 +311,38 @@ EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9], Rea
   }
 }
 
-/// Calls f.template run<PK, kPeriodic, kMirror>() for the views' kernel choice, periodicity
-/// and symmetry planes.
+/// Calls f.template run<PK, kPeriodic, kMirror, kAniso>() for the views' kernel choice,
+/// periodicity, symmetry planes and h (kAniso: some part's h is ellipsoidal).
 template <class F>
 EJ_INLINE void dispatchPairLoop(const SphViews& s, F& f) {
   const bool periodic = s.periodic.on[0] || s.periodic.on[1] || s.periodic.on[2];
   const bool mirror = s.mirror.any();
-  auto go = [&](auto pk) {
+  auto go = [&](auto pk, auto an) {
     constexpr PairKernels K = decltype(pk)::value;
+    constexpr bool A = decltype(an)::value;
     if (mirror) {
       if (periodic)
-        f.template run<K, true, true>();
+        f.template run<K, true, true, A>();
       else
-        f.template run<K, false, true>();
+        f.template run<K, false, true, A>();
     } else if (periodic) {
-      f.template run<K, true, false>();
+      f.template run<K, true, false, A>();
     } else {
-      f.template run<K, false, false>();
+      f.template run<K, false, false, A>();
     }
   };
-  if (s.kernel == static_cast<int>(KernelKind::CubicSpline))
-    go(std::integral_constant<PairKernels, PairKernels::Cubic>{});
-  else if (s.kernel == static_cast<int>(KernelKind::WendlandC2))
-    go(std::integral_constant<PairKernels, PairKernels::Wendland>{});
+  auto kernel = [&](auto an) {
+    if (s.kernel == static_cast<int>(KernelKind::CubicSpline))
+      go(std::integral_constant<PairKernels, PairKernels::Cubic>{}, an);
+    else if (s.kernel == static_cast<int>(KernelKind::WendlandC2))
+      go(std::integral_constant<PairKernels, PairKernels::Wendland>{}, an);
+    else
+      go(std::integral_constant<PairKernels, PairKernels::Mixed>{}, an);
+  };
+  if (s.h_shape.empty())
+    kernel(std::false_type{});
   else
-    go(std::integral_constant<PairKernels, PairKernels::Mixed>{});
+    kernel(std::true_type{});
 }
 
 /// Velocity gradient L_i = -sum_j (m_j / rho_j) (v_i - v_j) (x) grad_i W_ij, with
@@ -265,29 +358,31 @@ struct SphGradient {
     Real back;
     Real* L;
     Real* Minv;
-    template <PairKernels PK, bool kPeriodic, bool kMirror>
+    template <PairKernels PK, bool kPeriodic, bool kMirror, bool kAniso>
     EJ_INLINE void run() {
       const Real* pp = &s.part_params[kPartStride * s.part[i]];
       const bool correct = pp[4] != 0.0, sum = pp[5] != 0.0;
       if (sum) {
         if (correct)
-          gradientSum<PK, kPeriodic, kMirror, true, true>(s, i, back, L, Minv);
+          gradientSum<PK, kPeriodic, kMirror, true, true, kAniso>(s, i, back, L, Minv);
         else
-          gradientSum<PK, kPeriodic, kMirror, false, true>(s, i, back, L, Minv);
+          gradientSum<PK, kPeriodic, kMirror, false, true, kAniso>(s, i, back, L, Minv);
       } else if (correct) {
-        gradientSum<PK, kPeriodic, kMirror, true, false>(s, i, back, L, Minv);
+        gradientSum<PK, kPeriodic, kMirror, true, false, kAniso>(s, i, back, L, Minv);
       } else {
-        gradientSum<PK, kPeriodic, kMirror, false, false>(s, i, back, L, Minv);
+        gradientSum<PK, kPeriodic, kMirror, false, false, kAniso>(s, i, back, L, Minv);
       }
     }
   };
   EJ_HD void operator()(Index i) const {
-    Real L[9], Minv[6];
+    Real L[9], Minv[9];
     Run r{s, i, 0.5 * dt, L, Minv};
     dispatchPairLoop(s, r);
     for (int c = 0; c < 9; ++c) s.grad_v[9 * i + c] = L[c];
-    if (!s.correction.empty())
-      for (int c = 0; c < 6; ++c) s.correction[6 * i + c] = Minv[c];
+    if (!s.correction.empty()) {
+      const int n = s.h_shape.empty() ? 6 : 9;
+      for (int c = 0; c < n; ++c) s.correction[n * i + c] = Minv[c];
+    }
   }
 };
 
@@ -330,17 +425,27 @@ struct SphMidStep {
   }
 };
 
-/// sigma M^-1 of a particle (row-major 3x3), the stress the corrected force pass pairs: with it
-/// the momentum equation is the transpose of the corrected velocity gradient, so the pair work
-/// equals the stress work sigma : L M^-1 and total energy is conserved (docs/theory/sph.md).
+/// sigma M^-T of a particle (row-major 3x3; sigma M^-1 where M is symmetric), the stress the
+/// corrected force pass pairs: with it the momentum equation is the transpose of the corrected
+/// velocity gradient, so the pair work equals the stress work sigma : L M^-1 and total energy
+/// is conserved (docs/theory/sph.md).
 /// Run after the material pass (the new stress) over the particles of the pair passes.
 struct SphCorrectedStress {
   SphViews s;
   EJ_HD void operator()(Index i) const {
     const Real* q = &s.stress[6 * i];
-    const Real* m = &s.correction[6 * i];
     const Real S[3][3] = {{q[0], q[3], q[5]}, {q[3], q[1], q[4]}, {q[5], q[4], q[2]}};
-    const Real M[3][3] = {{m[0], m[3], m[5]}, {m[3], m[1], m[4]}, {m[5], m[4], m[2]}};
+    Real M[3][3];  // M^-T (M^-1 where M is symmetric)
+    if (s.h_shape.empty()) {
+      const Real* m = &s.correction[6 * i];
+      const Real Ms[3][3] = {{m[0], m[3], m[5]}, {m[3], m[1], m[4]}, {m[5], m[4], m[2]}};
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) M[a][b] = Ms[a][b];
+    } else {
+      const Real* m = &s.correction[9 * i];
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) M[a][b] = m[3 * b + a];
+    }
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b)
         s.corrected_stress[9 * i + 3 * a + b] =
@@ -348,47 +453,11 @@ struct SphCorrectedStress {
   }
 };
 
-/// Eigen-decomposition of a symmetric 3x3 (Jacobi rotations): A = Q diag(w) Q^T.
-EJ_INLINE void symmetricEigen(const math::Sym& s, Real w[3], Real Q[3][3]) {
-  Real A[3][3] = {{s.c[0], s.c[3], s.c[5]}, {s.c[3], s.c[1], s.c[4]}, {s.c[5], s.c[4], s.c[2]}};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) Q[i][j] = i == j ? 1.0 : 0.0;
-  for (int sweep = 0; sweep < 12; ++sweep) {
-    const Real off = A[0][1] * A[0][1] + A[0][2] * A[0][2] + A[1][2] * A[1][2];
-    const Real scale = A[0][0] * A[0][0] + A[1][1] * A[1][1] + A[2][2] * A[2][2];
-    if (off <= 1e-30 * scale || off == 0.0) break;
-    for (int p = 0; p < 2; ++p)
-      for (int q = p + 1; q < 3; ++q) {
-        if (A[p][q] == 0.0) continue;
-        const Real theta = (A[q][q] - A[p][p]) / (2.0 * A[p][q]);
-        const Real t =
-            (theta >= 0.0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1.0));
-        const Real c = 1.0 / std::sqrt(t * t + 1.0), sn = t * c;
-        for (int k = 0; k < 3; ++k) {
-          const Real akp = A[k][p], akq = A[k][q];
-          A[k][p] = c * akp - sn * akq;
-          A[k][q] = sn * akp + c * akq;
-        }
-        for (int k = 0; k < 3; ++k) {
-          const Real apk = A[p][k], aqk = A[q][k];
-          A[p][k] = c * apk - sn * aqk;
-          A[q][k] = sn * apk + c * aqk;
-        }
-        for (int k = 0; k < 3; ++k) {
-          const Real qkp = Q[k][p], qkq = Q[k][q];
-          Q[k][p] = c * qkp - sn * qkq;
-          Q[k][q] = sn * qkp + c * qkq;
-        }
-      }
-  }
-  for (int k = 0; k < 3; ++k) w[k] = A[k][k];
-}
-
 /// Monaghan (2000) artificial stress of one particle: in principal axes, R_a = -eps sigma_a /
 /// rho^2 for tensile principal stresses (sigma_a > 0), zero otherwise; rotated back.
 EJ_INLINE math::Sym artificialStress(const math::Sym& sigma, Real rho, Real eps) {
   Real w[3], Q[3][3];
-  symmetricEigen(sigma, w, Q);
+  math::symmetricEigen(sigma, w, Q);
   Real r[3];
   for (int k = 0; k < 3; ++k) r[k] = w[k] > 0.0 ? -eps * w[k] / (rho * rho) : 0.0;
   auto comp = [&](int a, int b) {
@@ -404,7 +473,44 @@ struct SphStepParams {
   Real art_eps;     ///< artificial stress epsilon of the group (0: off)
   bool summation;   ///< the group's density by summation
   int history_stride;
+  Real max_aspect = 0;  ///< the group's ellipsoidal h: its largest axis ratio (0: isotropic)
 };
+
+/// The ellipsoidal h of a particle carried through a step by its velocity gradient L: the
+/// semi-axis tensor H = h S goes to (I + dt L) H, whose left stretch (the square root of
+/// (I + dt L) H H^T (I + dt L)^T, by its eigen-decomposition) is the new H, so the kernel's
+/// ellipsoid deforms (and turns) with the particles around it and its volume follows
+/// det(I + dt L), the continuity equation's. Each semi-axis is then held to [lo, hi] and to at
+/// least the largest over max_aspect. Writes h (the largest semi-axis) and S = H / h.
+EJ_INLINE void stretchSmoothing(const Real L[9], Real dt, Real lo, Real hi, Real max_aspect,
+                                Real& h, Real S[6]) {
+  const Real H[3][3] = {{h * S[0], h * S[3], h * S[5]},
+                        {h * S[3], h * S[1], h * S[4]},
+                        {h * S[5], h * S[4], h * S[2]}};
+  Real A[3][3];  // (I + dt L) H
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      A[a][b] = H[a][b] + dt * (L[3 * a] * H[0][b] + L[3 * a + 1] * H[1][b] + L[3 * a + 2] * H[2][b]);
+  auto bb = [&](int a, int b) { return A[a][0] * A[b][0] + A[a][1] * A[b][1] + A[a][2] * A[b][2]; };
+  const math::Sym B{{bb(0, 0), bb(1, 1), bb(2, 2), bb(0, 1), bb(1, 2), bb(2, 0)}};
+  Real w[3], Q[3][3];
+  math::symmetricEigen(B, w, Q);
+  Real ax[3], top = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    ax[k] = clampSmoothingLength(std::sqrt(w[k] > 0.0 ? w[k] : 0.0), lo, hi);
+    top = ax[k] > top ? ax[k] : top;
+  }
+  for (int k = 0; k < 3; ++k) {
+    const Real least = top / max_aspect;
+    ax[k] = (ax[k] < least ? least : ax[k]) / top;
+  }
+  h = top;
+  auto comp = [&](int a, int b) {
+    return Q[a][0] * ax[0] * Q[b][0] + Q[a][1] * ax[1] * Q[b][1] + Q[a][2] * ax[2] * Q[b][2];
+  };
+  S[0] = comp(0, 0), S[1] = comp(1, 1), S[2] = comp(2, 2);
+  S[3] = comp(0, 1), S[4] = comp(1, 2), S[5] = comp(2, 0);
+}
 
 /// Material update of one particle of a group: density by the continuity equation
 /// (rho^{n+1} = rho^n exp(-tr D dt)), smoothing length by dh/dt = (h/d) tr D within
@@ -451,9 +557,15 @@ struct SphMaterial {
     s.sound_speed[i] = c;
     const std::uint8_t held = s.fixed[i];
     const int free_axes = freeAxes(held);
-    Real h = free_axes > 0 ? s.h[i] * std::exp(trD * dt / free_axes) : s.h[i];
     const Real lo = p.hmin * s.h0[i], hi = p.hmax * s.h0[i];
-    s.h[i] = clampSmoothingLength(h, lo, hi);
+    if (p.max_aspect > 0.0) {
+      Real h = s.h[i];
+      stretchSmoothing(L, dt, lo, hi, p.max_aspect, h, &s.h_shape[6 * i]);
+      s.h[i] = h;
+    } else {
+      Real h = free_axes > 0 ? s.h[i] * std::exp(trD * dt / free_axes) : s.h[i];
+      s.h[i] = clampSmoothingLength(h, lo, hi);
+    }
     if (p.art_eps > 0.0) {
       const math::Sym R = artificialStress(mp.sigma, rho, p.art_eps);
       for (int k = 0; k < 6; ++k) s.art_stress[6 * i + k] = R.c[k];
@@ -482,7 +594,7 @@ struct SphMaterial {
 /// it whole. phi and the reconstruction are symmetric in the pair, so Pi_ij = Pi_ji and the
 /// energy equation (with the plain v_ij) still balances the momentum equation exactly.
 template <PairKernels PK, bool kPeriodic, bool kMirror, bool kArtStress, bool kCorrected,
-          bool kRecon = false>
+          bool kRecon = false, bool kAniso = false>
 EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating, Real va[3]) {
   const PairData P(s);
   const Real* __restrict rho = s.density.data();
@@ -508,12 +620,13 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating, 
   Real vx = 0, vy = 0, vz = 0;  // the viscous and artificial-stress part of (ax, ay, az)
   EJ_SIMD_SUM(ax, ay, az, heat, vx, vy, vz)
   for (Index k = 0; k < n; ++k) {
-    const PairTerm t = pairTerm<PK, kPeriodic, kMirror, false>(P, i, list[k], 0.0, wend_i);
+    const PairTerm t =
+        pairTerm<PK, kPeriodic, kMirror, false, kAniso>(P, i, list[k], 0.0, wend_i);
     const Index j = t.j;
     const Real* d = t.d;
     const Real du = t.dv[0], dv = t.dv[1], dw = t.dv[2];
-    const Real r2 = t.r2, hsum = t.hsum, hij = 0.5 * hsum;
-    const Real gx = t.g * d[0], gy = t.g * d[1], gz = t.g * d[2];  // grad_i W_ij
+    const Real r2 = t.r2, hsum = t.hsum, hij = t.hij;
+    const Real gx = t.g * t.q[0], gy = t.g * t.q[1], gz = t.g * t.q[2];  // grad_i W_ij
     // m_j (sigma_i + sigma_j) / (rho_i rho_j) = (V_j / rho_i) (sigma_i + sigma_j), with
     // V_j = m_j / rho_j kept by the material pass.
     const Real cs = P.volume[j] * inv_rho_i, mj = mass[j];
@@ -567,7 +680,9 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating, 
     Real Rg = 0.0;                   // v_ij . f^4 (R_i + R_j) grad W
     Real E[6] = {0, 0, 0, 0, 0, 0};  // kCorrected: the artificial stress term alone
     if constexpr (kArtStress) {
-      const Real dp = 0.5 * (spacing[i] + spacing[j]);
+      // (kAniso: at the spacing along d, stretched as d is: dp h* / hij)
+      const Real dp = kAniso ? 0.25 * (spacing[i] + spacing[j]) * hsum / hij
+                             : 0.5 * (spacing[i] + spacing[j]);
       Real unused;
       const Real wref = pairKernel<PK>(dp, 2.0 / hsum, 1.0 / dp, wend_i & P.wendland(j), unused);
       const Real f = wref > 0.0 ? t.w / wref : 0.0, f4 = f * f * f * f;
@@ -624,14 +739,18 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating, 
     Real cheat = 0;
     EJ_SIMD_SUM(cheat)
     for (Index k = 0; k < n; ++k) {
-      const PairTerm t = pairTerm<PK, kPeriodic, kMirror, false>(P, i, list[k], 0.0, wend_i);
+      const PairTerm t =
+          pairTerm<PK, kPeriodic, kMirror, false, kAniso>(P, i, list[k], 0.0, wend_i);
       const Index j = t.j;
       const Real cond = 0.5 * (cond_i + P.part_params[kPartStride * P.part[j] + 6]);
       const Real rho_ij = 0.5 * (rho_i + rho[j]);
       const Real p_j = -(sig[6 * j] + sig[6 * j + 1] + sig[6 * j + 2]) / 3.0;
       const Real dp = p_i > p_j ? p_i - p_j : p_j - p_i;
-      cheat +=
-          mass[j] / rho_ij * cond * std::sqrt(dp / rho_ij) * (u_i - u[j]) * t.g * std::sqrt(t.r2);
+      // r^.grad_i W r = g (q . d)
+      const Real gr = kAniso ? t.g * (t.q[0] * t.d[0] + t.q[1] * t.d[1] + t.q[2] * t.d[2]) /
+                                   (t.r2 > 0.0 ? std::sqrt(t.r2) : 1.0)
+                             : t.g * std::sqrt(t.r2);
+      cheat += mass[j] / rho_ij * cond * std::sqrt(dp / rho_ij) * (u_i - u[j]) * gr;
     }
     heat += cheat;
   }
@@ -656,24 +775,24 @@ struct SphForce {
     Real* acc;
     Real& heat;
     Real* va;
-    template <PairKernels PK, bool kPeriodic, bool kMirror>
+    template <PairKernels PK, bool kPeriodic, bool kMirror, bool kAniso>
     EJ_INLINE void run() {
       if (s.reconstruct)
-        go<PK, kPeriodic, kMirror, true>();
+        go<PK, kPeriodic, kMirror, true, kAniso>();
       else
-        go<PK, kPeriodic, kMirror, false>();
+        go<PK, kPeriodic, kMirror, false, kAniso>();
     }
-    template <PairKernels PK, bool kPeriodic, bool kMirror, bool kRecon>
+    template <PairKernels PK, bool kPeriodic, bool kMirror, bool kRecon, bool kAniso>
     EJ_INLINE void go() {
       if (corrected) {
         if (art)
-          forceSum<PK, kPeriodic, kMirror, true, true, kRecon>(s, i, acc, heat, va);
+          forceSum<PK, kPeriodic, kMirror, true, true, kRecon, kAniso>(s, i, acc, heat, va);
         else
-          forceSum<PK, kPeriodic, kMirror, false, true, kRecon>(s, i, acc, heat, va);
+          forceSum<PK, kPeriodic, kMirror, false, true, kRecon, kAniso>(s, i, acc, heat, va);
       } else if (art) {
-        forceSum<PK, kPeriodic, kMirror, true, false, kRecon>(s, i, acc, heat, va);
+        forceSum<PK, kPeriodic, kMirror, true, false, kRecon, kAniso>(s, i, acc, heat, va);
       } else {
-        forceSum<PK, kPeriodic, kMirror, false, false, kRecon>(s, i, acc, heat, va);
+        forceSum<PK, kPeriodic, kMirror, false, false, kRecon, kAniso>(s, i, acc, heat, va);
       }
     }
   };
@@ -691,7 +810,16 @@ struct SphForce {
     for (int a = 0; a < 3; ++a) s.a[3 * i + a] = acc[a] + p.gravity[a];
     const Real* vi = &s.v[3 * i];
     const Real speed = std::sqrt(vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
-    const Real dt = p.cfl * s.h[i] / (s.sound_speed[i] + speed);
+    // (an ellipsoidal h: its shortest semi-axis)
+    Real h = s.h[i];
+    if (!s.h_shape.empty()) {
+      math::Sym S;
+      for (int k = 0; k < 6; ++k) S.c[k] = s.h_shape[6 * i + k];
+      Real w[3];
+      math::eigenvalues(S, w);
+      h *= w[2];
+    }
+    const Real dt = p.cfl * h / (s.sound_speed[i] + speed);
     // dt is +inf for a particle at rest in a cold gas (no wave speed): it sets no step.
     if (!(dt > 0.0) || std::isnan(dt) || !std::isfinite(acc[0] + acc[1] + acc[2] + s.energy[i])) {
       if (dt_min.val > -1.0) dt_min = ValLoc<Real>{-1.0, i};

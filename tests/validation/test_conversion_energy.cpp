@@ -20,6 +20,7 @@
 /// plot_conversion_energy.py).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -30,6 +31,7 @@
 #include "core/diagnostics/numerical_failure.hpp"
 #include "core/io/deck.hpp"
 #include "core/scene/scene_builder.hpp"
+#include "kernels/math/sym_tensor.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace ejecta {
@@ -48,7 +50,28 @@ struct History {
   Real failed_at = 0.0;
   Real before = 0.0, after = 0.0;  ///< internal energy either side of the converting step
   Real conversion = 0.0;           ///< kinetic energy removed (J)
+  /// h = "auto": the charge particles' mean and largest axis ratio of h just after conversion
+  Real aspect_mean = 1.0, aspect_max = 1.0;
 };
+
+/// The mean and largest ratio of the longest to the shortest semi-axis of h over the particles
+/// of `part` (1 where h is isotropic).
+void aspects(const ParticleState& P, Index part, Real& mean, Real& max) {
+  mean = max = 1.0;
+  if (P.smoothingShape().size() == 0) return;
+  Real sum = 0.0;
+  Index n = 0;
+  for (Index i = 0; i < P.size(); ++i) {
+    if (P.part()[i] != part) continue;
+    math::Sym S;
+    for (int k = 0; k < 6; ++k) S.c[k] = P.smoothingShape()[6 * i + k];
+    Real w[3];
+    math::eigenvalues(S, w);
+    sum += w[0] / w[2], ++n;
+    max = std::max(max, w[0] / w[2]);
+  }
+  if (n > 0) mean = sum / static_cast<Real>(n);
+}
 
 History run(const Variant& v) {
   io::Deck deck =
@@ -67,6 +90,7 @@ History run(const Variant& v) {
       if (converting && solver->time() >= kConversion) {
         h.before = ie;
         h.after = solver->partSums()[charge].internal;
+        aspects(solver->particles(), charge, h.aspect_mean, h.aspect_max);
       }
       if (solver->time() >= next) {
         h.t.push_back(solver->time());
@@ -102,7 +126,9 @@ TEST(ConversionEnergy, SmoothingLengthDecidesWhatTheParticlesDoNext) {
       {"nq1_current", {"part.charge.conversion.h=\"current\""}},
       {"nq2_cslh1.2", {"part.charge.conversion.nq=2"}},
       {"nq2_cslh8", {"part.charge.conversion.nq=2", "part.charge.sph.cslh=8"}},
-      {"nq2_current", {"part.charge.conversion.nq=2", "part.charge.conversion.h=\"current\""}}};
+      {"nq2_current", {"part.charge.conversion.nq=2", "part.charge.conversion.h=\"current\""}},
+      {"nq1_auto", {"part.charge.conversion.h=\"auto\""}},
+      {"nq2_auto", {"part.charge.conversion.nq=2", "part.charge.conversion.h=\"auto\""}}};
   std::map<std::string, History> out;
   for (const Variant& v : variants) out[v.name] = run(v);
   const History& fem = out["fem"];
@@ -129,8 +155,9 @@ TEST(ConversionEnergy, SmoothingLengthDecidesWhatTheParticlesDoNext) {
     const Real dev3 = (at(h, kEnd - 0.1e-6) - at(fem, kEnd - 0.1e-6)) / h.before;
     std::printf(
         "%-12s  IE before %.1f J; after 1 us %+.2f %% of it against all-FEM, after 3 us "
-        "%+.2f %%; conversion energy %.1f J\n",
-        v.name.c_str(), h.before, 100 * dev1, 100 * dev3, h.conversion);
+        "%+.2f %%; conversion energy %.1f J; h axis ratio mean %.2f, largest %.2f\n",
+        v.name.c_str(), h.before, 100 * dev1, 100 * dev3, h.conversion, h.aspect_mean,
+        h.aspect_max);
     if (v.name.find("cslh1.2") == std::string::npos) {
       EXPECT_LT(std::fabs(dev1), 0.03) << v.name;
     }
@@ -138,8 +165,8 @@ TEST(ConversionEnergy, SmoothingLengthDecidesWhatTheParticlesDoNext) {
   // LS-DYNA's rule at its default CSLH does not survive an explosive converted at 8x volume.
   EXPECT_TRUE(out["nq1_cslh1.2"].failed);
   EXPECT_TRUE(out["nq2_cslh1.2"].failed);
-  for (const char* name :
-       {"nq1_cslh8", "nq1_cslh10", "nq1_cslh12", "nq1_current", "nq2_cslh8", "nq2_current"})
+  for (const char* name : {"nq1_cslh8", "nq1_cslh10", "nq1_cslh12", "nq1_current", "nq2_cslh8",
+                           "nq2_current", "nq1_auto", "nq2_auto"})
     EXPECT_FALSE(out[name].failed) << name;
 }
 

@@ -294,7 +294,8 @@ TEST(Conversion, DeckErrors) {
   for (const auto& [conv, what] : std::vector<std::pair<std::string, std::string>>{
            {"{ nq = 4, failure_time = 1e-6 }", "must be 1, 2 or 3"},
            {"{ nq = 1 }", "needs a trigger"},
-           {"{ failure_time = 1e-6, h = \"auto\" }", "not implemented yet"},
+           {"{ failure_time = 1e-6, h = \"auto\", max_aspect = 0.5 }", "must lie in [1, 16]"},
+           {"{ failure_time = 1e-6, max_aspect = 2 }", "only with h = \"auto\""},
            {"{ failure_time = -1e-6 }", "must not be negative"},
            {"{ failure_time = 1e-6 }\nerosion = { plastic_strain = 0.1 }",
             "cannot both convert and erode"}}) {
