@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "backends/parallel.hpp"
+#include "kernels/math/sym_tensor.hpp"
 
 namespace ejecta::sph {
 
@@ -166,7 +167,7 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
                            const Array<std::uint8_t>& status, const Array<GlobalId>& gid,
                            const std::vector<Index>& part_memory, Real skin,
                            const Periodic& periodic, const Mirror& mirror, Index listed,
-                           const ParticleLinks* links) {
+                           const ParticleLinks* links, const Array<Real>* shape) {
   const Index n = h.size();
   const Index nl = listed < 0 ? n : listed;
   skin_ = skin;
@@ -182,6 +183,21 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
   for (int l = 0; l < n_levels_; ++l) {
     q.level[l] = levels_[l].view;
     q.hmax = std::max(q.hmax, levels_[l].view.hmax);
+  }
+  if (shape) {
+    short_axis_.resize(n);
+    const auto S = shape->cview();
+    const auto hv = h.cview();
+    const auto a = short_axis_.view();
+    parallel_for<Exec>("ejecta::sph::short_axis", Range{0, n}, [=](Index i) {
+      math::Sym s;
+      for (int k = 0; k < 6; ++k) s.c[k] = S[6 * i + k];
+      Real w[3];
+      math::eigenvalues(s, w);
+      a[i] = hv[i] * w[2];
+    });
+    q.shape = S;
+    q.short_axis = short_axis_.cview();
   }
 
   // Reused across rebuilds: every entry is written below.
@@ -242,6 +258,10 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
                     dist2_.view(), scratch_offset_.cview(), count_.view(), overflow_.view()});
   deep_copy(x_build_, x);
   deep_copy(h_build_, h);
+  if (shape)
+    deep_copy(shape_build_, *shape);
+  else
+    shape_build_.resize(0);
   ListStats ls;
   const auto overflow = overflow_.cview();
   parallel_reduce<Exec>(
@@ -264,10 +284,13 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
 
 template <class Exec>
 Real NeighborSearch::motion(const Array<Real>& x, const Array<Real>& h,
-                            const Array<std::uint8_t>& status) const {
+                            const Array<std::uint8_t>& status, const Array<Real>* shape) const {
   const auto xb = x_build_.cview(), hb = h_build_.cview(), xv = x.cview(), hv = h.cview();
   const auto st = status.cview();
   const bool has_status = status.size() == h.size();
+  const bool ellipsoids = shape && shape_build_.size() == shape->size();
+  const auto S = ellipsoids ? shape->cview() : View<const Real>{};
+  const auto Sb = shape_build_.cview();
   Real worst = 0.0;
   parallel_reduce<Exec>(
       "ejecta::sph::neighbor_staleness", Range{0, h.size()},
@@ -278,7 +301,15 @@ Real NeighborSearch::motion(const Array<Real>& x, const Array<Real>& h,
           const Real d = xv[3 * i + a] - xb[3 * i + a];
           d2 += d * d;
         }
-        const Real dh = hv[i] > hb[i] ? hv[i] - hb[i] : 0.0;
+        Real dh = hv[i] > hb[i] ? hv[i] - hb[i] : 0.0;
+        if (ellipsoids) {
+          Real f2 = 0.0;  // |h S - h_b S_b|_F^2, off-diagonal components twice
+          for (int k = 0; k < 6; ++k) {
+            const Real c = hv[i] * S[6 * i + k] - hb[i] * Sb[6 * i + k];
+            f2 += (k < 3 ? 1.0 : 2.0) * c * c;
+          }
+          dh = std::sqrt(f2);
+        }
         const Real s = std::sqrt(d2) + dh;
         if (s > m) m = s;
       },
@@ -317,9 +348,10 @@ std::vector<Index> NeighborSearch::cellOrder(const Array<Real>& x_array, const A
   template void NeighborSearch::build<Exec>(                                                   \
       const Array<Real>&, const Array<Real>&, const Array<Index>&, const Array<std::uint8_t>&, \
       const Array<GlobalId>&, const std::vector<Index>&, Real, const Periodic&, const Mirror&, \
-      Index, const ParticleLinks*);                                                            \
+      Index, const ParticleLinks*, const Array<Real>*);                                        \
   template Real NeighborSearch::motion<Exec>(const Array<Real>&, const Array<Real>&,           \
-                                             const Array<std::uint8_t>&) const;
+                                             const Array<std::uint8_t>&, const Array<Real>*)     \
+      const;
 EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_NEIGHBOR_INSTANTIATE)
 
 }  // namespace ejecta::sph

@@ -38,7 +38,7 @@ class NeighborSearch {
              const Array<std::uint8_t>& status, const Array<GlobalId>& gid,
              const std::vector<Index>& part_memory, Real skin, const Periodic& periodic,
              const Mirror& mirror = Mirror{}, Index listed = -1,
-             const ParticleLinks* links = nullptr);
+             const ParticleLinks* links = nullptr, const Array<Real>* shape = nullptr);
 
   /// True when some pair may have come within reach since the last build:
   /// 2 max|x - x_build| + 2 max(h - h_build) >= skin.
@@ -47,15 +47,19 @@ class NeighborSearch {
     return 2.0 * motion<Exec>(x, h, Array<std::uint8_t>{}) >= skin_;
   }
   /// max |x - x_build| + max(h - h_build, 0) over the particles (dead ones, out of the grids,
-  /// left out when `status` is given).
+  /// left out when `status` is given). With ellipsoidal h (`shape`, as given to build()), the
+  /// change of the semi-axis tensor h S (Frobenius norm, a bound on how far any point of its
+  /// ellipsoid moved) in place of h's growth.
   template <class Exec>
-  Real motion(const Array<Real>& x, const Array<Real>& h, const Array<std::uint8_t>& status) const;
+  Real motion(const Array<Real>& x, const Array<Real>& h, const Array<std::uint8_t>& status,
+              const Array<Real>* shape = nullptr) const;
 
   /// Restart archive: the positions and h of the last build and the build count; restore()
   /// rebuilds the same lists from them.
   template <class Ar>
   void archive(Ar& ar) {
     ar("neighbors/x_build", x_build_), ar("neighbors/h_build", h_build_);
+    ar("neighbors/shape_build", shape_build_);
     ar.scalar("neighbors/builds", stats_.builds);
   }
   /// Rebuilds the lists of the archived build (after archive() read x_build, h_build, builds).
@@ -65,10 +69,13 @@ class NeighborSearch {
                const Periodic& periodic, const Mirror& mirror, Index listed = -1,
                const ParticleLinks* links = nullptr) {
     Array<Real> x("ejecta::sph::x_restore"), h("ejecta::sph::h_restore");
+    Array<Real> shape("ejecta::sph::shape_restore");
     deep_copy(x, x_build_);
     deep_copy(h, h_build_);
+    deep_copy(shape, shape_build_);
     const std::int64_t builds = stats_.builds;
-    build<Exec>(x, h, part, status, gid, part_memory, skin, periodic, mirror, listed, links);
+    build<Exec>(x, h, part, status, gid, part_memory, skin, periodic, mirror, listed, links,
+                shape.size() > 0 ? &shape : nullptr);
     stats_.builds = builds;
   }
 
@@ -86,6 +93,7 @@ class NeighborSearch {
       assignFromHost<Real>(a, kept);
     };
     keep(x_build_, 3), keep(h_build_, 1);
+    if (shape_build_.size() > 0) keep(shape_build_, 6);
   }
   View<const Index> offsets() const { return offset_.cview(); }
   View<const Index> counts() const { return count_.cview(); }
@@ -123,6 +131,9 @@ class NeighborSearch {
   Array<Real> dist2_{"ejecta::sph::neighbor_dist2"};
   Array<Index> scratch_offset_{"ejecta::sph::neighbor_scratch_offset"};
   Array<Real> x_build_{"ejecta::sph::x_at_build"}, h_build_{"ejecta::sph::h_at_build"};
+  /// With ellipsoidal h: the shapes of the last build, and the shortest semi-axes (scratch).
+  Array<Real> shape_build_{"ejecta::sph::shape_at_build"};
+  Array<Real> short_axis_{"ejecta::sph::short_axis"};
   NeighborStats stats_;
 };
 

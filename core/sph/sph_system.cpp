@@ -141,7 +141,8 @@ void SphSystem<Exec>::buildNeighbors(State& st) {
                              st.clock.time);
     }
   neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), P.globalId(),
-                         part_memory_, skin_, periodic_, mirror_, P.ownedCount(), links_);
+                         part_memory_, skin_, periodic_, mirror_, P.ownedCount(), links_,
+                         shapes(P));
   bool died = markDead(st);
   if (links_) {
     died = links_->max(died ? 1.0 : 0.0) > 0.0;  // every rank rebuilds, or none
@@ -150,7 +151,8 @@ void SphSystem<Exec>::buildNeighbors(State& st) {
   if (died) {
     // Out of the grids before anyone sums over them (one build on the upkeep's count).
     neighbors_.build<Exec>(P.position(), P.smoothingLength(), P.part(), P.status(), P.globalId(),
-                           part_memory_, skin_, periodic_, mirror_, P.ownedCount(), links_);
+                           part_memory_, skin_, periodic_, mirror_, P.ownedCount(), links_,
+                           shapes(P));
     neighbors_.uncountBuild();
   }
   markAwake(st, true);
@@ -198,7 +200,7 @@ bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
   // particle appears (populationChanged).
   // (a rank of a distributed run takes part whatever it holds: the upkeep is collective)
   if ((free_count_ == 0 && !links_) || !(dt > 0.0)) return false;
-  Real moved = neighbors_.motion<Exec>(P.position(), P.smoothingLength(), P.status());
+  Real moved = neighbors_.motion<Exec>(P.position(), P.smoothingLength(), P.status(), shapes(P));
   if (links_) moved = links_->max(moved);  // every rank builds at the same cycle
   if (!(2.0 * moved >= neighbors_.skin()) && !bondedStale(st, moved)) return false;
   bool permuted = false;

@@ -94,6 +94,11 @@ class SphSystem {
   /// True when a bonded particle may have come within reach of a free one since the build,
   /// given the free particles' own motion `free_motion`.
   bool bondedStale(const State& st, Real free_motion) const;
+  /// The particles' h shapes where some part's h is ellipsoidal (the lists' ellipsoidal test),
+  /// else null.
+  static const Array<Real>* shapes(const ParticleState& P) {
+    return P.layout().anisotropic_h ? &P.smoothingShape() : nullptr;
+  }
   /// The node and element CSRs of the bonded particles (after any change of the population or
   /// order), and the free and bonded counts.
   void indexBonded(const State& st);

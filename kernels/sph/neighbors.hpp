@@ -90,6 +90,13 @@ struct NeighborQuery {
   Periodic periodic;
   Mirror mirror;
   Real hmax = 0;  ///< the largest h over the levels (the reach of a mirror test)
+  /// With ellipsoidal h (else empty): the shapes S (6 per particle; semi-axis tensor h S) and
+  /// each particle's shortest semi-axis. A candidate within the sphere is then kept only if
+  /// |H_ij^-1 d| < 2 + skin / a, H_ij = (H_i + H_j)/2 and a = the mean of the two shortest
+  /// semi-axes (no larger than H_ij's shortest): every separation within skin of the pair's
+  /// support ellipsoid passes, so the Verlet argument holds as for the sphere (with the
+  /// staleness counting the change of H, NeighborSearch::motion).
+  View<const Real> shape, short_axis;
 
   /// visit(entry, r2) for each neighbour within reach, entry = j (no symmetry plane) or 8 j + m
   /// (Mirror): the real neighbours first, then those seen through each set of planes i is near.
@@ -158,10 +165,37 @@ struct NeighborQuery {
               periodic.nearestImage(d);
               const Real r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
               const Real rc = hi + h[j] + skin;
-              if (r2 < rc * rc) visit(encode ? 8 * j + m : j, r2);
+              if (!(r2 < rc * rc)) continue;
+              if (!shape.empty() && !withinEllipsoid(i, j, m, d)) continue;
+              visit(encode ? 8 * j + m : j, r2);
             }
           }
     }
+  }
+  /// The ellipsoidal test of a candidate (see `shape`): d = p - x_j with p i's position
+  /// reflected through the planes of m; the pair's separation is d reflected back, and j's
+  /// image has its shear components' signs changed as the kernels take them.
+  EJ_INLINE bool withinEllipsoid(Index i, Index j, int m, const Real d[3]) const {
+    Real f[3], e[3];
+    for (int a = 0; a < 3; ++a) f[a] = (m >> a) & 1 ? -1.0 : 1.0, e[a] = f[a] * d[a];
+    const Real *Si = &shape[6 * i], *Sj = &shape[6 * j];
+    const Real hi = 0.5 * h[i], hj = 0.5 * h[j];
+    const Real H[6] = {hi * Si[0] + hj * Sj[0],
+                       hi * Si[1] + hj * Sj[1],
+                       hi * Si[2] + hj * Sj[2],
+                       hi * Si[3] + hj * f[0] * f[1] * Sj[3],
+                       hi * Si[4] + hj * f[1] * f[2] * Sj[4],
+                       hi * Si[5] + hj * f[2] * f[0] * Sj[5]};
+    // |H^-1 e|^2 = e^T adj(H)^2 e / det^2, from the adjugate
+    const Real A = H[1] * H[2] - H[4] * H[4], B = H[5] * H[4] - H[3] * H[2],
+               C = H[3] * H[4] - H[5] * H[1];
+    const Real det = H[0] * A + H[3] * B + H[5] * C;
+    const Real D = H[0] * H[2] - H[5] * H[5], E = H[3] * H[5] - H[0] * H[4],
+               F = H[0] * H[1] - H[3] * H[3];
+    const Real u[3] = {A * e[0] + B * e[1] + C * e[2], B * e[0] + D * e[1] + E * e[2],
+                       C * e[0] + E * e[1] + F * e[2]};
+    const Real reach = 2.0 + 2.0 * skin / (short_axis[i] + short_axis[j]);
+    return u[0] * u[0] + u[1] * u[1] + u[2] * u[2] < reach * reach * det * det;
   }
 };
 
