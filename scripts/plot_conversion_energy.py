@@ -25,12 +25,13 @@ for ax, nq in zip(axes, ("nq1", "nq2")):
     t, e = series["fem"]
     ax.plot(t, e, "k-", lw=2.2, label="all-FEM (reference)")
     for name, style in (("cslh1.2", "r-"), ("cslh8", "b-"), ("cslh10", "b--"),
-                        ("cslh12", "b:"), ("current", "g-")):
+                        ("cslh12", "b:"), ("current", "g-"), ("auto", "m-")):
         key = nq + "_" + name
         if key not in series:
             continue
         t, e = series[key]
-        label = 'h = "current" (CSLH 1.2)' if name == "current" else "CSLH " + name[4:]
+        label = (f'h = "{name}" (CSLH 1.2)' if name in ("current", "auto")
+                 else "CSLH " + name[4:])
         if name == "cslh1.2":
             label += " (fails)"
         ax.plot(t, e, style, lw=1.4, label=label)

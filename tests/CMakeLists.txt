@@ -116,6 +116,8 @@ ejecta_add_test(test_sod SOURCES verification/test_sod.cpp THREADS 2 LABELS veri
 ejecta_add_test(test_sod_slow SOURCES verification/test_sod.cpp THREADS 2 LABELS "verification;slow")
 target_compile_definitions(test_sod_slow PRIVATE EJECTA_SOD_SLOW)
 ejecta_add_test(test_sph_solid SOURCES verification/test_sph_solid.cpp BACKENDS LABELS verification)
+ejecta_add_test(test_sph_anisotropic SOURCES verification/test_sph_anisotropic.cpp BACKENDS
+                LABELS verification)
 ejecta_add_test(test_contact SOURCES verification/test_contact.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_restart SOURCES verification/test_restart.cpp BACKENDS LABELS verification)
 ejecta_add_test(test_determinism SOURCES verification/test_determinism.cpp THREADS 2

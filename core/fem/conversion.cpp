@@ -124,8 +124,7 @@ void takeMaterialPoint(const scene::Scene& sc, const ParentRows& H, Index e, Par
 /// volume, `h = "current"`); for a cube deformed by F it is CSLH x the undeformed spacing x
 /// the left stretch of F, the kernel stretched as the material was. The shortest semi-axis is
 /// held to at least the longest over max_aspect. h0 = h = the longest, S = the tensor / h.
-void autoSmoothing(const scene::Part& pt, const ParentRows& H, Index e, ParticleRows& P,
-                   Index i) {
+void autoSmoothing(const scene::Part& pt, const ParentRows& H, Index e, ParticleRows& P, Index i) {
   Real J[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
   for (int I = 0; I < 8; ++I) {
     const Index n = H.conn[8 * e + I];

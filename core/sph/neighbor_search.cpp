@@ -350,7 +350,7 @@ std::vector<Index> NeighborSearch::cellOrder(const Array<Real>& x_array, const A
       const Array<GlobalId>&, const std::vector<Index>&, Real, const Periodic&, const Mirror&, \
       Index, const ParticleLinks*, const Array<Real>*);                                        \
   template Real NeighborSearch::motion<Exec>(const Array<Real>&, const Array<Real>&,           \
-                                             const Array<std::uint8_t>&, const Array<Real>*)     \
+                                             const Array<std::uint8_t>&, const Array<Real>*)   \
       const;
 EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_NEIGHBOR_INSTANTIATE)
 

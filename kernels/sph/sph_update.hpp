@@ -177,8 +177,8 @@ EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, 
   if constexpr (kAniso) {
     const Real *Si = &P.shape[6 * i], *Sj = &P.shape[6 * j];
     const Real hi = 0.5 * P.h[i], hj = 0.5 * P.h[j];
-    const Real H[6] = {hi * Si[0] + hj * Sj[0],         hi * Si[1] + hj * Sj[1],
-                       hi * Si[2] + hj * Sj[2],         hi * Si[3] + hj * t.sh[0] * Sj[3],
+    const Real H[6] = {hi * Si[0] + hj * Sj[0],           hi * Si[1] + hj * Sj[1],
+                       hi * Si[2] + hj * Sj[2],           hi * Si[3] + hj * t.sh[0] * Sj[3],
                        hi * Si[4] + hj * t.sh[1] * Sj[4], hi * Si[5] + hj * t.sh[2] * Sj[5]};
     const Real hs = stretchOf(H, t.G);
     Real ds[3];
@@ -490,7 +490,8 @@ EJ_INLINE void stretchSmoothing(const Real L[9], Real dt, Real lo, Real hi, Real
   Real A[3][3];  // (I + dt L) H
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b)
-      A[a][b] = H[a][b] + dt * (L[3 * a] * H[0][b] + L[3 * a + 1] * H[1][b] + L[3 * a + 2] * H[2][b]);
+      A[a][b] =
+          H[a][b] + dt * (L[3 * a] * H[0][b] + L[3 * a + 1] * H[1][b] + L[3 * a + 2] * H[2][b]);
   auto bb = [&](int a, int b) { return A[a][0] * A[b][0] + A[a][1] * A[b][1] + A[a][2] * A[b][2]; };
   const math::Sym B{{bb(0, 0), bb(1, 1), bb(2, 2), bb(0, 1), bb(1, 2), bb(2, 0)}};
   Real w[3], Q[3][3];
@@ -620,8 +621,7 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating, 
   Real vx = 0, vy = 0, vz = 0;  // the viscous and artificial-stress part of (ax, ay, az)
   EJ_SIMD_SUM(ax, ay, az, heat, vx, vy, vz)
   for (Index k = 0; k < n; ++k) {
-    const PairTerm t =
-        pairTerm<PK, kPeriodic, kMirror, false, kAniso>(P, i, list[k], 0.0, wend_i);
+    const PairTerm t = pairTerm<PK, kPeriodic, kMirror, false, kAniso>(P, i, list[k], 0.0, wend_i);
     const Index j = t.j;
     const Real* d = t.d;
     const Real du = t.dv[0], dv = t.dv[1], dw = t.dv[2];
@@ -681,8 +681,8 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating, 
     Real E[6] = {0, 0, 0, 0, 0, 0};  // kCorrected: the artificial stress term alone
     if constexpr (kArtStress) {
       // (kAniso: at the spacing along d, stretched as d is: dp h* / hij)
-      const Real dp = kAniso ? 0.25 * (spacing[i] + spacing[j]) * hsum / hij
-                             : 0.5 * (spacing[i] + spacing[j]);
+      const Real dp =
+          kAniso ? 0.25 * (spacing[i] + spacing[j]) * hsum / hij : 0.5 * (spacing[i] + spacing[j]);
       Real unused;
       const Real wref = pairKernel<PK>(dp, 2.0 / hsum, 1.0 / dp, wend_i & P.wendland(j), unused);
       const Real f = wref > 0.0 ? t.w / wref : 0.0, f4 = f * f * f * f;

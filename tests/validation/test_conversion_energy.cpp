@@ -8,13 +8,16 @@
 /// charge's internal energy 1 us after conversion, relative to its value just before.
 ///  - CSLH 1.2 x the undeformed spacing (LS-DYNA's rule at its default): the particles, two
 ///    undeformed spacings apart with h = 1.2 of one, barely see each other; the run fails
-///    3.04 us (nq = 1) and 1.41 us (nq = 2) after the conversion (non-finite particle state).
-///  - CSLH 8, 10, 12 (nq = 1): +1.70 / +2.02 / +2.20 % of the pre-conversion value against the
-///    all-FEM continuation 1 us after (+4.2 / +5.1 / +5.6 % after 3 us; nq = 2, CSLH 8: +1.52 /
-///    +3.54 %): within 3 % at 1 us, the paper's CSLH 8 finding; the particles expand a little
+///    2.97 us (nq = 1) and 1.37 us (nq = 2) after the conversion (non-finite particle state).
+///  - CSLH 8, 10, 12 (nq = 1): +1.71 / +2.03 / +2.22 % of the pre-conversion value against the
+///    all-FEM continuation 1 us after (+4.2 / +5.1 / +5.7 % after 3 us; nq = 2, CSLH 8: +1.53 /
+///    +3.55 %): within 3 % at 1 us, the paper's CSLH 8 finding; the particles expand a little
 ///    slower than the elements, the more so the larger h.
-///  - h = "current" (CSLH 1.2 x the spacing of the parent's current volume): -0.10 % (nq = 1),
-///    -0.45 % (nq = 2) after 1 us (-2.5 / -4.2 % after 3 us) without any CSLH tuning.
+///  - h = "current" (CSLH 1.2 x the spacing of the parent's current volume): -0.11 % (nq = 1),
+///    -0.46 % (nq = 2) after 1 us (-2.5 / -4.3 % after 3 us) without any CSLH tuning.
+///  - h = "auto" (CSLH 1.2, the ellipsoid of the parent's stretched lattice; the charge's
+///    elements are 5:1 at conversion, held to the default axis ratio 4): +1.04 % (nq = 1),
+///    +0.05 % (nq = 2) after 1 us (+1.8 / -2.1 % after 3 us).
 /// The tolerance, 3 % of the pre-conversion energy 1 us after, is the continuity bound.
 /// The histories go to a CSV (scratch) for the plot in docs/figures/ (scripts/
 /// plot_conversion_energy.py).

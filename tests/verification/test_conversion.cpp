@@ -210,6 +210,56 @@ TEST(Conversion, SmoothingLengthRules) {
     }
 }
 
+// h = "auto": the block stretched 8x along z and turned 30 degrees about x converts into
+// particles whose h is an ellipsoid along the stretch: semi-axes CSLH x the sub-cell spacing
+// (0.5, 0.5, 4) mm, its determinant CSLH^3 x the particle's volume (1 mm^3), turned with the
+// block; with max_aspect 4 the short axes are raised to a quarter of the long one. Released
+// bonded particles take the same.
+TEST(Conversion, AutoSmoothingLengthIsTheParentsStretchedLattice) {
+  const Real c = std::cos(M_PI / 6), sn = std::sin(M_PI / 6);
+  for (const char* zone : {"uncoupled", "adaptable"})
+    for (const Real aspect : {16.0, 4.0}) {
+      const scene::Scene s = test::sceneFromString(
+          blockDeck(std::string("{ nq = 2, failure_time = \"1 us\", zone = \"") + zone +
+                    "\", h = \"auto\", max_aspect = " + std::to_string(aspect) + " }"));
+      State st;
+      initializeState(s, st);
+      fem::Conversion conv;
+      conv.setup(s, st);
+      conv.addBonded(st);
+      for (Index n = 0; n < st.nodes.size(); ++n) {
+        Real* x = &st.nodes.position()[3 * n];
+        const Real y = x[1], z = 8.0 * x[2];
+        x[1] = c * y - sn * z, x[2] = sn * y + c * z;
+      }
+      for (Index e = 0; e < st.hexes.size(); ++e) st.hexes.volume()[e] *= 8.0;
+      std::vector<Index> all;
+      for (Index e = 0; e < st.hexes.size(); ++e) all.push_back(e);
+      if (std::string(zone) == "uncoupled") {
+        const Range born = st.particles.append(conv.particleCount(st, all));
+        conv.fill(st, all, st.particles, born);
+      } else {
+        EXPECT_EQ(conv.release(st, all), 64);
+      }
+      ASSERT_EQ(st.particles.size(), 64);
+      const Real lo = 1.2 * 0.5e-3 * std::max(1.0, 8.0 / aspect), hi = 1.2 * 4e-3;
+      // The expected tensor h S: lo along x, and along the turned y and z axes.
+      const Real ey[3] = {0, c, sn}, ez[3] = {0, -sn, c};
+      Real H[3][3];
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b)
+          H[a][b] = lo * ((a == 0 && b == 0) + ey[a] * ey[b]) + hi * ez[a] * ez[b];
+      const Real expect[6] = {H[0][0], H[1][1], H[2][2], H[0][1], H[1][2], H[2][0]};
+      for (Index i = 0; i < st.particles.size(); ++i) {
+        const Real h = st.particles.smoothingLength()[i];
+        EXPECT_NEAR(h, hi, 1e-15) << zone;
+        EXPECT_EQ(st.particles.initialSmoothingLength()[i], h);
+        for (int k = 0; k < 6; ++k)
+          EXPECT_NEAR(h * st.particles.smoothingShape()[6 * i + k], expect[k], 1e-15) << zone << k;
+      }
+    }
+}
+
 /// A 1 mm steel cube (nu = 0, one element) held laterally, on a fixed base, its top moved at
 /// `top_velocity` along z; `table` is the part's conversion or erosion line.
 std::string cubeDeck(const std::string& end_time, const std::string& table,

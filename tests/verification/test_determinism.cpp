@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <string>
+#include <vector>
 
 #include "tests/support/test_support.hpp"
 
@@ -16,20 +18,22 @@ struct Result {
 };
 
 Result runOn(const std::string& deck_name, const std::string& end_time, driver::Backend b,
-             int threads) {
+             int threads, const std::vector<std::string>& sets) {
   io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/" + deck_name);
   deck.applyOverride("run.end_time=\"" + end_time + "\"");
+  for (const std::string& o : sets) deck.applyOverride(o);
   const scene::Scene s = scene::buildScene(deck);
   auto solver = driver::makeSolver(s, b, threads);
   test::runToEnd(*solver);
   return {solver->stateHash(), solver->energies()};
 }
 
-void expectSameEverywhere(const std::string& deck, const std::string& end_time) {
-  const Result serial = runOn(deck, end_time, driver::Backend::Serial, 1);
+void expectSameEverywhere(const std::string& deck, const std::string& end_time,
+                          const std::vector<std::string>& sets = {}) {
+  const Result serial = runOn(deck, end_time, driver::Backend::Serial, 1, sets);
 #if defined(EJECTA_HAVE_OPENMP)
   for (int threads : {1, 2}) {
-    const Result omp = runOn(deck, end_time, driver::Backend::OpenMP, threads);
+    const Result omp = runOn(deck, end_time, driver::Backend::OpenMP, threads, sets);
     EXPECT_EQ(omp.hash, serial.hash) << deck << " OpenMP x" << threads;
     EXPECT_EQ(std::memcmp(&omp.energies, &serial.energies, sizeof(driver::Energies)), 0) << deck;
   }
@@ -66,6 +70,13 @@ TEST(Determinism, BondedParticlesAreBitwiseIdenticalAcrossThreads) {
 // charge converting at 10.5 us, contact on the plate.
 TEST(Determinism, SymmetryPlanesAreBitwiseIdenticalAcrossThreads) {
   expectSameEverywhere("../landmine/small_flat_plate.toml", "14 us");
+}
+
+// h = "auto" on the quarter land mine: ellipsoidal pair terms through the symmetry planes'
+// images, the corrected gradient's unsymmetric M, the lists' ellipsoidal test.
+TEST(Determinism, EllipsoidalSmoothingIsBitwiseIdenticalAcrossThreads) {
+  expectSameEverywhere("../landmine/small_flat_plate.toml", "14 us",
+                       {"part.charge.conversion.h=\"auto\"", "part.charge.sph.cslh=1.2"});
 }
 
 // The viscosity limiter: every element reads its face neighbours' directional rates.

@@ -65,6 +65,14 @@ TEST(Restart, ConversionContinuesBitForBit) {
   expectRestartIsExact("charge_conversion.toml", {}, 24);
 }
 
+// h = "auto": ellipsoidal h made at the births and at the releases, evolved and archived with
+// the shapes of the last list build (the lists' ellipsoidal test).
+TEST(Restart, EllipsoidalSmoothingContinuesBitForBit) {
+  expectRestartIsExact("charge_conversion.toml",
+                       {"part.charge.conversion.h=\"auto\"", "part.charge.sph.cslh=1.2"}, 24);
+  expectRestartIsExact("bonded_impact.toml", {"part.plate.conversion.h=\"auto\""}, 50);
+}
+
 // Bonded particles released by strain from about cycle 35 on: restarts among the releases,
 // one with the particles re-sorted at every list build.
 TEST(Restart, BondedParticlesContinueBitForBit) {
