@@ -17,6 +17,8 @@ Runs that exist (summary.json present) are read, not rerun, so the study can be 
 
   python3 perf/speed_vs_error.py --out perf/speed_vs_error            # the whole matrix
   python3 perf/speed_vs_error.py --out /tmp/sve --cases h1_4,h1_2     # some cases
+  python3 perf/speed_vs_error.py --out /tmp/sve --cases a1_4 --reference-impulse 3.3178 \
+      --also perf/speed_vs_error/after_d75/results.json      # with an earlier study's rows
 """
 import argparse
 import json
@@ -29,8 +31,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DECK = os.path.join(ROOT, "inputs", "landmine", "small_flat_plate.toml")
 
 
-def case(name, method, nq, core_mm):
-    return {"name": name, "method": method, "nq": nq, "core_mm": core_mm}
+def case(name, method, nq, core_mm, h="cslh8"):
+    return {"name": name, "method": method, "nq": nq, "core_mm": core_mm, "h": h}
 
 
 # Core cell sizes that divide the charge (16 x 8 mm) and the core (16 x 24 mm).
@@ -46,6 +48,11 @@ CASES = [
     case("h2_2", "hybrid", 2, 2.0),
     case("sph_2", "sph", 1, 2.0),
     case("fem_2", "fem", 1, 2.0),
+    # The charge's h = "auto" at CSLH 1.2 in place of CSLH 8 (D-76).
+    case("a1_4", "hybrid", 1, 4.0, "auto"),
+    case("a1_2.67", "hybrid", 1, 8.0 / 3.0, "auto"),
+    case("a1_2", "hybrid", 1, 2.0, "auto"),
+    case("a1_1.6", "hybrid", 1, 1.6, "auto"),
 ]  # cheapest first within a kind, so a study cut short has the coarse points
 REFERENCE = "h1_1.6"  # the finest hybrid NQ = 1 run
 
@@ -66,6 +73,8 @@ def overrides(c):
             f'part.charge.conversion={{nq = {c["nq"]}, failure_time = "10.5 us"}}',
             "contact.ejecta_on_plate.damping=10",
         ]
+    if c.get("h") == "auto":
+        s += ['part.charge.conversion.h="auto"', "part.charge.sph.cslh=1.2"]
     return s
 
 
@@ -134,10 +143,13 @@ def plot(rows, ref, path):
         print("matplotlib missing: no PNG", file=sys.stderr)
         return
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    styles = {("hybrid", 1): ("o-", "hybrid NQ = 1"), ("hybrid", 2): ("s-", "hybrid NQ = 2"),
-              ("sph", 1): ("^--", "all-SPH"), ("fem", 1): ("v:", "all-FEM")}
+    styles = {("hybrid", 1, "cslh8"): ("o-", "hybrid NQ = 1"),
+              ("hybrid", 2, "cslh8"): ("s-", "hybrid NQ = 2"),
+              ("hybrid", 1, "auto"): ("D-", 'hybrid NQ = 1, charge h = "auto"'),
+              ("sph", 1, "cslh8"): ("^--", "all-SPH"), ("fem", 1, "cslh8"): ("v:", "all-FEM")}
     for key, (style, label) in styles.items():
-        pts = [r for r in rows if (r["method"], r["nq"]) == key and "impulse_Ns" in r
+        pts = [r for r in rows if (r["method"], r["nq"], r.get("h", "cslh8")) == key
+               and "impulse_Ns" in r
                and r["status"] == "completed" and r["name"] != REFERENCE]
         if not pts:
             continue
@@ -164,12 +176,20 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "perf", "speed_vs_error"))
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--cases", default="", help="comma-separated case names (default: all)")
+    ap.add_argument("--reference-impulse", type=float, default=None,
+                    help="the reference's impulse (N s) when its run is not among the cases")
+    ap.add_argument("--also", default="",
+                    help="an earlier study's results.json whose runs join the table and plot")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     wanted = set(a.cases.split(",")) if a.cases else None
     rows = [run(c, a.bin, a.out, a.threads) for c in CASES if not wanted or c["name"] in wanted]
+    if a.also:
+        with open(a.also) as f:
+            mine = {r["name"] for r in rows}
+            rows += [r for r in json.load(f)["runs"] if r["name"] not in mine]
     ref_row = next((r for r in rows if r["name"] == REFERENCE and "impulse_Ns" in r), None)
-    ref = ref_row["impulse_Ns"] if ref_row else None
+    ref = ref_row["impulse_Ns"] if ref_row else a.reference_impulse
     with open(os.path.join(a.out, "results.json"), "w") as f:
         json.dump({"reference": REFERENCE, "reference_impulse_Ns": ref, "runs": rows}, f, indent=1)
     t = table(rows, ref)

@@ -22,7 +22,7 @@ Entity entityOf(const std::string& name) {
   if (name.rfind("contact/", 0) == 0) return Entity::Model;  // laid out by the contact system
   if (name.rfind("hexes/", 0) == 0) return Entity::Element;
   if (name.rfind("particles/", 0) == 0 || name == "neighbors/x_build" ||
-      name == "neighbors/h_build")
+      name == "neighbors/shape_build" || name == "neighbors/h_build")
     return Entity::Particle;
   throw std::logic_error("distributed restart: '" + name +
                          "' is not a node, element or particle array");

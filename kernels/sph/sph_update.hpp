@@ -480,8 +480,9 @@ struct SphStepParams {
 /// semi-axis tensor H = h S goes to (I + dt L) H, whose left stretch (the square root of
 /// (I + dt L) H H^T (I + dt L)^T, by its eigen-decomposition) is the new H, so the kernel's
 /// ellipsoid deforms (and turns) with the particles around it and its volume follows
-/// det(I + dt L), the continuity equation's. Each semi-axis is then held to [lo, hi] and to at
-/// least the largest over max_aspect. Writes h (the largest semi-axis) and S = H / h.
+/// det(I + dt L), the continuity equation's. The bounds (hmin h0, hmax h0 with h0 the longest
+/// semi-axis at birth) hold the longest semi-axis, max_aspect the shortest. Writes h (the
+/// longest semi-axis) and S = H / h.
 EJ_INLINE void stretchSmoothing(const Real L[9], Real dt, Real lo, Real hi, Real max_aspect,
                                 Real& h, Real S[6]) {
   const Real H[3][3] = {{h * S[0], h * S[3], h * S[5]},
@@ -496,13 +497,23 @@ EJ_INLINE void stretchSmoothing(const Real L[9], Real dt, Real lo, Real hi, Real
   const math::Sym B{{bb(0, 0), bb(1, 1), bb(2, 2), bb(0, 1), bb(1, 2), bb(2, 0)}};
   Real w[3], Q[3][3];
   math::symmetricEigen(B, w, Q);
+  // Each semi-axis at most hi; the longest at least lo (the whole ellipsoid scaled up to it,
+  // so a compressed one keeps its shape); the shortest at least the longest / max_aspect.
   Real ax[3], top = 0.0;
   for (int k = 0; k < 3; ++k) {
-    ax[k] = clampSmoothingLength(std::sqrt(w[k] > 0.0 ? w[k] : 0.0), lo, hi);
+    ax[k] = std::sqrt(w[k] > 0.0 ? w[k] : 0.0);
+    ax[k] = ax[k] > hi ? hi : ax[k];
     top = ax[k] > top ? ax[k] : top;
   }
+  if (!(top > 0.0)) {  // (a degenerate step: isotropic at the lower bound)
+    for (int k = 0; k < 3; ++k) ax[k] = lo;
+    top = lo;
+  }
+  const Real up = top < lo ? lo / top : 1.0;
+  top *= up;
   for (int k = 0; k < 3; ++k) {
     const Real least = top / max_aspect;
+    ax[k] *= up;
     ax[k] = (ax[k] < least ? least : ax[k]) / top;
   }
   h = top;

@@ -591,6 +591,34 @@ TEST(DistributedCli, TheLandmineBedOnTwoRanksIsTheOneRankRun) {
   EXPECT_EQ(summary(on3)["state_hash"], summary(chain)["state_hash"]);
 }
 
+// The same bed with the charge's ellipsoidal h (h = "auto", D-76): the shapes travel with
+// migrating particles and ghosts, ghosts evolve theirs from the traded rates, and the lists'
+// ellipsoidal test reads them: the one-rank state on 2 ranks.
+TEST(DistributedCli, EllipsoidalSmoothingOnTwoRanksIsTheOneRankRun) {
+  const std::string deck = test::sourceDir() + "/inputs/landmine/small_flat_plate.toml";
+  const std::string args =
+      " --quiet --threads 1 --set 'run.end_time=\"30 us\"' --set output.field_interval=0"
+      " --set 'part.charge.conversion.h=\"auto\"' --set part.charge.sph.cslh=1.2";
+  const fs::path one = test::scratchPath("ejecta_mpi_cli_auto_1"),
+                 two = test::scratchPath("ejecta_mpi_cli_auto_2");
+  ASSERT_TRUE(runOneAndTwoRanks(deck, args, one, two));
+  EXPECT_EQ(summary(two)["state_hash"], summary(one)["state_hash"]);
+  EXPECT_EQ(summary(two)["counts"], summary(one)["counts"]);
+  // The 2-rank restart (the shapes of the last list build laid out by particle id) continued
+  // on 3 ranks ends as the one-rank chain does.
+  const std::string more = args + " --set 'run.end_time=\"36 us\"' --restart-changed-deck";
+  const fs::path on3 = test::scratchPath("ejecta_mpi_cli_auto_3"),
+                 chain = test::scratchPath("ejecta_mpi_cli_auto_1b");
+  fs::remove_all(on3), fs::remove_all(chain);
+  ASSERT_EQ(shell(mpirun(3) + " run " + deck + " --out " + on3.string() + more + " --restart " +
+                  (two / "restart_0000.h5").string() + " > /dev/null"),
+            0);
+  ASSERT_EQ(shell(std::string(EJECTA_BINARY) + " run " + deck + " --out " + chain.string() + more +
+                  " --restart " + (one / "restart_0000.h5").string() + " > /dev/null"),
+            0);
+  EXPECT_EQ(summary(on3)["state_hash"], summary(chain)["state_hash"]);
+}
+
 TEST(DistributedCli, ASceneItCannotRunYetExitsTwoAndWritesNothing) {
   // Contact on a surface whose elements convert (its faces change).
   const fs::path out = test::scratchPath("ejecta_mpi_cli_refused");

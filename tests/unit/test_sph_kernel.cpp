@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "kernels/sph/kernel.hpp"
+#include "kernels/sph/sph_update.hpp"
 
 namespace ejecta::sph {
 namespace {
@@ -82,6 +83,62 @@ TEST(SphKernel, LatticeSumsOfConstantAndLinearFields) {
     EXPECT_NEAR(s0, 1.0, 0.02) << static_cast<int>(k);
     for (int m = 0; m < 3; ++m)
       EXPECT_NEAR(G[m][0] / g[m], 1.0, 0.02) << static_cast<int>(k) << " component " << m;
+  }
+}
+
+// The ellipsoidal h's step (stretchSmoothing): a uniaxial stretch lengthens one semi-axis by
+// exactly 1 + dt L_zz; a spin turns the ellipsoid (an axis at 30 degrees from x after the turn
+// is the long one; the in-plane lengths grow only by the first-order update's O(dt w)^2 per
+// step, exactly as predicted); a compression past hmin scales
+// the whole ellipsoid back to h = lo, keeping its shape; the axis ratio is capped.
+TEST(SphKernel, EllipsoidalSmoothingFollowsTheVelocityGradient) {
+  auto eig = [](const Real S[6], Real w[3]) {
+    math::Sym s;
+    for (int k = 0; k < 6; ++k) s.c[k] = S[k];
+    math::eigenvalues(s, w);
+  };
+  {  // stretch along z of a 1:1:2 ellipsoid (long along z)
+    Real h = 2.0, S[6] = {0.5, 0.5, 1.0, 0, 0, 0};
+    const Real L[9] = {0, 0, 0, 0, 0, 0, 0, 0, 100.0};
+    stretchSmoothing(L, 1e-3, 0.1, 10.0, 4.0, h, S);
+    EXPECT_NEAR(h, 2.0 * 1.1, 1e-14);
+    EXPECT_NEAR(S[0] * h, 1.0, 1e-14);
+    EXPECT_NEAR(S[2], 1.0, 1e-14);
+  }
+  {  // spin about z at w for a turn of 30 degrees in n steps, long axis along x
+    const int n = 2000;
+    const Real w = 1.0, dt = (kPi / 6) / (w * n);
+    Real h = 3.0, S[6] = {1.0, 1.0 / 3.0, 1.0 / 3.0, 0, 0, 0};
+    const Real L[9] = {0, -w, 0, w, 0, 0, 0, 0, 0};  // v = w e_z x r
+    for (int k = 0; k < n; ++k) stretchSmoothing(L, dt, 0.1, 10.0, 4.0, h, S);
+    const Real a[3] = {std::cos(kPi / 6), std::sin(kPi / 6), 0.0};
+    const Real Sa[3] = {S[0] * a[0] + S[3] * a[1], S[3] * a[0] + S[1] * a[1],
+                        S[5] * a[0] + S[4] * a[1]};
+    // (each step turns by atan(dt w): n (dt w)^3 / 3 = 1.2e-8 rad short of the turn)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(Sa[c], a[c], 1e-7) << c;
+    // (I + dt W) is a turn times sqrt(1 + dt^2 w^2) in its plane: the in-plane axes grow by
+    // (1 + dt^2 w^2)^(n/2), the z axis (1/3 of the long one) does not.
+    const Real growth = std::pow(1.0 + dt * dt * w * w, 0.5 * n);
+    Real e[3];
+    eig(S, e);
+    EXPECT_NEAR(h, 3.0 * growth, 1e-12);
+    EXPECT_NEAR(e[2], 1.0 / (3.0 * growth), 1e-12);
+  }
+  {  // compression by 5 along x of an ellipsoid with h = 1: held at lo = 0.5, shape kept
+    Real h = 1.0, S[6] = {1.0, 0.5, 0.5, 0, 0, 0};
+    const Real L[9] = {-800.0, 0, 0, 0, -800.0, 0, 0, 0, -800.0};
+    stretchSmoothing(L, 1e-3, 0.5, 10.0, 4.0, h, S);  // I + dt L = 0.2 I
+    EXPECT_NEAR(h, 0.5, 1e-14);
+    EXPECT_NEAR(S[0], 1.0, 1e-14);
+    EXPECT_NEAR(S[1], 0.5, 1e-14);
+  }
+  {  // a stretch past the axis ratio: the short axes raised to a quarter of the long one
+    Real h = 1.0, S[6] = {0.5, 0.5, 1.0, 0, 0, 0};
+    const Real L[9] = {0, 0, 0, 0, 0, 0, 0, 0, 3000.0};  // long axis x 4: ratio 8 uncapped
+    stretchSmoothing(L, 1e-3, 0.1, 10.0, 4.0, h, S);
+    EXPECT_NEAR(h, 4.0, 1e-14);
+    EXPECT_NEAR(S[0], 0.25, 1e-14);
+    EXPECT_NEAR(S[1], 0.25, 1e-14);
   }
 }
 
