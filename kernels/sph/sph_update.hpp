@@ -107,12 +107,12 @@ struct PairData {
 /// by back v_ij), v_ij, r^2, h_i + h_j, W and g = (dW/dr)/r at h_ij = (h_i + h_j)/2; g = 0
 /// outside the support (listed through the Verlet skin only) or for coincident particles.
 /// grad_i W_ij = g q: q = d for isotropic h. With kAniso (ellipsoidal h, the semi-axis tensors
-/// H = h S): the pair's H_ij = (H_i + H_j)/2, W = w(|H_ij^-1 d|) / det H_ij, evaluated as the
-/// isotropic kernel of h* = det(H_ij)^(1/3) at the stretched separation d* = h* H_ij^-1 d
-/// (hsum = 2 h*, W and g of |d*|), so grad_i W = g q with q = h* H_ij^-1 d*; hij is then the
-/// radius of the support ellipsoid along d over 2 (the viscosity's h) and G = h* H_ij^-1
-/// (6, symmetric) maps a separation to its stretched form. W_ij and its gradient stay
-/// symmetric and antisymmetric in the pair: momentum is exact as before.
+/// H = h S): the pair's H_ij = (H_i + H_j)/2, W = w(|H_ij^-1 d|) / det H_ij, evaluated as c
+/// times the isotropic kernel of h* = (h_i + h_j)/2 at the stretched separation d* = G d,
+/// G = h* H_ij^-1 (6, symmetric) and c = h*^3 / det H_ij (no cube root per pair), so
+/// grad_i W = g q with q = G d* (g and w include c); hij is then the radius of the support
+/// ellipsoid along d over 2 (the viscosity's h). W_ij and its gradient stay symmetric and
+/// antisymmetric in the pair: momentum is exact as before.
 /// With kMirror the entry is 8 j + m and j's image through the planes of m is the neighbour:
 /// its position and velocity reflected, and sh[k] the sign of its tensors' shear component
 /// xy, yz, zx (k = 0, 1, 2; -1 where one of the two axes is reflected). Shared by the gradient
@@ -122,7 +122,7 @@ struct PairTerm {
   Index j;
   Real sh[3];
   Real q[3], hij;
-  Real G[6];  ///< kAniso only
+  Real G[6], c;  ///< kAniso only
 };
 template <bool kMirror>
 EJ_INLINE void pairImage(const PairData& P, Index entry, PairTerm& t, Real xj[3], Real vj[3]) {
@@ -149,16 +149,16 @@ EJ_INLINE void symApply(const Real G[6], const Real e[3], Real out[3]) {
   out[1] = G[3] * e[0] + G[1] * e[1] + G[4] * e[2];
   out[2] = G[5] * e[0] + G[4] * e[1] + G[2] * e[2];
 }
-/// The stretched separation of a pair: h* = det(H)^(1/3) and G = h* H^-1 of the pair's
-/// semi-axis tensor H (6, symmetric positive definite).
-EJ_INLINE Real stretchOf(const Real H[6], Real G[6]) {
+/// The stretched separation of a pair: G = h* H^-1 of the pair's semi-axis tensor H (6,
+/// symmetric positive definite) for the reference length h*; returns h*^3 / det H, the factor
+/// that turns the isotropic kernel of h* at |G d| into the ellipsoid's normalised kernel.
+EJ_INLINE Real stretchOf(const Real H[6], Real hs, Real G[6]) {
   const Real a = H[0], b = H[3], c = H[5], d = H[1], e = H[4], f = H[2];
   const Real A = d * f - e * e, B = c * e - b * f, C = b * e - c * d;
-  const Real det = a * A + b * B + c * C;
-  const Real hs = std::cbrt(det), r = hs / det;
+  const Real inv_det = 1.0 / (a * A + b * B + c * C), r = hs * inv_det;
   G[0] = A * r, G[1] = (a * f - c * c) * r, G[2] = (a * d - b * b) * r;
   G[3] = B * r, G[4] = (b * c - a * e) * r, G[5] = C * r;
-  return hs;
+  return hs * hs * hs * inv_det;
 }
 template <PairKernels PK, bool kPeriodic, bool kMirror, bool kMidStep, bool kAniso = false>
 EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, bool wend_i) {
@@ -180,19 +180,20 @@ EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, 
     const Real H[6] = {hi * Si[0] + hj * Sj[0],           hi * Si[1] + hj * Sj[1],
                        hi * Si[2] + hj * Sj[2],           hi * Si[3] + hj * t.sh[0] * Sj[3],
                        hi * Si[4] + hj * t.sh[1] * Sj[4], hi * Si[5] + hj * t.sh[2] * Sj[5]};
-    const Real hs = stretchOf(H, t.G);
+    t.hsum = P.h[i] + P.h[j];
+    const Real hs = 0.5 * t.hsum;
+    t.c = stretchOf(H, hs, t.G);
     Real ds[3];
     symApply(t.G, t.d, ds);
     symApply(t.G, ds, t.q);
     const Real rs2 = ds[0] * ds[0] + ds[1] * ds[1] + ds[2] * ds[2];
-    t.hsum = 2.0 * hs;
     const bool in = (rs2 > 0.0) & (rs2 < t.hsum * t.hsum);
     const Real rs = std::sqrt(rs2);
     // Along d the support ellipsoid reaches 2 h* r / |d*|: hij is half of it.
     t.hij = in ? hs * std::sqrt(t.r2) / rs : hs;
     Real g;
-    t.w = pairKernel<PK>(rs, 2.0 / t.hsum, 1.0 / (in ? rs : 1.0), wend_i & P.wendland(j), g);
-    t.g = in ? g : 0.0;
+    t.w = t.c * pairKernel<PK>(rs, 2.0 / t.hsum, 1.0 / (in ? rs : 1.0), wend_i & P.wendland(j), g);
+    t.g = in ? t.c * g : 0.0;
   } else {
     t.hsum = P.h[i] + P.h[j];
     const bool in = (t.r2 > 0.0) & (t.r2 < t.hsum * t.hsum);  // r < 2 h_ij
@@ -246,8 +247,9 @@ EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9], Rea
       }
       const Real r = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
       Real unused;
-      rho_sum += s.mass[t.j] * pairKernel<PK>(r, 2.0 / t.hsum, 1.0 / (r > 0.0 ? r : 1.0),
-                                              wend_i & P.wendland(t.j), unused);
+      const Real w = pairKernel<PK>(r, 2.0 / t.hsum, 1.0 / (r > 0.0 ? r : 1.0),
+                                    wend_i & P.wendland(t.j), unused);
+      rho_sum += s.mass[t.j] * (kAniso ? t.c * w : w);
     }
     L0 += fu * qx, L1 += fu * qy, L2 += fu * qz;
     L3 += fv * qx, L4 += fv * qy, L5 += fv * qz;
