@@ -146,12 +146,8 @@ void autoSmoothing(const scene::Part& pt, const ParentRows& H, Index e, Particle
     return;
   }
   for (int k = 0; k < 3; ++k) ax[k] = std::max(ax[k], top / pt.conversion.max_aspect) / top;
-  auto comp = [&](int a, int b) {
-    return Q[a][0] * ax[0] * Q[b][0] + Q[a][1] * ax[1] * Q[b][1] + Q[a][2] * ax[2] * Q[b][2];
-  };
-  Real* S = &P.shape[6 * i];
-  S[0] = comp(0, 0), S[1] = comp(1, 1), S[2] = comp(2, 2);
-  S[3] = comp(0, 1), S[4] = comp(1, 2), S[5] = comp(2, 0);
+  const math::Sym shape = math::fromEigen(ax, Q);
+  for (int k = 0; k < 6; ++k) P.shape[6 * i + k] = shape.c[k];
   P.h0[i] = P.h[i] = top;
 }
 

@@ -140,4 +140,20 @@ EJ_INLINE void symmetricEigen(const Sym& s, Real w[3], Real Q[3][3]) {
   for (int k = 0; k < 3; ++k) w[k] = A[k][k];
 }
 
+/// The symmetric tensor Q diag(w) Q^T (Q's columns the eigenvectors, as symmetricEigen gives).
+EJ_INLINE Sym fromEigen(const Real w[3], const Real Q[3][3]) {
+  auto comp = [&](int a, int b) {
+    return Q[a][0] * w[0] * Q[b][0] + Q[a][1] * w[1] * Q[b][1] + Q[a][2] * w[2] * Q[b][2];
+  };
+  return Sym{{comp(0, 0), comp(1, 1), comp(2, 2), comp(0, 1), comp(1, 2), comp(2, 0)}};
+}
+
+/// The adjugate of a symmetric tensor (6 in, 6 out, same order); returns the determinant.
+EJ_INLINE Real symAdjugate(const Real H[6], Real A[6]) {
+  const Real a = H[0], b = H[3], c = H[5], d = H[1], e = H[4], f = H[2];
+  A[0] = d * f - e * e, A[3] = c * e - b * f, A[5] = b * e - c * d;
+  A[1] = a * f - c * c, A[4] = b * c - a * e, A[2] = a * d - b * b;
+  return a * A[0] + b * A[3] + c * A[5];
+}
+
 }  // namespace ejecta::math

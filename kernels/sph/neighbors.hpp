@@ -9,6 +9,7 @@
 #include "backends/macros.hpp"
 #include "backends/types.hpp"
 #include "backends/view.hpp"
+#include "kernels/math/sym_tensor.hpp"
 
 namespace ejecta::sph {
 
@@ -186,14 +187,12 @@ struct NeighborQuery {
                        hi * Si[3] + hj * f[0] * f[1] * Sj[3],
                        hi * Si[4] + hj * f[1] * f[2] * Sj[4],
                        hi * Si[5] + hj * f[2] * f[0] * Sj[5]};
-    // |H^-1 e|^2 = e^T adj(H)^2 e / det^2, from the adjugate
-    const Real A = H[1] * H[2] - H[4] * H[4], B = H[5] * H[4] - H[3] * H[2],
-               C = H[3] * H[4] - H[5] * H[1];
-    const Real det = H[0] * A + H[3] * B + H[5] * C;
-    const Real D = H[0] * H[2] - H[5] * H[5], E = H[3] * H[5] - H[0] * H[4],
-               F = H[0] * H[1] - H[3] * H[3];
-    const Real u[3] = {A * e[0] + B * e[1] + C * e[2], B * e[0] + D * e[1] + E * e[2],
-                       C * e[0] + E * e[1] + F * e[2]};
+    // |H^-1 e|^2 = |adj(H) e|^2 / det^2
+    Real A[6], u[3];
+    const Real det = math::symAdjugate(H, A);
+    u[0] = A[0] * e[0] + A[3] * e[1] + A[5] * e[2];
+    u[1] = A[3] * e[0] + A[1] * e[1] + A[4] * e[2];
+    u[2] = A[5] * e[0] + A[4] * e[1] + A[2] * e[2];
     const Real reach = 2.0 + 2.0 * skin / (short_axis[i] + short_axis[j]);
     return u[0] * u[0] + u[1] * u[1] + u[2] * u[2] < reach * reach * det * det;
   }

@@ -153,11 +153,9 @@ EJ_INLINE void symApply(const Real G[6], const Real e[3], Real out[3]) {
 /// symmetric positive definite) for the reference length h*; returns h*^3 / det H, the factor
 /// that turns the isotropic kernel of h* at |G d| into the ellipsoid's normalised kernel.
 EJ_INLINE Real stretchOf(const Real H[6], Real hs, Real G[6]) {
-  const Real a = H[0], b = H[3], c = H[5], d = H[1], e = H[4], f = H[2];
-  const Real A = d * f - e * e, B = c * e - b * f, C = b * e - c * d;
-  const Real inv_det = 1.0 / (a * A + b * B + c * C), r = hs * inv_det;
-  G[0] = A * r, G[1] = (a * f - c * c) * r, G[2] = (a * d - b * b) * r;
-  G[3] = B * r, G[4] = (b * c - a * e) * r, G[5] = C * r;
+  Real A[6];
+  const Real inv_det = 1.0 / math::symAdjugate(H, A), r = hs * inv_det;
+  for (int k = 0; k < 6; ++k) G[k] = A[k] * r;
   return hs * hs * hs * inv_det;
 }
 template <PairKernels PK, bool kPeriodic, bool kMirror, bool kMidStep, bool kAniso = false>
@@ -462,10 +460,7 @@ EJ_INLINE math::Sym artificialStress(const math::Sym& sigma, Real rho, Real eps)
   math::symmetricEigen(sigma, w, Q);
   Real r[3];
   for (int k = 0; k < 3; ++k) r[k] = w[k] > 0.0 ? -eps * w[k] / (rho * rho) : 0.0;
-  auto comp = [&](int a, int b) {
-    return Q[a][0] * r[0] * Q[b][0] + Q[a][1] * r[1] * Q[b][1] + Q[a][2] * r[2] * Q[b][2];
-  };
-  return math::Sym{{comp(0, 0), comp(1, 1), comp(2, 2), comp(0, 1), comp(1, 2), comp(2, 0)}};
+  return math::fromEigen(r, Q);
 }
 
 struct SphStepParams {
@@ -519,11 +514,8 @@ EJ_INLINE void stretchSmoothing(const Real L[9], Real dt, Real lo, Real hi, Real
     ax[k] = (ax[k] < least ? least : ax[k]) / top;
   }
   h = top;
-  auto comp = [&](int a, int b) {
-    return Q[a][0] * ax[0] * Q[b][0] + Q[a][1] * ax[1] * Q[b][1] + Q[a][2] * ax[2] * Q[b][2];
-  };
-  S[0] = comp(0, 0), S[1] = comp(1, 1), S[2] = comp(2, 2);
-  S[3] = comp(0, 1), S[4] = comp(1, 2), S[5] = comp(2, 0);
+  const math::Sym shape = math::fromEigen(ax, Q);
+  for (int k = 0; k < 6; ++k) S[k] = shape.c[k];
 }
 
 /// Material update of one particle of a group: density by the continuity equation
