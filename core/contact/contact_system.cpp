@@ -13,6 +13,7 @@
 #include "backends/parallel.hpp"
 #include "core/contact/surfaces.hpp"
 #include "core/io/deck.hpp"
+#include "core/scene/element_roles.hpp"
 #include "core/scene/symmetry.hpp"
 #include "kernels/contact/force_gather.hpp"
 

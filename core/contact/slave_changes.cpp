@@ -10,6 +10,7 @@
 
 #include "core/contact/contact_system.hpp"
 #include "core/contact/surfaces.hpp"
+#include "core/scene/element_roles.hpp"
 #include "core/scene/symmetry.hpp"
 #include "kernels/contact/force_gather.hpp"
 

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "core/io/log.hpp"
+#include "core/scene/element_roles.hpp"
 
 namespace ejecta::driver {
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/fields/state.hpp"
+#include "core/scene/element_roles.hpp"
 #include "core/scene/scene.hpp"
 
 namespace ejecta::fem {

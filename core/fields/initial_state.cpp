@@ -10,6 +10,7 @@
 #include <variant>
 
 #include "core/io/deck.hpp"
+#include "core/scene/element_roles.hpp"
 #include "core/scene/lighting_time.hpp"
 #include "core/sph/smoothing_length.hpp"
 #include "kernels/fem/hex8_geometry.hpp"

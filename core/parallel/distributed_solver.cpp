@@ -11,6 +11,7 @@
 #include "core/contact/contact_system.hpp"
 #include "core/contact/surfaces.hpp"
 #include "core/io/deck.hpp"
+#include "core/scene/element_roles.hpp"
 #include "kernels/fem/hex8_element_update.hpp"
 
 namespace ejecta::parallel {

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/scene/deck_lookup.hpp"
+#include "core/scene/element_roles.hpp"
 
 namespace ejecta::scene {
 

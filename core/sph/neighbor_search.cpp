@@ -7,7 +7,6 @@
 #include <numeric>
 
 #include "backends/parallel.hpp"
-#include "kernels/math/sym_tensor.hpp"
 
 namespace ejecta::sph {
 
@@ -189,13 +188,8 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
     const auto S = shape->cview();
     const auto hv = h.cview();
     const auto a = short_axis_.view();
-    parallel_for<Exec>("ejecta::sph::short_axis", Range{0, n}, [=](Index i) {
-      math::Sym s;
-      for (int k = 0; k < 6; ++k) s.c[k] = S[6 * i + k];
-      Real w[3];
-      math::eigenvalues(s, w);
-      a[i] = hv[i] * w[2];
-    });
+    parallel_for<Exec>("ejecta::sph::short_axis", Range{0, n},
+                       [=](Index i) { a[i] = shortestSemiAxis(hv[i], &S[6 * i]); });
     q.shape = S;
     q.short_axis = short_axis_.cview();
   }

@@ -148,6 +148,13 @@ EJ_INLINE Sym fromEigen(const Real w[3], const Real Q[3][3]) {
   return Sym{{comp(0, 0), comp(1, 1), comp(2, 2), comp(0, 1), comp(1, 2), comp(2, 0)}};
 }
 
+/// G e for a symmetric G given as its 6 components (xx, yy, zz, xy, yz, zx).
+EJ_INLINE void symApply(const Real G[6], const Real e[3], Real out[3]) {
+  out[0] = G[0] * e[0] + G[3] * e[1] + G[5] * e[2];
+  out[1] = G[3] * e[0] + G[1] * e[1] + G[4] * e[2];
+  out[2] = G[5] * e[0] + G[4] * e[1] + G[2] * e[2];
+}
+
 /// The adjugate of a symmetric tensor (6 in, 6 out, same order); returns the determinant.
 EJ_INLINE Real symAdjugate(const Real H[6], Real A[6]) {
   const Real a = H[0], b = H[3], c = H[5], d = H[1], e = H[4], f = H[2];

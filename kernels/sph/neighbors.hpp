@@ -81,6 +81,27 @@ struct GridLevel {
 /// two bonded particles are never formed (their parents' elements interact through the mesh):
 /// a bonded particle lists free neighbours only, and one with no free particle near costs its
 /// cell-range test alone.
+/// The semi-axis tensor of a pair of ellipsoidal-h particles, (H_i + H_j)/2 with H = h S
+/// (6 components; S: `shape`, 6 per particle); sh: the signs of j's shear components xy, yz,
+/// zx (its image through symmetry planes flips those across a reflected axis). The kernels'
+/// support and the lists' test both take it from here.
+EJ_INLINE void pairSemiAxes(const Real* h, const Real* shape, Index i, Index j, const Real sh[3],
+                            Real H[6]) {
+  const Real *Si = &shape[6 * i], *Sj = &shape[6 * j];
+  const Real hi = 0.5 * h[i], hj = 0.5 * h[j];
+  for (int k = 0; k < 3; ++k) H[k] = hi * Si[k] + hj * Sj[k];
+  for (int k = 3; k < 6; ++k) H[k] = hi * Si[k] + hj * sh[k - 3] * Sj[k];
+}
+
+/// The shortest semi-axis of an ellipsoidal h: h times S's least eigenvalue.
+EJ_INLINE Real shortestSemiAxis(Real h, const Real S[6]) {
+  math::Sym s;
+  for (int k = 0; k < 6; ++k) s.c[k] = S[k];
+  Real w[3];
+  math::eigenvalues(s, w);
+  return h * w[2];
+}
+
 struct NeighborQuery {
   View<const Real> x;
   View<const Real> h;
@@ -179,20 +200,12 @@ struct NeighborQuery {
   EJ_INLINE bool withinEllipsoid(Index i, Index j, int m, const Real d[3]) const {
     Real f[3], e[3];
     for (int a = 0; a < 3; ++a) f[a] = (m >> a) & 1 ? -1.0 : 1.0, e[a] = f[a] * d[a];
-    const Real *Si = &shape[6 * i], *Sj = &shape[6 * j];
-    const Real hi = 0.5 * h[i], hj = 0.5 * h[j];
-    const Real H[6] = {hi * Si[0] + hj * Sj[0],
-                       hi * Si[1] + hj * Sj[1],
-                       hi * Si[2] + hj * Sj[2],
-                       hi * Si[3] + hj * f[0] * f[1] * Sj[3],
-                       hi * Si[4] + hj * f[1] * f[2] * Sj[4],
-                       hi * Si[5] + hj * f[2] * f[0] * Sj[5]};
+    const Real sh[3] = {f[0] * f[1], f[1] * f[2], f[2] * f[0]};
+    Real H[6], A[6], u[3];
+    pairSemiAxes(h.data(), shape.data(), i, j, sh, H);
     // |H^-1 e|^2 = |adj(H) e|^2 / det^2
-    Real A[6], u[3];
     const Real det = math::symAdjugate(H, A);
-    u[0] = A[0] * e[0] + A[3] * e[1] + A[5] * e[2];
-    u[1] = A[3] * e[0] + A[1] * e[1] + A[4] * e[2];
-    u[2] = A[5] * e[0] + A[4] * e[1] + A[2] * e[2];
+    math::symApply(A, e, u);
     const Real reach = 2.0 + 2.0 * skin / (short_axis[i] + short_axis[j]);
     return u[0] * u[0] + u[1] * u[1] + u[2] * u[2] < reach * reach * det * det;
   }

@@ -143,12 +143,6 @@ EJ_INLINE void pairImage(const PairData& P, Index entry, PairTerm& t, Real xj[3]
     t.sh[0] = t.sh[1] = t.sh[2] = 1.0;
   }
 }
-/// G e for the symmetric G (xx, yy, zz, xy, yz, zx).
-EJ_INLINE void symApply(const Real G[6], const Real e[3], Real out[3]) {
-  out[0] = G[0] * e[0] + G[3] * e[1] + G[5] * e[2];
-  out[1] = G[3] * e[0] + G[1] * e[1] + G[4] * e[2];
-  out[2] = G[5] * e[0] + G[4] * e[1] + G[2] * e[2];
-}
 /// The stretched separation of a pair: G = h* H^-1 of the pair's semi-axis tensor H (6,
 /// symmetric positive definite) for the reference length h*; returns h*^3 / det H, the factor
 /// that turns the isotropic kernel of h* at |G d| into the ellipsoid's normalised kernel.
@@ -173,17 +167,14 @@ EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, 
     for (int a = 0; a < 3; ++a) t.d[a] -= back * t.dv[a];
   t.r2 = t.d[0] * t.d[0] + t.d[1] * t.d[1] + t.d[2] * t.d[2];
   if constexpr (kAniso) {
-    const Real *Si = &P.shape[6 * i], *Sj = &P.shape[6 * j];
-    const Real hi = 0.5 * P.h[i], hj = 0.5 * P.h[j];
-    const Real H[6] = {hi * Si[0] + hj * Sj[0],           hi * Si[1] + hj * Sj[1],
-                       hi * Si[2] + hj * Sj[2],           hi * Si[3] + hj * t.sh[0] * Sj[3],
-                       hi * Si[4] + hj * t.sh[1] * Sj[4], hi * Si[5] + hj * t.sh[2] * Sj[5]};
+    Real H[6];
+    pairSemiAxes(P.h, P.shape, i, j, t.sh, H);
     t.hsum = P.h[i] + P.h[j];
     const Real hs = 0.5 * t.hsum;
     t.c = stretchOf(H, hs, t.G);
     Real ds[3];
-    symApply(t.G, t.d, ds);
-    symApply(t.G, ds, t.q);
+    math::symApply(t.G, t.d, ds);
+    math::symApply(t.G, ds, t.q);
     const Real rs2 = ds[0] * ds[0] + ds[1] * ds[1] + ds[2] * ds[2];
     const bool in = (rs2 > 0.0) & (rs2 < t.hsum * t.hsum);
     const Real rs = std::sqrt(rs2);
@@ -203,14 +194,6 @@ EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, 
     t.hij = 0.5 * t.hsum;
   }
   return t;
-}
-
-/// det of particle i's semi-axis tensor h S (h^3 when isotropic).
-EJ_INLINE Real semiAxisVolume(const PairData& P, Index i) {
-  const Real* S = &P.shape[6 * i];
-  const Real det = S[0] * (S[1] * S[2] - S[4] * S[4]) - S[3] * (S[3] * S[2] - S[4] * S[5]) +
-                   S[5] * (S[3] * S[4] - S[1] * S[5]);
-  return P.h[i] * P.h[i] * P.h[i] * det;
 }
 
 /// Velocity gradient of particle i over its list, the pair geometry at mid-step (back = dt/2:
@@ -240,7 +223,7 @@ EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9], Rea
       Real e[3] = {dx + back * t.dv[0], dy + back * t.dv[1], dz + back * t.dv[2]};
       if constexpr (kAniso) {
         Real es[3];
-        symApply(t.G, e, es);
+        math::symApply(t.G, e, es);
         for (int a = 0; a < 3; ++a) e[a] = es[a];
       }
       const Real r = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
@@ -261,7 +244,12 @@ EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9], Rea
   L[0] = L0, L[1] = L1, L[2] = L2, L[3] = L3, L[4] = L4, L[5] = L5, L[6] = L6, L[7] = L7, L[8] = L8;
   if constexpr (kSum) {
     Real unused;  // the particle's own term, W(0, h_i)
-    const Real inv_h = kAniso ? 1.0 / std::cbrt(semiAxisVolume(P, i)) : 1.0 / P.h[i];
+    Real inv_h = 1.0 / P.h[i];
+    if constexpr (kAniso) {  // 1 / (det h S)^(1/3)
+      Real adj[6];
+      const Real det = math::symAdjugate(&P.shape[6 * i], adj);
+      inv_h = 1.0 / std::cbrt(P.h[i] * P.h[i] * P.h[i] * det);
+    }
     const Real w0 = pairKernel<PK>(0.0, inv_h, 0.0, wend_i, unused);
     s.summed_density[i] = rho_sum + s.mass[i] * w0;
   }
@@ -561,14 +549,13 @@ struct SphMaterial {
     s.density[i] = rho;
     s.volume[i] = s.mass[i] / rho;
     s.sound_speed[i] = c;
-    const std::uint8_t held = s.fixed[i];
-    const int free_axes = freeAxes(held);
     const Real lo = p.hmin * s.h0[i], hi = p.hmax * s.h0[i];
     if (p.max_aspect > 0.0) {
       Real h = s.h[i];
       stretchSmoothing(L, dt, lo, hi, p.max_aspect, h, &s.h_shape[6 * i]);
       s.h[i] = h;
     } else {
+      const int free_axes = freeAxes(s.fixed[i]);
       Real h = free_axes > 0 ? s.h[i] * std::exp(trD * dt / free_axes) : s.h[i];
       s.h[i] = clampSmoothingLength(h, lo, hi);
     }
@@ -816,14 +803,7 @@ struct SphForce {
     const Real* vi = &s.v[3 * i];
     const Real speed = std::sqrt(vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
     // (an ellipsoidal h: its shortest semi-axis)
-    Real h = s.h[i];
-    if (!s.h_shape.empty()) {
-      math::Sym S;
-      for (int k = 0; k < 6; ++k) S.c[k] = s.h_shape[6 * i + k];
-      Real w[3];
-      math::eigenvalues(S, w);
-      h *= w[2];
-    }
+    const Real h = s.h_shape.empty() ? s.h[i] : shortestSemiAxis(s.h[i], &s.h_shape[6 * i]);
     const Real dt = p.cfl * h / (s.sound_speed[i] + speed);
     // dt is +inf for a particle at rest in a cold gas (no wave speed): it sets no step.
     if (!(dt > 0.0) || std::isnan(dt) || !std::isfinite(acc[0] + acc[1] + acc[2] + s.energy[i])) {

@@ -49,6 +49,18 @@ bool runOneAndTwoRanks(const std::string& deck, const std::string& args, const f
          shell(mpirun(2) + " run " + deck + " --out " + two.string() + tail) == 0;
 }
 
+/// The restart files of runOneAndTwoRanks continued with `more`: the 2-rank one (in `two`) on 3
+/// ranks into `on3`, the one-rank one (in `one`) on one rank into `on1` (both fresh); true when
+/// both exit 0.
+bool continueOnThreeAndOne(const std::string& deck, const std::string& more, const fs::path& one,
+                           const fs::path& two, const fs::path& on3, const fs::path& on1) {
+  fs::remove_all(on3), fs::remove_all(on1);
+  return shell(mpirun(3) + " run " + deck + " --out " + on3.string() + more + " --restart " +
+               (two / "restart_0000.h5").string() + " > /dev/null") == 0 &&
+         shell(std::string(EJECTA_BINARY) + " run " + deck + " --out " + on1.string() + more +
+               " --restart " + (one / "restart_0000.h5").string() + " > /dev/null") == 0;
+}
+
 TEST(DistributedCli, TwoRanksWriteTheOneRankRunsHashAndSayTwoRanks) {
   const std::string deck = test::sourceDir() + "/inputs/verification/taylor_bar.toml";
   const std::string args =
@@ -372,13 +384,7 @@ TEST(DistributedCli, SphOnTwoRanksWritesTheOneRankRunsState) {
   const std::string more = args + " --set 'run.end_time=\"12 us\"' --restart-changed-deck";
   const fs::path on3 = test::scratchPath("ejecta_mpi_cli_sph_3"),
                  on1 = test::scratchPath("ejecta_mpi_cli_sph_1b");
-  fs::remove_all(on3), fs::remove_all(on1);
-  ASSERT_EQ(shell(mpirun(3) + " run " + deck + " --out " + on3.string() + more + " --restart " +
-                  (two / "restart_0000.h5").string() + " > /dev/null"),
-            0);
-  ASSERT_EQ(shell(std::string(EJECTA_BINARY) + " run " + deck + " --out " + on1.string() + more +
-                  " --restart " + (one / "restart_0000.h5").string() + " > /dev/null"),
-            0);
+  ASSERT_TRUE(continueOnThreeAndOne(deck, more, one, two, on3, on1));
   EXPECT_EQ(summary(on3)["state_hash"], summary(on1)["state_hash"]);
   EXPECT_EQ(summary(on3)["cycles"], summary(on1)["cycles"]);
 }
@@ -581,13 +587,7 @@ TEST(DistributedCli, TheLandmineBedOnTwoRanksIsTheOneRankRun) {
   const std::string more = args + " --set 'run.end_time=\"40 us\"' --restart-changed-deck";
   const fs::path on3 = test::scratchPath("ejecta_mpi_cli_landmine_3"),
                  chain = test::scratchPath("ejecta_mpi_cli_landmine_1b");
-  fs::remove_all(on3), fs::remove_all(chain);
-  ASSERT_EQ(shell(mpirun(3) + " run " + deck + " --out " + on3.string() + more + " --restart " +
-                  (two / "restart_0000.h5").string() + " > /dev/null"),
-            0);
-  ASSERT_EQ(shell(std::string(EJECTA_BINARY) + " run " + deck + " --out " + chain.string() + more +
-                  " --restart " + (one / "restart_0000.h5").string() + " > /dev/null"),
-            0);
+  ASSERT_TRUE(continueOnThreeAndOne(deck, more, one, two, on3, chain));
   EXPECT_EQ(summary(on3)["state_hash"], summary(chain)["state_hash"]);
 }
 
@@ -609,13 +609,7 @@ TEST(DistributedCli, EllipsoidalSmoothingOnTwoRanksIsTheOneRankRun) {
   const std::string more = args + " --set 'run.end_time=\"36 us\"' --restart-changed-deck";
   const fs::path on3 = test::scratchPath("ejecta_mpi_cli_auto_3"),
                  chain = test::scratchPath("ejecta_mpi_cli_auto_1b");
-  fs::remove_all(on3), fs::remove_all(chain);
-  ASSERT_EQ(shell(mpirun(3) + " run " + deck + " --out " + on3.string() + more + " --restart " +
-                  (two / "restart_0000.h5").string() + " > /dev/null"),
-            0);
-  ASSERT_EQ(shell(std::string(EJECTA_BINARY) + " run " + deck + " --out " + chain.string() + more +
-                  " --restart " + (one / "restart_0000.h5").string() + " > /dev/null"),
-            0);
+  ASSERT_TRUE(continueOnThreeAndOne(deck, more, one, two, on3, chain));
   EXPECT_EQ(summary(on3)["state_hash"], summary(chain)["state_hash"]);
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/contact/surfaces.hpp"
+#include "core/scene/element_roles.hpp"
 #include "kernels/fem/hex8_element_update.hpp"
 #include "tests/support/test_support.hpp"
 

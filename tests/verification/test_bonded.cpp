@@ -16,6 +16,7 @@
 #include <string>
 
 #include "core/io/deck.hpp"
+#include "core/scene/element_roles.hpp"
 #include "core/scene/scene_builder.hpp"
 #include "kernels/fem/hex8_element_update.hpp"
 #include "kernels/fem/hex8_geometry.hpp"
