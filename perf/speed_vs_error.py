@@ -46,6 +46,8 @@ CASES = [
     case("fem_4", "fem", 1, 4.0),
     case("h2_2.67", "hybrid", 2, 8.0 / 3.0),
     case("h2_2", "hybrid", 2, 2.0),
+    case("sph_2.67", "sph", 1, 8.0 / 3.0),
+    case("fem_2.67", "fem", 1, 8.0 / 3.0),
     case("sph_2", "sph", 1, 2.0),
     case("fem_2", "fem", 1, 2.0),
     # The charge's h = "auto" at CSLH 1.2 in place of CSLH 8 (D-76).

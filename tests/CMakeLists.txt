@@ -126,6 +126,11 @@ ejecta_add_test(test_shock_columns SOURCES validation/test_shock_columns.cpp LAB
 ejecta_add_test(test_detonation SOURCES validation/test_detonation.cpp LABELS validation)
 ejecta_add_test(test_conversion_energy SOURCES validation/test_conversion_energy.cpp LABELS validation)
 ejecta_add_test(test_landmine_findings SOURCES validation/test_landmine_findings.cpp LABELS validation)
+# The same source with finding (3) at NQ = 1 and 2 (slow tier).
+ejecta_add_test(test_landmine_findings_slow SOURCES validation/test_landmine_findings.cpp
+                THREADS 2 LABELS "validation;slow")
+target_compile_definitions(test_landmine_findings_slow PRIVATE EJECTA_FINDINGS_SLOW)
+ejecta_add_test(test_landmine_cor SOURCES validation/test_landmine_cor.cpp LABELS validation)
 ejecta_add_test(test_landmine_phases SOURCES validation/test_landmine_phases.cpp LABELS validation)
 ejecta_add_test(test_landmine_containment SOURCES validation/test_landmine_containment.cpp LABELS validation)
 ejecta_add_test(test_landmine_momentum SOURCES validation/test_landmine_momentum.cpp

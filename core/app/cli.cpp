@@ -40,7 +40,8 @@ scene::Scene loadScene(const std::string& path, const std::vector<std::string>& 
 /// What `check` adds after its first line: particles (bonded), state memory, what limits the
 /// initial step, and a cost estimate: cycles >= end time / initial step (the step usually falls
 /// as the run deforms), times the wall time of a few cycles timed here (serial, one thread).
-void reportCost(driver::Solver& solver, const scene::Scene& s, Real dt0, std::ostream& out) {
+void reportCost(driver::Solver& solver, const scene::Scene& s, Real dt0, bool memory_table,
+                std::ostream& out) {
   const ParticleState& P = solver.particles();
   char buf[160];
   out << "  particles: " << P.size() << " (" << P.countWithStatus(kParticleBonded) << " bonded)\n";
@@ -61,6 +62,7 @@ void reportCost(driver::Solver& solver, const scene::Scene& s, Real dt0, std::os
       << "\n";
   // Memory after those cycles (lists built, systems allocated), from every array's label.
   out << diagnostics::memoryReport(solver.hexes().size(), P.size());
+  if (memory_table) out << diagnostics::memoryTable(solver.hexes().size(), P.size());
 }
 
 /// Runs the deck once per damping value of one contact and writes COR vs VDC (CSV, and a PNG
@@ -158,11 +160,13 @@ struct RunArgs {
 struct CheckArgs {
   std::string deck;
   std::vector<std::string> overrides;
+  bool memory = false;
 
   CLI::App* define(CLI::App& cli) {
     CLI::App* check = cli.add_subcommand("check", "validate a deck without running it");
     check->add_option("deck", deck, "TOML deck")->required();
     check->add_option("--set", overrides, "override a deck value: key.path=value");
+    check->add_flag("--memory", memory, "list every array's bytes per element or particle");
     return check;
   }
 
@@ -172,7 +176,7 @@ struct CheckArgs {
     const Real dt0 = solver->nextDt();
     out << deck << ": ok: " << s.mesh.nodeCount() << " nodes, " << s.mesh.elementCount()
         << " hexahedra, " << s.parts.size() << " part(s), initial dt " << dt0 << " s\n";
-    reportCost(*solver, s, dt0, out);
+    reportCost(*solver, s, dt0, memory, out);
     return 0;
   }
 };

@@ -2,7 +2,9 @@
 /// The memory report (see memory_report.hpp).
 #include "core/diagnostics/memory_report.hpp"
 
+#include <string_view>
 #include "backends/memory_ledger.hpp"
+
 #include "core/io/log.hpp"
 
 namespace ejecta::diagnostics {
@@ -21,6 +23,23 @@ std::string memoryReport(Index elements, Index particles) {
   for (const auto& [label, b] : m.largest(4))
     out += " " + label + " " + io::fmt("%.1f", double(b) / 1048576.0) + " MiB";
   return out + "\n";
+}
+
+std::string memoryTable(Index elements, Index particles) {
+  const memory::Ledger& m = memory::ledger();
+  std::string out = "  arrays (largest first; B per element or per particle):\n";
+  for (const auto& [label, b] : m.largest(std::size_t(-1))) {
+    const std::string_view l(label);
+    const bool sph = l.starts_with("ejecta::sph::");
+    const bool mesh = l.starts_with("ejecta::hex::") || l.starts_with("ejecta::nodes::") ||
+                      l.starts_with("ejecta::fem::");
+    const Index per = sph ? particles : mesh ? elements : 0;
+    out += "    " + label + std::string(label.size() < 44 ? 44 - label.size() : 1, ' ') +
+           io::fmt("%9.3f MiB", double(b) / 1048576.0);
+    if (per > 0) out += io::fmt(" %7.1f B per ", double(b) / per) + (sph ? "particle" : "element");
+    out += "\n";
+  }
+  return out;
 }
 
 }  // namespace ejecta::diagnostics

@@ -13,4 +13,8 @@ namespace ejecta::diagnostics {
 /// Two lines ("  memory: ...", "  largest arrays: ..."), each ending in a newline.
 std::string memoryReport(Index elements, Index particles);
 
+/// Every array, largest first, one line each: its label, MiB, and bytes per element (element,
+/// node and FEM-system arrays) or per particle (SPH arrays) — `ejecta check --memory`.
+std::string memoryTable(Index elements, Index particles);
+
 }  // namespace ejecta::diagnostics

@@ -97,6 +97,7 @@ void initializeParticles(const scene::Scene& sc, State& s) {
   for (const scene::Part& part : sc.parts)
     if (part.conversion.on) cover(part), converts = true;
   if (n == 0 && !converts) return;
+  layout.bonded = converts;
   ParticleState& S = s.particles;
   S.resize(n, 0, layout);
   const std::vector<Real> spacing_max = sph::partSpacingMax(P.spacing, P.part, sc.parts.size());

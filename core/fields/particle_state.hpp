@@ -38,6 +38,7 @@ struct ParticleLayout {
   bool summation_density = false;    ///< some part takes its density by summation
   bool contact_force = false;        ///< the scene has contacts (particles may be slaves)
   bool anisotropic_h = false;        ///< some part's particles take an ellipsoidal h (h = "auto")
+  bool bonded = false;  ///< some part converts: particles may ride on an element (its xi)
 };
 
 /// Vectors and tensors are entity-major (3 or 6 or 9 components of particle i contiguous).
@@ -185,7 +186,8 @@ class ParticleState : public fields::FieldSet<ParticleState> {
     f("h_shape", s.h_shape_, l.anisotropic_h ? 6 : 0);
     f("contact_force", s.contact_force_, l.contact_force ? 3 : 0);
     f("part", s.part_, 1), f("status", s.status_, 1), f("fixed", s.fixed_, 1);
-    f("parent", s.parent_, 1), f("xi", s.xi_, 3), f("history", s.history_, l.history_stride);
+    f("parent", s.parent_, 1), f("xi", s.xi_, l.bonded ? 3 : 0),
+        f("history", s.history_, l.history_stride);
     f("global_id", s.global_id_, 1);
   }
 

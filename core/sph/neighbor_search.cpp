@@ -197,7 +197,6 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
   // Reused across rebuilds: every entry is written below.
   count_.resize(n);
   offset_.resize(n + 1);
-  overflow_.resize(n);
   if (nl < n) {
     const auto unlisted = count_.view();
     parallel_for<Exec>("ejecta::sph::unlisted_neighbors", Range{nl, n},
@@ -214,42 +213,49 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
                                                  });
   hostEdit(offset_)[n] = total;
   if (list_.capacity() < total) {
-    // A quarter more room: the lists of a compressing body grow by small steps, and each exact
-    // reallocation took fresh pages (zeroing them was a seventh of an SPH Noh run's time).
-    const Index room = total + total / 4;
+    // The first build takes what it needs. Once the lists have outgrown a block, a quarter more
+    // room: the lists of a compressing body grow by small steps, and each exact reallocation took
+    // fresh pages (zeroing them was a seventh of an SPH Noh run's time). A body that keeps its
+    // neighbours or spreads (most of a blast's particles) never pays the quarter.
+    const Index room = list_.capacity() == 0 ? total : total + total / 4;
     list_.clear();  // (nothing to keep: no copy into the new block)
     list_.reserve(room);
   }
   if (list_.size() < total) list_.resize(total);
   assignFromHost<Index>(memory_, part_memory);
   // Squared distances only where a list is over its budget (the closest are kept): scratch of
-  // those particles' candidates, none in most runs (8 B per entry otherwise kept for nothing).
-  scratch_offset_.resize(n + 1);
+  // those particles' candidates, none in most runs (8 B per entry otherwise kept for nothing),
+  // and their offsets only when some list is over (4 B per particle otherwise).
   {
     const auto mem = memory_.cview();
     const auto prt = part.cview();
-    const auto so = scratch_offset_.view();
-    const Index scratch = parallel_scan<Exec, Index>(
-        "ejecta::sph::neighbor_scratch_offsets", Range{0, n}, [=](Index i, Index& acc, bool final) {
-          if (final) so[i] = acc;
-          acc += count[i] > mem[prt[i]] ? count[i] : 0;
-        });
-    hostEdit(scratch_offset_)[n] = scratch;
+    Index over = 0;
+    parallel_reduce<Exec>(
+        "ejecta::sph::lists_over_budget", Range{0, n},
+        [=](Index i, Index& a) { a += count[i] > mem[prt[i]] ? 1 : 0; }, Sum<Index>(over));
+    Index scratch = 0;
+    if (over > 0) {
+      scratch_offset_.resize(n + 1);
+      const auto so = scratch_offset_.view();
+      scratch = parallel_scan<Exec, Index>("ejecta::sph::neighbor_scratch_offsets", Range{0, n},
+                                           [=](Index i, Index& acc, bool final) {
+                                             if (final) so[i] = acc;
+                                             acc += count[i] > mem[prt[i]] ? count[i] : 0;
+                                           });
+      hostEdit(scratch_offset_)[n] = scratch;
+    } else {
+      scratch_offset_ = Array<Index>{"ejecta::sph::neighbor_scratch_offset"};
+    }
     if (dist2_.capacity() < scratch) {
       dist2_.clear();
       dist2_.reserve(scratch + scratch / 4);
     }
     if (dist2_.size() < scratch) dist2_.resize(scratch);
   }
-  if (nl < n) {
-    const auto unlisted = overflow_.view();
-    parallel_for<Exec>("ejecta::sph::unlisted_overflow", Range{nl, n},
-                       [=](Index i) { unlisted[i] = 0; });
-  }
   parallel_for<Exec>(
       "ejecta::sph::fill_neighbors", Range{0, nl},
       FillNeighbors{q, offset_.cview(), part.cview(), memory_.cview(), gid.cview(), list_.view(),
-                    dist2_.view(), scratch_offset_.cview(), count_.view(), overflow_.view()});
+                    dist2_.view(), scratch_offset_.cview(), count_.view()});
   deep_copy(x_build_, x);
   deep_copy(h_build_, h);
   if (shape)
@@ -257,13 +263,14 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
   else
     shape_build_.resize(0);
   ListStats ls;
-  const auto overflow = overflow_.cview();
+  const auto room = offset_.cview();
   parallel_reduce<Exec>(
       "ejecta::sph::neighbor_stats", Range{0, n},
       [=](Index i, ListStats& a) {
-        a.pairs += count[i], a.overflow += overflow[i];
+        const Index overflow = room[i + 1] - room[i] - count[i];  // (unlisted: 0 - 0)
+        a.pairs += count[i], a.overflow += overflow;
         a.max_count = count[i] > a.max_count ? count[i] : a.max_count;
-        const Index wanted = count[i] + overflow[i];
+        const Index wanted = count[i] + overflow;
         a.max_wanted = wanted > a.max_wanted ? wanted : a.max_wanted;
       },
       ListStatsReducer{ls});

@@ -125,9 +125,10 @@ class NeighborSearch {
   int n_levels_ = 0;
   Real skin_ = 0;
   Array<Index> offset_{"ejecta::sph::neighbor_offset"}, count_{"ejecta::sph::neighbor_count"};
-  Array<Index> list_{"ejecta::sph::neighbor_list"}, overflow_{"ejecta::sph::neighbor_overflow"};
+  Array<Index> list_{"ejecta::sph::neighbor_list"};
   Array<Index> memory_{"ejecta::sph::part_memory"};
-  /// Build scratch: candidates' squared distances of the lists over budget, at scratch_offset_.
+  /// Build scratch: candidates' squared distances of the lists over budget, at scratch_offset_
+  /// (both empty while no list is over its budget).
   Array<Real> dist2_{"ejecta::sph::neighbor_dist2"};
   Array<Index> scratch_offset_{"ejecta::sph::neighbor_scratch_offset"};
   Array<Real> x_build_{"ejecta::sph::x_at_build"}, h_build_{"ejecta::sph::h_at_build"};

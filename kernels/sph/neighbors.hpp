@@ -229,7 +229,8 @@ struct CountNeighbors {
 /// GridLevel); over the budget, keeps the `memory` closest (ties by global id) ordered by
 /// (global id, mirror bits). So a particle's pair sums add the same terms in the same order on
 /// any rank count and after any re-sort (docs/decisions.md D-64). count[i] becomes the number
-/// kept, overflow[i] the number dropped.
+/// kept; the number dropped is what the list had room for less that (offset[i + 1] - offset[i]
+/// - count[i]).
 struct FillNeighbors {
   NeighborQuery q;
   View<const Index> offset;
@@ -240,7 +241,6 @@ struct FillNeighbors {
   View<Real> dist2;                  ///< scratch of the lists over budget only
   View<const Index> scratch_offset;  ///< where particle i's scratch starts (if it has any)
   View<Index> count;                 ///< on entry the candidates (CountNeighbors), then kept
-  View<Index> overflow;
 
   struct Writer {
     Index* list;
@@ -260,7 +260,6 @@ struct FillNeighbors {
     Real* d2 = count[i] > mem ? dist2.data() + scratch_offset[i] : nullptr;
     Writer w{list.data() + o, d2, 0};
     q.forEach(i, w);
-    overflow[i] = w.n > mem ? w.n - mem : 0;
     if (w.n > mem && w.dist2) {
       // The closest `mem` (ties by global id), then in key order: the keys into the distances'
       // place (done with; exact as doubles below 2^53) for a sort without indirection.

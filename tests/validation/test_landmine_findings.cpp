@@ -30,6 +30,7 @@ Outcome run(const std::string& deck_name, const std::vector<std::string>& overri
   return {4.0 * test::partMomentum(*solver, s, "plate", 2), solver->energies().ratio};
 }
 
+#ifndef EJECTA_FINDINGS_SLOW
 TEST(LandMineFindings, HybridAgainstAllSphDampingAndTheVPlate) {
   const Outcome hybrid = run("small_flat_plate.toml", {});
   // (1) All-SPH, the method's baseline: every convertible element a particle from t = 0, with
@@ -59,6 +60,37 @@ TEST(LandMineFindings, HybridAgainstAllSphDampingAndTheVPlate) {
   for (const Outcome* o : {&hybrid, &undamped, &vee}) EXPECT_NEAR(o->ratio, 1.0, 0.005);
   EXPECT_NEAR(all_sph.ratio, 1.0, 0.03);
 }
+#endif
+
+#ifdef EJECTA_FINDINGS_SLOW
+// (3) at both NQ: with the explosive's energy kept at conversion, the impulse without contact
+// damping exceeds the damped one by more at NQ = 1 than at NQ = 2 (the method's 20 % and 10 %
+// damping). Slow tier: the NQ = 2 bed has eight particles per converted element (two runs of
+// about 2 minutes each on 2 cores).
+TEST(LandMineFindings, UndampedExcessIsLargerAtNq1ThanAtNq2) {
+  const std::vector<std::string> two = {
+      "part.soil.conversion={nq = 2, principal_strain = 0.25}",
+      "part.charge.conversion={nq = 2, failure_time = \"10.5 us\"}"};
+  auto with = [&](std::vector<std::string> o, const std::string& damping) {
+    o.push_back("contact.ejecta_on_plate.damping=" + damping);
+    return o;
+  };
+  const Outcome nq1 = run("small_flat_plate.toml", {});
+  const Outcome nq1_free = run("small_flat_plate.toml", with({}, "0"));
+  const Outcome nq2 = run("small_flat_plate.toml", with(two, "10"));
+  const Outcome nq2_free = run("small_flat_plate.toml", with(two, "0"));
+  const Real excess1 = nq1_free.impulse / nq1.impulse - 1.0;
+  const Real excess2 = nq2_free.impulse / nq2.impulse - 1.0;
+  std::printf(
+      "NQ 1: %.4f N s damped 20 %%, %.4f undamped (%+.2f %%); NQ 2: %.4f damped 10 %%, %.4f "
+      "undamped (%+.2f %%); energy ratios %.5f %.5f %.5f %.5f\n",
+      nq1.impulse, nq1_free.impulse, 100 * excess1, nq2.impulse, nq2_free.impulse, 100 * excess2,
+      nq1.ratio, nq1_free.ratio, nq2.ratio, nq2_free.ratio);
+  EXPECT_GT(excess2, 0.0) << "(3) damping lowers the NQ = 2 impulse too";
+  EXPECT_LT(excess2, excess1) << "(3) the undamped excess is larger at NQ = 1";
+  for (const Outcome* o : {&nq1, &nq1_free, &nq2, &nq2_free}) EXPECT_NEAR(o->ratio, 1.0, 0.005);
+}
+#endif
 
 }  // namespace
 }  // namespace ejecta
