@@ -19,6 +19,9 @@ Runs that exist (summary.json present) are read, not rerun, so the study can be 
   python3 perf/speed_vs_error.py --out /tmp/sve --cases h1_4,h1_2     # some cases
   python3 perf/speed_vs_error.py --out /tmp/sve --cases a1_4 --reference-impulse 3.3178 \
       --also perf/speed_vs_error/after_d75/results.json      # with an earlier study's rows
+  python3 perf/speed_vs_error.py --out /tmp/sve6 --cases h2_2.67,h2_2,sph_2.67,fem_2.67,sph_2,fem_2 \
+      --reference-impulse 3.3178 \
+      --also perf/speed_vs_error/after_d75/results.json,perf/speed_vs_error/after_d76/results.json
 """
 import argparse
 import json
@@ -181,13 +184,14 @@ def main():
     ap.add_argument("--reference-impulse", type=float, default=None,
                     help="the reference's impulse (N s) when its run is not among the cases")
     ap.add_argument("--also", default="",
-                    help="an earlier study's results.json whose runs join the table and plot")
+                    help="earlier studies' results.json (comma-separated) whose runs join the "
+                         "table and plot")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     wanted = set(a.cases.split(",")) if a.cases else None
     rows = [run(c, a.bin, a.out, a.threads) for c in CASES if not wanted or c["name"] in wanted]
-    if a.also:
-        with open(a.also) as f:
+    for also in filter(None, a.also.split(",")):
+        with open(also) as f:
             mine = {r["name"] for r in rows}
             rows += [r for r in json.load(f)["runs"] if r["name"] not in mine]
     ref_row = next((r for r in rows if r["name"] == REFERENCE and "impulse_Ns" in r), None)

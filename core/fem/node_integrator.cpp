@@ -94,7 +94,6 @@ void NodeIntegrator<Exec>::setup(const scene::Scene& s, State& st) {
       }
   }
   setupDampers(s, nodes);
-  no_corners_.resize(nodes.size() + 1, 0);
   if (!s.loads.empty()) {
     load_.resize(3 * nodes.size());
     auto load = hostEdit(load_);
@@ -127,7 +126,7 @@ Real NodeIntegrator<Exec>::integrate(State& st, const CornerForces& corners,
                                      Real dt_new) const {
   NodeState& nodes = st.nodes;
   update::NodeUpdate f;
-  f.s.corner_offset = corners.offset.empty() ? no_corners_.cview() : corners.offset;
+  f.s.corner_offset = corners.offset;
   f.s.corner = corners.corner;
   f.s.corner_force = corners.force;
   f.s.mass = nodes.mass().cview();

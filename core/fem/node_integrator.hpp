@@ -29,9 +29,6 @@ class NodeIntegrator {
   void setupDampers(const scene::Scene& s, const NodeState& nodes);
 
   Real gravity_[3] = {0, 0, 0};
-  /// An empty node->corner CSR (all offsets 0) for when no hexahedron system runs: the gather
-  /// then adds nothing, with no test per node.
-  Array<Index> no_corners_{"ejecta::nodes::no_corner_offsets"};
   Array<Real> prescribed_velocity_{"ejecta::nodes::prescribed_velocity"};
   Array<Real> load_{"ejecta::nodes::point_load"};
   Array<Real> damper_{"ejecta::nodes::non_reflecting_dashpot"};  ///< 6 per node, or empty

@@ -34,7 +34,10 @@ void initializeHexes(const scene::Scene& sc, State& s) {
   // A rank's piece: owned first, ghosts after, with the global ids of its entities.
   const Index owned_nodes = mesh.owned_nodes < 0 ? mesh.nodeCount() : mesh.owned_nodes;
   const Index owned_elements = mesh.owned_elements < 0 ? mesh.elementCount() : mesh.owned_elements;
-  s.nodes.resize(owned_nodes, mesh.nodeCount() - owned_nodes);
+  // Only nodout.csv reads the nodes' acceleration (the mean over a history node set).
+  const bool acceleration = std::any_of(sc.node_sets.begin(), sc.node_sets.end(),
+                                        [](const scene::NodeSet& ns) { return ns.history; });
+  s.nodes.resize(owned_nodes, mesh.nodeCount() - owned_nodes, acceleration);
   if (!mesh.node_id.empty())
     std::copy(mesh.node_id.begin(), mesh.node_id.end(), hostEdit(s.nodes.globalId()).begin());
   std::copy(mesh.x.begin(), mesh.x.end(), hostEdit(s.nodes.position()).begin());

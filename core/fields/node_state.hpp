@@ -20,11 +20,14 @@ class NodeState : public fields::FieldSet<NodeState> {
   NodeState() = default;
   explicit NodeState(Index n_owned, Index n_ghost = 0) { resize(n_owned, n_ghost); }
 
-  /// Sized for n_owned + n_ghost nodes; new nodes are zero with global ids continuing.
-  void resize(Index n_owned, Index n_ghost = 0) {
+  /// Sized for n_owned + n_ghost nodes; new nodes are zero with global ids continuing. The
+  /// acceleration is kept only where something reads it (`acceleration`: a node set's history
+  /// writes it; empty otherwise, and the node step then does not store it).
+  void resize(Index n_owned, Index n_ghost = 0, bool acceleration = true) {
     const Index old = size();
     n_owned_ = n_owned;
     n_ghost_ = n_ghost;
+    acceleration_ = acceleration;
     fields::resizeFields(*this, size(), false);
     auto id = hostEdit(global_id_);
     for (Index i = old; i < size(); ++i) id[i] = i;
@@ -52,11 +55,13 @@ class NodeState : public fields::FieldSet<NodeState> {
  private:
   template <class Self, class F>
   static void fieldList(Self& s, F& f) {
-    f("x", s.x_, 3), f("v", s.v_, 3), f("a", s.a_, 3), f("mass", s.mass_, 1);
+    f("x", s.x_, 3), f("v", s.v_, 3), f("a", s.a_, s.acceleration_ ? 3 : 0);
+    f("mass", s.mass_, 1);
     f("boundary", s.boundary_, 1), f("global_id", s.global_id_, 1);
   }
 
   Index n_owned_ = 0, n_ghost_ = 0;
+  bool acceleration_ = true;
   Array<Real> x_{"ejecta::nodes::position"}, v_{"ejecta::nodes::velocity"};
   Array<Real> a_{"ejecta::nodes::acceleration"}, mass_{"ejecta::nodes::mass"};
   Array<std::uint8_t> boundary_{"ejecta::nodes::boundary"};

@@ -22,7 +22,7 @@ enum BoundaryBits : std::uint8_t {
 };
 
 struct NodeUpdateViews {
-  View<const Index> corner_offset;  ///< CSR offsets, nnodes + 1
+  View<const Index> corner_offset;  ///< CSR offsets, nnodes + 1; empty without hexahedra
   View<const Index> corner;         ///< corner ids e*8 + I, sorted by element per node
   View<const Real> corner_force;    ///< 24 per element
   View<const Real> mass;
@@ -35,7 +35,8 @@ struct NodeUpdateViews {
   /// -C v (Lysmer and Kuhlemeyer 1969; see NodeUpdate::damp), booked as external work; empty
   /// without
   View<const Real> damper;
-  View<Real> x, v, a;
+  View<Real> x, v;
+  View<Real> a;  ///< 3 per node where a history reads it, or empty
 };
 
 struct NodeStepParams {
@@ -57,12 +58,13 @@ struct NodeUpdate {
     if (!(m > 0.0)) return;
     const std::uint8_t code = s.boundary[n];
     Real fn[3] = {0.0, 0.0, 0.0};
-    for (Index k = s.corner_offset[n]; k < s.corner_offset[n + 1]; ++k) {
-      const Real* fc = &s.corner_force[3 * s.corner[k]];
-      fn[0] += fc[0];
-      fn[1] += fc[1];
-      fn[2] += fc[2];
-    }
+    if (!s.corner_offset.empty())  // (empty: no hexahedron system runs)
+      for (Index k = s.corner_offset[n]; k < s.corner_offset[n + 1]; ++k) {
+        const Real* fc = &s.corner_force[3 * s.corner[k]];
+        fn[0] += fc[0];
+        fn[1] += fc[1];
+        fn[2] += fc[2];
+      }
     if (!s.contact_force.empty())
       for (int i = 0; i < 3; ++i) fn[i] += s.contact_force[3 * n + i];
     if (!s.coupling_force.empty())
@@ -81,7 +83,7 @@ struct NodeUpdate {
       if (code & (kPrescribeX << i)) vi = s.prescribed_velocity[3 * n + i];
       const Real dv = vi - v_old;
       external_work += (m * dv - f * p.dt_avg) * 0.5 * (v_old + vi);
-      s.a[3 * n + i] = p.dt_avg > 0.0 ? dv / p.dt_avg : 0.0;
+      if (!s.a.empty()) s.a[3 * n + i] = p.dt_avg > 0.0 ? dv / p.dt_avg : 0.0;
       s.v[3 * n + i] = vi;
       s.x[3 * n + i] += p.dt_new * vi;
     }

@@ -97,9 +97,9 @@ TEST(PatchTest, UniformStressGivesZeroForceOnInteriorNodes) {
   for (Index e = 0; e < solver->hexes().size(); ++e)
     for (int k = 0; k < 6; ++k) solver->hexes().stress()[6 * e + k] = sigma[k];
   solver->updateElements(0.0);       // corner forces of the current stress, no motion
-  solver->integrateNodes(1.0, 0.0);  // a = f / m, positions unchanged
+  solver->integrateNodes(1.0, 0.0);  // v = f / m from rest over dt = 1, positions unchanged
   const auto& x = solver->nodes().position();
-  const auto& a = solver->nodes().acceleration();
+  const auto& a = solver->nodes().velocity();  // (= the acceleration, numerically)
   const auto& m = solver->nodes().mass();
   const Real h = kSize / kCells;
   const Real scale = 1e8 * h * h;  // force carried by one face of one cell
