@@ -128,7 +128,7 @@ ejecta_add_test(test_conversion_energy SOURCES validation/test_conversion_energy
 ejecta_add_test(test_landmine_findings SOURCES validation/test_landmine_findings.cpp LABELS validation)
 # The same source with finding (3) at NQ = 1 and 2 (slow tier).
 ejecta_add_test(test_landmine_findings_slow SOURCES validation/test_landmine_findings.cpp
-                THREADS 2 LABELS "validation;slow")
+                THREADS 2 LABELS "validation;slow" TIMEOUT 1800)
 target_compile_definitions(test_landmine_findings_slow PRIVATE EJECTA_FINDINGS_SLOW)
 ejecta_add_test(test_landmine_cor SOURCES validation/test_landmine_cor.cpp LABELS validation)
 ejecta_add_test(test_landmine_phases SOURCES validation/test_landmine_phases.cpp LABELS validation)

@@ -65,18 +65,21 @@ TEST(LandMineFindings, HybridAgainstAllSphDampingAndTheVPlate) {
 #ifdef EJECTA_FINDINGS_SLOW
 // (3) at both NQ: with the explosive's energy kept at conversion, the impulse without contact
 // damping exceeds the damped one by more at NQ = 1 than at NQ = 2 (the method's 20 % and 10 %
-// damping). Slow tier: the NQ = 2 bed has eight particles per converted element (two runs of
-// about 2 minutes each on 2 cores).
+// damping). The settings of the speed-against-error study (perf/speed_vs_error.py: vented gas
+// dead below 1/1000 of its density, without which the NQ = 2 runs take several times longer).
+// Slow tier: the NQ = 2 bed has eight particles per converted element (about 2 and 4 minutes
+// on 2 cores for the damped and the undamped run).
 TEST(LandMineFindings, UndampedExcessIsLargerAtNq1ThanAtNq2) {
-  const std::vector<std::string> two = {
-      "part.soil.conversion={nq = 2, principal_strain = 0.25}",
-      "part.charge.conversion={nq = 2, failure_time = \"10.5 us\"}"};
+  const std::vector<std::string> one = {"sph.dead={expansion=1000}"};
+  std::vector<std::string> two = one;
+  two.push_back("part.soil.conversion={nq = 2, principal_strain = 0.25}");
+  two.push_back("part.charge.conversion={nq = 2, failure_time = \"10.5 us\"}");
   auto with = [&](std::vector<std::string> o, const std::string& damping) {
     o.push_back("contact.ejecta_on_plate.damping=" + damping);
     return o;
   };
-  const Outcome nq1 = run("small_flat_plate.toml", {});
-  const Outcome nq1_free = run("small_flat_plate.toml", with({}, "0"));
+  const Outcome nq1 = run("small_flat_plate.toml", one);
+  const Outcome nq1_free = run("small_flat_plate.toml", with(one, "0"));
   const Outcome nq2 = run("small_flat_plate.toml", with(two, "10"));
   const Outcome nq2_free = run("small_flat_plate.toml", with(two, "0"));
   const Real excess1 = nq1_free.impulse / nq1.impulse - 1.0;
@@ -86,6 +89,8 @@ TEST(LandMineFindings, UndampedExcessIsLargerAtNq1ThanAtNq2) {
       "undamped (%+.2f %%); energy ratios %.5f %.5f %.5f %.5f\n",
       nq1.impulse, nq1_free.impulse, 100 * excess1, nq2.impulse, nq2_free.impulse, 100 * excess2,
       nq1.ratio, nq1_free.ratio, nq2.ratio, nq2_free.ratio);
+  // Measured (the CLI, 2 threads, 9e94b78): NQ 1 3.9417 -> 4.4827 N s (+13.7 %), NQ 2 3.7328 ->
+  // 3.9134 (+4.8 %); energy errors 1.8e-3 to 2.2e-3.
   EXPECT_GT(excess2, 0.0) << "(3) damping lowers the NQ = 2 impulse too";
   EXPECT_LT(excess2, excess1) << "(3) the undamped excess is larger at NQ = 1";
   for (const Outcome* o : {&nq1, &nq1_free, &nq2, &nq2_free}) EXPECT_NEAR(o->ratio, 1.0, 0.005);
