@@ -3,17 +3,25 @@
 #include "core/diagnostics/memory_report.hpp"
 
 #include <string_view>
-#include "backends/memory_ledger.hpp"
 
+#include "backends/memory_ledger.hpp"
 #include "core/io/log.hpp"
 
 namespace ejecta::diagnostics {
 
+namespace {
+
+/// The labels counted per element (element, node and FEM-system arrays) and per particle.
+constexpr std::string_view kMeshPrefixes[] = {"ejecta::hex::", "ejecta::nodes::", "ejecta::fem::"};
+constexpr std::string_view kSphPrefix = "ejecta::sph::";
+
+}  // namespace
+
 std::string memoryReport(Index elements, Index particles) {
   const memory::Ledger& m = memory::ledger();
-  const double mesh = double(m.bytes("ejecta::hex::") + m.bytes("ejecta::nodes::") +
-                             m.bytes("ejecta::fem::")),
-               sph = double(m.bytes("ejecta::sph::")), all = double(m.bytes());
+  double mesh = 0.0;
+  for (std::string_view p : kMeshPrefixes) mesh += double(m.bytes(p));
+  const double sph = double(m.bytes(kSphPrefix)), all = double(m.bytes());
   std::string out = "  memory: " + io::fmt("%.1f", all / 1048576.0) + " MiB in arrays";
   if (elements > 0)
     out += "; " + io::fmt("%.0f", mesh / elements) + " B per element (elements and nodes)";
@@ -30,9 +38,9 @@ std::string memoryTable(Index elements, Index particles) {
   std::string out = "  arrays (largest first; B per element or per particle):\n";
   for (const auto& [label, b] : m.largest(std::size_t(-1))) {
     const std::string_view l(label);
-    const bool sph = l.starts_with("ejecta::sph::");
-    const bool mesh = l.starts_with("ejecta::hex::") || l.starts_with("ejecta::nodes::") ||
-                      l.starts_with("ejecta::fem::");
+    const bool sph = l.starts_with(kSphPrefix);
+    bool mesh = false;
+    for (std::string_view p : kMeshPrefixes) mesh = mesh || l.starts_with(p);
     const Index per = sph ? particles : mesh ? elements : 0;
     out += "    " + label + std::string(label.size() < 44 ? 44 - label.size() : 1, ' ') +
            io::fmt("%9.3f MiB", double(b) / 1048576.0);

@@ -229,19 +229,19 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
   {
     const auto mem = memory_.cview();
     const auto prt = part.cview();
-    Index over = 0;
-    parallel_reduce<Exec>(
-        "ejecta::sph::lists_over_budget", Range{0, n},
-        [=](Index i, Index& a) { a += count[i] > mem[prt[i]] ? 1 : 0; }, Sum<Index>(over));
+    auto scratchOf = [=](Index i) { return count[i] > mem[prt[i]] ? count[i] : 0; };
     Index scratch = 0;
-    if (over > 0) {
+    parallel_reduce<Exec>(
+        "ejecta::sph::neighbor_scratch", Range{0, n}, [=](Index i, Index& a) { a += scratchOf(i); },
+        Sum<Index>(scratch));
+    if (scratch > 0) {
       scratch_offset_.resize(n + 1);
       const auto so = scratch_offset_.view();
-      scratch = parallel_scan<Exec, Index>("ejecta::sph::neighbor_scratch_offsets", Range{0, n},
-                                           [=](Index i, Index& acc, bool final) {
-                                             if (final) so[i] = acc;
-                                             acc += count[i] > mem[prt[i]] ? count[i] : 0;
-                                           });
+      parallel_scan<Exec, Index>("ejecta::sph::neighbor_scratch_offsets", Range{0, n},
+                                 [=](Index i, Index& acc, bool final) {
+                                   if (final) so[i] = acc;
+                                   acc += scratchOf(i);
+                                 });
       hostEdit(scratch_offset_)[n] = scratch;
     } else {
       scratch_offset_ = Array<Index>{"ejecta::sph::neighbor_scratch_offset"};
