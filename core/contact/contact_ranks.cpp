@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "core/contact/contact_system.hpp"
+#include "kernels/fem/hex8_element_update.hpp"
 
 namespace ejecta::contact {
 
@@ -175,6 +176,18 @@ void ContactSystem::adoptModel(std::vector<Contact>& mine) {
   for (std::size_t i = 0; i < mine.size(); ++i) {
     const Contact& m = contacts_[i];
     Contact& c = mine[i];
+    if (!c.model.ids.empty()) {
+      // A changing surface takes the file's faces (global node ids; every node is here) and
+      // relearns its elements' statuses at the next elementsEroded, which finds these faces.
+      std::unordered_map<GlobalId, Index> local;
+      for (const Index n : c.model.conn) local.emplace(node_ids_[n], n);
+      const auto seg = hostRead(m.seg);
+      std::vector<Index> faces(static_cast<std::size_t>(seg.size()));
+      for (Index k = 0; k < seg.size(); ++k) faces[k] = local.at(seg[k]);
+      assignFromHost<Index>(c.seg, faces);
+      setMasterNodes(c);
+      std::fill(c.model.status.begin(), c.model.status.end(), fem::kAlive);
+    }
     // Rank 0 carries the model's sums on, the others start their shares from zero.
     const Real share = root ? 1.0 : 0.0;
     for (int a = 0; a < 3; ++a)

@@ -16,6 +16,7 @@
 #include "core/scene/element_roles.hpp"
 #include "core/scene/symmetry.hpp"
 #include "kernels/contact/force_gather.hpp"
+#include "kernels/fem/hex8_element_update.hpp"
 
 namespace ejecta::contact {
 
@@ -51,6 +52,10 @@ void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
   for (const scene::ContactDef& def : s.contacts)
     if (def.faces == scene::ContactFaces::Plain && plain_.empty()) plain_ = scene::plainElements(s);
   for (const scene::ContactDef& def : s.contacts) addContact(s, def, nodes, particles);
+  if (links_ && surfacesChange()) {
+    node_ids_.resize(static_cast<std::size_t>(nodes.size()));
+    for (Index n = 0; n < nodes.size(); ++n) node_ids_[n] = links_->nodeId(n);
+  }
   ties_.setup(s);
   if (ties_.size() > 0) needNodeForces(node_force_, nodes.size());
   probes_.setup(s, particles, links);
@@ -99,6 +104,13 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
   const Real t_born = def.born_thickness >= 0.0 ? def.born_thickness : adoptConvertingParts(s, def);
   Contact c;
   c.def = def;
+  if (!def.model_hexes.empty()) {  // a rank's changing surface (D-77)
+    ModelSurface& m = c.model;
+    m.conn = def.model_hexes, m.ids = def.model_hex_ids;
+    m.status.assign(m.ids.size(), fem::kAlive);
+    for (std::size_t k = 0; k < m.ids.size(); ++k) m.at.emplace(m.ids[k], static_cast<Index>(k));
+    c.def.model_hexes.clear(), c.def.model_hex_ids.clear();
+  }
   if (s.materials[s.parts[def.surface].material].isRigid()) {
     for (std::size_t t = 0; t < targets_.size() && c.target < 0; ++t)
       if (targets_[t].part == def.surface) c.target = static_cast<int>(t);

@@ -68,7 +68,16 @@ class ContactSystem final : public sph::ParticlePassengers {
   /// that stays keeps its node order); a slave whose segment left is released (new touch-down)
   /// and a search follows. Slaves are kept: nodes of eroded elements keep their mass and still
   /// strike the surfaces as point masses.
+  /// On ranks (collective, every cycle while surfacesChange()): each rank's owned elements that
+  /// left a changing surface go to every rank, which rebuilds the surface from the model's
+  /// elements (ContactDef::model_hexes) in the one-rank order.
   void elementsEroded(const HexState& hexes, const NodeState& nodes);
+  /// On ranks: some contact's master surface can change (it erodes or converts).
+  bool surfacesChange() const {
+    for (const Contact& c : contacts_)
+      if (!c.model.ids.empty()) return true;
+    return false;
+  }
 
   /// Forces at the current state for a step of at most dt_est (the stiffness uses it):
   /// search upkeep, penalty pass, application into this system's force arrays (node forces,
@@ -163,8 +172,20 @@ class ContactSystem final : public sph::ParticlePassengers {
     Array<Real> all_coord{"ejecta::contact::traded_slot_coord"};
     Array<GlobalId> all_key{"ejecta::contact::traded_slot_key"};
   };
+  /// On ranks, a master surface that changes: the model's elements it is made from (8 local
+  /// nodes each, in increasing global id), their statuses as far as this rank has heard, each
+  /// one's place by global id, and this rank's owned ones (local element, place).
+  struct ModelSurface {
+    std::vector<Index> conn;
+    std::vector<GlobalId> ids;
+    std::vector<std::uint8_t> status;
+    std::unordered_map<GlobalId, Index> at;
+    std::vector<std::pair<Index, Index>> owned;
+    bool owned_found = false;
+  };
   struct Contact {
     scene::ContactDef def;
+    ModelSurface model;
     Array<Index> seg{"ejecta::contact::segments"};
     Array<Real> box{"ejecta::contact::segment_box"};
     Array<Index> master_nodes{"ejecta::contact::master_nodes"};
@@ -212,6 +233,14 @@ class ContactSystem final : public sph::ParticlePassengers {
   Real fillParticleSide(Side& sd, const scene::ContactDef& def,
                         const ParticleState& particles) const;
 
+  /// The surface's faces as the contact keeps them: off the symmetry planes and, with
+  /// surface_normal, facing it (x: the current positions).
+  std::vector<Index> keptFaces(const Contact& c, std::vector<Index> faces, const Real* x) const;
+  /// The contact's master faces become `now` (4 node ids each): a face that stays keeps its
+  /// node order and its springs (renumbered), one that left releases them; a search follows.
+  void replaceSegments(Contact& c, const std::vector<Index>& now);
+  /// elementsEroded on ranks.
+  void surfacesOnRanks(const HexState& hexes, const NodeState& nodes);
   /// The sorted, unique nodes of the contact's segments and the faces of each.
   static void setMasterNodes(Contact& c);
   /// The FEM sides' self_slot and on_master for the current segments, the owned master nodes
@@ -267,6 +296,8 @@ class ContactSystem final : public sph::ParticlePassengers {
   bool particle_slaves_ = false;  ///< some contact has a particle side (now or after births)
   LimitingSlave limiting_;
   const ContactLinks* links_ = nullptr;
+  /// On ranks with a changing surface, every local node's global id (the faces' order).
+  std::vector<GlobalId> node_ids_;
   /// Records of particles that arrived from other ranks (passengersArrived), by global id:
   /// their offset in arrived_, until the next particlesChanged.
   std::unordered_map<GlobalId, std::size_t> arrived_at_;

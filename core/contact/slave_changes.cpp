@@ -13,6 +13,7 @@
 #include "core/scene/element_roles.hpp"
 #include "core/scene/symmetry.hpp"
 #include "kernels/contact/force_gather.hpp"
+#include "kernels/fem/hex8_element_update.hpp"
 
 namespace ejecta::contact {
 
@@ -148,57 +149,110 @@ void ContactSystem::setKeys(Side& sd, const ParticleState& particles) const {
   sd.slot_key = Array<GlobalId>("ejecta::contact::slot_key");  // from the keys, next pass
 }
 
+std::vector<Index> ContactSystem::keptFaces(const Contact& c, std::vector<Index> faces,
+                                            const Real* x) const {
+  faces = scene::facesOffSymmetryPlanes(planes_, faces, x);
+  if (c.def.surface_normal) faces = facesFacing(faces, x, *c.def.surface_normal);
+  return faces;
+}
+
 void ContactSystem::elementsEroded(const HexState& hexes, const NodeState& nodes) {
+  if (links_) return surfacesOnRanks(hexes, nodes);
+  for (Contact& c : contacts_) {
+    if (c.target >= 0) continue;  // rigid surfaces do not erode
+    const auto x = hostRead(nodes.position());
+    replaceSegments(
+        c, keptFaces(c, outerFaces(hexes, x.data(), c.def.surface, body(c.def)), x.data()));
+  }
+}
+
+void ContactSystem::surfacesOnRanks(const HexState& hexes, const NodeState& nodes) {
+  // This rank's owned elements that left a changing surface since the last call, as pairs
+  // (contact, place in its model surface).
+  std::vector<Real> gone;
+  {
+    const auto gid = hostRead(hexes.globalId());
+    const auto status = hostRead(hexes.status());
+    for (std::size_t i = 0; i < contacts_.size(); ++i) {
+      ModelSurface& m = contacts_[i].model;
+      if (m.ids.empty()) continue;
+      if (!m.owned_found) {
+        for (Index e = 0; e < hexes.ownedCount(); ++e)
+          if (const auto it = m.at.find(gid[e]); it != m.at.end())
+            m.owned.emplace_back(e, it->second);
+        m.owned_found = true;
+      }
+      for (const auto& [e, k] : m.owned)
+        if (status[e] != fem::kAlive && m.status[k] == fem::kAlive)
+          gone.insert(gone.end(), {static_cast<Real>(i), static_cast<Real>(k)});
+    }
+  }
+  Real any = gone.empty() ? 0.0 : 1.0;
+  links_->maxInPlace(&any, 1);
+  if (!(any > 0.0)) return;
+  const std::vector<Real> all = links_->allGather(gone);
+  std::vector<char> changed(contacts_.size(), 0);
+  for (std::size_t at = 0; at + 1 < all.size(); at += 2) {
+    const std::size_t i = static_cast<std::size_t>(all[at]);
+    contacts_[i].model.status[static_cast<std::size_t>(all[at + 1])] = fem::kEroded;
+    changed[i] = 1;
+  }
+  const auto x = hostRead(nodes.position());
+  for (std::size_t i = 0; i < contacts_.size(); ++i) {
+    if (!changed[i]) continue;
+    Contact& c = contacts_[i];
+    const ModelSurface& m = c.model;
+    const HexMeshView view{
+        m.conn.data(), nullptr,         m.status.data(), nullptr, static_cast<Index>(m.ids.size()),
+        x.data(),      node_ids_.data()};
+    replaceSegments(c, keptFaces(c, outerFaces(view, c.def.surface), x.data()));
+  }
+}
+
+void ContactSystem::replaceSegments(Contact& c, const std::vector<Index>& now) {
   using Key = std::array<Index, 4>;
   auto keyOf = [](const Index* q) {
     Key k{q[0], q[1], q[2], q[3]};
     std::sort(k.begin(), k.end());
     return k;
   };
-  for (Contact& c : contacts_) {
-    if (c.target >= 0) continue;  // rigid surfaces do not erode
-    const auto x = hostRead(nodes.position());
-    std::vector<Index> now = scene::facesOffSymmetryPlanes(
-        planes_, outerFaces(hexes, x.data(), c.def.surface, body(c.def)), x.data());
-    if (c.def.surface_normal) now = facesFacing(now, x.data(), *c.def.surface_normal);
-    const Index n_old = c.seg.size() / 4, n_new = static_cast<Index>(now.size() / 4);
-    std::vector<Index> seg(now.size());
-    std::vector<Index> new_of_old(static_cast<std::size_t>(n_old), -1);
-    {
-      const auto old_seg = hostRead(c.seg);
-      std::map<Key, Index> old_index;
-      for (Index g = 0; g < n_old; ++g) old_index.emplace(keyOf(&old_seg[4 * g]), g);
-      for (Index g = 0; g < n_new; ++g) {
-        const auto it = old_index.find(keyOf(&now[4 * g]));
-        const Index* src = it != old_index.end() ? &old_seg[4 * it->second] : &now[4 * g];
-        if (it != old_index.end()) new_of_old[it->second] = g;
-        for (int k = 0; k < 4; ++k) seg[4 * g + k] = src[k];
-      }
+  const Index n_old = c.seg.size() / 4, n_new = static_cast<Index>(now.size() / 4);
+  std::vector<Index> seg(now.size());
+  std::vector<Index> new_of_old(static_cast<std::size_t>(n_old), -1);
+  {
+    const auto old_seg = hostRead(c.seg);
+    std::map<Key, Index> old_index;
+    for (Index g = 0; g < n_old; ++g) old_index.emplace(keyOf(&old_seg[4 * g]), g);
+    for (Index g = 0; g < n_new; ++g) {
+      const auto it = old_index.find(keyOf(&now[4 * g]));
+      const Index* src = it != old_index.end() ? &old_seg[4 * it->second] : &now[4 * g];
+      if (it != old_index.end()) new_of_old[it->second] = g;
+      for (int k = 0; k < 4; ++k) seg[4 * g + k] = src[k];
     }
-    const bool same = n_new == n_old && std::all_of(new_of_old.begin(), new_of_old.end(),
-                                                    [](Index g) { return g >= 0; });
-    if (same) continue;
-    assignFromHost<Index>(c.seg, seg);
-    setMasterNodes(c);
-    for (int k = 0; k < c.n_sides; ++k) {
-      Side& sd = c.sides[k];
-      auto slave_seg = hostEdit(sd.seg);
-      auto stiffness = hostEdit(sd.stiffness);
-      for (Index q = 0; q < sd.ids.size(); ++q) {
-        // The springs whose faces stay, renumbered and kept in order from the first slot; one
-        // whose face eroded is gone (a new touch-down).
-        Index* slot = &slave_seg[kContactSlots * q];
-        Real* held_k = &stiffness[kContactSlots * q];
-        if (slot[0] < 0) continue;  // no spring (or punched through)
-        int kept = 0;
-        for (int j = 0; j < kContactSlots; ++j)
-          if (slot[j] >= 0 && new_of_old[slot[j]] >= 0)
-            slot[kept] = new_of_old[slot[j]], held_k[kept] = held_k[j], ++kept;
-        for (int j = kept; j < kContactSlots; ++j) slot[j] = -1, held_k[j] = 0.0;
-      }
-    }
-    stale_ = true;
   }
+  const bool same = n_new == n_old && std::all_of(new_of_old.begin(), new_of_old.end(),
+                                                  [](Index g) { return g >= 0; });
+  if (same) return;
+  assignFromHost<Index>(c.seg, seg);
+  setMasterNodes(c);
+  for (int k = 0; k < c.n_sides; ++k) {
+    Side& sd = c.sides[k];
+    auto slave_seg = hostEdit(sd.seg);
+    auto stiffness = hostEdit(sd.stiffness);
+    for (Index q = 0; q < sd.ids.size(); ++q) {
+      // The springs whose faces stay, renumbered and kept in order from the first slot; one
+      // whose face eroded is gone (a new touch-down).
+      Index* slot = &slave_seg[kContactSlots * q];
+      Real* held_k = &stiffness[kContactSlots * q];
+      if (slot[0] < 0) continue;  // no spring (or punched through)
+      int kept = 0;
+      for (int j = 0; j < kContactSlots; ++j)
+        if (slot[j] >= 0 && new_of_old[slot[j]] >= 0)
+          slot[kept] = new_of_old[slot[j]], held_k[kept] = held_k[j], ++kept;
+      for (int j = kept; j < kContactSlots; ++j) slot[j] = -1, held_k[j] = 0.0;
+    }
+  }
+  stale_ = true;
 }
 
 namespace {

@@ -14,15 +14,16 @@
 namespace ejecta::contact {
 
 std::vector<Index> outerFaces(const HexMeshView& mesh, Index part) {
-  std::map<std::array<Index, 4>, std::pair<int, std::array<Index, 5>>> faces;
+  std::map<std::array<GlobalId, 4>, std::pair<int, std::array<Index, 5>>> faces;
   for (Index e = 0; e < mesh.elements; ++e) {
-    if (mesh.part[e] != part || (mesh.status && mesh.status[e] != fem::kAlive) ||
+    if ((mesh.part && mesh.part[e] != part) || (mesh.status && mesh.status[e] != fem::kAlive) ||
         (mesh.body && !mesh.body[e]))
       continue;
     for (const auto& f : kHexFaces) {
-      std::array<Index, 4> key;
-      for (int k = 0; k < 4; ++k) key[k] = mesh.conn[8 * e + f[k]];
-      std::array<Index, 5> val{key[0], key[1], key[2], key[3], e};
+      const Index* q = &mesh.conn[8 * e];
+      std::array<Index, 5> val{q[f[0]], q[f[1]], q[f[2]], q[f[3]], e};
+      std::array<GlobalId, 4> key;
+      for (int k = 0; k < 4; ++k) key[k] = mesh.node_id ? mesh.node_id[val[k]] : val[k];
       std::sort(key.begin(), key.end());
       auto [it, fresh] = faces.try_emplace(key, 1, val);
       if (!fresh) ++it->second.first;
@@ -110,6 +111,13 @@ Real meanFaceSize(const scene::Mesh& mesh, const std::vector<Index>& seg) {
             std::sqrt(2.0);
   }
   return n > 0 ? size / static_cast<Real>(n) : 0.0;
+}
+
+bool surfaceChanges(const scene::Scene& s, const scene::ContactDef& def) {
+  const scene::Part& p = s.parts[def.surface];
+  if (s.materials[p.material].isRigid()) return false;
+  return p.erode_on_failure || p.erosion.on ||
+         (p.conversion.on && def.faces != scene::ContactFaces::Plain);
 }
 
 std::vector<Index> masterFaces(const scene::Scene& s, const scene::ContactDef& def,

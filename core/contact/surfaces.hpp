@@ -11,9 +11,9 @@
 
 namespace ejecta::contact {
 
-/// The hexahedra a surface is taken from: connectivity (8 per element), part per element,
-/// optional status (elements whose status is not alive are left out; null: all alive) and the
-/// node positions that orient the faces.
+/// The hexahedra a surface is taken from: connectivity (8 per element), part per element (null:
+/// every element is the part's), optional status (elements whose status is not alive are left
+/// out; null: all alive) and the node positions that orient the faces.
 struct HexMeshView {
   const Index* conn = nullptr;
   const Index* part = nullptr;
@@ -22,6 +22,9 @@ struct HexMeshView {
   const std::uint8_t* body = nullptr;
   Index elements = 0;
   const Real* x = nullptr;
+  /// Optional per-node global id: the faces are ordered by their sorted global ids (a rank's
+  /// piece then lists them in the one-rank order; null: by the node indices).
+  const GlobalId* node_id = nullptr;
 };
 
 /// Faces of a hexahedron by local corner (any orientation: users orient them).
@@ -40,7 +43,7 @@ inline void quadNormal(const Real* a, const Real* b, const Real* c, const Real* 
 
 /// Outer faces of a part's hexahedra (faces no other element of the part shares), 4 node ids
 /// each, ordered so that the bilinear normal points out of the element; faces in the order of
-/// their sorted node ids (the same for any element order).
+/// their sorted node ids, or global ids with mesh.node_id (the same for any element order).
 std::vector<Index> outerFaces(const HexMeshView& mesh, Index part);
 std::vector<Index> outerFaces(const scene::Mesh& mesh, Index part,
                               const std::uint8_t* body = nullptr);
@@ -64,6 +67,11 @@ std::vector<Index> facesFacing(const std::vector<Index>& seg, const Real* x,
 /// symmetry plane, and with surface_normal those facing it.
 std::vector<Index> masterFaces(const scene::Scene& s, const scene::ContactDef& def,
                                const std::uint8_t* plain);
+
+/// Whether the master faces of contact `def` can change during the run: a deformable surface
+/// whose elements erode, or convert to SPH (a "plain" surface of a converting part does not:
+/// its elements never convert).
+bool surfaceChanges(const scene::Scene& s, const scene::ContactDef& def);
 
 /// Mean face size: the diagonal / sqrt 2 averaged over the faces (4 node ids each).
 Real meanFaceSize(const scene::Mesh& mesh, const std::vector<Index>& seg);

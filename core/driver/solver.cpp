@@ -336,7 +336,9 @@ class SolverImpl final : public Solver {
       // After the element pass (the triggers see this state's strain), before the particles'.
       if (conversion_.active() && dt > 0.0) convertElements();
       if (conversion_.erodes() && dt > 0.0) erodeElements();
-      if (hex_.erodedInPass() > 0 && running(scene::kSystemContact))
+      // (on ranks collective, every cycle: another rank's elements may have left a surface)
+      if (plan_.uses(scene::kSystemContact) &&
+          (links_ ? contact_.surfacesChange() : hex_.erodedInPass() > 0))
         contact_.elementsEroded(state_.hexes, state_.nodes);
     }
     if (links_) links_->finishGhostNodes(state_.nodes);  // (a phase without elements)
@@ -476,7 +478,8 @@ class SolverImpl final : public Solver {
       for (Index e : elems) status[e] = fem::kEroded;
     }
     hex_.clearElementForces(elems);
-    if (plan_.uses(scene::kSystemContact)) contact_.elementsEroded(state_.hexes, state_.nodes);
+    if (plan_.uses(scene::kSystemContact) && !links_)  // (on ranks: in computeForces)
+      contact_.elementsEroded(state_.hexes, state_.nodes);
   }
 
   /// A step below min_time_step_ratio x the initial step is a numerical failure (the mesh or

@@ -18,6 +18,18 @@ namespace ejecta::parallel {
 
 namespace {
 
+/// The model's elements whose faces can become contact def's master faces when its surface
+/// changes: its part's (with faces = "plain", the plain ones), in increasing id.
+std::vector<GlobalId> surfaceElements(const scene::Scene& s, const scene::ContactDef& def) {
+  const std::vector<std::uint8_t> plain = def.faces == scene::ContactFaces::Plain
+                                              ? scene::plainElements(s)
+                                              : std::vector<std::uint8_t>{};
+  std::vector<GlobalId> elems;
+  for (Index e = 0; e < s.mesh.elementCount(); ++e)
+    if (s.mesh.part[e] == def.surface && (plain.empty() || plain[e])) elems.push_back(e);
+  return elems;
+}
+
 /// Some part converts to SPH: the run has particles, whatever the deck starts with.
 bool converts(const scene::Scene& s) {
   for (const scene::Part& p : s.parts)
@@ -26,30 +38,6 @@ bool converts(const scene::Scene& s) {
 }
 
 }  // namespace
-
-std::string distributedUnsupported(const scene::Scene& s) {
-  auto convertingSurface = [&] {  // (the faces of plain elements never change)
-    for (const scene::ContactDef& c : s.contacts)
-      if (s.parts[c.surface].conversion.on && c.faces != scene::ContactFaces::Plain) return true;
-    return false;
-  };
-  auto erodingSurface = [&] {
-    for (const scene::ContactDef& c : s.contacts) {
-      const scene::Part& p = s.parts[c.surface];
-      if (p.erode_on_failure || p.erosion.on) return true;
-    }
-    return false;
-  };
-  const std::pair<bool, const char*> reasons[] = {
-      {convertingSurface(), "contact on a surface whose elements convert to SPH"},
-      {erodingSurface(),
-       "contact on a surface whose elements erode ([[part]] erosion, "
-       "erode_on_failure)"},
-  };
-  for (const auto& [no, what] : reasons)
-    if (no) return what;
-  return {};
-}
 
 std::vector<std::vector<Index>> contactFaces(const scene::Scene& s) {
   std::vector<std::uint8_t> plain;
@@ -73,6 +61,11 @@ scene::Scene localScene(const scene::Scene& global, const Piece& p,
     for (const Index n : contact_faces[c]) def.segments.push_back(local[n]);
     // The converting parts whose particles will be slaves, and their thickness, from the model.
     def.born_thickness = contact::ContactSystem::adoptConvertingParts(global, def);
+    if (!contact::surfaceChanges(global, def)) continue;
+    for (const GlobalId e : surfaceElements(global, def)) {
+      for (int k = 0; k < 8; ++k) def.model_hexes.push_back(local[global.mesh.conn[8 * e + k]]);
+      def.model_hex_ids.push_back(e);
+    }
   }
   for (scene::NodeSet& set : s.node_sets) {
     std::vector<Index> mine;
@@ -97,10 +90,6 @@ bool needsSecondLayer(const scene::Scene& s) {
 DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& comm,
                                      driver::Backend backend, int threads)
     : global_(global), comm_(comm) {
-  if (const std::string why = distributedUnsupported(global); !why.empty())
-    throw io::DeckError(
-        global.deck_path + ":1:1: error: " + why + " cannot run on " + std::to_string(comm.size()) +
-        " ranks yet (docs/scaling.md lists what runs on ranks); run it on one rank");
   decomposition_ = decompose(global.mesh, comm.size());
   // Every rank holds every contact master node (D-69): its slaves may touch any face; and
   // every tied node and the nodes it is tied to, every rank computing every tie (their forces
@@ -109,6 +98,11 @@ DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& com
   ties_ = contact::TiedContact::project(global);
   std::vector<GlobalId> masters;
   for (const std::vector<Index>& f : faces) masters.insert(masters.end(), f.begin(), f.end());
+  // A surface that erodes or converts exposes inner faces: every node of its elements.
+  for (const scene::ContactDef& def : global.contacts)
+    if (contact::surfaceChanges(global, def))
+      for (const GlobalId e : surfaceElements(global, def))
+        masters.insert(masters.end(), &global.mesh.conn[8 * e], &global.mesh.conn[8 * e + 8]);
   for (const std::vector<scene::TieRecord>& ties : ties_)
     for (const scene::TieRecord& t : ties) {
       masters.push_back(t.slave);

@@ -2,9 +2,7 @@
 /// One rank's part of a distributed run: the decomposition, this rank's piece as a scene of its
 /// own (with the model's contact faces and ties), the node and particle halos, and a Solver on
 /// that scene. The state hash, energies and part sums are collective and equal on every rank;
-/// the hash is the one-rank run's, bit for bit, for any rank count (docs/scaling.md). What the
-/// layer does not yet distribute (contact surfaces that erode or convert) is refused by
-/// distributedUnsupported().
+/// the hash is the one-rank run's, bit for bit, for any rank count (docs/scaling.md).
 #pragma once
 
 #include <memory>
@@ -21,22 +19,20 @@
 
 namespace ejecta::parallel {
 
-/// Why the scene cannot run on several ranks yet: the first such feature and its deck key, or
-/// empty when it can.
-std::string distributedUnsupported(const scene::Scene& s);
-
 /// Each contact's master faces on the whole model (global node ids), in the order the one-rank
 /// run has them.
 std::vector<std::vector<Index>> contactFaces(const scene::Scene& s);
 
 /// The rank's scene: the global scene with its piece's mesh, node sets and the contacts' master
-/// faces (contact_faces, one list per contact) in local indices, and no gauges.
+/// faces (contact_faces, one list per contact) in local indices, for a surface that changes
+/// the model's elements it is made from (every node of which the piece must hold), and no
+/// gauges.
 scene::Scene localScene(const scene::Scene& global, const Piece& p,
                         const std::vector<std::vector<Index>>& contact_faces = {});
 
 class DistributedSolver {
  public:
-  /// Collective. Throws io::DeckError when distributedUnsupported() says why.
+  /// Collective.
   DistributedSolver(const scene::Scene& global, const Comm& comm, driver::Backend backend,
                     int threads);
 

@@ -340,6 +340,11 @@ struct ContactDef {
   /// With segments: the thickest particle a converting part can give birth to (set with the
   /// adopted converting parts in particle_parts, from the whole model); < 0: from the mesh.
   Real born_thickness = -1;
+  /// With segments, for a surface that changes (contact::surfaceChanges): the model's elements
+  /// that can make its faces, 8 nodes each in this scene's numbering (the distributed layer
+  /// brings every one of their nodes to every rank), and their global ids, in increasing id.
+  std::vector<Index> model_hexes;
+  std::vector<GlobalId> model_hex_ids;
 };
 
 /// Tied contact ([[tied]]): each node of a node set is held, by a stiff penalty spring, to the

@@ -2,7 +2,7 @@
 /// The distributed layer on the ranks mpirun gives (the fast tier runs 2, the slow tier 3 and
 /// 4): every hexahedron determinism deck ends in the one-rank run's state hash, bit for bit;
 /// energies agree to round-off (the sums over ranks add in another order); a rank with nothing
-/// to own takes part; scenes the layer does not distribute yet are refused. Every rank runs
+/// to own takes part; contact surfaces that erode or convert follow on every rank. Every rank runs
 /// every test (the collectives need them all); rank 0 also runs the one-rank reference.
 #include <gtest/gtest.h>
 
@@ -608,7 +608,6 @@ TEST(Distributed, RigidTargetRestartsCrossRankCountsBitForBit) {
 TEST(Distributed, TiedContactHashIsTheOneRankRuns) {
   io::Deck deck = io::Deck::fromString(test::tiedDistributorDeck(16, 2, 2), "tied.toml");
   const scene::Scene s = scene::buildScene(deck);
-  EXPECT_EQ(parallel::distributedUnsupported(s), "");
   const Outcome one = oneRank(s), many = distributed(s);
   EXPECT_EQ(many.hash, one.hash) << Comm::world().size() << " ranks";
 }
@@ -633,7 +632,6 @@ TEST(Distributed, RestitutionProbeOnRanksIsTheOneRankRuns) {
   EXPECT_NEAR(cor, cor_one, 1e-12);  // the ranks' sums in another order: round-off
 }
 
-// What the layer does not distribute yet is refused before anything runs, on every rank.
 // The small land mine bed on ranks (D-72): the charge converts at 10.5 us (uncoupled, new
 // particles), the soil within 28 mm is adaptable (bonded particles releasing at 25 % principal
 // strain) inside a transition layer, contact of nodes and particles with the plate and of free
@@ -642,22 +640,24 @@ TEST(Distributed, LandmineHashIsTheOneRankRuns) {
   expectRankIndependent("landmine/small_flat_plate.toml", "\"30 us\"");
 }
 
-TEST(Distributed, RefusesScenesItCannotRunYet) {
-  // A contact surface whose elements convert: its faces change (not yet on ranks).
-  const scene::Scene s =
-      deckScene("verification/charge_conversion.toml", "1e-6",
-                {"contact.0.surface=\"charge\"", "contact.0.node_sets=[\"plate_edge\"]"});
-  EXPECT_NE(parallel::distributedUnsupported(s), "");
-  EXPECT_THROW(parallel::DistributedSolver(s, Comm::world(), driver::Backend::OpenMP, 1),
-               io::DeckError);
-  // Contact runs on ranks (D-69), rigid targets and restitution probes too.
-  EXPECT_EQ(parallel::distributedUnsupported(deckScene("verification/contact_plate.toml", "1e-6")),
-            "");
-  EXPECT_EQ(parallel::distributedUnsupported(deckScene("tests/data/contact_on_ranks.toml", "1e-6")),
-            "");
-  // SPH runs on ranks (D-64), but not yet with these: each refused with its key.
-  EXPECT_EQ(parallel::distributedUnsupported(deckScene("verification/sph_impact.toml", "1e-6")),
-            "");
+// Contact on master surfaces that change (D-77). A projectile and a plate erode into each
+// other, each the other's master (86 elements erode, faces leave both surfaces and the faces
+// beneath join them); a plate resting on a charge whose elements convert one by one at 15 %
+// principal strain (its bottom nodes slaves of the charge's faces). Every rank hears of each rank's departed elements and rebuilds the
+// surface from the model's elements in the one-rank order.
+TEST(Distributed, ErodingContactSurfacesHashIsTheOneRankRuns) {
+  expectRankIndependent("tests/data/eroding_on_ranks.toml", "\"20 us\"");
+}
+
+TEST(Distributed, ConvertingContactSurfaceHashIsTheOneRankRuns) {
+  expectRankIndependent("tests/data/converting_surface_on_ranks.toml", "\"10 us\"");
+}
+
+// Interrupted at cycle 200 of 388, with 82 elements eroded: the file holds the surfaces as
+// eroded; a reader on another rank count takes them and relearns its elements' statuses.
+TEST(Distributed, ErodingContactRestartsCrossRankCountsBitForBit) {
+  expectRestartsCrossRankCounts(deckScene("tests/data/eroding_on_ranks.toml", "\"20 us\""), 200,
+                                "eroding");
 }
 
 }  // namespace

@@ -613,22 +613,20 @@ TEST(DistributedCli, EllipsoidalSmoothingOnTwoRanksIsTheOneRankRun) {
   EXPECT_EQ(summary(on3)["state_hash"], summary(chain)["state_hash"]);
 }
 
-TEST(DistributedCli, ASceneItCannotRunYetExitsTwoAndWritesNothing) {
-  // Contact on a surface whose elements convert (its faces change).
+TEST(DistributedCli, ABadDeckExitsTwoOnEveryRankAndWritesNothing) {
+  // A contact naming a part the deck does not have: every rank reads the deck and refuses it,
+  // naming the override that says so, before anything is written.
   const fs::path out = test::scratchPath("ejecta_mpi_cli_refused");
   fs::remove_all(out);
   const fs::path err = test::scratchPath("ejecta_mpi_cli_refused.err");
   const int rc =
       shell(mpirun(2) + " run " + test::sourceDir() +
             "/inputs/verification/charge_conversion.toml --threads 1 --out " + out.string() +
-            " --set 'contact.0.surface=\"charge\"' --set "
-            "'contact.0.node_sets=[\"plate_edge\"]' 2> " +
-            err.string() + " > /dev/null");
+            " --set 'contact.0.surface=\"nowhere\"' 2> " + err.string() + " > /dev/null");
   EXPECT_EQ(rc, 2);
   EXPECT_FALSE(fs::exists(out));
   const std::string text = test::readText(err);
-  EXPECT_NE(text.find("charge_conversion.toml:1:1: error: contact on a surface whose elements "
-                      "convert"),
+  EXPECT_NE(text.find("--set contact.0.surface=\"nowhere\":1:1: error: contact 'charge_on_plate'"),
             std::string::npos)
       << text;
 }
