@@ -17,9 +17,12 @@
 /// every --build-every cycles, the ghosts sent anew with every field (80 reals each), plus one
 /// more all-reduce per cycle (the list-build decision).
 ///
-/// The node halo overlaps the elements that read no ghost node (D-74): its messages cost only
-/// what they take beyond those elements' compute (max(0, node halo - interior x cost)); with
-/// --no-overlap they add in full, as before D-74. The particles' refreshes do not overlap.
+/// The node halo overlaps the elements that read no ghost node (D-74), and the particles'
+/// motion refresh (x, v, e: 7 of the 23 reals) the whole element pass (D-78): the wait is the
+/// larger of what the node halo takes beyond the interior elements and what both take beyond
+/// every local element; with --no-overlap they add in full, as before D-74. The rates refresh
+/// (16 reals) overlaps the owned particles' material update, under 2 % of a particle-cycle:
+/// not counted (it adds in full).
 ///
 ///   scaling_model --cells 216 --ns-per-element 300 --latency-us 1.5 --bandwidth-gbs 10
 ///                 [--particles-per-side 171 --ns-per-particle 1310] --json
@@ -200,11 +203,15 @@ int main(int argc, char** argv) {
       const double node_halo =
           r.neighbours * alpha + 48.0 * double(r.ghost_nodes + r.sent_nodes) / beta;
       const double interior = double(r.local_elements - r.boundary_elements) * c_e;
+      const double elements = double(r.local_elements) * c_e;
+      const double motion = m > 0 ? s.neighbours * alpha + 8.0 * 7.0 * 2.0 * s.ghosts / beta : 0.0;
+      const double rates = m > 0 ? s.neighbours * alpha + 8.0 * 16.0 * 2.0 * s.ghosts / beta : 0.0;
+      const double builds =
+          m > 0 ? (s.neighbours * alpha + 8.0 * 80.0 * 2.0 * s.ghosts / beta) / build_every : 0.0;
       const double halo =
-          (overlap ? std::max(0.0, node_halo - interior) : node_halo) +
-          (m > 0 ? 2.0 * s.neighbours * alpha + 8.0 * 23.0 * 2.0 * s.ghosts / beta +
-                       (s.neighbours * alpha + 8.0 * 80.0 * 2.0 * s.ghosts / beta) / build_every
-                 : 0.0);
+          (overlap ? std::max({0.0, node_halo - interior, node_halo + motion - elements})
+                   : node_halo + motion) +
+          rates + builds;
       ghost_p_max = std::max(ghost_p_max, s.ghosts);
       owned_p_max = std::max(owned_p_max, s.owned);
       if (compute + halo > worst)

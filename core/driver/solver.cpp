@@ -211,8 +211,10 @@ class SolverImpl final : public Solver {
     work += sph::integrateParticles<Exec>(state_, state_.particles.contactForce().cview(),
                                           periodic_, mirror_, gravity(), dt_avg, dt);
     if (links_) {
+      // The ghosts' motion travels while the elements are computed (computeForces completes
+      // it before the first read of a ghost particle).
       if (sph::ParticleLinks* p = links_->particleLinks())
-        p->refresh(state_.particles, sph::ParticleLinks::Fields::Motion);
+        p->beginRefresh(state_.particles, sph::ParticleLinks::Fields::Motion);
       if (contact) links_->finishGhostNodes(state_.nodes);
     }
     // (after the ghosts moved: a slave's work is against its master nodes' new velocities)
@@ -332,6 +334,7 @@ class SolverImpl final : public Solver {
       hex = links_
                 ? hex_.computeForces(state_, dt, [this] { links_->finishGhostNodes(state_.nodes); })
                 : hex_.computeForces(state_, dt);
+      finishParticleMotion();
       sph_.ride(state_);  // bonded particles of awake parents onto this state
       // After the element pass (the triggers see this state's strain), before the particles'.
       if (conversion_.active() && dt > 0.0) convertElements();
@@ -342,6 +345,7 @@ class SolverImpl final : public Solver {
         contact_.elementsEroded(state_.hexes, state_.nodes);
     }
     if (links_) links_->finishGhostNodes(state_.nodes);  // (a phase without elements)
+    finishParticleMotion();
     // (after conversion: particles born in this pass take part in it)
     // (a rank of a distributed run that holds no particle now still takes part: the upkeep and
     // the refreshes are collective)
@@ -372,6 +376,13 @@ class SolverImpl final : public Solver {
     c.dt_next = limit_.dt;
     if (running(scene::kSystemContact)) contactStep(dt);
     checkStepFloor();
+  }
+
+  /// On ranks: the ghost particles' motion, posted after the integration, written (a no-op
+  /// when none is in flight: set-up, one rank).
+  void finishParticleMotion() {
+    if (links_)
+      if (sph::ParticleLinks* p = links_->particleLinks()) p->finishRefresh(state_.particles);
   }
 
   /// FEM -> SPH conversion at the new state, after the element pass: the due elements become

@@ -483,20 +483,34 @@ std::vector<Index> ParticleHalo::linkAndSortGhosts(ParticleState& P,
   return order;
 }
 
-void ParticleHalo::refresh(ParticleState& P, Fields which) {
+/// The posted refreshes' message tag: no other exchange uses it (the migration's and ghost
+/// choice's take the default, the node halo 18), so either may run while a refresh travels.
+constexpr int kRefreshTag = 19;
+
+void ParticleHalo::beginRefresh(ParticleState& P, Fields which) {
   if (links_.empty()) return;
   const auto t0 = std::chrono::steady_clock::now();
   const int stride = strideOf(P, &which);
   // The ride's fields of the bonded ones alone.
   const bool bonded = which == Fields::Ride;
-  std::vector<Message> sends, recvs;
+  sends_.clear(), recvs_.clear();
   for (Link& l : links_) {
     pack(P, bonded ? l.send_bonded : l.send, &which, l.send_buf);
     l.recv_buf.resize((bonded ? l.recv_bonded : l.recv).size() * static_cast<std::size_t>(stride));
-    if (!l.send_buf.empty()) sends.push_back({l.rank, &l.send_buf});
-    if (!l.recv_buf.empty()) recvs.push_back({l.rank, &l.recv_buf});
+    if (!l.send_buf.empty()) sends_.push_back({l.rank, &l.send_buf});
+    if (!l.recv_buf.empty()) recvs_.push_back({l.rank, &l.recv_buf});
   }
-  comm_.exchange(sends, recvs);
+  comm_.post(sends_, recvs_, kRefreshTag, pending_);
+  pending_fields_ = which;
+  halo_s_ += since(t0);
+}
+
+void ParticleHalo::finishRefresh(ParticleState& P) {
+  if (links_.empty() || !pending_.active()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  comm_.wait(pending_);
+  Fields which = pending_fields_;
+  const bool bonded = which == Fields::Ride;
   for (Link& l : links_) unpack(P, bonded ? l.recv_bonded : l.recv, &which, l.recv_buf);
   halo_s_ += since(t0);
 }

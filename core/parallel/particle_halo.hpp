@@ -43,7 +43,12 @@ class ParticleHalo final : public sph::ParticleLinks {
   static constexpr Real kRebalance = 1.1;
   /// Times the regions were bisected anew.
   std::int64_t rebalances() const { return rebalances_; }
-  void refresh(ParticleState& P, Fields which) override;
+  void refresh(ParticleState& P, Fields which) override {
+    beginRefresh(P, which);
+    finishRefresh(P);
+  }
+  void beginRefresh(ParticleState& P, Fields which) override;
+  void finishRefresh(ParticleState& P) override;
   void carryPassengers(sph::ParticlePassengers* p) override { passengers_ = p; }
   std::vector<GlobalId> birthIds(const std::vector<GlobalId>& parents,
                                  const std::vector<Index>& counts,
@@ -105,6 +110,10 @@ class ParticleHalo final : public sph::ParticleLinks {
   Regions regions_;
   std::vector<Index> part_of_;  ///< by global id
   std::vector<Link> links_;
+  /// The refresh in flight (beginRefresh ... finishRefresh) and which fields it carries.
+  PendingExchange pending_;
+  Fields pending_fields_ = Fields::Motion;
+  std::vector<Message> sends_, recvs_;
   sph::ParticlePassengers* passengers_ = nullptr;
   std::int64_t migrated_ = 0, rebalances_ = 0;
   double halo_s_ = 0.0;

@@ -59,6 +59,11 @@ class ParticleLinks {
   /// energy, stress, plastic strain, sound speed, h), of the bonded ghosts alone.
   enum class Fields { Motion, Rates, Status, Ride };
   virtual void refresh(ParticleState& P, Fields which) = 0;
+  /// The same refresh in two halves, so that work that reads no ghost's `which` fields runs
+  /// while the messages travel: beginRefresh posts them, finishRefresh (a no-op when none is
+  /// in flight) writes the ghosts. One at a time; the population must not change in between.
+  virtual void beginRefresh(ParticleState& P, Fields which) = 0;
+  virtual void finishRefresh(ParticleState& P) = 0;
   /// Births (collective): each of this rank's parents (global element ids, ascending) makes
   /// counts[k] particles of part parts[k]. Returns the global id of each one's first: the
   /// model's particle count so far plus the particles of the parents of lower id on every rank

@@ -312,25 +312,35 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   vg.volume = mid_volume_.view();
   vg.h = mid_h_.view();
   overPassParticles<Exec>("ejecta::sph::velocity_gradient", all, n_owned, ids, SphGradient{vg, dt});
-  if (links_) links_->refresh(P, ParticleLinks::Fields::Rates);
-  for (const ParticleGroup& grp : P.groups()) {
-    const scene::Part& part = scene_->parts[grp.part];
-    SphStepParams p{dt,
-                    st.clock.time,
-                    part.sph.hmin,
-                    part.sph.hmax,
-                    part.sph.artificial_stress,
-                    part.sph.summation_density,
-                    P.historyStride(),
-                    part.conversion.max_aspect};
-    std::visit(
-        [&](const auto& model) {
-          using M = std::decay_t<decltype(model)>;
-          if constexpr (!std::is_same_v<M, std::monostate>)
-            parallel_for<Exec>("ejecta::sph::material", grp.range, SphMaterial<M>{v, p, model});
-        },
-        models_[grp.part]);
-  }
+  // The material update of the particles in `r`, part by part (each particle's own).
+  auto material = [&](Range r) {
+    for (const ParticleGroup& grp : P.groups()) {
+      const Range in{std::max(grp.range.begin, r.begin), std::min(grp.range.end, r.end)};
+      if (in.begin >= in.end) continue;
+      const scene::Part& part = scene_->parts[grp.part];
+      SphStepParams p{dt,
+                      st.clock.time,
+                      part.sph.hmin,
+                      part.sph.hmax,
+                      part.sph.artificial_stress,
+                      part.sph.summation_density,
+                      P.historyStride(),
+                      part.conversion.max_aspect};
+      std::visit(
+          [&](const auto& model) {
+            using M = std::decay_t<decltype(model)>;
+            if constexpr (!std::is_same_v<M, std::monostate>)
+              parallel_for<Exec>("ejecta::sph::material", in, SphMaterial<M>{v, p, model});
+          },
+          models_[grp.part]);
+    }
+  };
+  // On ranks the ghosts' rates travel while the owned particles' material runs; the ghosts'
+  // then runs on the rates their owners computed.
+  if (links_) links_->beginRefresh(P, ParticleLinks::Fields::Rates);
+  material(Range{0, n_owned});
+  if (links_) links_->finishRefresh(P);
+  material(Range{n_owned, n});
   if (!v.corrected_stress.empty())  // sigma M^-1 of the particles the force pass reads
     // (a rank's ghosts too: the force pass reads their corrected stress)
     overPassParticles<Exec>("ejecta::sph::corrected_stress", all || links_, n, ids,
