@@ -58,6 +58,94 @@ Index ContactSystem::tradeSlots(const Contact& c, Side& sd) const {
   return total;
 }
 
+void ContactSystem::chooseFaces(const std::vector<Real>& redo, NodeState& nodes,
+                                const ParticleState& particles, bool springs) {
+  const int ranks = links_->ranks(), me = links_->rank();
+  // The contacts that choose: a deformable surface that does not change (a rigid body's nodes
+  // move on every rank; a changing surface keeps every node of its part current, D-77).
+  std::vector<std::size_t> choosing;
+  for (std::size_t i = 0; i < contacts_.size(); ++i) {
+    const Contact& c = contacts_[i];
+    if (redo[i] > 0.0 && c.target < 0 && c.model.ids.empty()) choosing.push_back(i);
+  }
+  const std::size_t nc = choosing.size();
+  if (nc > 0) {
+    // Each rank's slave box per choosing contact (empty: lo above hi).
+    std::vector<Real> boxes(6 * nc);
+    for (std::size_t j = 0; j < nc; ++j) {
+      const Contact& c = contacts_[choosing[j]];
+      Real* b = &boxes[6 * j];
+      for (int a = 0; a < 3; ++a) b[a] = 1e300, b[3 + a] = -1e300;
+      for (int k = 0; k < c.n_sides; ++k) {
+        const Side& sd = c.sides[k];
+        const auto x = hostRead(sd.particles ? particles.position() : nodes.position());
+        const auto ids = hostRead(sd.ids);
+        for (Index q = 0; q < ids.size(); ++q)
+          for (int a = 0; a < 3; ++a) {
+            b[a] = std::min(b[a], x[3 * ids[q] + a]);
+            b[3 + a] = std::max(b[3 + a], x[3 * ids[q] + a]);
+          }
+      }
+    }
+    const std::vector<Real> all = links_->allGather(boxes);  // rank r's at 6 nc r
+    // The segments whose first node this rank owns (it holds all four current: every element
+    // at an owned node is here), boxed as the search boxes them, against every rank's slaves.
+    std::vector<std::vector<Real>> out(static_cast<std::size_t>(ranks));
+    const auto x = hostRead(nodes.position());
+    for (std::size_t j = 0; j < nc; ++j) {
+      const Contact& c = contacts_[choosing[j]];
+      const auto seg = hostRead(c.seg);
+      for (Index g = 0; g < seg.size() / 4; ++g) {
+        if (links_->nodeOwner(seg[4 * g]) != me) continue;
+        Real b[6] = {1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
+        for (int k = 0; k < 4; ++k)
+          for (int a = 0; a < 3; ++a) {
+            b[a] = std::min(b[a], x[3 * seg[4 * g + k] + a]);
+            b[3 + a] = std::max(b[3 + a], x[3 * seg[4 * g + k] + a]);
+          }
+        const Real pad = std::max(c.reach, 0.5 * std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]}));
+        for (int r = 0; r < ranks; ++r) {
+          const Real* s = &all[6 * (nc * static_cast<std::size_t>(r) + j)];
+          bool meets = true;
+          for (int a = 0; a < 3; ++a)
+            meets = meets && b[a] - pad <= s[3 + a] && s[a] <= b[3 + a] + pad;
+          if (meets)
+            out[r].insert(out[r].end(), {static_cast<Real>(choosing[j]), static_cast<Real>(g)});
+        }
+      }
+    }
+    const std::vector<std::vector<Real>> in = links_->trade(out);
+    for (const std::size_t i : choosing)
+      contacts_[i].near.assign(static_cast<std::size_t>(contacts_[i].seg.size() / 4), 0);
+    for (const std::vector<Real>& v : in)
+      for (std::size_t at = 0; at + 1 < v.size(); at += 2)
+        contacts_[static_cast<std::size_t>(v[at])].near[static_cast<std::size_t>(v[at + 1])] = 1;
+    if (springs)  // and the faces of the held springs (a restart's first step reads them)
+      for (const std::size_t i : choosing) {
+        Contact& c = contacts_[i];
+        for (int k = 0; k < c.n_sides; ++k) {
+          const auto seg = hostRead(c.sides[k].seg);
+          for (Index e = 0; e < seg.size(); ++e)
+            if (seg[e] >= 0) c.near[static_cast<std::size_t>(seg[e])] = 1;
+        }
+      }
+  }
+  // From now on the nodes of every contact's near segments travel.
+  std::vector<Index> wanted;
+  for (const Contact& c : contacts_) {
+    if (c.near.empty()) continue;
+    const auto seg = hostRead(c.seg);
+    for (Index g = 0; g < seg.size() / 4; ++g)
+      if (c.near[static_cast<std::size_t>(g)])
+        wanted.insert(wanted.end(), &seg[4 * g], &seg[4 * g + 4]);
+  }
+  links_->wantMasterNodes(wanted, nodes);
+}
+
+void ContactSystem::restoredOnRanks(NodeState& nodes, const ParticleState& particles) {
+  chooseFaces(std::vector<Real>(contacts_.size(), 1.0), nodes, particles, true);
+}
+
 namespace {
 
 /// A slave's row in the model layout: key, thickness, then per slot segment, force (3),

@@ -16,7 +16,8 @@ namespace {
 /// slave stays a candidate down to the depth at which it is dropped,
 /// kernels/contact/penalty.hpp); lo, hi: the boxes' bounds; returns the largest box extent.
 Real segmentBoxes(const Array<Index>& seg_array, const Array<Real>& x_array, Real reach,
-                  Array<Real>& box_array, Real lo[3], Real hi[3]) {
+                  const std::vector<std::uint8_t>& near, Array<Real>& box_array, Real lo[3],
+                  Real hi[3]) {
   const Index nseg = seg_array.size() / 4;
   const auto seg = hostRead(seg_array);
   const auto x = hostRead(x_array);
@@ -30,6 +31,7 @@ Real segmentBoxes(const Array<Index>& seg_array, const Array<Real>& x_array, Rea
       b[a] = 1e300;
       b[3 + a] = -1e300;
     }
+    if (!near.empty() && !near[g]) continue;  // far from every slave here: an empty box
     for (int k = 0; k < 4; ++k)
       for (int a = 0; a < 3; ++a) {
         const Real v = x[3 * seg[4 * g + k] + a];
@@ -45,6 +47,8 @@ Real segmentBoxes(const Array<Index>& seg_array, const Array<Real>& x_array, Rea
       cell = std::max(cell, b[3 + a] - b[a]);
     }
   }
+  if (lo[0] > hi[0])  // no segment near: a one-cell grid holding none
+    for (int a = 0; a < 3; ++a) lo[a] = hi[a] = 0.0, cell = 1.0;
   return cell;
 }
 
@@ -126,7 +130,7 @@ void ContactSystem::findCandidates(const Contact& c, Side& sd, const NodeState& 
 template <class Exec>
 void ContactSystem::search(Contact& c, const NodeState& nodes, const ParticleState& particles) {
   Real lo[3], hi[3];
-  const Real cell = segmentBoxes(c.seg, nodes.position(), c.reach, c.box, lo, hi);
+  const Real cell = segmentBoxes(c.seg, nodes.position(), c.reach, c.near, c.box, lo, hi);
   binSegments(c, lo, hi, cell);
   for (int k = 0; k < c.n_sides; ++k) findCandidates<Exec>(c, c.sides[k], nodes, particles);
   c.master_x_build.resize(3 * c.master_nodes.size());
@@ -146,13 +150,14 @@ void ContactSystem::recordPositions(const Array<Real>& x_array, const Array<Inde
 }
 
 template <class Exec>
-bool ContactSystem::stale(const Contact& c, const NodeState& nodes,
-                          const ParticleState& particles) const {
-  auto maxMove = [](const Array<Real>& x_build, View<const Real> x, View<const Index> ids) {
+void ContactSystem::motions(const Contact& c, const NodeState& nodes,
+                            const ParticleState& particles, Real* moves) const {
+  auto maxMove = [](const Array<Real>& x_build, View<const Real> x, View<const Index> ids,
+                    Index count) {
     const auto xb = x_build.cview();
     Real worst = 0.0;
     parallel_reduce<Exec>(
-        "ejecta::contact::staleness", Range{0, ids.size()},
+        "ejecta::contact::staleness", Range{0, count},
         [=](Index q, Real& m) {
           Real d2 = 0.0;
           for (int a = 0; a < 3; ++a) {
@@ -164,19 +169,38 @@ bool ContactSystem::stale(const Contact& c, const NodeState& nodes,
         Max<Real>(worst));
     return std::sqrt(worst);
   };
-  const Real master = maxMove(c.master_x_build, nodes.position().cview(), c.master_nodes.cview());
+  // On ranks the owned master nodes (the first ones: they ascend in local index); the others
+  // may not have travelled since the search, and their owners measure them.
+  Index masters = c.master_nodes.size();
+  if (links_) {
+    const auto m = hostRead(c.master_nodes);
+    masters =
+        static_cast<Index>(std::lower_bound(m.begin(), m.end(), nodes.ownedCount()) - m.begin());
+  }
+  moves[0] = maxMove(c.master_x_build, nodes.position().cview(), c.master_nodes.cview(), masters);
   for (int k = 0; k < c.n_sides; ++k) {
     const Side& sd = c.sides[k];
     const auto x = sd.particles ? particles.position().cview() : nodes.position().cview();
-    if (maxMove(sd.x_build, x, sd.ids.cview()) + master >= c.skin) return true;
+    moves[1 + k] = maxMove(sd.x_build, x, sd.ids.cview(), sd.ids.size());
   }
+}
+
+template <class Exec>
+bool ContactSystem::stale(const Contact& c, const NodeState& nodes,
+                          const ParticleState& particles) const {
+  Real moves[3] = {0, 0, 0};
+  motions<Exec>(c, nodes, particles, moves);
+  for (int k = 0; k < c.n_sides; ++k)
+    if (moves[1 + k] + moves[0] >= c.skin) return true;
   return false;
 }
 
 #define EJECTA_CONTACT_SEARCH_INSTANTIATE(Exec)                                                    \
   template void ContactSystem::search<Exec>(Contact&, const NodeState&, const ParticleState&);     \
   template bool ContactSystem::stale<Exec>(const Contact&, const NodeState&, const ParticleState&) \
-      const;
+      const;                                                                                       \
+  template void ContactSystem::motions<Exec>(const Contact&, const NodeState&,                     \
+                                             const ParticleState&, Real*) const;
 EJECTA_FOR_EACH_EXECUTION_SPACE(EJECTA_CONTACT_SEARCH_INSTANTIATE)
 
 }  // namespace ejecta::contact

@@ -31,7 +31,7 @@ void needNodeForces(Array<Real>& node_force, Index nodes) {
 
 void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
                           const ParticleState& particles, const std::vector<Real>& target_mass,
-                          const ContactLinks* links, sph::ParticleLinks* particle_links) {
+                          ContactLinks* links, sph::ParticleLinks* particle_links) {
   links_ = links;
   // Rigid targets: every rigid part a contact names as its surface is one (fixed unless a
   // [[target]] frees it).
@@ -152,6 +152,7 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
     particle_slaves_ = true;
   }
   for (int k = 0; k < c.n_sides; ++k) sizeSlaveRecords(c.sides[k]);
+  if (links_) links_->maxInPlace(&t_max, 1);  // the model's: every rank's reach and skin alike
   if (c.target < 0) needNodeForces(node_force_, nodes.size());  // nodal reactions
   // Skin: the given one, else twice the largest thickness or a quarter of the mean segment
   // size, whichever is larger.
@@ -179,20 +180,40 @@ SlaveViews ContactSystem::slaveViews(const Side& sd, const NodeState& nodes,
 }
 
 template <class Exec>
-Real ContactSystem::update(const NodeState& nodes, ParticleState& particles, Real dt_est,
-                           Real dt_last) {
+Real ContactSystem::update(NodeState& nodes, ParticleState& particles, Real dt_est, Real dt_last) {
   if (node_force_.size() > 0) node_force_.fill(0.0);
   if (particle_slaves_) particles.contactForce().fill(0.0);
   for (RigidTarget& t : targets_) t.F[0] = t.F[1] = t.F[2] = 0.0;
   limiting_ = {};
   Real dt_limit = std::numeric_limits<Real>::infinity();
-  // Which contacts search anew: on ranks, where any rank's slaves moved past the skin.
+  // Which contacts search anew: on ranks from the model's largest motions (each rank's slaves
+  // and owned master nodes), then the faces near each rank's slaves are chosen.
   std::vector<Real> redo(contacts_.size(), 0.0);
-  for (std::size_t i = 0; i < contacts_.size(); ++i) {
-    const Contact& c = contacts_[i];
-    if (c.seg.size() > 0 && (stale_ || stale<Exec>(c, nodes, particles))) redo[i] = 1.0;
+  if (links_) {
+    // (the last entry: some rank's lists are stale)
+    std::vector<Real> moves(3 * contacts_.size() + 1, 0.0);
+    moves.back() = stale_ ? 1.0 : 0.0;
+    if (!stale_)
+      for (std::size_t i = 0; i < contacts_.size(); ++i)
+        if (contacts_[i].seg.size() > 0)
+          motions<Exec>(contacts_[i], nodes, particles, &moves[3 * i]);
+    links_->maxInPlace(moves.data(), static_cast<int>(moves.size()));
+    bool any = false;
+    for (std::size_t i = 0; i < contacts_.size(); ++i) {
+      const Contact& c = contacts_[i];
+      bool again = moves.back() > 0.0;
+      for (int k = 0; k < c.n_sides; ++k)
+        again = again || moves[3 * i + 1 + k] + moves[3 * i] >= c.skin;
+      redo[i] = c.seg.size() > 0 && again ? 1.0 : 0.0;
+      any = any || redo[i] > 0.0;
+    }
+    if (any) chooseFaces(redo, nodes, particles, false);
+  } else {
+    for (std::size_t i = 0; i < contacts_.size(); ++i) {
+      const Contact& c = contacts_[i];
+      if (c.seg.size() > 0 && (stale_ || stale<Exec>(c, nodes, particles))) redo[i] = 1.0;
+    }
   }
-  if (links_ && !redo.empty()) links_->maxInPlace(redo.data(), static_cast<int>(redo.size()));
   for (std::size_t i = 0; i < contacts_.size(); ++i) {
     Contact& c = contacts_[i];
     for (int a = 0; a < 3; ++a) c.force[a] = c.moment[a] = 0.0;
@@ -476,7 +497,7 @@ std::vector<ContactReport> ContactSystem::reports() const {
 }
 
 #define EJECTA_CONTACT_INSTANTIATE(Exec)                                                     \
-  template Real ContactSystem::update<Exec>(const NodeState&, ParticleState&, Real, Real);   \
+  template Real ContactSystem::update<Exec>(NodeState&, ParticleState&, Real, Real);         \
   template Real ContactSystem::beginStep<Exec>(NodeState&, const ParticleState&, Real, Real, \
                                                const Real[3]);                               \
   template void ContactSystem::endStep<Exec>(const NodeState&, const ParticleState&, Real);

@@ -37,7 +37,7 @@ class ContactSystem final : public sph::ParticlePassengers {
   /// (masses are assigned in core/fields/initial_state.cpp, free bodies' nodes carry none).
   /// links, particle_links: a rank's of a distributed run (null: one rank).
   void setup(const scene::Scene& s, const NodeState& nodes, const ParticleState& particles,
-             const std::vector<Real>& target_mass, const ContactLinks* links = nullptr,
+             const std::vector<Real>& target_mass, ContactLinks* links = nullptr,
              sph::ParticleLinks* particle_links = nullptr);
   bool empty() const {
     return contacts_.empty() && ties_.size() == 0 && targets_.empty() && probes_.empty();
@@ -83,8 +83,13 @@ class ContactSystem final : public sph::ParticlePassengers {
   /// search upkeep, penalty pass, application into this system's force arrays (node forces,
   /// particle forces, target forces), which the integrators gather.
   /// Returns the step limit contact asks for (infinity when none).
+  /// On ranks (collective) a search first chooses the faces near each rank's slaves, whose
+  /// nodes then travel every cycle (D-79).
   template <class Exec>
-  Real update(const NodeState& nodes, ParticleState& particles, Real dt_est, Real dt_last);
+  Real update(NodeState& nodes, ParticleState& particles, Real dt_est, Real dt_last);
+  /// On ranks, after a restart's contact and particle records are in (collective): the faces
+  /// near the slaves and those of their held springs are chosen, their nodes brought.
+  void restoredOnRanks(NodeState& nodes, const ParticleState& particles);
 
   /// Before the nodes move: impulses over dt_avg, contact power at v^{n-1/2}, rigid targets
   /// integrated (their nodes moved); returns the external work of gravity and springs on them.
@@ -198,6 +203,9 @@ class ContactSystem final : public sph::ParticlePassengers {
     std::vector<int> seg_ranks;
     Array<Real> master_x_build{"ejecta::contact::master_x_at_build"};
     Array<Index> grid_start{"ejecta::contact::grid_start"}, grid_items{"ejecta::contact::grid"};
+    /// On ranks, per segment: 1 when it is near this rank's slaves (its nodes travel; only
+    /// these are searched); empty: every segment (one rank, rigid and changing surfaces).
+    std::vector<std::uint8_t> near;
     SegmentGrid grid{};
     Real reach = 0, skin = 0;
     int target = -1;  ///< index into targets_ when the master is rigid (every rigid one is)
@@ -274,6 +282,17 @@ class ContactSystem final : public sph::ParticlePassengers {
   static void recordPositions(const Array<Real>& x, const Array<Index>& ids, Array<Real>& x_build);
   template <class Exec>
   bool stale(const Contact& c, const NodeState& nodes, const ParticleState& particles) const;
+  /// The largest motion since the last search of the contact's master nodes (on ranks the
+  /// owned ones) into moves[0] and of each side's slaves into moves[1 + k].
+  template <class Exec>
+  void motions(const Contact& c, const NodeState& nodes, const ParticleState& particles,
+               Real* moves) const;
+  /// On ranks (collective): for each contact flagged in `redo` whose surface is deformable and
+  /// fixed, the segments near any rank's slaves, from their first node's owner (which holds
+  /// all four current); with `springs`, also those of this rank's held springs. Then the nodes
+  /// of every contact's near segments are wanted (ContactLinks::wantMasterNodes).
+  void chooseFaces(const std::vector<Real>& redo, NodeState& nodes, const ParticleState& particles,
+                   bool springs);
   SlaveViews slaveViews(const Side& s, const NodeState& nodes,
                         const ParticleState& particles) const;
   template <class Exec>
@@ -295,7 +314,7 @@ class ContactSystem final : public sph::ParticlePassengers {
   bool stale_ = true;
   bool particle_slaves_ = false;  ///< some contact has a particle side (now or after births)
   LimitingSlave limiting_;
-  const ContactLinks* links_ = nullptr;
+  ContactLinks* links_ = nullptr;
   /// On ranks with a changing surface, every local node's global id (the faces' order).
   std::vector<GlobalId> node_ids_;
   /// Records of particles that arrived from other ranks (passengersArrived), by global id:

@@ -30,7 +30,7 @@ class RankLinks {
   /// The SPH particles' links (none: the run has no particles).
   virtual sph::ParticleLinks* particleLinks() { return nullptr; }
   /// Contact's links (none on one rank).
-  virtual const contact::ContactLinks* contactLinks() const { return nullptr; }
+  virtual contact::ContactLinks* contactLinks() { return nullptr; }
   /// The set-up's sums over the model (a free target's mass).
   virtual const ModelSums* modelSums() const = 0;
 };

@@ -287,8 +287,12 @@ class SolverImpl final : public Solver {
     phase_ = plan_.at(state_.clock.time);
     if (plan_.uses(scene::kSystemSph) && r.modelParticles() > 0) sph_.restore(state_);
     if (conversion_.active()) conversion_.restore(state_);
-    // Particle slaves' records waited by global id for the share the restore kept.
-    if (plan_.uses(scene::kSystemContact)) contact_.particlesChanged(state_.particles);
+    // Particle slaves' records waited by global id for the share the restore kept; then the
+    // faces near this rank's slaves and their held springs' (D-79).
+    if (plan_.uses(scene::kSystemContact)) {
+      contact_.particlesChanged(state_.particles);
+      contact_.restoredOnRanks(state_.nodes, state_.particles);
+    }
   }
 
   int threads() const override { return Exec::concurrency(); }

@@ -146,6 +146,9 @@ void writeSummary(const fs::path& path, const scene::Scene& s, const State& st, 
                         {"reduction_time_s", f.ranks->reduce_s},
                         {"max_ghost_nodes", f.ranks->max_ghost_nodes},
                         {"element_imbalance", f.ranks->imbalance}};
+  if (f.ranks && f.ranks->max_contact_ghosts > 0)
+    j["distributed"].update({{"max_contact_ghost_nodes", f.ranks->max_contact_ghosts},
+                             {"max_contact_nodes_travelling", f.ranks->max_contact_travelling}});
   if (f.ranks && f.ranks->particles > 0)
     j["distributed"].update({{"particle_decomposition", "bisection regions, owner at list builds"},
                              {"particle_halo_time_s", f.ranks->particle_halo_s},

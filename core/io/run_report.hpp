@@ -44,6 +44,9 @@ struct RunFacts {
     Index nodes = 0, elements = 0;
     double halo_s = 0, reduce_s = 0;
     Index max_ghost_nodes = 0;
+    /// Per rank at most: ghost nodes only contact brings, and of them those travelling at the
+    /// end (the nodes of faces near the rank's slaves, D-79).
+    Index max_contact_ghosts = 0, max_contact_travelling = 0;
     double imbalance = 1;  ///< largest / mean local (owned + ghost) element count
     /// SPH particles in the model; per rank at most this many ghosts at the end; particles that
     /// changed owner at list builds; the particle halo's time on the slowest rank; largest /

@@ -288,6 +288,10 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
   r.halo_s = comm.max(solver.halo().haloSeconds());  // the slowest rank's
   r.reduce_s = comm.max(solver.halo().reduceSeconds());
   r.max_ghost_nodes = static_cast<Index>(max_ghosts);
+  r.max_contact_ghosts =
+      static_cast<Index>(comm.max(std::int64_t(solver.halo().contactOnlyGhosts())));
+  r.max_contact_travelling =
+      static_cast<Index>(comm.max(std::int64_t(solver.halo().contactNodesReceived())));
   r.imbalance = mean_local > 0 ? double(max_local) / mean_local : 1.0;
   {
     const State& st = solver.local().state();

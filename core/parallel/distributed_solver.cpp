@@ -127,7 +127,7 @@ DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& com
       }
     }
   }
-  halo_ = std::make_shared<NodeHalo>(comm, decomposition_, piece_);
+  halo_ = std::make_shared<NodeHalo>(comm, decomposition_, piece_, contactOnlyNodes());
   if (global.particles.size() > 0 || converts(global)) {
     halo_->addParticles(decomposition_.element_rank);
     // The ghost elements with bonded particles: their owners send the particles' reactions
@@ -158,6 +158,29 @@ DistributedSolver::DistributedSolver(const scene::Scene& global, const Comm& com
     for (std::size_t k = 0; k < global.gauges.size(); ++k)
       if (global.gauges[k].element == piece_.elements[e]) gauge_element_[k] = e;
   followGauges();  // method = "sph": at set-up
+}
+
+std::vector<std::uint8_t> DistributedSolver::contactOnlyNodes() const {
+  // Kept current every cycle: the nodes of local elements, of ties, and of the surfaces of
+  // rigid bodies (every rank moves them) and of surfaces that change (D-77 orients their new
+  // faces from every node of the part).
+  std::vector<std::uint8_t> kept(piece_.nodes.size(), 0);
+  for (const Index n : local_.mesh.conn) kept[n] = 1;
+  for (const scene::TiedDef& def : local_.ties)
+    for (const scene::TieRecord& t : def.records) {
+      kept[t.slave] = 1;
+      for (const Index m : t.master) kept[m] = 1;
+    }
+  for (const scene::ContactDef& def : local_.contacts) {
+    const bool rigid = global_.materials[global_.parts[def.surface].material].isRigid();
+    if (!rigid && def.model_hexes.empty()) continue;
+    for (const Index n : def.segments) kept[n] = 1;
+    for (const Index n : def.model_hexes) kept[n] = 1;
+  }
+  std::vector<std::uint8_t> only(piece_.nodes.size(), 0);
+  for (std::size_t k = static_cast<std::size_t>(piece_.owned_nodes); k < only.size(); ++k)
+    only[k] = !kept[k];
+  return only;
 }
 
 namespace {

@@ -82,6 +82,8 @@ class DistributedSolver {
 
  private:
   RankLayout rankLayout() const;
+  /// Per local node: 1 for a ghost that only a deformable contact surface brings (D-79).
+  std::vector<std::uint8_t> contactOnlyNodes() const;
   /// Collective: the history node sets' mean motions and the gauges' samples (rank 0's; empty
   /// on the others).
   std::vector<io::NodeSetMotion> nodeSetMotions() const;

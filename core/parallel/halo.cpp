@@ -14,42 +14,121 @@ namespace ejecta::parallel {
 
 using detail::since;
 
-NodeHalo::NodeHalo(const Comm& comm, const Decomposition& d, const Piece& p)
-    : comm_(comm), node_id_(p.nodes), elements_(static_cast<GlobalId>(d.element_rank.size())) {
+NodeHalo::NodeHalo(const Comm& comm, const Decomposition& d, const Piece& p,
+                   std::vector<std::uint8_t> contact_only)
+    : comm_(comm),
+      owned_nodes_(p.owned_nodes),
+      contact_only_(std::move(contact_only)),
+      fixed_(static_cast<std::size_t>(comm.size())),
+      contact_(static_cast<std::size_t>(comm.size())),
+      node_id_(p.nodes),
+      elements_(static_cast<GlobalId>(d.element_rank.size())) {
   for (const GlobalId n : p.nodes) node_owner_.push_back(d.node_rank[n]);
-  // Ghosts by owner, ascending global id within each (the piece lists ghosts ascending).
-  std::map<int, Link> by_rank;
+  // Ghosts by owner, ascending global id within each (the piece lists ghosts ascending); those
+  // only contact brings wait for wantMasterNodes.
   std::vector<std::vector<std::int64_t>> wanted(static_cast<std::size_t>(comm.size()));
   for (std::size_t k = static_cast<std::size_t>(p.owned_nodes); k < p.nodes.size(); ++k) {
+    if (!contact_only_.empty() && contact_only_[k]) continue;
     const int owner = d.node_rank[p.nodes[k]];
-    by_rank[owner].rank = owner;
-    by_rank[owner].recv.push_back(static_cast<Index>(k));
+    fixed_[owner].recv.push_back(static_cast<Index>(k));
     wanted[owner].push_back(p.nodes[k]);
   }
   // Each owner learns which of its nodes each rank wants, in the order that rank receives them.
   const std::vector<std::vector<std::int64_t>> asked = comm.allToAll(wanted);
-  const auto owned_begin = p.nodes.begin(), owned_end = p.nodes.begin() + p.owned_nodes;
-  for (int r = 0; r < comm.size(); ++r) {
-    if (asked[r].empty()) continue;
-    Link& l = by_rank[r];
-    l.rank = r;
-    for (const std::int64_t g : asked[r]) {
-      const auto it = std::lower_bound(owned_begin, owned_end, g);
-      if (it == owned_end || *it != g)
-        throw std::logic_error("halo: rank " + std::to_string(r) + " asked for node " +
-                               std::to_string(g) + ", which this rank does not own");
-      l.send.push_back(static_cast<Index>(it - owned_begin));
-    }
+  for (int r = 0; r < comm.size(); ++r) fixed_[r].send = ownedIndices(asked[r], r);
+  joinLists();
+}
+
+std::vector<Index> NodeHalo::ownedIndices(const std::vector<std::int64_t>& ids, int from) const {
+  const auto owned_begin = node_id_.begin(), owned_end = node_id_.begin() + owned_nodes_;
+  std::vector<Index> local;
+  for (const std::int64_t g : ids) {
+    const auto it = std::lower_bound(owned_begin, owned_end, g);
+    if (it == owned_end || *it != g)
+      throw std::logic_error("halo: rank " + std::to_string(from) + " asked for node " +
+                             std::to_string(g) + ", which this rank does not own");
+    local.push_back(static_cast<Index>(it - owned_begin));
   }
-  for (auto& [r, l] : by_rank) {
+  return local;
+}
+
+void NodeHalo::joinLists() {
+  links_.clear();
+  for (std::size_t r = 0; r < fixed_.size(); ++r) {
+    const Lists &f = fixed_[r], &c = contact_[r];
+    if (f.send.empty() && f.recv.empty() && c.send.empty() && c.recv.empty()) continue;
+    Link l;
+    l.rank = static_cast<int>(r);
+    l.send = f.send, l.recv = f.recv;
+    l.send.insert(l.send.end(), c.send.begin(), c.send.end());
+    l.recv.insert(l.recv.end(), c.recv.begin(), c.recv.end());
     l.send_buf.resize(6 * l.send.size());
     l.recv_buf.resize(6 * l.recv.size());
     links_.push_back(std::move(l));
   }
+  sends_.clear(), recvs_.clear();
   for (Link& l : links_) {  // links_ no longer grows: the buffers stay where they are
     if (!l.send.empty()) sends_.push_back({l.rank, &l.send_buf});
     if (!l.recv.empty()) recvs_.push_back({l.rank, &l.recv_buf});
   }
+}
+
+void NodeHalo::wantMasterNodes(const std::vector<Index>& wanted, NodeState& nodes) {
+  if (contact_only_.empty()) return;
+  finishGhostNodes(nodes);  // (nothing in flight while the plan changes)
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<Index> mine;
+  for (const Index n : wanted)
+    if (contact_only_[static_cast<std::size_t>(n)]) mine.push_back(n);
+  std::sort(mine.begin(), mine.end());
+  mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
+  std::vector<std::vector<std::int64_t>> ids(static_cast<std::size_t>(comm_.size()));
+  for (Lists& c : contact_) c = Lists{};
+  for (const Index n : mine) {
+    const int owner = node_owner_[static_cast<std::size_t>(n)];
+    contact_[owner].recv.push_back(n);
+    ids[owner].push_back(node_id_[static_cast<std::size_t>(n)]);
+  }
+  const std::vector<std::vector<std::int64_t>> asked = comm_.allToAll(ids);
+  for (int r = 0; r < comm_.size(); ++r) contact_[r].send = ownedIndices(asked[r], r);
+  joinLists();
+  // Their state now (they have not travelled since they were last wanted): x, v, mass.
+  std::vector<std::vector<Real>> out(contact_.size()), in(contact_.size());
+  std::vector<Message> sends, recvs;
+  {
+    const auto x = hostRead(nodes.position()), v = hostRead(nodes.velocity());
+    const auto m = hostRead(nodes.mass());
+    for (std::size_t r = 0; r < contact_.size(); ++r) {
+      for (const Index n : contact_[r].send) {
+        for (int a = 0; a < 3; ++a) out[r].push_back(x[3 * n + a]);
+        for (int a = 0; a < 3; ++a) out[r].push_back(v[3 * n + a]);
+        out[r].push_back(m[n]);
+      }
+      in[r].resize(7 * contact_[r].recv.size());
+      if (!out[r].empty()) sends.push_back({static_cast<int>(r), &out[r]});
+      if (!in[r].empty()) recvs.push_back({static_cast<int>(r), &in[r]});
+    }
+  }
+  comm_.exchange(sends, recvs);
+  auto x = hostEdit(nodes.position()), v = hostEdit(nodes.velocity());
+  auto m = hostEdit(nodes.mass());
+  for (std::size_t r = 0; r < contact_.size(); ++r)
+    for (std::size_t k = 0; k < contact_[r].recv.size(); ++k) {
+      const Index n = contact_[r].recv[k];
+      const Real* q = &in[r][7 * k];
+      for (int a = 0; a < 3; ++a) x[3 * n + a] = q[a], v[3 * n + a] = q[3 + a];
+      m[n] = q[6];
+    }
+  halo_s_ += since(t0);
+}
+
+Index NodeHalo::contactOnlyGhosts() const {
+  return static_cast<Index>(std::count(contact_only_.begin(), contact_only_.end(), 1));
+}
+Index NodeHalo::contactNodesReceived() const {
+  Index n = 0;
+  for (const Lists& c : contact_) n += static_cast<Index>(c.recv.size());
+  return n;
 }
 
 Index NodeHalo::sentNodes() const {

@@ -19,7 +19,10 @@ namespace ejecta::parallel {
 class NodeHalo final : public driver::RankLinks, public contact::ContactLinks, public ModelSums {
  public:
   /// The plan for this rank's piece (collective: every rank asks the owners of its ghosts).
-  NodeHalo(const Comm& comm, const Decomposition& d, const Piece& p);
+  /// contact_only: per local node, 1 for a ghost only a deformable contact surface brings;
+  /// those travel only once wantMasterNodes asks for them (D-79; empty: none).
+  NodeHalo(const Comm& comm, const Decomposition& d, const Piece& p,
+           std::vector<std::uint8_t> contact_only = {});
 
   void updateGhostNodes(NodeState& nodes) override;
   void beginGhostNodes(NodeState& nodes) override;
@@ -27,7 +30,7 @@ class NodeHalo final : public driver::RankLinks, public contact::ContactLinks, p
   void updateGhostMasses(NodeState& nodes) override;
   void reduceStep(driver::StepLimit& limit, const State& st) override;
   sph::ParticleLinks* particleLinks() override { return particles_.get(); }
-  const contact::ContactLinks* contactLinks() const override { return this; }
+  contact::ContactLinks* contactLinks() override { return this; }
   const ModelSums* modelSums() const override { return this; }
   Real inIdOrder(const std::vector<std::pair<GlobalId, Real>>& mine) const override;
 
@@ -44,6 +47,7 @@ class NodeHalo final : public driver::RankLinks, public contact::ContactLinks, p
   }
   int nodeOwner(Index node) const override { return node_owner_[static_cast<std::size_t>(node)]; }
   GlobalId nodeId(Index node) const override { return node_id_[static_cast<std::size_t>(node)]; }
+  void wantMasterNodes(const std::vector<Index>& wanted, NodeState& nodes) override;
   /// A run with particles: their halo (element_rank: the decomposition's, outliving it).
   void addParticles(const std::vector<int>& element_rank) {
     particles_ = std::make_unique<ParticleHalo>(comm_, element_rank);
@@ -65,6 +69,9 @@ class NodeHalo final : public driver::RankLinks, public contact::ContactLinks, p
   int links() const { return static_cast<int>(links_.size()); }
   Index sentNodes() const;
   Index receivedNodes() const;
+  /// Ghost nodes only contact brings (D-79), and those of them travelling now.
+  Index contactOnlyGhosts() const;
+  Index contactNodesReceived() const;
 
  private:
   struct Link {
@@ -72,9 +79,20 @@ class NodeHalo final : public driver::RankLinks, public contact::ContactLinks, p
     std::vector<Index> send, recv;  ///< local node indices: owned ones sent, ghosts received
     std::vector<Real> send_buf, recv_buf;
   };
+  /// One rank's share of the plan: owned nodes sent to it, ghosts received from it.
+  struct Lists {
+    std::vector<Index> send, recv;
+  };
+  /// links_ anew from the fixed lists and the contact ones, rank by rank.
+  void joinLists();
+  /// Owned local indices of the global ids a rank asked for (in its order).
+  std::vector<Index> ownedIndices(const std::vector<std::int64_t>& ids, int from) const;
   const Comm& comm_;
-  std::vector<int> node_owner_;    ///< per local node
-  std::vector<GlobalId> node_id_;  ///< per local node
+  Index owned_nodes_ = 0;
+  std::vector<std::uint8_t> contact_only_;
+  std::vector<Lists> fixed_, contact_;  ///< per rank: every cycle / while contact wants them
+  std::vector<int> node_owner_;         ///< per local node
+  std::vector<GlobalId> node_id_;       ///< per local node
   std::vector<Link> links_;
   std::vector<Message> sends_, recvs_;  ///< into links_' buffers, built with the plan
   PendingExchange pending_;             ///< the ghost nodes' motion in flight
