@@ -89,12 +89,22 @@ void ContactSystem::chooseFaces(const std::vector<Real>& redo, NodeState& nodes,
     }
     const std::vector<Real> all = links_->allGather(boxes);  // rank r's at 6 nc r
     // The segments whose first node this rank owns (it holds all four current: every element
-    // at an owned node is here), boxed as the search boxes them, against every rank's slaves.
+    // at an owned node is here), boxed and padded as the search boxes them, against the slave
+    // boxes of the ranks that meet their union (the others cannot meet any of them).
     std::vector<std::vector<Real>> out(static_cast<std::size_t>(ranks));
     const auto x = hostRead(nodes.position());
+    auto meets = [](const Real* b, const Real* s) {
+      for (int a = 0; a < 3; ++a)
+        if (!(b[a] <= s[3 + a] && s[a] <= b[3 + a])) return false;
+      return true;
+    };
+    std::vector<Real> boxed;  // per owned segment: its padded box (6), then its index
+    std::vector<int> near_ranks;
     for (std::size_t j = 0; j < nc; ++j) {
       const Contact& c = contacts_[choosing[j]];
       const auto seg = hostRead(c.seg);
+      boxed.clear();
+      Real hull[6] = {1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
       for (Index g = 0; g < seg.size() / 4; ++g) {
         if (links_->nodeOwner(seg[4 * g]) != me) continue;
         Real b[6] = {1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
@@ -104,15 +114,20 @@ void ContactSystem::chooseFaces(const std::vector<Real>& redo, NodeState& nodes,
             b[3 + a] = std::max(b[3 + a], x[3 * seg[4 * g + k] + a]);
           }
         const Real pad = std::max(c.reach, 0.5 * std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]}));
-        for (int r = 0; r < ranks; ++r) {
-          const Real* s = &all[6 * (nc * static_cast<std::size_t>(r) + j)];
-          bool meets = true;
-          for (int a = 0; a < 3; ++a)
-            meets = meets && b[a] - pad <= s[3 + a] && s[a] <= b[3 + a] + pad;
-          if (meets)
-            out[r].insert(out[r].end(), {static_cast<Real>(choosing[j]), static_cast<Real>(g)});
+        for (int a = 0; a < 3; ++a) {
+          b[a] -= pad, b[3 + a] += pad;
+          hull[a] = std::min(hull[a], b[a]), hull[3 + a] = std::max(hull[3 + a], b[3 + a]);
         }
+        boxed.insert(boxed.end(), b, b + 6);
+        boxed.push_back(static_cast<Real>(g));
       }
+      near_ranks.clear();
+      for (int r = 0; r < ranks; ++r)
+        if (meets(hull, &all[6 * (nc * static_cast<std::size_t>(r) + j)])) near_ranks.push_back(r);
+      for (std::size_t f = 0; f < boxed.size(); f += 7)
+        for (const int r : near_ranks)
+          if (meets(&boxed[f], &all[6 * (nc * static_cast<std::size_t>(r) + j)]))
+            out[r].insert(out[r].end(), {static_cast<Real>(choosing[j]), boxed[f + 6]});
     }
     const std::vector<std::vector<Real>> in = links_->trade(out);
     for (const std::size_t i : choosing)
