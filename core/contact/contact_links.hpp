@@ -30,6 +30,8 @@ class ContactLinks {
   /// Of a local node: the rank that owns it, and its global id.
   virtual int nodeOwner(Index node) const = 0;
   virtual GlobalId nodeId(Index node) const = 0;
+  /// Every local node's global id, by local index.
+  virtual const GlobalId* nodeIds() const = 0;
   /// Collective (D-79): of the ghost nodes only contact brings (a deformable surface's, no
   /// local element's), `wanted` (local indices) travel every cycle from now on, the others
   /// not; their position, velocity and mass are brought now.

@@ -58,6 +58,24 @@ Index ContactSystem::tradeSlots(const Contact& c, Side& sd) const {
   return total;
 }
 
+std::vector<Real> ContactSystem::searchesOnRanks(std::vector<Real> moves, NodeState& nodes,
+                                                 const ParticleState& particles) {
+  moves.push_back(stale_ ? 1.0 : 0.0);  // (the last entry: some rank's lists are stale)
+  links_->maxInPlace(moves.data(), static_cast<int>(moves.size()));
+  std::vector<Real> redo(contacts_.size(), 0.0);
+  bool any = false;
+  for (std::size_t i = 0; i < contacts_.size(); ++i) {
+    const Contact& c = contacts_[i];
+    bool again = moves.back() > 0.0;
+    for (int k = 0; k < c.n_sides; ++k)
+      again = again || moves[3 * i + 1 + k] + moves[3 * i] >= c.skin;
+    redo[i] = c.seg.size() > 0 && again ? 1.0 : 0.0;
+    any = any || redo[i] > 0.0;
+  }
+  if (any) chooseFaces(redo, nodes, particles, false);
+  return redo;
+}
+
 void ContactSystem::chooseFaces(const std::vector<Real>& redo, NodeState& nodes,
                                 const ParticleState& particles, bool springs) {
   const int ranks = links_->ranks(), me = links_->rank();
@@ -283,7 +301,7 @@ void ContactSystem::adoptModel(std::vector<Contact>& mine) {
       // A changing surface takes the file's faces (global node ids; every node is here) and
       // relearns its elements' statuses at the next elementsEroded, which finds these faces.
       std::unordered_map<GlobalId, Index> local;
-      for (const Index n : c.model.conn) local.emplace(node_ids_[n], n);
+      for (const Index n : c.model.conn) local.emplace(links_->nodeId(n), n);
       const auto seg = hostRead(m.seg);
       std::vector<Index> faces(static_cast<std::size_t>(seg.size()));
       for (Index k = 0; k < seg.size(); ++k) faces[k] = local.at(seg[k]);

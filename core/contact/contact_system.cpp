@@ -52,10 +52,6 @@ void ContactSystem::setup(const scene::Scene& s, const NodeState& nodes,
   for (const scene::ContactDef& def : s.contacts)
     if (def.faces == scene::ContactFaces::Plain && plain_.empty()) plain_ = scene::plainElements(s);
   for (const scene::ContactDef& def : s.contacts) addContact(s, def, nodes, particles);
-  if (links_ && surfacesChange()) {
-    node_ids_.resize(static_cast<std::size_t>(nodes.size()));
-    for (Index n = 0; n < nodes.size(); ++n) node_ids_[n] = links_->nodeId(n);
-  }
   ties_.setup(s);
   if (ties_.size() > 0) needNodeForces(node_force_, nodes.size());
   probes_.setup(s, particles, links);
@@ -108,7 +104,6 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
     ModelSurface& m = c.model;
     m.conn = def.model_hexes, m.ids = def.model_hex_ids;
     m.status.assign(m.ids.size(), fem::kAlive);
-    for (std::size_t k = 0; k < m.ids.size(); ++k) m.at.emplace(m.ids[k], static_cast<Index>(k));
     c.def.model_hexes.clear(), c.def.model_hex_ids.clear();
   }
   if (s.materials[s.parts[def.surface].material].isRigid()) {
@@ -190,24 +185,12 @@ Real ContactSystem::update(NodeState& nodes, ParticleState& particles, Real dt_e
   // and owned master nodes), then the faces near each rank's slaves are chosen.
   std::vector<Real> redo(contacts_.size(), 0.0);
   if (links_) {
-    // (the last entry: some rank's lists are stale)
-    std::vector<Real> moves(3 * contacts_.size() + 1, 0.0);
-    moves.back() = stale_ ? 1.0 : 0.0;
+    std::vector<Real> moves(3 * contacts_.size(), 0.0);
     if (!stale_)
       for (std::size_t i = 0; i < contacts_.size(); ++i)
         if (contacts_[i].seg.size() > 0)
           motions<Exec>(contacts_[i], nodes, particles, &moves[3 * i]);
-    links_->maxInPlace(moves.data(), static_cast<int>(moves.size()));
-    bool any = false;
-    for (std::size_t i = 0; i < contacts_.size(); ++i) {
-      const Contact& c = contacts_[i];
-      bool again = moves.back() > 0.0;
-      for (int k = 0; k < c.n_sides; ++k)
-        again = again || moves[3 * i + 1 + k] + moves[3 * i] >= c.skin;
-      redo[i] = c.seg.size() > 0 && again ? 1.0 : 0.0;
-      any = any || redo[i] > 0.0;
-    }
-    if (any) chooseFaces(redo, nodes, particles, false);
+    redo = searchesOnRanks(std::move(moves), nodes, particles);
   } else {
     for (std::size_t i = 0; i < contacts_.size(); ++i) {
       const Contact& c = contacts_[i];

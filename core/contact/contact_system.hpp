@@ -178,13 +178,12 @@ class ContactSystem final : public sph::ParticlePassengers {
     Array<GlobalId> all_key{"ejecta::contact::traded_slot_key"};
   };
   /// On ranks, a master surface that changes: the model's elements it is made from (8 local
-  /// nodes each, in increasing global id), their statuses as far as this rank has heard, each
-  /// one's place by global id, and this rank's owned ones (local element, place).
+  /// nodes each, in increasing global id), their statuses as far as this rank has heard, and
+  /// this rank's owned ones (local element, place).
   struct ModelSurface {
     std::vector<Index> conn;
     std::vector<GlobalId> ids;
     std::vector<std::uint8_t> status;
-    std::unordered_map<GlobalId, Index> at;
     std::vector<std::pair<Index, Index>> owned;
     bool owned_found = false;
   };
@@ -287,6 +286,11 @@ class ContactSystem final : public sph::ParticlePassengers {
   template <class Exec>
   void motions(const Contact& c, const NodeState& nodes, const ParticleState& particles,
                Real* moves) const;
+  /// On ranks (collective): which contacts search anew, from every rank's largest motions
+  /// (moves: per contact, owned master nodes then each side's slaves, as motions() gives them)
+  /// and staleness; the searching ones choose their near faces first.
+  std::vector<Real> searchesOnRanks(std::vector<Real> moves, NodeState& nodes,
+                                    const ParticleState& particles);
   /// On ranks (collective): for each contact flagged in `redo` whose surface is deformable and
   /// fixed, the segments near any rank's slaves, from their first node's owner (which holds
   /// all four current); with `springs`, also those of this rank's held springs. Then the nodes
@@ -315,8 +319,6 @@ class ContactSystem final : public sph::ParticlePassengers {
   bool particle_slaves_ = false;  ///< some contact has a particle side (now or after births)
   LimitingSlave limiting_;
   ContactLinks* links_ = nullptr;
-  /// On ranks with a changing surface, every local node's global id (the faces' order).
-  std::vector<GlobalId> node_ids_;
   /// Records of particles that arrived from other ranks (passengersArrived), by global id:
   /// their offset in arrived_, until the next particlesChanged.
   std::unordered_map<GlobalId, std::size_t> arrived_at_;

@@ -178,8 +178,9 @@ void ContactSystem::surfacesOnRanks(const HexState& hexes, const NodeState& node
       if (m.ids.empty()) continue;
       if (!m.owned_found) {
         for (Index e = 0; e < hexes.ownedCount(); ++e)
-          if (const auto it = m.at.find(gid[e]); it != m.at.end())
-            m.owned.emplace_back(e, it->second);
+          if (const auto it = std::lower_bound(m.ids.begin(), m.ids.end(), gid[e]);
+              it != m.ids.end() && *it == gid[e])
+            m.owned.emplace_back(e, static_cast<Index>(it - m.ids.begin()));
         m.owned_found = true;
       }
       for (const auto& [e, k] : m.owned)
@@ -203,8 +204,8 @@ void ContactSystem::surfacesOnRanks(const HexState& hexes, const NodeState& node
     Contact& c = contacts_[i];
     const ModelSurface& m = c.model;
     const HexMeshView view{
-        m.conn.data(), nullptr,         m.status.data(), nullptr, static_cast<Index>(m.ids.size()),
-        x.data(),      node_ids_.data()};
+        m.conn.data(), nullptr,          m.status.data(), nullptr, static_cast<Index>(m.ids.size()),
+        x.data(),      links_->nodeIds()};
     replaceSegments(c, keptFaces(c, outerFaces(view, c.def.surface), x.data()));
   }
 }

@@ -92,34 +92,11 @@ void NodeHalo::wantMasterNodes(const std::vector<Index>& wanted, NodeState& node
   const std::vector<std::vector<std::int64_t>> asked = comm_.allToAll(ids);
   for (int r = 0; r < comm_.size(); ++r) contact_[r].send = ownedIndices(asked[r], r);
   joinLists();
-  // Their state now (they have not travelled since they were last wanted): x, v, mass.
-  std::vector<std::vector<Real>> out(contact_.size()), in(contact_.size());
-  std::vector<Message> sends, recvs;
-  {
-    const auto x = hostRead(nodes.position()), v = hostRead(nodes.velocity());
-    const auto m = hostRead(nodes.mass());
-    for (std::size_t r = 0; r < contact_.size(); ++r) {
-      for (const Index n : contact_[r].send) {
-        for (int a = 0; a < 3; ++a) out[r].push_back(x[3 * n + a]);
-        for (int a = 0; a < 3; ++a) out[r].push_back(v[3 * n + a]);
-        out[r].push_back(m[n]);
-      }
-      in[r].resize(7 * contact_[r].recv.size());
-      if (!out[r].empty()) sends.push_back({static_cast<int>(r), &out[r]});
-      if (!in[r].empty()) recvs.push_back({static_cast<int>(r), &in[r]});
-    }
-  }
-  comm_.exchange(sends, recvs);
-  auto x = hostEdit(nodes.position()), v = hostEdit(nodes.velocity());
-  auto m = hostEdit(nodes.mass());
-  for (std::size_t r = 0; r < contact_.size(); ++r)
-    for (std::size_t k = 0; k < contact_[r].recv.size(); ++k) {
-      const Index n = contact_[r].recv[k];
-      const Real* q = &in[r][7 * k];
-      for (int a = 0; a < 3; ++a) x[3 * n + a] = q[a], v[3 * n + a] = q[3 + a];
-      m[n] = q[6];
-    }
   halo_s_ += since(t0);
+  // Their state now (they have not travelled since they were last wanted), through the whole
+  // plan: the others are current already and take the same bits again.
+  updateGhostNodes(nodes);
+  updateGhostMasses(nodes);
 }
 
 Index NodeHalo::contactOnlyGhosts() const {

@@ -47,6 +47,7 @@ class NodeHalo final : public driver::RankLinks, public contact::ContactLinks, p
   }
   int nodeOwner(Index node) const override { return node_owner_[static_cast<std::size_t>(node)]; }
   GlobalId nodeId(Index node) const override { return node_id_[static_cast<std::size_t>(node)]; }
+  const GlobalId* nodeIds() const override { return node_id_.data(); }
   void wantMasterNodes(const std::vector<Index>& wanted, NodeState& nodes) override;
   /// A run with particles: their halo (element_rank: the decomposition's, outliving it).
   void addParticles(const std::vector<int>& element_rank) {

@@ -403,11 +403,11 @@ TEST(DistributedCli, ContactOnTwoRanksWritesTheOneRankRunsContactRecords) {
   // Of the plate's nodes that only contact brings to a rank (D-79), those of faces near the
   // rank's slaves travel: some (the sand and the block rest on the plate), not most (the
   // plate's area is six times their footprints').
-  const nlohmann::json& d = b["distributed"];
-  EXPECT_GT(d["max_contact_nodes_travelling"].get<int>(), 0) << d;
-  EXPECT_LT(2 * d["max_contact_nodes_travelling"].get<int>(),
-            d["max_contact_ghost_nodes"].get<int>())
-      << d;
+  const nlohmann::json& ranks = b["distributed"];
+  EXPECT_GT(ranks["max_contact_nodes_travelling"].get<int>(), 0) << ranks;
+  EXPECT_LT(2 * ranks["max_contact_nodes_travelling"].get<int>(),
+            ranks["max_contact_ghost_nodes"].get<int>())
+      << ranks;
   ASSERT_EQ(b["contacts"].size(), 2u);
   for (const char* name : {"sand_on_plate", "block_on_plate"}) {
     const auto ia = a["contacts"][name]["impulse_Ns"].get<std::vector<double>>();
