@@ -162,6 +162,89 @@ struct ListStatsReducer {
 }  // namespace
 
 template <class Exec>
+void NeighborSearch::fillBlocks(const NeighborQuery& q, const Array<Index>& part, Index nl) {
+  const Index nb = (nl + kListBlock - 1) / kListBlock;
+  // A block's room is what its lists wanted when it was last laid out, a 32nd more and 16
+  // entries: the lists of 64 particles change by far less between builds unless the body
+  // compresses, so most rebuilds are one query pass (the count pass of a count-scan-fill build
+  // was half its time), for about 3 % more list.
+  block_begin_.resize(nb, 0);
+  block_room_.resize(nb, 0);
+  block_need_.resize(nb);
+  auto pass = [&] {
+    parallel_for<Exec>(
+        "ejecta::sph::fill_neighbors", Range{0, nb},
+        FillListBlocks{q, part.cview(), memory_.cview(), block_begin_.cview(), block_room_.cview(),
+                       nl, list_.view(), offset_.view(), count_.view(), block_need_.view()});
+  };
+  pass();
+  std::vector<Index> need(static_cast<std::size_t>(nb));
+  Index roomy = 0;
+  bool outgrown = false;
+  {
+    const auto needed = hostRead(block_need_);
+    const auto room = hostRead(block_room_);
+    for (Index b = 0; b < nb; ++b) {
+      need[b] = needed[b];
+      outgrown = outgrown || need[b] > room[b];
+      roomy += room[b];
+    }
+  }
+  // Laid out again when a block outgrew its room, or when the rooms hold a quarter more than a
+  // fresh layout's (a spreading body's lists shrink).
+  auto roomFor = [](Index wanted) { return wanted + wanted / 32 + 16; };
+  Index fresh = 0;
+  for (Index b = 0; b < nb; ++b) fresh += roomFor(need[b]);
+  if (!outgrown && !(roomy > fresh + fresh / 4)) return;
+  Index total = 0;
+  {
+    auto begin = hostEdit(block_begin_);
+    auto room = hostEdit(block_room_);
+    for (Index b = 0; b < nb; ++b) {
+      begin[b] = total;
+      room[b] = roomFor(need[b]);
+      total += room[b];
+    }
+  }
+  if (list_.capacity() < total) {
+    // The first layout takes what it needs. Once the lists have outgrown a block, a quarter
+    // more: the lists of a compressing body grow by small steps, and each exact reallocation
+    // took fresh pages (zeroing them was a seventh of an SPH Noh run's time).
+    const Index capacity = list_.capacity() == 0 ? total : total + total / 4;
+    list_.clear();  // (nothing to keep: every list is written again)
+    list_.reserve(capacity);
+  }
+  if (list_.size() < total) list_.resize(total);
+  pass();
+}
+
+template <class Exec>
+void NeighborSearch::keepClosest(const NeighborQuery& q, const Array<Index>& part,
+                                 const Array<GlobalId>& gid, Index nl) {
+  // The particles over their budget, and a squared distance per kept entry of theirs.
+  std::vector<Index> over, at;
+  Index scratch = 0;
+  {
+    const auto count = hostRead(count_);
+    const auto prt = hostRead(part);
+    const auto mem = hostRead(memory_);
+    for (Index i = 0; i < nl; ++i)
+      if (count[i] > mem[prt[i]]) {
+        over.push_back(i), at.push_back(scratch);
+        scratch += mem[prt[i]];
+      }
+  }
+  dist2_.resize(scratch);
+  Array<Index> over_a{"ejecta::sph::over_budget"}, at_a{"ejecta::sph::over_budget_offset"};
+  assignFromHost<Index>(over_a, over);
+  assignFromHost<Index>(at_a, at);
+  parallel_for<Exec>(
+      "ejecta::sph::keep_closest", Range{0, static_cast<Index>(over.size())},
+      KeepClosest{q, over_a.cview(), at_a.cview(), part.cview(), memory_.cview(), gid.cview(),
+                  offset_.cview(), dist2_.view(), list_.view(), count_.view()});
+}
+
+template <class Exec>
 void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Array<Index>& part,
                            const Array<std::uint8_t>& status, const Array<GlobalId>& gid,
                            const std::vector<Index>& part_memory, Real skin,
@@ -196,84 +279,36 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
 
   // Reused across rebuilds: every entry is written below.
   count_.resize(n);
-  offset_.resize(n + 1);
+  offset_.resize(n);
   if (nl < n) {
     const auto unlisted = count_.view();
+    const auto unlisted_at = offset_.view();
     parallel_for<Exec>("ejecta::sph::unlisted_neighbors", Range{nl, n},
-                       [=](Index i) { unlisted[i] = 0; });
+                       [=](Index i) { unlisted[i] = 0, unlisted_at[i] = 0; });
   }
-  parallel_for<Exec>("ejecta::sph::count_neighbors", Range{0, nl},
-                     CountNeighbors{q, count_.view()});
-  const auto count = count_.cview();
-  const auto offset = offset_.view();
-  const Index total = parallel_scan<Exec, Index>("ejecta::sph::neighbor_offsets", Range{0, n},
-                                                 [=](Index i, Index& acc, bool final) {
-                                                   if (final) offset[i] = acc;
-                                                   acc += count[i];
-                                                 });
-  hostEdit(offset_)[n] = total;
-  if (list_.capacity() < total) {
-    // The first build takes what it needs. Once the lists have outgrown a block, a quarter more
-    // room: the lists of a compressing body grow by small steps, and each exact reallocation took
-    // fresh pages (zeroing them was a seventh of an SPH Noh run's time). A body that keeps its
-    // neighbours or spreads (most of a blast's particles) never pays the quarter.
-    const Index room = list_.capacity() == 0 ? total : total + total / 4;
-    list_.clear();  // (nothing to keep: no copy into the new block)
-    list_.reserve(room);
-  }
-  if (list_.size() < total) list_.resize(total);
   assignFromHost<Index>(memory_, part_memory);
-  // Squared distances only where a list is over its budget (the closest are kept): scratch of
-  // those particles' candidates, none in most runs (8 B per entry otherwise kept for nothing),
-  // and their offsets only when some list is over (4 B per particle otherwise).
-  {
-    const auto mem = memory_.cview();
-    const auto prt = part.cview();
-    auto scratchOf = [=](Index i) { return count[i] > mem[prt[i]] ? count[i] : 0; };
-    Index scratch = 0;
-    parallel_reduce<Exec>(
-        "ejecta::sph::neighbor_scratch", Range{0, n}, [=](Index i, Index& a) { a += scratchOf(i); },
-        Sum<Index>(scratch));
-    if (scratch > 0) {
-      scratch_offset_.resize(n + 1);
-      const auto so = scratch_offset_.view();
-      parallel_scan<Exec, Index>("ejecta::sph::neighbor_scratch_offsets", Range{0, n},
-                                 [=](Index i, Index& acc, bool final) {
-                                   if (final) so[i] = acc;
-                                   acc += scratchOf(i);
-                                 });
-      hostEdit(scratch_offset_)[n] = scratch;
-    } else {
-      scratch_offset_ = Array<Index>{"ejecta::sph::neighbor_scratch_offset"};
-    }
-    if (dist2_.capacity() < scratch) {
-      dist2_.clear();
-      dist2_.reserve(scratch + scratch / 4);
-    }
-    if (dist2_.size() < scratch) dist2_.resize(scratch);
-  }
-  parallel_for<Exec>(
-      "ejecta::sph::fill_neighbors", Range{0, nl},
-      FillNeighbors{q, offset_.cview(), part.cview(), memory_.cview(), gid.cview(), list_.view(),
-                    dist2_.view(), scratch_offset_.cview(), count_.view()});
+  fillBlocks<Exec>(q, part, nl);
+  const auto count = count_.cview();
+  const auto mem = memory_.cview();
+  const auto prt = part.cview();
+  ListStats ls;
+  parallel_reduce<Exec>(
+      "ejecta::sph::neighbor_stats", Range{0, n},
+      [=](Index i, ListStats& a) {
+        const Index wanted = count[i], budget = mem[prt[i]];  // (unlisted: 0)
+        const Index kept = wanted < budget ? wanted : budget;
+        a.pairs += kept, a.overflow += wanted - kept;
+        a.max_count = kept > a.max_count ? kept : a.max_count;
+        a.max_wanted = wanted > a.max_wanted ? wanted : a.max_wanted;
+      },
+      ListStatsReducer{ls});
+  if (ls.overflow > 0) keepClosest<Exec>(q, part, gid, nl);
   deep_copy(x_build_, x);
   deep_copy(h_build_, h);
   if (shape)
     deep_copy(shape_build_, *shape);
   else
     shape_build_.resize(0);
-  ListStats ls;
-  const auto room = offset_.cview();
-  parallel_reduce<Exec>(
-      "ejecta::sph::neighbor_stats", Range{0, n},
-      [=](Index i, ListStats& a) {
-        const Index overflow = room[i + 1] - room[i] - count[i];  // (unlisted: 0 - 0)
-        a.pairs += count[i], a.overflow += overflow;
-        a.max_count = count[i] > a.max_count ? count[i] : a.max_count;
-        const Index wanted = count[i] + overflow;
-        a.max_wanted = wanted > a.max_wanted ? wanted : a.max_wanted;
-      },
-      ListStatsReducer{ls});
   stats_.particles = n;
   stats_.pairs = ls.pairs;
   stats_.overflow = ls.overflow;

@@ -1,7 +1,8 @@
 /// \file
 /// Verlet neighbour lists for SPH particles over one cell grid per smoothing-length level
-/// (count -> scan -> fill), rebuilt when particles have moved or grown by more than the skin
-/// allows. Full lists: each particle owns the list of its neighbours.
+/// (one query pass into blocks of room, laid out again when a block outgrows it), rebuilt when
+/// particles have moved or grown by more than the skin allows. Full lists: each particle owns the
+/// list of its neighbours.
 #pragma once
 
 #include <vector>
@@ -117,6 +118,15 @@ class NeighborSearch {
                  const Array<GlobalId>& gid, Real skin, const Periodic& periodic,
                  const ParticleLinks* links, Index owned);
 
+  /// The query pass over the blocks of the list's layout, and the layout again (with a second
+  /// pass) when a block outgrew its room or the rooms hold far more than the lists.
+  template <class Exec>
+  void fillBlocks(const NeighborQuery& q, const Array<Index>& part, Index nl);
+  /// The lists of the particles whose candidates exceed their budget: the closest kept.
+  template <class Exec>
+  void keepClosest(const NeighborQuery& q, const Array<Index>& part, const Array<GlobalId>& gid,
+                   Index nl);
+
   struct Level {
     GridLevel view{};
     Array<Index> start{"ejecta::sph::grid_start"}, items{"ejecta::sph::grid_items"};
@@ -127,10 +137,14 @@ class NeighborSearch {
   Array<Index> offset_{"ejecta::sph::neighbor_offset"}, count_{"ejecta::sph::neighbor_count"};
   Array<Index> list_{"ejecta::sph::neighbor_list"};
   Array<Index> memory_{"ejecta::sph::part_memory"};
-  /// Build scratch: candidates' squared distances of the lists over budget, at scratch_offset_
-  /// (both empty while no list is over its budget).
+  /// The list's layout: block b's lists (particles kListBlock b onward) lie in
+  /// list[block_begin .. block_begin + block_room); the room its lists wanted in the last pass.
+  Array<Index> block_begin_{"ejecta::sph::list_block_begin"};
+  Array<Index> block_room_{"ejecta::sph::list_block_room"};
+  Array<Index> block_need_{"ejecta::sph::list_block_need"};
+  /// Build scratch of the lists over budget: a squared distance per kept entry (8 B times the
+  /// budget per such particle; empty while no list is over its budget).
   Array<Real> dist2_{"ejecta::sph::neighbor_dist2"};
-  Array<Index> scratch_offset_{"ejecta::sph::neighbor_scratch_offset"};
   Array<Real> x_build_{"ejecta::sph::x_at_build"}, h_build_{"ejecta::sph::h_at_build"};
   /// With ellipsoidal h: the shapes of the last build, and the shortest semi-axes (scratch).
   Array<Real> shape_build_{"ejecta::sph::shape_at_build"};

@@ -68,8 +68,8 @@ __global__ void minLocKernel(F f, Index n, ValLoc<Real>* out) {
   if (acc.loc >= 0) *out = acc;
 }
 
-template __global__ void forKernel(sph::CountNeighbors, Index);
-template __global__ void forKernel(sph::FillNeighbors, Index);
+template __global__ void forKernel(sph::FillListBlocks, Index);
+template __global__ void forKernel(sph::KeepClosest, Index);
 template __global__ void forKernel(sph::SphMidStep, Index);
 template __global__ void forKernel(sph::SphGradient, Index);
 template __global__ void forKernel(sph::SphMaterial<materials::J2PlasticModel>, Index);

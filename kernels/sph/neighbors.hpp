@@ -145,9 +145,8 @@ struct NeighborQuery {
   /// of m), as entries of m.
   template <class Visit>
   EJ_INLINE void forEachFrom(Index i, const Real p[3], int m, Visit& visit) const {
-    const Real xi = p[0], yi = p[1], zi = p[2], hi = h[i];
+    const Real hi = h[i];
     const bool bonded_i = !status.empty() && status[i] == kBondedStatus;
-    const bool encode = mirror.any();
     for (int l = 0; l < levels; ++l) {
       const GridLevel& g = level[l];
       if (bonded_i && g.bonded) continue;
@@ -172,6 +171,10 @@ struct NeighborQuery {
         if (fu < fl) empty = true;
       }
       if (empty) continue;
+      if (!(periodic.on[0] | periodic.on[1] | periodic.on[2])) {
+        forEachInRows(i, p, m, hi, R, g, lo, up, visit);
+        continue;
+      }
       auto wrap = [&g](Index c, int a) {
         const Index n = g.dims[a];
         return c < 0 ? c + n : (c >= n ? c - n : c);
@@ -180,20 +183,83 @@ struct NeighborQuery {
         for (Index cy = lo[1]; cy <= up[1]; ++cy)
           for (Index cx = lo[0]; cx <= up[0]; ++cx) {
             const Index c = (wrap(cz, 2) * g.dims[1] + wrap(cy, 1)) * g.dims[0] + wrap(cx, 0);
-            for (Index k = g.start[c]; k < g.start[c + 1]; ++k) {
-              const Index j = g.items[k];
-              if (j == i && m == 0) continue;
-              Real d[3] = {xi - x[3 * j], yi - x[3 * j + 1], zi - x[3 * j + 2]};
-              periodic.nearestImage(d);
-              const Real r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-              const Real rc = hi + h[j] + skin;
-              if (!(r2 < rc * rc)) continue;
-              if (!shape.empty() && !withinEllipsoid(i, j, m, d)) continue;
-              visit(encode ? 8 * j + m : j, r2);
-            }
+            visitItems(i, p, m, hi, g.start[c], g.start[c + 1], g, visit);
           }
     }
   }
+
+  /// One level without periodic axes, row by row (fixed cz, cy): a row whose slab lies farther
+  /// than R from p is skipped and the others are cut to the cells the sphere of radius R meets,
+  /// whose items are one contiguous run (cells of a row are consecutive). The cells left out
+  /// hold no particle within reach, so the visits and their order are those of the whole
+  /// (lo..up)^3 block. Distances are taken in cell units with a margin of 1e-6 cell, far above
+  /// the rounding of p's or a particle's cell coordinate, so no pair within reach is cut.
+  template <class Visit>
+  EJ_INLINE void forEachInRows(Index i, const Real p[3], int m, Real hi, Real R, const GridLevel& g,
+                               const Index lo[3], const Index up[3], Visit& visit) const {
+    constexpr Real kMargin = 1e-6;
+    Real u[3];
+    for (int a = 0; a < 3; ++a) u[a] = (p[a] - g.origin[a]) / g.cell[a] - Real(g.base[a]);
+    // Gap from p to the slab [c, c + 1) of axis a, in metres (0 inside), less the margin.
+    auto gap = [&](Index c, int a) {
+      Real d = u[a] < Real(c) ? Real(c) - u[a] : u[a] - Real(c + 1);
+      d -= kMargin;
+      return d > 0.0 ? d * g.cell[a] : 0.0;
+    };
+    const Real R2 = R * R;
+    for (Index cz = lo[2]; cz <= up[2]; ++cz) {
+      const Real gz = gap(cz, 2);
+      const Real rz2 = R2 - gz * gz;
+      if (!(rz2 > 0.0)) continue;
+      for (Index cy = lo[1]; cy <= up[1]; ++cy) {
+        const Real gy = gap(cy, 1);
+        const Real w2 = rz2 - gy * gy;
+        if (!(w2 > 0.0)) continue;
+        const Real w = std::sqrt(w2) / g.cell[0];
+        Real fl = std::floor(u[0] - w - kMargin), fu = std::floor(u[0] + w + kMargin);
+        const Index x0 = fl > Real(lo[0]) ? static_cast<Index>(fl) : lo[0];
+        const Index x1 = fu < Real(up[0]) ? static_cast<Index>(fu) : up[0];
+        if (x1 < x0) continue;
+        const Index row = (cz * g.dims[1] + cy) * g.dims[0];
+        visitItems(i, p, m, hi, g.start[row + x0], g.start[row + x1 + 1], g, visit);
+      }
+    }
+  }
+
+  /// The candidates g.items[k0 .. k1) of point p: those within h_i + h_j + skin (and, with
+  /// ellipsoidal h, within the pair's ellipsoid). The spherical test is branch-free: every
+  /// candidate goes to visit(entry, r2, in) with `in` its verdict (a visitor counts or keeps it
+  /// without a jump that a candidate's 30-60 % odds would mispredict).
+  template <class Visit>
+  EJ_INLINE void visitItems(Index i, const Real p[3], int m, Real hi, Index k0, Index k1,
+                            const GridLevel& g, Visit& visit) const {
+    const Real xi = p[0], yi = p[1], zi = p[2];
+    const bool encode = mirror.any();
+    const bool wraps = periodic.on[0] | periodic.on[1] | periodic.on[2];
+    if (!shape.empty() || wraps) {
+      for (Index k = k0; k < k1; ++k) {
+        const Index j = g.items[k];
+        if (j == i && m == 0) continue;
+        Real d[3] = {xi - x[3 * j], yi - x[3 * j + 1], zi - x[3 * j + 2]};
+        periodic.nearestImage(d);
+        const Real r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        const Real rc = hi + h[j] + skin;
+        if (!(r2 < rc * rc)) continue;
+        if (!shape.empty() && !withinEllipsoid(i, j, m, d)) continue;
+        visit(encode ? 8 * j + m : j, r2, true);
+      }
+      return;
+    }
+    const Index self = m == 0 ? i : Index(-1);  // (an image of i is its own neighbour)
+    for (Index k = k0; k < k1; ++k) {
+      const Index j = g.items[k];
+      const Real dx = xi - x[3 * j], dy = yi - x[3 * j + 1], dz = zi - x[3 * j + 2];
+      const Real r2 = dx * dx + dy * dy + dz * dz;
+      const Real rc = hi + h[j] + skin;
+      visit(encode ? 8 * j + m : j, r2, (r2 < rc * rc) & (j != self));
+    }
+  }
+
   /// The ellipsoidal test of a candidate (see `shape`): d = p - x_j with p i's position
   /// reflected through the planes of m; the pair's separation is d reflected back, and j's
   /// image has its shear components' signs changed as the kernels take them.
@@ -211,64 +277,96 @@ struct NeighborQuery {
   }
 };
 
-struct CountNeighbors {
-  NeighborQuery q;
-  View<Index> count;
-  struct Counter {
-    Index n;
-    EJ_INLINE void operator()(Index, Real) { ++n; }
-  };
-  EJ_HD void operator()(Index i) const {
-    Counter c{0};
-    q.forEach(i, c);
-    count[i] = c.n;
+/// Writes a particle's candidates at list[0 .. room) in the query's order and counts them all
+/// (n): every candidate is written at n and kept by advancing n, and one that finds the list
+/// full goes to a sink instead of the next particle's list.
+struct ListWriter {
+  Index* list;
+  Real* dist2;  ///< null: no distance is needed
+  Index room;
+  Index n;
+  Index sink_entry;
+  Real sink_dist2;
+  EJ_INLINE void operator()(Index j, Real r2, bool in) {
+    const bool full = n >= room;
+    const Index at = full ? 0 : n;  // (no offset from a null list)
+    (full ? &sink_entry : list)[at] = j;
+    if (dist2) (full ? &sink_dist2 : dist2)[at] = r2;
+    n += in;
   }
 };
 
-/// Writes the candidates of i at offset[i] in the query's order (rank-independent: see
-/// GridLevel); over the budget, keeps the `memory` closest (ties by global id) ordered by
-/// (global id, mirror bits). So a particle's pair sums add the same terms in the same order on
-/// any rank count and after any re-sort (docs/decisions.md D-64). count[i] becomes the number
-/// kept; the number dropped is what the list had room for less that (offset[i + 1] - offset[i]
-/// - count[i]).
-struct FillNeighbors {
+/// Particles per block of the list's layout: a block's lists lie one after another in its own
+/// stretch of the list (block_begin, block_room), so one query pass writes them without a
+/// count pass before it (NeighborSearch::build).
+inline constexpr Index kListBlock = 64;
+
+/// One query pass over a block of particles: each particle's list starts where the last one's
+/// ended (offset), holds at most its budget, and count[i] becomes the candidates found (all of
+/// them, also those left out by the budget or by a full block). block_need[b] is the room the
+/// block's lists wanted: more than block_room[b] means the block must be laid out again.
+/// A particle over its budget keeps its first candidates here; KeepClosest replaces them.
+struct FillListBlocks {
   NeighborQuery q;
-  View<const Index> offset;
+  View<const Index> part;
+  View<const Index> part_memory;
+  View<const Index> block_begin;
+  View<const Index> block_room;
+  Index listed;  ///< particles with lists: 0 .. listed
+  View<Index> list;
+  View<Index> offset;
+  View<Index> count;
+  View<Index> block_need;
+
+  EJ_HD void operator()(Index b) const {
+    const Index i0 = b * kListBlock;
+    const Index i1 = i0 + kListBlock < listed ? i0 + kListBlock : listed;
+    Index pos = block_begin[b];
+    const Index end = pos + block_room[b];
+    for (Index i = i0; i < i1; ++i) {
+      const Index mem = part_memory[part[i]];
+      const Index left = end > pos ? end - pos : 0;
+      // (a full block writes nothing: every candidate goes to the sink)
+      ListWriter w{
+          left > 0 ? list.data() + pos : nullptr, nullptr, left < mem ? left : mem, 0, 0, 0.0};
+      q.forEach(i, w);
+      offset[i] = pos;
+      count[i] = w.n;
+      pos += w.n < mem ? w.n : mem;
+    }
+    block_need[b] = pos - block_begin[b];
+  }
+};
+
+/// The lists of the particles over their budget (over[k], candidates count[i] > budget): the
+/// candidates again, the `memory` closest kept (ties by global id) in a max-heap in the list
+/// itself (their squared distances in scratch at scratch_offset[k], `memory` per particle),
+/// then ordered by (global id, mirror bits); count[i] becomes the budget. So a particle's pair
+/// sums add the same terms in the same order on any rank count and after any re-sort
+/// (docs/decisions.md D-64).
+struct KeepClosest {
+  NeighborQuery q;
+  View<const Index> over;
+  View<const Index> scratch_offset;
   View<const Index> part;
   View<const Index> part_memory;
   View<const GlobalId> gid;
+  View<const Index> offset;
+  View<Real> dist2;
   View<Index> list;
-  View<Real> dist2;                  ///< scratch of the lists over budget only
-  View<const Index> scratch_offset;  ///< where particle i's scratch starts (if it has any)
-  View<Index> count;                 ///< on entry the candidates (CountNeighbors), then kept
+  View<Index> count;
 
-  struct Writer {
-    Index* list;
-    Real* dist2;  ///< null: the list fits its budget, no distance is needed
-    Index n;
-    EJ_INLINE void operator()(Index j, Real r2) {
-      list[n] = j;
-      if (dist2) dist2[n] = r2;
-      ++n;
-    }
-  };
-
-  EJ_HD void operator()(Index i) const {
-    const Index o = offset[i];
+  EJ_HD void operator()(Index k) const {
+    const Index i = over[k];
     const Index mem = part_memory[part[i]];
-    // (no element reference: lists and the scratch may be empty)
-    Real* d2 = count[i] > mem ? dist2.data() + scratch_offset[i] : nullptr;
-    Writer w{list.data() + o, d2, 0};
+    const Key key{gid.empty() ? nullptr : gid.data(), q.mirror.any()};
+    HeapWriter w{list.data() + offset[i], dist2.data() + scratch_offset[k], mem, 0, {key}};
     q.forEach(i, w);
-    if (w.n > mem && w.dist2) {
-      // The closest `mem` (ties by global id), then in key order: the keys into the distances'
-      // place (done with; exact as doubles below 2^53) for a sort without indirection.
-      const Key key{gid.empty() ? nullptr : gid.data(), q.mirror.any()};
-      keepClosest(w.list, w.dist2, w.n, mem, key);
-      for (Index k = 0; k < mem; ++k) w.dist2[k] = static_cast<Real>(key(w.list[k]));
-      shellSort(w.list, w.dist2, mem);
-    }
-    count[i] = w.n < mem ? w.n : mem;
+    // In key order: the keys into the distances' place (done with; exact as doubles below
+    // 2^53) for a sort without indirection.
+    for (Index m = 0; m < mem; ++m) w.d[m] = static_cast<Real>(key(w.l[m]));
+    shellSort(w.l, w.d, mem);
+    count[i] = mem;
   }
 
   /// An entry's rank-independent name: the global id of j (its index without ids), times 8 plus
@@ -331,18 +429,28 @@ struct FillNeighbors {
       }
     }
   }
-  /// Max-heap of the first k (by distance), each later candidate closer than the top replaces
-  /// it: the k closest, in heap order.
-  EJ_INLINE static void keepClosest(Index* l, Real* d, Index n, Index k, Key key) {
-    const Farther farther{key};
-    for (Index r = k / 2; r-- > 0;) siftDown(l, d, r, k, farther);
-    for (Index m = k; m < n; ++m)
-      if (farther(l, d, 0, m)) {
-        l[0] = l[m];
-        d[0] = d[m];
+  /// The k closest candidates in a max-heap by (distance, key): the first k fill it (made a
+  /// heap when full), and each later one closer than the top replaces it.
+  struct HeapWriter {
+    Index* l;
+    Real* d;
+    Index k;
+    Index n;
+    Farther farther;
+    EJ_INLINE void operator()(Index j, Real r2, bool in) {
+      if (!in || k == 0) return;
+      if (n < k) {
+        l[n] = j, d[n] = r2;
+        if (++n == k)
+          for (Index r = k / 2; r-- > 0;) siftDown(l, d, r, k, farther);
+        return;
+      }
+      if (d[0] > r2 || (d[0] == r2 && farther.key(l[0]) > farther.key(j))) {
+        l[0] = j, d[0] = r2;
         siftDown(l, d, 0, k, farther);
       }
-  }
+    }
+  };
 };
 
 }  // namespace ejecta::sph

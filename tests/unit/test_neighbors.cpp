@@ -181,6 +181,37 @@ TEST(Neighbors, BudgetKeepsTheClosestAndCountsTheRest) {
   EXPECT_GT(dropped, 0);
 }
 
+// The lists are written block by block into the rooms of the last layout, which is laid out
+// again when a block outgrows its room or the rooms far exceed the lists. A search rebuilt
+// while its cloud compresses (lists grow past their rooms), holds still (same layout, one
+// pass) and spreads (rooms shrink) must give, at each build, the lists of a fresh search: the
+// same entries in the same order, and with a budget the same closest ones.
+TEST(Neighbors, RebuildsIntoOldRoomsGiveTheListsOfAFreshSearch) {
+  const Periodic none{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  auto sequences = [](const NeighborSearch& s) {
+    std::vector<std::vector<Index>> out(static_cast<std::size_t>(s.counts().size()));
+    for (Index i = 0; i < s.counts().size(); ++i)
+      for (Index k = 0; k < s.counts()[i]; ++k) out[i].push_back(s.list()[s.offsets()[i] + k]);
+    return out;
+  };
+  for (int kind = 0; kind < 3; ++kind)
+    for (const Index budget : {Index(100000), Index(12)}) {
+      Cloud c = makeCloud(kind, 21 + kind);
+      const Index n = c.h.size();
+      NeighborSearch kept;
+      for (const Real scale : {1.0, 0.8, 0.7, 1.0, 1.0, 1.6, 2.5}) {
+        for (Index i = 0; i < 3 * n; ++i) c.x[i] *= scale;
+        kept.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {}, {budget}, 0.01, none);
+        NeighborSearch fresh;
+        fresh.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {}, {budget}, 0.01, none);
+        ASSERT_EQ(sequences(kept), sequences(fresh)) << "kind " << kind << ", scale " << scale;
+        EXPECT_EQ(kept.stats().pairs, fresh.stats().pairs);
+        EXPECT_EQ(kept.stats().overflow, fresh.stats().overflow);
+        if (budget > n) EXPECT_EQ(listed(kept), bruteForce(c, 0.01, none)) << kind;
+      }
+    }
+}
+
 TEST(Neighbors, PeriodicImagesAreFound) {
   Cloud c = makeCloud(0, 2);  // 12 x 12 x 12 at 0.1: the box [0, 1.2)^3
   const Periodic per{{1, 1, 0}, {0, 0, 0}, {1.2, 1.2, 0}};
