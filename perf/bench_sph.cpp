@@ -61,6 +61,7 @@ void BM_SphCycle(benchmark::State& state) {
   auto solver = makeBlock(s, threads);
   for (int k = 0; k < 5; ++k) solver->step();
   const std::int64_t builds0 = solver->neighbors().stats().builds;
+  const std::int64_t second0 = solver->neighbors().stats().second_passes;
   for (auto _ : state) solver->step();
   const double np = double(solver->particles().size());
   const auto& st = solver->neighbors().stats();
@@ -73,6 +74,7 @@ void BM_SphCycle(benchmark::State& state) {
   state.counters["neighbours"] = double(st.pairs) / np;
   state.counters["particles"] = np;
   state.counters["list_builds"] = double(st.builds - builds0);
+  state.counters["list_second_passes"] = double(st.second_passes - second0);  // (D-80)
   static const char* const kNames[] = {"uniform ~60", "uniform ~150", "mixed h (5% x7)"};
   state.SetLabel(std::string(kNames[variant]) + ", " +
                  (threads == 0 ? "serial" : "openmp x" + std::to_string(threads)));

@@ -162,7 +162,7 @@ struct ListStatsReducer {
 }  // namespace
 
 template <class Exec>
-void NeighborSearch::fillBlocks(const NeighborQuery& q, const Array<Index>& part, Index nl) {
+bool NeighborSearch::fillBlocks(const NeighborQuery& q, const Array<Index>& part, Index nl) {
   const Index nb = (nl + kListBlock - 1) / kListBlock;
   // A block's room is what its lists wanted when it was last laid out, a 32nd more and 16
   // entries: the lists of 64 particles change by far less between builds unless the body
@@ -195,7 +195,7 @@ void NeighborSearch::fillBlocks(const NeighborQuery& q, const Array<Index>& part
   auto roomFor = [](Index wanted) { return wanted + wanted / 32 + 16; };
   Index fresh = 0;
   for (Index b = 0; b < nb; ++b) fresh += roomFor(need[b]);
-  if (!outgrown && !(roomy > fresh + fresh / 4)) return;
+  if (!outgrown && !(roomy > fresh + fresh / 4)) return false;
   Index total = 0;
   {
     auto begin = hostEdit(block_begin_);
@@ -216,6 +216,7 @@ void NeighborSearch::fillBlocks(const NeighborQuery& q, const Array<Index>& part
   }
   if (list_.size() < total) list_.resize(total);
   pass();
+  return true;
 }
 
 template <class Exec>
@@ -287,7 +288,7 @@ void NeighborSearch::build(const Array<Real>& x, const Array<Real>& h, const Arr
                        [=](Index i) { unlisted[i] = 0, unlisted_at[i] = 0; });
   }
   assignFromHost<Index>(memory_, part_memory);
-  fillBlocks<Exec>(q, part, nl);
+  if (fillBlocks<Exec>(q, part, nl)) ++stats_.second_passes;
   const auto count = count_.cview();
   const auto mem = memory_.cview();
   const auto prt = part.cview();

@@ -23,6 +23,9 @@ struct NeighborStats {
   Index max_wanted = 0;
   int levels = 0;
   std::int64_t builds = 0;
+  /// Builds whose lists did not fit their blocks' rooms (D-80): laid out again and written in a
+  /// second query pass. This rank's count, for cost studies.
+  std::int64_t second_passes = 0;
 };
 
 class NeighborSearch {
@@ -121,7 +124,7 @@ class NeighborSearch {
   /// The query pass over the blocks of the list's layout, and the layout again (with a second
   /// pass) when a block outgrew its room or the rooms hold far more than the lists.
   template <class Exec>
-  void fillBlocks(const NeighborQuery& q, const Array<Index>& part, Index nl);
+  bool fillBlocks(const NeighborQuery& q, const Array<Index>& part, Index nl);
   /// The lists of the particles whose candidates exceed their budget: the closest kept.
   template <class Exec>
   void keepClosest(const NeighborQuery& q, const Array<Index>& part, const Array<GlobalId>& gid,

@@ -199,15 +199,28 @@ TEST(Neighbors, RebuildsIntoOldRoomsGiveTheListsOfAFreshSearch) {
       Cloud c = makeCloud(kind, 21 + kind);
       const Index n = c.h.size();
       NeighborSearch kept;
+      bool first = true;
       for (const Real scale : {1.0, 0.8, 0.7, 1.0, 1.0, 1.6, 2.5}) {
         for (Index i = 0; i < 3 * n; ++i) c.x[i] *= scale;
+        const std::int64_t passes = kept.stats().second_passes;
         kept.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {}, {budget}, 0.01, none);
+        // Both ways are taken: one pass holding still, a new layout (the first build, and
+        // without a budget each compression and spreading) in a second.
+        const bool second = kept.stats().second_passes > passes;
+        if (first || (budget > n && scale != 1.0)) {
+          EXPECT_TRUE(second) << "kind " << kind << ", scale " << scale;
+        } else if (scale == 1.0) {
+          EXPECT_FALSE(second) << "kind " << kind << ", scale " << scale;
+        }
+        first = false;
         NeighborSearch fresh;
         fresh.build<DefaultExecutionSpace>(c.x, c.h, c.part, {}, {}, {budget}, 0.01, none);
         ASSERT_EQ(sequences(kept), sequences(fresh)) << "kind " << kind << ", scale " << scale;
         EXPECT_EQ(kept.stats().pairs, fresh.stats().pairs);
         EXPECT_EQ(kept.stats().overflow, fresh.stats().overflow);
-        if (budget > n) EXPECT_EQ(listed(kept), bruteForce(c, 0.01, none)) << kind;
+        if (budget > n) {
+          EXPECT_EQ(listed(kept), bruteForce(c, 0.01, none)) << kind;
+        }
       }
     }
 }
