@@ -207,21 +207,31 @@ struct NeighborQuery {
       return d > 0.0 ? d * g.cell[a] : 0.0;
     };
     const Real R2 = R * R;
+    const Real inv_cell_x = 1.0 / g.cell[0];  // (the margin covers its rounding)
+    // Empty stretches are passed over before any arithmetic: the items of cells a .. b are
+    // start[a] .. start[b + 1], so a slab's or a row's cells hold none when the two are equal
+    // (a sparse level, or a large particle's query of a small-h level, has mostly such rows).
+    const Index* start = g.start.data();
     for (Index cz = lo[2]; cz <= up[2]; ++cz) {
+      const Index slab = cz * g.dims[1];
+      if (start[(slab + lo[1]) * g.dims[0] + lo[0]] ==
+          start[(slab + up[1]) * g.dims[0] + up[0] + 1])
+        continue;
       const Real gz = gap(cz, 2);
       const Real rz2 = R2 - gz * gz;
       if (!(rz2 > 0.0)) continue;
       for (Index cy = lo[1]; cy <= up[1]; ++cy) {
+        const Index row = (slab + cy) * g.dims[0];
+        if (start[row + lo[0]] == start[row + up[0] + 1]) continue;
         const Real gy = gap(cy, 1);
         const Real w2 = rz2 - gy * gy;
         if (!(w2 > 0.0)) continue;
-        const Real w = std::sqrt(w2) / g.cell[0];
+        const Real w = std::sqrt(w2) * inv_cell_x;
         Real fl = std::floor(u[0] - w - kMargin), fu = std::floor(u[0] + w + kMargin);
         const Index x0 = fl > Real(lo[0]) ? static_cast<Index>(fl) : lo[0];
         const Index x1 = fu < Real(up[0]) ? static_cast<Index>(fu) : up[0];
         if (x1 < x0) continue;
-        const Index row = (cz * g.dims[1] + cy) * g.dims[0];
-        visitItems(i, p, m, hi, g.start[row + x0], g.start[row + x1 + 1], g, visit);
+        visitItems(i, p, m, hi, start[row + x0], start[row + x1 + 1], g, visit);
       }
     }
   }
