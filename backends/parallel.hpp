@@ -90,6 +90,11 @@ struct Launch {
     const F fl = f;
     for (Index i = r.begin; i < r.end; ++i) fl(i);
   }
+  /// f(i) for i in r, iterations of uneven and large cost (see parallel_for_uneven).
+  template <class F>
+  static void forEachUneven(Range r, const F& f) {
+    forEach(r, f);
+  }
   /// body(b) for every block b in [0, n).
   template <class B>
   static void forBlocks(Index n, const B& body) {
@@ -113,6 +118,16 @@ struct Launch<OpenMP> {
       for (Index i = r.begin; i < r.end; ++i) fl(i);
     }
   }
+  template <class F>
+  static void forEachUneven(Range r, const F& f) {
+    if (r.size() < 2) return Launch<Serial>::forEach(r, f);
+#pragma omp parallel
+    {
+      const F fl = f;
+#pragma omp for schedule(dynamic, 1)
+      for (Index i = r.begin; i < r.end; ++i) fl(i);
+    }
+  }
   template <class B>
   static void forBlocks(Index n, const B& body) {
     if (n == 1) return body(0);
@@ -127,6 +142,18 @@ template <class Exec, class F>
 void parallel_for(const char* /*label*/, Range r, const F& f) {
   detail::assertLaunchable<F>();
   Launch<Exec>::forEach(r, f);
+}
+
+/// parallel_for for few iterations of large and uneven cost (a block of 64 particles'
+/// neighbour queries: tens of microseconds, several times more where h is large): on the team
+/// from two iterations on (kMinParallelFor ran the land mine bed's 14 blocks on one thread),
+/// handed out one at a time so that a run of large-h blocks is shared (no gain measured over a
+/// static split yet: the mixed lattice builds 1.6x faster on two threads either way).
+/// Results are the same either way: each iteration writes only its own data.
+template <class Exec, class F>
+void parallel_for_uneven(const char* /*label*/, Range r, const F& f) {
+  detail::assertLaunchable<F>();
+  Launch<Exec>::forEachUneven(r, f);
 }
 
 /// Reduces f(i, acc) over r with reducer R (Sum, Min, Max, MinLoc); writes R.result.

@@ -83,9 +83,10 @@ void BM_SphCycle(benchmark::State& state) {
 void BM_NeighborBuild(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const int variant = static_cast<int>(state.range(1));
+  const int threads = static_cast<int>(state.range(2));
   io::Deck deck = io::Deck::fromString(blockDeck(n, variant), "bench.toml");
   const scene::Scene s = scene::buildScene(deck);
-  auto solver = makeBlock(s, 1);
+  auto solver = makeBlock(s, threads);
   sph::NeighborSearch search;
   const ParticleState& P = solver->particles();
   std::vector<Index> memory(s.parts.size(), 250);
@@ -110,8 +111,8 @@ BENCHMARK(BM_SphCycle)
     ->UseRealTime()
     ->MinTime(ejecta::perf::minTime(1.0));
 BENCHMARK(BM_NeighborBuild)
-    ->ArgsProduct({{32}, {kUniform60, kMixed}})
-    ->ArgNames({"n", "variant"})
+    ->ArgsProduct({{32}, {kUniform60, kMixed}, {1, 2}})
+    ->ArgNames({"n", "variant", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(ejecta::perf::minTime(1.0));

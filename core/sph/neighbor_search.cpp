@@ -172,7 +172,7 @@ bool NeighborSearch::fillBlocks(const NeighborQuery& q, const Array<Index>& part
   block_room_.resize(nb, 0);
   block_need_.resize(nb);
   auto pass = [&] {
-    parallel_for<Exec>(
+    parallel_for_uneven<Exec>(
         "ejecta::sph::fill_neighbors", Range{0, nb},
         FillListBlocks{q, part.cview(), memory_.cview(), block_begin_.cview(), block_room_.cview(),
                        nl, list_.view(), offset_.view(), count_.view(), block_need_.view()});
@@ -239,7 +239,7 @@ void NeighborSearch::keepClosest(const NeighborQuery& q, const Array<Index>& par
   Array<Index> over_a{"ejecta::sph::over_budget"}, at_a{"ejecta::sph::over_budget_offset"};
   assignFromHost<Index>(over_a, over);
   assignFromHost<Index>(at_a, at);
-  parallel_for<Exec>(
+  parallel_for_uneven<Exec>(
       "ejecta::sph::keep_closest", Range{0, static_cast<Index>(over.size())},
       KeepClosest{q, over_a.cview(), at_a.cview(), part.cview(), memory_.cview(), gid.cview(),
                   offset_.cview(), dist2_.view(), list_.view(), count_.view()});

@@ -1,6 +1,7 @@
 /// \file
-/// Backend primitives: parallel_for, reductions (Sum/Min/Max/MinLoc), scan, atomic_add, and
-/// the thread-count independence of floating-point sums. Runs on Serial, OpenMP x1, OpenMP x2.
+/// Backend primitives: parallel_for (and its uneven form), reductions (Sum/Min/Max/MinLoc),
+/// scan, atomic_add, and the thread-count independence of floating-point sums. Runs on Serial,
+/// OpenMP x1, OpenMP x2.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,6 +26,24 @@ TEST(Backends, ParallelForWritesEveryEntryOnce) {
     auto v = a.view();
     parallel_for<Exec>("ejecta::test::for", Range{0, n}, [=](Index i) { v[i] += i % 7 + 1; });
     for (Index i = 0; i < n; ++i) ASSERT_EQ(a[i], i % 7 + 1);
+  });
+}
+
+// Few iterations of very uneven cost (the list build's blocks): every one runs once, with
+// ranges of 1, 2 and 5 iterations (below and above the team's threshold of two).
+TEST(Backends, UnevenParallelForRunsEveryIterationOnce) {
+  onTestBackend([](auto exec) {
+    using Exec = decltype(exec);
+    for (const Index n : {Index(1), Index(2), Index(5)}) {
+      Array<int> a("a", n, 0);
+      auto v = a.view();
+      parallel_for_uneven<Exec>("ejecta::test::uneven", Range{0, n}, [=](Index i) {
+        int x = 0;  // iteration i does about 10^(i+2) steps of work
+        for (Index k = 0; k < Index(std::pow(10.0, double(i % 4 + 2))); ++k) x = (x * 7 + 1) % 13;
+        v[i] += 1 + (x < 0);
+      });
+      for (Index i = 0; i < n; ++i) ASSERT_EQ(a[i], 1) << "n " << n << ", i " << i;
+    }
   });
 }
 
