@@ -167,45 +167,37 @@ bool NeighborSearch::fillBlocks(const NeighborQuery& q, const Array<Index>& part
   // A block's room is what its lists wanted when it was last laid out, a 32nd more and 16
   // entries: the lists of 64 particles change by far less between builds unless the body
   // compresses, so most rebuilds are one query pass (the count pass of a count-scan-fill build
-  // was half its time), for about 3 % more list.
-  block_begin_.resize(nb, 0);
-  block_room_.resize(nb, 0);
+  // was half its time), for about 3 % more list. Blocks new since the last layout have none.
+  const Index end = block_begin_.size() > 0 ? hostRead(block_begin_)[block_begin_.size() - 1] : 0;
+  block_begin_.resize(nb + 1, end);
   block_need_.resize(nb);
   auto pass = [&] {
     parallel_for_uneven<Exec>(
         "ejecta::sph::fill_neighbors", Range{0, nb},
-        FillListBlocks{q, part.cview(), memory_.cview(), block_begin_.cview(), block_room_.cview(),
-                       nl, list_.view(), offset_.view(), count_.view(), block_need_.view()});
+        FillListBlocks{q, part.cview(), memory_.cview(), block_begin_.cview(), nl, list_.view(),
+                       offset_.view(), count_.view(), block_need_.view()});
   };
   pass();
-  std::vector<Index> need(static_cast<std::size_t>(nb));
-  Index roomy = 0;
+  auto roomFor = [](Index wanted) { return wanted + wanted / 32 + 16; };
+  const auto need = hostRead(block_need_);
+  Index roomy = 0, fresh = 0;
   bool outgrown = false;
   {
-    const auto needed = hostRead(block_need_);
-    const auto room = hostRead(block_room_);
+    const auto begin = hostRead(block_begin_);
     for (Index b = 0; b < nb; ++b) {
-      need[b] = needed[b];
-      outgrown = outgrown || need[b] > room[b];
-      roomy += room[b];
+      const Index room = begin[b + 1] - begin[b];
+      outgrown = outgrown || need[b] > room;
+      roomy += room, fresh += roomFor(need[b]);
     }
   }
   // Laid out again when a block outgrew its room, or when the rooms hold a quarter more than a
   // fresh layout's (a spreading body's lists shrink).
-  auto roomFor = [](Index wanted) { return wanted + wanted / 32 + 16; };
-  Index fresh = 0;
-  for (Index b = 0; b < nb; ++b) fresh += roomFor(need[b]);
   if (!outgrown && !(roomy > fresh + fresh / 4)) return false;
-  Index total = 0;
   {
     auto begin = hostEdit(block_begin_);
-    auto room = hostEdit(block_room_);
-    for (Index b = 0; b < nb; ++b) {
-      begin[b] = total;
-      room[b] = roomFor(need[b]);
-      total += room[b];
-    }
+    for (Index b = 0; b < nb; ++b) begin[b + 1] = begin[b] + roomFor(need[b]);
   }
+  const Index total = fresh;
   if (list_.capacity() < total) {
     // The first layout takes what it needs. Once the lists have outgrown a block, a quarter
     // more: the lists of a compressing body grow by small steps, and each exact reallocation

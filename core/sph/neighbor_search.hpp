@@ -141,9 +141,8 @@ class NeighborSearch {
   Array<Index> list_{"ejecta::sph::neighbor_list"};
   Array<Index> memory_{"ejecta::sph::part_memory"};
   /// The list's layout: block b's lists (particles kListBlock b onward) lie in
-  /// list[block_begin .. block_begin + block_room); the room its lists wanted in the last pass.
+  /// list[block_begin[b] .. block_begin[b + 1]); the room its lists wanted in the last pass.
   Array<Index> block_begin_{"ejecta::sph::list_block_begin"};
-  Array<Index> block_room_{"ejecta::sph::list_block_room"};
   Array<Index> block_need_{"ejecta::sph::list_block_need"};
   /// Build scratch of the lists over budget: a squared distance per kept entry (8 B times the
   /// budget per such particle; empty while no list is over its budget).

@@ -292,37 +292,32 @@ struct NeighborQuery {
 /// full goes to a sink instead of the next particle's list.
 struct ListWriter {
   Index* list;
-  Real* dist2;  ///< null: no distance is needed
   Index room;
   Index n;
-  Index sink_entry;
-  Real sink_dist2;
-  EJ_INLINE void operator()(Index j, Real r2, bool in) {
+  Index sink;
+  EJ_INLINE void operator()(Index j, Real, bool in) {
     const bool full = n >= room;
-    const Index at = full ? 0 : n;  // (no offset from a null list)
-    (full ? &sink_entry : list)[at] = j;
-    if (dist2) (full ? &sink_dist2 : dist2)[at] = r2;
+    (full ? &sink : list)[full ? 0 : n] = j;  // (no offset from a null list)
     n += in;
   }
 };
 
 /// Particles per block of the list's layout: a block's lists lie one after another in its own
-/// stretch of the list (block_begin, block_room), so one query pass writes them without a
-/// count pass before it (NeighborSearch::build).
+/// stretch of the list (block_begin[b] .. block_begin[b + 1]), so one query pass writes them
+/// without a count pass before it (NeighborSearch::build).
 inline constexpr Index kListBlock = 64;
 
 /// One query pass over a block of particles: each particle's list starts where the last one's
 /// ended (offset), holds at most its budget, and count[i] becomes the candidates found (all of
 /// them, also those left out by the budget or by a full block). block_need[b] is the room the
-/// block's lists wanted: more than block_room[b] means the block must be laid out again.
+/// block's lists wanted: more than its stretch means the block must be laid out again.
 /// A particle over its budget keeps its first candidates here; KeepClosest replaces them.
 struct FillListBlocks {
   NeighborQuery q;
   View<const Index> part;
   View<const Index> part_memory;
-  View<const Index> block_begin;
-  View<const Index> block_room;
-  Index listed;  ///< particles with lists: 0 .. listed
+  View<const Index> block_begin;  ///< blocks + 1
+  Index listed;                   ///< particles with lists: 0 .. listed
   View<Index> list;
   View<Index> offset;
   View<Index> count;
@@ -332,13 +327,12 @@ struct FillListBlocks {
     const Index i0 = b * kListBlock;
     const Index i1 = i0 + kListBlock < listed ? i0 + kListBlock : listed;
     Index pos = block_begin[b];
-    const Index end = pos + block_room[b];
+    const Index end = block_begin[b + 1];
     for (Index i = i0; i < i1; ++i) {
       const Index mem = part_memory[part[i]];
       const Index left = end > pos ? end - pos : 0;
       // (a full block writes nothing: every candidate goes to the sink)
-      ListWriter w{
-          left > 0 ? list.data() + pos : nullptr, nullptr, left < mem ? left : mem, 0, 0, 0.0};
+      ListWriter w{left > 0 ? list.data() + pos : nullptr, left < mem ? left : mem, 0, 0};
       q.forEach(i, w);
       offset[i] = pos;
       count[i] = w.n;
@@ -393,8 +387,12 @@ struct KeepClosest {
   /// (r2, key) lexicographic order: a strict total order, so the kept set is unique.
   struct Farther {
     Key key;
+    /// Entry ea at squared distance da lies farther than eb at db.
+    EJ_INLINE bool operator()(Real da, Index ea, Real db, Index eb) const {
+      return da > db || (da == db && key(ea) > key(eb));
+    }
     EJ_INLINE bool operator()(const Index* l, const Real* d, Index a, Index b) const {
-      return d[a] > d[b] || (d[a] == d[b] && key(l[a]) > key(l[b]));
+      return (*this)(d[a], l[a], d[b], l[b]);
     }
   };
   EJ_INLINE static void swapAt(Index* l, Real* d, Index a, Index b) {
@@ -455,7 +453,7 @@ struct KeepClosest {
           for (Index r = k / 2; r-- > 0;) siftDown(l, d, r, k, farther);
         return;
       }
-      if (d[0] > r2 || (d[0] == r2 && farther.key(l[0]) > farther.key(j))) {
+      if (farther(d[0], l[0], r2, j)) {
         l[0] = j, d[0] = r2;
         siftDown(l, d, 0, k, farther);
       }
