@@ -30,7 +30,7 @@ bench() {  # name binary filter
 bench machine bench_machine 'BM_Machine'
 bench hex bench_hex_cycle 'BM_HexCycle/n:(32|64)/threads:(1|2)/material:0/'
 bench sph bench_sph 'BM_SphCycle/n:(16|32)/threads:(1|2)/variant:0/'
-bench neighbors bench_sph 'BM_NeighborBuild/n:32/variant:0/'
+bench neighbors bench_sph 'BM_NeighborBuild/n:32/variant:0/threads:1/'
 bench contact bench_contact 'BM_Contact(Force|SearchAndForce)/n:100/'
 # One snapshot of the 1 M-particle field output (float32).
 bench output bench_output 'BM_FieldSnapshot/particles:1/float32:1/'
