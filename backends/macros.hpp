@@ -32,3 +32,12 @@
 #else
 #define EJ_SIMD_SUM(...)
 #endif
+
+/// A loop over independent lanes (one element per iteration, no sums across them): vectorised on
+/// the host even where the compiler would rather unroll it. Each lane's arithmetic keeps its
+/// written order, so the result is that of one lane at a time. Nothing on the device.
+#if !defined(__CUDACC__) && defined(_OPENMP)
+#define EJ_SIMD EJ_PRAGMA(omp simd)
+#else
+#define EJ_SIMD
+#endif

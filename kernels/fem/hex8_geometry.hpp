@@ -43,98 +43,26 @@ EJ_INLINE void cross(const Real a[3], const Real b[3], Real out[3]) {
   out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-/// One row of the exact mean gradient. dV/dx_I depends only on the y and z rows, bilinearly:
-/// dV/dx_I = sum_JK C_IJK y_J z_K with C antisymmetric in J, K and entries multiples of 1/12.
-/// Called as (a, b) = (y, z) it returns B_x; (z, x) gives B_y and (x, y) gives B_z by the
-/// cyclic symmetry of V. The coefficients were generated from the face-flux form (see
-/// computeHex8Geometry) in exact rational arithmetic; FB 1981 (eq. 79) give the same form.
-EJ_FORCEINLINE void hex8GradientComponent(const Real a[8], const Real b[8], Real out[8]) {
-  const Real k = 1.0 / 12.0;
-  out[0] = k * (a[1] * (-b[2] - b[3] + b[4] + b[5]) + a[2] * (b[1] - b[3]) +
-                a[3] * (b[1] + b[2] - b[4] - b[7]) + a[4] * (-b[1] + b[3] - b[5] + b[7]) +
-                a[5] * (-b[1] + b[4]) + a[7] * (b[3] - b[4]));
-  out[1] = k * (a[0] * (b[2] + b[3] - b[4] - b[5]) + a[2] * (-b[0] - b[3] + b[5] + b[6]) +
-                a[3] * (-b[0] + b[2]) + a[4] * (b[0] - b[5]) + a[5] * (b[0] - b[2] + b[4] - b[6]) +
-                a[6] * (-b[2] + b[5]));
-  out[2] = k * (a[0] * (-b[1] + b[3]) + a[1] * (b[0] + b[3] - b[5] - b[6]) +
-                a[3] * (-b[0] - b[1] + b[6] + b[7]) + a[5] * (b[1] - b[6]) +
-                a[6] * (b[1] - b[3] + b[5] - b[7]) + a[7] * (-b[3] + b[6]));
-  out[3] = k * (a[0] * (-b[1] - b[2] + b[4] + b[7]) + a[1] * (b[0] - b[2]) +
-                a[2] * (b[0] + b[1] - b[6] - b[7]) + a[4] * (-b[0] + b[7]) + a[6] * (b[2] - b[7]) +
-                a[7] * (-b[0] + b[2] - b[4] + b[6]));
-  out[4] = k * (a[0] * (b[1] - b[3] + b[5] - b[7]) + a[1] * (-b[0] + b[5]) + a[3] * (b[0] - b[7]) +
-                a[5] * (-b[0] - b[1] + b[6] + b[7]) + a[6] * (-b[5] + b[7]) +
-                a[7] * (b[0] + b[3] - b[5] - b[6]));
-  out[5] = k * (a[0] * (b[1] - b[4]) + a[1] * (-b[0] + b[2] - b[4] + b[6]) + a[2] * (-b[1] + b[6]) +
-                a[4] * (b[0] + b[1] - b[6] - b[7]) + a[6] * (-b[1] - b[2] + b[4] + b[7]) +
-                a[7] * (b[4] - b[6]));
-  out[6] = k * (a[1] * (b[2] - b[5]) + a[2] * (-b[1] + b[3] - b[5] + b[7]) + a[3] * (-b[2] + b[7]) +
-                a[4] * (b[5] - b[7]) + a[5] * (b[1] + b[2] - b[4] - b[7]) +
-                a[7] * (-b[2] - b[3] + b[4] + b[5]));
-  out[7] = k * (a[0] * (-b[3] + b[4]) + a[2] * (b[3] - b[6]) + a[3] * (b[0] - b[2] + b[4] - b[6]) +
-                a[4] * (-b[0] - b[3] + b[5] + b[6]) + a[5] * (-b[4] + b[6]) +
-                a[6] * (b[2] + b[3] - b[4] - b[5]));
-}
-
-/// Area vector of face (n0..n3): integral of n dA = (x2 - x0) x (x3 - x1) / 2; returns |.|^2.
-EJ_FORCEINLINE Real hex8FaceArea2(const Hex8Coords& X, int n0, int n1, int n2, int n3) {
-  Real d1[3], d2[3], n[3];
-  for (int i = 0; i < 3; ++i) {
-    d1[i] = X.x[i][n2] - X.x[i][n0];
-    d2[i] = X.x[i][n3] - X.x[i][n1];
-  }
-  cross(d1, d2, n);
-  return 0.25 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-}
-
-/// Largest face area (m^2), for l_e = V / A_max. Faces (node quadruples counter-clockwise seen
-/// from outside): bottom, top, front (eta = -1), back, left (xi = -1), right.
-EJ_FORCEINLINE Real hex8MaxFaceArea(const Hex8Coords& X) {
-  Real a2 = hex8FaceArea2(X, 0, 3, 2, 1);
-  const Real f1 = hex8FaceArea2(X, 4, 5, 6, 7), f2 = hex8FaceArea2(X, 0, 1, 5, 4);
-  const Real f3 = hex8FaceArea2(X, 2, 3, 7, 6), f4 = hex8FaceArea2(X, 0, 4, 7, 3);
-  const Real f5 = hex8FaceArea2(X, 1, 2, 6, 5);
-  a2 = f1 > a2 ? f1 : a2;
-  a2 = f2 > a2 ? f2 : a2;
-  a2 = f3 > a2 ? f3 : a2;
-  a2 = f4 > a2 ? f4 : a2;
-  a2 = f5 > a2 ? f5 : a2;
-  return std::sqrt(a2);
-}
-
-/// Computes B exactly. dV/dx_I is the flux of node I's shape function through the boundary,
-/// a sum over the three faces that contain I. For a bilinear face with nodes a = 0..3 at
-/// (s_a, t_a) = (-,-), (+,-), (+,+), (-,+): x_s = A + H t, x_t = C + H s with
-/// A = (-x0+x1+x2-x3)/4, C = (-x0-x1+x2+x3)/4, H = (x0-x1+x2-x3)/4, so
-/// n dA = (AxC + s AxH + t HxC) ds dt and
-/// integral N_a n dA = AxC + (s_a/3) AxH + (t_a/3) HxC.
-/// Summed over the faces, this is the bilinear form of hex8GradientComponent, which is what is
-/// evaluated (straight-line code, each B entry written once). The volume follows from Euler's
-/// theorem for the cubic V(x): V = (1/3) sum_iI x_iI B_iI.
-EJ_FORCEINLINE void computeHex8Geometry(const Hex8Coords& X, Hex8Geometry& g) {
-  hex8GradientComponent(X.x[1], X.x[2], g.B[0]);
-  hex8GradientComponent(X.x[2], X.x[0], g.B[1]);
-  hex8GradientComponent(X.x[0], X.x[1], g.B[2]);
-  Real v = 0.0;
-  for (int i = 0; i < 3; ++i)
-    for (int I = 0; I < 8; ++I) v += X.x[i][I] * g.B[i][I];
-  g.volume = v / 3.0;
-  g.max_face_area = hex8MaxFaceArea(X);
-}
-
-/// W elements side by side, lane fastest: the gradient and volume of computeHex8Geometry on every
-/// lane with the same operation order (so each lane's result is bitwise the scalar one), in loops
-/// the compiler vectorises across elements.
+/// W elements side by side, lane fastest (X[i][I][w]: axis i of node I of element w). Every
+/// geometry function below is written once in this lane form, and each lane's arithmetic is the
+/// same whatever W is; the scalar forms are W = 1. The loops over w are what the compiler
+/// vectorises across elements.
 template <int W>
 struct Hex8GeometryBatch {
   Real B[3][8][W];
   Real volume[W];
 };
 
+/// One row of the exact mean gradient. dV/dx_I depends only on the y and z rows, bilinearly:
+/// dV/dx_I = sum_JK C_IJK y_J z_K with C antisymmetric in J, K and entries multiples of 1/12.
+/// Called as (a, b) = (y, z) it returns B_x; (z, x) gives B_y and (x, y) gives B_z by the
+/// cyclic symmetry of V. The coefficients were generated from the face-flux form (see
+/// computeHex8GeometryBatch) in exact rational arithmetic; FB 1981 (eq. 79) give the same form.
 template <int W>
 EJ_FORCEINLINE void hex8GradientComponentBatch(const Real a[8][W], const Real b[8][W],
                                                Real out[8][W]) {
   const Real k = 1.0 / 12.0;
+  EJ_SIMD
   for (int w = 0; w < W; ++w) {
     out[0][w] =
         k * (a[1][w] * (-b[2][w] - b[3][w] + b[4][w] + b[5][w]) + a[2][w] * (b[1][w] - b[3][w]) +
@@ -175,11 +103,21 @@ EJ_FORCEINLINE void hex8GradientComponentBatch(const Real a[8][W], const Real b[
   }
 }
 
+/// Computes B exactly. dV/dx_I is the flux of node I's shape function through the boundary,
+/// a sum over the three faces that contain I. For a bilinear face with nodes a = 0..3 at
+/// (s_a, t_a) = (-,-), (+,-), (+,+), (-,+): x_s = A + H t, x_t = C + H s with
+/// A = (-x0+x1+x2-x3)/4, C = (-x0-x1+x2+x3)/4, H = (x0-x1+x2-x3)/4, so
+/// n dA = (AxC + s AxH + t HxC) ds dt and
+/// integral N_a n dA = AxC + (s_a/3) AxH + (t_a/3) HxC.
+/// Summed over the faces, this is the bilinear form of hex8GradientComponentBatch, which is what
+/// is evaluated (straight-line code, each B entry written once). The volume follows from Euler's
+/// theorem for the cubic V(x): V = (1/3) sum_iI x_iI B_iI.
 template <int W>
 EJ_FORCEINLINE void computeHex8GeometryBatch(const Real X[3][8][W], Hex8GeometryBatch<W>& g) {
   hex8GradientComponentBatch<W>(X[1], X[2], g.B[0]);
   hex8GradientComponentBatch<W>(X[2], X[0], g.B[1]);
   hex8GradientComponentBatch<W>(X[0], X[1], g.B[2]);
+  EJ_SIMD
   for (int w = 0; w < W; ++w) {
     Real v = 0.0;
     for (int i = 0; i < 3; ++i)
@@ -188,15 +126,88 @@ EJ_FORCEINLINE void computeHex8GeometryBatch(const Real X[3][8][W], Hex8Geometry
   }
 }
 
-/// Velocity gradient L_ij = (1/V) sum_I v_iI B_jI (exact for linear velocity fields).
-EJ_INLINE void velocityGradient(const Real v[3][8], const Hex8Geometry& g, Real L[3][3]) {
-  const Real inv_v = 1.0 / g.volume;
+/// Squared area of face (n0..n3) on every lane: its area vector, the integral of n dA, is
+/// (x2 - x0) x (x3 - x1) / 2.
+template <int W>
+EJ_FORCEINLINE void hex8FaceArea2Batch(const Real X[3][8][W], int n0, int n1, int n2, int n3,
+                                       Real out[W]) {
+  EJ_SIMD
+  for (int w = 0; w < W; ++w) {
+    Real d1[3], d2[3], n[3];
+    for (int i = 0; i < 3; ++i) {
+      d1[i] = X[i][n2][w] - X[i][n0][w];
+      d2[i] = X[i][n3][w] - X[i][n1][w];
+    }
+    cross(d1, d2, n);
+    out[w] = 0.25 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  }
+}
+
+/// Largest face area (m^2) on every lane, for l_e = V / A_max. Faces (node quadruples
+/// counter-clockwise seen from outside): bottom, top, front (eta = -1), back, left (xi = -1),
+/// right; the largest is taken in that order.
+template <int W>
+EJ_FORCEINLINE void hex8MaxFaceAreaBatch(const Real X[3][8][W], Real out[W]) {
+  constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                {2, 3, 7, 6}, {0, 4, 7, 3}, {1, 2, 6, 5}};
+  Real a2[W], f[W];
+  hex8FaceArea2Batch<W>(X, kFaces[0][0], kFaces[0][1], kFaces[0][2], kFaces[0][3], a2);
+  for (int k = 1; k < 6; ++k) {
+    hex8FaceArea2Batch<W>(X, kFaces[k][0], kFaces[k][1], kFaces[k][2], kFaces[k][3], f);
+    EJ_SIMD
+    for (int w = 0; w < W; ++w) a2[w] = f[w] > a2[w] ? f[w] : a2[w];
+  }
+  EJ_SIMD
+  for (int w = 0; w < W; ++w) out[w] = std::sqrt(a2[w]);
+}
+
+/// The lane form of one element's coordinates.
+EJ_FORCEINLINE void hex8ToLane(const Hex8Coords& X, Real out[3][8][1]) {
+  for (int i = 0; i < 3; ++i)
+    for (int I = 0; I < 8; ++I) out[i][I][0] = X.x[i][I];
+}
+
+/// B, volume and largest face area of one element.
+EJ_FORCEINLINE void computeHex8Geometry(const Hex8Coords& X, Hex8Geometry& g) {
+  Real Y[3][8][1];
+  hex8ToLane(X, Y);
+  Hex8GeometryBatch<1> b;
+  computeHex8GeometryBatch<1>(Y, b);
+  for (int i = 0; i < 3; ++i)
+    for (int I = 0; I < 8; ++I) g.B[i][I] = b.B[i][I][0];
+  g.volume = b.volume[0];
+  hex8MaxFaceAreaBatch<1>(Y, &g.max_face_area);
+}
+
+/// Velocity gradient L_ij = inv_v sum_I v_iI B_jI on every lane (exact for linear velocity
+/// fields), inv_v = 1 / V.
+template <int W>
+EJ_FORCEINLINE void velocityGradientBatch(const Real v[3][8][W], const Real B[3][8][W],
+                                          const Real inv_v[W], Real L[3][3][W]) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
-      Real s = 0.0;
-      for (int I = 0; I < 8; ++I) s += v[i][I] * g.B[j][I];
-      L[i][j] = s * inv_v;
+      Real s[W];
+      EJ_SIMD
+      for (int w = 0; w < W; ++w) s[w] = 0.0;
+      for (int I = 0; I < 8; ++I) EJ_SIMD
+      for (int w = 0; w < W; ++w) s[w] += v[i][I][w] * B[j][I][w];
+      EJ_SIMD
+      for (int w = 0; w < W; ++w) L[i][j][w] = s[w] * inv_v[w];
     }
+}
+
+/// Velocity gradient of one element.
+EJ_INLINE void velocityGradient(const Real v[3][8], const Hex8Geometry& g, Real L[3][3]) {
+  Real vl[3][8][1], Bl[3][8][1], Ll[3][3][1];
+  for (int i = 0; i < 3; ++i)
+    for (int I = 0; I < 8; ++I) {
+      vl[i][I][0] = v[i][I];
+      Bl[i][I][0] = g.B[i][I];
+    }
+  const Real inv_v[1] = {1.0 / g.volume};
+  velocityGradientBatch<1>(vl, Bl, inv_v, Ll);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) L[i][j] = Ll[i][j][0];
 }
 
 }  // namespace ejecta::fem

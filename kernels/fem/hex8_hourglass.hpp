@@ -48,28 +48,40 @@ EJ_INLINE void hourglassModeRates(const Real v[3][8], const Real g[4][8], Real q
     }
 }
 
-/// Projections out_a = Gamma_a . a of a nodal scalar field onto the four base vectors (the signs
-/// written out: additions only).
-EJ_FORCEINLINE void hourglassProject(const Real a[8], Real out[4]) {
-  const Real s01 = a[0] + a[1], d01 = a[0] - a[1], s23 = a[2] + a[3], d23 = a[2] - a[3];
-  const Real s45 = a[4] + a[5], d45 = a[4] - a[5], s67 = a[6] + a[7], d67 = a[6] - a[7];
-  out[0] = s01 - s23 - s45 + s67;
-  out[1] = d01 - d23 - d45 + d67;
-  out[2] = d01 + d23 + d45 + d67;
-  out[3] = -d01 - d23 + d45 + d67;
+/// Projections out_a = Gamma_a . a of a nodal scalar field onto the four base vectors, on
+/// every lane (the signs written out: additions only).
+template <int W>
+EJ_FORCEINLINE void hourglassProjectBatch(const Real a[8][W], Real out[4][W]) {
+  EJ_SIMD
+  for (int w = 0; w < W; ++w) {
+    const Real s01 = a[0][w] + a[1][w], d01 = a[0][w] - a[1][w];
+    const Real s23 = a[2][w] + a[3][w], d23 = a[2][w] - a[3][w];
+    const Real s45 = a[4][w] + a[5][w], d45 = a[4][w] - a[5][w];
+    const Real s67 = a[6][w] + a[7][w], d67 = a[6][w] - a[7][w];
+    out[0][w] = s01 - s23 - s45 + s67;
+    out[1][w] = d01 - d23 - d45 + d67;
+    out[2][w] = d01 + d23 + d45 + d67;
+    out[3][w] = -d01 - d23 + d45 + d67;
+  }
 }
 
-/// f_I -= sum_a Q_a Gamma_aI for one axis (the transpose of hourglassProject).
-EJ_FORCEINLINE void hourglassSpread(const Real Q[4], Real f[8]) {
-  const Real p = Q[0] + Q[1], m = Q[0] - Q[1], r = Q[2] - Q[3], t = Q[2] + Q[3];
-  f[0] -= p + r;
-  f[1] -= m - r;
-  f[2] -= r - p;
-  f[3] -= -m - r;
-  f[4] -= t - p;
-  f[5] -= -m - t;
-  f[6] -= p + t;
-  f[7] -= m - t;
+/// f_I = -sum_a Q_a Gamma_aI for one axis on every lane (the transpose of the projection),
+/// written as 0 - (...) so that it is bitwise a subtraction from a zeroed force.
+template <int W>
+EJ_FORCEINLINE void hourglassSpreadBatch(const Real Q[4][W], Real f[8][W]) {
+  EJ_SIMD
+  for (int w = 0; w < W; ++w) {
+    const Real p = Q[0][w] + Q[1][w], m = Q[0][w] - Q[1][w];
+    const Real r = Q[2][w] - Q[3][w], t = Q[2][w] + Q[3][w];
+    f[0][w] = 0.0 - (p + r);
+    f[1][w] = 0.0 - (m - r);
+    f[2][w] = 0.0 - (r - p);
+    f[3][w] = 0.0 - (-m - r);
+    f[4][w] = 0.0 - (t - p);
+    f[5][w] = 0.0 - (-m - t);
+    f[6][w] = 0.0 - (p + t);
+    f[7][w] = 0.0 - (m - t);
+  }
 }
 
 /// Adds the nodal forces f_iI -= sum_a Q_ia g_aI of the generalised hourglass forces Q (N).

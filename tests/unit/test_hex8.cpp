@@ -153,6 +153,8 @@ TEST(Hex8, HourglassShapeVectorsAreOrthogonalToLinearFields) {
 // distorted element with an arbitrary velocity field it must equal the explicit -kv q g form.
 #include "kernels/fem/hex8_element_update.hpp"
 #include "kernels/materials/elastic.hpp"
+#include "kernels/materials/j2_plastic.hpp"
+#include "kernels/materials/null_eos.hpp"
 
 namespace ejecta::fem {
 namespace {
@@ -232,77 +234,145 @@ TEST(Hex8, FastHourglassForcesEqualTheExplicitShapeVectorForm) {
 }  // namespace
 }  // namespace ejecta::fem
 
-// The batched update (geometry in vector lanes across 8 elements) must give bitwise the same
-// element state and corner forces as the one-element update, including a dead lane.
+// The update in vector lanes across 8 elements must give bitwise the element state, corner
+// forces and pass sums of one element at a time: for each hourglass form, for a plastic and an
+// equation-of-state material, with a dead lane and an inverted one (eroding, or stopping).
 namespace ejecta::fem {
 namespace {
 
-TEST(Hex8, BatchedUpdateIsBitwiseTheScalarUpdate) {
-  constexpr int kElems = 8;
-  struct Many {
-    Index conn[8 * kElems];
-    Real x[24 * kElems], v[24 * kElems], mass[kElems];
-    std::uint8_t status[kElems];
-    Real stress[6 * kElems] = {}, eps_p[kElems] = {}, energy[kElems] = {}, rho[kElems] = {};
-    Real vol[kElems] = {}, hg[12 * kElems] = {}, q[kElems] = {}, corner[24 * kElems] = {};
-    HexUpdateViews views() {
-      HexUpdateViews s;
-      s.connectivity = {conn, 8 * kElems};
-      s.x = {x, 24 * kElems};
-      s.v = {v, 24 * kElems};
-      s.mass = {mass, kElems};
-      s.status = {status, kElems};
-      s.stress = {stress, 6 * kElems};
-      s.strain = {nullptr, 0};
-      s.plastic_strain = {eps_p, kElems};
-      s.energy = {energy, kElems};
-      s.density = {rho, kElems};
-      s.volume = {vol, kElems};
-      s.hourglass = {hg, 12 * kElems};
-      s.bulk_viscosity = {q, kElems};
-      s.history = {nullptr, 0};
-      s.corner_force = {corner, 24 * kElems};
-      return s;
-    }
-  };
-  auto fill = [](Many& m) {
+constexpr int kLaneElems = 8;
+
+struct LaneCase {
+  Index conn[8 * kLaneElems];
+  Real x[24 * kLaneElems], v[24 * kLaneElems], mass[kLaneElems];
+  std::uint8_t status[kLaneElems];
+  Real stress[6 * kLaneElems] = {}, eps_p[kLaneElems] = {}, energy[kLaneElems] = {};
+  Real rho[kLaneElems] = {}, vol[kLaneElems] = {}, hg[12 * kLaneElems] = {};
+  Real q[kLaneElems] = {}, c[kLaneElems] = {}, dt[kLaneElems] = {};
+  Real corner[24 * kLaneElems] = {};
+
+  LaneCase() {
     std::mt19937 r2(3);
     std::uniform_real_distribution<Real> u2(-1, 1);
-    for (int e = 0; e < kElems; ++e) {
-      const Hex8Coords X = distortedHex(100 + e, 0.2);
+    for (int e = 0; e < kLaneElems; ++e) {
+      Hex8Coords X = distortedHex(100 + e, 0.2);
+      if (e == 6)  // inverted: mirrored through z = 0
+        for (int I = 0; I < 8; ++I) X.x[2][I] = -X.x[2][I];
       for (int I = 0; I < 8; ++I) {
-        m.conn[8 * e + I] = 8 * e + I;
+        conn[8 * e + I] = 8 * e + I;
         for (int i = 0; i < 3; ++i) {
-          m.x[24 * e + 3 * I + i] = X.x[i][I];
-          m.v[24 * e + 3 * I + i] = u2(r2);
+          x[24 * e + 3 * I + i] = X.x[i][I];
+          v[24 * e + 3 * I + i] = 30.0 * u2(r2);
         }
       }
-      m.mass[e] = 8.0;
-      m.vol[e] = gaussVolume(X);
-      m.status[e] = e == 5 ? kEroded : kAlive;
-      for (int k = 0; k < 6; ++k) m.stress[6 * e + k] = 1e6 * u2(r2);
+      mass[e] = 8.0;
+      vol[e] = std::fabs(gaussVolume(X));
+      energy[e] = 1e4 * (1.5 + u2(r2));
+      status[e] = e == 5 ? kEroded : kAlive;
+      for (int k = 0; k < 6; ++k) stress[6 * e + k] = 1e6 * u2(r2);
+      for (int k = 0; k < 12; ++k) hg[12 * e + k] = 10.0 * u2(r2);
+      q[e] = 1e5 * (1.0 + u2(r2));
     }
-  };
-  Many a, b;
-  fill(a);
-  fill(b);
+  }
+  HexUpdateViews views() {
+    HexUpdateViews s;
+    s.connectivity = {conn, 8 * kLaneElems};
+    s.x = {x, 24 * kLaneElems};
+    s.v = {v, 24 * kLaneElems};
+    s.mass = {mass, kLaneElems};
+    s.status = {status, kLaneElems};
+    s.stress = {stress, 6 * kLaneElems};
+    s.strain = {nullptr, 0};
+    s.plastic_strain = {eps_p, kLaneElems};
+    s.energy = {energy, kLaneElems};
+    s.density = {rho, kLaneElems};
+    s.volume = {vol, kLaneElems};
+    s.hourglass = {hg, 12 * kLaneElems};
+    s.bulk_viscosity = {q, kLaneElems};
+    s.sound_speed = {c, kLaneElems};
+    s.stable_step = {dt, kLaneElems};
+    s.history = {nullptr, 0};
+    s.corner_force = {corner, 24 * kLaneElems};
+    return s;
+  }
+};
+
+template <class Model>
+void expectLanesMatchOneAtATime(const Model& model, HourglassForm form, int erode) {
+  SCOPED_TRACE(testing::Message() << "hourglass form " << static_cast<int>(form) << ", erode "
+                                  << erode);
+  LaneCase a, b;
   HexStepParams p{};
   p.dt = 1e-7;
-  p.hourglass_form = HourglassForm::Stiffness;
+  p.time = 1e-6;
+  p.hourglass_form = form;
   p.hourglass_coef = 0.05;
-  const materials::ElasticModel model{1e9, 5e8};
-  HexUpdate<materials::ElasticModel> fa{a.views(), p, model}, fbk{b.views(), p, model};
+  p.erode_on_failure = erode;
+  const HexUpdate<Model> fa{a.views(), p, model}, fb{b.views(), p, model};
   HexPassSums sa{{1e300, -1}, 0.0, 0.0, 0}, sb{{1e300, -1}, 0.0, 0.0, 0};
-  for (Index e = 0; e < kElems; ++e) fa(e, sa);
-  HexUpdateBatch<materials::ElasticModel, kElems> batch{fbk, 0};
-  batch(0, sb);
-  EXPECT_EQ(std::memcmp(a.corner, b.corner, sizeof a.corner), 0);
-  EXPECT_EQ(std::memcmp(a.stress, b.stress, sizeof a.stress), 0);
-  EXPECT_EQ(std::memcmp(a.vol, b.vol, sizeof a.vol), 0);
-  EXPECT_EQ(std::memcmp(a.hg, b.hg, sizeof a.hg), 0);
+  for (Index e = 0; e < kLaneElems; ++e) fa(e, sa);
+  HexUpdateBatch<Model, kLaneElems>{fb, 0}(0, sb);
+  // The case must reach the plastic return and the failure paths it is meant to cover.
+  EXPECT_EQ(a.status[6], erode ? kEroded : kAlive);
+  auto same = [](const auto& x, const auto& y, const char* what) {
+    static_assert(sizeof x == sizeof y);
+    EXPECT_EQ(std::memcmp(x, y, sizeof x), 0) << what;
+  };
+  same(a.status, b.status, "status");
+  same(a.stress, b.stress, "stress");
+  same(a.eps_p, b.eps_p, "plastic strain");
+  same(a.energy, b.energy, "energy");
+  same(a.rho, b.rho, "density");
+  same(a.vol, b.vol, "volume");
+  same(a.hg, b.hg, "hourglass forces");
+  same(a.q, b.q, "bulk viscosity");
+  same(a.c, b.c, "sound speed");
+  same(a.dt, b.dt, "element step");
+  same(a.corner, b.corner, "corner forces");
   EXPECT_EQ(sa.dt.loc, sb.dt.loc);
-  EXPECT_EQ(sa.dt.val, sb.dt.val);
+  EXPECT_EQ(std::memcmp(&sa.dt.val, &sb.dt.val, sizeof(Real)), 0);
+  EXPECT_EQ(std::memcmp(&sa.hourglass_work, &sb.hourglass_work, sizeof(Real)), 0);
+  EXPECT_EQ(std::memcmp(&sa.viscous_work, &sb.viscous_work, sizeof(Real)), 0);
+  EXPECT_EQ(sa.eroded, sb.eroded);
 }
+
+TEST(Hex8, UpdateInLanesIsBitwiseTheOneElementUpdate) {
+  materials::J2PlasticModel j2{};
+  j2.K = 1.6e11;
+  j2.G = 8e10;
+  j2.curve.n = 2;
+  j2.curve.extend = materials::Table::Extend::Slope;
+  j2.curve.x[0] = 0.0;
+  j2.curve.x[1] = 1.0;
+  j2.curve.y[0] = 1e6;
+  j2.curve.y[1] = 5e8;
+  materials::NullModel<materials::LinearPolynomialEos> gas{};
+  gas.eos.C[4] = gas.eos.C[5] = 0.4;  // ideal gas, gamma = 1.4
+  gas.rho0 = 1.0;
+  gas.p_min = 0.0;
+  gas.c_floor = 1.0;
+  for (const HourglassForm form :
+       {HourglassForm::None, HourglassForm::Viscous, HourglassForm::Stiffness})
+    for (const int erode : {0, 1}) {
+      expectLanesMatchOneAtATime(j2, form, erode);
+      expectLanesMatchOneAtATime(gas, form, erode);
+    }
+  // The J2 case yields: the random stresses (about 1 MPa) lie outside the 1 MPa initial surface.
+  LaneCase c;
+  HexStepParams p{};
+  p.dt = 1e-7;
+  HexPassSums s{{1e300, -1}, 0.0, 0.0, 0};
+  HexUpdateBatch<materials::J2PlasticModel, kLaneElems>{{c.views(), p, j2}, 0}(0, s);
+  int yielded = 0;
+  for (int e = 0; e < kLaneElems; ++e) yielded += c.eps_p[e] > 0.0;
+  EXPECT_GE(yielded, 4);
+}
+
+}  // namespace
+}  // namespace ejecta::fem
+
+namespace ejecta::fem {
+namespace {
 
 /// The closed-form eigenvalues (conversion's principal-strain trigger) against Eigen's
 /// SelfAdjointEigenSolver on random symmetric tensors, a diagonal one and a repeated root.
