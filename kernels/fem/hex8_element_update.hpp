@@ -241,10 +241,12 @@ struct HexUpdate {
           for (int I = 0; I < 8; ++I) f[i][I][w] = 0.0;
       }
     for (int i = 0; i < 3; ++i)
-      for (int I = 0; I < 8; ++I) EJ_SIMD
-    for (int w = 0; w < W; ++w)
-      f[i][I][w] -=
-          S[i][0][w] * geo.B[0][I][w] + S[i][1][w] * geo.B[1][I][w] + S[i][2][w] * geo.B[2][I][w];
+      for (int I = 0; I < 8; ++I) {
+        EJ_SIMD
+        for (int w = 0; w < W; ++w)
+          f[i][I][w] -= S[i][0][w] * geo.B[0][I][w] + S[i][1][w] * geo.B[1][I][w] +
+                        S[i][2][w] * geo.B[2][I][w];
+      }
 
     // Forces, hourglass state, the step and the pass sums, one element at a time.
     for (int w = 0; w < W; ++w) {

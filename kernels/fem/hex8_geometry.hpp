@@ -161,20 +161,23 @@ EJ_FORCEINLINE void hex8MaxFaceAreaBatch(const Real X[3][8][W], Real out[W]) {
   for (int w = 0; w < W; ++w) out[w] = std::sqrt(a2[w]);
 }
 
-/// The lane form of one element's coordinates.
-EJ_FORCEINLINE void hex8ToLane(const Hex8Coords& X, Real out[3][8][1]) {
+/// A per-node field of one element (3 x 8) to the one-lane form, and back.
+EJ_FORCEINLINE void hex8ToLane(const Real in[3][8], Real out[3][8][1]) {
   for (int i = 0; i < 3; ++i)
-    for (int I = 0; I < 8; ++I) out[i][I][0] = X.x[i][I];
+    for (int I = 0; I < 8; ++I) out[i][I][0] = in[i][I];
+}
+EJ_FORCEINLINE void hex8FromLane(const Real in[3][8][1], Real out[3][8]) {
+  for (int i = 0; i < 3; ++i)
+    for (int I = 0; I < 8; ++I) out[i][I] = in[i][I][0];
 }
 
 /// B, volume and largest face area of one element.
 EJ_FORCEINLINE void computeHex8Geometry(const Hex8Coords& X, Hex8Geometry& g) {
   Real Y[3][8][1];
-  hex8ToLane(X, Y);
+  hex8ToLane(X.x, Y);
   Hex8GeometryBatch<1> b;
   computeHex8GeometryBatch<1>(Y, b);
-  for (int i = 0; i < 3; ++i)
-    for (int I = 0; I < 8; ++I) g.B[i][I] = b.B[i][I][0];
+  hex8FromLane(b.B, g.B);
   g.volume = b.volume[0];
   hex8MaxFaceAreaBatch<1>(Y, &g.max_face_area);
 }
@@ -189,8 +192,10 @@ EJ_FORCEINLINE void velocityGradientBatch(const Real v[3][8][W], const Real B[3]
       Real s[W];
       EJ_SIMD
       for (int w = 0; w < W; ++w) s[w] = 0.0;
-      for (int I = 0; I < 8; ++I) EJ_SIMD
-      for (int w = 0; w < W; ++w) s[w] += v[i][I][w] * B[j][I][w];
+      for (int I = 0; I < 8; ++I) {
+        EJ_SIMD
+        for (int w = 0; w < W; ++w) s[w] += v[i][I][w] * B[j][I][w];
+      }
       EJ_SIMD
       for (int w = 0; w < W; ++w) L[i][j][w] = s[w] * inv_v[w];
     }
@@ -199,11 +204,8 @@ EJ_FORCEINLINE void velocityGradientBatch(const Real v[3][8][W], const Real B[3]
 /// Velocity gradient of one element.
 EJ_INLINE void velocityGradient(const Real v[3][8], const Hex8Geometry& g, Real L[3][3]) {
   Real vl[3][8][1], Bl[3][8][1], Ll[3][3][1];
-  for (int i = 0; i < 3; ++i)
-    for (int I = 0; I < 8; ++I) {
-      vl[i][I][0] = v[i][I];
-      Bl[i][I][0] = g.B[i][I];
-    }
+  hex8ToLane(v, vl);
+  hex8ToLane(g.B, Bl);
   const Real inv_v[1] = {1.0 / g.volume};
   velocityGradientBatch<1>(vl, Bl, inv_v, Ll);
   for (int i = 0; i < 3; ++i)

@@ -312,7 +312,7 @@ void expectLanesMatchOneAtATime(const Model& model, HourglassForm form, int erod
   HexPassSums sa{{1e300, -1}, 0.0, 0.0, 0}, sb{{1e300, -1}, 0.0, 0.0, 0};
   for (Index e = 0; e < kLaneElems; ++e) fa(e, sa);
   HexUpdateBatch<Model, kLaneElems>{fb, 0}(0, sb);
-  // The case must reach the plastic return and the failure paths it is meant to cover.
+  // The case must reach the failure path it is meant to cover (the plastic return: below).
   EXPECT_EQ(a.status[6], erode ? kEroded : kAlive);
   auto same = [](const auto& x, const auto& y, const char* what) {
     static_assert(sizeof x == sizeof y);
