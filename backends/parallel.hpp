@@ -80,6 +80,13 @@ inline Index blockCount(const Range& r) {
 }
 }  // namespace detail
 
+/// The blocks of part k when nb reduction blocks are cut into `parts` contiguous runs (see
+/// parallel_reduce_parts).
+inline Range partBlocks(Index nb, Index parts, Index k) { return {nb * k / parts, nb * (k + 1) / parts}; }
+
+/// Reduction blocks of a reduction over n iterations.
+inline Index reduceBlockCount(Index n) { return detail::blockCount(Range{0, n}); }
+
 /// How each execution space runs a loop: Serial in order on the calling thread, OpenMP over the
 /// team with a static schedule. The only place that knows the spaces apart.
 template <class Exec>
@@ -173,6 +180,35 @@ void parallel_reduce(const char* /*label*/, Range r, const F& f, R reducer) {
     partial[static_cast<std::size_t>(b)] = acc;
   };
   Launch<Exec>::forBlocks(nb, block);
+  T total = R::identity();
+  for (Index b = 0; b < nb; ++b) R::join(total, partial[static_cast<std::size_t>(b)]);
+  reducer.result = total;
+}
+
+/// parallel_reduce whose reduction blocks run in `parts` contiguous runs (partBlocks), each run
+/// in increasing order on one thread: the iterations of one part never run concurrently. The
+/// result is parallel_reduce's, bit for bit (the same blocks, joined in the same order). The
+/// hexahedron pass adds corner forces straight into nodes that only one part's elements load
+/// (D-82).
+template <class Exec, class F, class R>
+void parallel_reduce_parts(const char* /*label*/, Range r, Index parts, const F& f, R reducer) {
+  detail::assertLaunchable<F>();
+  using T = typename R::value_type;
+  static_assert(std::is_trivially_copyable_v<T>);
+  const Index nb = detail::blockCount(r);
+  std::vector<T>& partial = detail::reductionScratch<T>(static_cast<std::size_t>(nb));
+  auto part = [&](Index k) {
+    const F fl = f;  // private copy, as in parallel_for
+    const Range blocks = partBlocks(nb, parts, k);
+    for (Index b = blocks.begin; b < blocks.end; ++b) {
+      T acc = R::identity();
+      const Index lo = r.begin + b * kReduceBlock;
+      const Index hi = lo + kReduceBlock < r.end ? lo + kReduceBlock : r.end;
+      for (Index i = lo; i < hi; ++i) fl(i, acc);
+      partial[static_cast<std::size_t>(b)] = acc;
+    }
+  };
+  if (nb > 0) Launch<Exec>::forBlocks(parts, part);
   T total = R::identity();
   for (Index b = 0; b < nb; ++b) R::join(total, partial[static_cast<std::size_t>(b)]);
   reducer.result = total;

@@ -6,6 +6,7 @@
 #include <array>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "backends/parallel.hpp"
 #include "core/diagnostics/numerical_failure.hpp"
@@ -31,10 +32,16 @@ struct HexPassReducer {
   }
 };
 
+/// Zeroes a view's entries.
+struct ZeroEntries {
+  View<Real> f;
+  EJ_HD void operator()(Index i) const { f[i] = 0.0; }
+};
+
 }  // namespace
 
 template <class Exec>
-void HexSystem<Exec>::setup(const scene::Scene& s, const State& st) {
+void HexSystem<Exec>::setup(const scene::Scene& s, const State& st, Index parts) {
   scene_ = &s;
   const HexState& H = st.hexes;
   for (const HexGroup& g : H.groups()) {
@@ -50,10 +57,19 @@ void HexSystem<Exec>::setup(const scene::Scene& s, const State& st) {
     group_hourglass_.push_back(0.0);
     group_viscous_.push_back(0.0);
   }
-  corner_force_.resize(24 * H.size());
-  // Node -> corner CSR (count, scan, fill); corners of a node in increasing element order, so
-  // the force gather sums in a fixed order for any thread and rank count.
+  parts_ = parts > 0 ? parts : static_cast<Index>(std::max(1, Exec::concurrency()));
+  if (s.run.bulk.limiter == ViscosityLimiter::Monotonic) buildFaceNeighbors(H);
+  if (st.nodes.ghostCount() > 0) splitByGhostNodes(st);
+  split_ = !interior_.empty() && face_neighbor_.empty();
+  placeCorners(s, st);
+}
+
+template <class Exec>
+void HexSystem<Exec>::placeCorners(const scene::Scene& s, const State& st) {
+  const HexState& H = st.hexes;
   const Index nn = st.nodes.size(), ne = H.size();
+  // Node -> corner CSR (count, scan, fill); corners of a node in increasing element order, so
+  // the force sum has a fixed order for any thread and rank count.
   std::vector<Index> offset(static_cast<std::size_t>(nn) + 1, 0), corner(8 * ne);
   const auto conn = hostRead(H.connectivity());
   for (Index c = 0; c < 8 * ne; ++c) ++offset[conn[c] + 1];
@@ -67,10 +83,118 @@ void HexSystem<Exec>::setup(const scene::Scene& s, const State& st) {
     for (Index n = 0; n < nn; ++n)
       std::sort(corner.begin() + offset[n], corner.begin() + offset[n + 1],
                 [&](Index a, Index b) { return gid[a / 8] < gid[b / 8]; });
-  assignFromHost<Index>(corner_offset_, offset);
-  assignFromHost<Index>(corner_, corner);
-  if (s.run.bulk.limiter == ViscosityLimiter::Monotonic) buildFaceNeighbors(H);
-  if (st.nodes.ghostCount() > 0) splitByGhostNodes(st);
+
+  // The pass's order, as computeForces runs it: per call of groupPass its batches in parts_
+  // runs (one thread each), then its tail (one run). Each element's call, run and position.
+  std::vector<Index> call(ne, -1), run(ne, 0), seq(ne, 0);
+  Index calls = 0, next = 0;
+  auto visit = [&](auto elementAt, Index n) {
+    const Index batches = n / kHexBatch, nb = reduceBlockCount(batches);
+    for (Index k = 0; k < parts_; ++k) {
+      const Range blocks = partBlocks(nb, parts_, k);
+      const Index last = std::min(blocks.end * kReduceBlock, batches);
+      for (Index i = blocks.begin * kReduceBlock * kHexBatch; i < last * kHexBatch; ++i) {
+        const Index e = elementAt(i);
+        call[e] = calls, run[e] = k, seq[e] = next++;
+      }
+    }
+    ++calls;
+    for (Index i = batches * kHexBatch; i < n; ++i) {
+      const Index e = elementAt(i);
+      call[e] = calls, seq[e] = next++;
+    }
+    ++calls;
+  };
+  auto visitList = [&](const Array<Index>& list) {
+    const auto l = hostRead(list);
+    visit([&](Index i) { return l[i]; }, list.size());
+  };
+  if (split_) {
+    for (const Array<Index>& l : interior_) visitList(l);
+    for (const Array<Index>& l : boundary_) visitList(l);
+  } else {
+    for (const HexGroup& g : H.groups())
+      visit([&](Index i) { return g.range.begin + i; }, g.range.size());
+  }
+  // An element whose forces can leave the sums after its pass (a part that converts or erodes
+  // by a limit) has its corners stored, as has one that no pass computes.
+  const auto part = hostRead(H.part());
+  std::vector<char> withdrawn(static_cast<std::size_t>(ne));
+  for (Index e = 0; e < ne; ++e) {
+    const scene::Part& p = s.parts[part[e]];
+    withdrawn[e] = p.conversion.on || p.erosion.on || call[e] < 0;
+  }
+  // A node is summed into directly when the pass adds its corners in the CSR's order (each
+  // corner later in the pass than the one before it) and no two runs of one call reach it
+  // (they may run at once); otherwise its corners are stored and gathered.
+  std::vector<std::uint8_t> gathered(static_cast<std::size_t>(nn), 0);
+  for (Index n = 0; n < nn; ++n)
+    for (Index k = offset[n]; k < offset[n + 1]; ++k) {
+      const Index c = corner[k], e = c / 8;
+      bool g = withdrawn[e];
+      if (k > offset[n]) {
+        const Index c0 = corner[k - 1], e0 = c0 / 8;
+        g |= call[e] == call[e0] && run[e] != run[e0];
+        g |= !(seq[e] > seq[e0] || (e == e0 && c > c0));
+      }
+      if (g) {
+        gathered[n] = 1;
+        break;
+      }
+    }
+  // Stored elements (any gathered node) get a slot; the CSR keeps the gathered nodes' corners.
+  std::vector<Index> slot(static_cast<std::size_t>(ne), -1);
+  Index slots = 0;
+  for (Index e = 0; e < ne; ++e)
+    for (int I = 0; I < 8; ++I)
+      if (gathered[conn[8 * e + I]]) {
+        slot[e] = slots++;
+        break;
+      }
+  std::vector<Index> kept_offset(static_cast<std::size_t>(nn) + 1, 0), kept;
+  gathered_count_ = 0;
+  for (Index n = 0; n < nn; ++n) {
+    if (gathered[n]) {
+      ++gathered_count_;
+      for (Index k = offset[n]; k < offset[n + 1]; ++k)
+        kept.push_back(8 * slot[corner[k] / 8] + corner[k] % 8);
+    }
+    kept_offset[n + 1] = static_cast<Index>(kept.size());
+  }
+  node_force_.resize(3 * nn);
+  corner_force_.resize(24 * slots);
+  assignFromHost<std::uint8_t>(gathered_, gathered);
+  assignFromHost<Index>(slot_, slot);
+  assignFromHost<Index>(corner_offset_, kept_offset);
+  assignFromHost<Index>(corner_, kept);
+}
+
+template <class Exec>
+void HexSystem<Exec>::clearElementForces(const std::vector<Index>& elems) {
+  auto f = hostEdit(corner_force_);
+  const auto slot = hostRead(slot_);
+  for (Index e : elems) {
+    if (slot[e] < 0)
+      throw std::logic_error("HexSystem: element forces withdrawn that were not stored");
+    for (int k = 0; k < 24; ++k) f[24 * slot[e] + k] = 0.0;
+  }
+}
+
+template <class Exec>
+void HexSystem<Exec>::nodeSums(Array<Real>& total) const {
+  const Index nn = node_force_.size() / 3;
+  total.resize(3 * nn);
+  auto t = hostEdit(total);
+  const auto direct = hostRead(node_force_);
+  const auto offset = hostRead(corner_offset_);
+  const auto corner = hostRead(corner_);
+  const auto stored = hostRead(corner_force_);
+  for (Index n = 0; n < nn; ++n)
+    for (int i = 0; i < 3; ++i) {
+      Real f = direct[3 * n + i];
+      for (Index k = offset[n]; k < offset[n + 1]; ++k) f += stored[3 * corner[k] + i];
+      t[3 * n + i] = f;
+    }
 }
 
 template <class Exec>
@@ -144,8 +268,10 @@ void HexSystem<Exec>::groupPass(std::size_t g, const HexGroup& grp, const HexUpd
           const Index batches = n / kHexBatch;
           HexUpdateBatch<M, kHexBatch> fb{f, grp.range.begin, list};
           HexPassSums rb = HexPassReducer::identity(), rt = HexPassReducer::identity();
-          parallel_reduce<Exec>("ejecta::fem::hex_update_batch", Range{0, batches}, fb,
-                                HexPassReducer(rb));
+          // Runs of batches, one thread each: the nodes only one run loads are summed into
+          // directly (placeCorners).
+          parallel_reduce_parts<Exec>("ejecta::fem::hex_update_batch", Range{0, batches}, parts_,
+                                      fb, HexPassReducer(rb));
           if (!listed)
             parallel_reduce<Exec>("ejecta::fem::hex_update",
                                   Range{grp.range.begin + batches * kHexBatch, grp.range.end}, f,
@@ -181,11 +307,17 @@ driver::StepLimit HexSystem<Exec>::computeForces(State& st, Real dt,
   v.sound_speed = H.soundSpeed().view();
   v.stable_step = H.stableStep().view();
   v.history = H.history().view();
-  v.corner_force = corner_force_.view();
+  v.corners = {node_force_.view(), gathered_.cview(), slot_.cview(), corner_force_.view()};
   // On a rank: the ghost-free elements first, while the halo travels (not with the limiter,
   // whose rates pass reads every element's nodes).
-  const bool split = ghosts_arrive && !interior_.empty() && face_neighbor_.empty();
+  // The pass's order is the one placeCorners planned for (split_ or not).
+  const bool split = split_;
   if (ghosts_arrive && !split) ghosts_arrive();
+  {
+    const View<Real> f = node_force_.view();
+    parallel_for<Exec>("ejecta::fem::zero_node_force", Range{0, f.size()},
+                       ZeroEntries{f});
+  }
   if (!face_neighbor_.empty()) {
     // The limiter's directional rates of every element, before any element reads its neighbours'.
     HexDirectionalRates k{v.connectivity,           v.x,     v.v, H.status().cview(),
@@ -201,7 +333,7 @@ driver::StepLimit HexSystem<Exec>::computeForces(State& st, Real dt,
     // Each element's forces are its own: the order of the two halves moves no bit of them.
     for (std::size_t g = 0; g < groups; ++g)
       groupPass(g, H.groups()[g], v, dt, st.clock.time, &interior_[g], sums[g]);
-    ghosts_arrive();
+    if (ghosts_arrive) ghosts_arrive();
     for (std::size_t g = 0; g < groups; ++g)
       groupPass(g, H.groups()[g], v, dt, st.clock.time, &boundary_[g], sums[g]);
   } else {

@@ -1,8 +1,8 @@
 /// \file
 /// The hexahedron system: per material group, strain rate -> material update -> corner forces
-/// (hourglass and bulk viscosity included), and the elements' critical step. Owns the corner
-/// forces (its force array), the node->corner CSR the node gather reads, and the hourglass and
-/// bulk-viscosity work per group.
+/// (hourglass and bulk viscosity included), and the elements' critical step. Owns the element
+/// forces on the nodes (summed into the nodes by the pass, or stored per corner and gathered
+/// through a node->corner CSR: D-82), and the hourglass and bulk-viscosity work per group.
 #pragma once
 
 #include <functional>
@@ -18,16 +18,19 @@ namespace ejecta::fem {
 
 /// What the node gather reads from the hexahedron system.
 struct CornerForces {
-  View<const Index> offset;  ///< node -> corner CSR offsets (nodes + 1)
-  View<const Index> corner;  ///< corner ids 8 e + I, by element per node
-  View<const Real> force;    ///< 24 per element
+  View<const Real> node_force;  ///< 3 per node: the pass's direct sums (0 at gathered nodes)
+  View<const Index> offset;     ///< node -> stored corner CSR offsets (nodes + 1)
+  View<const Index> corner;     ///< stored corner ids 8 slot + I, in global element order per node
+  View<const Real> force;       ///< 24 per stored element
 };
 
 template <class Exec>
 class HexSystem {
  public:
-  /// Device models and step parameters per group, the corner CSR and force array.
-  void setup(const scene::Scene& s, const State& st);
+  /// Device models and step parameters per group, and where the corner forces go (D-82): the
+  /// element pass runs each group in `parts` runs of elements, one thread each (0: one per
+  /// thread of Exec); a node loaded by one run only is summed into directly.
+  void setup(const scene::Scene& s, const State& st, Index parts = 0);
   /// Element pass at the state's time for the step dt just taken (0: the initial pass).
   /// Returns the smallest raw critical step (before TSSF), kind None when no element is alive.
   /// Throws NumericalFailure for an inverted element or a non-finite stress.
@@ -36,33 +39,51 @@ class HexSystem {
   /// the viscosity limiter, whose rates pass reads every element's nodes).
   driver::StepLimit computeForces(State& st, Real dt,
                                   const std::function<void()>& ghosts_arrive = {});
-  /// Zero corner forces (a phase without the system: the nodes move ballistically).
-  void clearForces() { corner_force_.fill(0.0); }
-  /// Zero the corner forces of elements that stopped (converted): the pass skips them.
-  void clearElementForces(const std::vector<Index>& elems) {
-    auto f = hostEdit(corner_force_);
-    for (Index e : elems)
-      for (int k = 0; k < 24; ++k) f[24 * e + k] = 0.0;
+  /// Zero the element forces (a phase without the system: the nodes move ballistically).
+  void clearForces() {
+    node_force_.fill(0.0);
+    corner_force_.fill(0.0);
   }
+  /// Zero the corner forces of elements that stopped (converted, eroded by a limit) after the
+  /// pass: the pass skips them. Only elements of parts that convert or erode, whose corners are
+  /// always stored, can be taken out of the sums like this.
+  void clearElementForces(const std::vector<Index>& elems);
 
   CornerForces cornerForces() const {
-    return {corner_offset_.cview(), corner_.cview(), corner_force_.cview()};
+    return {node_force_.cview(), corner_offset_.cview(), corner_.cview(), corner_force_.cview()};
   }
+  /// Nodes whose corners are stored and gathered, and elements with stored corners.
+  Index gatheredNodes() const { return gathered_count_; }
+  Index storedElements() const { return corner_force_.size() / 24; }
   const std::vector<Real>& groupHourglassWork() const { return group_hourglass_; }
   const std::vector<Real>& groupViscousWork() const { return group_viscous_; }
   /// Elements that eroded in the last pass (their faces leave contact surfaces).
   Index erodedInPass() const { return eroded_in_pass_; }
 
-  /// Restart archive: corner forces (read by the next node gather) and the work per group.
+  /// Restart archive: the element forces on the nodes (read by the next node step) and the
+  /// work per group. The forces are written as each node's sum, which does not depend on the
+  /// runs of the pass (the thread count); read back into the direct sums, stored corners zero:
+  /// the node step then adds zeros to a gathered node's sum, which leaves it the same.
   template <class Ar>
   void archive(Ar& ar) {
-    ar("hexes/corner_force", corner_force_);
+    if constexpr (Ar::kReads) {
+      ar("nodes/element_force", node_force_);
+      corner_force_.fill(0.0);
+    } else {
+      Array<Real> total("ejecta::fem::node_force_total");
+      nodeSums(total);
+      ar("nodes/element_force", total);
+    }
     ar.vector("hexes/group_hourglass_work", group_hourglass_);
     ar.vector("hexes/group_viscous_work", group_viscous_);
   }
 
  private:
   [[noreturn]] void reportFailure(const State& st, Index e) const;
+  /// Each node's element force, as the node step sums it (3 per node).
+  void nodeSums(Array<Real>& total) const;
+  /// The node -> corner CSR, which nodes are gathered, the stored elements' slots (D-82).
+  void placeCorners(const scene::Scene& s, const State& st);
   /// One group's pass over its range, or over `listed` (elements of the group), joined into r.
   void groupPass(std::size_t g, const HexGroup& grp, const HexUpdateViews& v, Real dt, Real time,
                  const Array<Index>* listed, HexPassSums& r);
@@ -76,7 +97,13 @@ class HexSystem {
   std::vector<HexStepParams> params_;
   std::vector<Real> group_hourglass_, group_viscous_;  ///< accumulated work per group (J)
   Index eroded_in_pass_ = 0;
-  Array<Real> corner_force_{"ejecta::fem::corner_force"};
+  Index parts_ = 1;      ///< runs per group pass, one thread each
+  bool split_ = false;   ///< a rank's pass: the ghost-free elements first, then the others
+  Index gathered_count_ = 0;
+  Array<Real> node_force_{"ejecta::fem::node_force"};          ///< 3 per node
+  Array<std::uint8_t> gathered_{"ejecta::fem::node_gathered"};  ///< per node
+  Array<Index> slot_{"ejecta::fem::corner_slot"};              ///< per element, or -1
+  Array<Real> corner_force_{"ejecta::fem::corner_force"};      ///< 24 per stored element
   Array<Index> corner_offset_{"ejecta::fem::node_corner_offset"};
   Array<Index> corner_{"ejecta::fem::node_corner"};
   // Only with the monotonic limiter: 6 face neighbours and 3 directional rates per element.

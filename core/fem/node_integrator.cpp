@@ -126,6 +126,7 @@ Real NodeIntegrator<Exec>::integrate(State& st, const CornerForces& corners,
                                      Real dt_new) const {
   NodeState& nodes = st.nodes;
   update::NodeUpdate f;
+  f.s.node_force = corners.node_force;
   f.s.corner_offset = corners.offset;
   f.s.corner = corners.corner;
   f.s.corner_force = corners.force;

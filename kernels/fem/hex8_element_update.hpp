@@ -21,6 +21,19 @@ namespace ejecta::fem {
 /// Element status codes (HexState::status).
 enum ElementStatus : std::uint8_t { kAlive = 0, kEroded = 1, kConverted = 2 };
 
+/// Where the element pass puts its corner forces (D-82). A node that the elements of only one
+/// part of the pass load, in the order the node gather sums them, takes its corners' forces
+/// as the pass goes (node_force, zeroed before the pass); an element with any other node
+/// ("gathered": the node step sums its corners from `stored` through the node -> corner CSR,
+/// in global element order) stores its 24 values. Either way a node's force is the same sum
+/// in the same order, so the bits do not depend on which nodes are gathered.
+struct CornerSink {
+  View<Real> node_force;                ///< 3 per node
+  View<const std::uint8_t> gathered;    ///< per node: 1 where the node gather sums `stored`
+  View<const Index> slot;               ///< per element: its values at stored[24 slot], or -1
+  View<Real> stored;                    ///< 24 per element with a slot: (I, i) at 3 I + i
+};
+
 /// Views of the hexahedron and node state that the element update reads and writes.
 struct HexUpdateViews {
   View<const Index> connectivity;  ///< 8 per element
@@ -39,7 +52,7 @@ struct HexUpdateViews {
   View<Real> sound_speed;     ///< c of the last pass (m/s); empty unless bonded particles read it
   View<Real> stable_step;     ///< the element's critical step of the last pass (s), or empty
   View<Real> history;         ///< history_stride per element
-  View<Real> corner_force;    ///< 24 per element: (corner I, axis i) at e*24 + I*3 + i
+  CornerSink corners;         ///< the corner forces (f_iI of corner I, axis i)
   MonotonicQViews monotonic;  ///< empty unless the viscosity is limited
 };
 
@@ -106,7 +119,7 @@ struct HexUpdate {
   Model model;
 
   EJ_HD void operator()(Index e, HexPassSums& sums) const {
-    if (s.status[e] != kAlive) return;
+    if (s.status[e] != kAlive) return putZeroForces(e);
     const Index es[1] = {e};
     lanes<1>(es, sums);
   }
@@ -251,14 +264,16 @@ struct HexUpdate {
     // Forces, hourglass state, the step and the pass sums, one element at a time.
     for (int w = 0; w < W; ++w) {
       const Index e = es[w];
-      if (s.status[e] != kAlive) continue;
+      if (s.status[e] != kAlive) {
+        putZeroForces(e);
+        continue;
+      }
       if (!live[w]) {
         s.volume[e] = geo.volume[w];
         fail(e, sums);
         continue;
       }
-      for (int I = 0; I < 8; ++I)
-        for (int i = 0; i < 3; ++i) s.corner_force[24 * e + 3 * I + i] = f[i][I][w];
+      putForces(e, [&](int i, int I) { return f[i][I][w]; });
       if (p.hourglass_form != HourglassForm::None)
         for (int i = 0; i < 3; ++i)
           for (int a = 0; a < 4; ++a) s.hourglass[12 * e + 4 * i + a] = Q[i][a][w];
@@ -336,8 +351,30 @@ struct HexUpdate {
     }
   }
 
+  /// Element e's corner forces f(i, I) into the sink, corner by corner in increasing I (the
+  /// order the node gather reads an element's corners in).
+  template <class F>
+  EJ_HD void putForces(Index e, const F& f) const {
+    const CornerSink& c = s.corners;
+    const Index slot = c.slot[e];
+    for (int I = 0; I < 8; ++I) {
+      const Index n = s.connectivity[8 * e + I];
+      const bool direct = slot < 0 || !c.gathered[n];
+      for (int i = 0; i < 3; ++i) {
+        const Real fi = f(i, I);
+        if (slot >= 0) c.stored[24 * slot + 3 * I + i] = fi;
+        if (direct) c.node_force[3 * n + i] += fi;
+      }
+    }
+  }
+  /// An element that loads no node adds zeros (the node gather adds its zero corners: the same
+  /// bits, a -0 sum included).
+  EJ_HD void putZeroForces(Index e) const {
+    putForces(e, [](int, int) { return 0.0; });
+  }
+
   EJ_HD void fail(Index e, HexPassSums& sums) const {
-    for (int k = 0; k < 24; ++k) s.corner_force[24 * e + k] = 0.0;
+    putZeroForces(e);
     if (p.erode_on_failure) {
       s.status[e] = kEroded;
       ++sums.eroded;

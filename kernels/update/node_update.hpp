@@ -1,7 +1,7 @@
 /// \file
-/// Nodal step of the central-difference scheme: gather corner forces through the node->corner
-/// CSR (deterministic, no atomics), add contact forces and gravity, apply constraints, update v
-/// and x.
+/// Nodal step of the central-difference scheme: the element forces (summed into the node by the
+/// element pass, or gathered from stored corners through the node->corner CSR; deterministic,
+/// no atomics), contact forces and gravity, constraints, then v and x.
 #pragma once
 
 #include <cstdint>
@@ -22,9 +22,10 @@ enum BoundaryBits : std::uint8_t {
 };
 
 struct NodeUpdateViews {
+  View<const Real> node_force;      ///< 3 per node: the element pass's direct sums, or empty
   View<const Index> corner_offset;  ///< CSR offsets, nnodes + 1; empty without hexahedra
-  View<const Index> corner;         ///< corner ids e*8 + I, sorted by element per node
-  View<const Real> corner_force;    ///< 24 per element
+  View<const Index> corner;         ///< stored corners 8 slot + I, by element per node
+  View<const Real> corner_force;    ///< 24 per stored element (fem::CornerSink)
   View<const Real> mass;
   View<const std::uint8_t> boundary;
   View<const Real> prescribed_velocity;  ///< 3 per node where a prescribed bit is set
@@ -57,7 +58,11 @@ struct NodeUpdate {
     const Real m = s.mass[n];
     if (!(m > 0.0)) return;
     const std::uint8_t code = s.boundary[n];
+    // A node the element pass loaded directly starts from its sum and has no stored corners;
+    // a gathered one starts from 0 (fem::CornerSink).
     Real fn[3] = {0.0, 0.0, 0.0};
+    if (!s.node_force.empty())
+      for (int i = 0; i < 3; ++i) fn[i] = s.node_force[3 * n + i];
     if (!s.corner_offset.empty())  // (empty: no hexahedron system runs)
       for (Index k = s.corner_offset[n]; k < s.corner_offset[n + 1]; ++k) {
         const Real* fc = &s.corner_force[3 * s.corner[k]];

@@ -164,7 +164,9 @@ struct OneElement {
   Real x[24], v[24], mass[1] = {8.0};
   std::uint8_t status[1] = {kAlive};
   Real stress[6] = {}, strain[6] = {}, eps_p[1] = {}, energy[1] = {}, rho[1] = {}, vol[1] = {};
-  Real hg[12] = {}, q[1] = {}, corner[24] = {};
+  Real hg[12] = {}, q[1] = {}, corner[24] = {}, node_force[24] = {};
+  Index slot[1] = {0};  // every corner stored, none summed into a node
+  std::uint8_t gathered[8] = {1, 1, 1, 1, 1, 1, 1, 1};
 
   HexUpdateViews views() {
     HexUpdateViews s;
@@ -182,7 +184,7 @@ struct OneElement {
     s.hourglass = {hg, 12};
     s.bulk_viscosity = {q, 1};
     s.history = {nullptr, 0};
-    s.corner_force = {corner, 24};
+    s.corners = {{node_force, 24}, {gathered, 8}, {slot, 1}, {corner, 24}};
     return s;
   }
 };
@@ -249,9 +251,17 @@ struct LaneCase {
   Real stress[6 * kLaneElems] = {}, eps_p[kLaneElems] = {}, energy[kLaneElems] = {};
   Real rho[kLaneElems] = {}, vol[kLaneElems] = {}, hg[12 * kLaneElems] = {};
   Real q[kLaneElems] = {}, c[kLaneElems] = {}, dt[kLaneElems] = {};
-  Real corner[24 * kLaneElems] = {};
+  Real corner[24 * kLaneElems] = {}, node_force[24 * kLaneElems] = {};
+  Index slot[kLaneElems];
+  std::uint8_t gathered[8 * kLaneElems];
 
-  LaneCase() {
+  /// sink 0: every corner stored; 1: the even elements' corners stored, the odd ones' summed
+  /// into their nodes, and the even elements' odd corners too (their nodes not gathered).
+  explicit LaneCase(int sink = 0) {
+    for (int e = 0; e < kLaneElems; ++e) {
+      slot[e] = sink == 0 || e % 2 == 0 ? e : -1;
+      for (int I = 0; I < 8; ++I) gathered[8 * e + I] = sink == 0 || (e % 2 == 0 && I % 2 == 0);
+    }
     std::mt19937 r2(3);
     std::uniform_real_distribution<Real> u2(-1, 1);
     for (int e = 0; e < kLaneElems; ++e) {
@@ -292,16 +302,19 @@ struct LaneCase {
     s.sound_speed = {c, kLaneElems};
     s.stable_step = {dt, kLaneElems};
     s.history = {nullptr, 0};
-    s.corner_force = {corner, 24 * kLaneElems};
+    s.corners = {{node_force, 24 * kLaneElems},
+                 {gathered, 8 * kLaneElems},
+                 {slot, kLaneElems},
+                 {corner, 24 * kLaneElems}};
     return s;
   }
 };
 
 template <class Model>
-void expectLanesMatchOneAtATime(const Model& model, HourglassForm form, int erode) {
+void expectLanesMatchOneAtATime(const Model& model, HourglassForm form, int erode, int sink) {
   SCOPED_TRACE(testing::Message() << "hourglass form " << static_cast<int>(form) << ", erode "
-                                  << erode);
-  LaneCase a, b;
+                                  << erode << ", sink " << sink);
+  LaneCase a(sink), b(sink);
   HexStepParams p{};
   p.dt = 1e-7;
   p.time = 1e-6;
@@ -328,7 +341,18 @@ void expectLanesMatchOneAtATime(const Model& model, HourglassForm form, int erod
   same(a.q, b.q, "bulk viscosity");
   same(a.c, b.c, "sound speed");
   same(a.dt, b.dt, "element step");
-  same(a.corner, b.corner, "corner forces");
+  same(a.corner, b.corner, "stored corner forces");
+  same(a.node_force, b.node_force, "forces summed into the nodes");
+  if (sink == 1) {  // the odd elements' corners went to their nodes only, the even ones' both
+    for (int k = 0; k < 24; ++k) {
+      if (k / 3 % 2)
+        EXPECT_EQ(a.node_force[24 * 2 + k], a.corner[24 * 2 + k]);
+      else
+        EXPECT_EQ(a.node_force[24 * 2 + k], 0.0);  // a gathered node: not summed into
+      EXPECT_EQ(a.corner[24 * 3 + k], 0.0);
+    }
+    EXPECT_NE(a.node_force[24 * 3], 0.0);
+  }
   EXPECT_EQ(sa.dt.loc, sb.dt.loc);
   EXPECT_EQ(std::memcmp(&sa.dt.val, &sb.dt.val, sizeof(Real)), 0);
   EXPECT_EQ(std::memcmp(&sa.hourglass_work, &sb.hourglass_work, sizeof(Real)), 0);
@@ -353,10 +377,11 @@ TEST(Hex8, UpdateInLanesIsBitwiseTheOneElementUpdate) {
   gas.c_floor = 1.0;
   for (const HourglassForm form :
        {HourglassForm::None, HourglassForm::Viscous, HourglassForm::Stiffness})
-    for (const int erode : {0, 1}) {
-      expectLanesMatchOneAtATime(j2, form, erode);
-      expectLanesMatchOneAtATime(gas, form, erode);
-    }
+    for (const int erode : {0, 1})
+      for (const int sink : {0, 1}) {
+        expectLanesMatchOneAtATime(j2, form, erode, sink);
+        expectLanesMatchOneAtATime(gas, form, erode, sink);
+      }
   // The J2 case yields: the random stresses (about 1 MPa) lie outside the 1 MPa initial surface.
   LaneCase c;
   HexStepParams p{};
