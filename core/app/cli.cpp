@@ -161,18 +161,23 @@ struct CheckArgs {
   std::string deck;
   std::vector<std::string> overrides;
   bool memory = false;
+  int threads = 1;
 
   CLI::App* define(CLI::App& cli) {
     CLI::App* check = cli.add_subcommand("check", "validate a deck without running it");
     check->add_option("deck", deck, "TOML deck")->required();
     check->add_option("--set", overrides, "override a deck value: key.path=value");
     check->add_flag("--memory", memory, "list every array's bytes per element or particle");
+    // (the element pass keeps more corner forces stored with more threads: D-82)
+    check->add_option("--threads", threads, "threads the timed cycles and the memory are for")
+        ->check(CLI::PositiveNumber);
     return check;
   }
 
   int execute(std::ostream& out) const {
     const scene::Scene s = loadScene(deck, overrides);
-    auto solver = driver::makeSolver(s, driver::Backend::Serial, 1);
+    auto solver = threads > 1 ? driver::makeSolver(s, driver::Backend::OpenMP, threads)
+                              : driver::makeSolver(s, driver::Backend::Serial, 1);
     const Real dt0 = solver->nextDt();
     out << deck << ": ok: " << s.mesh.nodeCount() << " nodes, " << s.mesh.elementCount()
         << " hexahedra, " << s.parts.size() << " part(s), initial dt " << dt0 << " s\n";
