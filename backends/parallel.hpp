@@ -82,10 +82,14 @@ inline Index blockCount(const Range& r) {
 
 /// The blocks of part k when nb reduction blocks are cut into `parts` contiguous runs (see
 /// parallel_reduce_parts).
-inline Range partBlocks(Index nb, Index parts, Index k) { return {nb * k / parts, nb * (k + 1) / parts}; }
+inline Range partBlocks(Index nb, Index parts, Index k) {
+  return {nb * k / parts, nb * (k + 1) / parts};
+}
 
 /// Reduction blocks of a reduction over n iterations.
-inline Index reduceBlockCount(Index n) { return detail::blockCount(Range{0, n}); }
+inline Index reduceBlockCount(Index n) {
+  return detail::blockCount(Range{0, n});
+}
 
 /// How each execution space runs a loop: Serial in order on the calling thread, OpenMP over the
 /// team with a static schedule. The only place that knows the spaces apart.

@@ -315,8 +315,7 @@ driver::StepLimit HexSystem<Exec>::computeForces(State& st, Real dt,
   if (ghosts_arrive && !split) ghosts_arrive();
   {
     const View<Real> f = node_force_.view();
-    parallel_for<Exec>("ejecta::fem::zero_node_force", Range{0, f.size()},
-                       ZeroEntries{f});
+    parallel_for<Exec>("ejecta::fem::zero_node_force", Range{0, f.size()}, ZeroEntries{f});
   }
   if (!face_neighbor_.empty()) {
     // The limiter's directional rates of every element, before any element reads its neighbours'.

@@ -97,13 +97,13 @@ class HexSystem {
   std::vector<HexStepParams> params_;
   std::vector<Real> group_hourglass_, group_viscous_;  ///< accumulated work per group (J)
   Index eroded_in_pass_ = 0;
-  Index parts_ = 1;      ///< runs per group pass, one thread each
-  bool split_ = false;   ///< a rank's pass: the ghost-free elements first, then the others
+  Index parts_ = 1;     ///< runs per group pass, one thread each
+  bool split_ = false;  ///< a rank's pass: the ghost-free elements first, then the others
   Index gathered_count_ = 0;
-  Array<Real> node_force_{"ejecta::fem::node_force"};          ///< 3 per node
+  Array<Real> node_force_{"ejecta::fem::node_force"};           ///< 3 per node
   Array<std::uint8_t> gathered_{"ejecta::fem::node_gathered"};  ///< per node
-  Array<Index> slot_{"ejecta::fem::corner_slot"};              ///< per element, or -1
-  Array<Real> corner_force_{"ejecta::fem::corner_force"};      ///< 24 per stored element
+  Array<Index> slot_{"ejecta::fem::corner_slot"};               ///< per element, or -1
+  Array<Real> corner_force_{"ejecta::fem::corner_force"};       ///< 24 per stored element
   Array<Index> corner_offset_{"ejecta::fem::node_corner_offset"};
   Array<Index> corner_{"ejecta::fem::node_corner"};
   // Only with the monotonic limiter: 6 face neighbours and 3 directional rates per element.

@@ -28,10 +28,10 @@ enum ElementStatus : std::uint8_t { kAlive = 0, kEroded = 1, kConverted = 2 };
 /// in global element order) stores its 24 values. Either way a node's force is the same sum
 /// in the same order, so the bits do not depend on which nodes are gathered.
 struct CornerSink {
-  View<Real> node_force;                ///< 3 per node
-  View<const std::uint8_t> gathered;    ///< per node: 1 where the node gather sums `stored`
-  View<const Index> slot;               ///< per element: its values at stored[24 slot], or -1
-  View<Real> stored;                    ///< 24 per element with a slot: (I, i) at 3 I + i
+  View<Real> node_force;              ///< 3 per node
+  View<const std::uint8_t> gathered;  ///< per node: 1 where the node gather sums `stored`
+  View<const Index> slot;             ///< per element: its values at stored[24 slot], or -1
+  View<Real> stored;                  ///< 24 per element with a slot: (I, i) at 3 I + i
 };
 
 /// Views of the hexahedron and node state that the element update reads and writes.

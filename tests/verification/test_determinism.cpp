@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "core/fem/hex_system.hpp"
+#include "core/fem/node_integrator.hpp"
+#include "core/fields/initial_state.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace ejecta {
@@ -86,6 +89,43 @@ TEST(Determinism, MonotonicViscosityIsBitwiseIdenticalAcrossThreads) {
 
 TEST(Determinism, BlastMaterialsAreBitwiseIdenticalAcrossThreads) {
   expectSameEverywhere("blast_materials.toml", "3 us");
+}
+
+// D-82: the element pass sums a node's corners into it where one run of the pass loads it,
+// and stores them for the gather elsewhere; which nodes those are follows the run count, the
+// sums must not. The Taylor bar (4320 elements, three reduction blocks of batches) on 1, 2 and 3
+// runs, 40 cycles: bitwise the same nodes, with the gathered set growing.
+TEST(Determinism, RunsOfTheElementPassMoveNoBit) {
+  io::Deck deck = io::Deck::fromFile(test::sourceDir() + "/inputs/verification/taylor_bar.toml");
+  const scene::Scene s = scene::buildScene(deck);
+  std::vector<std::vector<Real>> x, v;
+  std::vector<Index> gathered;
+  for (const Index runs : {1, 2, 3}) {
+    State st;
+    initializeState(s, st);
+    fem::NodeIntegrator<Serial> nodes;
+    fem::HexSystem<Serial> hex;
+    nodes.setup(s, st);
+    hex.setup(s, st, runs);
+    const Real dt = 0.5 * hex.computeForces(st, 0.0).dt;
+    for (int cycle = 0; cycle < 40; ++cycle) {
+      nodes.integrate(st, hex.cornerForces(), {}, {}, cycle == 0 ? 0.5 * dt : dt, dt);
+      hex.computeForces(st, dt);
+    }
+    const auto xs = hostRead(st.nodes.position());
+    const auto vs = hostRead(st.nodes.velocity());
+    x.emplace_back(xs.begin(), xs.end());
+    v.emplace_back(vs.begin(), vs.end());
+    gathered.push_back(hex.gatheredNodes());
+  }
+  EXPECT_EQ(gathered[0], 0);  // one run: every node summed directly
+  EXPECT_GT(gathered[1], 0);
+  EXPECT_GT(gathered[2], gathered[1]);
+  for (std::size_t k = 1; k < x.size(); ++k) {
+    EXPECT_EQ(std::memcmp(x[k].data(), x[0].data(), x[0].size() * sizeof(Real)), 0) << k + 1;
+    EXPECT_EQ(std::memcmp(v[k].data(), v[0].data(), v[0].size() * sizeof(Real)), 0) << k + 1;
+  }
+  EXPECT_NE(v[0], std::vector<Real>(v[0].size(), 0.0));  // the bar moves
 }
 
 }  // namespace
