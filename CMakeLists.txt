@@ -84,6 +84,12 @@ target_compile_options(ejecta_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshad
 target_compile_options(ejecta_warnings INTERFACE -fno-math-errno)
 if(EJECTA_NATIVE)
   target_compile_options(ejecta_warnings INTERFACE -march=native)
+elseif(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  # The element pass in AVX-512 / AVX2 / baseline copies chosen at load time (EJ_ISA_CLONES,
+  # D-83). No fused multiply-add contraction, so that every copy gives the baseline's bits (the
+  # baseline x86-64 has no FMA instruction: nothing else changes).
+  target_compile_definitions(ejecta_warnings INTERFACE EJECTA_ISA_CLONES=1)
+  target_compile_options(ejecta_warnings INTERFACE -ffp-contract=off)
 endif()
 
 add_subdirectory(backends)

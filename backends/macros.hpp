@@ -41,3 +41,17 @@
 #else
 #define EJ_SIMD
 #endif
+
+/// A host function compiled once per instruction set and chosen when the program loads (GCC's
+/// target_clones: AVX-512, AVX2, and the build's baseline), for the portable build's hot
+/// element pass (D-83). The build then turns off the contraction of a * b + c into one fused
+/// multiply-add (-ffp-contract=off; the baseline has no such instruction), so that every copy
+/// rounds as the baseline does: same bits on every machine. Only for code without EJ_SIMD_SUM
+/// (its split of the sums follows the vector width). Nothing on the device, under Clang, or in
+/// a -march=native build.
+#if defined(EJECTA_ISA_CLONES) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__CUDACC__) && defined(__x86_64__)
+#define EJ_ISA_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define EJ_ISA_CLONES
+#endif

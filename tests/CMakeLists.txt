@@ -187,3 +187,10 @@ if(EJECTA_FUZZ)
                    ${PROJECT_SOURCE_DIR}/inputs/verification ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus)
   set_tests_properties(fuzz_deck_60s PROPERTIES TIMEOUT 300 LABELS "slow;fuzz")
 endif()
+
+# The element pass's instruction-set copies give the same bits (D-83; needs qemu-user, slow tier).
+add_test(NAME isa_clones_same_bits
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verification/isa_clones.sh $<TARGET_FILE:ejecta>
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(isa_clones_same_bits PROPERTIES LABELS "verification;slow" SKIP_RETURN_CODE 77
+                     TIMEOUT 300)

@@ -126,7 +126,7 @@ struct HexUpdate {
 
   /// One explicit step of elements es[0 .. W-1].
   template <int W>
-  EJ_HD void lanes(const Index es[W], HexPassSums& sums) const {
+  EJ_ISA_CLONES EJ_HD void lanes(const Index es[W], HexPassSums& sums) const {
     // Node positions x^{n+1} and velocities v^{n+1/2}, and the geometry at x^{n+1}.
     Real X[3][8][W], V[3][8][W];
     for (int w = 0; w < W; ++w)
@@ -303,7 +303,7 @@ struct HexUpdate {
   /// No 4x8 shape-vector matrix is formed; the result equals the explicit form
   /// (addHourglassForces), which the tests check.
   template <int W>
-  EJ_HD void hourglass(const Index es[W], const Real X[3][8][W], const Real V[3][8][W],
+  EJ_ISA_CLONES EJ_HD void hourglass(const Index es[W], const Real X[3][8][W], const Real V[3][8][W],
                        const Real Ln[3][3][W], const Real rho[W], const Real c[W], const Real l[W],
                        const Real inv_v[W], Real S[3][3][W], Real f[3][8][W], Real Q[3][4][W],
                        Real dE[W]) const {
