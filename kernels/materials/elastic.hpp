@@ -12,7 +12,7 @@ struct ElasticModel {
   Real G;  ///< shear modulus (Pa)
 
   /// Updates the stress; returns the sound speed (m/s).
-  EJ_HD Real update(const StrainIncrement& inc, MaterialPoint& mp) const {
+  EJ_FORCEINLINE Real update(const StrainIncrement& inc, MaterialPoint& mp) const {
     mp.sigma = elasticTrialStress(mp.sigma, inc, K, G);
     return elasticSoundSpeed(K, G, inc.rho);
   }

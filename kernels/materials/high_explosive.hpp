@@ -41,7 +41,7 @@ struct HighExplosiveModel {
     return F < 1.0 ? F : 1.0;
   }
 
-  EJ_HD Real update(const StrainIncrement& inc, MaterialPoint& mp) const {
+  EJ_FORCEINLINE Real update(const StrainIncrement& inc, MaterialPoint& mp) const {
     const Real dv = math::trace(inc.D) * inc.vdt;
     const Real e_star = mp.e - 0.5 * pressureOf(mp.sigma) * dv;
     const Real V = rho0 / inc.rho;

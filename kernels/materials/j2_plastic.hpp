@@ -23,7 +23,7 @@ struct J2PlasticModel {
   Real cs_C;  ///< Cowper-Symonds C (1/s); 0 disables rate scaling
   Real cs_p;  ///< Cowper-Symonds exponent p
 
-  EJ_HD Real update(const StrainIncrement& inc, MaterialPoint& mp) const {
+  EJ_FORCEINLINE Real update(const StrainIncrement& inc, MaterialPoint& mp) const {
     mp.sigma = elasticTrialStress(mp.sigma, inc, K, G);
     Real rate_factor = 1.0;
     if (cs_C > 0.0) rate_factor += std::pow(effectiveStrainRate(inc.D) / cs_C, 1.0 / cs_p);

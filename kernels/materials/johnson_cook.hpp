@@ -33,7 +33,7 @@ struct JohnsonCookModel {
     return hard * rate_term * thermal;
   }
 
-  EJ_HD Real update(const StrainIncrement& inc, MaterialPoint& mp) const {
+  EJ_FORCEINLINE Real update(const StrainIncrement& inc, MaterialPoint& mp) const {
     mp.sigma = elasticTrialStress(mp.sigma, inc, K, G);
     const Real rate = effectiveStrainRate(inc.D);
     const Real T = mp.history[0];

@@ -31,7 +31,7 @@ struct NullModel {
   Real p_min;    ///< tension cutoff (Pa, <= 0)
   Real c_floor;  ///< smallest wave speed reported (m/s)
 
-  EJ_HD Real update(const StrainIncrement& inc, MaterialPoint& mp) const {
+  EJ_FORCEINLINE Real update(const StrainIncrement& inc, MaterialPoint& mp) const {
     return hydroStep(eos, rho0, p_min, c_floor, inc, mp);
   }
 };

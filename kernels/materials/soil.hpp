@@ -26,7 +26,7 @@ struct SoilModel {
   Real p_min;  ///< tension cutoff (Pa, <= 0)
   Real c_floor;
 
-  EJ_HD Real update(const StrainIncrement& inc, MaterialPoint& mp) const {
+  EJ_FORCEINLINE Real update(const StrainIncrement& inc, MaterialPoint& mp) const {
     const Real dv = math::trace(inc.D) * inc.vdt;
     const Real p_old = pressureOf(mp.sigma);
     const math::Sym s_old = math::deviator(mp.sigma);
