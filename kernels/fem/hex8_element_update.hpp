@@ -303,10 +303,11 @@ struct HexUpdate {
   /// No 4x8 shape-vector matrix is formed; the result equals the explicit form
   /// (addHourglassForces), which the tests check.
   template <int W>
-  EJ_ISA_CLONES EJ_HD void hourglass(const Index es[W], const Real X[3][8][W], const Real V[3][8][W],
-                       const Real Ln[3][3][W], const Real rho[W], const Real c[W], const Real l[W],
-                       const Real inv_v[W], Real S[3][3][W], Real f[3][8][W], Real Q[3][4][W],
-                       Real dE[W]) const {
+  EJ_ISA_CLONES EJ_HD void hourglass(const Index es[W], const Real X[3][8][W],
+                                     const Real V[3][8][W], const Real Ln[3][3][W],
+                                     const Real rho[W], const Real c[W], const Real l[W],
+                                     const Real inv_v[W], Real S[3][3][W], Real f[3][8][W],
+                                     Real Q[3][4][W], Real dE[W]) const {
     Real xg[3][4][W], vg[3][4][W], h_old[3][4][W], qr[3][4][W], k[W], work[W];
     for (int i = 0; i < 3; ++i) {
       hourglassProjectBatch<W>(X[i], xg[i]);
