@@ -167,33 +167,11 @@ void parallel_for_uneven(const char* /*label*/, Range r, const F& f) {
   Launch<Exec>::forEachUneven(r, f);
 }
 
-/// Reduces f(i, acc) over r with reducer R (Sum, Min, Max, MinLoc); writes R.result.
-template <class Exec, class F, class R>
-void parallel_reduce(const char* /*label*/, Range r, const F& f, R reducer) {
-  detail::assertLaunchable<F>();
-  using T = typename R::value_type;
-  static_assert(std::is_trivially_copyable_v<T>);
-  const Index nb = detail::blockCount(r);
-  std::vector<T>& partial = detail::reductionScratch<T>(static_cast<std::size_t>(nb));
-  auto block = [&](Index b) {
-    const F fl = f;  // private copy, as in parallel_for
-    T acc = R::identity();
-    const Index lo = r.begin + b * kReduceBlock;
-    const Index hi = lo + kReduceBlock < r.end ? lo + kReduceBlock : r.end;
-    for (Index i = lo; i < hi; ++i) fl(i, acc);
-    partial[static_cast<std::size_t>(b)] = acc;
-  };
-  Launch<Exec>::forBlocks(nb, block);
-  T total = R::identity();
-  for (Index b = 0; b < nb; ++b) R::join(total, partial[static_cast<std::size_t>(b)]);
-  reducer.result = total;
-}
-
 /// parallel_reduce whose reduction blocks run in `parts` contiguous runs (partBlocks), each run
 /// in increasing order on one thread: the iterations of one part never run concurrently. The
-/// result is parallel_reduce's, bit for bit (the same blocks, joined in the same order). The
-/// hexahedron pass adds corner forces straight into nodes that only one part's elements load
-/// (D-82).
+/// result does not depend on `parts`, bit for bit (the same blocks, joined in the same order).
+/// The hexahedron pass adds corner forces straight into nodes that only one part's elements
+/// load (D-82).
 template <class Exec, class F, class R>
 void parallel_reduce_parts(const char* /*label*/, Range r, Index parts, const F& f, R reducer) {
   detail::assertLaunchable<F>();
@@ -216,6 +194,13 @@ void parallel_reduce_parts(const char* /*label*/, Range r, Index parts, const F&
   T total = R::identity();
   for (Index b = 0; b < nb; ++b) R::join(total, partial[static_cast<std::size_t>(b)]);
   reducer.result = total;
+}
+
+/// Reduces f(i, acc) over r with reducer R (Sum, Min, Max, MinLoc); writes R.result. (Each
+/// block its own part.)
+template <class Exec, class F, class R>
+void parallel_reduce(const char* label, Range r, const F& f, R reducer) {
+  parallel_reduce_parts<Exec>(label, r, detail::blockCount(r), f, reducer);
 }
 
 /// Exclusive scan: f(i, partial, final) adds entity i's contribution to partial; when final is

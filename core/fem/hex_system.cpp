@@ -10,6 +10,7 @@
 
 #include "backends/parallel.hpp"
 #include "core/diagnostics/numerical_failure.hpp"
+#include "kernels/update/node_update.hpp"
 
 namespace ejecta::fem {
 
@@ -32,10 +33,15 @@ struct HexPassReducer {
   }
 };
 
-/// Zeroes a view's entries.
-struct ZeroEntries {
-  View<Real> f;
-  EJ_HD void operator()(Index i) const { f[i] = 0.0; }
+/// Each node's element force into `total`, as the node step sums it.
+struct NodeElementForce {
+  update::NodeUpdate sum;  ///< only its element-force views are set
+  View<Real> total;
+  EJ_HD void operator()(Index n) const {
+    Real f[3];
+    sum.elementForce(n, f);
+    for (int i = 0; i < 3; ++i) total[3 * n + i] = f[i];
+  }
 };
 
 }  // namespace
@@ -184,17 +190,13 @@ template <class Exec>
 void HexSystem<Exec>::nodeSums(Array<Real>& total) const {
   const Index nn = node_force_.size() / 3;
   total.resize(3 * nn);
-  auto t = hostEdit(total);
-  const auto direct = hostRead(node_force_);
-  const auto offset = hostRead(corner_offset_);
-  const auto corner = hostRead(corner_);
-  const auto stored = hostRead(corner_force_);
-  for (Index n = 0; n < nn; ++n)
-    for (int i = 0; i < 3; ++i) {
-      Real f = direct[3 * n + i];
-      for (Index k = offset[n]; k < offset[n + 1]; ++k) f += stored[3 * corner[k] + i];
-      t[3 * n + i] = f;
-    }
+  NodeElementForce k{};
+  k.sum.s.node_force = node_force_.cview();
+  k.sum.s.corner_offset = corner_offset_.cview();
+  k.sum.s.corner = corner_.cview();
+  k.sum.s.corner_force = corner_force_.cview();
+  k.total = total.view();
+  parallel_for<Exec>("ejecta::fem::node_element_force", Range{0, nn}, k);
 }
 
 template <class Exec>
@@ -310,13 +312,9 @@ driver::StepLimit HexSystem<Exec>::computeForces(State& st, Real dt,
   v.corners = {node_force_.view(), gathered_.cview(), slot_.cview(), corner_force_.view()};
   // On a rank: the ghost-free elements first, while the halo travels (not with the limiter,
   // whose rates pass reads every element's nodes).
-  // The pass's order is the one placeCorners planned for (split_ or not).
-  const bool split = split_;
-  if (ghosts_arrive && !split) ghosts_arrive();
-  {
-    const View<Real> f = node_force_.view();
-    parallel_for<Exec>("ejecta::fem::zero_node_force", Range{0, f.size()}, ZeroEntries{f});
-  }
+  // (in the order placeCorners planned for: split_ or not)
+  if (ghosts_arrive && !split_) ghosts_arrive();
+  node_force_.fill(0.0);  // the pass adds into it
   if (!face_neighbor_.empty()) {
     // The limiter's directional rates of every element, before any element reads its neighbours'.
     HexDirectionalRates k{v.connectivity,           v.x,     v.v, H.status().cview(),
@@ -328,7 +326,7 @@ driver::StepLimit HexSystem<Exec>::computeForces(State& st, Real dt,
   eroded_in_pass_ = 0;
   const std::size_t groups = H.groups().size();
   std::vector<HexPassSums> sums(groups, HexPassReducer::identity());
-  if (split) {
+  if (split_) {
     // Each element's forces are its own: the order of the two halves moves no bit of them.
     for (std::size_t g = 0; g < groups; ++g)
       groupPass(g, H.groups()[g], v, dt, st.clock.time, &interior_[g], sums[g]);

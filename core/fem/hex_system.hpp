@@ -52,9 +52,8 @@ class HexSystem {
   CornerForces cornerForces() const {
     return {node_force_.cview(), corner_offset_.cview(), corner_.cview(), corner_force_.cview()};
   }
-  /// Nodes whose corners are stored and gathered, and elements with stored corners.
+  /// Nodes whose corners are stored and gathered.
   Index gatheredNodes() const { return gathered_count_; }
-  Index storedElements() const { return corner_force_.size() / 24; }
   const std::vector<Real>& groupHourglassWork() const { return group_hourglass_; }
   const std::vector<Real>& groupViscousWork() const { return group_viscous_; }
   /// Elements that eroded in the last pass (their faces leave contact surfaces).

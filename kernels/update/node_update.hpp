@@ -58,18 +58,8 @@ struct NodeUpdate {
     const Real m = s.mass[n];
     if (!(m > 0.0)) return;
     const std::uint8_t code = s.boundary[n];
-    // A node the element pass loaded directly starts from its sum and has no stored corners;
-    // a gathered one starts from 0 (fem::CornerSink).
-    Real fn[3] = {0.0, 0.0, 0.0};
-    if (!s.node_force.empty())
-      for (int i = 0; i < 3; ++i) fn[i] = s.node_force[3 * n + i];
-    if (!s.corner_offset.empty())  // (empty: no hexahedron system runs)
-      for (Index k = s.corner_offset[n]; k < s.corner_offset[n + 1]; ++k) {
-        const Real* fc = &s.corner_force[3 * s.corner[k]];
-        fn[0] += fc[0];
-        fn[1] += fc[1];
-        fn[2] += fc[2];
-      }
+    Real fn[3];
+    elementForce(n, fn);
     if (!s.contact_force.empty())
       for (int i = 0; i < 3; ++i) fn[i] += s.contact_force[3 * n + i];
     if (!s.coupling_force.empty())
@@ -92,6 +82,20 @@ struct NodeUpdate {
       s.v[3 * n + i] = vi;
       s.x[3 * n + i] += p.dt_new * vi;
     }
+  }
+
+  /// The elements' force on node n. A node the element pass loaded directly starts from its
+  /// sum and has no stored corners; a gathered one starts from 0 and adds its stored corners in
+  /// the CSR's order (fem::CornerSink). Reads node_force and the CSR views only.
+  EJ_HD void elementForce(Index n, Real fn[3]) const {
+    for (int i = 0; i < 3; ++i) fn[i] = s.node_force.empty() ? 0.0 : s.node_force[3 * n + i];
+    if (!s.corner_offset.empty())  // (empty: no hexahedron system runs)
+      for (Index k = s.corner_offset[n]; k < s.corner_offset[n + 1]; ++k) {
+        const Real* fc = &s.corner_force[3 * s.corner[k]];
+        fn[0] += fc[0];
+        fn[1] += fc[1];
+        fn[2] += fc[2];
+      }
   }
 
   /// The dashpot force -C (v_old + v_new) / 2 (trapezoidal: stable for any C dt / m, where the
