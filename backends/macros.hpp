@@ -23,15 +23,7 @@
 #define EJ_FORCEINLINE inline
 #endif
 
-/// A loop whose iterations are independent but for the listed sums, which the host compiler
-/// may split into vector lanes (OpenMP SIMD reduction): the order of the additions is then
-/// fixed by the build, the same for every thread count. Nothing on the device.
 #define EJ_PRAGMA(x) _Pragma(#x)
-#if !defined(__CUDACC__) && defined(_OPENMP)
-#define EJ_SIMD_SUM(...) EJ_PRAGMA(omp simd reduction(+ : __VA_ARGS__))
-#else
-#define EJ_SIMD_SUM(...)
-#endif
 
 /// A loop over independent lanes (one element per iteration, no sums across them): vectorised on
 /// the host even where the compiler would rather unroll it. Each lane's arithmetic keeps its
@@ -46,12 +38,17 @@
 /// target_clones: AVX-512, AVX2, and the build's baseline), for the portable build's hot
 /// element pass (D-83). The build then turns off the contraction of a * b + c into one fused
 /// multiply-add (-ffp-contract=off; the baseline has no such instruction), so that every copy
-/// rounds as the baseline does: same bits on every machine. Only for code without EJ_SIMD_SUM
-/// (its split of the sums follows the vector width). Nothing on the device, under Clang, or in
-/// a -march=native build.
+/// rounds as the baseline does: same bits on every machine. Only for code whose sums are split in
+/// a fixed order (no OpenMP SIMD reduction: its split follows the vector width). Nothing on the
+/// device, under Clang, or in a -march=native build.
 #if defined(EJECTA_ISA_CLONES) && defined(__GNUC__) && !defined(__clang__) && \
     !defined(__CUDACC__) && defined(__x86_64__)
 #define EJ_ISA_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+/// The SPH pair loops' copies: the x86-64-v4 level (AVX-512 with its VL, DQ and BW parts, which
+/// GCC 12 needs to vectorise them; AVX2 alone cannot: no scatter for the loop's per-lane
+/// temporaries) and the baseline. Their sums have a fixed lane split (kPairLanes, D-84).
+#define EJ_ISA_CLONES_V4 __attribute__((target_clones("arch=x86-64-v4", "default")))
 #else
 #define EJ_ISA_CLONES
+#define EJ_ISA_CLONES_V4
 #endif

@@ -149,14 +149,14 @@ EJ_INLINE Sym fromEigen(const Real w[3], const Real Q[3][3]) {
 }
 
 /// G e for a symmetric G given as its 6 components (xx, yy, zz, xy, yz, zx).
-EJ_INLINE void symApply(const Real G[6], const Real e[3], Real out[3]) {
+EJ_FORCEINLINE void symApply(const Real G[6], const Real e[3], Real out[3]) {
   out[0] = G[0] * e[0] + G[3] * e[1] + G[5] * e[2];
   out[1] = G[3] * e[0] + G[1] * e[1] + G[4] * e[2];
   out[2] = G[5] * e[0] + G[4] * e[1] + G[2] * e[2];
 }
 
 /// The adjugate of a symmetric tensor (6 in, 6 out, same order); returns the determinant.
-EJ_INLINE Real symAdjugate(const Real H[6], Real A[6]) {
+EJ_FORCEINLINE Real symAdjugate(const Real H[6], Real A[6]) {
   const Real a = H[0], b = H[3], c = H[5], d = H[1], e = H[4], f = H[2];
   A[0] = d * f - e * e, A[3] = c * e - b * f, A[5] = b * e - c * d;
   A[1] = a * f - c * c, A[4] = b * c - a * e, A[2] = a * d - b * b;

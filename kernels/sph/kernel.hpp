@@ -18,7 +18,8 @@ inline constexpr Real kPi = 3.14159265358979323846;
 /// (grad W = (dW/dr / r) d); zero for r >= 2h. Both pieces of the cubic spline are evaluated
 /// and one is selected, without a jump, so that the pair loops vectorise over the pairs. 1/r
 /// enters only the outer piece (the caller passes it: it knows when r may be 0).
-EJ_INLINE Real kernelValueGradInv(KernelKind k, Real r, Real inv_h, Real inv_r, Real& dwdr_over_r) {
+EJ_FORCEINLINE Real kernelValueGradInv(KernelKind k, Real r, Real inv_h, Real inv_r,
+                                       Real& dwdr_over_r) {
   const Real q = r * inv_h;
   const Real ih3 = inv_h * inv_h * inv_h;
   if (k == KernelKind::WendlandC2) {

@@ -29,7 +29,7 @@ inline constexpr std::uint8_t kDeadStatus = 2;
 struct Periodic {
   int on[3];
   Real lo[3], len[3];
-  EJ_INLINE void nearestImage(Real d[3]) const {
+  EJ_FORCEINLINE void nearestImage(Real d[3]) const {
     for (int a = 0; a < 3; ++a)
       if (on[a]) d[a] -= len[a] * std::floor(d[a] / len[a] + 0.5);
   }
@@ -85,8 +85,8 @@ struct GridLevel {
 /// (6 components; S: `shape`, 6 per particle); sh: the signs of j's shear components xy, yz,
 /// zx (its image through symmetry planes flips those across a reflected axis). The kernels'
 /// support and the lists' test both take it from here.
-EJ_INLINE void pairSemiAxes(const Real* h, const Real* shape, Index i, Index j, const Real sh[3],
-                            Real H[6]) {
+EJ_FORCEINLINE void pairSemiAxes(const Real* h, const Real* shape, Index i, Index j,
+                                 const Real sh[3], Real H[6]) {
   const Real *Si = &shape[6 * i], *Sj = &shape[6 * j];
   const Real hi = 0.5 * h[i], hj = 0.5 * h[j];
   for (int k = 0; k < 3; ++k) H[k] = hi * Si[k] + hj * Sj[k];

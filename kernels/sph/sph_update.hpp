@@ -30,6 +30,27 @@ inline constexpr int kPartStride = 10;
 inline constexpr Real kReconCloseness = 1.3;
 inline constexpr Real kReconClosenessWidth = 0.2;
 
+/// A particle's sums over its list run in kPairLanes partial sums: listed pair k goes to lane
+/// k mod kPairLanes, and the lanes are added in one fixed tree (laneTotal). Every addition's order
+/// is written here, not chosen by the compiler's vector width: SSE2, AVX2 and AVX-512 (the
+/// instruction-set copies, EJ_ISA_CLONES), a build without OpenMP SIMD and the device's one thread
+/// per particle give the same sums (decisions.md D-84).
+inline constexpr int kPairLanes = 8;
+EJ_FORCEINLINE Real laneTotal(const Real a[kPairLanes]) {
+  return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+}
+/// The lanes of the block of a list of n that starts at entry k0: kPairLanes, fewer in the last.
+EJ_FORCEINLINE int laneCount(Index k0, Index n) {
+  return n - k0 < kPairLanes ? static_cast<int>(n - k0) : kPairLanes;
+}
+
+/// 1 / x where `use`, else 1, with the division done in every lane: 1 / (x + 0) or 1 / (x + 1).
+/// (1 / (use ? x : 1) is the same number, but GCC turns it into a division inside a branch,
+/// which only AVX-512's masks can vectorise.)
+EJ_FORCEINLINE Real recipOr1(Real x, bool use) {
+  return 1.0 / (x + (use ? 0.0 : 1.0));
+}
+
 /// Views shared by the passes.
 struct SphViews {
   View<const Real> x, v, mass;
@@ -62,7 +83,7 @@ enum class PairKernels { Cubic, Wendland, Mixed };
 /// W and (dW/dr)/r of a pair; `wendland` says whether both parts use the Wendland C2 (read only
 /// for Mixed). Zero outside the support.
 template <PairKernels PK>
-EJ_INLINE Real pairKernel(Real r, Real inv_h, Real inv_r, bool wendland, Real& dw_r) {
+EJ_FORCEINLINE Real pairKernel(Real r, Real inv_h, Real inv_r, bool wendland, Real& dw_r) {
   if constexpr (PK == PairKernels::Cubic) {
     return kernelValueGradInv(KernelKind::CubicSpline, r, inv_h, inv_r, dw_r);
   } else if constexpr (PK == PairKernels::Wendland) {
@@ -88,7 +109,7 @@ struct PairData {
   const Real* __restrict part_params;
   Periodic periodic;
   Mirror mirror;
-  explicit EJ_INLINE PairData(const SphViews& s)
+  explicit EJ_FORCEINLINE PairData(const SphViews& s)
       : x(s.x.data()),
         v(s.v.data()),
         h(s.h.data()),
@@ -98,7 +119,7 @@ struct PairData {
         part_params(s.part_params.data()),
         periodic(s.periodic),
         mirror(s.mirror) {}
-  EJ_INLINE bool wendland(Index i) const {
+  EJ_FORCEINLINE bool wendland(Index i) const {
     return part_params[kPartStride * part[i] + 3] == Real(KernelKind::WendlandC2);
   }
 };
@@ -125,7 +146,7 @@ struct PairTerm {
   Real G[6], c;  ///< kAniso only
 };
 template <bool kMirror>
-EJ_INLINE void pairImage(const PairData& P, Index entry, PairTerm& t, Real xj[3], Real vj[3]) {
+EJ_FORCEINLINE void pairImage(const PairData& P, Index entry, PairTerm& t, Real xj[3], Real vj[3]) {
   if constexpr (kMirror) {
     t.j = entry >> 3;
     const int m = static_cast<int>(entry & 7);
@@ -146,14 +167,14 @@ EJ_INLINE void pairImage(const PairData& P, Index entry, PairTerm& t, Real xj[3]
 /// The stretched separation of a pair: G = h* H^-1 of the pair's semi-axis tensor H (6,
 /// symmetric positive definite) for the reference length h*; returns h*^3 / det H, the factor
 /// that turns the isotropic kernel of h* at |G d| into the ellipsoid's normalised kernel.
-EJ_INLINE Real stretchOf(const Real H[6], Real hs, Real G[6]) {
+EJ_FORCEINLINE Real stretchOf(const Real H[6], Real hs, Real G[6]) {
   Real A[6];
   const Real inv_det = 1.0 / math::symAdjugate(H, A), r = hs * inv_det;
   for (int k = 0; k < 6; ++k) G[k] = A[k] * r;
   return hs * hs * hs * inv_det;
 }
 template <PairKernels PK, bool kPeriodic, bool kMirror, bool kMidStep, bool kAniso = false>
-EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, bool wend_i) {
+EJ_FORCEINLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, bool wend_i) {
   PairTerm t;
   Real xj[3], vj[3];
   pairImage<kMirror>(P, entry, t, xj, vj);
@@ -181,16 +202,16 @@ EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, 
     // Along d the support ellipsoid reaches 2 h* r / |d*|: hij is half of it.
     t.hij = in ? hs * std::sqrt(t.r2) / rs : hs;
     Real g;
-    t.w = t.c * pairKernel<PK>(rs, 2.0 / t.hsum, 1.0 / (in ? rs : 1.0), wend_i & P.wendland(j), g);
+    t.w = t.c * pairKernel<PK>(rs, 2.0 / t.hsum, recipOr1(rs, in), wend_i & P.wendland(j), g);
     t.g = in ? t.c * g : 0.0;
   } else {
     t.hsum = P.h[i] + P.h[j];
     const bool in = (t.r2 > 0.0) & (t.r2 < t.hsum * t.hsum);  // r < 2 h_ij
     const Real r = std::sqrt(t.r2);
     Real g;
-    t.w = pairKernel<PK>(r, 2.0 / t.hsum, 1.0 / (in ? r : 1.0), wend_i & P.wendland(j), g);
+    t.w = pairKernel<PK>(r, 2.0 / t.hsum, recipOr1(r, in), wend_i & P.wendland(j), g);
     t.g = in ? g : 0.0;
-    for (int a = 0; a < 3; ++a) t.q[a] = t.d[a];
+    t.q[0] = t.d[0], t.q[1] = t.d[1], t.q[2] = t.d[2];
     t.hij = 0.5 * t.hsum;
   }
   return t;
@@ -202,45 +223,58 @@ EJ_INLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real back, 
 /// is not symmetric when the gradient direction q is not d).
 template <PairKernels PK, bool kPeriodic, bool kMirror, bool kCorrect, bool kSum,
           bool kAniso = false>
-EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9], Real Minv[9]) {
+EJ_ISA_CLONES_V4 EJ_INLINE void gradientSum(const SphViews& s, Index i, Real back, Real L[9],
+                                            Real Minv[9]) {
   const PairData P(s);
   const Index* __restrict list = s.list.data() + s.offset[i];
   const Index n = s.count[i];
   const bool wend_i = PK == PairKernels::Mixed && P.wendland(i);
-  Real L0 = 0, L1 = 0, L2 = 0, L3 = 0, L4 = 0, L5 = 0, L6 = 0, L7 = 0, L8 = 0;
-  Real M0 = 0, M1 = 0, M2 = 0, M3 = 0, M4 = 0, M5 = 0;  // kCorrect: M = sum f d (x) d
-  Real N0 = 0, N1 = 0, N2 = 0;  // kCorrect, kAniso: M's yx, zy, xz (M0..M5 take its xy, yz, zx)
-  Real rho_sum = 0;             // kSum: sum m_j W_ij at x^{n+1}
-  EJ_SIMD_SUM(L0, L1, L2, L3, L4, L5, L6, L7, L8, M0, M1, M2, M3, M4, M5, N0, N1, N2, rho_sum)
-  for (Index k = 0; k < n; ++k) {
-    const PairTerm t = pairTerm<PK, kPeriodic, kMirror, true, kAniso>(P, i, list[k], back, wend_i);
-    const Real f = -P.volume[t.j] * t.g;  // -(m_j / rho_j) grad W = f q
-    const Real fu = f * t.dv[0], fv = f * t.dv[1], fw = f * t.dv[2];
-    const Real dx = t.d[0], dy = t.d[1], dz = t.d[2];
-    const Real qx = t.q[0], qy = t.q[1], qz = t.q[2];
-    if constexpr (kSum) {
-      // At the end-of-step separation d + back v_ij (the gradient's is at mid-step).
-      Real e[3] = {dx + back * t.dv[0], dy + back * t.dv[1], dz + back * t.dv[2]};
-      if constexpr (kAniso) {
-        Real es[3];
-        math::symApply(t.G, e, es);
-        for (int a = 0; a < 3; ++a) e[a] = es[a];
+  // The lane sums: L (9); kCorrect: M = sum f d (x) q, its xx, yy, zz, xy, yz, zx (6) and with
+  // kAniso its yx, zy, xz (3); kSum: sum m_j W_ij at x^{n+1} (1).
+  enum { kL = 0, kM = 9, kN = 15, kRho = 18, kSums = 19 };
+  Real sum[kSums][kPairLanes] = {};
+  for (Index k0 = 0; k0 < n; k0 += kPairLanes) {
+    const int m = laneCount(k0, n);
+    EJ_SIMD
+    for (int l = 0; l < m; ++l) {
+      const PairTerm t =
+          pairTerm<PK, kPeriodic, kMirror, true, kAniso>(P, i, list[k0 + l], back, wend_i);
+      const Real f = -P.volume[t.j] * t.g;  // -(m_j / rho_j) grad W = f q
+      const Real fu = f * t.dv[0], fv = f * t.dv[1], fw = f * t.dv[2];
+      const Real dx = t.d[0], dy = t.d[1], dz = t.d[2];
+      const Real qx = t.q[0], qy = t.q[1], qz = t.q[2];
+      if constexpr (kSum) {
+        // At the end-of-step separation d + back v_ij (the gradient's is at mid-step).
+        Real ee[3] = {dx + back * t.dv[0], dy + back * t.dv[1], dz + back * t.dv[2]};
+        if constexpr (kAniso) {
+          Real es[3];
+          math::symApply(t.G, ee, es);
+          for (int a = 0; a < 3; ++a) ee[a] = es[a];
+        }
+        const Real r = std::sqrt(ee[0] * ee[0] + ee[1] * ee[1] + ee[2] * ee[2]);
+        Real unused;
+        const Real w =
+            pairKernel<PK>(r, 2.0 / t.hsum, recipOr1(r, r > 0.0), wend_i & P.wendland(t.j), unused);
+        sum[kRho][l] += s.mass[t.j] * (kAniso ? t.c * w : w);
       }
-      const Real r = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-      Real unused;
-      const Real w = pairKernel<PK>(r, 2.0 / t.hsum, 1.0 / (r > 0.0 ? r : 1.0),
-                                    wend_i & P.wendland(t.j), unused);
-      rho_sum += s.mass[t.j] * (kAniso ? t.c * w : w);
-    }
-    L0 += fu * qx, L1 += fu * qy, L2 += fu * qz;
-    L3 += fv * qx, L4 += fv * qy, L5 += fv * qz;
-    L6 += fw * qx, L7 += fw * qy, L8 += fw * qz;
-    if constexpr (kCorrect) {
-      M0 += f * dx * qx, M1 += f * dy * qy, M2 += f * dz * qz;
-      M3 += f * dx * qy, M4 += f * dy * qz, M5 += f * dz * qx;
-      if constexpr (kAniso) N0 += f * dy * qx, N1 += f * dz * qy, N2 += f * dx * qz;
+      sum[kL][l] += fu * qx, sum[kL + 1][l] += fu * qy, sum[kL + 2][l] += fu * qz;
+      sum[kL + 3][l] += fv * qx, sum[kL + 4][l] += fv * qy, sum[kL + 5][l] += fv * qz;
+      sum[kL + 6][l] += fw * qx, sum[kL + 7][l] += fw * qy, sum[kL + 8][l] += fw * qz;
+      if constexpr (kCorrect) {
+        sum[kM][l] += f * dx * qx, sum[kM + 1][l] += f * dy * qy, sum[kM + 2][l] += f * dz * qz;
+        sum[kM + 3][l] += f * dx * qy, sum[kM + 4][l] += f * dy * qz, sum[kM + 5][l] += f * dz * qx;
+        if constexpr (kAniso)
+          sum[kN][l] += f * dy * qx, sum[kN + 1][l] += f * dz * qy, sum[kN + 2][l] += f * dx * qz;
+      }
     }
   }
+  const Real L0 = laneTotal(sum[kL]), L1 = laneTotal(sum[kL + 1]), L2 = laneTotal(sum[kL + 2]);
+  const Real L3 = laneTotal(sum[kL + 3]), L4 = laneTotal(sum[kL + 4]), L5 = laneTotal(sum[kL + 5]);
+  const Real L6 = laneTotal(sum[kL + 6]), L7 = laneTotal(sum[kL + 7]), L8 = laneTotal(sum[kL + 8]);
+  const Real M0 = laneTotal(sum[kM]), M1 = laneTotal(sum[kM + 1]), M2 = laneTotal(sum[kM + 2]);
+  const Real M3 = laneTotal(sum[kM + 3]), M4 = laneTotal(sum[kM + 4]), M5 = laneTotal(sum[kM + 5]);
+  const Real N0 = laneTotal(sum[kN]), N1 = laneTotal(sum[kN + 1]), N2 = laneTotal(sum[kN + 2]);
+  const Real rho_sum = laneTotal(sum[kRho]);
   L[0] = L0, L[1] = L1, L[2] = L2, L[3] = L3, L[4] = L4, L[5] = L5, L[6] = L6, L[7] = L7, L[8] = L8;
   if constexpr (kSum) {
     Real unused;  // the particle's own term, W(0, h_i)
@@ -588,7 +622,8 @@ struct SphMaterial {
 /// energy equation (with the plain v_ij) still balances the momentum equation exactly.
 template <PairKernels PK, bool kPeriodic, bool kMirror, bool kArtStress, bool kCorrected,
           bool kRecon = false, bool kAniso = false>
-EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating, Real va[3]) {
+EJ_ISA_CLONES_V4 EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating,
+                                         Real va[3]) {
   const PairData P(s);
   const Real* __restrict rho = s.density.data();
   const Real* __restrict sig = s.stress.data();
@@ -609,116 +644,129 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating, 
   const Real* pp_i = &P.part_params[kPartStride * P.part[i]];
   const Real alpha_i = pp_i[0], beta_i = pp_i[1];
   const bool wend_i = PK == PairKernels::Mixed && P.wendland(i);
-  Real ax = 0, ay = 0, az = 0, heat = 0;
-  Real vx = 0, vy = 0, vz = 0;  // the viscous and artificial-stress part of (ax, ay, az)
-  EJ_SIMD_SUM(ax, ay, az, heat, vx, vy, vz)
-  for (Index k = 0; k < n; ++k) {
-    const PairTerm t = pairTerm<PK, kPeriodic, kMirror, false, kAniso>(P, i, list[k], 0.0, wend_i);
-    const Index j = t.j;
-    const Real* d = t.d;
-    const Real du = t.dv[0], dv = t.dv[1], dw = t.dv[2];
-    const Real r2 = t.r2, hsum = t.hsum, hij = t.hij;
-    const Real gx = t.g * t.q[0], gy = t.g * t.q[1], gz = t.g * t.q[2];  // grad_i W_ij
-    // m_j (sigma_i + sigma_j) / (rho_i rho_j) = (V_j / rho_i) (sigma_i + sigma_j), with
-    // V_j = m_j / rho_j kept by the material pass.
-    const Real cs = P.volume[j] * inv_rho_i, mj = mass[j];
-    Real T0 = (s0 + sig[6 * j]) * cs, T1 = (s1 + sig[6 * j + 1]) * cs;
-    Real T2 = (s2 + sig[6 * j + 2]) * cs, T3, T4, T5;
-    if constexpr (kMirror) {  // an image's shear across a plane changes sign
-      T3 = (s3 + t.sh[0] * sig[6 * j + 3]) * cs, T4 = (s4 + t.sh[1] * sig[6 * j + 4]) * cs;
-      T5 = (s5 + t.sh[2] * sig[6 * j + 5]) * cs;
-    } else {
-      T3 = (s3 + sig[6 * j + 3]) * cs, T4 = (s4 + sig[6 * j + 4]) * cs;
-      T5 = (s5 + sig[6 * j + 5]) * cs;
-    }
-    // Monaghan viscosity, evaluated for every pair and kept for approaching ones: mu = hv / A
-    // with hv = h_ij v_ij . x_ij, A = r^2 + 0.01 h_ij^2, over one division.
-    const Real* pp_j = &P.part_params[kPartStride * P.part[j]];
-    Real vr = du * d[0] + dv * d[1] + dw * d[2];
-    if constexpr (kRecon) {
-      // L_i d and L_j' d, j's gradient through its image's reflections (L'_ab = f_a f_b L_ab:
-      // f o (L_j (f o d))).
-      const Real* Li = &gv[9 * i];
-      const Real* Lj = &gv[9 * j];
-      Real f[3] = {1, 1, 1};  // the image's reflections, per axis
-      if constexpr (kMirror)
-        for (int a = 0; a < 3; ++a) f[a] = ((list[k] >> a) & 1) ? -1.0 : 1.0;
-      const Real fd[3] = {f[0] * d[0], f[1] * d[1], f[2] * d[2]};
-      Real li[3], lj[3];
-      for (int a = 0; a < 3; ++a) {
-        li[a] = Li[3 * a] * d[0] + Li[3 * a + 1] * d[1] + Li[3 * a + 2] * d[2];
-        lj[a] = f[a] * (Lj[3 * a] * fd[0] + Lj[3 * a + 1] * fd[1] + Lj[3 * a + 2] * fd[2]);
+  // The lane sums: the acceleration (3), the heating (1), and the viscous and artificial-stress
+  // part of the acceleration (3).
+  enum { kA = 0, kHeat = 3, kVisc = 4, kSums = 7 };
+  Real sum[kSums][kPairLanes] = {};
+  for (Index k0 = 0; k0 < n; k0 += kPairLanes) {
+    const int m = laneCount(k0, n);
+    EJ_SIMD
+    for (int l = 0; l < m; ++l) {
+      const Index e = list[k0 + l];
+      const PairTerm t = pairTerm<PK, kPeriodic, kMirror, false, kAniso>(P, i, e, 0.0, wend_i);
+      const Index j = t.j;
+      const Real d[3] = {t.d[0], t.d[1], t.d[2]};
+      const Real du = t.dv[0], dv = t.dv[1], dw = t.dv[2];
+      const Real r2 = t.r2, hsum = t.hsum, hij = t.hij;
+      const Real gx = t.g * t.q[0], gy = t.g * t.q[1], gz = t.g * t.q[2];  // grad_i W_ij
+      // m_j (sigma_i + sigma_j) / (rho_i rho_j) = (V_j / rho_i) (sigma_i + sigma_j), with
+      // V_j = m_j / rho_j kept by the material pass.
+      const Real cs = P.volume[j] * inv_rho_i, mj = mass[j];
+      Real T0 = (s0 + sig[6 * j]) * cs, T1 = (s1 + sig[6 * j + 1]) * cs;
+      Real T2 = (s2 + sig[6 * j + 2]) * cs, T3, T4, T5;
+      if constexpr (kMirror) {  // an image's shear across a plane changes sign
+        T3 = (s3 + t.sh[0] * sig[6 * j + 3]) * cs, T4 = (s4 + t.sh[1] * sig[6 * j + 4]) * cs;
+        T5 = (s5 + t.sh[2] * sig[6 * j + 5]) * cs;
+      } else {
+        T3 = (s3 + sig[6 * j + 3]) * cs, T4 = (s4 + sig[6 * j + 4]) * cs;
+        T5 = (s5 + sig[6 * j + 5]) * cs;
       }
-      const Real Ai = li[0] * d[0] + li[1] * d[1] + li[2] * d[2];
-      const Real Aj = lj[0] * d[0] + lj[1] * d[1] + lj[2] * d[2];
-      // The slope ratio limiter (minmod: the smaller ratio of the two sides' slopes), and a
-      // closeness factor: pairs nearer than 1.3 mean spacings (the current spacing, dp h / h0)
-      // keep the viscosity (nearly) whole, or particles stream through each other in the
-      // shock, where both sides' slopes agree.
-      const Real AA = Ai * Aj;
-      const Real phi = AA > 0.0 ? (Ai * Ai < Aj * Aj ? Ai / Aj : Aj / Ai) : 0.0;
-      const Real* __restrict h0 = s.h0.data();
-      const Real dpi = spacing[i] * P.h[i] / h0[i], dpj = spacing[j] * P.h[j] / h0[j];
-      const Real eta = std::sqrt(r2) / (0.5 * (dpi + dpj));
-      const Real q = (eta - kReconCloseness) / kReconClosenessWidth;
-      const Real close = eta < kReconCloseness ? std::exp(-q * q) : 1.0;
-      vr -= 0.5 * pp_i[7] * pp_j[7] * close * phi * (Ai + Aj);
+      // Monaghan viscosity, evaluated for every pair and kept for approaching ones: mu = hv / A
+      // with hv = h_ij v_ij . x_ij, A = r^2 + 0.01 h_ij^2, over one division.
+      const Real* pp = P.part_params;  // part j's constants: pp[pj + c]
+      const Index pj = kPartStride * P.part[j];
+      Real vr = du * d[0] + dv * d[1] + dw * d[2];
+      if constexpr (kRecon) {
+        // L_i d and L_j' d, j's gradient through its image's reflections (L'_ab = f_a f_b L_ab:
+        // f o (L_j (f o d))).
+        const Real* Li = &gv[9 * i];
+        const Real* Lj = &gv[9 * j];
+        Real f[3] = {1, 1, 1};  // the image's reflections, per axis
+        if constexpr (kMirror)
+          for (int a = 0; a < 3; ++a) f[a] = ((e >> a) & 1) ? -1.0 : 1.0;
+        const Real fd[3] = {f[0] * d[0], f[1] * d[1], f[2] * d[2]};
+        Real li[3], lj[3];
+        for (int a = 0; a < 3; ++a) {
+          li[a] = Li[3 * a] * d[0] + Li[3 * a + 1] * d[1] + Li[3 * a + 2] * d[2];
+          lj[a] = f[a] * (Lj[3 * a] * fd[0] + Lj[3 * a + 1] * fd[1] + Lj[3 * a + 2] * fd[2]);
+        }
+        const Real Ai = li[0] * d[0] + li[1] * d[1] + li[2] * d[2];
+        const Real Aj = lj[0] * d[0] + lj[1] * d[1] + lj[2] * d[2];
+        // The slope ratio limiter (minmod: the smaller ratio of the two sides' slopes), and a
+        // closeness factor: pairs nearer than 1.3 mean spacings (the current spacing, dp h / h0)
+        // keep the viscosity (nearly) whole, or particles stream through each other in the
+        // shock, where both sides' slopes agree.
+        const Real AA = Ai * Aj;
+        const Real phi = AA > 0.0 ? (Ai * Ai < Aj * Aj ? Ai / Aj : Aj / Ai) : 0.0;
+        const Real* __restrict h0 = s.h0.data();
+        const Real dpi = spacing[i] * P.h[i] / h0[i], dpj = spacing[j] * P.h[j] / h0[j];
+        const Real eta = std::sqrt(r2) / (0.5 * (dpi + dpj));
+        const Real q = (eta - kReconCloseness) / kReconClosenessWidth;
+        const Real close = eta < kReconCloseness ? std::exp(-q * q) : 1.0;
+        vr -= 0.5 * pp_i[7] * pp[pj + 7] * close * phi * (Ai + Aj);
+      }
+      const Real alpha = 0.5 * (alpha_i + pp[pj]), beta = 0.5 * (beta_i + pp[pj + 1]);
+      const Real hv = hij * vr, A = r2 + 0.01 * hij * hij;
+      const Real Pi_all = (-alpha * 0.5 * (c_i + c[j]) * hv * A + beta * hv * hv) /
+                          (A * A * 0.5 * (rho_i + rho[j]));
+      // (a product, not a select: GCC would move the division into the branch, and a
+      // conditional division keeps AVX2 from vectorising the loop; +-0 for receding pairs)
+      const Real Pi = Pi_all * Real(vr < 0.0);
+      Real Rg = 0.0;                   // v_ij . f^4 (R_i + R_j) grad W
+      Real E[6] = {0, 0, 0, 0, 0, 0};  // kCorrected: the artificial stress term alone
+      if constexpr (kArtStress) {
+        // (kAniso: at the spacing along d, stretched as d is: dp h* / hij)
+        const Real dp = kAniso ? 0.25 * (spacing[i] + spacing[j]) * hsum / hij
+                               : 0.5 * (spacing[i] + spacing[j]);
+        Real unused;
+        const Real wref = pairKernel<PK>(dp, 2.0 / hsum, 1.0 / dp, wend_i & P.wendland(j), unused);
+        const Real f = wref > 0.0 ? t.w / wref : 0.0, f4 = f * f * f * f;
+        const Real R0 = f4 * mj * (art[6 * i] + art[6 * j]);
+        const Real R1 = f4 * mj * (art[6 * i + 1] + art[6 * j + 1]);
+        const Real R2 = f4 * mj * (art[6 * i + 2] + art[6 * j + 2]);
+        const Real R3 = f4 * mj * (art[6 * i + 3] + t.sh[0] * art[6 * j + 3]);
+        const Real R4 = f4 * mj * (art[6 * i + 4] + t.sh[1] * art[6 * j + 4]);
+        const Real R5 = f4 * mj * (art[6 * i + 5] + t.sh[2] * art[6 * j + 5]);
+        Rg = du * (R0 * gx + R3 * gy + R5 * gz) + dv * (R3 * gx + R1 * gy + R4 * gz) +
+             dw * (R5 * gx + R4 * gy + R2 * gz);
+        T0 += R0, T1 += R1, T2 += R2, T3 += R3, T4 += R4, T5 += R5;
+        E[0] = R0, E[1] = R1, E[2] = R2, E[3] = R3, E[4] = R4, E[5] = R5;
+      }
+      const Real mPi = mj * Pi;
+      if constexpr (kCorrected) {
+        // (sigma_i M_i^-1 + sigma_j M_j^-1) grad_i W in place of (sigma_i + sigma_j) grad_i W;
+        // the viscosity and the artificial stress keep the plain form (their own work is booked
+        // with it in the heating). An image's tensor changes sign where one index is reflected.
+        const Real* Bj = &bs[9 * j];
+        const Real f01 = t.sh[0], f12 = t.sh[1], f20 = t.sh[2];
+        const Real B00 = (Bi[0] + Bj[0]) * cs + E[0] - mPi;
+        const Real B01 = (Bi[1] + f01 * Bj[1]) * cs + E[3];
+        const Real B02 = (Bi[2] + f20 * Bj[2]) * cs + E[5];
+        const Real B10 = (Bi[3] + f01 * Bj[3]) * cs + E[3];
+        const Real B11 = (Bi[4] + Bj[4]) * cs + E[1] - mPi;
+        const Real B12 = (Bi[5] + f12 * Bj[5]) * cs + E[4];
+        const Real B20 = (Bi[6] + f20 * Bj[6]) * cs + E[5];
+        const Real B21 = (Bi[7] + f12 * Bj[7]) * cs + E[4];
+        const Real B22 = (Bi[8] + Bj[8]) * cs + E[2] - mPi;
+        sum[kA][l] += B00 * gx + B01 * gy + B02 * gz;
+        sum[kA + 1][l] += B10 * gx + B11 * gy + B12 * gz;
+        sum[kA + 2][l] += B20 * gx + B21 * gy + B22 * gz;
+      } else {
+        T0 -= mPi, T1 -= mPi, T2 -= mPi;
+        sum[kA][l] += T0 * gx + T3 * gy + T5 * gz;
+        sum[kA + 1][l] += T3 * gx + T1 * gy + T4 * gz;
+        sum[kA + 2][l] += T5 * gx + T4 * gy + T2 * gz;
+      }
+      sum[kHeat][l] += 0.5 * (mPi * (du * gx + dv * gy + dw * gz) - Rg);
+      sum[kVisc][l] += E[0] * gx + E[3] * gy + E[5] * gz - mPi * gx;
+      sum[kVisc + 1][l] += E[3] * gx + E[1] * gy + E[4] * gz - mPi * gy;
+      sum[kVisc + 2][l] += E[5] * gx + E[4] * gy + E[2] * gz - mPi * gz;
     }
-    const Real alpha = 0.5 * (alpha_i + pp_j[0]), beta = 0.5 * (beta_i + pp_j[1]);
-    const Real hv = hij * vr, A = r2 + 0.01 * hij * hij;
-    const Real Pi_all =
-        (-alpha * 0.5 * (c_i + c[j]) * hv * A + beta * hv * hv) / (A * A * 0.5 * (rho_i + rho[j]));
-    const Real Pi = vr < 0.0 ? Pi_all : 0.0;
-    Real Rg = 0.0;                   // v_ij . f^4 (R_i + R_j) grad W
-    Real E[6] = {0, 0, 0, 0, 0, 0};  // kCorrected: the artificial stress term alone
-    if constexpr (kArtStress) {
-      // (kAniso: at the spacing along d, stretched as d is: dp h* / hij)
-      const Real dp =
-          kAniso ? 0.25 * (spacing[i] + spacing[j]) * hsum / hij : 0.5 * (spacing[i] + spacing[j]);
-      Real unused;
-      const Real wref = pairKernel<PK>(dp, 2.0 / hsum, 1.0 / dp, wend_i & P.wendland(j), unused);
-      const Real f = wref > 0.0 ? t.w / wref : 0.0, f4 = f * f * f * f;
-      const Real R0 = f4 * mj * (art[6 * i] + art[6 * j]);
-      const Real R1 = f4 * mj * (art[6 * i + 1] + art[6 * j + 1]);
-      const Real R2 = f4 * mj * (art[6 * i + 2] + art[6 * j + 2]);
-      const Real R3 = f4 * mj * (art[6 * i + 3] + t.sh[0] * art[6 * j + 3]);
-      const Real R4 = f4 * mj * (art[6 * i + 4] + t.sh[1] * art[6 * j + 4]);
-      const Real R5 = f4 * mj * (art[6 * i + 5] + t.sh[2] * art[6 * j + 5]);
-      Rg = du * (R0 * gx + R3 * gy + R5 * gz) + dv * (R3 * gx + R1 * gy + R4 * gz) +
-           dw * (R5 * gx + R4 * gy + R2 * gz);
-      T0 += R0, T1 += R1, T2 += R2, T3 += R3, T4 += R4, T5 += R5;
-      E[0] = R0, E[1] = R1, E[2] = R2, E[3] = R3, E[4] = R4, E[5] = R5;
-    }
-    const Real mPi = mj * Pi;
-    if constexpr (kCorrected) {
-      // (sigma_i M_i^-1 + sigma_j M_j^-1) grad_i W in place of (sigma_i + sigma_j) grad_i W;
-      // the viscosity and the artificial stress keep the plain form (their own work is booked
-      // with it in the heating). An image's tensor changes sign where one index is reflected.
-      const Real* Bj = &bs[9 * j];
-      const Real f01 = t.sh[0], f12 = t.sh[1], f20 = t.sh[2];
-      const Real B00 = (Bi[0] + Bj[0]) * cs + E[0] - mPi;
-      const Real B01 = (Bi[1] + f01 * Bj[1]) * cs + E[3];
-      const Real B02 = (Bi[2] + f20 * Bj[2]) * cs + E[5];
-      const Real B10 = (Bi[3] + f01 * Bj[3]) * cs + E[3];
-      const Real B11 = (Bi[4] + Bj[4]) * cs + E[1] - mPi;
-      const Real B12 = (Bi[5] + f12 * Bj[5]) * cs + E[4];
-      const Real B20 = (Bi[6] + f20 * Bj[6]) * cs + E[5];
-      const Real B21 = (Bi[7] + f12 * Bj[7]) * cs + E[4];
-      const Real B22 = (Bi[8] + Bj[8]) * cs + E[2] - mPi;
-      ax += B00 * gx + B01 * gy + B02 * gz;
-      ay += B10 * gx + B11 * gy + B12 * gz;
-      az += B20 * gx + B21 * gy + B22 * gz;
-    } else {
-      T0 -= mPi, T1 -= mPi, T2 -= mPi;
-      ax += T0 * gx + T3 * gy + T5 * gz;
-      ay += T3 * gx + T1 * gy + T4 * gz;
-      az += T5 * gx + T4 * gy + T2 * gz;
-    }
-    heat += 0.5 * (mPi * (du * gx + dv * gy + dw * gz) - Rg);
-    vx += E[0] * gx + E[3] * gy + E[5] * gz - mPi * gx;
-    vy += E[3] * gx + E[1] * gy + E[4] * gz - mPi * gy;
-    vz += E[5] * gx + E[4] * gy + E[2] * gz - mPi * gz;
   }
+  const Real ax = laneTotal(sum[kA]), ay = laneTotal(sum[kA + 1]), az = laneTotal(sum[kA + 2]);
+  const Real vx = laneTotal(sum[kVisc]), vy = laneTotal(sum[kVisc + 1]);
+  const Real vz = laneTotal(sum[kVisc + 2]);
+  Real heat = laneTotal(sum[kHeat]);
   acc[0] = ax, acc[1] = ay, acc[2] = az;
   va[0] = vx, va[1] = vy, va[2] = vz;
   // Artificial conductivity (Price 2008), a loop of its own so that parts without it pay
@@ -728,23 +776,26 @@ EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating, 
   if (s.conduction) {
     const Real* __restrict u = s.energy.data();
     const Real cond_i = pp_i[6], p_i = -(s0 + s1 + s2) / 3.0, u_i = u[i];
-    Real cheat = 0;
-    EJ_SIMD_SUM(cheat)
-    for (Index k = 0; k < n; ++k) {
-      const PairTerm t =
-          pairTerm<PK, kPeriodic, kMirror, false, kAniso>(P, i, list[k], 0.0, wend_i);
-      const Index j = t.j;
-      const Real cond = 0.5 * (cond_i + P.part_params[kPartStride * P.part[j] + 6]);
-      const Real rho_ij = 0.5 * (rho_i + rho[j]);
-      const Real p_j = -(sig[6 * j] + sig[6 * j + 1] + sig[6 * j + 2]) / 3.0;
-      const Real dp = p_i > p_j ? p_i - p_j : p_j - p_i;
-      // r^.grad_i W r = g (q . d)
-      const Real gr = kAniso ? t.g * (t.q[0] * t.d[0] + t.q[1] * t.d[1] + t.q[2] * t.d[2]) /
-                                   (t.r2 > 0.0 ? std::sqrt(t.r2) : 1.0)
-                             : t.g * std::sqrt(t.r2);
-      cheat += mass[j] / rho_ij * cond * std::sqrt(dp / rho_ij) * (u_i - u[j]) * gr;
+    Real csum[kPairLanes] = {};
+    for (Index k0 = 0; k0 < n; k0 += kPairLanes) {
+      const int m = laneCount(k0, n);
+      EJ_SIMD
+      for (int l = 0; l < m; ++l) {
+        const PairTerm t =
+            pairTerm<PK, kPeriodic, kMirror, false, kAniso>(P, i, list[k0 + l], 0.0, wend_i);
+        const Index j = t.j;
+        const Real cond = 0.5 * (cond_i + P.part_params[kPartStride * P.part[j] + 6]);
+        const Real rho_ij = 0.5 * (rho_i + rho[j]);
+        const Real p_j = -(sig[6 * j] + sig[6 * j + 1] + sig[6 * j + 2]) / 3.0;
+        const Real dp = p_i > p_j ? p_i - p_j : p_j - p_i;
+        // r^.grad_i W r = g (q . d)
+        const Real gr = kAniso ? t.g * (t.q[0] * t.d[0] + t.q[1] * t.d[1] + t.q[2] * t.d[2]) /
+                                     (t.r2 > 0.0 ? std::sqrt(t.r2) : 1.0)
+                               : t.g * std::sqrt(t.r2);
+        csum[l] += mass[j] / rho_ij * cond * std::sqrt(dp / rho_ij) * (u_i - u[j]) * gr;
+      }
     }
-    heat += cheat;
+    heat += laneTotal(csum);
   }
   heating = heat;
 }
