@@ -71,6 +71,11 @@ void SphSystem<Exec>::setup(const scene::Scene& s, State& st, ParticleLinks* lin
   uniform_kernel_ = parts.empty() ? 0 : s.parts[parts.front()].sph.kernel;
   for (Index p : parts)
     if (s.parts[p].sph.kernel != uniform_kernel_) uniform_kernel_ = -1;
+  // Likewise one viscosity (alpha, beta) spares the force loop j's part.
+  same_viscosity_ = true;
+  for (Index p : parts)
+    same_viscosity_ &= s.parts[p].sph.alpha == s.parts[parts.front()].sph.alpha &&
+                       s.parts[p].sph.beta == s.parts[parts.front()].sph.beta;
   // The skin from the smallest h now or of any particle conversion can make (from the
   // element's undeformed volume): fixed for the run, so a restart rebuilds the same lists.
   Real h_min = std::numeric_limits<Real>::max();
@@ -281,6 +286,7 @@ SphViews SphSystem<Exec>::views(State& st) {
   v.kernel = uniform_kernel_;
   v.conduction = conduction_;
   v.reconstruct = reconstruct_;
+  v.same_viscosity = same_viscosity_;
   v.periodic = periodic_;
   v.mirror = mirror_;
   return v;

@@ -128,9 +128,10 @@ class SphSystem {
   Array<Real> part_params_{"ejecta::sph::part_params"};
   Array<Real> mid_volume_{"ejecta::sph::mid_volume"};
   Array<Real> mid_h_{"ejecta::sph::mid_smoothing_length"};
-  bool conduction_ = false;   ///< some part has an artificial conductivity
-  bool reconstruct_ = false;  ///< some part reconstructs its viscosity's velocities
-  int uniform_kernel_ = -1;   ///< the particle parts' common kernel, -1 when they differ
+  bool conduction_ = false;      ///< some part has an artificial conductivity
+  bool reconstruct_ = false;     ///< some part reconstructs its viscosity's velocities
+  int uniform_kernel_ = -1;      ///< the particle parts' common kernel, -1 when they differ
+  bool same_viscosity_ = false;  ///< the particle parts' alpha and beta are all the same
   std::vector<Index> part_memory_;
   Array<Real> bond_bounds_{"ejecta::sph::bond_bounds"};  ///< kBondStride per part
   Index bonded_count_ = 0, free_count_ = 0, dead_count_ = 0;

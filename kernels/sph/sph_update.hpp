@@ -72,8 +72,9 @@ struct SphViews {
   Periodic periodic;
   Mirror mirror;    ///< with a plane on, list entries are 8 j + m (kernels/sph/neighbors.hpp)
   int kernel = -1;  ///< the kernel every part uses, or -1 when the parts differ
-  bool conduction = false;   ///< some part has an artificial conductivity
-  bool reconstruct = false;  ///< some part's viscosity uses the reconstructed velocities
+  bool conduction = false;      ///< some part has an artificial conductivity
+  bool reconstruct = false;     ///< some part's viscosity uses the reconstructed velocities
+  bool same_viscosity = false;  ///< every particle part has the same viscosity alpha and beta
 };
 
 /// How a pair loop picks its kernel: every part's common one, or per pair (the cubic spline
@@ -621,7 +622,7 @@ struct SphMaterial {
 /// it whole. phi and the reconstruction are symmetric in the pair, so Pi_ij = Pi_ji and the
 /// energy equation (with the plain v_ij) still balances the momentum equation exactly.
 template <PairKernels PK, bool kPeriodic, bool kMirror, bool kArtStress, bool kCorrected,
-          bool kRecon = false, bool kAniso = false>
+          bool kRecon = false, bool kAniso = false, bool kSameVisc = false>
 EJ_ISA_CLONES_V4 EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3], Real& heating,
                                          Real va[3]) {
   const PairData P(s);
@@ -705,7 +706,10 @@ EJ_ISA_CLONES_V4 EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3]
         const Real close = eta < kReconCloseness ? std::exp(-q * q) : 1.0;
         vr -= 0.5 * pp_i[7] * pp[pj + 7] * close * phi * (Ai + Aj);
       }
-      const Real alpha = 0.5 * (alpha_i + pp[pj]), beta = 0.5 * (beta_i + pp[pj + 1]);
+      // kSameVisc: every part's alpha and beta are i's, and so is the pair's mean (a + a and half
+      // of it are exact): j's part is not read.
+      const Real alpha = kSameVisc ? alpha_i : 0.5 * (alpha_i + pp[pj]);
+      const Real beta = kSameVisc ? beta_i : 0.5 * (beta_i + pp[pj + 1]);
       const Real hv = hij * vr, A = r2 + 0.01 * hij * hij;
       const Real Pi_all = (-alpha * 0.5 * (c_i + c[j]) * hv * A + beta * hv * hv) /
                           (A * A * 0.5 * (rho_i + rho[j]));
@@ -820,22 +824,25 @@ struct SphForce {
     Real* va;
     template <PairKernels PK, bool kPeriodic, bool kMirror, bool kAniso>
     EJ_INLINE void run() {
+      // (the reconstruction reads j's part whatever the viscosity)
       if (s.reconstruct)
-        go<PK, kPeriodic, kMirror, true, kAniso>();
+        go<PK, kPeriodic, kMirror, true, kAniso, false>();
+      else if (s.same_viscosity)
+        go<PK, kPeriodic, kMirror, false, kAniso, true>();
       else
-        go<PK, kPeriodic, kMirror, false, kAniso>();
+        go<PK, kPeriodic, kMirror, false, kAniso, false>();
     }
-    template <PairKernels PK, bool kPeriodic, bool kMirror, bool kRecon, bool kAniso>
+    template <PairKernels PK, bool kPeriodic, bool kMirror, bool kRecon, bool kAniso, bool kSame>
     EJ_INLINE void go() {
       if (corrected) {
         if (art)
-          forceSum<PK, kPeriodic, kMirror, true, true, kRecon, kAniso>(s, i, acc, heat, va);
+          forceSum<PK, kPeriodic, kMirror, true, true, kRecon, kAniso, kSame>(s, i, acc, heat, va);
         else
-          forceSum<PK, kPeriodic, kMirror, false, true, kRecon, kAniso>(s, i, acc, heat, va);
+          forceSum<PK, kPeriodic, kMirror, false, true, kRecon, kAniso, kSame>(s, i, acc, heat, va);
       } else if (art) {
-        forceSum<PK, kPeriodic, kMirror, true, false, kRecon, kAniso>(s, i, acc, heat, va);
+        forceSum<PK, kPeriodic, kMirror, true, false, kRecon, kAniso, kSame>(s, i, acc, heat, va);
       } else {
-        forceSum<PK, kPeriodic, kMirror, false, false, kRecon, kAniso>(s, i, acc, heat, va);
+        forceSum<PK, kPeriodic, kMirror, false, false, kRecon, kAniso, kSame>(s, i, acc, heat, va);
       }
     }
   };
