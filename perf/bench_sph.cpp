@@ -104,6 +104,48 @@ void BM_NeighborBuild(benchmark::State& state) {
   state.counters["neighbours"] = double(search.stats().pairs) / double(P.size());
 }
 
+// A real scene per listed pair against the lattice (issue 19: within 1.5x): the small V-plate
+// land mine bed (inputs/landmine/small_v_plate.toml) all SPH from the start, as the land mine
+// findings' all-SPH run (run.method = "sph": every element converted at t = 0, plain SPH, CSLH
+// 1.2), at nq = 3 (27 particles per element: about 18,600 particles of sand and C-4, the charge
+// detonating, the V-plate above): 60 cycles after 5, the whole cycle (lists, contact, plate)
+// over the pairs listed in those cycles.
+void BM_SphScene(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  io::Deck deck =
+      io::Deck::fromFile(std::string(EJECTA_SOURCE_DIR) + "/inputs/landmine/small_v_plate.toml");
+  for (const char* o :
+       {"run.method=\"sph\"", "part.soil.conversion.nq=3", "part.charge.conversion.nq=3",
+        "part.charge.sph.cslh=1.2", "part.charge.sph.gradient_correction=false",
+        "part.soil.sph.gradient_correction=false"})
+    deck.applyOverride(o);
+  const scene::Scene s = scene::buildScene(deck);
+  constexpr int kWarm = 5, kCycles = 60;
+  double pairs = 0, particle_cycles = 0, builds = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto solver = makeBlock(s, threads);
+    for (int k = 0; k < kWarm; ++k) solver->step();
+    const std::int64_t builds0 = solver->neighbors().stats().builds;
+    state.ResumeTiming();
+    for (int k = 0; k < kCycles; ++k) {
+      solver->step();
+      pairs += double(solver->neighbors().stats().pairs);
+      particle_cycles += double(solver->particles().size());
+    }
+    builds += double(solver->neighbors().stats().builds - builds0);
+  }
+  state.counters["ns_per_pair"] =
+      benchmark::Counter(pairs * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_particle_cycle"] = benchmark::Counter(
+      particle_cycles * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["neighbours"] = pairs / particle_cycles;
+  state.counters["particles"] = particle_cycles / (double(state.iterations()) * kCycles);
+  state.counters["list_builds_per_cycle"] = builds / (double(state.iterations()) * kCycles);
+  state.SetLabel("all-SPH V-plate bed, nq 3, " +
+                 (threads == 0 ? std::string("serial") : "openmp x" + std::to_string(threads)));
+}
+
 BENCHMARK(BM_SphCycle)
     ->ArgsProduct({{16, 32}, {1, 2}, {kUniform60, kUniform150, kMixed}})
     ->ArgNames({"n", "threads", "variant"})
@@ -116,6 +158,13 @@ BENCHMARK(BM_NeighborBuild)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(ejecta::perf::minTime(1.0));
+
+BENCHMARK(BM_SphScene)
+    ->ArgsProduct({{1, 2}})
+    ->ArgNames({"threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 }  // namespace
 
