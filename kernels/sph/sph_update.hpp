@@ -44,13 +44,6 @@ EJ_FORCEINLINE int laneCount(Index k0, Index n) {
   return n - k0 < kPairLanes ? static_cast<int>(n - k0) : kPairLanes;
 }
 
-/// 1 / x where `use`, else 1, with the division done in every lane: 1 / (x + 0) or 1 / (x + 1).
-/// (1 / (use ? x : 1) is the same number, but GCC turns it into a division inside a branch,
-/// which only AVX-512's masks can vectorise.)
-EJ_FORCEINLINE Real recipOr1(Real x, bool use) {
-  return 1.0 / (x + (use ? 0.0 : 1.0));
-}
-
 /// Views shared by the passes.
 struct SphViews {
   View<const Real> x, v, mass;
@@ -203,14 +196,14 @@ EJ_FORCEINLINE PairTerm pairTerm(const PairData& P, Index i, Index entry, Real b
     // Along d the support ellipsoid reaches 2 h* r / |d*|: hij is half of it.
     t.hij = in ? hs * std::sqrt(t.r2) / rs : hs;
     Real g;
-    t.w = t.c * pairKernel<PK>(rs, 2.0 / t.hsum, recipOr1(rs, in), wend_i & P.wendland(j), g);
+    t.w = t.c * pairKernel<PK>(rs, 2.0 / t.hsum, 1.0 / (in ? rs : 1.0), wend_i & P.wendland(j), g);
     t.g = in ? t.c * g : 0.0;
   } else {
     t.hsum = P.h[i] + P.h[j];
     const bool in = (t.r2 > 0.0) & (t.r2 < t.hsum * t.hsum);  // r < 2 h_ij
     const Real r = std::sqrt(t.r2);
     Real g;
-    t.w = pairKernel<PK>(r, 2.0 / t.hsum, recipOr1(r, in), wend_i & P.wendland(j), g);
+    t.w = pairKernel<PK>(r, 2.0 / t.hsum, 1.0 / (in ? r : 1.0), wend_i & P.wendland(j), g);
     t.g = in ? g : 0.0;
     t.q[0] = t.d[0], t.q[1] = t.d[1], t.q[2] = t.d[2];
     t.hij = 0.5 * t.hsum;
@@ -254,8 +247,8 @@ EJ_ISA_CLONES_V4 EJ_INLINE void gradientSum(const SphViews& s, Index i, Real bac
         }
         const Real r = std::sqrt(ee[0] * ee[0] + ee[1] * ee[1] + ee[2] * ee[2]);
         Real unused;
-        const Real w =
-            pairKernel<PK>(r, 2.0 / t.hsum, recipOr1(r, r > 0.0), wend_i & P.wendland(t.j), unused);
+        const Real w = pairKernel<PK>(r, 2.0 / t.hsum, 1.0 / (r > 0.0 ? r : 1.0),
+                                      wend_i & P.wendland(t.j), unused);
         sum[kRho][l] += s.mass[t.j] * (kAniso ? t.c * w : w);
       }
       sum[kL][l] += fu * qx, sum[kL + 1][l] += fu * qy, sum[kL + 2][l] += fu * qz;
@@ -713,9 +706,7 @@ EJ_ISA_CLONES_V4 EJ_INLINE void forceSum(const SphViews& s, Index i, Real acc[3]
       const Real hv = hij * vr, A = r2 + 0.01 * hij * hij;
       const Real Pi_all = (-alpha * 0.5 * (c_i + c[j]) * hv * A + beta * hv * hv) /
                           (A * A * 0.5 * (rho_i + rho[j]));
-      // (a product, not a select: GCC would move the division into the branch, and a
-      // conditional division keeps AVX2 from vectorising the loop; +-0 for receding pairs)
-      const Real Pi = Pi_all * Real(vr < 0.0);
+      const Real Pi = vr < 0.0 ? Pi_all : 0.0;
       Real Rg = 0.0;                   // v_ij . f^4 (R_i + R_j) grad W
       Real E[6] = {0, 0, 0, 0, 0, 0};  // kCorrected: the artificial stress term alone
       if constexpr (kArtStress) {
