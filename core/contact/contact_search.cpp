@@ -55,21 +55,26 @@ Real segmentBoxes(const Array<Index>& seg_array, const Array<Real>& x_array, Rea
 }  // namespace
 
 void ContactSystem::binSegments(Contact& c, const Real lo[3], const Real hi[3], Real cell) {
-  // Cells as large as the largest inflated box: a segment touches at most 8. Enlarged while
-  // the grid would hold more than 4 cells per segment.
+  // Cells half as large as the largest inflated box: a segment touches at most 27 (on a flat
+  // face about 9), and a slave tests about 9 boxes of its cell (about 16 with cells as large as
+  // the box, which cost the search 40 % more: perf/RESULTS.md). The candidates, and their order
+  // (increasing segment), do not depend on the cell. Enlarged while the grid would hold more
+  // than 4 cells per segment.
   const Index nseg = c.seg.size() / 4;
   auto cellsFor = [&](Real h) {
     double n = 1.0;
     for (int a = 0; a < 3; ++a) n *= std::floor((hi[a] - lo[a]) / h) + 1.0;
     return n;
   };
+  cell *= 0.5;
   while (cellsFor(cell) > 4.0 * double(nseg) + 64.0) cell *= 1.5;
   SegmentGrid& G = c.grid;
   G.cell = cell;
+  G.inv_cell = 1.0 / cell;
   Index ncell = 1;
   for (int a = 0; a < 3; ++a) {
     G.origin[a] = lo[a];
-    G.dims[a] = static_cast<Index>(std::floor((hi[a] - lo[a]) / cell)) + 1;
+    G.dims[a] = static_cast<Index>(G.coord(hi[a], a)) + 1;
     ncell *= G.dims[a];
   }
   const auto box = hostRead(c.box);
@@ -78,10 +83,8 @@ void ContactSystem::binSegments(Contact& c, const Real lo[3], const Real hi[3], 
     Index r0[3], r1[3];
     const Real* b = &box[6 * g];
     for (int a = 0; a < 3; ++a) {
-      r0[a] = std::clamp(static_cast<Index>(std::floor((b[a] - lo[a]) / cell)), Index(0),
-                         G.dims[a] - 1);
-      r1[a] = std::clamp(static_cast<Index>(std::floor((b[3 + a] - lo[a]) / cell)), Index(0),
-                         G.dims[a] - 1);
+      r0[a] = std::clamp(static_cast<Index>(G.coord(b[a], a)), Index(0), G.dims[a] - 1);
+      r1[a] = std::clamp(static_cast<Index>(G.coord(b[3 + a], a)), Index(0), G.dims[a] - 1);
     }
     for (Index k = r0[2]; k <= r1[2]; ++k)
       for (Index j = r0[1]; j <= r1[1]; ++j)

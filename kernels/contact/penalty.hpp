@@ -115,12 +115,16 @@ struct SurfaceView {
 struct SegmentGrid {
   Real origin[3];
   Real cell;
+  Real inv_cell;  ///< 1 / cell
   Index dims[3];
   View<const Index> start, items;
+  /// The cell coordinate of x along axis a (not clamped): the binning and the query both take
+  /// this one monotone function, so a point inside a segment's box lies in one of its cells.
+  EJ_INLINE Real coord(Real x, int a) const { return std::floor((x - origin[a]) * inv_cell); }
   EJ_INLINE Index cellOf(const Real* p) const {
     Index c[3];
     for (int a = 0; a < 3; ++a) {
-      const Real f = std::floor((p[a] - origin[a]) / cell);
+      const Real f = coord(p[a], a);
       if (!(f >= 0.0) || f >= static_cast<Real>(dims[a])) return -1;
       c[a] = static_cast<Index>(f);
     }
