@@ -75,8 +75,8 @@ std::vector<T>& reductionScratch(std::size_t n) {
   return scratch;
 }
 
-inline Index blockCount(const Range& r) {
-  return (r.size() + kReduceBlock - 1) / kReduceBlock;
+inline Index blockCount(const Range& r, Index block = kReduceBlock) {
+  return (r.size() + block - 1) / block;
 }
 }  // namespace detail
 
@@ -86,9 +86,9 @@ inline Range partBlocks(Index nb, Index parts, Index k) {
   return {nb * k / parts, nb * (k + 1) / parts};
 }
 
-/// Reduction blocks of a reduction over n iterations.
-inline Index reduceBlockCount(Index n) {
-  return detail::blockCount(Range{0, n});
+/// Reduction blocks of a reduction over n iterations in blocks of `block`.
+inline Index reduceBlockCount(Index n, Index block = kReduceBlock) {
+  return detail::blockCount(Range{0, n}, block);
 }
 
 /// How each execution space runs a loop: Serial in order on the calling thread, OpenMP over the
@@ -171,26 +171,55 @@ void parallel_for_uneven(const char* /*label*/, Range r, const F& f) {
 /// in increasing order on one thread: the iterations of one part never run concurrently. The
 /// result does not depend on `parts`, bit for bit (the same blocks, joined in the same order).
 /// The hexahedron pass adds corner forces straight into nodes that only one part's elements
-/// load (D-82).
-template <class Exec, class F, class R>
+/// load (D-82). kBlock: iterations per reduction block (the sum's grouping: fixed per call
+/// site, never by the thread count); a call site whose iterations are large takes fewer, so that
+/// a small range still splits into parts.
+template <class Exec, Index kBlock = kReduceBlock, class F, class R>
 void parallel_reduce_parts(const char* /*label*/, Range r, Index parts, const F& f, R reducer) {
   detail::assertLaunchable<F>();
   using T = typename R::value_type;
   static_assert(std::is_trivially_copyable_v<T>);
-  const Index nb = detail::blockCount(r);
+  const Index nb = detail::blockCount(r, kBlock);
   std::vector<T>& partial = detail::reductionScratch<T>(static_cast<std::size_t>(nb));
   auto part = [&](Index k) {
     const F fl = f;  // private copy, as in parallel_for
     const Range blocks = partBlocks(nb, parts, k);
     for (Index b = blocks.begin; b < blocks.end; ++b) {
       T acc = R::identity();
-      const Index lo = r.begin + b * kReduceBlock;
-      const Index hi = lo + kReduceBlock < r.end ? lo + kReduceBlock : r.end;
+      const Index lo = r.begin + b * kBlock;
+      const Index hi = lo + kBlock < r.end ? lo + kBlock : r.end;
       for (Index i = lo; i < hi; ++i) fl(i, acc);
       partial[static_cast<std::size_t>(b)] = acc;
     }
   };
   if (nb > 0) Launch<Exec>::forBlocks(parts, part);
+  T total = R::identity();
+  for (Index b = 0; b < nb; ++b) R::join(total, partial[static_cast<std::size_t>(b)]);
+  reducer.result = total;
+}
+
+/// parallel_reduce for iterations whose cost is concentrated in few places (contact slaves: the
+/// few near a surface cost a closest-point solve each, the rest nothing): blocks of kBlock
+/// iterations handed to the threads one at a time, joined in block order. The result does not
+/// depend on the thread count; it depends on kBlock only for a reducer whose join is not exact
+/// in any grouping (Sum of reals; MinLoc, Min and Max are).
+template <class Exec, Index kBlock, class F, class R>
+void parallel_reduce_uneven(const char* /*label*/, Range r, const F& f, R reducer) {
+  detail::assertLaunchable<F>();
+  using T = typename R::value_type;
+  static_assert(std::is_trivially_copyable_v<T>);
+  const Index nb = detail::blockCount(r, kBlock);
+  std::vector<T>& partial = detail::reductionScratch<T>(static_cast<std::size_t>(nb));
+  T* out = partial.data();
+  auto block = [&f, out, r](Index b) {
+    const F fl = f;
+    T acc = R::identity();
+    const Index lo = r.begin + b * kBlock;
+    const Index hi = lo + kBlock < r.end ? lo + kBlock : r.end;
+    for (Index i = lo; i < hi; ++i) fl(i, acc);
+    out[b] = acc;
+  };
+  Launch<Exec>::forEachUneven(Range{0, nb}, block);
   T total = R::identity();
   for (Index b = 0; b < nb; ++b) R::join(total, partial[static_cast<std::size_t>(b)]);
   reducer.result = total;

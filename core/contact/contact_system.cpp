@@ -243,8 +243,10 @@ Real ContactSystem::update(NodeState& nodes, ParticleState& particles, Real dt_e
                      sd.stiffness.view(),
                      sd.rest.view()};
       ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
-      parallel_reduce<Exec>("ejecta::contact::penalty", Range{0, sd.ids.size()}, f,
-                            MinLoc<Real>(best));
+      // In blocks of 32 slaves handed out one at a time: the slaves near the surface, which
+      // cost all of it, are often a few blocks (the same bits: MinLoc is exact in any order).
+      parallel_reduce_uneven<Exec, 32>("ejecta::contact::penalty", Range{0, sd.ids.size()}, f,
+                                       MinLoc<Real>(best));
       if (best.loc >= 0 && best.val < dt_limit) {
         dt_limit = best.val;
         const Index slave = hostRead(sd.ids)[best.loc];

@@ -18,6 +18,10 @@ namespace {
 
 /// Elements per batch of the hex update (one AVX-512 register of doubles).
 constexpr int kHexBatch = 8;
+/// Batches per reduction block of the batch pass: 128 elements, so that a small mesh still
+/// splits into one run of blocks per thread (with the default 256 iterations a block held 2048
+/// elements, and the land mine bed's 1,096 ran on one thread of two).
+constexpr Index kBatchesPerBlock = 16;
 
 /// Reducer for a hex pass: MinLoc on the step, sums of the work terms.
 struct HexPassReducer {
@@ -95,11 +99,11 @@ void HexSystem<Exec>::placeCorners(const scene::Scene& s, const State& st) {
   std::vector<Index> call(ne, -1), run(ne, 0), seq(ne, 0);
   Index calls = 0, next = 0;
   auto visit = [&](auto elementAt, Index n) {
-    const Index batches = n / kHexBatch, nb = reduceBlockCount(batches);
+    const Index batches = n / kHexBatch, nb = reduceBlockCount(batches, kBatchesPerBlock);
     for (Index k = 0; k < parts_; ++k) {
       const Range blocks = partBlocks(nb, parts_, k);
-      const Index last = std::min(blocks.end * kReduceBlock, batches);
-      for (Index i = blocks.begin * kReduceBlock * kHexBatch; i < last * kHexBatch; ++i) {
+      const Index last = std::min(blocks.end * kBatchesPerBlock, batches);
+      for (Index i = blocks.begin * kBatchesPerBlock * kHexBatch; i < last * kHexBatch; ++i) {
         const Index e = elementAt(i);
         call[e] = calls, run[e] = k, seq[e] = next++;
       }
@@ -272,8 +276,8 @@ void HexSystem<Exec>::groupPass(std::size_t g, const HexGroup& grp, const HexUpd
           HexPassSums rb = HexPassReducer::identity(), rt = HexPassReducer::identity();
           // Runs of batches, one thread each: the nodes only one run loads are summed into
           // directly (placeCorners).
-          parallel_reduce_parts<Exec>("ejecta::fem::hex_update_batch", Range{0, batches}, parts_,
-                                      fb, HexPassReducer(rb));
+          parallel_reduce_parts<Exec, kBatchesPerBlock>(
+              "ejecta::fem::hex_update_batch", Range{0, batches}, parts_, fb, HexPassReducer(rb));
           if (!listed)
             parallel_reduce<Exec>("ejecta::fem::hex_update",
                                   Range{grp.range.begin + batches * kHexBatch, grp.range.end}, f,

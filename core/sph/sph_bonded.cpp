@@ -253,7 +253,9 @@ void SphSystem<Exec>::rideOwned(State& st, bool all) {
   r.e_volume = H.volume().cview();
   r.e_volume0 = H.initialVolume().cview();
   r.bounds = bond_bounds_.cview();
-  parallel_for<Exec>("ejecta::sph::bonded_ride", Range{0, bond_elems_.size()}, r);
+  // Handed out one element at a time: with `all` = 0 only the awake ones do any work, and they
+  // lie together (next to the free particles).
+  parallel_for_uneven<Exec>("ejecta::sph::bonded_ride", Range{0, bond_elems_.size()}, r);
 }
 
 template <class Exec>

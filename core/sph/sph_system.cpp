@@ -239,13 +239,52 @@ void overPassParticles(const char* name, bool all, Index n, View<const Index> id
   else
     parallel_for<Exec>(name, Range{0, ids.size()}, OverParticles<F>{f, ids});
 }
-template <class Exec, class F, class Reducer>
-void overPassParticles(const char* name, bool all, Index n, View<const Index> ids, const F& f,
-                       Reducer r) {
-  if (all)
-    parallel_reduce<Exec>(name, Range{0, n}, f, r);
-  else
-    parallel_reduce<Exec>(name, Range{0, ids.size()}, OverParticles<F>{f, ids}, r);
+
+/// The pair passes' particles (every one of the first n with `all`, else those of `ids`) cut
+/// into `parts` runs of about equal listed pairs, a pair loop's cost: positions cut[k] to
+/// cut[k + 1] are run k. A split by particles alone left one thread of two waiting for the
+/// other through a quarter of the small land mine bed's pair passes (the long lists of the
+/// charge's large h lie together).
+std::vector<Index> pairPassCuts(bool all, Index n, View<const Index> ids, View<const Index> count,
+                                Index parts) {
+  const Index m = all ? n : ids.size();
+  std::vector<Index> cut(static_cast<std::size_t>(parts) + 1, m);
+  cut[0] = 0;
+  double total = 0.0;
+  for (Index q = 0; q < m; ++q) total += double(count[all ? q : ids[q]]) + 1.0;
+  double sum = 0.0;
+  Index k = 1;
+  for (Index q = 0; q < m && k < parts; ++q) {
+    sum += double(count[all ? q : ids[q]]) + 1.0;
+    while (k < parts && sum >= total * double(k) / double(parts)) cut[k++] = q + 1;
+  }
+  return cut;
+}
+
+/// f over the pair passes' particles, run k of `cut` on one thread (each particle writes only
+/// its own data: the same bits for any cut).
+template <class Exec, class F>
+void overPairPass(bool all, const std::vector<Index>& cut, View<const Index> ids, const F& f) {
+  auto run = [&](Index k) {
+    const F fl = f;  // private copy, as in parallel_for
+    for (Index q = cut[k]; q < cut[k + 1]; ++q) fl(all ? q : ids[q]);
+  };
+  Launch<Exec>::forBlocks(static_cast<Index>(cut.size()) - 1, run);
+}
+/// The same with a reduction whose join is exact in any grouping (MinLoc): the same bits for
+/// any cut.
+template <class Exec, class F, class T>
+std::vector<T> overPairPass(bool all, const std::vector<Index>& cut, View<const Index> ids,
+                            const F& f, const T& identity) {
+  std::vector<T> partial(cut.size() - 1, identity);
+  auto run = [&](Index k) {
+    const F fl = f;
+    T acc = identity;
+    for (Index q = cut[k]; q < cut[k + 1]; ++q) fl(all ? q : ids[q], acc);
+    partial[static_cast<std::size_t>(k)] = acc;
+  };
+  Launch<Exec>::forBlocks(static_cast<Index>(cut.size()) - 1, run);
+  return partial;
 }
 
 }  // namespace
@@ -317,7 +356,9 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
                                 v.fixed, mid_volume_.view(), mid_h_.view(), 0.5 * dt});
   vg.volume = mid_volume_.view();
   vg.h = mid_h_.view();
-  overPassParticles<Exec>("ejecta::sph::velocity_gradient", all, n_owned, ids, SphGradient{vg, dt});
+  const std::vector<Index> cut =
+      pairPassCuts(all, n_owned, ids, v.count, static_cast<Index>(Exec::concurrency()));
+  overPairPass<Exec>(all, cut, ids, SphGradient{vg, dt});
   // The material update of the particles in `r`, part by part (each particle's own).
   auto material = [&](Range r) {
     for (const ParticleGroup& grp : P.groups()) {
@@ -355,9 +396,10 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   for (int i = 0; i < 3; ++i) fp.gravity[i] = scene_->run.gravity[i];
   fp.cfl = scene_->sph.cfl;
   fp.art_stress = P.artificialStress().size() > 0 ? 1 : 0;
-  ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
-  overPassParticles<Exec>("ejecta::sph::force", all, n_owned, ids, SphForce{v, fp},
-                          MinLoc<Real>(best));
+  ValLoc<Real> best = MinLoc<Real>::identity();
+  for (const ValLoc<Real>& b :
+       overPairPass<Exec>(all, cut, ids, SphForce{v, fp}, MinLoc<Real>::identity()))
+    MinLoc<Real>::join(best, b);
   if (best.loc >= 0 && best.val < 0.0) reportFailure(st, best.loc);
   bondedReactions(st);
   if (born_) {
