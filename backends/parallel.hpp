@@ -198,30 +198,56 @@ void parallel_reduce_parts(const char* /*label*/, Range r, Index parts, const F&
   reducer.result = total;
 }
 
-/// parallel_reduce for iterations whose cost is concentrated in few places (contact slaves: the
-/// few near a surface cost a closest-point solve each, the rest nothing): blocks of kBlock
-/// iterations handed to the threads one at a time, joined in block order. The result does not
-/// depend on the thread count; it depends on kBlock only for a reducer whose join is not exact
-/// in any grouping (Sum of reals; MinLoc, Min and Max are).
-template <class Exec, Index kBlock, class F, class R>
-void parallel_reduce_uneven(const char* /*label*/, Range r, const F& f, R reducer) {
+/// [0, n) cut into `parts` contiguous runs of about equal total weight(i) (>= 0): run k is
+/// [cut[k], cut[k + 1]). For loops whose iterations' cost is uneven and known beforehand (the SPH
+/// pair passes: listed pairs; contact: candidate segments). A static cut, not blocks handed out
+/// one at a time: on this project's 2-vCPU machine the contact pass's per-slave records then
+/// stay with the thread that wrote them last (dynamic blocks of 32 slaves made the pass 5x
+/// dearer on two threads, D-86).
+template <class W>
+std::vector<Index> weightedCuts(Index n, Index parts, const W& weight) {
+  std::vector<Index> cut(static_cast<std::size_t>(parts) + 1, n);
+  cut[0] = 0;
+  double total = 0.0;
+  for (Index i = 0; i < n; ++i) total += double(weight(i));
+  double sum = 0.0;
+  Index k = 1;
+  for (Index i = 0; i < n && k < parts; ++i) {
+    sum += double(weight(i));
+    while (k < parts && sum >= total * double(k) / double(parts)) cut[k++] = i + 1;
+  }
+  return cut;
+}
+
+/// f(i) over the runs of `cut` (weightedCuts), run k on one thread of the team.
+template <class Exec, class F>
+void parallel_for_cut(const char* /*label*/, const std::vector<Index>& cut, const F& f) {
+  detail::assertLaunchable<F>();
+  auto run = [&](Index k) {
+    const F fl = f;  // private copy, as in parallel_for
+    for (Index i = cut[k]; i < cut[k + 1]; ++i) fl(i);
+  };
+  Launch<Exec>::forBlocks(static_cast<Index>(cut.size()) - 1, run);
+}
+
+/// parallel_reduce over the runs of `cut`, joined in run order. Only for a reducer whose join is
+/// exact in any grouping (MinLoc, Min, Max, integer sums): the runs follow the thread count.
+template <class Exec, class F, class R>
+void parallel_reduce_cut(const char* /*label*/, const std::vector<Index>& cut, const F& f,
+                         R reducer) {
   detail::assertLaunchable<F>();
   using T = typename R::value_type;
   static_assert(std::is_trivially_copyable_v<T>);
-  const Index nb = detail::blockCount(r, kBlock);
-  std::vector<T>& partial = detail::reductionScratch<T>(static_cast<std::size_t>(nb));
-  T* out = partial.data();
-  auto block = [&f, out, r](Index b) {
+  std::vector<T> partial(cut.size() - 1, R::identity());
+  auto run = [&](Index k) {
     const F fl = f;
     T acc = R::identity();
-    const Index lo = r.begin + b * kBlock;
-    const Index hi = lo + kBlock < r.end ? lo + kBlock : r.end;
-    for (Index i = lo; i < hi; ++i) fl(i, acc);
-    out[b] = acc;
+    for (Index i = cut[k]; i < cut[k + 1]; ++i) fl(i, acc);
+    partial[static_cast<std::size_t>(k)] = acc;
   };
-  Launch<Exec>::forEachUneven(Range{0, nb}, block);
+  Launch<Exec>::forBlocks(static_cast<Index>(cut.size()) - 1, run);
   T total = R::identity();
-  for (Index b = 0; b < nb; ++b) R::join(total, partial[static_cast<std::size_t>(b)]);
+  for (const T& p : partial) R::join(total, p);
   reducer.result = total;
 }
 

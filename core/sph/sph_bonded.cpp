@@ -73,6 +73,7 @@ void SphSystem<Exec>::indexBonded(const State& st) {
 
 template <class Exec>
 void SphSystem<Exec>::indexPasses(State& st) {
+  pass_cut_.clear();  // (the next pair pass cuts the new lists)
   // The SPH pair passes run over the free particles and the bonded ones with a free
   // neighbour, in index order (dead ones in neither); the reactions gather from those bonded
   // ones alone (the others have no SPH force: their acceleration and heating are zeroed here,
@@ -253,9 +254,17 @@ void SphSystem<Exec>::rideOwned(State& st, bool all) {
   r.e_volume = H.volume().cview();
   r.e_volume0 = H.initialVolume().cview();
   r.bounds = bond_bounds_.cview();
-  // Handed out one element at a time: with `all` = 0 only the awake ones do any work, and they
-  // lie together (next to the free particles).
-  parallel_for_uneven<Exec>("ejecta::sph::bonded_ride", Range{0, bond_elems_.size()}, r);
+  // Cut into one run per thread by the work: with `all` = 0 only the awake elements do any,
+  // and they lie together (next to the free particles).
+  const auto elems = hostRead(bond_elems_);
+  const auto awake = hostRead(awake_);
+  const auto offset = hostRead(elem_bond_offset_);
+  const std::vector<Index> cut =
+      weightedCuts(bond_elems_.size(), static_cast<Index>(Exec::concurrency()), [&](Index k) {
+        const Index e = elems[k];
+        return 1 + ((all || awake[e]) ? 4 * (offset[e + 1] - offset[e]) : 0);
+      });
+  parallel_for_cut<Exec>("ejecta::sph::bonded_ride", cut, r);
 }
 
 template <class Exec>

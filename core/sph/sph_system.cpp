@@ -241,51 +241,27 @@ void overPassParticles(const char* name, bool all, Index n, View<const Index> id
 }
 
 /// The pair passes' particles (every one of the first n with `all`, else those of `ids`) cut
-/// into `parts` runs of about equal listed pairs, a pair loop's cost: positions cut[k] to
-/// cut[k + 1] are run k. A split by particles alone left one thread of two waiting for the
-/// other through a quarter of the small land mine bed's pair passes (the long lists of the
-/// charge's large h lie together).
+/// into one run per thread of about equal listed pairs (plus one per particle), a pair loop's
+/// cost. A split by particles alone left one thread of two waiting for the other through a
+/// quarter of the small land mine bed's pair passes (the long lists of the charge's large h lie
+/// together).
 std::vector<Index> pairPassCuts(bool all, Index n, View<const Index> ids, View<const Index> count,
                                 Index parts) {
-  const Index m = all ? n : ids.size();
-  std::vector<Index> cut(static_cast<std::size_t>(parts) + 1, m);
-  cut[0] = 0;
-  double total = 0.0;
-  for (Index q = 0; q < m; ++q) total += double(count[all ? q : ids[q]]) + 1.0;
-  double sum = 0.0;
-  Index k = 1;
-  for (Index q = 0; q < m && k < parts; ++q) {
-    sum += double(count[all ? q : ids[q]]) + 1.0;
-    while (k < parts && sum >= total * double(k) / double(parts)) cut[k++] = q + 1;
+  return weightedCuts(all ? n : ids.size(), parts,
+                      [&](Index q) { return count[all ? q : ids[q]] + 1; });
+}
+/// f over position q of the pair passes' particles: particle q with `all`, else ids[q].
+template <class F>
+struct AtPassPosition {
+  F f;
+  View<const Index> ids;
+  bool all;
+  EJ_HD void operator()(Index q) const { f(all ? q : ids[q]); }
+  template <class Acc>
+  EJ_HD void operator()(Index q, Acc& acc) const {
+    f(all ? q : ids[q], acc);
   }
-  return cut;
-}
-
-/// f over the pair passes' particles, run k of `cut` on one thread (each particle writes only
-/// its own data: the same bits for any cut).
-template <class Exec, class F>
-void overPairPass(bool all, const std::vector<Index>& cut, View<const Index> ids, const F& f) {
-  auto run = [&](Index k) {
-    const F fl = f;  // private copy, as in parallel_for
-    for (Index q = cut[k]; q < cut[k + 1]; ++q) fl(all ? q : ids[q]);
-  };
-  Launch<Exec>::forBlocks(static_cast<Index>(cut.size()) - 1, run);
-}
-/// The same with a reduction whose join is exact in any grouping (MinLoc): the same bits for
-/// any cut.
-template <class Exec, class F, class T>
-std::vector<T> overPairPass(bool all, const std::vector<Index>& cut, View<const Index> ids,
-                            const F& f, const T& identity) {
-  std::vector<T> partial(cut.size() - 1, identity);
-  auto run = [&](Index k) {
-    const F fl = f;
-    T acc = identity;
-    for (Index q = cut[k]; q < cut[k + 1]; ++q) fl(all ? q : ids[q], acc);
-    partial[static_cast<std::size_t>(k)] = acc;
-  };
-  Launch<Exec>::forBlocks(static_cast<Index>(cut.size()) - 1, run);
-  return partial;
-}
+};
 
 }  // namespace
 
@@ -356,9 +332,14 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
                                 v.fixed, mid_volume_.view(), mid_h_.view(), 0.5 * dt});
   vg.volume = mid_volume_.view();
   vg.h = mid_h_.view();
-  const std::vector<Index> cut =
-      pairPassCuts(all, n_owned, ids, v.count, static_cast<Index>(Exec::concurrency()));
-  overPairPass<Exec>(all, cut, ids, SphGradient{vg, dt});
+  if (pass_cut_.empty() || pass_cut_all_ != all ||
+      pass_cut_.back() != (all ? n_owned : ids.size())) {
+    pass_cut_ = pairPassCuts(all, n_owned, ids, v.count, static_cast<Index>(Exec::concurrency()));
+    pass_cut_all_ = all;
+  }
+  const std::vector<Index>& cut = pass_cut_;
+  parallel_for_cut<Exec>("ejecta::sph::velocity_gradient", cut,
+                         AtPassPosition<SphGradient>{SphGradient{vg, dt}, ids, all});
   // The material update of the particles in `r`, part by part (each particle's own).
   auto material = [&](Range r) {
     for (const ParticleGroup& grp : P.groups()) {
@@ -397,9 +378,9 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   fp.cfl = scene_->sph.cfl;
   fp.art_stress = P.artificialStress().size() > 0 ? 1 : 0;
   ValLoc<Real> best = MinLoc<Real>::identity();
-  for (const ValLoc<Real>& b :
-       overPairPass<Exec>(all, cut, ids, SphForce{v, fp}, MinLoc<Real>::identity()))
-    MinLoc<Real>::join(best, b);
+  parallel_reduce_cut<Exec>("ejecta::sph::force", cut,
+                            AtPassPosition<SphForce>{SphForce{v, fp}, ids, all},
+                            MinLoc<Real>(best));
   if (best.loc >= 0 && best.val < 0.0) reportFailure(st, best.loc);
   bondedReactions(st);
   if (born_) {

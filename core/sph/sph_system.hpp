@@ -141,7 +141,12 @@ class SphSystem {
   Array<Index> node_bond_{"ejecta::sph::node_bond_entry"};  ///< 8 j + I
   Array<Index> elem_bond_offset_{"ejecta::sph::element_bond_offset"};
   Array<Index> elem_bond_{"ejecta::sph::element_bond_particle"};
-  Array<Index> pass_ids_{"ejecta::sph::pass_particles"};     ///< free + bonded with a neighbour
+  Array<Index> pass_ids_{"ejecta::sph::pass_particles"};  ///< free + bonded with a neighbour
+  /// The pair passes' cut into one run per thread (pairPassCuts), made at the first pass after
+  /// each indexPasses (the lists and pass_ids_ change only there); pass_cut_all_: over every
+  /// particle rather than pass_ids_.
+  std::vector<Index> pass_cut_;
+  bool pass_cut_all_ = false;
   Array<Index> bond_elems_{"ejecta::sph::bonded_elements"};  ///< elements with bonded particles
   Array<Index> bond_nodes_{"ejecta::sph::bonded_nodes"};     ///< their nodes, ascending
   Array<std::uint8_t> awake_{"ejecta::sph::awake_parent"};   ///< per element

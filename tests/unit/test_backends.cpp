@@ -126,54 +126,70 @@ TEST(Backends, FloatingSumIsBitwiseReproducible) {
   });
 }
 
-// The reductions with a block of their own (D-86): parallel_reduce_uneven's blocks handed out
-// one at a time and parallel_reduce_parts with a small block give, on every backend, the bits of
-// a serial sum taken block by block in that block size, and MinLoc its smallest index on ties
-// (the contact force pass: work in a few blocks, the rest nothing).
-TEST(Backends, BlockedReductionsKeepTheirBlockOrder) {
+// parallel_reduce_parts with a block of its own (the hexahedron batch pass, D-86) gives, on
+// every backend, the bits of a serial sum taken block by block in that block size.
+TEST(Backends, BlockedReductionKeepsItsBlockOrder) {
   onTestBackend([](auto exec) {
     using Exec = decltype(exec);
     const Index n = 10007;
     Array<Real> a("a", n);
     for (Index i = 0; i < n; ++i) a[i] = std::exp(std::sin(1.7 * i) * 15.0) * (i % 3 ? 1 : -1);
     auto v = a.cview();
-    auto blockwise = [&](Index block) {
-      Real ref = 0;
-      for (Index b = 0; b * block < n; ++b) {
-        Real blk = 0;
-        for (Index i = b * block; i < std::min(n, (b + 1) * block); ++i) blk += v[i];
-        ref += blk;
-      }
-      return ref;
-    };
     Real s = 0;
-    parallel_reduce_uneven<Exec, 32>(
-        "ejecta::test::usum", Range{0, n}, [=](Index i, Real& acc) { acc += v[i]; }, Sum<Real>(s));
-    const Real ref32 = blockwise(32);
-    EXPECT_EQ(std::memcmp(&s, &ref32, sizeof(Real)), 0) << s << " vs " << ref32;
-    Real sp = 0;
     parallel_reduce_parts<Exec, 16>(
         "ejecta::test::psum", Range{0, n}, 2, [=](Index i, Real& acc) { acc += v[i]; },
-        Sum<Real>(sp));
-    const Real ref16 = blockwise(16);
-    EXPECT_EQ(std::memcmp(&sp, &ref16, sizeof(Real)), 0) << sp << " vs " << ref16;
-    // Ties: -1 at every 3000th from 2999 on, costly iterations only near the end.
-    ValLoc<Real> loc{0, -1};
-    parallel_reduce_uneven<Exec, 32>(
-        "ejecta::test::uties", Range{0, n},
-        [](Index i, ValLoc<Real>& m) {
-          int x = 0;
-          for (Index k = 0; k < (i > 9000 ? 2000 : 1); ++k) x = (x * 7 + 1) % 13;
-          const Real val = (i % 3000 == 2999) ? -1.0 - (x < 0) : 1.0;
-          if (val < m.val) m = ValLoc<Real>{val, i};
-        },
-        MinLoc<Real>(loc));
-    EXPECT_EQ(loc.val, -1.0);
-    EXPECT_EQ(loc.loc, 2999);
-    ValLoc<Real> none{0, -1};  // an empty range leaves the identity
-    parallel_reduce_uneven<Exec, 32>(
-        "ejecta::test::uempty", Range{0, 0}, [](Index, ValLoc<Real>&) {}, MinLoc<Real>(none));
-    EXPECT_EQ(none.loc, -1);
+        Sum<Real>(s));
+    Real ref = 0;
+    for (Index b = 0; b * 16 < n; ++b) {
+      Real blk = 0;
+      for (Index i = b * 16; i < std::min(n, (b + 1) * 16); ++i) blk += v[i];
+      ref += blk;
+    }
+    EXPECT_EQ(std::memcmp(&s, &ref, sizeof(Real)), 0) << s << " vs " << ref;
+  });
+}
+
+// Weighted cuts (D-86: the SPH pair passes, contact, the bonded ride): contiguous runs that
+// cover the range once, of about equal weight, and a loop over them that runs every iteration
+// once and reduces MinLoc to its smallest index on ties whatever the cut.
+TEST(Backends, WeightedCutsShareTheWorkAndKeepTheResult) {
+  const Index n = 1000;
+  auto heavy = [](Index i) { return i >= 900 ? 100 : 1; };  // the work in the last tenth
+  for (const Index parts : {Index(1), Index(2), Index(3), Index(7)}) {
+    const std::vector<Index> cut = weightedCuts(n, parts, heavy);
+    ASSERT_EQ(cut.size(), static_cast<std::size_t>(parts) + 1);
+    EXPECT_EQ(cut.front(), 0);
+    EXPECT_EQ(cut.back(), n);
+    double total = 0;
+    for (Index i = 0; i < n; ++i) total += heavy(i);
+    for (Index k = 0; k < parts; ++k) {
+      ASSERT_LE(cut[k], cut[k + 1]);
+      double w = 0;
+      for (Index i = cut[k]; i < cut[k + 1]; ++i) w += heavy(i);
+      // Each run within one iteration's weight (100) of an equal share.
+      EXPECT_LE(std::abs(w - total / parts), 100.0) << "parts " << parts << ", run " << k;
+    }
+  }
+  EXPECT_EQ(weightedCuts(0, 2, heavy), (std::vector<Index>{0, 0, 0}));
+  onTestBackend([&](auto exec) {
+    using Exec = decltype(exec);
+    for (const Index parts : {Index(1), Index(2), Index(5)}) {
+      const std::vector<Index> cut = weightedCuts(n, parts, heavy);
+      Array<int> a("a", n, 0);
+      auto v = a.view();
+      parallel_for_cut<Exec>("ejecta::test::cut", cut, [=](Index i) { v[i] += 1; });
+      for (Index i = 0; i < n; ++i) ASSERT_EQ(a[i], 1) << "parts " << parts << ", i " << i;
+      ValLoc<Real> loc{0, -1};
+      parallel_reduce_cut<Exec>(
+          "ejecta::test::cut_ties", cut,
+          [](Index i, ValLoc<Real>& m) {
+            const Real val = (i % 300 == 299) ? -1.0 : 1.0;
+            if (val < m.val) m = ValLoc<Real>{val, i};
+          },
+          MinLoc<Real>(loc));
+      EXPECT_EQ(loc.val, -1.0);
+      EXPECT_EQ(loc.loc, 299) << "parts " << parts;
+    }
   });
 }
 
