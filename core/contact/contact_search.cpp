@@ -102,6 +102,13 @@ void ContactSystem::binSegments(Contact& c, const Real lo[3], const Real hi[3], 
   G.items = c.grid_items.cview();
 }
 
+std::vector<Index> ContactSystem::forceCuts(const Side& sd, Index parts) {
+  // The slaves near the surface, which cost nearly all of the pass, lie together (a slave's
+  // closest-point solves against the clearing of its slots: about 8 to 1).
+  const auto count = hostRead(sd.count);
+  return weightedCuts(sd.ids.size(), parts, [&](Index q) { return 1 + 8 * count[q]; });
+}
+
 template <class Exec>
 void ContactSystem::findCandidates(const Contact& c, Side& sd, const NodeState& nodes,
                                    const ParticleState& particles) {
@@ -126,6 +133,7 @@ void ContactSystem::findCandidates(const Contact& c, Side& sd, const NodeState& 
   if (sd.list.size() < total) sd.list.resize(total);
   parallel_for<Exec>("ejecta::contact::fill_candidates", Range{0, n},
                      FillCandidates{cq, sd.offset.cview(), sd.list.view()});
+  sd.cut = forceCuts(sd, static_cast<Index>(Exec::concurrency()));
   sd.x_build.resize(3 * n);
   recordPositions<Exec>(sd.particles ? particles.position() : nodes.position(), sd.ids, sd.x_build);
 }

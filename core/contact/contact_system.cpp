@@ -243,14 +243,11 @@ Real ContactSystem::update(NodeState& nodes, ParticleState& particles, Real dt_e
                      sd.stiffness.view(),
                      sd.rest.view()};
       ValLoc<Real> best{std::numeric_limits<Real>::max(), -1};
-      // Cut into one run per thread by candidates: the slaves near the surface, which cost
-      // nearly all of it, lie together (a slave's closest-point solves against the clearing of
-      // its slots: about 8 to 1). The same bits for any cut: MinLoc is exact in any grouping.
-      const auto count = hostRead(sd.count);
-      const std::vector<Index> cut =
-          weightedCuts(sd.ids.size(), static_cast<Index>(Exec::concurrency()),
-                       [&](Index q) { return 1 + 8 * count[q]; });
-      parallel_reduce_cut<Exec>("ejecta::contact::penalty", cut, f, MinLoc<Real>(best));
+      // In the search's runs (sd.cut): the same bits for any cut, MinLoc is exact in any
+      // grouping.
+      if (sd.cut.empty() || sd.cut.back() != sd.ids.size())
+        sd.cut = forceCuts(sd, static_cast<Index>(Exec::concurrency()));
+      parallel_reduce_cut<Exec>("ejecta::contact::penalty", sd.cut, f, MinLoc<Real>(best));
       if (best.loc >= 0 && best.val < dt_limit) {
         dt_limit = best.val;
         const Index slave = hostRead(sd.ids)[best.loc];

@@ -156,6 +156,8 @@ class ContactSystem final : public sph::ParticlePassengers {
     Array<Index> offset{"ejecta::contact::candidate_offset"};
     Array<Index> count{"ejecta::contact::candidate_count"};
     Array<Index> list{"ejecta::contact::candidate_list"};
+    /// The force pass's runs, one per thread, cut by candidates at the search (weightedCuts).
+    std::vector<Index> cut;
     Array<Index> seg{"ejecta::contact::slave_segment"};
     Array<Real> force{"ejecta::contact::slave_force"};
     Array<Real> coord{"ejecta::contact::slave_coord"};
@@ -272,6 +274,8 @@ class ContactSystem final : public sph::ParticlePassengers {
   void search(Contact& c, const NodeState& nodes, const ParticleState& particles);
   /// The segment grid of the boxes (c.box) within [lo, hi], cells of about `cell`.
   static void binSegments(Contact& c, const Real lo[3], const Real hi[3], Real cell);
+  /// The force pass's runs over a side's slaves, `parts` of about equal work (Side::cut).
+  static std::vector<Index> forceCuts(const Side& sd, Index parts);
   /// The side's candidate segments per slave, and its slaves' positions at this build.
   template <class Exec>
   void findCandidates(const Contact& c, Side& sd, const NodeState& nodes,

@@ -255,16 +255,23 @@ void SphSystem<Exec>::rideOwned(State& st, bool all) {
   r.e_volume0 = H.initialVolume().cview();
   r.bounds = bond_bounds_.cview();
   // Cut into one run per thread by the work: with `all` = 0 only the awake elements do any,
-  // and they lie together (next to the free particles).
-  const auto elems = hostRead(bond_elems_);
-  const auto awake = hostRead(awake_);
-  const auto offset = hostRead(elem_bond_offset_);
-  const std::vector<Index> cut =
-      weightedCuts(bond_elems_.size(), static_cast<Index>(Exec::concurrency()), [&](Index k) {
-        const Index e = elems[k];
-        return 1 + ((all || awake[e]) ? 4 * (offset[e + 1] - offset[e]) : 0);
-      });
-  parallel_for_cut<Exec>("ejecta::sph::bonded_ride", cut, r);
+  // and they lie together (next to the free particles). That cut holds until markAwake; the
+  // rare ride of all is cut for itself.
+  auto cutFor = [&](bool every) {
+    const auto elems = hostRead(bond_elems_);
+    const auto awake = hostRead(awake_);
+    const auto offset = hostRead(elem_bond_offset_);
+    return weightedCuts(bond_elems_.size(), static_cast<Index>(Exec::concurrency()), [&](Index k) {
+      const Index e = elems[k];
+      return 1 + ((every || awake[e]) ? 4 * (offset[e + 1] - offset[e]) : 0);
+    });
+  };
+  if (all) {
+    parallel_for_cut<Exec>("ejecta::sph::bonded_ride", cutFor(true), r);
+    return;
+  }
+  if (ride_cut_.empty() || ride_cut_.back() != bond_elems_.size()) ride_cut_ = cutFor(false);
+  parallel_for_cut<Exec>("ejecta::sph::bonded_ride", ride_cut_, r);
 }
 
 template <class Exec>
@@ -277,6 +284,7 @@ void SphSystem<Exec>::markAwake(State& st, bool record_build) {
   const auto bond = elem_bond_.cview();
   const auto awake = awake_.view();
   awake_.fill(0);
+  ride_cut_.clear();  // (the next ride cuts the new awake elements)
   parallel_for<Exec>("ejecta::sph::bonded_awake", Range{0, elems.size()}, [=](Index k) {
     const Index e = elems[k];
     for (Index q = offset[e]; q < offset[e + 1]; ++q)

@@ -250,18 +250,24 @@ std::vector<Index> pairPassCuts(bool all, Index n, View<const Index> ids, View<c
   return weightedCuts(all ? n : ids.size(), parts,
                       [&](Index q) { return count[all ? q : ids[q]] + 1; });
 }
-/// f over position q of the pair passes' particles: particle q with `all`, else ids[q].
-template <class F>
-struct AtPassPosition {
-  F f;
-  View<const Index> ids;
-  bool all;
-  EJ_HD void operator()(Index q) const { f(all ? q : ids[q]); }
-  template <class Acc>
-  EJ_HD void operator()(Index q, Acc& acc) const {
-    f(all ? q : ids[q], acc);
-  }
-};
+/// f over the pair passes' particles in the runs of `cut` (as overPassParticles: particle q, or
+/// ids[q]).
+template <class Exec, class F>
+void overPairPass(const char* name, bool all, const std::vector<Index>& cut, View<const Index> ids,
+                  const F& f) {
+  if (all)
+    parallel_for_cut<Exec>(name, cut, f);
+  else
+    parallel_for_cut<Exec>(name, cut, OverParticles<F>{f, ids});
+}
+template <class Exec, class F, class Reducer>
+void overPairPass(const char* name, bool all, const std::vector<Index>& cut, View<const Index> ids,
+                  const F& f, Reducer r) {
+  if (all)
+    parallel_reduce_cut<Exec>(name, cut, f, r);
+  else
+    parallel_reduce_cut<Exec>(name, cut, OverParticles<F>{f, ids}, r);
+}
 
 }  // namespace
 
@@ -338,8 +344,7 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
     pass_cut_all_ = all;
   }
   const std::vector<Index>& cut = pass_cut_;
-  parallel_for_cut<Exec>("ejecta::sph::velocity_gradient", cut,
-                         AtPassPosition<SphGradient>{SphGradient{vg, dt}, ids, all});
+  overPairPass<Exec>("ejecta::sph::velocity_gradient", all, cut, ids, SphGradient{vg, dt});
   // The material update of the particles in `r`, part by part (each particle's own).
   auto material = [&](Range r) {
     for (const ParticleGroup& grp : P.groups()) {
@@ -378,9 +383,7 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   fp.cfl = scene_->sph.cfl;
   fp.art_stress = P.artificialStress().size() > 0 ? 1 : 0;
   ValLoc<Real> best = MinLoc<Real>::identity();
-  parallel_reduce_cut<Exec>("ejecta::sph::force", cut,
-                            AtPassPosition<SphForce>{SphForce{v, fp}, ids, all},
-                            MinLoc<Real>(best));
+  overPairPass<Exec>("ejecta::sph::force", all, cut, ids, SphForce{v, fp}, MinLoc<Real>(best));
   if (best.loc >= 0 && best.val < 0.0) reportFailure(st, best.loc);
   bondedReactions(st);
   if (born_) {

@@ -150,6 +150,9 @@ class SphSystem {
   Array<Index> bond_elems_{"ejecta::sph::bonded_elements"};  ///< elements with bonded particles
   Array<Index> bond_nodes_{"ejecta::sph::bonded_nodes"};     ///< their nodes, ascending
   Array<std::uint8_t> awake_{"ejecta::sph::awake_parent"};   ///< per element
+  /// The ride's runs over bond_elems_, one per thread, cut by the awake elements' particles
+  /// (made at the first ride after markAwake).
+  std::vector<Index> ride_cut_;
   Array<Real> bond_node_x_build_{"ejecta::sph::bonded_node_x_build"};  ///< 3 per node
   Array<Real> volume_limit_{"ejecta::sph::bonded_volume_limit"};       ///< per bonded element
   // The archive's per-element copy of volume_limit_ (transient).

@@ -104,6 +104,17 @@ TEST(Backends, MinLocTiesGoToTheSmallestIndex) {
   });
 }
 
+// A serial sum of v[0, n) taken block by block, the blocks' sums added in order.
+Real blockwiseSum(View<const Real> v, Index n, Index block) {
+  Real sum = 0;
+  for (Index b = 0; b * block < n; ++b) {
+    Real blk = 0;
+    for (Index i = b * block; i < std::min(n, (b + 1) * block); ++i) blk += v[i];
+    sum += blk;
+  }
+  return sum;
+}
+
 // The blocked summation order does not depend on the thread count: the bits of a sum of
 // values of mixed magnitude equal a serial sum taken block by block.
 TEST(Backends, FloatingSumIsBitwiseReproducible) {
@@ -116,12 +127,7 @@ TEST(Backends, FloatingSumIsBitwiseReproducible) {
     Real s = 0;
     parallel_reduce<Exec>(
         "ejecta::test::fsum", Range{0, n}, [=](Index i, Real& acc) { acc += v[i]; }, Sum<Real>(s));
-    Real ref = 0;
-    for (Index b = 0; b * kReduceBlock < n; ++b) {
-      Real blk = 0;
-      for (Index i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock); ++i) blk += v[i];
-      ref += blk;
-    }
+    const Real ref = blockwiseSum(v, n, kReduceBlock);
     EXPECT_EQ(std::memcmp(&s, &ref, sizeof(Real)), 0) << s << " vs " << ref;
   });
 }
@@ -139,12 +145,7 @@ TEST(Backends, BlockedReductionKeepsItsBlockOrder) {
     parallel_reduce_parts<Exec, 16>(
         "ejecta::test::psum", Range{0, n}, 2, [=](Index i, Real& acc) { acc += v[i]; },
         Sum<Real>(s));
-    Real ref = 0;
-    for (Index b = 0; b * 16 < n; ++b) {
-      Real blk = 0;
-      for (Index i = b * 16; i < std::min(n, (b + 1) * 16); ++i) blk += v[i];
-      ref += blk;
-    }
+    const Real ref = blockwiseSum(v, n, 16);
     EXPECT_EQ(std::memcmp(&s, &ref, sizeof(Real)), 0) << s << " vs " << ref;
   });
 }
