@@ -72,6 +72,8 @@ class ContactSystem final : public sph::ParticlePassengers {
   /// left a changing surface go to every rank, which rebuilds the surface from the model's
   /// elements (ContactDef::model_hexes) in the one-rank order.
   void elementsEroded(const HexState& hexes, const NodeState& nodes);
+  /// After a one-rank restart: the statuses the archived surfaces were taken at.
+  void surfacesRestored(const HexState& hexes);
   /// On ranks: some contact's master surface can change (it erodes or converts).
   bool surfacesChange() const {
     for (const Contact& c : contacts_)
@@ -188,6 +190,10 @@ class ContactSystem final : public sph::ParticlePassengers {
     std::vector<std::uint8_t> status;
     std::vector<std::pair<Index, Index>> owned;
     bool owned_found = false;
+    /// On one rank, a changing surface: the elements it is taken from (its part's, or its
+    /// body's) and whether each was alive when its segments were last taken.
+    std::vector<Index> elements;
+    std::vector<std::uint8_t> alive;
   };
   struct Contact {
     scene::ContactDef def;
@@ -245,6 +251,9 @@ class ContactSystem final : public sph::ParticlePassengers {
   /// The surface's faces as the contact keeps them: off the symmetry planes and, with
   /// surface_normal, facing it (x: the current positions).
   std::vector<Index> keptFaces(const Contact& c, std::vector<Index> faces, const Real* x) const;
+  /// Whether an element of surface `m` left it or came back since its alive flags were taken;
+  /// takes them anew.
+  static bool noteSurface(ModelSurface& m, const std::uint8_t* status);
   /// The contact's master faces become `now` (4 node ids each): a face that stays keeps its
   /// node order and its springs (renumbered), one that left releases them; a search follows.
   void replaceSegments(Contact& c, const std::vector<Index>& now);

@@ -158,12 +158,32 @@ std::vector<Index> ContactSystem::keptFaces(const Contact& c, std::vector<Index>
 
 void ContactSystem::elementsEroded(const HexState& hexes, const NodeState& nodes) {
   if (links_) return surfacesOnRanks(hexes, nodes);
+  const auto status = hostRead(hexes.status());
   for (Contact& c : contacts_) {
     if (c.target >= 0) continue;  // rigid surfaces do not erode
+    // As on ranks, a surface is taken anew only when one of its own elements left it (a plate
+    // whose bed converts keeps its faces).
+    if (!noteSurface(c.model, status.data())) continue;
     const auto x = hostRead(nodes.position());
     replaceSegments(
         c, keptFaces(c, outerFaces(hexes, x.data(), c.def.surface, body(c.def)), x.data()));
   }
+}
+
+bool ContactSystem::noteSurface(ModelSurface& m, const std::uint8_t* status) {
+  bool changed = false;
+  for (std::size_t k = 0; k < m.elements.size(); ++k) {
+    const std::uint8_t now = status[m.elements[k]] == fem::kAlive;
+    changed |= now != m.alive[k];
+    m.alive[k] = now;
+  }
+  return changed;
+}
+
+void ContactSystem::surfacesRestored(const HexState& hexes) {
+  if (links_) return;  // (ranks: restoredOnRanks)
+  const auto status = hostRead(hexes.status());
+  for (Contact& c : contacts_) noteSurface(c.model, status.data());
 }
 
 void ContactSystem::surfacesOnRanks(const HexState& hexes, const NodeState& nodes) {

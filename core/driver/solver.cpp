@@ -275,6 +275,7 @@ class SolverImpl final : public Solver {
     phase_ = plan_.at(state_.clock.time);
     if (plan_.uses(scene::kSystemSph) && state_.particles.size() > 0) sph_.restore(state_);
     if (conversion_.active()) conversion_.restore(state_);
+    if (plan_.uses(scene::kSystemContact)) contact_.surfacesRestored(state_.hexes);
   }
 
   void archiveTo(parallel::RankArchiveWriter& w) override { archive(w); }

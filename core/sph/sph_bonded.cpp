@@ -37,35 +37,40 @@ void SphSystem<Exec>::indexBonded(const State& st) {
   const auto parent = hostRead(P.parent());
   const auto gid = hostRead(P.globalId());
   const auto hex_id = hostRead(H.globalId());
-  std::vector<std::pair<GlobalId, Index>> bonded;  // (id, particle)
+  // Counted into their parents, in index order, then each element's few sorted by id (O(n):
+  // no sort of all the bonded particles at every birth).
   std::vector<Index> parent_of(static_cast<std::size_t>(np), -1);
+  std::vector<Index> offset(static_cast<std::size_t>(ne) + 1, 0);
   for (Index i = 0; i < np; ++i)
     if (status[i] == kParticleBonded) {
-      bonded.emplace_back(gid[i], i);
       parent_of[i] = H.localIndex(hex_id, parent[i]);
+      ++offset[parent_of[i] + 1];
     }
-  std::sort(bonded.begin(), bonded.end());
-  std::vector<Index> offset(static_cast<std::size_t>(ne) + 1, 0);
-  for (const auto& [id, i] : bonded) ++offset[parent_of[i] + 1];
   for (Index e = 0; e < ne; ++e) offset[e + 1] += offset[e];
   std::vector<Index> bond(static_cast<std::size_t>(offset[ne]));
   std::vector<Index> efill(offset.begin(), offset.begin() + ne);
-  for (const auto& [id, i] : bonded) bond[efill[parent_of[i]]++] = i;
+  for (Index i = 0; i < np; ++i)
+    if (parent_of[i] >= 0) bond[efill[parent_of[i]]++] = i;
+  for (Index e = 0; e < ne; ++e)
+    std::sort(bond.begin() + offset[e], bond.begin() + offset[e + 1],
+              [&](Index a, Index b) { return gid[a] < gid[b]; });
   assignFromHost<Index>(elem_bond_offset_, offset);
   assignFromHost<Index>(elem_bond_, bond);
   coupling_force_.resize(3 * nn);
   coupling_force_.fill(0.0);  // (the next force pass sums it anew; none left: none)
   parent_power_.resize(ne);
   parent_power_.fill(0.0);
+  // The parents and their nodes, each once in increasing index.
   std::vector<Index> elems, nodes;
+  std::vector<std::uint8_t> on_node(static_cast<std::size_t>(nn), 0);
   const auto conn = hostRead(H.connectivity());
   for (Index e = 0; e < ne; ++e)
     if (offset[e + 1] > offset[e]) {
       elems.push_back(e);
-      for (int I = 0; I < 8; ++I) nodes.push_back(conn[8 * e + I]);
+      for (int I = 0; I < 8; ++I) on_node[conn[8 * e + I]] = 1;
     }
-  std::sort(nodes.begin(), nodes.end());
-  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+  for (Index a = 0; a < nn; ++a)
+    if (on_node[a]) nodes.push_back(a);
   assignFromHost<Index>(bond_elems_, elems);
   assignFromHost<Index>(bond_nodes_, nodes);
   awake_.resize(ne);

@@ -463,6 +463,56 @@ TEST(Contact, ErosionRebuildsTheMasterSurface) {
   EXPECT_EQ(f[3 * node + 2], 0.0);
 }
 
+/// A surface is taken anew only when one of its own elements leaves it, on one rank as on
+/// ranks (issue 19: the plate's faces were rebuilt at every conversion of the bed under it).
+/// Two contacts: the bit's bottom face (surface_normal -z) against the plate's top nodes, and
+/// the eroding plate. The bit is tilted past the 45 degrees of the surface_normal filter: the
+/// plate's erosion leaves the bit's face as it was; the bit's own element leaving drops it.
+TEST(Contact, OnlyASurfaceWhoseElementsLeftIsTakenAnew) {
+  const scene::Scene s = test::sceneFromString(
+      "[run]\nend_time = 1e-6\n"
+      "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
+      "youngs_modulus = 2e11\npoisson_ratio = 0.3\n"
+      "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\nerode_on_failure = true\n"
+      "[[part]]\nname = \"bit\"\nmaterial = \"steel\"\nerode_on_failure = true\n"
+      "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [-1.5e-3, -1.5e-3, -1e-3]\n"
+      "max = [1.5e-3, 1.5e-3, 0]\ncells = [3, 3, 1]\n"
+      "[[mesh]]\ngenerator = \"box\"\npart = \"bit\"\nmin = [-1e-4, -1e-4, 1e-3]\n"
+      "max = [1e-4, 1e-4, 1.2e-3]\ncells = [1, 1, 1]\n"
+      "[[node_set]]\nname = \"bit\"\npart = \"bit\"\nall = true\n"
+      "[[node_set]]\nname = \"plate_top\"\npart = \"plate\"\n"
+      "plane = { axis = \"z\", at = 0 }\n"
+      "[[contact]]\nname = \"bit_on_plate\"\nsurface = \"plate\"\nnode_sets = [\"bit\"]\n"
+      "[[contact]]\nname = \"plate_on_bit\"\nsurface = \"bit\"\n"
+      "node_sets = [\"plate_top\"]\nsurface_normal = [0, 0, -1]\n");
+  State st;
+  const std::vector<Real> target_mass = initializeState(s, st);
+  contact::ContactSystem cs;
+  cs.setup(s, st.nodes, st.particles, target_mass);
+  ASSERT_EQ(cs.segments(0).size(), 4 * 30);
+  ASSERT_EQ(cs.segments(1).size(), 4);  // the bit's bottom face
+  const std::vector<Index> bit_face(cs.segments(1).data(), cs.segments(1).data() + 4);
+
+  // Tilt the bit's bottom face by 60 degrees about y: it no longer faces -z within 45.
+  HexState& H = st.hexes;
+  Real* x = st.nodes.position().data();
+  for (const Index a : bit_face) x[3 * a + 2] += std::tan(M_PI / 3) * x[3 * a];
+  Index plate_element = -1, bit_element = -1;
+  for (Index e = 0; e < H.size(); ++e) (H.part()[e] == 0 ? plate_element : bit_element) = e;
+  ASSERT_GE(plate_element, 0);
+  ASSERT_GE(bit_element, 0);
+
+  H.status()[plate_element] = fem::kEroded;
+  cs.elementsEroded(H, st.nodes);
+  EXPECT_NE(cs.segments(0).size(), 4 * 30);  // the plate's surface changed
+  ASSERT_EQ(cs.segments(1).size(), 4);       // the bit's was not taken anew
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(cs.segments(1)[k], bit_face[k]);
+
+  H.status()[bit_element] = fem::kEroded;
+  cs.elementsEroded(H, st.nodes);
+  EXPECT_EQ(cs.segments(1).size(), 0);  // its only element left
+}
+
 /// Issue 13: contact under detonation pressure. A 10 mm Comp B slab, laterally confined (1-D),
 /// detonated at its far end against a 5 mm steel plate through node-to-surface contact on the
 /// plate's loaded face. The reference is the same column with the slab's face [[tied]] to the
