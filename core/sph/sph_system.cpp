@@ -240,15 +240,21 @@ void overPassParticles(const char* name, bool all, Index n, View<const Index> id
     parallel_for<Exec>(name, Range{0, ids.size()}, OverParticles<F>{f, ids});
 }
 
+/// A particle's own work in a pair pass (its loads, the lanes' sums, its stores, its step; in
+/// the gradient the correction's inverse) in listed pairs: timed per thread on the default
+/// scene and the 2 mm bed, the runs came out equal at 10-12 (at 1, the thread with the shorter
+/// lists took 3-8 % longer).
+inline constexpr Index kParticleWorkInPairs = 12;
+
 /// The pair passes' particles (every one of the first n with `all`, else those of `ids`) cut
-/// into one run per thread of about equal listed pairs (plus one per particle), a pair loop's
-/// cost. A split by particles alone left one thread of two waiting for the other through a
+/// into one run per thread of about equal work: listed pairs plus kParticleWorkInPairs per
+/// particle. A split by particles alone left one thread of two waiting for the other through a
 /// quarter of the small land mine bed's pair passes (the long lists of the charge's large h lie
 /// together).
 std::vector<Index> pairPassCuts(bool all, Index n, View<const Index> ids, View<const Index> count,
                                 Index parts) {
   return weightedCuts(all ? n : ids.size(), parts,
-                      [&](Index q) { return count[all ? q : ids[q]] + 1; });
+                      [&](Index q) { return count[all ? q : ids[q]] + kParticleWorkInPairs; });
 }
 /// f over the pair passes' particles in the runs of `cut` (as overPassParticles: particle q, or
 /// ids[q]).
