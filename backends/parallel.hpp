@@ -17,9 +17,16 @@ namespace ejecta {
 /// Entities per reduction/scan block. Fixed, so the summation order is fixed.
 inline constexpr Index kReduceBlock = 256;
 
-/// Below this many iterations a parallel_for runs on the calling thread: a fork/join costs more
-/// than the work, and results are the same either way (each iteration writes only its own data).
-inline constexpr Index kMinParallelFor = 256;
+/// Below this many iterations a parallel_for, parallel_reduce or parallel_scan runs on the
+/// calling thread: a fork/join of the team costs about 2.3 us on this project's 2-vCPU machine,
+/// more than two threads save on a few thousand iterations of a few ns (the default scene's
+/// ~40 small contact and particle passes per cycle ran at 2.5-4 us each on two threads, about
+/// the fork/join alone). Results are the same either way: each iteration of a parallel_for
+/// writes only its own data, and a reduction's or scan's blocks do not depend on the team.
+inline constexpr Index kMinParallelFor = 2048;
+/// The same for loops whose iterations cost tens of ns or more (material and node updates):
+/// two threads pay from a few hundred iterations on.
+inline constexpr Index kMinParallelHeavy = 256;
 
 template <class T>
 struct Sum {
@@ -97,7 +104,7 @@ template <class Exec>
 struct Launch {
   /// f(i) for i in r, on a private copy of the functor.
   template <class F>
-  static void forEach(Range r, const F& f) {
+  static void forEach(Range r, const F& f, Index /*min_team*/ = 0) {
     const F fl = f;
     for (Index i = r.begin; i < r.end; ++i) fl(i);
   }
@@ -120,8 +127,8 @@ struct Launch<OpenMP> {
   // kernel writes, so the compiler keeps them in registers (a shared functor whose address
   // escapes to the OpenMP runtime cost ~30 % in the hex update).
   template <class F>
-  static void forEach(Range r, const F& f) {
-    if (r.size() < kMinParallelFor) return Launch<Serial>::forEach(r, f);
+  static void forEach(Range r, const F& f, Index min_team = kMinParallelFor) {
+    if (r.size() < min_team) return Launch<Serial>::forEach(r, f);
 #pragma omp parallel
     {
       const F fl = f;
@@ -148,11 +155,12 @@ struct Launch<OpenMP> {
 };
 #endif
 
-/// Calls f(i) for every i in r. Labels follow "ejecta::<module>::<kernel>".
-template <class Exec, class F>
+/// Calls f(i) for every i in r. Labels follow "ejecta::<module>::<kernel>". kMinTeam: the
+/// iterations from which the team runs it (kMinParallelHeavy for costly iterations).
+template <class Exec, Index kMinTeam = kMinParallelFor, class F>
 void parallel_for(const char* /*label*/, Range r, const F& f) {
   detail::assertLaunchable<F>();
-  Launch<Exec>::forEach(r, f);
+  Launch<Exec>::forEach(r, f, kMinTeam);
 }
 
 /// parallel_for for few iterations of large and uneven cost (a block of 64 particles'
@@ -253,9 +261,10 @@ void parallel_reduce_cut(const char* /*label*/, const std::vector<Index>& cut, c
 
 /// Reduces f(i, acc) over r with reducer R (Sum, Min, Max, MinLoc); writes R.result. (Each
 /// block its own part.)
-template <class Exec, class F, class R>
+template <class Exec, Index kMinTeam = kMinParallelFor, class F, class R>
 void parallel_reduce(const char* label, Range r, const F& f, R reducer) {
-  parallel_reduce_parts<Exec>(label, r, detail::blockCount(r), f, reducer);
+  parallel_reduce_parts<Exec>(label, r, r.size() < kMinTeam ? 1 : detail::blockCount(r), f,
+                              reducer);
 }
 
 /// Exclusive scan: f(i, partial, final) adds entity i's contribution to partial; when final is
@@ -274,7 +283,10 @@ T parallel_scan(const char* /*label*/, Range r, const F& f) {
     if (!final_pass) offset[static_cast<std::size_t>(b) + 1] = acc;
   };
   auto runPass = [&](bool final_pass) {
-    Launch<Exec>::forBlocks(nb, [&](Index b) { pass(b, final_pass); });
+    if (r.size() < kMinParallelFor)
+      Launch<Serial>::forBlocks(nb, [&](Index b) { pass(b, final_pass); });
+    else
+      Launch<Exec>::forBlocks(nb, [&](Index b) { pass(b, final_pass); });
   };
   runPass(false);
   offset[0] = T{};

@@ -349,7 +349,7 @@ void ContactSystem::applyForces(Contact& c, Side& sd, RigidTarget* target, View<
                      FillSlavesBySegment{slot_seg, sd.bucket_cursor.view(), sd.bucket.view()});
   parallel_for<Exec>("ejecta::contact::sort_buckets", Range{0, nseg},
                      SortBucket{sd.bucket_offset.cview(), slot_key, sd.bucket.view()});
-  parallel_for<Exec>(
+  parallel_for<Exec, kMinParallelHeavy>(
       "ejecta::contact::gather_master_forces", Range{0, c.owned_masters},
       GatherMasterForces{c.master_nodes.cview(), c.face_offset.cview(), c.face.cview(),
                          sd.bucket_offset.cview(), sd.bucket.cview(),

@@ -145,7 +145,8 @@ Real NodeIntegrator<Exec>::integrate(State& st, const CornerForces& corners,
   for (int i = 0; i < 3; ++i) f.p.gravity[i] = gravity_[i];
   Real work = 0.0;
   // Owned nodes only: a rank's ghost nodes take their owners' x and v (core/parallel/halo).
-  parallel_reduce<Exec>("ejecta::update::node_update", nodes.owned(), f, Sum<Real>(work));
+  parallel_reduce<Exec, kMinParallelHeavy>("ejecta::update::node_update", nodes.owned(), f,
+                                           Sum<Real>(work));
   return work;
 }
 

@@ -356,7 +356,7 @@ void SphSystem<Exec>::bondedReactions(const State& st) {
   const bool ranks = links_ && has_bonding_;  // (collective then)
   if (bonded_count_ == 0 && !ranks) return;
   const ParticleState& P = st.particles;
-  parallel_for<Exec>(
+  parallel_for<Exec, kMinParallelHeavy>(
       "ejecta::sph::bonded_heating", Range{0, bond_elems_.size()},
       BondedHeating{bond_elems_.cview(), awake_.cview(), elem_bond_offset_.cview(),
                     elem_bond_.cview(), P.mass().cview(), P.density().cview(), P.stress().cview(),
@@ -369,7 +369,7 @@ void SphSystem<Exec>::bondedReactions(const State& st) {
   r.local = P.size();
   r.remote_xi = remote_xi_.cview(), r.remote_mass = remote_mass_.cview();
   r.remote_a = remote_a_.cview();
-  parallel_for<Exec>("ejecta::sph::bonded_reaction", st.nodes.all(), r);
+  parallel_for<Exec, kMinParallelHeavy>("ejecta::sph::bonded_reaction", st.nodes.all(), r);
 }
 
 template <class Exec>

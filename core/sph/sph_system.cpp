@@ -235,9 +235,9 @@ namespace {
 template <class Exec, class F>
 void overPassParticles(const char* name, bool all, Index n, View<const Index> ids, const F& f) {
   if (all)
-    parallel_for<Exec>(name, Range{0, n}, f);
+    parallel_for<Exec, kMinParallelHeavy>(name, Range{0, n}, f);
   else
-    parallel_for<Exec>(name, Range{0, ids.size()}, OverParticles<F>{f, ids});
+    parallel_for<Exec, kMinParallelHeavy>(name, Range{0, ids.size()}, OverParticles<F>{f, ids});
 }
 
 /// A particle's own work in a pair pass (its loads, the lanes' sums, its stores, its step; in
@@ -338,10 +338,11 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   SphViews vg = v;
   mid_volume_.resize(n);
   mid_h_.resize(n);
-  parallel_for<Exec>("ejecta::sph::mid_step", Range{0, n},
-                     SphMidStep{P.volume().cview(), P.smoothingLength().cview(), v.h0,
-                                P.velocityGradient().cview(), v.part_params, v.part, v.status,
-                                v.fixed, mid_volume_.view(), mid_h_.view(), 0.5 * dt});
+  parallel_for<Exec, kMinParallelHeavy>(
+      "ejecta::sph::mid_step", Range{0, n},
+      SphMidStep{P.volume().cview(), P.smoothingLength().cview(), v.h0,
+                 P.velocityGradient().cview(), v.part_params, v.part, v.status, v.fixed,
+                 mid_volume_.view(), mid_h_.view(), 0.5 * dt});
   vg.volume = mid_volume_.view();
   vg.h = mid_h_.view();
   if (pass_cut_.empty() || pass_cut_all_ != all ||
@@ -369,7 +370,8 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
           [&](const auto& model) {
             using M = std::decay_t<decltype(model)>;
             if constexpr (!std::is_same_v<M, std::monostate>)
-              parallel_for<Exec>("ejecta::sph::material", in, SphMaterial<M>{v, p, model});
+              parallel_for<Exec, kMinParallelHeavy>("ejecta::sph::material", in,
+                                                    SphMaterial<M>{v, p, model});
           },
           models_[grp.part]);
     }

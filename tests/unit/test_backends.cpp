@@ -150,6 +150,49 @@ TEST(Backends, BlockedReductionKeepsItsBlockOrder) {
   });
 }
 
+// A reduction, a scan and a loop below kMinParallelFor run on the calling thread, one above on
+// the team (and a heavy loop's kMinParallelHeavy in between): the same blocks, so the same bits
+// either side of the threshold, and every iteration once.
+TEST(Backends, SmallLoopsOnTheCallingThreadKeepTheBits) {
+  onTestBackend([](auto exec) {
+    using Exec = decltype(exec);
+    for (const Index n : {kMinParallelHeavy - 1, kMinParallelHeavy + 1, kMinParallelFor - 1,
+                          kMinParallelFor, 3 * kMinParallelFor + 5}) {
+      Array<Real> a("a", n);
+      for (Index i = 0; i < n; ++i) a[i] = std::exp(std::sin(2.3 * i) * 12.0) * (i % 2 ? 1 : -1);
+      auto v = a.cview();
+      Real s = 0;
+      parallel_reduce<Exec>(
+          "ejecta::test::sum", Range{0, n}, [=](Index i, Real& acc) { acc += v[i]; }, Sum<Real>(s));
+      const Real ref = blockwiseSum(v, n, kReduceBlock);
+      EXPECT_EQ(std::memcmp(&s, &ref, sizeof(Real)), 0) << n << ": " << s << " vs " << ref;
+      Real h = 0;
+      parallel_reduce<Exec, kMinParallelHeavy>(
+          "ejecta::test::heavy_sum", Range{0, n}, [=](Index i, Real& acc) { acc += v[i]; },
+          Sum<Real>(h));
+      EXPECT_EQ(std::memcmp(&h, &ref, sizeof(Real)), 0) << n;
+      Array<Index> hits("hits", n), prefix("prefix", n);
+      auto hv = hits.view();
+      parallel_for<Exec>("ejecta::test::hit", Range{0, n}, [=](Index i) { hv[i] += 1; });
+      parallel_for<Exec, kMinParallelHeavy>("ejecta::test::hit", Range{0, n},
+                                            [=](Index i) { hv[i] += 1; });
+      auto pv = prefix.view();
+      const Index total = parallel_scan<Exec, Index>("ejecta::test::scan", Range{0, n},
+                                                     [=](Index i, Index& acc, bool final_pass) {
+                                                       if (final_pass) pv[i] = acc;
+                                                       acc += i % 3;
+                                                     });
+      Index expect = 0;
+      for (Index i = 0; i < n; ++i) {
+        ASSERT_EQ(hits[i], 2) << n << ": iteration " << i;
+        ASSERT_EQ(prefix[i], expect) << n << ": prefix " << i;
+        expect += i % 3;
+      }
+      EXPECT_EQ(total, expect);
+    }
+  });
+}
+
 // Weighted cuts (D-86: the SPH pair passes, contact, the bonded ride): contiguous runs that
 // cover the range once, of about equal weight, and a loop over them that runs every iteration
 // once and reduces MinLoc to its smallest index on ties whatever the cut.
