@@ -283,10 +283,11 @@ T parallel_scan(const char* /*label*/, Range r, const F& f) {
     if (!final_pass) offset[static_cast<std::size_t>(b) + 1] = acc;
   };
   auto runPass = [&](bool final_pass) {
+    const auto block = [&](Index b) { pass(b, final_pass); };
     if (r.size() < kMinParallelFor)
-      Launch<Serial>::forBlocks(nb, [&](Index b) { pass(b, final_pass); });
+      Launch<Serial>::forBlocks(nb, block);
     else
-      Launch<Exec>::forBlocks(nb, [&](Index b) { pass(b, final_pass); });
+      Launch<Exec>::forBlocks(nb, block);
   };
   runPass(false);
   offset[0] = T{};

@@ -124,12 +124,7 @@ void ContactSystem::addContact(const scene::Scene& s, const scene::ContactDef& d
                         "' faces along surface_normal (within 45 degrees)");
   assignFromHost<Index>(c.seg, seg);
   setMasterNodes(c);
-  if (!links_ && c.target < 0) {  // taken from the scene's mesh, every element alive
-    const std::uint8_t* in = body(def);
-    for (Index e = 0; e < s.mesh.elementCount(); ++e)
-      if (s.mesh.part[e] == def.surface && (!in || in[e])) c.model.elements.push_back(e);
-    c.model.alive.assign(c.model.elements.size(), 1);
-  }
+  if (!links_ && c.target < 0) watchSurface(c, s.mesh);
   // Slaves: FEM nodes of the node sets (union), particles of the parts.
   Real t_max = 0.0;
   if (!def.node_sets.empty()) {

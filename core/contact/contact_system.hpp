@@ -251,6 +251,8 @@ class ContactSystem final : public sph::ParticlePassengers {
   /// The surface's faces as the contact keeps them: off the symmetry planes and, with
   /// surface_normal, facing it (x: the current positions).
   std::vector<Index> keptFaces(const Contact& c, std::vector<Index> faces, const Real* x) const;
+  /// On one rank: the elements a deformable surface is taken from, all alive (at set-up).
+  void watchSurface(Contact& c, const scene::Mesh& mesh) const;
   /// Whether an element of surface `m` left it or came back since its alive flags were taken;
   /// takes them anew.
   static bool noteSurface(ModelSurface& m, const std::uint8_t* status);

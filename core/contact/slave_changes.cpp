@@ -170,6 +170,15 @@ void ContactSystem::elementsEroded(const HexState& hexes, const NodeState& nodes
   }
 }
 
+void ContactSystem::watchSurface(Contact& c, const scene::Mesh& mesh) const {
+  // Its segments were just taken from the scene's mesh, every element alive.
+  const std::uint8_t* in = body(c.def);
+  ModelSurface& m = c.model;
+  for (Index e = 0; e < mesh.elementCount(); ++e)
+    if (mesh.part[e] == c.def.surface && (!in || in[e])) m.elements.push_back(e);
+  m.alive.assign(m.elements.size(), 1);
+}
+
 bool ContactSystem::noteSurface(ModelSurface& m, const std::uint8_t* status) {
   bool changed = false;
   for (std::size_t k = 0; k < m.elements.size(); ++k) {

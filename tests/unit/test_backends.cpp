@@ -104,6 +104,14 @@ TEST(Backends, MinLocTiesGoToTheSmallestIndex) {
   });
 }
 
+// Values of mixed magnitude and sign, e^(scale sin(freq i)), every period-th one negative: their
+// sum's bits depend on its order.
+Array<Real> mixedMagnitudes(Index n, Real freq, Real scale, Index period) {
+  Array<Real> a("a", n);
+  for (Index i = 0; i < n; ++i) a[i] = std::exp(std::sin(freq * i) * scale) * (i % period ? 1 : -1);
+  return a;
+}
+
 // A serial sum of v[0, n) taken block by block, the blocks' sums added in order.
 Real blockwiseSum(View<const Real> v, Index n, Index block) {
   Real sum = 0;
@@ -121,8 +129,7 @@ TEST(Backends, FloatingSumIsBitwiseReproducible) {
   onTestBackend([](auto exec) {
     using Exec = decltype(exec);
     const Index n = 1000003;
-    Array<Real> a("a", n);
-    for (Index i = 0; i < n; ++i) a[i] = std::exp(std::sin(1.3 * i) * 20.0) * (i % 2 ? 1 : -1);
+    const Array<Real> a = mixedMagnitudes(n, 1.3, 20.0, 2);
     auto v = a.cview();
     Real s = 0;
     parallel_reduce<Exec>(
@@ -138,8 +145,7 @@ TEST(Backends, BlockedReductionKeepsItsBlockOrder) {
   onTestBackend([](auto exec) {
     using Exec = decltype(exec);
     const Index n = 10007;
-    Array<Real> a("a", n);
-    for (Index i = 0; i < n; ++i) a[i] = std::exp(std::sin(1.7 * i) * 15.0) * (i % 3 ? 1 : -1);
+    const Array<Real> a = mixedMagnitudes(n, 1.7, 15.0, 3);
     auto v = a.cview();
     Real s = 0;
     parallel_reduce_parts<Exec, 16>(
@@ -158,8 +164,7 @@ TEST(Backends, SmallLoopsOnTheCallingThreadKeepTheBits) {
     using Exec = decltype(exec);
     for (const Index n : {kMinParallelHeavy - 1, kMinParallelHeavy + 1, kMinParallelFor - 1,
                           kMinParallelFor, 3 * kMinParallelFor + 5}) {
-      Array<Real> a("a", n);
-      for (Index i = 0; i < n; ++i) a[i] = std::exp(std::sin(2.3 * i) * 12.0) * (i % 2 ? 1 : -1);
+      const Array<Real> a = mixedMagnitudes(n, 2.3, 12.0, 2);
       auto v = a.cview();
       Real s = 0;
       parallel_reduce<Exec>(

@@ -388,23 +388,32 @@ TEST(Contact, CorSweepWritesRestitutionAgainstDamping) {
   fs::remove_all(out);
 }
 
+/// A steel plate of 3 x 3 x 1 cells of 1 mm that erodes, a 0.2 mm steel bit 1 mm above its
+/// centre (its part's table ends with `bit_more`), the bit's nodes as node set "bit" and the
+/// contact "bit_on_plate"; `more` adds tables.
+std::string plateAndBit(const char* bit_more, const char* more) {
+  return std::string(
+             "[run]\nend_time = 1e-6\n"
+             "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
+             "youngs_modulus = 2e11\npoisson_ratio = 0.3\n"
+             "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\nerode_on_failure = true\n"
+             "[[part]]\nname = \"bit\"\nmaterial = \"steel\"\n") +
+         bit_more +
+         "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [-1.5e-3, -1.5e-3, -1e-3]\n"
+         "max = [1.5e-3, 1.5e-3, 0]\ncells = [3, 3, 1]\n"
+         "[[mesh]]\ngenerator = \"box\"\npart = \"bit\"\nmin = [-1e-4, -1e-4, 1e-3]\n"
+         "max = [1e-4, 1e-4, 1.2e-3]\ncells = [1, 1, 1]\n"
+         "[[node_set]]\nname = \"bit\"\npart = \"bit\"\nall = true\n"
+         "[[contact]]\nname = \"bit_on_plate\"\nsurface = \"plate\"\nnode_sets = [\"bit\"]\n" +
+         more;
+}
+
 /// Eroding contact (issue 14, item 1): a 3 x 3 x 1 plate of 1 mm cells whose centre element
 /// erodes. Its top and bottom faces leave the master surface and the four faces it exposed
 /// join it, oriented out of their alive elements (into the hole), so a slave node inside the
 /// hole just behind one of them is pushed back into the hole.
 TEST(Contact, ErosionRebuildsTheMasterSurface) {
-  const scene::Scene s = test::sceneFromString(
-      "[run]\nend_time = 1e-6\n"
-      "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
-      "youngs_modulus = 2e11\npoisson_ratio = 0.3\n"
-      "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\nerode_on_failure = true\n"
-      "[[part]]\nname = \"bit\"\nmaterial = \"steel\"\n"
-      "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [-1.5e-3, -1.5e-3, -1e-3]\n"
-      "max = [1.5e-3, 1.5e-3, 0]\ncells = [3, 3, 1]\n"
-      "[[mesh]]\ngenerator = \"box\"\npart = \"bit\"\nmin = [-1e-4, -1e-4, 1e-3]\n"
-      "max = [1e-4, 1e-4, 1.2e-3]\ncells = [1, 1, 1]\n"
-      "[[node_set]]\nname = \"bit\"\npart = \"bit\"\nall = true\n"
-      "[[contact]]\nname = \"bit_on_plate\"\nsurface = \"plate\"\nnode_sets = [\"bit\"]\n");
+  const scene::Scene s = test::sceneFromString(plateAndBit("", ""));
   State st;
   const std::vector<Real> target_mass = initializeState(s, st);
   contact::ContactSystem cs;
@@ -470,21 +479,11 @@ TEST(Contact, ErosionRebuildsTheMasterSurface) {
 /// plate's erosion leaves the bit's face as it was; the bit's own element leaving drops it.
 TEST(Contact, OnlyASurfaceWhoseElementsLeftIsTakenAnew) {
   const scene::Scene s = test::sceneFromString(
-      "[run]\nend_time = 1e-6\n"
-      "[[material]]\nname = \"steel\"\nmodel = \"elastic\"\ndensity = 7850\n"
-      "youngs_modulus = 2e11\npoisson_ratio = 0.3\n"
-      "[[part]]\nname = \"plate\"\nmaterial = \"steel\"\nerode_on_failure = true\n"
-      "[[part]]\nname = \"bit\"\nmaterial = \"steel\"\nerode_on_failure = true\n"
-      "[[mesh]]\ngenerator = \"box\"\npart = \"plate\"\nmin = [-1.5e-3, -1.5e-3, -1e-3]\n"
-      "max = [1.5e-3, 1.5e-3, 0]\ncells = [3, 3, 1]\n"
-      "[[mesh]]\ngenerator = \"box\"\npart = \"bit\"\nmin = [-1e-4, -1e-4, 1e-3]\n"
-      "max = [1e-4, 1e-4, 1.2e-3]\ncells = [1, 1, 1]\n"
-      "[[node_set]]\nname = \"bit\"\npart = \"bit\"\nall = true\n"
-      "[[node_set]]\nname = \"plate_top\"\npart = \"plate\"\n"
-      "plane = { axis = \"z\", at = 0 }\n"
-      "[[contact]]\nname = \"bit_on_plate\"\nsurface = \"plate\"\nnode_sets = [\"bit\"]\n"
-      "[[contact]]\nname = \"plate_on_bit\"\nsurface = \"bit\"\n"
-      "node_sets = [\"plate_top\"]\nsurface_normal = [0, 0, -1]\n");
+      plateAndBit("erode_on_failure = true\n",
+                  "[[node_set]]\nname = \"plate_top\"\npart = \"plate\"\n"
+                  "plane = { axis = \"z\", at = 0 }\n"
+                  "[[contact]]\nname = \"plate_on_bit\"\nsurface = \"bit\"\n"
+                  "node_sets = [\"plate_top\"]\nsurface_normal = [0, 0, -1]\n"));
   State st;
   const std::vector<Real> target_mass = initializeState(s, st);
   contact::ContactSystem cs;
