@@ -155,7 +155,7 @@ class SolverImpl final : public Solver {
   SolverImpl(const scene::Scene& s, std::shared_ptr<RankLinks> links)
       : Solver(s, std::move(links)) {
     const std::vector<Real> target_mass =
-        initializeState(s, state_, links_ ? links_->modelSums() : nullptr);
+        initializeState(s, state_, links_ ? links_->modelSums() : nullptr, links_ != nullptr);
     nodes_.setup(s, state_);
     if (links_) {
       // Ghost nodes as their owners have them: full lumped masses (a rank's ghost elements give

@@ -81,12 +81,13 @@ void initializeHexes(const scene::Scene& sc, State& s) {
   }
 }
 
-void initializeParticles(const scene::Scene& sc, State& s) {
+void initializeParticles(const scene::Scene& sc, State& s, bool distributed) {
   const scene::Particles& P = sc.particles;
   const Index n = P.size();
   // The layout covers the deck's particles and those conversion will create.
   ParticleLayout layout;
   layout.contact_force = !sc.contacts.empty();
+  bool reconstructs = false;
   auto cover = [&](const scene::Part& part) {
     layout.history_stride =
         std::max(layout.history_stride, sc.materials[part.material].historyStride());
@@ -94,6 +95,7 @@ void initializeParticles(const scene::Scene& sc, State& s) {
     layout.gradient_correction |= part.sph.gradient_correction;
     layout.summation_density |= part.sph.summation_density;
     layout.anisotropic_h |= part.conversion.max_aspect > 0.0;
+    reconstructs |= part.sph.reconstruct_viscosity;
   };
   for (Index i = 0; i < n; ++i) cover(sc.parts[P.part[i]]);
   bool converts = false;
@@ -101,6 +103,10 @@ void initializeParticles(const scene::Scene& sc, State& s) {
     if (part.conversion.on) cover(part), converts = true;
   if (n == 0 && !converts) return;
   layout.bonded = converts;
+  // Who reads a particle's L after its own material update: the force pass's reconstruction,
+  // the ellipsoidal h's neighbours, the bonded reactions, a rank's ghosts.
+  layout.velocity_gradient = reconstructs || layout.anisotropic_h || converts || distributed ||
+                             sc.sph.keep_velocity_gradient;
   ParticleState& S = s.particles;
   S.resize(n, 0, layout);
   const std::vector<Real> spacing_max = sph::partSpacingMax(P.spacing, P.part, sc.parts.size());
@@ -285,10 +291,11 @@ std::vector<Real> assignTargetMasses(const scene::Scene& sc, State& s, const Mod
 
 }  // namespace
 
-std::vector<Real> initializeState(const scene::Scene& scene, State& s, const ModelSums* sums) {
+std::vector<Real> initializeState(const scene::Scene& scene, State& s, const ModelSums* sums,
+                                  bool distributed) {
   initializeHexes(scene, s);
   assignElementMasses(scene, s);
-  initializeParticles(scene, s);
+  initializeParticles(scene, s, distributed);
   return assignTargetMasses(scene, s, sums);
 }
 

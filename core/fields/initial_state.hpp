@@ -24,8 +24,9 @@ class ModelSums {
 
 /// Fills `s` from the scene. Returns the mass (kg) of each [[target]] body, in scene order.
 /// sums: a rank's (a target's mass is the model's), or null (the scene is the model). Throws
-/// io::DeckError for an element with non-positive initial volume.
+/// io::DeckError for an element with non-positive initial volume. `distributed`: a state of a
+/// run over ranks (a rank's or rank 0's model), whose layout keeps what the halos carry.
 std::vector<Real> initializeState(const scene::Scene& scene, State& s,
-                                  const ModelSums* sums = nullptr);
+                                  const ModelSums* sums = nullptr, bool distributed = false);
 
 }  // namespace ejecta

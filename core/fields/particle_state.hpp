@@ -39,6 +39,10 @@ struct ParticleLayout {
   bool contact_force = false;        ///< the scene has contacts (particles may be slaves)
   bool anisotropic_h = false;        ///< some part's particles take an ellipsoidal h (h = "auto")
   bool bonded = false;  ///< some part converts: particles may ride on an element (its xi)
+  /// Every particle's velocity gradient L (9) is kept, where a pass reads another particle's
+  /// (reconstructed viscosity, ellipsoidal h, bonded reactions, a rank's ghosts); else the
+  /// gradient and material passes are one and only tr L (1) is kept, for the next mid-step.
+  bool velocity_gradient = true;
 };
 
 /// Vectors and tensors are entity-major (3 or 6 or 9 components of particle i contiguous).
@@ -108,6 +112,7 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   void archive(Ar& ar) {
     fields::archiveFields(*this, ar, "particles/");
     ar.scalar("particles/next_global_id", next_id_);
+    if constexpr (Ar::kReads) gradientAsLaidOut();
   }
 
   EJECTA_FIELD(position, x_, Real)
@@ -127,6 +132,8 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   EJECTA_FIELD(stress, stress_, Real)
   EJECTA_FIELD(plasticStrain, plastic_strain_, Real)
   EJECTA_FIELD(velocityGradient, grad_v_, Real)
+  /// Without a kept gradient (ParticleLayout::velocity_gradient): tr L of the last gradient pass.
+  EJECTA_FIELD(velocityDivergence, div_v_, Real)
   EJECTA_FIELD(soundSpeed, sound_speed_, Real)
   EJECTA_FIELD(artificialStress, art_stress_, Real)
   /// With gradient correction: M^-1 of the last gradient pass (I where uncorrected; 6,
@@ -170,6 +177,29 @@ class ParticleState : public fields::FieldSet<ParticleState> {
     }
   }
 
+  /// After a restart read: a file of a run that kept the other form of the velocity gradient
+  /// (another rank count: ParticleLayout::velocity_gradient) gives this layout's form. Only
+  /// tr L is read before the next gradient pass where either form is kept (the mid-step), and
+  /// it keeps its bits: tr L = L_xx + L_yy + L_zz as the mid-step sums it, or L = diag(tr L, 0,
+  /// 0), whose sum is tr L again.
+  void gradientAsLaidOut() {
+    const Index n = size();
+    if (layout_.velocity_gradient && grad_v_.size() != 9 * n && div_v_.size() == n) {
+      grad_v_.resize(9 * n);
+      auto L = hostEdit(grad_v_);
+      const auto div = hostRead(div_v_);
+      for (Index i = 0; i < n; ++i)
+        for (int c = 0; c < 9; ++c) L[9 * i + c] = c == 0 ? div[i] : 0.0;
+    } else if (!layout_.velocity_gradient && div_v_.size() != n && grad_v_.size() == 9 * n) {
+      div_v_.resize(n);
+      auto div = hostEdit(div_v_);
+      const auto L = hostRead(grad_v_);
+      for (Index i = 0; i < n; ++i) div[i] = L[9 * i] + L[9 * i + 4] + L[9 * i + 8];
+    }
+    Array<Real>& other = layout_.velocity_gradient ? div_v_ : grad_v_;
+    other = Array<Real>(other.label());  // (its storage returned)
+  }
+
   template <class Self, class F>
   static void fieldList(Self& s, F& f) {
     const ParticleLayout& l = s.layout_;
@@ -177,7 +207,8 @@ class ParticleState : public fields::FieldSet<ParticleState> {
     f("density", s.density_, 1), f("volume", s.volume_, 1), f("h", s.h_, 1);
     f("h0", s.h0_, 1), f("spacing", s.spacing_, 1), f("energy", s.energy_, 1);
     f("heating", s.heating_, 1), f("visc_a", s.visc_a_, 3), f("stress", s.stress_, 6);
-    f("plastic_strain", s.plastic_strain_, 1), f("grad_v", s.grad_v_, 9);
+    f("plastic_strain", s.plastic_strain_, 1), f("grad_v", s.grad_v_, l.velocity_gradient ? 9 : 0);
+    f("div_v", s.div_v_, l.velocity_gradient ? 0 : 1);
     f("sound_speed", s.sound_speed_, 1),
         f("art_stress", s.art_stress_, l.artificial_stress ? 6 : 0);
     f("correction", s.correction_, l.gradient_correction ? (l.anisotropic_h ? 9 : 6) : 0);
@@ -205,6 +236,7 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   Array<Real> visc_a_{"ejecta::sph::viscous_acceleration"};
   Array<Real> plastic_strain_{"ejecta::sph::plastic_strain"};
   Array<Real> grad_v_{"ejecta::sph::velocity_gradient"}, sound_speed_{"ejecta::sph::sound_speed"};
+  Array<Real> div_v_{"ejecta::sph::velocity_divergence"};
   Array<Real> art_stress_{"ejecta::sph::artificial_stress"};
   Array<Real> correction_{"ejecta::sph::gradient_correction"};
   Array<Real> corrected_stress_{"ejecta::sph::corrected_stress"};

@@ -167,7 +167,7 @@ driver::RunResult runDistributed(const scene::Scene& s, const driver::RunOptions
     if (root) {
       if (!per_rank) {
         model.emplace();
-        initializeState(s, *model);
+        initializeState(s, *model, nullptr, true);
       }
       fields = std::make_unique<io::FieldWriter>(opts.out_dir, s, resume);
     }

@@ -165,6 +165,9 @@ struct SphConfig {
   /// gas that expanded into the vacuum beyond a finite bed, whose few neighbours' continuity
   /// densities otherwise run away together.
   Real dead_expansion = 0;
+  /// Keep every particle's velocity gradient where no pass needs it (not a deck key: for tests
+  /// of the gradient itself and of the fused gradient-material pass).
+  bool keep_velocity_gradient = false;
 };
 
 /// SPH particles generated from the deck, in SI units, sorted by part.

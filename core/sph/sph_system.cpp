@@ -256,6 +256,23 @@ std::vector<Index> pairPassCuts(bool all, Index n, View<const Index> ids, View<c
   return weightedCuts(all ? n : ids.size(), parts,
                       [&](Index q) { return count[all ? q : ids[q]] + kParticleWorkInPairs; });
 }
+/// The pair passes' particles of one particle group (its particles `r`, those of them in `ids`
+/// without `all`) cut as pairPassCuts cuts them all: runs of q (particle q, or ids[q]).
+std::vector<Index> groupPassCuts(bool all, Range r, View<const Index> ids, View<const Index> count,
+                                 Index parts) {
+  Index q0 = r.begin, q1 = r.end;
+  if (!all) {  // (ids ascend)
+    const Index* b = ids.data();
+    const Index* e = b + ids.size();
+    q0 = static_cast<Index>(std::lower_bound(b, e, r.begin) - b);
+    q1 = static_cast<Index>(std::lower_bound(b, e, r.end) - b);
+  }
+  std::vector<Index> cut = weightedCuts(q1 - q0, parts, [&](Index q) {
+    return count[all ? q0 + q : ids[q0 + q]] + kParticleWorkInPairs;
+  });
+  for (Index& c : cut) c += q0;
+  return cut;
+}
 /// f over the pair passes' particles in the runs of `cut` (as overPassParticles: particle q, or
 /// ids[q]).
 template <class Exec, class F>
@@ -293,6 +310,7 @@ SphViews SphSystem<Exec>::views(State& st) {
   v.visc_a = P.viscousAcceleration().view();
   v.plastic_strain = P.plasticStrain().view();
   v.grad_v = P.velocityGradient().view();
+  v.div_v = P.velocityDivergence().view();
   v.sound_speed = P.soundSpeed().view();
   v.art_stress = P.artificialStress().view();
   v.correction = P.gradientCorrection().view();
@@ -341,47 +359,66 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   parallel_for<Exec, kMinParallelHeavy>(
       "ejecta::sph::mid_step", Range{0, n},
       SphMidStep{P.volume().cview(), P.smoothingLength().cview(), v.h0,
-                 P.velocityGradient().cview(), v.part_params, v.part, v.status, v.fixed,
-                 mid_volume_.view(), mid_h_.view(), 0.5 * dt});
+                 P.velocityGradient().cview(), P.velocityDivergence().cview(), v.part_params,
+                 v.part, v.status, v.fixed, mid_volume_.view(), mid_h_.view(), 0.5 * dt});
   vg.volume = mid_volume_.view();
   vg.h = mid_h_.view();
+  const bool fused = !P.layout().velocity_gradient;  // L not kept: one gradient-material pass
   if (pass_cut_.empty() || pass_cut_all_ != all ||
       pass_cut_.back() != (all ? n_owned : ids.size())) {
-    pass_cut_ = pairPassCuts(all, n_owned, ids, v.count, static_cast<Index>(Exec::concurrency()));
+    const auto threads = static_cast<Index>(Exec::concurrency());
+    pass_cut_ = pairPassCuts(all, n_owned, ids, v.count, threads);
     pass_cut_all_ = all;
+    group_cut_.clear();
+    if (fused)
+      for (const ParticleGroup& grp : P.groups())
+        group_cut_.push_back(groupPassCuts(all, grp.range, ids, v.count, threads));
   }
   const std::vector<Index>& cut = pass_cut_;
-  overPairPass<Exec>("ejecta::sph::velocity_gradient", all, cut, ids, SphGradient{vg, dt});
-  // The material update of the particles in `r`, part by part (each particle's own).
-  auto material = [&](Range r) {
-    for (const ParticleGroup& grp : P.groups()) {
-      const Range in{std::max(grp.range.begin, r.begin), std::min(grp.range.end, r.end)};
-      if (in.begin >= in.end) continue;
-      const scene::Part& part = scene_->parts[grp.part];
-      SphStepParams p{dt,
-                      st.clock.time,
-                      part.sph.hmin,
-                      part.sph.hmax,
-                      part.sph.artificial_stress,
-                      part.sph.summation_density,
-                      P.historyStride(),
-                      part.conversion.max_aspect};
-      std::visit(
-          [&](const auto& model) {
-            using M = std::decay_t<decltype(model)>;
-            if constexpr (!std::is_same_v<M, std::monostate>)
-              parallel_for<Exec, kMinParallelHeavy>("ejecta::sph::material", in,
-                                                    SphMaterial<M>{v, p, model});
-          },
-          models_[grp.part]);
-    }
+  // The material update of part `grp`'s particles in `r` (each particle's own).
+  auto overModel = [&](const ParticleGroup& grp, const auto& launch) {
+    const scene::Part& part = scene_->parts[grp.part];
+    SphStepParams p{dt,
+                    st.clock.time,
+                    part.sph.hmin,
+                    part.sph.hmax,
+                    part.sph.artificial_stress,
+                    part.sph.summation_density,
+                    P.historyStride(),
+                    part.conversion.max_aspect};
+    std::visit(
+        [&](const auto& model) {
+          launch(SphMaterial<std::decay_t<decltype(model)>>{v, p, model});
+        },
+        models_[grp.part]);
   };
-  // On ranks the ghosts' rates travel while the owned particles' material runs; the ghosts'
-  // then runs on the rates their owners computed.
-  if (links_) links_->beginRefresh(P, ParticleLinks::Fields::Rates);
-  material(Range{0, n_owned});
-  if (links_) links_->finishRefresh(P);
-  material(Range{n_owned, n});
+  if (fused) {
+    for (std::size_t g = 0; g < P.groups().size(); ++g)
+      overModel(P.groups()[g], [&](const auto& mat) {
+        using M = std::decay_t<decltype(mat.model)>;
+        overPairPass<Exec>("ejecta::sph::gradient_material", all, group_cut_[g], ids,
+                           SphGradientMaterial<M>{SphGradient{vg, dt}, mat});
+      });
+  } else {
+    overPairPass<Exec>("ejecta::sph::velocity_gradient", all, cut, ids, SphGradient{vg, dt});
+    auto material = [&](Range r) {
+      for (const ParticleGroup& grp : P.groups()) {
+        const Range in{std::max(grp.range.begin, r.begin), std::min(grp.range.end, r.end)};
+        if (in.begin >= in.end) continue;
+        overModel(grp, [&](const auto& mat) {
+          using M = std::decay_t<decltype(mat.model)>;
+          if constexpr (!std::is_same_v<M, std::monostate>)
+            parallel_for<Exec, kMinParallelHeavy>("ejecta::sph::material", in, mat);
+        });
+      }
+    };
+    // On ranks the ghosts' rates travel while the owned particles' material runs; the ghosts'
+    // then runs on the rates their owners computed.
+    if (links_) links_->beginRefresh(P, ParticleLinks::Fields::Rates);
+    material(Range{0, n_owned});
+    if (links_) links_->finishRefresh(P);
+    material(Range{n_owned, n});
+  }
   if (!v.corrected_stress.empty())  // sigma M^-1 of the particles the force pass reads
     // (a rank's ghosts too: the force pass reads their corrected stress)
     overPassParticles<Exec>("ejecta::sph::corrected_stress", all || links_, n, ids,

@@ -147,6 +147,8 @@ class SphSystem {
   /// particle rather than pass_ids_.
   std::vector<Index> pass_cut_;
   bool pass_cut_all_ = false;
+  /// With the fused gradient-material pass: the same per particle group (groupPassCuts).
+  std::vector<std::vector<Index>> group_cut_;
   Array<Index> bond_elems_{"ejecta::sph::bonded_elements"};  ///< elements with bonded particles
   Array<Index> bond_nodes_{"ejecta::sph::bonded_nodes"};     ///< their nodes, ascending
   Array<std::uint8_t> awake_{"ejecta::sph::awake_parent"};   ///< per element

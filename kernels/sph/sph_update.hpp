@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
+#include <variant>
 
 #include "backends/macros.hpp"
 #include "backends/parallel_types.hpp"
@@ -49,6 +50,7 @@ struct SphViews {
   View<const Real> x, v, mass;
   View<Real> density, volume, h, stress, energy, heating, visc_a, plastic_strain, grad_v,
       sound_speed, art_stress;
+  View<Real> div_v;  ///< tr L, where L is not kept (grad_v empty: the fused pass)
   /// With any part's gradient correction (else empty): M^-1 per particle (6) and sigma M^-1 (9).
   View<Real> correction, corrected_stress;
   View<Real> summed_density;  ///< with any part's summation density (else empty)
@@ -390,15 +392,20 @@ struct SphGradient {
       }
     }
   };
-  EJ_HD void operator()(Index i) const {
-    Real L[9], Minv[9];
+  /// L of particle i (and its correction's M^-1 stored, where kept).
+  EJ_HD void sums(Index i, Real L[9]) const {
+    Real Minv[9];
     Run r{s, i, 0.5 * dt, L, Minv};
     dispatchPairLoop(s, r);
-    for (int c = 0; c < 9; ++c) s.grad_v[9 * i + c] = L[c];
     if (!s.correction.empty()) {
       const int n = s.h_shape.empty() ? 6 : 9;
       for (int c = 0; c < n; ++c) s.correction[n * i + c] = Minv[c];
     }
+  }
+  EJ_HD void operator()(Index i) const {
+    Real L[9];
+    sums(i, L);
+    for (int c = 0; c < 9; ++c) s.grad_v[9 * i + c] = L[c];
   }
 };
 
@@ -418,16 +425,20 @@ EJ_INLINE Real clampSmoothingLength(Real h, Real lo, Real hi) {
 /// within the part's bounds (d: free axes). With V^n and h^n the stress work of a step pairs
 /// with the forces of the step before (first order in dt: decisions.md D-50, D-73).
 struct SphMidStep {
-  View<const Real> volume, h, h0, grad_v, part_params;
+  View<const Real> volume, h, h0, grad_v, div_v, part_params;  ///< div_v where grad_v is empty
   View<const Index> part;
   View<const std::uint8_t> status, fixed;
   View<Real> mid_volume, mid_h;
   Real half_dt;
   EJ_HD void operator()(Index i) const {
-    const Real* L = &grad_v[9 * i];
     const bool moves =
         status[i] != kBondedStatus && status[i] != kDeadStatus && status[i] != kBornStatus;
-    const Real tr = moves ? half_dt * (L[0] + L[4] + L[8]) : 0.0;
+    Real div = 0.0;
+    if (moves) {
+      const Real* L = grad_v.data() + 9 * i;
+      div = grad_v.empty() ? div_v[i] : L[0] + L[4] + L[8];
+    }
+    const Real tr = moves ? half_dt * div : 0.0;
     mid_volume[i] = moves ? volume[i] * std::exp(tr) : volume[i];
     const std::uint8_t held = fixed[i];
     const int free_axes = freeAxes(held);
@@ -544,13 +555,14 @@ struct SphMaterial {
   SphViews s;
   SphStepParams p;
   Model model;
-  EJ_HD void operator()(Index i) const {
+  EJ_HD void operator()(Index i) const { update(i, s.grad_v.data() + 9 * i); }
+  /// With the particle's velocity gradient L (9, row-major).
+  EJ_HD void update(Index i, const Real* L) const {
     // Bonded: the parent's state (kernels/sph/bonded.hpp); dead: out of the sums, state frozen.
     if (s.status[i] == kBondedStatus || s.status[i] == kDeadStatus) return;
     // A particle born in this pass has its parent's state at this time: the step just taken is
     // in it already, so it takes none here (stress and density as they are, c from the model).
     const Real dt = s.status[i] == kBornStatus ? 0.0 : p.dt;
-    const Real* L = &s.grad_v[9 * i];
     materials::StrainIncrement inc;
     inc.D = math::Sym{
         {L[0], L[4], L[8], 0.5 * (L[1] + L[3]), 0.5 * (L[5] + L[7]), 0.5 * (L[6] + L[2])}};
@@ -591,6 +603,23 @@ struct SphMaterial {
       const math::Sym R = artificialStress(mp.sigma, rho, p.art_eps);
       for (int k = 0; k < 6; ++k) s.art_stress[6 * i + k] = R.c[k];
     }
+  }
+};
+
+/// The gradient and material passes as one, for the particles of one part (Model: its
+/// material; std::monostate: none, the gradient alone), where no pass reads another particle's
+/// L (ParticleLayout::velocity_gradient off): L stays in registers and tr L is kept for the next
+/// mid-step. The same arithmetic as the two passes: the gradient sums read the mid-step volume
+/// and h (scratch), positions, velocities and masses, none of which the material update writes.
+template <class Model>
+struct SphGradientMaterial {
+  SphGradient gradient;  ///< over the mid-step views
+  SphMaterial<Model> material;
+  EJ_HD void operator()(Index i) const {
+    Real L[9];
+    gradient.sums(i, L);
+    material.s.div_v[i] = L[0] + L[4] + L[8];
+    if constexpr (!std::is_same_v<Model, std::monostate>) material.update(i, L);
   }
 };
 

@@ -11,7 +11,9 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
+#include <vector>
 
 #include "core/fields/field_registry.hpp"
 #include "tests/support/front.hpp"
@@ -139,7 +141,8 @@ std::pair<Real, Real> linearFieldGradientError(bool correct) {
     // One seed particle far away, copied into the lattice by births.
     << "[[particles]]\npart = \"lattice\"\ngenerator = \"box\"\nmin = [1, 1, 1]\n"
     << "max = [1.001, 1.001, 1.001]\nspacing = \"1 mm\"\n";
-  const scene::Scene s = test::sceneFromString(d.str());
+  scene::Scene s = test::sceneFromString(d.str());
+  s.sph.keep_velocity_gradient = true;  // (read below; else only tr L is kept)
   auto solver = test::makeTestSolver(s);
   const Real G[3][3] = {{1000, 200, 0}, {0, -500, 300}, {100, 0, 800}};  // 1/s
   const int n = 6;
@@ -212,6 +215,51 @@ TEST(SphSolid, GradientCorrectionIsExactForALinearFieldAtAFreeFace) {
   EXPECT_GT(plain_inside, 1e-3);
   EXPECT_LT(corr_corner, 1e-9);  // a linear field: exact but for round-off
   EXPECT_LT(corr_inside, 1e-9);
+}
+
+// Where no pass reads another particle's velocity gradient, the gradient and material passes
+// run as one and keep only tr L (ParticleLayout::velocity_gradient): the same arithmetic, so
+// the same bits as the two passes with L kept, on one thread and on two (the fused pass is cut
+// per part). Cases: the plain impact; one part corrected, the other summing its density; and
+// dead particles (the passes then run over a list of particles, not every one).
+TEST(SphSolid, FusedGradientAndMaterialPassKeepsTheBits) {
+  const std::pair<const char*, std::string> cases[] = {
+      {"plain", impactDeck("", "")},
+      {"corrected | summed", impactDeck("gradient_correction = true", "density = \"summation\"")},
+      {"dead above 8 mm", impactDeck("", "") + "[sph]\ndead = { above = \"8 mm\" }\n"},
+  };
+  for (const auto& [label, text] : cases) {
+    io::Deck deck = io::Deck::fromString(text, "sph_impact.toml");
+    deck.applyOverride("run.end_time=\"6 us\"");
+    scene::Scene s = scene::buildScene(deck);
+    auto run = [&](bool keep, int threads) {
+      s.sph.keep_velocity_gradient = keep;
+      auto solver = driver::makeSolver(s, test::testBackend(), threads);
+      test::runToEnd(*solver);
+      const ParticleState& P = solver->particles();
+      // The fused run keeps no L; the split one no divergence.
+      EXPECT_EQ(P.velocityGradient().size(), keep ? 9 * P.size() : 0) << label;
+      EXPECT_EQ(P.velocityDivergence().size(), keep ? 0 : P.size()) << label;
+      std::vector<Real> div(static_cast<std::size_t>(P.size()));
+      for (Index i = 0; i < P.size(); ++i) {
+        const Real* L = &P.velocityGradient()[9 * i];
+        div[static_cast<std::size_t>(i)] = keep ? L[0] + L[4] + L[8] : P.velocityDivergence()[i];
+      }
+      Index dead = 0;
+      for (Index i = 0; i < P.size(); ++i) dead += P.status()[i] == kParticleDead;
+      return std::tuple{solver->stateHash(), solver->energies().ratio, div,
+                        solver->neighbors().stats().builds, dead};
+    };
+    const auto split = run(true, 1);
+    EXPECT_GT(std::get<3>(split), 1) << label;  // the lists were rebuilt on the way
+    EXPECT_EQ(std::get<4>(split) > 0, label == std::string("dead above 8 mm")) << label;
+    for (int threads : {1, 2}) {
+      const auto fused = run(false, threads);
+      EXPECT_EQ(std::get<0>(fused), std::get<0>(split)) << label << " x" << threads;
+      EXPECT_EQ(std::get<1>(fused), std::get<1>(split)) << label << " x" << threads;
+      EXPECT_TRUE(std::get<2>(fused) == std::get<2>(split)) << label << " x" << threads;
+    }
+  }
 }
 
 }  // namespace
