@@ -434,9 +434,11 @@ struct SphMidStep {
     const bool moves =
         status[i] != kBondedStatus && status[i] != kDeadStatus && status[i] != kBornStatus;
     Real div = 0.0;
-    if (moves) {
-      const Real* L = grad_v.data() + 9 * i;
-      div = grad_v.empty() ? div_v[i] : L[0] + L[4] + L[8];
+    if (moves && grad_v.empty()) {
+      div = div_v[i];
+    } else if (moves) {
+      const Real* L = &grad_v[9 * i];
+      div = L[0] + L[4] + L[8];
     }
     const Real tr = moves ? half_dt * div : 0.0;
     mid_volume[i] = moves ? volume[i] * std::exp(tr) : volume[i];

@@ -242,8 +242,13 @@ TEST(SphSolid, FusedGradientAndMaterialPassKeepsTheBits) {
       EXPECT_EQ(P.velocityDivergence().size(), keep ? 0 : P.size()) << label;
       std::vector<Real> div(static_cast<std::size_t>(P.size()));
       for (Index i = 0; i < P.size(); ++i) {
+        Real& d = div[static_cast<std::size_t>(i)];
+        if (!keep) {
+          d = P.velocityDivergence()[i];
+          continue;
+        }
         const Real* L = &P.velocityGradient()[9 * i];
-        div[static_cast<std::size_t>(i)] = keep ? L[0] + L[4] + L[8] : P.velocityDivergence()[i];
+        d = L[0] + L[4] + L[8];
       }
       Index dead = 0;
       for (Index i = 0; i < P.size(); ++i) dead += P.status()[i] == kParticleDead;
