@@ -365,7 +365,8 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
   vg.h = mid_h_.view();
   const bool fused = !P.layout().velocity_gradient;  // L not kept: one gradient-material pass
   if (pass_cut_.empty() || pass_cut_all_ != all ||
-      pass_cut_.back() != (all ? n_owned : ids.size())) {
+      pass_cut_.back() != (all ? n_owned : ids.size()) ||
+      (fused && group_cut_.size() != P.groups().size())) {
     const auto threads = static_cast<Index>(Exec::concurrency());
     pass_cut_ = pairPassCuts(all, n_owned, ids, v.count, threads);
     pass_cut_all_ = all;
