@@ -75,6 +75,8 @@ template __global__ void forKernel(sph::SphGradient, Index);
 template __global__ void forKernel(sph::SphMaterial<materials::J2PlasticModel>, Index);
 template __global__ void forKernel(sph::SphMaterial<materials::SoilModel>, Index);
 template __global__ void forKernel(sph::SphMaterial<materials::HighExplosiveModel>, Index);
+template __global__ void forKernel(sph::SphGradientMaterial<materials::J2PlasticModel>, Index);
+template __global__ void forKernel(sph::SphGradientMaterial<std::monostate>, Index);
 template __global__ void minLocKernel(sph::SphForce, Index, ValLoc<Real>*);
 template __global__ void forKernel(contact::CountCandidates, Index);
 template __global__ void forKernel(contact::FillCandidates, Index);
