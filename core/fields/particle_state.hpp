@@ -12,6 +12,7 @@
 #include "backends/execution.hpp"
 #include "core/fields/field_accessors.hpp"
 #include "core/fields/field_registry.hpp"
+#include "kernels/math/sym_tensor.hpp"
 
 namespace ejecta {
 
@@ -180,7 +181,7 @@ class ParticleState : public fields::FieldSet<ParticleState> {
   /// After a restart read: a file of a run that kept the other form of the velocity gradient
   /// (another rank count: ParticleLayout::velocity_gradient) gives this layout's form. Only
   /// tr L is read before the next gradient pass where either form is kept (the mid-step), and
-  /// it keeps its bits: tr L = L_xx + L_yy + L_zz as the mid-step sums it, or L = diag(tr L, 0,
+  /// it keeps its bits: tr L as the mid-step sums it (math::trace3x3), or L = diag(tr L, 0,
   /// 0), whose sum is tr L again.
   void gradientAsLaidOut() {
     const Index n = size();
@@ -194,7 +195,7 @@ class ParticleState : public fields::FieldSet<ParticleState> {
       div_v_.resize(n);
       auto div = hostEdit(div_v_);
       const auto L = hostRead(grad_v_);
-      for (Index i = 0; i < n; ++i) div[i] = L[9 * i] + L[9 * i + 4] + L[9 * i + 8];
+      for (Index i = 0; i < n; ++i) div[i] = math::trace3x3(&L[9 * i]);
     }
     Array<Real>& other = layout_.velocity_gradient ? div_v_ : grad_v_;
     other = Array<Real>(other.label());  // (its storage returned)

@@ -10,6 +10,7 @@
 #include "backends/parallel.hpp"
 #include "core/diagnostics/numerical_failure.hpp"
 #include "core/io/deck.hpp"
+#include "core/sph/pair_passes.hpp"
 #include "kernels/sph/bonded.hpp"
 
 namespace ejecta::sph {
@@ -228,72 +229,6 @@ bool SphSystem<Exec>::maintainNeighbors(State& st, Real dt) {
   return permuted;
 }
 
-namespace {
-
-/// f over the pair passes' particles: every particle (`all`: none bonded or dead) or those of
-/// `ids` (free and bonded with a free neighbour).
-template <class Exec, class F>
-void overPassParticles(const char* name, bool all, Index n, View<const Index> ids, const F& f) {
-  if (all)
-    parallel_for<Exec, kMinParallelHeavy>(name, Range{0, n}, f);
-  else
-    parallel_for<Exec, kMinParallelHeavy>(name, Range{0, ids.size()}, OverParticles<F>{f, ids});
-}
-
-/// A particle's own work in a pair pass (its loads, the lanes' sums, its stores, its step; in
-/// the gradient the correction's inverse) in listed pairs: timed per thread on the default
-/// scene and the 2 mm bed, the runs came out equal at 10-12 (at 1, the thread with the shorter
-/// lists took 3-8 % longer).
-inline constexpr Index kParticleWorkInPairs = 12;
-
-/// The pair passes' particles (every one of the first n with `all`, else those of `ids`) cut
-/// into one run per thread of about equal work: listed pairs plus kParticleWorkInPairs per
-/// particle. A split by particles alone left one thread of two waiting for the other through a
-/// quarter of the small land mine bed's pair passes (the long lists of the charge's large h lie
-/// together).
-std::vector<Index> pairPassCuts(bool all, Index n, View<const Index> ids, View<const Index> count,
-                                Index parts) {
-  return weightedCuts(all ? n : ids.size(), parts,
-                      [&](Index q) { return count[all ? q : ids[q]] + kParticleWorkInPairs; });
-}
-/// The pair passes' particles of one particle group (its particles `r`, those of them in `ids`
-/// without `all`) cut as pairPassCuts cuts them all: runs of q (particle q, or ids[q]).
-std::vector<Index> groupPassCuts(bool all, Range r, View<const Index> ids, View<const Index> count,
-                                 Index parts) {
-  Index q0 = r.begin, q1 = r.end;
-  if (!all) {  // (ids ascend)
-    const Index* b = ids.data();
-    const Index* e = b + ids.size();
-    q0 = static_cast<Index>(std::lower_bound(b, e, r.begin) - b);
-    q1 = static_cast<Index>(std::lower_bound(b, e, r.end) - b);
-  }
-  std::vector<Index> cut = weightedCuts(q1 - q0, parts, [&](Index q) {
-    return count[all ? q0 + q : ids[q0 + q]] + kParticleWorkInPairs;
-  });
-  for (Index& c : cut) c += q0;
-  return cut;
-}
-/// f over the pair passes' particles in the runs of `cut` (as overPassParticles: particle q, or
-/// ids[q]).
-template <class Exec, class F>
-void overPairPass(const char* name, bool all, const std::vector<Index>& cut, View<const Index> ids,
-                  const F& f) {
-  if (all)
-    parallel_for_cut<Exec>(name, cut, f);
-  else
-    parallel_for_cut<Exec>(name, cut, OverParticles<F>{f, ids});
-}
-template <class Exec, class F, class Reducer>
-void overPairPass(const char* name, bool all, const std::vector<Index>& cut, View<const Index> ids,
-                  const F& f, Reducer r) {
-  if (all)
-    parallel_reduce_cut<Exec>(name, cut, f, r);
-  else
-    parallel_reduce_cut<Exec>(name, cut, OverParticles<F>{f, ids}, r);
-}
-
-}  // namespace
-
 template <class Exec>
 SphViews SphSystem<Exec>::views(State& st) {
   ParticleState& P = st.particles;
@@ -368,15 +303,15 @@ driver::StepLimit SphSystem<Exec>::computeForces(State& st, Real dt) {
       pass_cut_.back() != (all ? n_owned : ids.size()) ||
       (fused && group_cut_.size() != P.groups().size())) {
     const auto threads = static_cast<Index>(Exec::concurrency());
-    pass_cut_ = pairPassCuts(all, n_owned, ids, v.count, threads);
+    pass_cut_ = pairPassCuts(all, Range{0, n_owned}, ids, v.count, threads);
     pass_cut_all_ = all;
     group_cut_.clear();
     if (fused)
       for (const ParticleGroup& grp : P.groups())
-        group_cut_.push_back(groupPassCuts(all, grp.range, ids, v.count, threads));
+        group_cut_.push_back(pairPassCuts(all, grp.range, ids, v.count, threads));
   }
   const std::vector<Index>& cut = pass_cut_;
-  // The material update of part `grp`'s particles in `r` (each particle's own).
+  // launch(the material update of part `grp`'s particles: SphMaterial<its model>).
   auto overModel = [&](const ParticleGroup& grp, const auto& launch) {
     const scene::Part& part = scene_->parts[grp.part];
     SphStepParams p{dt,

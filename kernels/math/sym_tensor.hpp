@@ -23,6 +23,10 @@ struct Skew {
 EJ_INLINE Real trace(const Sym& a) {
   return a.c[0] + a.c[1] + a.c[2];
 }
+/// tr A of a row-major 3x3 A, summed in trace(Sym)'s order (A_xx + A_yy) + A_zz.
+EJ_INLINE Real trace3x3(const Real a[9]) {
+  return a[0] + a[4] + a[8];
+}
 
 /// a : b, counting each off-diagonal component twice.
 EJ_INLINE Real ddot(const Sym& a, const Sym& b) {

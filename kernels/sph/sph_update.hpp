@@ -433,13 +433,7 @@ struct SphMidStep {
   EJ_HD void operator()(Index i) const {
     const bool moves =
         status[i] != kBondedStatus && status[i] != kDeadStatus && status[i] != kBornStatus;
-    Real div = 0.0;
-    if (moves && grad_v.empty()) {
-      div = div_v[i];
-    } else if (moves) {
-      const Real* L = &grad_v[9 * i];
-      div = L[0] + L[4] + L[8];
-    }
+    const Real div = !moves ? 0.0 : (grad_v.empty() ? div_v[i] : math::trace3x3(&grad_v[9 * i]));
     const Real tr = moves ? half_dt * div : 0.0;
     mid_volume[i] = moves ? volume[i] * std::exp(tr) : volume[i];
     const std::uint8_t held = fixed[i];
@@ -620,7 +614,7 @@ struct SphGradientMaterial {
   EJ_HD void operator()(Index i) const {
     Real L[9];
     gradient.sums(i, L);
-    material.s.div_v[i] = L[0] + L[4] + L[8];
+    material.s.div_v[i] = math::trace3x3(L);
     if constexpr (!std::is_same_v<Model, std::monostate>) material.update(i, L);
   }
 };

@@ -123,6 +123,19 @@ Real blockwiseSum(View<const Real> v, Index n, Index block) {
   return sum;
 }
 
+// The sum of v[0, n) by parallel_reduce on Exec (on the team from kMinTeam iterations).
+template <class Exec, Index kMinTeam = kMinParallelFor>
+Real reducedSum(View<const Real> v, Index n) {
+  Real s = 0;
+  parallel_reduce<Exec, kMinTeam>(
+      "ejecta::test::sum", Range{0, n}, [=](Index i, Real& acc) { acc += v[i]; }, Sum<Real>(s));
+  return s;
+}
+
+bool sameBits(Real a, Real b) {
+  return std::memcmp(&a, &b, sizeof(Real)) == 0;
+}
+
 // The blocked summation order does not depend on the thread count: the bits of a sum of
 // values of mixed magnitude equal a serial sum taken block by block.
 TEST(Backends, FloatingSumIsBitwiseReproducible) {
@@ -131,11 +144,8 @@ TEST(Backends, FloatingSumIsBitwiseReproducible) {
     const Index n = 1000003;
     const Array<Real> a = mixedMagnitudes(n, 1.3, 20.0, 2);
     auto v = a.cview();
-    Real s = 0;
-    parallel_reduce<Exec>(
-        "ejecta::test::fsum", Range{0, n}, [=](Index i, Real& acc) { acc += v[i]; }, Sum<Real>(s));
-    const Real ref = blockwiseSum(v, n, kReduceBlock);
-    EXPECT_EQ(std::memcmp(&s, &ref, sizeof(Real)), 0) << s << " vs " << ref;
+    const Real s = reducedSum<Exec>(v, n), ref = blockwiseSum(v, n, kReduceBlock);
+    EXPECT_TRUE(sameBits(s, ref)) << s << " vs " << ref;
   });
 }
 
@@ -152,7 +162,7 @@ TEST(Backends, BlockedReductionKeepsItsBlockOrder) {
         "ejecta::test::psum", Range{0, n}, 2, [=](Index i, Real& acc) { acc += v[i]; },
         Sum<Real>(s));
     const Real ref = blockwiseSum(v, n, 16);
-    EXPECT_EQ(std::memcmp(&s, &ref, sizeof(Real)), 0) << s << " vs " << ref;
+    EXPECT_TRUE(sameBits(s, ref)) << s << " vs " << ref;
   });
 }
 
@@ -166,16 +176,9 @@ TEST(Backends, SmallLoopsOnTheCallingThreadKeepTheBits) {
                           kMinParallelFor, 3 * kMinParallelFor + 5}) {
       const Array<Real> a = mixedMagnitudes(n, 2.3, 12.0, 2);
       auto v = a.cview();
-      Real s = 0;
-      parallel_reduce<Exec>(
-          "ejecta::test::sum", Range{0, n}, [=](Index i, Real& acc) { acc += v[i]; }, Sum<Real>(s));
-      const Real ref = blockwiseSum(v, n, kReduceBlock);
-      EXPECT_EQ(std::memcmp(&s, &ref, sizeof(Real)), 0) << n << ": " << s << " vs " << ref;
-      Real h = 0;
-      parallel_reduce<Exec, kMinParallelHeavy>(
-          "ejecta::test::heavy_sum", Range{0, n}, [=](Index i, Real& acc) { acc += v[i]; },
-          Sum<Real>(h));
-      EXPECT_EQ(std::memcmp(&h, &ref, sizeof(Real)), 0) << n;
+      const Real s = reducedSum<Exec>(v, n), ref = blockwiseSum(v, n, kReduceBlock);
+      EXPECT_TRUE(sameBits(s, ref)) << n << ": " << s << " vs " << ref;
+      EXPECT_TRUE(sameBits(reducedSum<Exec, kMinParallelHeavy>(v, n), ref)) << n;
       Array<Index> hits("hits", n), prefix("prefix", n);
       auto hv = hits.view();
       parallel_for<Exec>("ejecta::test::hit", Range{0, n}, [=](Index i) { hv[i] += 1; });

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/fields/field_registry.hpp"
+#include "kernels/math/sym_tensor.hpp"
 #include "tests/support/front.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -247,8 +248,7 @@ TEST(SphSolid, FusedGradientAndMaterialPassKeepsTheBits) {
           d = P.velocityDivergence()[i];
           continue;
         }
-        const Real* L = &P.velocityGradient()[9 * i];
-        d = L[0] + L[4] + L[8];
+        d = math::trace3x3(&P.velocityGradient()[9 * i]);
       }
       Index dead = 0;
       for (Index i = 0; i < P.size(); ++i) dead += P.status()[i] == kParticleDead;
